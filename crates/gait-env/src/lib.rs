@@ -1,0 +1,43 @@
+//! # gait-env: the environment contract
+//!
+//! Every environment of gaitlab (the classic sanity task here, the pose and walk
+//! levels built on the physics crates elsewhere) implements one trait, [`Env`],
+//! after Gymnasium's `core.py`:
+//!
+//! * [`Env::reset`] takes an optional seed and returns the first observation;
+//! * [`Env::step`] takes a discrete action and returns a [`Step`]: the
+//!   observation, the reward as named terms ([`Reward`]) and their sum,
+//!   `terminated` (the task ended: goal reached, fall) and `truncated` (a limit
+//!   outside the task ended the episode: time) as two separate flags, and a typed
+//!   info value;
+//! * the action space is discrete, with an [`ActionMask`] of the actions allowed
+//!   in the current state (for example joint modules at a joint limit).
+//!
+//! Errors are values: a step that cannot be computed (a diverging simulation, a
+//! masked or out-of-range action) is an [`EnvError`], never a NaN observation.
+//! The time limit is a wrapper ([`TimeLimit`]), not part of any task, and
+//! [`check_env`] verifies the contract (seeded determinism, observations inside
+//! their space, no NaN, masked actions refused) for every environment.
+//!
+//! Environment ids are versioned ([`EnvId`], e.g. `CartPole-v1`): a change of
+//! reward, observation or termination bumps the version.
+//!
+//! This crate has no physics dependency on purpose: the learning crate depends
+//! on the contract only, and the physics levels implement it in their own crate.
+
+mod check;
+pub mod classic;
+mod env;
+mod error;
+mod id;
+mod reward;
+mod space;
+mod time_limit;
+
+pub use check::{CheckError, CheckReport, check_env};
+pub use env::{Env, Step};
+pub use error::EnvError;
+pub use id::EnvId;
+pub use reward::{Reward, RewardTerm};
+pub use space::{ActionMask, BoxSpace};
+pub use time_limit::{TimeLimit, TimeLimitInfo};
