@@ -1,0 +1,345 @@
+//! The robot description: TOML settings checked against the MJCF model.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::mjcf::{MjcfSummary, read_mjcf};
+use crate::{FsrLayout, JointId, Joints, RobotError};
+
+/// A joint the learner may move, with the limits of the paper's Table 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlledJoint {
+    /// The joint.
+    pub joint: JointId,
+    /// Lowest angle the base modules may command, radians.
+    pub min: f64,
+    /// Highest angle the base modules may command, radians.
+    pub max: f64,
+}
+
+/// The two chest sonars.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SonarSpec {
+    /// MJCF sites of the left and right transducer (position and beam axis = site x).
+    pub sites: [String; 2],
+    /// Below this distance the sensor gives no distance; it reads this value. Metres.
+    pub min_range_m: f64,
+    /// Farthest echo it reports, metres; farther (or no echo) reads `no_echo_m`.
+    pub max_range_m: f64,
+    /// What the sensor reads when nothing is within range, metres.
+    pub no_echo_m: f64,
+    /// Full opening angle of the sound cone, degrees at the edge, radians here.
+    pub cone: f64,
+    /// Reading resolution, metres (readings are rounded to it).
+    pub resolution_m: f64,
+}
+
+/// The inertial unit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImuSpec {
+    /// MJCF site of the inertial board (its frame is the torso frame).
+    pub site: String,
+    /// Name of the MJCF gyro sensor.
+    pub gyro: String,
+    /// Name of the MJCF accelerometer sensor.
+    pub accelerometer: String,
+}
+
+/// A robot: its MJCF file and everything the MJCF cannot hold.
+#[derive(Debug, Clone)]
+pub struct RobotModel {
+    /// Human name, for example "NAO H25 V5".
+    pub name: String,
+    /// The TOML file this was read from.
+    pub toml_path: PathBuf,
+    /// The MJCF model file (absolute or relative to the working directory).
+    pub mjcf_path: PathBuf,
+    /// The free-floating body whose pose is the robot's pose.
+    pub torso_body: String,
+    /// Joint ranges from the MJCF, radians `[lower, upper]`.
+    pub joint_range: Joints<[f64; 2]>,
+    /// The `StandInit` posture, radians.
+    pub stand_init: Joints<f64>,
+    /// The joints of the paper's Table 1, in its order.
+    pub controlled: Vec<ControlledJoint>,
+    /// FSR layout of the left and the right foot (ankle frame).
+    pub fsr: [FsrLayout; 2],
+    /// MJCF geoms of the left and the right sole.
+    pub sole_geoms: [String; 2],
+    /// MJCF bodies of the left and the right foot (the AnkleRoll link).
+    pub foot_bodies: [String; 2],
+    /// Saturation of one FSR, newtons (data sheet: 25 N).
+    pub fsr_max_n: f64,
+    /// A foot carrying less than this has no ZMP, newtons.
+    pub fsr_min_contact_n: f64,
+    /// The sonars.
+    pub sonar: SonarSpec,
+    /// The inertial unit.
+    pub imu: ImuSpec,
+    /// Ground-truth fall rule: torso origin below this height, metres.
+    pub fall_torso_height_m: f64,
+    /// Ground-truth fall rule: torso tilt (from vertical) above this, radians.
+    pub fall_tilt: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotFile {
+    robot: RobotSection,
+    stand_init_deg: BTreeMap<String, f64>,
+    controlled: Vec<ControlledEntry>,
+    fsr: FsrSection,
+    sonar: SonarSection,
+    imu: ImuSection,
+    ground_truth: GroundTruthSection,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotSection {
+    name: String,
+    mjcf: PathBuf,
+    torso_body: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ControlledEntry {
+    joint: String,
+    min_deg: f64,
+    max_deg: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FsrSection {
+    max_n: f64,
+    min_contact_n: f64,
+    sole_geoms: [String; 2],
+    foot_bodies: [String; 2],
+    left_mm: [[f64; 2]; 4],
+    right_mm: [[f64; 2]; 4],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SonarSection {
+    sites: [String; 2],
+    min_range_m: f64,
+    max_range_m: f64,
+    no_echo_m: f64,
+    cone_deg: f64,
+    resolution_m: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ImuSection {
+    site: String,
+    gyro: String,
+    accelerometer: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GroundTruthSection {
+    fall_torso_height_m: f64,
+    fall_tilt_deg: f64,
+}
+
+impl RobotModel {
+    /// Reads a robot TOML and the MJCF it names (relative to the TOML's folder), and
+    /// checks them against each other: every [`JointId`] must be an MJCF joint, every
+    /// Table 1 limit and `StandInit` value must lie inside the MJCF range, every named
+    /// site must exist.
+    pub fn load(toml_path: impl AsRef<Path>) -> Result<RobotModel, RobotError> {
+        let toml_path = toml_path.as_ref();
+        let text = std::fs::read_to_string(toml_path).map_err(|source| RobotError::Io {
+            path: toml_path.to_owned(),
+            source,
+        })?;
+        let file: RobotFile = toml::from_str(&text).map_err(|e| RobotError::Toml {
+            path: toml_path.to_owned(),
+            message: e.to_string(),
+        })?;
+        let dir = toml_path.parent().unwrap_or(Path::new("."));
+        let mjcf_path = dir.join(&file.robot.mjcf);
+        let mjcf = read_mjcf(&mjcf_path)?;
+        build(file, toml_path, mjcf_path, &mjcf)
+    }
+}
+
+fn deg(x: f64) -> f64 {
+    x.to_radians()
+}
+
+fn build(
+    file: RobotFile,
+    toml_path: &Path,
+    mjcf_path: PathBuf,
+    mjcf: &MjcfSummary,
+) -> Result<RobotModel, RobotError> {
+    let tp = || toml_path.to_owned();
+    let mut joint_range = Joints::splat([0.0, 0.0]);
+    for j in JointId::ALL {
+        let mj = mjcf
+            .joint(j.name())
+            .ok_or_else(|| RobotError::MissingJoint {
+                path: mjcf_path.clone(),
+                joint: j.name().to_owned(),
+            })?;
+        joint_range[j] = mj.range.ok_or_else(|| RobotError::Mjcf {
+            path: mjcf_path.clone(),
+            message: format!("<joint name=\"{}\"> has no range", j.name()),
+        })?;
+    }
+    let check_in_range = |element: String, joint: JointId, value: f64| -> Result<(), RobotError> {
+        let [lo, hi] = joint_range[joint];
+        // 1e-6 rad of slack: the data sheet's degree and radian columns round differently.
+        if value < lo - 1e-6 || value > hi + 1e-6 {
+            return Err(RobotError::OutOfRange {
+                path: toml_path.to_owned(),
+                element,
+                joint: joint.name().to_owned(),
+                value_deg: value.to_degrees(),
+                lower_deg: lo.to_degrees(),
+                upper_deg: hi.to_degrees(),
+            });
+        }
+        Ok(())
+    };
+
+    let mut stand = Joints::splat(f64::NAN);
+    for (name, &value) in &file.stand_init_deg {
+        let j = JointId::from_name(name).ok_or_else(|| RobotError::UnknownJoint {
+            path: tp(),
+            element: "stand_init_deg".to_owned(),
+            name: name.clone(),
+        })?;
+        let rad = if matches!(j, JointId::LHand | JointId::RHand) {
+            value
+        } else {
+            deg(value)
+        };
+        check_in_range(format!("stand_init_deg.{name}"), j, rad)?;
+        stand[j] = rad;
+    }
+    if let Some((j, _)) = stand.iter().find(|(_, v)| v.is_nan()) {
+        return Err(RobotError::Invalid {
+            path: tp(),
+            element: format!("stand_init_deg.{j}"),
+            value: "(missing)".to_owned(),
+            reason: "every joint needs a StandInit value".to_owned(),
+        });
+    }
+
+    let mut controlled = Vec::new();
+    for (i, c) in file.controlled.iter().enumerate() {
+        let j = JointId::from_name(&c.joint).ok_or_else(|| RobotError::UnknownJoint {
+            path: tp(),
+            element: format!("controlled[{i}].joint"),
+            name: c.joint.clone(),
+        })?;
+        if c.min_deg >= c.max_deg {
+            return Err(RobotError::Invalid {
+                path: tp(),
+                element: format!("controlled[{i}].min_deg"),
+                value: c.min_deg.to_string(),
+                reason: format!("must be below max_deg = {}", c.max_deg),
+            });
+        }
+        check_in_range(format!("controlled[{i}].min_deg"), j, deg(c.min_deg))?;
+        check_in_range(format!("controlled[{i}].max_deg"), j, deg(c.max_deg))?;
+        controlled.push(ControlledJoint {
+            joint: j,
+            min: deg(c.min_deg),
+            max: deg(c.max_deg),
+        });
+    }
+
+    let has_site = |s: &str| mjcf.sites.iter().any(|x| x == s);
+    let site_names = file.sonar.sites.iter().chain([&file.imu.site]);
+    for (k, s) in site_names.enumerate() {
+        if !has_site(s) {
+            let element = if k < 2 {
+                format!("sonar.sites[{k}]")
+            } else {
+                "imu.site".to_owned()
+            };
+            return Err(RobotError::Invalid {
+                path: tp(),
+                element,
+                value: s.clone(),
+                reason: format!("no such site in {}", mjcf_path.display()),
+            });
+        }
+    }
+    let positive = |element: &str, v: f64| -> Result<(), RobotError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(RobotError::Invalid {
+                path: toml_path.to_owned(),
+                element: element.to_owned(),
+                value: v.to_string(),
+                reason: "must be a positive number".to_owned(),
+            })
+        }
+    };
+    positive("fsr.max_n", file.fsr.max_n)?;
+    positive("fsr.min_contact_n", file.fsr.min_contact_n)?;
+    positive("sonar.min_range_m", file.sonar.min_range_m)?;
+    positive("sonar.cone_deg", file.sonar.cone_deg)?;
+    positive("sonar.resolution_m", file.sonar.resolution_m)?;
+    positive(
+        "ground_truth.fall_torso_height_m",
+        file.ground_truth.fall_torso_height_m,
+    )?;
+    positive(
+        "ground_truth.fall_tilt_deg",
+        file.ground_truth.fall_tilt_deg,
+    )?;
+    if file.sonar.max_range_m <= file.sonar.min_range_m {
+        return Err(RobotError::Invalid {
+            path: tp(),
+            element: "sonar.max_range_m".to_owned(),
+            value: file.sonar.max_range_m.to_string(),
+            reason: format!("must exceed sonar.min_range_m = {}", file.sonar.min_range_m),
+        });
+    }
+    let layout = |mm: [[f64; 2]; 4]| FsrLayout {
+        positions: mm.map(|p| [p[0] / 1000.0, p[1] / 1000.0]),
+    };
+
+    Ok(RobotModel {
+        name: file.robot.name,
+        toml_path: toml_path.to_owned(),
+        mjcf_path,
+        torso_body: file.robot.torso_body,
+        joint_range,
+        stand_init: stand,
+        controlled,
+        fsr: [layout(file.fsr.left_mm), layout(file.fsr.right_mm)],
+        sole_geoms: file.fsr.sole_geoms,
+        foot_bodies: file.fsr.foot_bodies,
+        fsr_max_n: file.fsr.max_n,
+        fsr_min_contact_n: file.fsr.min_contact_n,
+        sonar: SonarSpec {
+            sites: file.sonar.sites,
+            min_range_m: file.sonar.min_range_m,
+            max_range_m: file.sonar.max_range_m,
+            no_echo_m: file.sonar.no_echo_m,
+            cone: deg(file.sonar.cone_deg),
+            resolution_m: file.sonar.resolution_m,
+        },
+        imu: ImuSpec {
+            site: file.imu.site,
+            gyro: file.imu.gyro,
+            accelerometer: file.imu.accelerometer,
+        },
+        fall_torso_height_m: file.ground_truth.fall_torso_height_m,
+        fall_tilt: deg(file.ground_truth.fall_tilt_deg),
+    })
+}

@@ -1,0 +1,120 @@
+//! Loading the shipped NAO description, and the errors bad files give.
+
+use std::path::{Path, PathBuf};
+
+use gait_robot::{JointId, RobotError, RobotModel};
+
+fn nao_toml() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml")
+}
+
+/// Writes a copy of the NAO files into a fresh folder with `edit` applied to the TOML
+/// and `edit_xml` to the MJCF, and returns the TOML path.
+fn variant(
+    name: &str,
+    edit: impl Fn(String) -> String,
+    edit_xml: impl Fn(String) -> String,
+) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gait-robot-test-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = nao_toml();
+    let toml = std::fs::read_to_string(&src).unwrap();
+    let xml = std::fs::read_to_string(src.with_file_name("nao.xml")).unwrap();
+    std::fs::write(dir.join("nao.toml"), edit(toml)).unwrap();
+    std::fs::write(dir.join("nao.xml"), edit_xml(xml)).unwrap();
+    dir.join("nao.toml")
+}
+
+#[test]
+fn nao_loads_with_table_1_and_stand_init() {
+    let robot = RobotModel::load(nao_toml()).unwrap();
+    assert_eq!(robot.controlled.len(), 10);
+    assert_eq!(robot.controlled[0].joint, JointId::LShoulderPitch);
+    assert!((robot.controlled[3].min.to_degrees() - 45.0).abs() < 1e-9);
+    assert!((robot.stand_init[JointId::LKneePitch].to_degrees() - 50.0).abs() < 1e-9);
+    // Mirror symmetry of StandInit, by NAOqi's sign rule.
+    for j in JointId::ALL {
+        let sign = if j.mirror_flips_sign() { -1.0 } else { 1.0 };
+        assert!(
+            (robot.stand_init[j] - sign * robot.stand_init[j.mirror()]).abs() < 1e-12,
+            "{j}"
+        );
+    }
+    // Data sheet: RKneePitch doc range -5.90 .. 121.47 deg.
+    let [lo, hi] = robot.joint_range[JointId::RKneePitch];
+    assert!((lo.to_degrees() + 5.906).abs() < 0.01 && (hi.to_degrees() - 121.478).abs() < 0.01);
+}
+
+#[test]
+fn missing_joint_names_the_file_and_joint() {
+    let p = variant(
+        "missing",
+        |t| t,
+        |x| x.replace("name=\"LKneePitch\"", "name=\"LKnee\""),
+    );
+    let err = RobotModel::load(&p).unwrap_err();
+    assert!(
+        matches!(&err, RobotError::MissingJoint { joint, .. } if joint == "LKneePitch"),
+        "{err}"
+    );
+    assert!(err.to_string().contains("nao.xml"));
+}
+
+#[test]
+fn limit_outside_the_mjcf_range_is_refused() {
+    let p = variant(
+        "range",
+        |t| t.replacen("max_deg = 65.0", "max_deg = 130.0", 1),
+        |x| x,
+    );
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("controlled[3].max_deg")
+            && err.contains("130.000")
+            && err.contains("LKneePitch"),
+        "{err}"
+    );
+}
+
+#[test]
+fn unknown_field_is_refused_with_its_name() {
+    let p = variant(
+        "field",
+        |t| t.replace("max_n = 25.0", "max_n = 25.0\nmax_newton = 3"),
+        |x| x,
+    );
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("max_newton") && err.contains("nao.toml"),
+        "{err}"
+    );
+}
+
+#[test]
+fn unknown_joint_and_malformed_files_are_refused() {
+    let p = variant(
+        "joint",
+        |t| t.replacen("joint = \"LHipPitch\"", "joint = \"LHip\"", 1),
+        |x| x,
+    );
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("controlled[2].joint") && err.contains("LHip"),
+        "{err}"
+    );
+
+    let p = variant("toml", |t| t.replace("[fsr]", "[fsr"), |x| x);
+    assert!(matches!(RobotModel::load(&p), Err(RobotError::Toml { .. })));
+
+    let p = variant("xml", |t| t, |x| x.replace("</worldbody>", ""));
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("invalid MJCF") && err.contains("nao.xml"),
+        "{err}"
+    );
+
+    let err = RobotModel::load("/nonexistent/robot.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("/nonexistent/robot.toml"), "{err}");
+}

@@ -1,0 +1,38 @@
+//! Physics speed of the full NAO: steps per second at 2 ms, reset time, and one sensor read.
+//!
+//! Run with `cargo bench -p gait-sim --bench physics`.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use gait_robot::RobotModel;
+use gait_sim::{SimConfig, World};
+
+fn world() -> World {
+    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
+    let robot = RobotModel::load(toml).expect("robots/nao/nao.toml loads");
+    World::new(&robot, SimConfig::default()).expect("the NAO world builds")
+}
+
+fn physics(c: &mut Criterion) {
+    let mut w = world();
+    let mut group = c.benchmark_group("physics");
+    // 100 steps of standing per iteration; steps/s = 100 / time.
+    group.throughput(criterion::Throughput::Elements(100));
+    group.bench_function("step_x100_standing", |b| {
+        b.iter(|| {
+            w.reset();
+            w.step_n(100).unwrap();
+        })
+    });
+    group.finish();
+    c.bench_function("reset", |b| b.iter(|| w.reset()));
+    w.reset();
+    w.step_n(10).unwrap();
+    c.bench_function("sense", |b| b.iter(|| black_box(w.sense())));
+    c.bench_function("ground_truth", |b| b.iter(|| black_box(w.ground_truth())));
+}
+
+criterion_group!(benches, physics);
+criterion_main!(benches);

@@ -1,0 +1,278 @@
+//! What the robot senses, and the ground truth kept apart from it.
+
+use gait_robot::{Foot, FsrReading, JointId, Joints, distribute_to_fsr, zmp_from_fsr};
+use rand_distr::{Distribution, Normal};
+use serde::Serialize;
+
+use crate::World;
+
+/// The inertial unit's outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Imu {
+    /// TorsoAngleX: roll of the torso relative to gravity, radians (positive: rolled toward its right).
+    pub angle_x: f64,
+    /// TorsoAngleY: pitch of the torso relative to gravity, radians (positive: pitched forward).
+    pub angle_y: f64,
+    /// Torso yaw about the vertical since the start heading, radians (positive: turned left).
+    pub yaw: f64,
+    /// Angular velocity in the torso frame, rad/s.
+    pub gyro: [f64; 3],
+    /// Specific force in the torso frame, m/s^2 (reads +9.81 on z at rest).
+    pub accelerometer: [f64; 3],
+}
+
+/// Everything the robot's own sensors report at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sensors {
+    /// Joint encoders, radians.
+    pub joints: Joints<f64>,
+    /// The four FSR forces of the left and the right foot, newtons (order f1..f4).
+    pub fsr: [FsrReading; 2],
+    /// ZMP of the left and the right foot by eq. 1-2, metres `[x across (right +), y along (front +)]`
+    /// from the centre of the sensor rectangle; `None` for a foot carrying less than
+    /// the robot's `fsr_min_contact_n`.
+    pub zmp: [Option<[f64; 2]>; 2],
+    /// The inertial unit.
+    pub imu: Imu,
+    /// Left and right sonar distances, metres (`no_echo_m` when nothing is in range).
+    pub sonar: [f64; 2],
+}
+
+impl Sensors {
+    /// Sum of the 8 FSRs, newtons.
+    pub fn fsr_total(&self) -> f64 {
+        self.fsr[0].total() + self.fsr[1].total()
+    }
+}
+
+/// Ground truth, for evaluation and for labelling data. Learners must not read it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct GroundTruth {
+    /// Torso origin in the world, metres.
+    pub torso_pos: [f64; 3],
+    /// Torso orientation, unit quaternion `[w, x, y, z]`.
+    pub torso_quat: [f64; 4],
+    /// Torso linear velocity in the world frame, m/s.
+    pub torso_linvel: [f64; 3],
+    /// Whole-robot centre of mass in the world, metres.
+    pub com: [f64; 3],
+    /// Angle between the torso's z axis and the vertical, radians.
+    pub tilt: f64,
+    /// Torso yaw, radians.
+    pub yaw: f64,
+    /// The engine's centre of pressure of each sole's contacts, in that foot's ankle
+    /// frame `[x forward, y left]`, metres, with its normal force (newtons); `None` without contact.
+    pub foot_cop: [Option<([f64; 2], f64)>; 2],
+    /// Centre of pressure of all floor contacts of the robot in the world `[x, y]`, metres.
+    pub cop: Option<[f64; 2]>,
+    /// Distance from the torso origin to the wall face along x, metres.
+    pub wall_distance_m: f64,
+    /// The fall rule of the robot description holds (torso too low or too tilted).
+    pub fell: bool,
+}
+
+fn mat_t_mul(m: &[f64; 9], v: [f64; 3]) -> [f64; 3] {
+    [
+        m[0] * v[0] + m[3] * v[1] + m[6] * v[2],
+        m[1] * v[0] + m[4] * v[1] + m[7] * v[2],
+        m[2] * v[0] + m[5] * v[1] + m[8] * v[2],
+    ]
+}
+
+/// Roll, pitch, yaw (ZYX Euler) of a rotation matrix in row-major order.
+fn roll_pitch_yaw(m: &[f64; 9]) -> [f64; 3] {
+    let roll = m[7].atan2(m[8]);
+    let pitch = (-m[6]).atan2((m[7] * m[7] + m[8] * m[8]).sqrt());
+    let yaw = m[3].atan2(m[0]);
+    [roll, pitch, yaw]
+}
+
+impl World {
+    /// Normal-force-weighted centre of the contacts of `geom` with anything, world frame.
+    fn contact_cop(&self, geom: usize) -> Option<([f64; 3], f64)> {
+        let mut sum = 0.0;
+        let mut acc = [0.0; 3];
+        for (i, c) in self.data.contact().iter().enumerate() {
+            if c.geom[0] as usize != geom && c.geom[1] as usize != geom {
+                continue;
+            }
+            let f = self.data.contact_force(i)[0]; // normal component, contact frame
+            if f <= 0.0 {
+                continue;
+            }
+            sum += f;
+            for k in 0..3 {
+                acc[k] += f * c.pos[k];
+            }
+        }
+        (sum > 0.0).then(|| (acc.map(|a| a / sum), sum))
+    }
+
+    fn foot_cop_local(&self, foot: usize) -> Option<([f64; 2], f64)> {
+        let (p, f) = self.contact_cop(self.idx.sole_geom[foot])?;
+        let b = self.idx.foot_body[foot];
+        let x = self.data.xpos()[b];
+        let m = self.data.xmat()[b];
+        let local = mat_t_mul(&m, [p[0] - x[0], p[1] - x[1], p[2] - x[2]]);
+        Some(([local[0], local[1]], f))
+    }
+
+    /// Reads every sensor of the robot (with noise, if the config asks for it).
+    pub fn sense(&mut self) -> Sensors {
+        let noise = self.config.noise;
+        let max_n = self.robot.fsr_max_n;
+        let mut fsr = [FsrReading::default(); 2];
+        for foot in 0..2 {
+            if let Some((cop, total)) = self.foot_cop_local(foot) {
+                fsr[foot] = distribute_to_fsr(cop, total, &self.robot.fsr[foot]);
+            }
+            for f in &mut fsr[foot].0 {
+                *f = (*f + gauss(&mut self.noise_rng, noise.fsr_n)).clamp(0.0, max_n);
+            }
+        }
+        let min_n = self.robot.fsr_min_contact_n;
+        let zmp = [0, 1].map(|k| zmp_from_fsr(&fsr[k], &self.robot.fsr[k], min_n));
+
+        let qpos = self.data.qpos();
+        let mut joints = Joints::from_fn(|j| qpos[self.idx.qpos[j]]);
+        if noise.joint_rad > 0.0 {
+            for j in JointId::ALL {
+                joints[j] += gauss(&mut self.noise_rng, noise.joint_rad);
+            }
+        }
+
+        let m = self.data.site_xmat()[self.idx.imu_site];
+        let [roll, pitch, yaw] = roll_pitch_yaw(&m);
+        let sd = self.data.sensordata();
+        let gyro = [
+            sd[self.idx.gyro_adr],
+            sd[self.idx.gyro_adr + 1],
+            sd[self.idx.gyro_adr + 2],
+        ];
+        let accelerometer = [
+            sd[self.idx.accel_adr],
+            sd[self.idx.accel_adr + 1],
+            sd[self.idx.accel_adr + 2],
+        ];
+        let a = noise.imu_angle_rad;
+        let imu = Imu {
+            angle_x: roll + gauss(&mut self.noise_rng, a),
+            angle_y: pitch + gauss(&mut self.noise_rng, a),
+            yaw: yaw + gauss(&mut self.noise_rng, a),
+            gyro,
+            accelerometer,
+        };
+        let sonar = [0, 1].map(|k| self.sonar(k));
+        Sensors {
+            joints,
+            fsr,
+            zmp,
+            imu,
+            sonar,
+        }
+    }
+
+    /// One sonar: the nearest obstacle along a fan of rays inside the sound cone, clipped
+    /// to the sensor's range and rounded to its resolution.
+    fn sonar(&mut self, k: usize) -> f64 {
+        let spec = self.robot.sonar.clone();
+        let site = self.idx.sonar_site[k];
+        let origin = self.data.site_xpos()[site];
+        let m = self.data.site_xmat()[site];
+        let half = spec.cone / 2.0;
+        // Only geom group 0 (obstacles) echoes: not the floor, not the robot.
+        let mut groups = [0u8; 6];
+        groups[0] = 1;
+        let mut nearest = f64::INFINITY;
+        const N: i32 = 12; // rays per half-angle in yaw; 2.5 deg apart for a 60 deg cone
+        for iy in -N..=N {
+            for ip in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+                let yaw = half * iy as f64 / N as f64;
+                let pitch = half * ip;
+                if yaw.hypot(pitch) > half + 1e-9 {
+                    continue;
+                }
+                // Direction in the site frame (x is the beam axis), then in the world.
+                let d = [
+                    yaw.cos() * pitch.cos(),
+                    yaw.sin() * pitch.cos(),
+                    -pitch.sin(),
+                ];
+                let w = [
+                    m[0] * d[0] + m[1] * d[1] + m[2] * d[2],
+                    m[3] * d[0] + m[4] * d[1] + m[5] * d[2],
+                    m[6] * d[0] + m[7] * d[1] + m[8] * d[2],
+                ];
+                let (hit, dist) = self.data.ray(&origin, &w, Some(&groups), true, None, None);
+                if hit.is_some() && dist >= 0.0 {
+                    nearest = nearest.min(dist);
+                }
+            }
+        }
+        if nearest > spec.max_range_m {
+            return spec.no_echo_m;
+        }
+        let noisy = nearest + gauss(&mut self.noise_rng, self.config.noise.sonar_m);
+        let clipped = noisy.clamp(spec.min_range_m, spec.max_range_m);
+        (clipped / spec.resolution_m).round() * spec.resolution_m
+    }
+
+    /// The truth about the robot's state, for evaluation only.
+    pub fn ground_truth(&self) -> GroundTruth {
+        let b = self.idx.torso_body;
+        let fq = self.idx.free_qpos;
+        let q = self.data.qpos();
+        let torso_pos = [q[fq], q[fq + 1], q[fq + 2]];
+        let torso_quat = [q[fq + 3], q[fq + 4], q[fq + 5], q[fq + 6]];
+        let v = self.data.qvel();
+        let fd = self.idx.free_dof;
+        let torso_linvel = [v[fd], v[fd + 1], v[fd + 2]];
+        let m = self.data.xmat()[b];
+        let tilt = m[8].clamp(-1.0, 1.0).acos();
+        let [_, _, yaw] = roll_pitch_yaw(&m);
+        let com = self.data.subtree_com()[b];
+        let foot_cop = [0, 1].map(|k| self.foot_cop_local(k));
+        let mut sum = 0.0;
+        let mut acc = [0.0; 2];
+        for g in self.idx.sole_geom {
+            if let Some((p, f)) = self.contact_cop(g) {
+                sum += f;
+                acc[0] += f * p[0];
+                acc[1] += f * p[1];
+            }
+        }
+        let cop = (sum > 0.0).then(|| [acc[0] / sum, acc[1] / sum]);
+        let wall_face =
+            self.data.mocap_pos()[self.idx.wall_mocap][0] - self.idx.wall_half_thickness;
+        let fell = torso_pos[2] < self.robot.fall_torso_height_m || tilt > self.robot.fall_tilt;
+        GroundTruth {
+            torso_pos,
+            torso_quat,
+            torso_linvel,
+            com,
+            tilt,
+            yaw,
+            foot_cop,
+            cop,
+            wall_distance_m: wall_face - torso_pos[0],
+            fell,
+        }
+    }
+
+    /// World position of the given foot's sole centre and its yaw, for evaluation and plots.
+    pub fn foot_position(&self, foot: Foot) -> [f64; 3] {
+        let k = match foot {
+            Foot::Left => 0,
+            Foot::Right => 1,
+        };
+        self.data.xpos()[self.idx.foot_body[k]]
+    }
+}
+
+fn gauss(rng: &mut rand_chacha::ChaCha8Rng, std: f64) -> f64 {
+    if std > 0.0 {
+        Normal::new(0.0, std).map(|n| n.sample(rng)).unwrap_or(0.0)
+    } else {
+        0.0
+    }
+}

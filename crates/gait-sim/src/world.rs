@@ -1,0 +1,392 @@
+//! The world: one robot, a floor and a wall, stepped by MuJoCo.
+
+use std::sync::Arc;
+
+use gait_robot::{JointId, Joints, RobotModel};
+use mujoco_rs::mujoco_c::{mjtState, mjtWarning};
+use mujoco_rs::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::{SimConfig, SimError};
+
+/// Everything needed to put the world back exactly where it was: the engine's full
+/// integration state (positions, velocities, servo filter states, controls, warm
+/// start, time) and the sensor-noise stream.
+#[derive(Clone, Debug)]
+pub struct Snapshot {
+    state: Box<[f64]>,
+    noise_rng: ChaCha8Rng,
+}
+
+/// Engine indices looked up by name once, when the world is built.
+#[derive(Debug, Clone)]
+pub(crate) struct Indices {
+    pub qpos: Joints<usize>,
+    pub actuator: Joints<Option<usize>>,
+    pub free_qpos: usize,
+    pub free_dof: usize,
+    pub torso_body: usize,
+    pub foot_body: [usize; 2],
+    pub sole_geom: [usize; 2],
+    pub sonar_site: [usize; 2],
+    pub imu_site: usize,
+    pub gyro_adr: usize,
+    pub accel_adr: usize,
+    pub wall_mocap: usize,
+    pub wall_half_thickness: f64,
+}
+
+/// A simulated robot standing on a floor in front of a wall.
+///
+/// Built once (loading and settling take milliseconds), then [`World::reset`] puts it
+/// back in the saved standing state in microseconds.
+pub struct World {
+    pub(crate) data: MjData<Arc<MjModel>>,
+    pub(crate) robot: RobotModel,
+    pub(crate) config: SimConfig,
+    pub(crate) idx: Indices,
+    pub(crate) noise_rng: ChaCha8Rng,
+    standing: Snapshot,
+}
+
+const STATE_SPEC: u32 = mjtState::mjSTATE_INTEGRATION as u32;
+
+fn lookup(
+    model: &MjModel,
+    robot: &RobotModel,
+    kind: &'static str,
+    obj: MjtObjBase,
+    name: &str,
+) -> Result<usize, SimError> {
+    model
+        .name_to_id(obj, name)
+        .ok_or_else(|| SimError::Missing {
+            path: robot.mjcf_path.clone(),
+            kind,
+            name: name.to_owned(),
+        })
+}
+
+fn indices(model: &MjModel, robot: &RobotModel) -> Result<Indices, SimError> {
+    let find = |kind, obj, name: &str| lookup(model, robot, kind, obj, name);
+    let mut qpos = Joints::splat(0);
+    let mut actuator = Joints::splat(None);
+    for j in JointId::ALL {
+        let id = find("joint", MjtObjBase::mjOBJ_JOINT, j.name())?;
+        qpos[j] = model.jnt_qposadr()[id] as usize;
+        // RHipYawPitch has no motor of its own: it follows LHipYawPitch.
+        actuator[j] = model.name_to_id(MjtObjBase::mjOBJ_ACTUATOR, j.name());
+        if actuator[j].is_none() && j != JointId::RHipYawPitch {
+            return Err(SimError::Missing {
+                path: robot.mjcf_path.clone(),
+                kind: "actuator",
+                name: j.name().to_owned(),
+            });
+        }
+    }
+    let torso_body = find("body", MjtObjBase::mjOBJ_BODY, &robot.torso_body)?;
+    let free = (0..model.ffi().njnt as usize)
+        .find(|&i| model.jnt_bodyid()[i] as usize == torso_body)
+        .ok_or_else(|| SimError::Missing {
+            path: robot.mjcf_path.clone(),
+            kind: "joint",
+            name: "free joint of the torso".into(),
+        })?;
+    let wall_body = find("body", MjtObjBase::mjOBJ_BODY, "wall")?;
+    let wall_geom = find("geom", MjtObjBase::mjOBJ_GEOM, "wall")?;
+    let mocap = model.body_mocapid()[wall_body];
+    if mocap < 0 {
+        return Err(SimError::Missing {
+            path: robot.mjcf_path.clone(),
+            kind: "body",
+            name: "wall (as a mocap body)".into(),
+        });
+    }
+    let gyro = find("sensor", MjtObjBase::mjOBJ_SENSOR, &robot.imu.gyro)?;
+    let accel = find("sensor", MjtObjBase::mjOBJ_SENSOR, &robot.imu.accelerometer)?;
+    Ok(Indices {
+        qpos,
+        actuator,
+        free_qpos: model.jnt_qposadr()[free] as usize,
+        free_dof: model.jnt_dofadr()[free] as usize,
+        torso_body,
+        foot_body: [
+            find("body", MjtObjBase::mjOBJ_BODY, &robot.foot_bodies[0])?,
+            find("body", MjtObjBase::mjOBJ_BODY, &robot.foot_bodies[1])?,
+        ],
+        sole_geom: [
+            find("geom", MjtObjBase::mjOBJ_GEOM, &robot.sole_geoms[0])?,
+            find("geom", MjtObjBase::mjOBJ_GEOM, &robot.sole_geoms[1])?,
+        ],
+        sonar_site: [
+            find("site", MjtObjBase::mjOBJ_SITE, &robot.sonar.sites[0])?,
+            find("site", MjtObjBase::mjOBJ_SITE, &robot.sonar.sites[1])?,
+        ],
+        imu_site: find("site", MjtObjBase::mjOBJ_SITE, &robot.imu.site)?,
+        gyro_adr: model.sensor_adr()[gyro] as usize,
+        accel_adr: model.sensor_adr()[accel] as usize,
+        wall_mocap: mocap as usize,
+        wall_half_thickness: model.geom_size()[wall_geom][0],
+    })
+}
+
+impl World {
+    /// Loads the robot's MJCF into the engine, places the robot in `StandInit` with its
+    /// soles on the floor and the wall `config.wall_distance_m` ahead, lets it settle
+    /// for `config.settle_s`, and saves that state as the standing state (time 0).
+    pub fn new(robot: &RobotModel, config: SimConfig) -> Result<World, SimError> {
+        config.validate()?;
+        let mut model = MjModel::from_xml(&robot.mjcf_path).map_err(|e| SimError::Load {
+            path: robot.mjcf_path.clone(),
+            message: e.to_string(),
+        })?;
+        model.opt_mut().timestep = config.timestep_s;
+        let idx = indices(&model, robot)?;
+        let model = Arc::new(model);
+        let data = MjData::new(model.clone());
+        let noise_rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let placeholder = Snapshot {
+            state: Box::new([]),
+            noise_rng: noise_rng.clone(),
+        };
+        let mut world = World {
+            data,
+            robot: robot.clone(),
+            config,
+            idx,
+            noise_rng,
+            standing: placeholder,
+        };
+        world.place_standing()?;
+        world.standing = world.snapshot();
+        Ok(world)
+    }
+
+    fn place_standing(&mut self) -> Result<(), SimError> {
+        let stand = self.robot.stand_init;
+        let idx = self.idx.clone();
+        {
+            let qpos = self.data.qpos_mut();
+            for j in JointId::ALL {
+                qpos[idx.qpos[j]] = stand[j];
+            }
+            // Upright torso, origin above the world origin; height fixed below.
+            qpos[idx.free_qpos..idx.free_qpos + 7]
+                .copy_from_slice(&[0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0]);
+        }
+        self.set_targets_clamped(&stand);
+        // Start the servo filters at the command, so that settling starts at rest.
+        if self.data.model().ffi().na > 0 {
+            let model = self.data.model().clone();
+            let act_adr = model.actuator_actadr().to_vec();
+            let ctrl = self.data.ctrl().to_vec();
+            let act = self.data.act_mut();
+            for (a, &adr) in act_adr.iter().enumerate() {
+                if adr >= 0 {
+                    act[adr as usize] = ctrl[a];
+                }
+            }
+        }
+        self.data.forward();
+        // Lower the robot until its lowest sole corner touches the floor.
+        let lowest = self.lowest_sole_z();
+        self.data.qpos_mut()[idx.free_qpos + 2] -= lowest;
+        self.place_wall(self.config.wall_distance_m);
+        self.data.forward();
+        let settle_steps = (self.config.settle_s / self.config.timestep_s).round() as usize;
+        self.step_n(settle_steps)?;
+        self.data.set_time(0.0);
+        Ok(())
+    }
+
+    fn lowest_sole_z(&self) -> f64 {
+        let mut lowest = f64::INFINITY;
+        for &g in &self.idx.sole_geom {
+            let size = self.data.model().geom_size()[g];
+            let pos = self.data.geom_xpos()[g];
+            let mat = self.data.geom_xmat()[g];
+            for corner in 0..8 {
+                let s = |bit: usize| if corner & bit == 0 { -1.0 } else { 1.0 };
+                let local = [s(1) * size[0], s(2) * size[1], s(4) * size[2]];
+                let z = pos[2] + mat[6] * local[0] + mat[7] * local[1] + mat[8] * local[2];
+                lowest = lowest.min(z);
+            }
+        }
+        lowest
+    }
+
+    /// Moves the wall so that its face is `distance_m` ahead of the world origin (the
+    /// robot's starting torso position), perpendicular to x.
+    pub fn place_wall(&mut self, distance_m: f64) {
+        let half = self.idx.wall_half_thickness;
+        let m = self.idx.wall_mocap;
+        self.data.mocap_pos_mut()[m] = [distance_m + half, 0.0, 0.3];
+    }
+
+    /// The robot description this world was built from.
+    pub fn robot(&self) -> &RobotModel {
+        &self.robot
+    }
+
+    /// The settings this world was built with.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Simulated time since the last reset, seconds.
+    pub fn time(&self) -> f64 {
+        self.data.time()
+    }
+
+    /// Puts the world back into the saved standing state (exact, microseconds).
+    pub fn reset(&mut self) {
+        let standing = self.standing.clone();
+        self.restore(&standing);
+    }
+
+    /// Puts the world back into the standing state and reseeds the sensor noise.
+    pub fn reset_with_seed(&mut self, seed: u64) {
+        self.reset();
+        self.noise_rng = ChaCha8Rng::seed_from_u64(seed);
+    }
+
+    /// Saves the whole state.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            state: self.data.state(STATE_SPEC),
+            noise_rng: self.noise_rng.clone(),
+        }
+    }
+
+    /// Restores a state saved by [`World::snapshot`] of this world.
+    pub fn restore(&mut self, snapshot: &Snapshot) {
+        self.data
+            .set_state(&snapshot.state, STATE_SPEC)
+            .expect("a snapshot of this world has the right size");
+        self.noise_rng = snapshot.noise_rng.clone();
+        // Recompute positions, contacts and sensors for the restored state.
+        self.data.forward();
+    }
+
+    /// Sets the servo target of every joint, clamping each to its range.
+    /// `RHipYawPitch` is ignored: its motor is `LHipYawPitch`'s (NAOqi gives the left
+    /// priority too).
+    pub fn set_targets_clamped(&mut self, targets: &Joints<f64>) {
+        let range = self.robot.joint_range;
+        let actuator = self.idx.actuator;
+        let ctrl = self.data.ctrl_mut();
+        for j in JointId::ALL {
+            if let Some(a) = actuator[j] {
+                let [lo, hi] = range[j];
+                ctrl[a] = targets[j].clamp(lo, hi);
+            }
+        }
+    }
+
+    /// Sets one servo target, refusing a value outside the joint's range.
+    pub fn set_target(&mut self, joint: JointId, angle: f64) -> Result<(), SimError> {
+        let [lo, hi] = self.robot.joint_range[joint];
+        if !(lo..=hi).contains(&angle) {
+            return Err(SimError::TargetOutOfRange {
+                joint: joint.name(),
+                value_deg: angle.to_degrees(),
+                lower_deg: lo.to_degrees(),
+                upper_deg: hi.to_degrees(),
+            });
+        }
+        let joint = if joint == JointId::RHipYawPitch {
+            JointId::LHipYawPitch
+        } else {
+            joint
+        };
+        if let Some(a) = self.idx.actuator[joint] {
+            self.data.ctrl_mut()[a] = angle;
+        }
+        Ok(())
+    }
+
+    /// The current servo targets (radians); `RHipYawPitch` reports `LHipYawPitch`'s.
+    pub fn targets(&self) -> Joints<f64> {
+        let ctrl = self.data.ctrl();
+        let actuator = self.idx.actuator;
+        Joints::from_fn(|j| {
+            let j = if j == JointId::RHipYawPitch {
+                JointId::LHipYawPitch
+            } else {
+                j
+            };
+            ctrl[actuator[j].expect("every joint but RHipYawPitch has a motor")]
+        })
+    }
+
+    /// Applies a force (newtons, world frame) at the torso's centre of mass until the
+    /// next call; `[0, 0, 0]` removes it. For pushes in tests and fall data.
+    pub fn push_torso(&mut self, force: [f64; 3]) {
+        let b = self.idx.torso_body;
+        self.data.xfrc_applied_mut()[b] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
+    }
+
+    /// Advances one physics step.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        self.data.step();
+        self.check_finite()
+    }
+
+    /// Advances `n` physics steps.
+    pub fn step_n(&mut self, n: usize) -> Result<(), SimError> {
+        for _ in 0..n {
+            self.data.step();
+        }
+        self.check_finite()
+    }
+
+    /// Advances by `seconds` of simulated time (rounded to whole steps).
+    pub fn run_for(&mut self, seconds: f64) -> Result<(), SimError> {
+        let n = (seconds / self.config.timestep_s).round() as usize;
+        self.step_n(n)
+    }
+
+    fn check_finite(&self) -> Result<(), SimError> {
+        let warn = self.data.warning();
+        for (w, what) in [
+            (
+                mjtWarning::mjWARN_BADQACC,
+                "bad accelerations (the engine reset its state)",
+            ),
+            (mjtWarning::mjWARN_BADQPOS, "bad positions"),
+            (mjtWarning::mjWARN_BADQVEL, "bad velocities"),
+        ] {
+            if warn[w as usize].number > 0 {
+                return Err(SimError::Diverged {
+                    time_s: self.data.time(),
+                    reason: what.to_owned(),
+                });
+            }
+        }
+        let q = self.data.qpos();
+        if q.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::Diverged {
+                time_s: self.data.time(),
+                reason: "non-finite joint position".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Total mass of the robot (the wall is a static body), kilograms.
+    pub fn robot_mass_kg(&self) -> f64 {
+        self.data.model().body_subtreemass()[self.idx.torso_body]
+    }
+
+    /// The physics engine's version string, for run records.
+    pub fn engine_version() -> String {
+        let v = mujoco_rs::mujoco_c::mjVERSION_HEADER;
+        format!(
+            "MuJoCo {}.{}.{}",
+            v / 1_000_000,
+            (v / 1000) % 1000,
+            v % 1000
+        )
+    }
+}
