@@ -1,0 +1,2 @@
+//! Placeholder until the DQN benchmarks are written.
+fn main() {}

@@ -1,0 +1,2 @@
+//! Placeholder until the CartPole benchmark program is written.
+fn main() {}

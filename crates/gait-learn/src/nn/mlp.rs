@@ -1,0 +1,178 @@
+//! The hand-written MLP: forward and backward passes on `matrixmultiply`.
+//!
+//! Why by hand: measured on the project's 2-core dev machine, one core, one
+//! DQN step (forward on 30 next states, forward and backward on 30 states, one
+//! Adam step) on the 4-165-120-20 net takes about 860 us in PyTorch and 840 us
+//! in candle, but 105-110 us as a plain f32 MLP on a GEMM crate with a fast
+//! tanh; single-state action selection takes 31 us in PyTorch and 3 us here.
+//! At these sizes framework overhead, not arithmetic, dominates.
+
+use rand::Rng;
+
+use super::gemm::{Mat, gemm};
+use super::{Init, MlpConfig, Network};
+use crate::NnError;
+
+/// A dense MLP with all parameters in one flat vector.
+///
+/// Layout of the parameters, layer after layer: the weight `in x out`
+/// (row-major), then the bias `out`. One flat vector makes the optimiser,
+/// gradient clipping, target-network copies and checkpoints one loop each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mlp {
+    config: MlpConfig,
+    params: Vec<f32>,
+    /// `(weight offset, bias offset, fan_in, fan_out)` per layer.
+    layout: Vec<(usize, usize, usize, usize)>,
+}
+
+/// The activations of a forward pass, kept for the backward pass; reuse one
+/// tape across calls so that the hot loop allocates nothing.
+#[derive(Debug, Clone, Default)]
+pub struct Tape {
+    batch: usize,
+    outputs: Vec<Vec<f32>>,
+    delta: Vec<f32>,
+    delta_prev: Vec<f32>,
+}
+
+impl Tape {
+    /// An empty tape.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+impl Mlp {
+    /// A freshly initialised MLP (biases 0, weights after `config.init`).
+    pub fn new(config: MlpConfig, rng: &mut impl Rng) -> Result<Self, NnError> {
+        let mut mlp = Self::zeros(config)?;
+        for &(w, _, fan_in, fan_out) in &mlp.layout.clone() {
+            let bound = match mlp.config.init {
+                Init::GlorotUniform => (6.0 / (fan_in + fan_out) as f32).sqrt(),
+                Init::TorchDefault => 1.0 / (fan_in as f32).sqrt(),
+            };
+            for p in &mut mlp.params[w..w + fan_in * fan_out] {
+                *p = rng.random_range(-bound..bound);
+            }
+        }
+        Ok(mlp)
+    }
+
+    /// An MLP from a configuration and its flat parameters.
+    pub fn from_params(config: MlpConfig, params: Vec<f32>) -> Result<Self, NnError> {
+        let mut mlp = Self::zeros(config)?;
+        if params.len() != mlp.params.len() {
+            return Err(NnError::ParamCount { expected: mlp.params.len(), found: params.len() });
+        }
+        mlp.params = params;
+        Ok(mlp)
+    }
+
+    fn zeros(config: MlpConfig) -> Result<Self, NnError> {
+        config.validate()?;
+        let mut layout = Vec::new();
+        let mut offset = 0;
+        for (fan_in, fan_out) in config.shapes() {
+            layout.push((offset, offset + fan_in * fan_out, fan_in, fan_out));
+            offset += fan_in * fan_out + fan_out;
+        }
+        Ok(Self { params: vec![0.0; offset], config, layout })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MlpConfig {
+        &self.config
+    }
+
+    /// The weight (`in x out`, row-major) and bias of layer `l`.
+    pub fn layer(&self, l: usize) -> (&[f32], &[f32]) {
+        let (w, b, i, o) = self.layout[l];
+        (&self.params[w..w + i * o], &self.params[b..b + o])
+    }
+
+    /// The output of a single input (allocates; see [`Network::forward`] for
+    /// the allocation-free batched form).
+    pub fn predict(&self, input: &[f32]) -> Vec<f32> {
+        let mut tape = Tape::new();
+        self.forward(input, 1, &mut tape).to_vec()
+    }
+}
+
+/// `y = x · w + b` for a batch; batch 1 uses a row-by-row loop because GEMM
+/// packing costs more than the product for a single row.
+fn dense(x: &[f32], batch: usize, w: &[f32], b: &[f32], fan_in: usize, y: &mut [f32]) {
+    let fan_out = b.len();
+    for row in y.chunks_exact_mut(fan_out) {
+        row.copy_from_slice(b);
+    }
+    if batch == 1 {
+        for (xi, wi) in x.iter().zip(w.chunks_exact(fan_out)) {
+            y.iter_mut().zip(wi).for_each(|(yj, wij)| *yj += xi * wij);
+        }
+    } else {
+        gemm(Mat::new(x, batch, fan_in), Mat::new(w, fan_in, fan_out), 1.0, y);
+    }
+}
+
+impl Network for Mlp {
+    fn n_inputs(&self) -> usize {
+        self.config.inputs
+    }
+
+    fn n_outputs(&self) -> usize {
+        self.config.outputs()
+    }
+
+    fn params(&self) -> &[f32] {
+        &self.params
+    }
+
+    fn params_mut(&mut self) -> &mut [f32] {
+        &mut self.params
+    }
+
+    fn forward<'t>(&self, input: &[f32], batch: usize, tape: &'t mut Tape) -> &'t [f32] {
+        assert_eq!(input.len(), batch * self.config.inputs, "input is not batch x inputs");
+        tape.batch = batch;
+        tape.outputs.resize_with(self.layout.len(), Vec::new);
+        for (l, &(w, b, fan_in, fan_out)) in self.layout.iter().enumerate() {
+            let (before, rest) = tape.outputs.split_at_mut(l);
+            let x = if l == 0 { input } else { &before[l - 1] };
+            let y = &mut rest[0];
+            y.resize(batch * fan_out, 0.0);
+            let params = &self.params;
+            dense(x, batch, &params[w..b], &params[b..b + fan_out], fan_in, y);
+            self.config.layers[l].activation.apply(y);
+        }
+        tape.outputs.last().map(Vec::as_slice).unwrap_or(&[])
+    }
+
+    fn backward(&self, input: &[f32], tape: &mut Tape, d_output: &[f32], grads: &mut [f32]) {
+        let batch = tape.batch;
+        assert_eq!(grads.len(), self.params.len(), "grads is not n_params long");
+        assert_eq!(d_output.len(), batch * self.config.outputs(), "d_output's length");
+        tape.delta.clear();
+        tape.delta.extend_from_slice(d_output);
+        for (l, &(w, b, fan_in, fan_out)) in self.layout.iter().enumerate().rev() {
+            // delta = dL/dy ⊙ f'(y): the gradient at the pre-activation.
+            self.config.layers[l].activation.backprop(&tape.outputs[l], &mut tape.delta);
+            let x = if l == 0 { input } else { &tape.outputs[l - 1] };
+            let delta = Mat::new(&tape.delta, batch, fan_out);
+            // dW = x^T · delta, db = column sums of delta.
+            gemm(Mat::new(x, batch, fan_in).t(), delta, 0.0, &mut grads[w..b]);
+            let db = &mut grads[b..b + fan_out];
+            db.fill(0.0);
+            for row in tape.delta.chunks_exact(fan_out) {
+                db.iter_mut().zip(row).for_each(|(g, d)| *g += d);
+            }
+            if l > 0 {
+                // dL/dx = delta · W^T, the next layer down's dL/dy.
+                tape.delta_prev.resize(batch * fan_in, 0.0);
+                let weight = Mat::new(&self.params[w..b], fan_in, fan_out).t();
+                gemm(delta, weight, 0.0, &mut tape.delta_prev);
+                std::mem::swap(&mut tape.delta, &mut tape.delta_prev);
+            }
+        }
+    }
+}
