@@ -32,7 +32,7 @@
   <default>
     <joint type="hinge" damping="0.3" armature="0.03" frictionloss="0.02"/>
     <geom group="1" contype="2" conaffinity="1" condim="3" friction="0.9 0.005 0.0001" rgba="0.85 0.85 0.9 1"/>
-    <position kp="40" kv="1.5" timeconst="0.045" inheritrange="1"/>
+    <position kp="60" kv="2.0" timeconst="0.035" inheritrange="1"/>
     <default class="sole">
       <geom type="box" contype="4" conaffinity="5" condim="3" friction="1.0 0.005 0.0001" rgba="0.3 0.3 0.35 1"/>
     </default>
@@ -40,11 +40,12 @@
       <site type="sphere" size="0.004" rgba="1 0.2 0.2 1"/>
     </default>
     <default class="arm">
-      <position kp="15" kv="0.3"/>
+      <joint armature="0.005" damping="0.2"/>
+      <position kp="20" kv="0.45"/>
     </default>
     <default class="hand">
       <joint damping="0.01" armature="0.001" frictionloss="0"/>
-      <position kp="0.5" kv="0.01" timeconst="0.045"/>
+      <position kp="2" kv="0.06"/>
     </default>
   </default>
 
@@ -65,30 +66,30 @@
       <site name="SonarRight" pos="0.0537 -0.0341 0.0698" euler="0 0 -0.3927" size="0.005"/>
 
       <body name="Neck" pos="0 0 0.1265">
-        <joint name="HeadYaw" axis="0 0 1" range="-2.0857 2.0857"/>
+        <joint name="HeadYaw" class="arm" axis="0 0 1" range="-2.0857 2.0857"/>
         <inertial pos="-0.00001 0 -0.02742" mass="0.07842" fullinertia="1.6032e-05 1.7039e-05 5.5337e-06 1.5700e-09 3.1628e-09 -5.2950e-08"/>
         <body name="Head">
-          <joint name="HeadPitch" axis="0 1 0" range="-0.6720 0.5149"/>
+          <joint name="HeadPitch" class="arm" axis="0 1 0" range="-0.6720 0.5149"/>
           <inertial pos="-0.00112 0 0.05258" mass="0.60533" fullinertia="9.5777e-04 8.1684e-04 9.8498e-04 8.7881e-06 5.3370e-06 -2.9958e-05"/>
           <geom name="head" type="sphere" pos="0 0 0.055" size="0.065"/>
         </body>
       </body>
 
       <body name="LShoulder" pos="0 0.098 0.1">
-        <joint name="LShoulderPitch" axis="0 1 0" range="-2.0857 2.0857"/>
+        <joint name="LShoulderPitch" class="arm" axis="0 1 0" range="-2.0857 2.0857"/>
         <inertial pos="-0.00165 -0.02663 0.00014" mass="0.09304" fullinertia="1.8302e-05 1.3901e-05 2.0186e-05 2.0601e-06 1.8878e-09 -3.6659e-07"/>
         <body name="LBicep">
-          <joint name="LShoulderRoll" axis="0 0 1" range="-0.3142 1.3265"/>
+          <joint name="LShoulderRoll" class="arm" axis="0 0 1" range="-0.3142 1.3265"/>
           <inertial pos="0.02455 0.00563 0.0033" mass="0.15777" fullinertia="8.7181e-05 2.7471e-04 2.4181e-04 -2.5338e-05 -1.4213e-05 4.7144e-07"/>
           <geom name="LBicep" type="capsule" fromto="0.01 0.005 0 0.095 0.015 0" size="0.025"/>
           <body name="LElbow" pos="0.105 0.015 0">
-            <joint name="LElbowYaw" axis="1 0 0" range="-2.0857 2.0857"/>
+            <joint name="LElbowYaw" class="arm" axis="1 0 0" range="-2.0857 2.0857"/>
             <inertial pos="-0.02744 0 -0.00014" mass="0.06483" fullinertia="5.5959e-06 2.6618e-05 2.7629e-05 4.2100e-09 2.9224e-07 -1.8400e-09"/>
             <body name="LForeArm">
-              <joint name="LElbowRoll" axis="0 0 1" range="-1.5446 -0.0349"/>
+              <joint name="LElbowRoll" class="arm" axis="0 0 1" range="-1.5446 -0.0349"/>
               <inertial pos="0.02556 0.00281 0.00076" mass="0.07761" fullinertia="2.4675e-05 3.8384e-05 3.5971e-05 3.2315e-06 1.5822e-06 1.3919e-07"/>
               <body name="l_wrist" pos="0.05595 0 0">
-                <joint name="LWristYaw" axis="1 0 0" range="-1.8238 1.8238"/>
+                <joint name="LWristYaw" class="arm" axis="1 0 0" range="-1.8238 1.8238"/>
                 <inertial pos="0.03434 -0.00088 0.00308" mass="0.18533" fullinertia="6.8648e-05 1.3576e-04 1.3323e-04 1.1546e-07 -2.8725e-06 2.6754e-06"/>
                 <geom name="LForeArm" type="capsule" fromto="-0.045 0 0 0.07 0 -0.005" size="0.025"/>
                 <!-- The hand's mass is in l_wrist (data sheet 1.2); this body only carries the gripper joint. -->
@@ -103,20 +104,20 @@
       </body>
 
       <body name="RShoulder" pos="0 -0.098 0.1">
-        <joint name="RShoulderPitch" axis="0 1 0" range="-2.0857 2.0857"/>
+        <joint name="RShoulderPitch" class="arm" axis="0 1 0" range="-2.0857 2.0857"/>
         <inertial pos="-0.00165 0.02663 0.00014" mass="0.09304" fullinertia="1.8302e-05 1.3901e-05 2.0186e-05 -2.0601e-06 1.8878e-09 3.6659e-07"/>
         <body name="RBicep">
-          <joint name="RShoulderRoll" axis="0 0 1" range="-1.3265 0.3142"/>
+          <joint name="RShoulderRoll" class="arm" axis="0 0 1" range="-1.3265 0.3142"/>
           <inertial pos="0.02455 -0.00563 0.0033" mass="0.15777" fullinertia="1.0340e-04 2.7077e-04 2.5453e-04 5.4885e-05 -1.3264e-05 9.1671e-06"/>
           <geom name="RBicep" type="capsule" fromto="0.01 -0.005 0 0.095 -0.015 0" size="0.025"/>
           <body name="RElbow" pos="0.105 -0.015 0">
-            <joint name="RElbowYaw" axis="1 0 0" range="-2.0857 2.0857"/>
+            <joint name="RElbowYaw" class="arm" axis="1 0 0" range="-2.0857 2.0857"/>
             <inertial pos="-0.02744 0 -0.00014" mass="0.06483" fullinertia="5.5959e-06 2.6618e-05 2.7629e-05 4.2100e-09 2.9224e-07 -1.8400e-09"/>
             <body name="RForeArm">
-              <joint name="RElbowRoll" axis="0 0 1" range="0.0349 1.5446"/>
+              <joint name="RElbowRoll" class="arm" axis="0 0 1" range="0.0349 1.5446"/>
               <inertial pos="0.02556 -0.00281 0.00076" mass="0.07761" fullinertia="2.4733e-05 3.8472e-05 3.5932e-05 -3.2418e-06 9.0645e-07 -1.3880e-07"/>
               <body name="r_wrist" pos="0.05595 0 0">
-                <joint name="RWristYaw" axis="1 0 0" range="-1.8238 1.8238"/>
+                <joint name="RWristYaw" class="arm" axis="1 0 0" range="-1.8238 1.8238"/>
                 <inertial pos="0.03434 0.00088 0.00308" mass="0.18533" fullinertia="6.8648e-05 1.3576e-04 1.3323e-04 1.1317e-05 -2.8725e-06 3.6800e-06"/>
                 <geom name="RForeArm" type="capsule" fromto="-0.045 0 0 0.07 0 -0.005" size="0.025"/>
                 <body name="r_gripper" pos="0.05775 0 -0.01231">
@@ -200,6 +201,8 @@
   <equality>
     <!-- One motor drives both HipYawPitch joints (data sheet 1.2). -->
     <joint name="HipYawPitchCoupling" joint1="RHipYawPitch" joint2="LHipYawPitch" polycoef="0 1 0 0 0" solref="0.005 1"/>
+    <!-- Holds the torso in the air ("on a stand") when activated; off in normal use. -->
+    <weld name="stand" body1="torso" relpose="0 0 -0.6 1 0 0 0" active="false"/>
   </equality>
 
   <actuator>

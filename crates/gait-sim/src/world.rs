@@ -327,6 +327,20 @@ impl World {
         self.data.xfrc_applied_mut()[b] = [force[0], force[1], force[2], 0.0, 0.0, 0.0];
     }
 
+    /// Holds the torso 0.6 m above the floor, upright ("on a stand"), or lets it go.
+    /// With the feet in the air each servo can be measured alone; off by default.
+    pub fn set_on_stand(&mut self, on: bool) -> Result<(), SimError> {
+        let id = lookup(
+            self.data.model(),
+            &self.robot,
+            "equality",
+            MjtObjBase::mjOBJ_EQUALITY,
+            "stand",
+        )?;
+        self.data.eq_active_mut()[id] = on;
+        Ok(())
+    }
+
     /// Advances one physics step.
     pub fn step(&mut self) -> Result<(), SimError> {
         self.data.step();

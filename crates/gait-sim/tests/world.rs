@@ -1,0 +1,260 @@
+//! Sonars, falls, determinism, snapshots, servo response and bad settings.
+
+mod common;
+
+use common::{nao, ramp_to, stand_with, world};
+use gait_robot::JointId;
+use gait_sim::{SensorNoise, SimConfig, SimError, World};
+
+#[test]
+fn sonar_reads_a_wall_at_half_a_metre() {
+    let mut w = world();
+    // Place the wall so that its face is 0.50 m ahead of the sonar transducers.
+    let sonar_x = 0.0537 + w.ground_truth().torso_pos[0];
+    w.place_wall(sonar_x + 0.50);
+    w.run_for(0.01).unwrap();
+    let s = w.sense();
+    for (k, d) in s.sonar.iter().enumerate() {
+        assert!((d - 0.50).abs() <= 0.01, "sonar {k} reads {d} m");
+    }
+    // Out of range (farther than 0.80 m) reads the documented no-echo value.
+    w.place_wall(2.0);
+    w.run_for(0.01).unwrap();
+    let no_echo = w.robot().sonar.no_echo_m;
+    assert_eq!(w.sense().sonar, [no_echo, no_echo]);
+    // Closer than the minimum range reads the minimum range.
+    w.place_wall(sonar_x + 0.1);
+    w.run_for(0.01).unwrap();
+    let min = w.robot().sonar.min_range_m;
+    assert_eq!(w.sense().sonar, [min, min]);
+}
+
+#[test]
+fn a_strong_push_ends_in_a_fall_the_ground_truth_reports() {
+    let mut w = world();
+    w.run_for(0.5).unwrap();
+    assert!(!w.ground_truth().fell);
+    w.push_torso([40.0, 0.0, 0.0]);
+    w.run_for(0.3).unwrap();
+    w.push_torso([0.0, 0.0, 0.0]);
+    w.run_for(2.5).unwrap();
+    let t = w.ground_truth();
+    assert!(
+        t.fell,
+        "torso at {:?}, tilt {:.1} deg",
+        t.torso_pos,
+        t.tilt.to_degrees()
+    );
+    // Forward push, forward fall.
+    assert!(t.torso_pos[0] > 0.1);
+}
+
+#[test]
+fn a_small_push_does_not_topple_it() {
+    let mut w = world();
+    w.run_for(0.5).unwrap();
+    w.push_torso([3.0, 0.0, 0.0]);
+    w.run_for(0.1).unwrap();
+    w.push_torso([0.0, 0.0, 0.0]);
+    w.run_for(2.0).unwrap();
+    assert!(!w.ground_truth().fell);
+}
+
+/// A fixed command sequence; returns every sensor value as bits.
+fn trace(w: &mut World) -> Vec<u64> {
+    let mut out = Vec::new();
+    for k in 0..20 {
+        let d = if k % 2 == 0 { -3.0 } else { 2.0 };
+        let goal = stand_with(w, &[(JointId::LAnklePitch, d), (JointId::RKneePitch, d)]);
+        w.set_targets_clamped(&goal);
+        w.run_for(0.05).unwrap();
+        let s = w.sense();
+        out.extend(s.joints.0.iter().map(|v| v.to_bits()));
+        out.extend(s.fsr.iter().flat_map(|f| f.0).map(f64::to_bits));
+        out.extend(s.sonar.iter().map(|v| v.to_bits()));
+        out.extend([s.imu.angle_x, s.imu.angle_y, s.imu.yaw].map(f64::to_bits));
+    }
+    out
+}
+
+#[test]
+fn same_seed_same_commands_bit_identical_traces() {
+    let noise = SensorNoise {
+        joint_rad: 0.002,
+        fsr_n: 0.2,
+        imu_angle_rad: 0.003,
+        sonar_m: 0.005,
+    };
+    let config = SimConfig {
+        noise,
+        seed: 7,
+        ..SimConfig::default()
+    };
+    let robot = nao();
+    let a = trace(&mut World::new(&robot, config.clone()).unwrap());
+    let b = trace(&mut World::new(&robot, config.clone()).unwrap());
+    assert_eq!(a, b);
+    let c = trace(&mut World::new(&robot, SimConfig { seed: 8, ..config }).unwrap());
+    assert_ne!(a, c, "another noise seed must give another trace");
+}
+
+#[test]
+fn snapshot_restore_and_reset_round_trip_exactly() {
+    let noise = SensorNoise {
+        fsr_n: 0.1,
+        ..SensorNoise::default()
+    };
+    let mut w = World::new(
+        &nao(),
+        SimConfig {
+            noise,
+            ..SimConfig::default()
+        },
+    )
+    .unwrap();
+    w.run_for(0.3).unwrap();
+    let snap = w.snapshot();
+    let first = trace(&mut w);
+    w.restore(&snap);
+    let second = trace(&mut w);
+    assert_eq!(first, second);
+
+    w.reset();
+    assert_eq!(w.time(), 0.0);
+    let after_reset = trace(&mut w);
+    w.reset();
+    assert_eq!(trace(&mut w), after_reset);
+}
+
+/// Time for `joint` to cover 63 % of a step of `step_deg` from the current target.
+fn rise_time(w: &mut World, joint: JointId, step_deg: f64) -> f64 {
+    let q0 = w.sense().joints[joint];
+    let goal = w.targets()[joint] + step_deg.to_radians();
+    w.set_target(joint, goal).unwrap();
+    let target = q0 + 0.63 * (goal - q0);
+    let t0 = w.time();
+    for _ in 0..500 {
+        w.step().unwrap();
+        let q = w.sense().joints[joint];
+        if (q - target) * step_deg.signum() >= 0.0 {
+            return w.time() - t0;
+        }
+    }
+    panic!("{joint} never reached 63 % of a {step_deg} deg step");
+}
+
+#[test]
+fn servo_step_reaches_63_percent_in_about_80_ms() {
+    // On the stand (feet in the air) so that each servo moves its own link, not the
+    // closed chain of a standing robot.
+    let mut w = world();
+    for (joint, step) in [
+        (JointId::HeadYaw, 20.0),
+        (JointId::LShoulderPitch, 10.0),
+        (JointId::RElbowRoll, 10.0),
+        (JointId::LHipYawPitch, -5.0),
+        (JointId::LHipRoll, 5.0),
+        (JointId::RHipPitch, -5.0),
+        (JointId::LKneePitch, 5.0),
+        (JointId::RAnklePitch, -3.0),
+        (JointId::LAnkleRoll, 3.0),
+        (JointId::LHand, 20.0),
+    ] {
+        w.reset();
+        w.set_on_stand(true).unwrap();
+        w.run_for(1.0).unwrap();
+        let t = rise_time(&mut w, joint, step);
+        assert!((0.06..=0.10).contains(&t), "{joint}: 63 % after {:.3} s", t);
+    }
+}
+
+#[test]
+fn hip_yaw_pitch_joints_move_together() {
+    let mut w = world();
+    let goal = stand_with(&w, &[(JointId::LHipYawPitch, -10.0)]);
+    ramp_to(&mut w, &goal, 0.3);
+    w.run_for(0.5).unwrap();
+    let q = w.sense().joints;
+    assert!((q[JointId::LHipYawPitch] - q[JointId::RHipYawPitch]).abs() < 0.2f64.to_radians());
+    assert!(q[JointId::LHipYawPitch].to_degrees() < -8.0);
+}
+
+#[test]
+fn checked_target_refuses_values_outside_the_range() {
+    let mut w = world();
+    let err = w.set_target(JointId::LKneePitch, 3.0).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            SimError::TargetOutOfRange {
+                joint: "LKneePitch",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("171.887"), "{err}");
+}
+
+#[test]
+fn impossible_settings_are_refused_by_name() {
+    let robot = nao();
+    for (config, field) in [
+        (
+            SimConfig {
+                timestep_s: 0.0,
+                ..SimConfig::default()
+            },
+            "timestep_s",
+        ),
+        (
+            SimConfig {
+                wall_distance_m: f64::NAN,
+                ..SimConfig::default()
+            },
+            "wall_distance_m",
+        ),
+        (
+            SimConfig {
+                noise: SensorNoise {
+                    fsr_n: -1.0,
+                    ..SensorNoise::default()
+                },
+                ..SimConfig::default()
+            },
+            "noise.fsr_n",
+        ),
+    ] {
+        let err = World::new(&robot, config).err().expect("refused");
+        assert!(err.to_string().contains(field), "{err}");
+    }
+    let err = SimConfig::default()
+        .steps_per(0.101, "action_time_s")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("action_time_s") && err.contains("0.101") && err.contains("0.002"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_model_the_engine_refuses_is_an_error_naming_the_file() {
+    let dir = std::env::temp_dir().join(format!("gait-sim-badmodel-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = common::nao_toml();
+    std::fs::copy(&src, dir.join("nao.toml")).unwrap();
+    let xml = std::fs::read_to_string(src.with_file_name("nao.xml")).unwrap();
+    // Well-formed XML that MuJoCo rejects: a negative mass.
+    std::fs::write(
+        dir.join("nao.xml"),
+        xml.replacen("mass=\"1.04956\"", "mass=\"-1\"", 1),
+    )
+    .unwrap();
+    let robot = gait_robot::RobotModel::load(dir.join("nao.toml")).unwrap();
+    let err = World::new(&robot, SimConfig::default())
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(err.contains("nao.xml"), "{err}");
+}
