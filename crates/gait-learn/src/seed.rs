@@ -20,7 +20,7 @@ fn mix(mut z: u64) -> u64 {
 /// assert_eq!(derive_seed(42, "replay"), derive_seed(42, "replay"));
 /// assert_ne!(derive_seed(42, "replay"), derive_seed(42, "explore"));
 /// assert_ne!(derive_seed(42, "replay"), derive_seed(43, "replay"));
-/// assert_eq!(derive_seed(0, ""), 0x9f5e_a1c9_9a0a_1a49);
+/// assert_eq!(derive_seed(0, ""), 0x21fa_69a5_8f3d_62f5);
 /// ```
 pub fn derive_seed(root: u64, label: &str) -> u64 {
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;

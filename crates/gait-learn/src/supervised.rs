@@ -39,7 +39,12 @@ pub struct FitConfig {
 /// let l = loss_and_grad(SupervisedLoss::Mse, &[1.0, 3.0], &[0.0, 3.0], &mut grad);
 /// assert_eq!((l, grad), (0.5, vec![1.0, 0.0]));
 /// ```
-pub fn loss_and_grad(loss: SupervisedLoss, outputs: &[f32], targets: &[f32], grad: &mut [f32]) -> f32 {
+pub fn loss_and_grad(
+    loss: SupervisedLoss,
+    outputs: &[f32],
+    targets: &[f32],
+    grad: &mut [f32],
+) -> f32 {
     let n = outputs.len() as f32;
     let mut total = 0.0;
     for ((g, &y), &t) in grad.iter_mut().zip(outputs).zip(targets) {
@@ -64,8 +69,16 @@ pub fn loss_and_grad(loss: SupervisedLoss, outputs: &[f32], targets: &[f32], gra
 pub fn fit(mlp: &mut Mlp, inputs: &[f32], targets: &[f32], config: &FitConfig) -> Vec<f32> {
     let (d, k) = (mlp.n_inputs(), mlp.n_outputs());
     let samples = inputs.len() / d;
-    assert_eq!(inputs.len(), samples * d, "inputs is not samples x n_inputs");
-    assert_eq!(targets.len(), samples * k, "targets is not samples x n_outputs");
+    assert_eq!(
+        inputs.len(),
+        samples * d,
+        "inputs is not samples x n_inputs"
+    );
+    assert_eq!(
+        targets.len(),
+        samples * k,
+        "targets is not samples x n_outputs"
+    );
     assert!(config.batch_size > 0, "batch_size 0");
     let mut rng = derive_rng(config.seed, "fit");
     let mut optimizer = Optimizer::new(config.optimizer, mlp.params().len());

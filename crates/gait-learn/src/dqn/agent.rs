@@ -98,7 +98,11 @@ impl Dqn {
         let q_network = Mlp::new(net, &mut derive_rng(seed, "init"))?;
         let target_network = config.target_network.map(|_| q_network.clone());
         let optimizer = Optimizer::new(config.optimizer, q_network.params().len());
-        let replay = ReplayBuffer::new(config.buffer_capacity, env.observation_space().dim(), env.n_actions());
+        let replay = ReplayBuffer::new(
+            config.buffer_capacity,
+            env.observation_space().dim(),
+            env.n_actions(),
+        );
         Ok(Self {
             seed,
             env_id: env.id().to_string(),
@@ -157,7 +161,9 @@ impl Dqn {
             let allowed: Vec<usize> = mask.allowed().collect();
             return allowed[self.explore_rng.random_range(0..allowed.len())];
         }
-        let q = self.q_network.forward(observation, 1, &mut self.scratch.tape);
+        let q = self
+            .q_network
+            .forward(observation, 1, &mut self.scratch.tape);
         masked_argmax(q, Some(mask.as_slice()))
     }
 
@@ -178,11 +184,15 @@ impl Dqn {
         let values: Vec<f32> = match (&self.target_network, c.double_dqn) {
             (None, _) => {
                 let q = self.q_network.forward(next, b, &mut s.tape_next);
-                (0..b).map(|i| masked_max(&q[i * n..(i + 1) * n], row_mask(i))).collect()
+                (0..b)
+                    .map(|i| masked_max(&q[i * n..(i + 1) * n], row_mask(i)))
+                    .collect()
             }
             (Some(target), false) => {
                 let q = target.forward(next, b, &mut s.tape_target);
-                (0..b).map(|i| masked_max(&q[i * n..(i + 1) * n], row_mask(i))).collect()
+                (0..b)
+                    .map(|i| masked_max(&q[i * n..(i + 1) * n], row_mask(i)))
+                    .collect()
             }
             (Some(target), true) => {
                 let online = self.q_network.forward(next, b, &mut s.tape_next);
@@ -192,15 +202,17 @@ impl Dqn {
                     .collect()
             }
         };
-        for i in 0..b {
+        let batch = &s.batch;
+        for ((r, terminated), value) in batch.rewards.iter().zip(&batch.terminated).zip(values) {
             // Terminated: y = r. Otherwise (also truncated): y = r + gamma max Q(s').
-            let not_done = 1.0 - s.batch.terminated[i];
-            s.td_target.push(s.batch.rewards[i] + c.gamma * not_done * values[i]);
+            s.td_target.push(r + c.gamma * (1.0 - terminated) * value);
         }
 
         // Forward on s, and dL/dQ on the chosen actions only (the paper's
         // Y vector equals the prediction elsewhere, so its error is zero).
-        let q = self.q_network.forward(&s.batch.observations, b, &mut s.tape);
+        let q = self
+            .q_network
+            .forward(&s.batch.observations, b, &mut s.tape);
         s.d_output.clear();
         s.d_output.resize(b * n, 0.0);
         let (mut loss, mut q_sum) = (0.0f32, 0.0f32);
@@ -211,18 +223,29 @@ impl Dqn {
             let (l, g) = match c.loss {
                 Loss::Mse | Loss::MseAllActions => (td * td, 2.0 * td),
                 Loss::Huber if td.abs() <= c.huber_delta => (0.5 * td * td, td),
-                Loss::Huber => (c.huber_delta * (td.abs() - 0.5 * c.huber_delta), c.huber_delta * td.signum()),
+                Loss::Huber => (
+                    c.huber_delta * (td.abs() - 0.5 * c.huber_delta),
+                    c.huber_delta * td.signum(),
+                ),
             };
-            let scale = if c.loss == Loss::MseAllActions { (b * n) as f32 } else { b as f32 };
+            let scale = if c.loss == Loss::MseAllActions {
+                (b * n) as f32
+            } else {
+                b as f32
+            };
             loss += l / scale;
             s.d_output[j] = g / scale;
         }
         if !loss.is_finite() {
-            return Err(DqnError::Diverged { update: self.counters.updates, loss });
+            return Err(DqnError::Diverged {
+                update: self.counters.updates,
+                loss,
+            });
         }
         s.grads.resize(self.q_network.params().len(), 0.0);
         let obs = &s.batch.observations;
-        self.q_network.backward(obs, &mut s.tape, &s.d_output, &mut s.grads);
+        self.q_network
+            .backward(obs, &mut s.tape, &s.d_output, &mut s.grads);
         if let Some(max_norm) = c.max_grad_norm {
             clip_grad_norm(&mut s.grads, max_norm);
         }
@@ -249,9 +272,19 @@ impl Dqn {
 /// The Q-network's [`MlpConfig`] for `inputs` observations and `actions`.
 pub(crate) fn q_network_config(config: &DqnConfig, inputs: usize, actions: usize) -> MlpConfig {
     let q = &config.q_network;
-    let hidden = q.hidden_units.iter().map(|&units| LayerConfig { units, activation: q.hidden_activation });
-    let output = LayerConfig { units: actions, activation: q.output_activation };
-    MlpConfig { inputs, layers: hidden.chain([output]).collect(), init: q.init }
+    let hidden = q.hidden_units.iter().map(|&units| LayerConfig {
+        units,
+        activation: q.hidden_activation,
+    });
+    let output = LayerConfig {
+        units: actions,
+        activation: q.output_activation,
+    };
+    MlpConfig {
+        inputs,
+        layers: hidden.chain([output]).collect(),
+        init: q.init,
+    }
 }
 
 /// The index of the largest value among allowed entries (all entries if the

@@ -23,12 +23,18 @@ const FORMAT: &str = "gaitlab-dqn-checkpoint-1";
 fn rng_meta(w: &mut TensorWriter, name: &str, rng: &ChaCha8Rng) {
     w.u8(&format!("rng.{name}.seed"), &rng.get_seed());
     w.meta(&format!("rng.{name}.stream"), rng.get_stream().to_string());
-    w.meta(&format!("rng.{name}.word_pos"), rng.get_word_pos().to_string());
+    w.meta(
+        &format!("rng.{name}.word_pos"),
+        rng.get_word_pos().to_string(),
+    );
 }
 
 fn read_rng(r: &TensorReader<'_>, name: &str) -> Result<ChaCha8Rng, String> {
     use rand::SeedableRng;
-    let seed: [u8; 32] = r.u8(&format!("rng.{name}.seed"), 32)?.try_into().expect("length checked");
+    let seed: [u8; 32] = r
+        .u8(&format!("rng.{name}.seed"), 32)?
+        .try_into()
+        .expect("length checked");
     let mut rng = ChaCha8Rng::from_seed(seed);
     rng.set_stream(parse(r, &format!("rng.{name}.stream"))?);
     rng.set_word_pos(parse(r, &format!("rng.{name}.word_pos"))?);
@@ -37,7 +43,8 @@ fn read_rng(r: &TensorReader<'_>, name: &str) -> Result<ChaCha8Rng, String> {
 
 fn parse<T: std::str::FromStr>(r: &TensorReader<'_>, key: &str) -> Result<T, String> {
     let text = r.meta(key)?;
-    text.parse().map_err(|_| format!("metadata `{key}` = {text:?} is not a number"))
+    text.parse()
+        .map_err(|_| format!("metadata `{key}` = {text:?} is not a number"))
 }
 
 impl Dqn {
@@ -45,11 +52,15 @@ impl Dqn {
     pub fn save_checkpoint(&self, path: &Path) -> Result<(), DqnError> {
         let mut w = TensorWriter::default();
         let config = serde_json::to_string(&self.config).expect("a DqnConfig always serialises");
-        w.meta("format", FORMAT).meta("config", config).meta("seed", self.seed.to_string());
+        w.meta("format", FORMAT)
+            .meta("config", config)
+            .meta("seed", self.seed.to_string());
         w.meta("env_id", self.env_id.clone());
         let c = self.counters;
-        w.meta("steps", c.steps.to_string()).meta("updates", c.updates.to_string());
-        w.meta("episodes", c.episodes.to_string()).meta("target_syncs", c.target_syncs.to_string());
+        w.meta("steps", c.steps.to_string())
+            .meta("updates", c.updates.to_string());
+        w.meta("episodes", c.episodes.to_string())
+            .meta("target_syncs", c.target_syncs.to_string());
         w.meta("metrics_bytes", self.metrics_bytes.to_string());
         write_mlp(&mut w, "q_network.", &self.q_network);
         if let Some(target) = &self.target_network {
@@ -60,32 +71,69 @@ impl Dqn {
         w.f32("optimizer.v", &[n], &self.optimizer.v);
         w.meta("optimizer.t", self.optimizer.t.to_string());
         let r = &self.replay;
-        w.meta("replay.len", r.len.to_string()).meta("replay.next", r.next.to_string());
-        w.f32("replay.observations", &[r.capacity, r.obs_dim], &r.observations);
-        w.f32("replay.next_observations", &[r.capacity, r.obs_dim], &r.next_observations);
-        w.u32("replay.actions", &r.actions).f32("replay.rewards", &[r.capacity], &r.rewards);
-        w.u8("replay.terminated", &r.terminated).u8("replay.next_masks", &r.next_masks);
+        w.meta("replay.len", r.len.to_string())
+            .meta("replay.next", r.next.to_string());
+        w.f32(
+            "replay.observations",
+            &[r.capacity, r.obs_dim],
+            &r.observations,
+        );
+        w.f32(
+            "replay.next_observations",
+            &[r.capacity, r.obs_dim],
+            &r.next_observations,
+        );
+        w.u32("replay.actions", &r.actions)
+            .f32("replay.rewards", &[r.capacity], &r.rewards);
+        w.u8("replay.terminated", &r.terminated)
+            .u8("replay.next_masks", &r.next_masks);
         rng_meta(&mut w, "explore", &self.explore_rng);
         rng_meta(&mut w, "replay", &self.replay_rng);
         let e = &self.episode;
-        w.meta("episode.started", e.started.to_string()).meta("episode.seed", e.seed.to_string());
+        w.meta("episode.started", e.started.to_string())
+            .meta("episode.seed", e.seed.to_string());
         w.u32("episode.actions", &e.actions);
-        w.f32("episode.observation", &[e.observation.len()], &e.observation);
+        w.f32(
+            "episode.observation",
+            &[e.observation.len()],
+            &e.observation,
+        );
         let names: Vec<&str> = e.terms.iter().map(|(k, _)| k.as_str()).collect();
-        w.meta("episode.term_names", serde_json::to_string(&names).expect("strings serialise"));
+        w.meta(
+            "episode.term_names",
+            serde_json::to_string(&names).expect("strings serialise"),
+        );
         let mut sums = vec![e.return_, self.window.loss_sum, self.window.q_sum];
         sums.extend(e.terms.iter().map(|(_, v)| *v));
-        w.f64("sums", &sums).meta("window.updates", self.window.updates.to_string());
-        let bytes = w.to_bytes().map_err(|what| DqnError::Checkpoint { file: path.into(), what })?;
-        write_atomic(path, &bytes).map_err(|source| DqnError::Io { file: path.into(), source })
+        w.f64("sums", &sums)
+            .meta("window.updates", self.window.updates.to_string());
+        let bytes = w.to_bytes().map_err(|what| DqnError::Checkpoint {
+            file: path.into(),
+            what,
+        })?;
+        write_atomic(path, &bytes).map_err(|source| DqnError::Io {
+            file: path.into(),
+            source,
+        })
     }
 
     /// Rebuilds an agent from a checkpoint written for the same `config`,
     /// `seed` and environment; any difference or corruption is an error
     /// naming the file, and nothing is written.
-    pub fn load_checkpoint<E: Env>(path: &Path, config: DqnConfig, seed: u64, env: &E) -> Result<Self, DqnError> {
-        let bytes = std::fs::read(path).map_err(|source| DqnError::Io { file: path.into(), source })?;
-        let refuse = |what: String| DqnError::Checkpoint { file: path.into(), what };
+    pub fn load_checkpoint<E: Env>(
+        path: &Path,
+        config: DqnConfig,
+        seed: u64,
+        env: &E,
+    ) -> Result<Self, DqnError> {
+        let bytes = std::fs::read(path).map_err(|source| DqnError::Io {
+            file: path.into(),
+            source,
+        })?;
+        let refuse = |what: String| DqnError::Checkpoint {
+            file: path.into(),
+            what,
+        };
         let mut dqn = Dqn::new(config, seed, env)?;
         let r = TensorReader::parse(&bytes).map_err(refuse)?;
         let format = r.meta("format").map_err(refuse)?;
@@ -96,15 +144,22 @@ impl Dqn {
             .map_err(|e| refuse(format!("unreadable config ({e})")))?;
         if saved != dqn.config {
             let diff = diff_fields(&saved, &dqn.config);
-            return Err(refuse(format!("written with another configuration (differs in: {diff})")));
+            return Err(refuse(format!(
+                "written with another configuration (differs in: {diff})"
+            )));
         }
         let saved_seed: u64 = parse(&r, "seed").map_err(refuse)?;
         if saved_seed != seed {
-            return Err(refuse(format!("written with seed {saved_seed}, this run has seed {seed}")));
+            return Err(refuse(format!(
+                "written with seed {saved_seed}, this run has seed {seed}"
+            )));
         }
         let env_id = r.meta("env_id").map_err(refuse)?;
         if env_id != dqn.env_id {
-            return Err(refuse(format!("written for environment {env_id}, this run has {}", dqn.env_id)));
+            return Err(refuse(format!(
+                "written for environment {env_id}, this run has {}",
+                dqn.env_id
+            )));
         }
         dqn.restore(&r).map_err(refuse)?;
         Ok(dqn)
@@ -132,7 +187,10 @@ impl Dqn {
         b.len = parse(r, "replay.len")?;
         b.next = parse(r, "replay.next")?;
         if b.len > cap || b.next >= cap {
-            return Err(format!("replay position {}/{} outside capacity {cap}", b.next, b.len));
+            return Err(format!(
+                "replay position {}/{} outside capacity {cap}",
+                b.next, b.len
+            ));
         }
         b.observations = r.f32("replay.observations", &[cap, d])?;
         b.next_observations = r.f32("replay.next_observations", &[cap, d])?;
@@ -145,13 +203,31 @@ impl Dqn {
         let names: Vec<String> = serde_json::from_str(r.meta("episode.term_names")?)
             .map_err(|e| format!("metadata `episode.term_names` unreadable ({e})"))?;
         let sums = r.f64("sums", 3 + names.len())?;
-        let started: bool = r.meta("episode.started")?.parse().map_err(|_| "bad episode.started".to_string())?;
+        let started: bool = r
+            .meta("episode.started")?
+            .parse()
+            .map_err(|_| "bad episode.started".to_string())?;
         let seed = parse(r, "episode.seed")?;
         let actions = self.read_episode_actions(r)?;
-        let observation = if started { r.f32("episode.observation", &[d])? } else { Vec::new() };
+        let observation = if started {
+            r.f32("episode.observation", &[d])?
+        } else {
+            Vec::new()
+        };
         let terms = names.into_iter().zip(sums[3..].iter().copied()).collect();
-        self.episode = Episode { started, seed, actions, observation, return_: sums[0], terms };
-        self.window = Window { loss_sum: sums[1], q_sum: sums[2], updates: parse(r, "window.updates")? };
+        self.episode = Episode {
+            started,
+            seed,
+            actions,
+            observation,
+            return_: sums[0],
+            terms,
+        };
+        self.window = Window {
+            loss_sum: sums[1],
+            q_sum: sums[2],
+            updates: parse(r, "window.updates")?,
+        };
         self.env_in_sync = false;
         Ok(())
     }
@@ -170,7 +246,10 @@ impl Dqn {
 
 /// The top-level config fields that differ, for the refusal message.
 fn diff_fields(a: &DqnConfig, b: &DqnConfig) -> String {
-    let (a, b) = (serde_json::to_value(a).unwrap_or_default(), serde_json::to_value(b).unwrap_or_default());
+    let (a, b) = (
+        serde_json::to_value(a).unwrap_or_default(),
+        serde_json::to_value(b).unwrap_or_default(),
+    );
     let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
         return "?".into();
     };

@@ -159,7 +159,11 @@ impl DqnConfig {
             huber_delta: 1.0,
             max_grad_norm: None,
             optimizer: OptimizerConfig::rms_prop(1e-3),
-            epsilon: EpsilonSchedule { start: 1.0, end: 0.0, decay_steps: 2_000 },
+            epsilon: EpsilonSchedule {
+                start: 1.0,
+                end: 0.0,
+                decay_steps: 2_000,
+            },
             mask_bootstrap: false,
             q_network: QNetworkConfig {
                 hidden_units: vec![165, 120],
@@ -183,13 +187,20 @@ impl DqnConfig {
             learning_starts: 1_000,
             train_frequency: 4,
             gradient_steps: 1,
-            target_network: Some(TargetNetwork { interval_steps: 500, tau: 1.0 }),
+            target_network: Some(TargetNetwork {
+                interval_steps: 500,
+                tau: 1.0,
+            }),
             double_dqn: true,
             loss: Loss::Huber,
             huber_delta: 1.0,
             max_grad_norm: Some(10.0),
             optimizer: OptimizerConfig::adam(5e-4),
-            epsilon: EpsilonSchedule { start: 1.0, end: 0.05, decay_steps: 10_000 },
+            epsilon: EpsilonSchedule {
+                start: 1.0,
+                end: 0.05,
+                decay_steps: 10_000,
+            },
             mask_bootstrap: true,
             q_network: QNetworkConfig {
                 hidden_units: vec![165, 120],
@@ -238,11 +249,17 @@ impl DqnConfig {
             return bad("batch_size", "0".into(), "must be > 0");
         }
         if self.batch_size > self.buffer_capacity {
-            let value = format!("{} (buffer_capacity = {})", self.batch_size, self.buffer_capacity);
+            let value = format!(
+                "{} (buffer_capacity = {})",
+                self.batch_size, self.buffer_capacity
+            );
             return bad("batch_size", value, "must not exceed buffer_capacity");
         }
         if self.learning_starts < self.batch_size as u64 {
-            let value = format!("{} (batch_size = {})", self.learning_starts, self.batch_size);
+            let value = format!(
+                "{} (batch_size = {})",
+                self.learning_starts, self.batch_size
+            );
             return bad("learning_starts", value, "must be >= batch_size");
         }
         if self.train_frequency == 0 {
@@ -261,21 +278,25 @@ impl DqnConfig {
         } else if self.double_dqn {
             return bad("double_dqn", "true".into(), "needs a target_network");
         }
-        if !(self.huber_delta > 0.0) {
+        if self.huber_delta.is_nan() || self.huber_delta <= 0.0 {
             return bad("huber_delta", self.huber_delta.to_string(), "must be > 0");
         }
         if let Some(norm) = self.max_grad_norm
-            && !(norm > 0.0)
+            && (norm.is_nan() || norm <= 0.0)
         {
             return bad("max_grad_norm", norm.to_string(), "must be > 0");
         }
-        if !(self.optimizer.learning_rate() > 0.0) {
-            let value = self.optimizer.learning_rate().to_string();
-            return bad("optimizer.learning_rate", value, "must be > 0");
+        let lr = self.optimizer.learning_rate();
+        if lr.is_nan() || lr <= 0.0 {
+            return bad("optimizer.learning_rate", lr.to_string(), "must be > 0");
         }
         let e = self.epsilon;
         if !unit(e.start) || !unit(e.end) {
-            return bad("epsilon", format!("start {} end {}", e.start, e.end), "must be in [0, 1]");
+            return bad(
+                "epsilon",
+                format!("start {} end {}", e.start, e.end),
+                "must be in [0, 1]",
+            );
         }
         if self.q_network.hidden_units.contains(&0) {
             let value = format!("{:?}", self.q_network.hidden_units);

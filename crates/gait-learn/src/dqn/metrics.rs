@@ -27,27 +27,49 @@ impl Metrics {
     /// by a killed run are not duplicated on resume.
     pub fn open(dir: &Path, keep_bytes: u64) -> Result<Self, DqnError> {
         let path = dir.join(METRICS_FILE);
-        let io = |source| DqnError::Io { file: path.clone(), source };
-        let file = OpenOptions::new().create(true).append(true).open(&path).map_err(io)?;
+        let io = |source| DqnError::Io {
+            file: path.clone(),
+            source,
+        };
+        let file = OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&path)
+            .map_err(io)?;
         file.set_len(keep_bytes).map_err(io)?;
-        Ok(Self { out: BufWriter::new(file), path })
+        Ok(Self {
+            out: BufWriter::new(file),
+            path,
+        })
     }
 
     /// Writes one line.
     pub fn line(&mut self, value: &Value) -> Result<(), DqnError> {
-        writeln!(self.out, "{value}").map_err(|source| DqnError::Io { file: self.path.clone(), source })
+        writeln!(self.out, "{value}").map_err(|source| DqnError::Io {
+            file: self.path.clone(),
+            source,
+        })
     }
 
     /// Flushes and returns the file's length in bytes.
     pub fn flush(&mut self) -> Result<u64, DqnError> {
-        let io = |source| DqnError::Io { file: self.path.clone(), source };
+        let io = |source| DqnError::Io {
+            file: self.path.clone(),
+            source,
+        };
         self.out.flush().map_err(io)?;
         Ok(self.out.get_ref().metadata().map_err(io)?.len())
     }
 }
 
 /// An episode line.
-pub(crate) fn episode_line(step: u64, episode: u64, ret: f64, length: usize, terms: &[(String, f64)]) -> Value {
+pub(crate) fn episode_line(
+    step: u64,
+    episode: u64,
+    ret: f64,
+    length: usize,
+    terms: &[(String, f64)],
+) -> Value {
     let terms: Map<String, Value> = terms.iter().map(|(k, v)| (k.clone(), json!(v))).collect();
     json!({
         "kind": "episode",

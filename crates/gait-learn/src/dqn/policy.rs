@@ -18,7 +18,10 @@ pub struct GreedyPolicy {
 impl GreedyPolicy {
     /// The greedy policy of `q_network`.
     pub fn new(q_network: Mlp) -> Self {
-        Self { q_network, tape: Tape::new() }
+        Self {
+            q_network,
+            tape: Tape::new(),
+        }
     }
 
     /// The Q-network.
@@ -46,7 +49,12 @@ impl GreedyPolicy {
 
     /// Mean undiscounted return over `episodes` greedy episodes, episode `k`
     /// reset with seed `seed + k`.
-    pub fn evaluate<E: Env>(&mut self, env: &mut E, episodes: u64, seed: u64) -> Result<f64, EnvError> {
+    pub fn evaluate<E: Env>(
+        &mut self,
+        env: &mut E,
+        episodes: u64,
+        seed: u64,
+    ) -> Result<f64, EnvError> {
         let mut total = 0.0;
         for k in 0..episodes {
             let mut observation = env.reset(Some(seed.wrapping_add(k)))?;

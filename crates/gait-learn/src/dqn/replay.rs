@@ -84,7 +84,10 @@ impl ReplayBuffer {
         self.actions[i] = t.action as u32;
         self.rewards[i] = t.reward;
         self.terminated[i] = u8::from(t.terminated);
-        for (slot, &allowed) in self.next_masks[i * n..(i + 1) * n].iter_mut().zip(t.next_mask) {
+        for (slot, &allowed) in self.next_masks[i * n..(i + 1) * n]
+            .iter_mut()
+            .zip(t.next_mask)
+        {
             *slot = u8::from(allowed);
         }
         self.next = (self.next + 1) % self.capacity;
@@ -94,7 +97,11 @@ impl ReplayBuffer {
     /// Samples `size` distinct slots uniformly (Python's `random.sample`, as
     /// the paper) into `batch`. Needs `size <= len`.
     pub fn sample(&self, size: usize, rng: &mut impl Rng, batch: &mut Batch) {
-        assert!(size <= self.len, "sampling {size} from {} transitions", self.len);
+        assert!(
+            size <= self.len,
+            "sampling {size} from {} transitions",
+            self.len
+        );
         let (d, n) = (self.obs_dim, self.n_actions);
         batch.observations.clear();
         batch.next_observations.clear();
@@ -103,12 +110,18 @@ impl ReplayBuffer {
         batch.terminated.clear();
         batch.next_masks.clear();
         for i in rand::seq::index::sample(rng, self.len, size) {
-            batch.observations.extend_from_slice(&self.observations[i * d..(i + 1) * d]);
-            batch.next_observations.extend_from_slice(&self.next_observations[i * d..(i + 1) * d]);
+            batch
+                .observations
+                .extend_from_slice(&self.observations[i * d..(i + 1) * d]);
+            batch
+                .next_observations
+                .extend_from_slice(&self.next_observations[i * d..(i + 1) * d]);
             batch.actions.push(self.actions[i] as usize);
             batch.rewards.push(self.rewards[i]);
             batch.terminated.push(f32::from(self.terminated[i]));
-            batch.next_masks.extend(self.next_masks[i * n..(i + 1) * n].iter().map(|&m| m != 0));
+            batch
+                .next_masks
+                .extend(self.next_masks[i * n..(i + 1) * n].iter().map(|&m| m != 0));
         }
     }
 }

@@ -40,7 +40,11 @@ pub fn run<E: Env>(
     let config_file = run_dir.join(CONFIG_FILE);
     let text = header + &dqn.config().to_toml();
     write_atomic(&config_file, text.as_bytes()).map_err(io(config_file.clone()))?;
-    let control = TrainControl { until_step: None, run_dir: Some(run_dir), stop };
+    let control = TrainControl {
+        until_step: None,
+        run_dir: Some(run_dir),
+        stop,
+    };
     let outcome = train(&mut dqn, env, &control)?;
     Ok((dqn, outcome))
 }
@@ -64,10 +68,19 @@ where
         .map(|&seed| {
             let mut env = make_env(seed);
             match runs_root {
-                Some(root) => run(&mut env, config.clone(), seed, &root.join(format!("seed-{seed}")), stop),
+                Some(root) => run(
+                    &mut env,
+                    config.clone(),
+                    seed,
+                    &root.join(format!("seed-{seed}")),
+                    stop,
+                ),
                 None => {
                     let mut dqn = Dqn::new(config.clone(), seed, &env)?;
-                    let control = TrainControl { stop, ..TrainControl::default() };
+                    let control = TrainControl {
+                        stop,
+                        ..TrainControl::default()
+                    };
                     let outcome = train(&mut dqn, &mut env, &control)?;
                     Ok((dqn, outcome))
                 }

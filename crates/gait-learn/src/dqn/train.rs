@@ -52,7 +52,11 @@ pub enum Outcome {
 /// episode in progress; pass the same `env`). After [`Dqn::load_checkpoint`]
 /// the environment is rebuilt by a seeded reset and a replay of the episode's
 /// actions, which [`gait_env::check_env`] guarantees to be deterministic.
-pub fn train<E: Env>(dqn: &mut Dqn, env: &mut E, control: &TrainControl<'_>) -> Result<Outcome, DqnError> {
+pub fn train<E: Env>(
+    dqn: &mut Dqn,
+    env: &mut E,
+    control: &TrainControl<'_>,
+) -> Result<Outcome, DqnError> {
     let until = control.until_step.unwrap_or(dqn.config.total_steps);
     let mut metrics = match control.run_dir {
         Some(dir) => Some(Metrics::open(dir, dqn.metrics_bytes)?),
@@ -64,7 +68,10 @@ pub fn train<E: Env>(dqn: &mut Dqn, env: &mut E, control: &TrainControl<'_>) -> 
     while dqn.counters.steps < until {
         if control.stop.is_some_and(|s| s.load(Ordering::SeqCst)) {
             let checkpoint = save(dqn, control.run_dir, metrics.as_mut())?;
-            return Ok(Outcome::Interrupted { steps: dqn.counters.steps, checkpoint });
+            return Ok(Outcome::Interrupted {
+                steps: dqn.counters.steps,
+                checkpoint,
+            });
         }
         let step = dqn.counters.steps;
 
@@ -75,7 +82,9 @@ pub fn train<E: Env>(dqn: &mut Dqn, env: &mut E, control: &TrainControl<'_>) -> 
 
         // 2. Step the environment. An error stops the run before anything of
         //    this step reaches the replay memory.
-        let result = env.step(action).map_err(|source| DqnError::Env { step, source })?;
+        let result = env
+            .step(action)
+            .map_err(|source| DqnError::Env { step, source })?;
         let next_mask = env.action_mask();
 
         // 3. Store the transition. Only `terminated` cuts the bootstrap: a
@@ -99,7 +108,9 @@ pub fn train<E: Env>(dqn: &mut Dqn, env: &mut E, control: &TrainControl<'_>) -> 
         for term in result.reward.terms() {
             match episode.terms.iter_mut().find(|(name, _)| name == term.name) {
                 Some((_, sum)) => *sum += f64::from(term.value),
-                None => episode.terms.push((term.name.to_string(), f64::from(term.value))),
+                None => episode
+                    .terms
+                    .push((term.name.to_string(), f64::from(term.value))),
             }
         }
         episode.observation = result.observation;
@@ -107,7 +118,13 @@ pub fn train<E: Env>(dqn: &mut Dqn, env: &mut E, control: &TrainControl<'_>) -> 
             if let Some(m) = metrics.as_mut() {
                 let e = &dqn.episode;
                 let index = dqn.counters.episodes;
-                m.line(&episode_line(steps, index, e.return_, e.actions.len(), &e.terms))?;
+                m.line(&episode_line(
+                    steps,
+                    index,
+                    e.return_,
+                    e.actions.len(),
+                    &e.terms,
+                ))?;
             }
             dqn.counters.episodes += 1;
             start_episode(dqn, env)?;
@@ -116,7 +133,7 @@ pub fn train<E: Env>(dqn: &mut Dqn, env: &mut E, control: &TrainControl<'_>) -> 
         // 5. Train: `gradient_steps` updates every `train_frequency` steps
         //    once `learning_starts` steps are in memory (the paper: one update
         //    a step once the 60-slot buffer is full).
-        if steps >= dqn.config.learning_starts && steps % dqn.config.train_frequency == 0 {
+        if steps >= dqn.config.learning_starts && steps.is_multiple_of(dqn.config.train_frequency) {
             for _ in 0..dqn.config.gradient_steps {
                 let (loss, mean_q) = dqn.update()?;
                 dqn.window.loss_sum += f64::from(loss);
@@ -128,13 +145,13 @@ pub fn train<E: Env>(dqn: &mut Dqn, env: &mut E, control: &TrainControl<'_>) -> 
         // 6. Sync the target network every `interval_steps` once training runs.
         if let Some(target) = dqn.config.target_network
             && steps >= dqn.config.learning_starts
-            && steps % target.interval_steps == 0
+            && steps.is_multiple_of(target.interval_steps)
         {
             dqn.sync_target();
         }
 
         // 7. Training metrics.
-        if steps % dqn.config.log_interval == 0
+        if steps.is_multiple_of(dqn.config.log_interval)
             && let Some(m) = metrics.as_mut()
         {
             let w = std::mem::take(&mut dqn.window);
@@ -155,19 +172,29 @@ pub fn train<E: Env>(dqn: &mut Dqn, env: &mut E, control: &TrainControl<'_>) -> 
 
         // 8. Periodic checkpoint.
         let interval = dqn.config.checkpoint_interval;
-        if interval > 0 && steps % interval == 0 {
+        if interval > 0 && steps.is_multiple_of(interval) {
             save(dqn, control.run_dir, metrics.as_mut())?;
         }
     }
     save(dqn, control.run_dir, metrics.as_mut())?;
-    Ok(Outcome::Finished { steps: dqn.counters.steps })
+    Ok(Outcome::Finished {
+        steps: dqn.counters.steps,
+    })
 }
 
 /// Starts the next episode with its derived reset seed.
 fn start_episode<E: Env>(dqn: &mut Dqn, env: &mut E) -> Result<(), DqnError> {
     let seed = derive_seed_indexed(dqn.seed, "env", dqn.counters.episodes);
-    let observation = env.reset(Some(seed)).map_err(|source| DqnError::Env { step: dqn.counters.steps, source })?;
-    dqn.episode = Episode { started: true, seed, observation, ..Episode::default() };
+    let observation = env.reset(Some(seed)).map_err(|source| DqnError::Env {
+        step: dqn.counters.steps,
+        source,
+    })?;
+    dqn.episode = Episode {
+        started: true,
+        seed,
+        observation,
+        ..Episode::default()
+    };
     dqn.env_in_sync = true;
     Ok(())
 }
@@ -202,7 +229,11 @@ fn sync_env<E: Env>(dqn: &mut Dqn, env: &mut E) -> Result<(), DqnError> {
 }
 
 /// Writes the checkpoint into the run directory, if there is one.
-fn save(dqn: &mut Dqn, run_dir: Option<&Path>, metrics: Option<&mut Metrics>) -> Result<Option<PathBuf>, DqnError> {
+fn save(
+    dqn: &mut Dqn,
+    run_dir: Option<&Path>,
+    metrics: Option<&mut Metrics>,
+) -> Result<Option<PathBuf>, DqnError> {
     let (Some(dir), Some(metrics)) = (run_dir, metrics) else {
         return Ok(None);
     };

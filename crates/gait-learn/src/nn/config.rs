@@ -48,26 +48,42 @@ impl MlpConfig {
             .iter()
             .map(|&(units, activation)| LayerConfig { units, activation })
             .collect();
-        Self { inputs, layers, init }
+        Self {
+            inputs,
+            layers,
+            init,
+        }
     }
 
     /// The paper's level-1 (pose) Q-network: 4-165(tanh)-120(tanh)-20(linear).
     pub fn paper_pose() -> Self {
         use Activation::*;
-        Self::new(4, &[(165, Tanh), (120, Tanh), (20, Linear)], Init::GlorotUniform)
+        Self::new(
+            4,
+            &[(165, Tanh), (120, Tanh), (20, Linear)],
+            Init::GlorotUniform,
+        )
     }
 
     /// The paper's level-2 (walk) Q-network: 11-150(tanh)-120(tanh)-12(ReLU),
     /// with the ReLU output as printed (it cannot represent negative Q-values).
     pub fn paper_walk() -> Self {
         use Activation::*;
-        Self::new(11, &[(150, Tanh), (120, Tanh), (12, Relu)], Init::GlorotUniform)
+        Self::new(
+            11,
+            &[(150, Tanh), (120, Tanh), (12, Relu)],
+            Init::GlorotUniform,
+        )
     }
 
     /// The paper's fall module: 10-12(ReLU)-8(sigmoid)-1(sigmoid).
     pub fn paper_fall() -> Self {
         use Activation::*;
-        Self::new(10, &[(12, Relu), (8, Sigmoid), (1, Sigmoid)], Init::GlorotUniform)
+        Self::new(
+            10,
+            &[(12, Relu), (8, Sigmoid), (1, Sigmoid)],
+            Init::GlorotUniform,
+        )
     }
 
     /// Number of outputs (units of the last layer; 0 if there is no layer).

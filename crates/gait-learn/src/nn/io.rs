@@ -19,13 +19,21 @@ pub fn sidecar_path(weights: &Path) -> PathBuf {
 pub(crate) fn write_mlp(w: &mut TensorWriter, prefix: &str, mlp: &Mlp) {
     for (l, (fan_in, fan_out)) in mlp.config().shapes().into_iter().enumerate() {
         let (weight, bias) = mlp.layer(l);
-        w.f32(&format!("{prefix}layers.{l}.weight"), &[fan_in, fan_out], weight);
+        w.f32(
+            &format!("{prefix}layers.{l}.weight"),
+            &[fan_in, fan_out],
+            weight,
+        );
         w.f32(&format!("{prefix}layers.{l}.bias"), &[fan_out], bias);
     }
 }
 
 /// Reads an MLP of configuration `config` from tensors under `prefix`.
-pub(crate) fn read_mlp(r: &TensorReader<'_>, prefix: &str, config: &MlpConfig) -> Result<Mlp, String> {
+pub(crate) fn read_mlp(
+    r: &TensorReader<'_>,
+    prefix: &str,
+    config: &MlpConfig,
+) -> Result<Mlp, String> {
     let mut params = Vec::with_capacity(config.n_params());
     for (l, (fan_in, fan_out)) in config.shapes().into_iter().enumerate() {
         params.extend(r.f32(&format!("{prefix}layers.{l}.weight"), &[fan_in, fan_out])?);
@@ -40,9 +48,13 @@ pub fn save_mlp(path: &Path, mlp: &Mlp) -> Result<(), NnError> {
     let mut w = TensorWriter::default();
     write_mlp(&mut w, "", mlp);
     w.meta("format", "gaitlab-mlp-1");
-    let bytes = w.to_bytes().map_err(|what| NnError::Mismatch { file: path.into(), what })?;
+    let bytes = w.to_bytes().map_err(|what| NnError::Mismatch {
+        file: path.into(),
+        what,
+    })?;
     let io = |file: PathBuf| move |source| NnError::Io { file, source };
-    let config = serde_json::to_string_pretty(mlp.config()).expect("an MlpConfig always serialises");
+    let config =
+        serde_json::to_string_pretty(mlp.config()).expect("an MlpConfig always serialises");
     let sidecar = sidecar_path(path);
     write_atomic(&sidecar, config.as_bytes()).map_err(io(sidecar.clone()))?;
     write_atomic(path, &bytes).map_err(io(path.into()))?;
@@ -54,18 +66,32 @@ pub fn save_mlp(path: &Path, mlp: &Mlp) -> Result<(), NnError> {
 /// configuration must equal it. Every mismatch names the file and the tensor.
 pub fn load_mlp(path: &Path, expected: Option<&MlpConfig>) -> Result<Mlp, NnError> {
     let sidecar = sidecar_path(path);
-    let text = std::fs::read_to_string(&sidecar).map_err(|source| NnError::Io { file: sidecar.clone(), source })?;
-    let config: MlpConfig = serde_json::from_str(&text)
-        .map_err(|e| NnError::Mismatch { file: sidecar.clone(), what: format!("bad MLP config: {e}") })?;
+    let text = std::fs::read_to_string(&sidecar).map_err(|source| NnError::Io {
+        file: sidecar.clone(),
+        source,
+    })?;
+    let config: MlpConfig = serde_json::from_str(&text).map_err(|e| NnError::Mismatch {
+        file: sidecar.clone(),
+        what: format!("bad MLP config: {e}"),
+    })?;
     if let Some(expected) = expected
         && &config != expected
     {
         let what = format!("configuration {config:?} differs from the expected {expected:?}");
-        return Err(NnError::Mismatch { file: sidecar, what });
+        return Err(NnError::Mismatch {
+            file: sidecar,
+            what,
+        });
     }
     config.validate()?;
-    let bytes = std::fs::read(path).map_err(|source| NnError::Io { file: path.into(), source })?;
-    let mismatch = |what| NnError::Mismatch { file: path.into(), what };
+    let bytes = std::fs::read(path).map_err(|source| NnError::Io {
+        file: path.into(),
+        source,
+    })?;
+    let mismatch = |what| NnError::Mismatch {
+        file: path.into(),
+        what,
+    };
     let reader = TensorReader::parse(&bytes).map_err(mismatch)?;
     read_mlp(&reader, "", &config).map_err(mismatch)
 }

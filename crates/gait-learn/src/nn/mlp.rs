@@ -63,7 +63,10 @@ impl Mlp {
     pub fn from_params(config: MlpConfig, params: Vec<f32>) -> Result<Self, NnError> {
         let mut mlp = Self::zeros(config)?;
         if params.len() != mlp.params.len() {
-            return Err(NnError::ParamCount { expected: mlp.params.len(), found: params.len() });
+            return Err(NnError::ParamCount {
+                expected: mlp.params.len(),
+                found: params.len(),
+            });
         }
         mlp.params = params;
         Ok(mlp)
@@ -77,7 +80,11 @@ impl Mlp {
             layout.push((offset, offset + fan_in * fan_out, fan_in, fan_out));
             offset += fan_in * fan_out + fan_out;
         }
-        Ok(Self { params: vec![0.0; offset], config, layout })
+        Ok(Self {
+            params: vec![0.0; offset],
+            config,
+            layout,
+        })
     }
 
     /// The configuration.
@@ -111,7 +118,12 @@ fn dense(x: &[f32], batch: usize, w: &[f32], b: &[f32], fan_in: usize, y: &mut [
             y.iter_mut().zip(wi).for_each(|(yj, wij)| *yj += xi * wij);
         }
     } else {
-        gemm(Mat::new(x, batch, fan_in), Mat::new(w, fan_in, fan_out), 1.0, y);
+        gemm(
+            Mat::new(x, batch, fan_in),
+            Mat::new(w, fan_in, fan_out),
+            1.0,
+            y,
+        );
     }
 }
 
@@ -133,7 +145,11 @@ impl Network for Mlp {
     }
 
     fn forward<'t>(&self, input: &[f32], batch: usize, tape: &'t mut Tape) -> &'t [f32] {
-        assert_eq!(input.len(), batch * self.config.inputs, "input is not batch x inputs");
+        assert_eq!(
+            input.len(),
+            batch * self.config.inputs,
+            "input is not batch x inputs"
+        );
         tape.batch = batch;
         tape.outputs.resize_with(self.layout.len(), Vec::new);
         for (l, &(w, b, fan_in, fan_out)) in self.layout.iter().enumerate() {
@@ -151,12 +167,18 @@ impl Network for Mlp {
     fn backward(&self, input: &[f32], tape: &mut Tape, d_output: &[f32], grads: &mut [f32]) {
         let batch = tape.batch;
         assert_eq!(grads.len(), self.params.len(), "grads is not n_params long");
-        assert_eq!(d_output.len(), batch * self.config.outputs(), "d_output's length");
+        assert_eq!(
+            d_output.len(),
+            batch * self.config.outputs(),
+            "d_output's length"
+        );
         tape.delta.clear();
         tape.delta.extend_from_slice(d_output);
         for (l, &(w, b, fan_in, fan_out)) in self.layout.iter().enumerate().rev() {
             // delta = dL/dy ⊙ f'(y): the gradient at the pre-activation.
-            self.config.layers[l].activation.backprop(&tape.outputs[l], &mut tape.delta);
+            self.config.layers[l]
+                .activation
+                .backprop(&tape.outputs[l], &mut tape.delta);
             let x = if l == 0 { input } else { &tape.outputs[l - 1] };
             let delta = Mat::new(&tape.delta, batch, fan_out);
             // dW = x^T · delta, db = column sums of delta.

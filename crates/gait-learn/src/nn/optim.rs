@@ -31,12 +31,21 @@ pub enum OptimizerConfig {
 impl OptimizerConfig {
     /// Adam with PyTorch's defaults and the given learning rate.
     pub fn adam(learning_rate: f32) -> Self {
-        Self::Adam { learning_rate, beta1: 0.9, beta2: 0.999, epsilon: 1e-8 }
+        Self::Adam {
+            learning_rate,
+            beta1: 0.9,
+            beta2: 0.999,
+            epsilon: 1e-8,
+        }
     }
 
     /// RMSprop with Keras' defaults and the given learning rate.
     pub fn rms_prop(learning_rate: f32) -> Self {
-        Self::RmsProp { learning_rate, rho: 0.9, epsilon: 1e-7 }
+        Self::RmsProp {
+            learning_rate,
+            rho: 0.9,
+            epsilon: 1e-7,
+        }
     }
 
     /// The learning rate.
@@ -68,7 +77,12 @@ impl Optimizer {
             OptimizerConfig::Adam { .. } => vec![0.0; n_params],
             OptimizerConfig::RmsProp { .. } => Vec::new(),
         };
-        Self { config, m, v: vec![0.0; n_params], t: 0 }
+        Self {
+            config,
+            m,
+            v: vec![0.0; n_params],
+            t: 0,
+        }
     }
 
     /// One update of `params` from `grads` (a descent step).
@@ -82,11 +96,24 @@ impl Optimizer {
     /// assert!((p[0] - 0.9).abs() < 1e-6 && (p[1] - 1.1).abs() < 1e-6);
     /// ```
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
-        assert_eq!(params.len(), self.v.len(), "optimiser built for another size");
-        assert_eq!(grads.len(), params.len(), "grads and params differ in length");
+        assert_eq!(
+            params.len(),
+            self.v.len(),
+            "optimiser built for another size"
+        );
+        assert_eq!(
+            grads.len(),
+            params.len(),
+            "grads and params differ in length"
+        );
         self.t += 1;
         match self.config {
-            OptimizerConfig::Adam { learning_rate, beta1, beta2, epsilon } => {
+            OptimizerConfig::Adam {
+                learning_rate,
+                beta1,
+                beta2,
+                epsilon,
+            } => {
                 let t = self.t as i32;
                 let c1 = 1.0 - beta1.powi(t);
                 let c2 = 1.0 - beta2.powi(t);
@@ -98,7 +125,11 @@ impl Optimizer {
                     *p -= step * *m / ((*v / c2).sqrt() + epsilon);
                 }
             }
-            OptimizerConfig::RmsProp { learning_rate, rho, epsilon } => {
+            OptimizerConfig::RmsProp {
+                learning_rate,
+                rho,
+                epsilon,
+            } => {
                 for ((p, g), v) in params.iter_mut().zip(grads).zip(self.v.iter_mut()) {
                     *v = rho * *v + (1.0 - rho) * g * g;
                     *p -= learning_rate * g / (v.sqrt() + epsilon);

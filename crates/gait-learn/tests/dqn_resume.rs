@@ -1,0 +1,213 @@
+//! Exact resume, determinism by seed, and refused checkpoints.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use gait_env::classic::cartpole_v1;
+use gait_learn::dqn::{
+    self, CHECKPOINT_FILE, Dqn, DqnConfig, DqnError, METRICS_FILE, Outcome, TargetNetwork,
+    TrainControl,
+};
+use gait_learn::nn::Network;
+use safetensors::SafeTensors;
+
+fn config() -> DqnConfig {
+    let mut c = DqnConfig::tuned();
+    c.buffer_capacity = 2_000;
+    c.batch_size = 32;
+    c.learning_starts = 200;
+    c.target_network = Some(TargetNetwork {
+        interval_steps: 100,
+        tau: 0.5,
+    });
+    c.epsilon.decay_steps = 1_500;
+    c.q_network.hidden_units = vec![32, 32];
+    c.total_steps = 2_500;
+    c.log_interval = 100;
+    c
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gait-learn-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn bits(dqn: &Dqn) -> Vec<u32> {
+    dqn.q_network()
+        .params()
+        .iter()
+        .map(|p| p.to_bits())
+        .collect()
+}
+
+/// The metrics file without the wall-clock field.
+fn metrics_without_speed(dir: &Path) -> Vec<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
+    text.lines()
+        .map(|line| {
+            let mut v: serde_json::Value = serde_json::from_str(line).unwrap();
+            v.as_object_mut().unwrap().remove("steps_per_second");
+            v
+        })
+        .collect()
+}
+
+#[test]
+fn a_run_stopped_and_resumed_equals_the_run_that_never_stopped() {
+    let (straight, stopped) = (temp_dir("straight"), temp_dir("stopped"));
+    let (a, outcome) = dqn::run(&mut cartpole_v1(), config(), 11, &straight, None).unwrap();
+    assert_eq!(outcome, Outcome::Finished { steps: 2_500 });
+
+    // Stop at step 1 237 (mid-episode), as if the process ended there.
+    {
+        let mut env = cartpole_v1();
+        let mut b = Dqn::new(config(), 11, &env).unwrap();
+        let control = TrainControl {
+            until_step: Some(1_237),
+            run_dir: Some(&stopped),
+            stop: None,
+        };
+        dqn::train(&mut b, &mut env, &control).unwrap();
+    }
+    // A Ctrl-C right after the resume: checkpoints and says so.
+    let flag = AtomicBool::new(true);
+    let (_, outcome) = dqn::run(&mut cartpole_v1(), config(), 11, &stopped, Some(&flag)).unwrap();
+    let checkpoint = stopped.join(CHECKPOINT_FILE);
+    assert_eq!(
+        outcome,
+        Outcome::Interrupted {
+            steps: 1_237,
+            checkpoint: Some(checkpoint)
+        }
+    );
+    // Resume in a fresh environment and finish.
+    let (b, outcome) = dqn::run(&mut cartpole_v1(), config(), 11, &stopped, None).unwrap();
+    assert_eq!(outcome, Outcome::Finished { steps: 2_500 });
+
+    assert_eq!(a.counters(), b.counters());
+    assert!(a.counters().updates > 0 && a.counters().target_syncs > 0);
+    assert_eq!(bits(&a), bits(&b), "Q-network differs after resume");
+    assert_eq!(a.replay(), b.replay(), "replay memory differs after resume");
+    assert_eq!(
+        metrics_without_speed(&straight),
+        metrics_without_speed(&stopped)
+    );
+    // The checkpoints of both runs hold the same state (optimiser moments,
+    // random streams, target network, ...), tensor by tensor and key by key.
+    let (x, y) = (
+        std::fs::read(straight.join(CHECKPOINT_FILE)).unwrap(),
+        std::fs::read(stopped.join(CHECKPOINT_FILE)).unwrap(),
+    );
+    let (x, y) = (
+        SafeTensors::deserialize(&x).unwrap(),
+        SafeTensors::deserialize(&y).unwrap(),
+    );
+    let mut names = x.names();
+    names.sort();
+    assert!(
+        names.len() > 20 && names.iter().any(|n| n.starts_with("optimizer.")),
+        "{names:?}"
+    );
+    for name in names {
+        assert!(
+            x.tensor(name).unwrap().data() == y.tensor(name).unwrap().data(),
+            "tensor {name} differs"
+        );
+    }
+    // Every metadata key but the metrics file's length, which depends on the
+    // wall-clock `steps_per_second` values written.
+    let meta = |dir: &Path| {
+        let bytes = std::fs::read(dir.join(CHECKPOINT_FILE)).unwrap();
+        let mut m = SafeTensors::read_metadata(&bytes)
+            .unwrap()
+            .1
+            .metadata()
+            .clone()
+            .unwrap();
+        m.remove("metrics_bytes").unwrap();
+        m
+    };
+    let (ma, mb) = (meta(&straight), meta(&stopped));
+    assert!(ma.len() > 15, "{} metadata keys", ma.len());
+    for (key, value) in &ma {
+        assert!(
+            mb.get(key) == Some(value),
+            "checkpoint metadata `{key}` differs"
+        );
+    }
+}
+
+#[test]
+fn one_seed_gives_one_run_and_another_seed_another() {
+    let train = |seed| {
+        let mut env = cartpole_v1();
+        let mut d = Dqn::new(
+            DqnConfig {
+                total_steps: 800,
+                ..config()
+            },
+            seed,
+            &env,
+        )
+        .unwrap();
+        dqn::train(&mut d, &mut env, &TrainControl::default()).unwrap();
+        d
+    };
+    let (a, b, c) = (train(5), train(5), train(6));
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.replay(), b.replay());
+    assert_ne!(bits(&a), bits(&c));
+}
+
+#[test]
+fn corrupt_and_mismatched_checkpoints_are_refused_and_kept() {
+    let dir = temp_dir("refuse");
+    let short = DqnConfig {
+        total_steps: 300,
+        ..config()
+    };
+    dqn::run(&mut cartpole_v1(), short.clone(), 1, &dir, None).unwrap();
+    let path = dir.join(CHECKPOINT_FILE);
+    let good = std::fs::read(&path).unwrap();
+    let metrics = std::fs::read(dir.join(METRICS_FILE)).unwrap();
+
+    // Another configuration: the differing field is named.
+    let other = DqnConfig {
+        gamma: 0.95,
+        ..short.clone()
+    };
+    let err = dqn::run(&mut cartpole_v1(), other, 1, &dir, None).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        matches!(err, DqnError::Checkpoint { .. }) && message.contains("gamma"),
+        "{message}"
+    );
+    assert!(message.contains(CHECKPOINT_FILE), "{message}");
+
+    // Another seed.
+    let message = dqn::run(&mut cartpole_v1(), short.clone(), 2, &dir, None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("seed 1") && message.contains("seed 2"),
+        "{message}"
+    );
+
+    // A damaged file.
+    let mut damaged = good.clone();
+    damaged.truncate(good.len() - 100);
+    std::fs::write(&path, &damaged).unwrap();
+    let message = dqn::run(&mut cartpole_v1(), short, 1, &dir, None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains(CHECKPOINT_FILE) && message.contains("refused"),
+        "{message}"
+    );
+
+    // Nothing was overwritten.
+    assert_eq!(std::fs::read(&path).unwrap(), damaged);
+    assert_eq!(std::fs::read(dir.join(METRICS_FILE)).unwrap(), metrics);
+}
