@@ -1,0 +1,26 @@
+//! # gait-tasks: the paper's levels over the simulated robot
+//!
+//! The levels of Calvo et al. (2019), each a task over the simulator's sensors that
+//! implements the [`gait_env::Env`] contract:
+//!
+//! - **base level** ([`BaseModules`], section 3.2): the joint-angle modules, a flexion
+//!   and an extension of each controlled joint by a fixed step per call, masked at the
+//!   joint's Table 1 limit;
+//! - **level 1** ([`PoseEnv`], section 3.3): learn a pose, a joint configuration that
+//!   puts the ZMP of one foot into one of 12 regions of its sole ([`PoseTarget`]);
+//! - fall detection ([`FallDetection`], section 4.2.2): ground truth or a learned
+//!   classifier of the 8 FSRs and the torso angles;
+//! - [`PoseLibrary`]: the poses learned at level 1, the actions of level 2.
+//!
+//! The simulator knows nothing of rewards; the environments here own time (the
+//! module time, the settle time) and the reward terms (`goal`, `fall`).
+
+mod base;
+mod fall;
+mod library;
+mod pose;
+
+pub use base::{BaseModule, BaseModules};
+pub use fall::{FallClassifier, FallDetection, fall_features};
+pub use library::{LibraryError, LibraryPose, PoseLibrary};
+pub use pose::{ExtraJoint, FootName, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};

@@ -1,0 +1,163 @@
+//! The pose library: what level 1 learned and level 2 acts with (`poses.toml`).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use gait_robot::{JointId, Joints, RobotModel};
+use serde::{Deserialize, Serialize};
+
+use crate::{FootName, PoseRegion};
+
+/// One learned pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LibraryPose {
+    /// The paper's pose number (1-12), or any id for user poses.
+    pub id: u8,
+    /// The foot whose ZMP defines the pose.
+    pub foot: FootName,
+    /// The target region, cm.
+    pub region: PoseRegion,
+    /// Whether learning reached the region with a greedy policy.
+    pub found: bool,
+    /// Environment steps the learner took until its greedy policy reached the region
+    /// (the paper's "iterations to converge"), or all it was given if it never did.
+    pub iterations: u64,
+    /// The ZMP the pose reached, cm `[x, y]`, if the foot carried load.
+    pub zmp_cm: Option<[f64; 2]>,
+    /// Servo targets of all joints, degrees (hands: normalised 0-1), NAOqi names.
+    pub joint_deg: BTreeMap<String, f64>,
+}
+
+impl LibraryPose {
+    /// The joint targets in radians; errors name the missing or unknown joint.
+    pub fn targets(&self) -> Result<Joints<f64>, String> {
+        let mut t = Joints::splat(f64::NAN);
+        for (name, &v) in &self.joint_deg {
+            let j = JointId::from_name(name)
+                .ok_or_else(|| format!("pose {}: unknown joint {name:?}", self.id))?;
+            t[j] = if matches!(j, JointId::LHand | JointId::RHand) {
+                v
+            } else {
+                v.to_radians()
+            };
+        }
+        if let Some((j, _)) = t.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(format!("pose {}: joint {j} has no finite value", self.id));
+        }
+        Ok(t)
+    }
+
+    /// Builds the `joint_deg` map from targets in radians.
+    pub fn joint_deg_from(targets: &Joints<f64>) -> BTreeMap<String, f64> {
+        targets
+            .iter()
+            .map(|(j, v)| {
+                let d = if matches!(j, JointId::LHand | JointId::RHand) {
+                    v
+                } else {
+                    v.to_degrees()
+                };
+                (j.name().to_owned(), (d * 1e4).round() / 1e4)
+            })
+            .collect()
+    }
+}
+
+/// A set of poses for one robot.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseLibrary {
+    /// The robot the poses belong to (its `name`).
+    pub robot: String,
+    /// The preset that learned them.
+    pub preset: String,
+    /// The poses, in action order for level 2.
+    pub pose: Vec<LibraryPose>,
+}
+
+/// Why a pose library could not be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum LibraryError {
+    /// Reading or writing failed.
+    #[error("pose library {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file is malformed or names something impossible.
+    #[error("invalid pose library {path}: {message}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl PoseLibrary {
+    /// Reads a library and checks it against the robot: every pose has all joints,
+    /// inside their ranges, ids are unique.
+    pub fn load(path: &Path, robot: &RobotModel) -> Result<PoseLibrary, LibraryError> {
+        let invalid = |message: String| LibraryError::Invalid {
+            path: path.to_owned(),
+            message,
+        };
+        let text = std::fs::read_to_string(path).map_err(|source| LibraryError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let lib: PoseLibrary = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
+        if lib.robot != robot.name {
+            return Err(invalid(format!(
+                "robot = {:?}, but the robot is {:?}",
+                lib.robot, robot.name
+            )));
+        }
+        if lib.pose.is_empty() {
+            return Err(invalid("no [[pose]] entries".to_owned()));
+        }
+        for (i, p) in lib.pose.iter().enumerate() {
+            if lib.pose[..i].iter().any(|q| q.id == p.id) {
+                return Err(invalid(format!("pose[{i}].id = {} appears twice", p.id)));
+            }
+            let t = p
+                .targets()
+                .map_err(|m| invalid(format!("pose[{i}]: {m}")))?;
+            for (j, v) in t.iter() {
+                let [lo, hi] = robot.joint_range[j];
+                if v < lo - 1e-6 || v > hi + 1e-6 {
+                    return Err(invalid(format!(
+                        "pose[{i}].joint_deg.{j} = {:.3} is outside [{:.3}, {:.3}] deg",
+                        v.to_degrees(),
+                        lo.to_degrees(),
+                        hi.to_degrees()
+                    )));
+                }
+            }
+        }
+        Ok(lib)
+    }
+
+    /// Writes the library atomically (temporary file, then rename).
+    pub fn save(&self, path: &Path) -> Result<(), LibraryError> {
+        let io = |source| LibraryError::Io {
+            path: path.to_owned(),
+            source,
+        };
+        let text = toml::to_string(self).map_err(|e| LibraryError::Invalid {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        let tmp = path.with_extension("toml.tmp");
+        std::fs::write(&tmp, text).map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(io)
+    }
+
+    /// The pose of an id.
+    pub fn get(&self, id: u8) -> Option<&LibraryPose> {
+        self.pose.iter().find(|p| p.id == id)
+    }
+}

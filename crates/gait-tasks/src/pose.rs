@@ -1,0 +1,437 @@
+//! Level 1: learn a pose that puts one foot's ZMP into a region of its sole
+//! (paper section 3.3, figures 5-6).
+
+use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
+use gait_robot::{ControlledJoint, Foot, JointId, Joints};
+use gait_sim::{Sensors, World};
+use serde::{Deserialize, Serialize};
+
+use crate::{BaseModules, FallDetection};
+
+/// A rectangle of a sole in the paper's ZMP frame: x across the foot (robot's right
+/// positive), y along it (front positive), centimetres from the FSR rectangle's centre.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseRegion {
+    /// `[min, max]` across the foot, cm.
+    pub x_cm: [f64; 2],
+    /// `[min, max]` along the foot, cm.
+    pub y_cm: [f64; 2],
+}
+
+impl PoseRegion {
+    /// Whether a ZMP `[x, y]` in cm lies inside (edges included).
+    pub fn contains(&self, zmp_cm: [f64; 2]) -> bool {
+        (self.x_cm[0]..=self.x_cm[1]).contains(&zmp_cm[0])
+            && (self.y_cm[0]..=self.y_cm[1]).contains(&zmp_cm[1])
+    }
+
+    /// The centre, cm.
+    pub fn centre(&self) -> [f64; 2] {
+        [
+            (self.x_cm[0] + self.x_cm[1]) / 2.0,
+            (self.y_cm[0] + self.y_cm[1]) / 2.0,
+        ]
+    }
+}
+
+/// One of the paper's 12 pose targets: a foot and a region of its sole.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PoseTarget {
+    /// The paper's number, 1-12 (1-6 right sole, 7-12 the same on the left).
+    pub id: u8,
+    /// The foot whose ZMP is measured.
+    pub foot: FootName,
+    /// Where its ZMP must be.
+    pub region: PoseRegion,
+}
+
+/// A foot, as written in files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FootName {
+    /// The left foot.
+    Left,
+    /// The right foot.
+    Right,
+}
+
+impl From<FootName> for Foot {
+    fn from(f: FootName) -> Foot {
+        match f {
+            FootName::Left => Foot::Left,
+            FootName::Right => Foot::Right,
+        }
+    }
+}
+
+impl PoseTarget {
+    /// The paper's pose `id` (1-12), section 3.3.1: poses 1-6 on the right sole,
+    /// 7-12 the same regions on the left sole.
+    ///
+    /// ```
+    /// use gait_tasks::PoseTarget;
+    /// let p4 = PoseTarget::paper(4).unwrap();
+    /// assert_eq!(p4.region.y_cm, [4.25, 4.75]);
+    /// assert_eq!(PoseTarget::paper(10).unwrap().region, p4.region);
+    /// assert!(PoseTarget::paper(13).is_none());
+    /// ```
+    pub fn paper(id: u8) -> Option<PoseTarget> {
+        let centre = [-0.25, 0.25];
+        let region = |x_cm, y_cm| PoseRegion { x_cm, y_cm };
+        if !(1..=12).contains(&id) {
+            return None;
+        }
+        let r = match (id - 1) % 6 + 1 {
+            1 => region(centre, centre),
+            2 => region(centre, [1.25, 1.75]),
+            3 => region(centre, [2.75, 3.25]),
+            4 => region(centre, [4.25, 4.75]),
+            5 => region([0.75, 1.25], [1.75, 2.25]),
+            _ => region([-1.25, -0.75], [1.75, 2.25]),
+        };
+        let foot = if id <= 6 {
+            FootName::Right
+        } else {
+            FootName::Left
+        };
+        Some(PoseTarget {
+            id,
+            foot,
+            region: r,
+        })
+    }
+
+    /// All 12 of the paper's targets.
+    pub fn all_paper() -> Vec<PoseTarget> {
+        (1..=12).filter_map(PoseTarget::paper).collect()
+    }
+
+    fn foot_index(&self) -> usize {
+        match self.foot {
+            FootName::Left => 0,
+            FootName::Right => 1,
+        }
+    }
+}
+
+/// An extra joint for the base modules beyond Table 1 (preset `tuned`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExtraJoint {
+    /// NAOqi joint name.
+    pub joint: String,
+    /// Lowest target, degrees.
+    pub min_deg: f64,
+    /// Highest target, degrees.
+    pub max_deg: f64,
+}
+
+/// Settings of the pose task.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PoseTaskConfig {
+    /// Change of a joint target per base-module call, degrees. Paper: 1.
+    pub step_deg: f64,
+    /// Simulated time after each module call before the state is read, seconds
+    /// (a multiple of the physics step). Default 0.1 (the paper's action time).
+    pub module_time_s: f64,
+    /// Once the target ZMP enters its region the targets are held this long; the goal
+    /// is paid if the ZMP is still inside at the end (no fall meanwhile), seconds. Default 0.3.
+    pub settle_s: f64,
+    /// Module calls before the episode is truncated. Default 300.
+    pub max_episode_steps: u32,
+    /// Reward of reaching the region (terminal). Paper: +10.
+    pub reward_goal: f32,
+    /// Reward of a fall (terminal). Paper: -10.
+    pub reward_fall: f32,
+    /// Joints added to Table 1's ten (e.g. HipRoll, AnkleRoll under `tuned`).
+    pub extra_joints: Vec<ExtraJoint>,
+}
+
+impl Default for PoseTaskConfig {
+    fn default() -> Self {
+        PoseTaskConfig {
+            step_deg: 1.0,
+            module_time_s: 0.1,
+            settle_s: 0.3,
+            max_episode_steps: 300,
+            reward_goal: 10.0,
+            reward_fall: -10.0,
+            extra_joints: Vec::new(),
+        }
+    }
+}
+
+/// What a pose step tells beside the observation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseInfo {
+    /// ZMP of the left and right foot, cm (`None` without load).
+    pub zmp_cm: [Option<[f64; 2]>; 2],
+    /// Whether the target foot's ZMP is inside the target region now.
+    pub in_region: bool,
+    /// Simulated time of the episode, seconds.
+    pub sim_time_s: f64,
+    /// The ground truth's fall rule (for evaluation; the task uses its detector).
+    pub truth_fell: bool,
+}
+
+/// The level-1 environment: the 20 (or more) base modules as actions, the ZMP of
+/// both feet in cm as the observation (4 values), `goal` and `fall` reward terms.
+///
+/// Version history: v1, the paper's task with a settle time on the goal.
+pub struct PoseEnv {
+    id: EnvId,
+    world: World,
+    target: PoseTarget,
+    config: PoseTaskConfig,
+    modules: BaseModules,
+    fall: FallDetection,
+    space: BoxSpace,
+    targets: Joints<f64>,
+    module_steps: usize,
+    settle_checks: usize,
+    settle_chunk: usize,
+    running: bool,
+    steps: u32,
+    next_seed: u64,
+}
+
+fn backend(id: &EnvId, e: impl std::fmt::Display) -> EnvError {
+    EnvError::Backend {
+        id: id.clone(),
+        message: e.to_string(),
+    }
+}
+
+impl PoseEnv {
+    /// A pose task for `target` on `world`. Fails on impossible settings (a module time
+    /// that is no whole number of physics steps, an unknown extra joint, ...).
+    pub fn new(
+        world: World,
+        target: PoseTarget,
+        config: PoseTaskConfig,
+        fall: FallDetection,
+    ) -> Result<PoseEnv, String> {
+        let sim = world.config().clone();
+        let module_steps = sim
+            .steps_per(config.module_time_s, "pose.module_time_s")
+            .map_err(|e| e.to_string())?;
+        if !(config.step_deg > 0.0 && config.step_deg <= 10.0) {
+            return Err(format!(
+                "pose.step_deg = {} must be in (0, 10] degrees",
+                config.step_deg
+            ));
+        }
+        if !(config.settle_s >= 0.0 && config.settle_s <= 5.0) {
+            return Err(format!(
+                "pose.settle_s = {} must be in [0, 5] s",
+                config.settle_s
+            ));
+        }
+        if config.max_episode_steps == 0 {
+            return Err("pose.max_episode_steps must be at least 1".to_owned());
+        }
+        let mut joints: Vec<ControlledJoint> = world.robot().controlled.clone();
+        for (i, e) in config.extra_joints.iter().enumerate() {
+            let joint = JointId::from_name(&e.joint).ok_or_else(|| {
+                format!(
+                    "pose.extra_joints[{i}].joint = {:?} is not a joint",
+                    e.joint
+                )
+            })?;
+            let [lo, hi] = world.robot().joint_range[joint];
+            let (min, max) = (e.min_deg.to_radians(), e.max_deg.to_radians());
+            if !(min < max && min >= lo - 1e-9 && max <= hi + 1e-9) {
+                return Err(format!(
+                    "pose.extra_joints[{i}] ({}) limits [{}, {}] deg must be increasing and inside [{:.2}, {:.2}] deg",
+                    e.joint,
+                    e.min_deg,
+                    e.max_deg,
+                    lo.to_degrees(),
+                    hi.to_degrees()
+                ));
+            }
+            joints.push(ControlledJoint { joint, min, max });
+        }
+        let modules = BaseModules::new(&joints, config.step_deg.to_radians());
+        // The settle time is checked every 20 ms (10 physics steps at 2 ms).
+        let settle_chunk = sim
+            .steps_per(sim.timestep_s * 10.0, "settle check")
+            .map_err(|e| e.to_string())?;
+        let settle_checks =
+            ((config.settle_s / (settle_chunk as f64 * sim.timestep_s)).round() as usize).max(1);
+        // Observation bounds: eq. 1-2 cannot leave the sensor rectangle.
+        let mut low = Vec::new();
+        let mut high = Vec::new();
+        for layout in &world.robot().fsr {
+            let hx = 100.0 * layout.column_spacing() / 2.0 + 0.01;
+            let hy = 100.0 * layout.row_spacing() / 2.0 + 0.01;
+            low.extend([-hx as f32, -hy as f32]);
+            high.extend([hx as f32, hy as f32]);
+        }
+        let targets = world.robot().stand_init;
+        Ok(PoseEnv {
+            id: EnvId::new(format!("NaoPose{}", target.id), 1),
+            world,
+            target,
+            config,
+            modules,
+            fall,
+            space: BoxSpace::new(low, high),
+            targets,
+            module_steps,
+            settle_checks,
+            settle_chunk,
+            running: false,
+            steps: 0,
+            next_seed: 0,
+        })
+    }
+
+    /// The target of this task.
+    pub fn target(&self) -> &PoseTarget {
+        &self.target
+    }
+
+    /// The base modules (actions).
+    pub fn modules(&self) -> &BaseModules {
+        &self.modules
+    }
+
+    /// The current servo targets: the pose so far.
+    pub fn targets(&self) -> &Joints<f64> {
+        &self.targets
+    }
+
+    /// The simulated world (for pictures and evaluation).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The simulated world, mutably (for verification runs).
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    fn observe(s: &Sensors) -> ([Option<[f64; 2]>; 2], Vec<f32>) {
+        let zmp_cm = s.zmp.map(|z| z.map(|[x, y]| [x * 100.0, y * 100.0]));
+        let mut obs = Vec::with_capacity(4);
+        for z in zmp_cm {
+            let [x, y] = z.unwrap_or([0.0, 0.0]);
+            obs.extend([x as f32, y as f32]);
+        }
+        (zmp_cm, obs)
+    }
+
+    fn in_region(&self, zmp_cm: &[Option<[f64; 2]>; 2]) -> bool {
+        zmp_cm[self.target.foot_index()].is_some_and(|z| self.target.region.contains(z))
+    }
+
+    fn finish(&mut self, s: &Sensors, reward: Reward, terminated: bool) -> Step<PoseInfo> {
+        let (zmp_cm, observation) = Self::observe(s);
+        let truncated = !terminated && self.steps >= self.config.max_episode_steps;
+        self.running = !(terminated || truncated);
+        let info = PoseInfo {
+            in_region: self.in_region(&zmp_cm),
+            zmp_cm,
+            sim_time_s: self.world.time(),
+            truth_fell: self.world.ground_truth().fell,
+        };
+        Step {
+            observation,
+            reward,
+            terminated,
+            truncated,
+            info,
+        }
+    }
+}
+
+impl Env for PoseEnv {
+    type Info = PoseInfo;
+
+    fn id(&self) -> &EnvId {
+        &self.id
+    }
+
+    fn observation_space(&self) -> &BoxSpace {
+        &self.space
+    }
+
+    fn n_actions(&self) -> usize {
+        self.modules.len()
+    }
+
+    fn action_mask(&self) -> ActionMask {
+        ActionMask::from_allowed(
+            (0..self.modules.len())
+                .map(|a| self.modules.allowed(a, &self.targets))
+                .collect(),
+        )
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
+        let seed = seed.unwrap_or(self.next_seed);
+        // The next unseeded reset continues a stream of its own (splitmix64 step).
+        self.next_seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        self.world.reset_with_seed(seed);
+        self.targets = self.world.robot().stand_init;
+        self.world.set_targets_clamped(&self.targets);
+        self.running = true;
+        self.steps = 0;
+        let s = self.world.sense();
+        Ok(Self::observe(&s).1)
+    }
+
+    fn step(&mut self, action: usize) -> Result<Step<PoseInfo>, EnvError> {
+        if !self.running {
+            return Err(EnvError::NeedsReset {
+                id: self.id.clone(),
+            });
+        }
+        if action >= self.modules.len() {
+            return Err(EnvError::ActionOutOfRange {
+                action,
+                n_actions: self.modules.len(),
+            });
+        }
+        if !self.modules.allowed(action, &self.targets) {
+            return Err(EnvError::MaskedAction { action });
+        }
+        self.steps += 1;
+        self.modules.apply(action, &mut self.targets);
+        self.world.set_targets_clamped(&self.targets);
+        self.world
+            .step_n(self.module_steps)
+            .map_err(|e| backend(&self.id, e))?;
+        let mut s = self.world.sense();
+        let goal = Reward::new()
+            .with("goal", self.config.reward_goal)
+            .with("fall", 0.0);
+        let fall = Reward::new()
+            .with("goal", 0.0)
+            .with("fall", self.config.reward_fall);
+        let none = Reward::new().with("goal", 0.0).with("fall", 0.0);
+        if self.fall.fallen(&s, self.world.ground_truth().fell) {
+            return Ok(self.finish(&s, fall, true));
+        }
+        if self.in_region(&Self::observe(&s).0) {
+            // A pose is a posture that holds: keep the targets for the settle time; the
+            // goal is paid if the ZMP is still in the region once the servos have settled.
+            for _ in 0..self.settle_checks {
+                self.world
+                    .step_n(self.settle_chunk)
+                    .map_err(|e| backend(&self.id, e))?;
+                s = self.world.sense();
+                if self.fall.fallen(&s, self.world.ground_truth().fell) {
+                    return Ok(self.finish(&s, fall, true));
+                }
+            }
+            if self.in_region(&Self::observe(&s).0) {
+                return Ok(self.finish(&s, goal, true));
+            }
+        }
+        Ok(self.finish(&s, none, false))
+    }
+}

@@ -1,0 +1,137 @@
+//! The pose environment against the contract, and its rewards.
+
+use std::path::Path;
+
+use gait_env::{Env, check_env};
+use gait_robot::RobotModel;
+use gait_sim::{SimConfig, World};
+use gait_tasks::{FallDetection, FootName, PoseEnv, PoseRegion, PoseTarget, PoseTaskConfig};
+
+fn env(target: u8, config: PoseTaskConfig) -> PoseEnv {
+    env_for(PoseTarget::paper(target).unwrap(), config)
+}
+
+fn env_for(target: PoseTarget, config: PoseTaskConfig) -> PoseEnv {
+    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
+    let robot = RobotModel::load(toml).unwrap();
+    let world = World::new(&robot, SimConfig::default()).unwrap();
+    PoseEnv::new(world, target, config, FallDetection::GroundTruth).unwrap()
+}
+
+#[test]
+fn pose_env_passes_check_env() {
+    let mut e = env(
+        3,
+        PoseTaskConfig {
+            max_episode_steps: 40,
+            ..PoseTaskConfig::default()
+        },
+    );
+    assert_eq!(e.n_actions(), 20);
+    assert_eq!(e.observation_space().dim(), 4);
+    let report = check_env(&mut e, 11, 60).unwrap();
+    println!("{report:?}");
+}
+
+#[test]
+fn stand_init_is_inside_no_region_but_pose_1_is_near() {
+    let mut e = env(1, PoseTaskConfig::default());
+    let obs = e.reset(Some(0)).unwrap();
+    // The right foot's ZMP at StandInit, cm: near the centre of the sole.
+    assert!(obs[2].abs() < 1.0 && obs[3].abs() < 1.0, "{obs:?}");
+}
+
+#[test]
+fn leaning_forward_with_the_ankles_reaches_a_front_region_and_pays_the_goal() {
+    // A user region on the right sole that a symmetric forward lean reaches (the
+    // symmetric stance puts the right foot's ZMP about 0.3 cm inward, x < 0).
+    let region = PoseRegion {
+        x_cm: [-1.5, 0.5],
+        y_cm: [2.0, 4.0],
+    };
+    let target = PoseTarget {
+        id: 13,
+        foot: FootName::Right,
+        region,
+    };
+    // Scripted: decrease both AnklePitch (actions 9 and 19: joints 5 and 10 of
+    // Table 1, "decrease") in turn until the episode ends.
+    let mut e = env_for(target, PoseTaskConfig::default());
+    e.reset(Some(0)).unwrap();
+    let mut got = None;
+    for k in 0..30 {
+        let a = if k % 2 == 0 { 9 } else { 19 };
+        let s = e.step(a).unwrap();
+        if s.done() {
+            got = Some(s);
+            break;
+        }
+    }
+    let s = got.expect("the episode ended");
+    assert!(s.terminated && !s.truncated);
+    assert_eq!(s.reward.term("goal"), Some(10.0));
+    assert_eq!(s.reward.total(), 10.0);
+    assert!(s.info.in_region);
+    let [x, y] = s.info.zmp_cm[1].unwrap();
+    assert!(region.contains([x, y]));
+}
+
+#[test]
+fn leaning_too_far_forward_is_a_fall_with_the_fall_reward() {
+    // Lean forward with ankles and hips beyond the paper's limits: widen the joint set
+    // with a user limit so that the robot can topple.
+    let config = PoseTaskConfig {
+        extra_joints: vec![gait_tasks::ExtraJoint {
+            joint: "LAnklePitch".into(),
+            min_deg: -68.0,
+            max_deg: 0.0,
+        }],
+        step_deg: 5.0,
+        ..PoseTaskConfig::default()
+    };
+    let mut e = env_for(PoseTarget::paper(4).unwrap(), config);
+    e.reset(Some(0)).unwrap();
+    // Actions 20/21 are the extra LAnklePitch module; push hips forward too (6/7 = LHipPitch).
+    let mut last = None;
+    for k in 0..60 {
+        let a = [21, 7, 17][k % 3];
+        if !e.action_mask().is_allowed(a) {
+            continue;
+        }
+        let s = e.step(a).unwrap();
+        if s.done() {
+            last = Some(s);
+            break;
+        }
+    }
+    let s = last.expect("the episode ended");
+    if s.reward.term("fall") == Some(-10.0) {
+        assert!(s.terminated);
+        assert_eq!(s.reward.total(), -10.0);
+    } else {
+        panic!("expected a fall, got {:?}", s.reward);
+    }
+}
+
+#[test]
+fn a_config_with_an_impossible_module_time_is_refused() {
+    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
+    let robot = RobotModel::load(toml).unwrap();
+    let world = World::new(&robot, SimConfig::default()).unwrap();
+    let config = PoseTaskConfig {
+        module_time_s: 0.1003,
+        ..PoseTaskConfig::default()
+    };
+    let err = PoseEnv::new(
+        world,
+        PoseTarget::paper(1).unwrap(),
+        config,
+        FallDetection::GroundTruth,
+    )
+    .err()
+    .unwrap();
+    assert!(
+        err.contains("module_time_s") && err.contains("0.1003"),
+        "{err}"
+    );
+}
