@@ -6,3 +6,5 @@
 
 pub mod frame;
 pub mod kinematics;
+pub mod pendulum;
+pub mod preview;

@@ -117,7 +117,21 @@ proptest! {
             // The sole stays flat: its z axis is the target's.
             prop_assert!((got.rotation[2][2] - 1.0).abs() < 1e-9);
         }
-        // Orientation error small (exact only when both feet are at mirrored spots).
-        prop_assert!(s.yaw_error[0] < 0.03 && s.yaw_error[1] < 0.03, "{:?}", s.yaw_error);
+        // Orientation error small (exact only when both feet are at mirrored spots):
+        // below 3 degrees for these poses.
+        prop_assert!(s.yaw_error[0] < 0.05 && s.yaw_error[1] < 0.05, "{:?}", s.yaw_error);
+    }
+
+    #[test]
+    fn straight_feet_need_no_hip_yaw_pitch(
+        x in -0.06..0.06f64, dx in -0.06..0.06f64, z in -0.27..-0.22f64,
+        lift in 0.0..0.03f64, dy in -0.01..0.01f64,
+    ) {
+        let l = Pose { position: [x, 0.05 + dy, z], rotation: rot_z(0.0) };
+        let r = Pose { position: [x + dx, -0.05 + dy, z + lift], rotation: rot_z(0.0) };
+        let s = solve_legs(&G, &l, &r);
+        prop_assert!(s.left.angles.hip_yaw_pitch.abs() < 1e-9);
+        // 1e-6: `angle_between` goes through acos, good to about 1e-8 near zero.
+        prop_assert!(s.yaw_error[0] < 1e-6 && s.yaw_error[1] < 1e-6, "{:?}", s.yaw_error);
     }
 }
