@@ -4,7 +4,12 @@
 
 #![deny(unsafe_code)]
 
+pub mod error;
 pub mod frame;
 pub mod kinematics;
 pub mod pendulum;
 pub mod preview;
+pub mod settings;
+
+pub use error::{SettingsError, WalkError};
+pub use settings::{StabilizerSettings, WalkSettings};

@@ -1,0 +1,300 @@
+//! Walk settings, after NAOqi's move config (data sheet §7), validated once.
+//!
+//! Two presets: [`WalkSettings::normal`] (NAOqi's default `MaxStepX` = 0.04 m) and
+//! [`WalkSettings::fast`] (0.06 m, the "speed walk" of Aldebaran's example). Every
+//! other value is the same in both. Where the data sheet has no number the choice is
+//! ours and the field says so.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SettingsError;
+
+/// Physics step the control tick must be a multiple of, seconds (gait-sim's step).
+pub const PHYSICS_STEP_S: f64 = 0.002;
+
+/// Settings of the walking engine. Read from TOML with unknown fields refused;
+/// missing fields take the `normal` value.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WalkSettings {
+    /// Control tick, seconds; a multiple of 0.002 s (the physics step). Default 0.01.
+    pub dt_s: f64,
+    /// Forward distance from the support foot to where the swing foot lands, metres.
+    /// NAOqi `MaxStepX`: 0.04 default (`normal`), 0.06 recommended maximum (`fast`).
+    pub step_length_m: f64,
+    /// Peak height of the swing foot's sole, metres. NAOqi `StepHeight` default 0.02.
+    pub step_height_m: f64,
+    /// Lateral distance between the two ankles while walking, metres. Default 0.10:
+    /// our StandInit (hips at ±0.05 m); NAOqi 1.x uses 0.095 and `MaxStepY` never
+    /// lets the feet come closer than 0.101 (data sheet §7.1-7.2).
+    pub foot_separation_m: f64,
+    /// Height of the Torso frame origin above the floor while walking, metres.
+    /// Default 0.315, NAOqi 1.x average torso height (data sheet §7.2).
+    pub torso_height_m: f64,
+    /// Duration of one step (double plus single support), seconds. Default 0.5:
+    /// **our choice**; the data sheet found no absolute step period or frequency for
+    /// NAOqi's `MaxStepFrequency` = 1, the value both NAOqi examples use.
+    pub step_period_s: f64,
+    /// Fraction of each step spent in double support (no unit). Default 1/3
+    /// (data sheet §7.2).
+    pub double_support_ratio: f64,
+    /// Double support before the first step, seconds. Default 0.6 (NAOqi 1.14;
+    /// NAOqi 1.x gives 0.4; data sheet §7.2).
+    pub start_double_support_s: f64,
+    /// Double support after the last step, seconds. Default 0.6 (as the start).
+    pub end_double_support_s: f64,
+    /// How far ahead the preview controller reads the ZMP reference, seconds.
+    /// Default 0.8 (NAOqi's preview, data sheet §7.2).
+    pub preview_horizon_s: f64,
+    /// Weight of the ZMP error in the preview cost, 1/m². Default 1 (Kajita 2003).
+    pub preview_q_e: f64,
+    /// Weight of the jerk increment in the preview cost, s⁶/m². Default 1e-6
+    /// (Kajita 2003).
+    pub preview_r: f64,
+    /// Whole-body CoM ahead of the Torso origin, metres, taken as constant. Default
+    /// 0.007, measured in our simulator at StandInit.
+    pub com_offset_x_m: f64,
+    /// Whole-body CoM above the Torso origin (negative: below), metres, taken as
+    /// constant. Default -0.054: CoM 0.258 m and torso 0.312 m above the floor at
+    /// StandInit in our simulator.
+    pub com_offset_z_m: f64,
+    /// Planned ZMP under a foot, ahead of its ankle, metres. Default 0.020: the centre
+    /// of the FSR rectangle (data sheet §4.1: rows at +70.25 and -30.25 mm).
+    pub zmp_offset_x_m: f64,
+    /// Time to go from StandInit to the walking posture before the first step,
+    /// seconds. Default 1.0: our choice.
+    pub transition_s: f64,
+    /// The optional feedback from the foot sensors and the inertial unit.
+    pub stabilizer: StabilizerSettings,
+}
+
+/// The light stabiliser (off by default; see [`crate::stabilizer`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StabilizerSettings {
+    /// Whether measured values change the joint targets. Default false.
+    pub enabled: bool,
+    /// Ankle correction per unit of torso tilt, rad/rad. Default 0.3: our choice.
+    pub torso_angle_gain: f64,
+    /// Torso shift per metre of ZMP error (measured minus planned), m/m. Default 0.1:
+    /// our choice.
+    pub zmp_gain: f64,
+    /// Largest ankle correction, radians. Default 0.1.
+    pub max_ankle_correction: f64,
+    /// Largest torso shift, metres. Default 0.01.
+    pub max_torso_shift_m: f64,
+}
+
+impl Default for StabilizerSettings {
+    fn default() -> Self {
+        StabilizerSettings {
+            enabled: false,
+            torso_angle_gain: 0.3,
+            zmp_gain: 0.1,
+            max_ankle_correction: 0.1,
+            max_torso_shift_m: 0.01,
+        }
+    }
+}
+
+impl Default for WalkSettings {
+    fn default() -> Self {
+        WalkSettings::normal()
+    }
+}
+
+impl WalkSettings {
+    /// NAOqi's default walk: `MaxStepX` 0.04 m.
+    pub fn normal() -> WalkSettings {
+        WalkSettings {
+            dt_s: 0.01,
+            step_length_m: 0.04,
+            step_height_m: 0.02,
+            foot_separation_m: 0.10,
+            torso_height_m: 0.315,
+            step_period_s: 0.5,
+            double_support_ratio: 1.0 / 3.0,
+            start_double_support_s: 0.6,
+            end_double_support_s: 0.6,
+            preview_horizon_s: 0.8,
+            preview_q_e: 1.0,
+            preview_r: 1e-6,
+            com_offset_x_m: 0.007,
+            com_offset_z_m: -0.054,
+            zmp_offset_x_m: 0.020,
+            transition_s: 1.0,
+            stabilizer: StabilizerSettings::default(),
+        }
+    }
+
+    /// Aldebaran's "speed walk": `MaxStepX` 0.06 m, the rest as [`normal`](Self::normal).
+    pub fn fast() -> WalkSettings {
+        WalkSettings {
+            step_length_m: 0.06,
+            ..WalkSettings::normal()
+        }
+    }
+
+    /// The preset of that name (`normal`, `fast`).
+    pub fn preset(name: &str) -> Option<WalkSettings> {
+        match name {
+            "normal" => Some(WalkSettings::normal()),
+            "fast" => Some(WalkSettings::fast()),
+            _ => None,
+        }
+    }
+
+    /// Steady walking speed of the plan, m/s: one step length per step period.
+    ///
+    /// ```
+    /// use gait_walk::WalkSettings;
+    /// assert!((WalkSettings::normal().expected_speed() - 0.08).abs() < 1e-12);
+    /// assert!((WalkSettings::fast().expected_speed() - 0.12).abs() < 1e-12);
+    /// ```
+    pub fn expected_speed(&self) -> f64 {
+        self.step_length_m / self.step_period_s
+    }
+
+    /// CoM height of the pendulum, metres: torso height plus the CoM offset.
+    pub fn com_height(&self) -> f64 {
+        self.torso_height_m + self.com_offset_z_m
+    }
+
+    /// Preview length in control ticks.
+    pub fn horizon_ticks(&self) -> usize {
+        (self.preview_horizon_s / self.dt_s).round() as usize
+    }
+
+    /// Checks every field once; the error names the field and its value.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        let ticks = self.dt_s / PHYSICS_STEP_S;
+        if !(self.dt_s > 0.0) || (ticks - ticks.round()).abs() > 1e-6 {
+            return Err(SettingsError::NotAMultiple {
+                field: "dt_s",
+                value: self.dt_s,
+                of: PHYSICS_STEP_S,
+            });
+        }
+        let dt = self.dt_s;
+        // Ranges: NAOqi's min/max where it has one (data sheet §7.1), else what the
+        // leg geometry and the sampling allow.
+        let checks: [(&'static str, f64, f64, f64); 16] = [
+            ("step_length_m", self.step_length_m, 0.001, 0.08),
+            ("step_height_m", self.step_height_m, 0.005, 0.04),
+            ("foot_separation_m", self.foot_separation_m, 0.088, 0.16),
+            ("torso_height_m", self.torso_height_m, 0.22, 0.33),
+            ("step_period_s", self.step_period_s, 4.0 * dt, 5.0),
+            (
+                "double_support_ratio",
+                self.double_support_ratio,
+                0.05,
+                0.95,
+            ),
+            (
+                "start_double_support_s",
+                self.start_double_support_s,
+                0.0,
+                10.0,
+            ),
+            ("end_double_support_s", self.end_double_support_s, 0.0, 10.0),
+            ("preview_horizon_s", self.preview_horizon_s, dt, 5.0),
+            ("preview_q_e", self.preview_q_e, 1e-12, 1e12),
+            ("preview_r", self.preview_r, 1e-15, 1e12),
+            ("com_offset_x_m", self.com_offset_x_m, -0.05, 0.05),
+            ("com_offset_z_m", self.com_offset_z_m, -0.15, 0.1),
+            ("zmp_offset_x_m", self.zmp_offset_x_m, -0.03, 0.07),
+            ("transition_s", self.transition_s, 0.0, 10.0),
+            (
+                "stabilizer.torso_angle_gain",
+                self.stabilizer.torso_angle_gain,
+                0.0,
+                5.0,
+            ),
+        ];
+        let more: [(&'static str, f64, f64, f64); 3] = [
+            ("stabilizer.zmp_gain", self.stabilizer.zmp_gain, 0.0, 5.0),
+            (
+                "stabilizer.max_ankle_correction",
+                self.stabilizer.max_ankle_correction,
+                0.0,
+                0.5,
+            ),
+            (
+                "stabilizer.max_torso_shift_m",
+                self.stabilizer.max_torso_shift_m,
+                0.0,
+                0.05,
+            ),
+        ];
+        for (field, value, min, max) in checks.into_iter().chain(more) {
+            // `!(..)` so that NaN fails too.
+            if !(value >= min && value <= max) {
+                return Err(SettingsError::OutOfRange {
+                    field,
+                    value,
+                    min,
+                    max,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_are_valid_and_differ_only_in_step_length() {
+        WalkSettings::normal().validate().unwrap();
+        WalkSettings::fast().validate().unwrap();
+        let fast = WalkSettings::fast();
+        assert_eq!(
+            WalkSettings {
+                step_length_m: 0.04,
+                ..fast
+            },
+            WalkSettings::normal()
+        );
+        assert_eq!(WalkSettings::preset("fast"), Some(WalkSettings::fast()));
+        assert_eq!(WalkSettings::preset("slow"), None);
+    }
+
+    #[test]
+    fn errors_name_field_and_value() {
+        let s = WalkSettings {
+            dt_s: 0.005,
+            ..WalkSettings::normal()
+        };
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("dt_s") && e.contains("0.005"), "{e}");
+        let s = WalkSettings {
+            step_length_m: 0.09,
+            ..WalkSettings::normal()
+        };
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains("step_length_m") && e.contains("0.09"), "{e}");
+        let s = WalkSettings {
+            preview_r: f64::NAN,
+            ..WalkSettings::normal()
+        };
+        assert!(s.validate().unwrap_err().to_string().contains("preview_r"));
+    }
+
+    #[test]
+    fn toml_refuses_unknown_fields_and_fills_defaults() {
+        let s: WalkSettings = toml::from_str("step_length_m = 0.05\n").unwrap();
+        assert_eq!(
+            s,
+            WalkSettings {
+                step_length_m: 0.05,
+                ..WalkSettings::normal()
+            }
+        );
+        assert!(toml::from_str::<WalkSettings>("step_lenght_m = 0.05\n").is_err());
+        assert!(toml::from_str::<WalkSettings>("[stabilizer]\ngain = 1.0\n").is_err());
+        let s: WalkSettings = toml::from_str("[stabilizer]\nenabled = true\n").unwrap();
+        assert!(s.stabilizer.enabled);
+    }
+}
