@@ -54,8 +54,11 @@ pub(crate) struct Window {
 struct Scratch {
     batch: Batch,
     tape: Tape,
-    tape_next: Tape,
     tape_target: Tape,
+    /// `[s; s']` rows fed to the Q-network.
+    input: Vec<f32>,
+    /// Its output.
+    q: Vec<f32>,
     td_target: Vec<f32>,
     d_output: Vec<f32>,
     grads: Vec<f32>,
@@ -167,71 +170,86 @@ impl Dqn {
         masked_argmax(q, Some(mask.as_slice()))
     }
 
-    /// One gradient update on a minibatch; returns `(loss, mean Q(s, a))`.
-    pub(crate) fn update(&mut self) -> Result<(f32, f32), DqnError> {
+    /// One gradient update on a minibatch sampled from the replay memory
+    /// (which must hold at least `batch_size` transitions); returns
+    /// `(loss, mean Q(s, a) over the batch)`. [`super::train`] calls it; it is
+    /// public for benchmarks and custom loops.
+    pub fn update(&mut self) -> Result<(f32, f32), DqnError> {
         let c = &self.config;
-        let (b, n) = (c.batch_size, self.replay.n_actions);
+        let (b, n, d) = (c.batch_size, self.replay.n_actions, self.replay.obs_dim);
         let s = &mut self.scratch;
         self.replay.sample(b, &mut self.replay_rng, &mut s.batch);
+
+        // Q(s) and, when the online network is needed on s' (the paper's
+        // bootstrap, Double DQN's argmax), Q(s') in one forward pass over the
+        // 2b rows [s; s']: same parameters, half the per-call overhead.
+        let online_on_next = self.target_network.is_none() || c.double_dqn;
+        s.input.clear();
+        s.input.extend_from_slice(&s.batch.observations);
+        if online_on_next {
+            s.input.extend_from_slice(&s.batch.next_observations);
+        }
+        let rows = if online_on_next { 2 * b } else { b };
+        s.q.clear();
+        s.q.extend_from_slice(self.q_network.forward(&s.input, rows, &mut s.tape));
+        let (q_s, q_next_online) = s.q.split_at(b * n);
+
+        // The bootstrap value of each next state: max over the Q-network itself
+        // (paper), max over the target network, or the target network at the
+        // online network's argmax (Double DQN, van Hasselt et al. 2016).
         let masks = c.mask_bootstrap.then_some(s.batch.next_masks.as_slice());
         let row_mask = |i: usize| masks.map(|m| &m[i * n..(i + 1) * n]);
-
-        // The bootstrap value of each next state, from the network the config
-        // names: the Q-network itself (paper), the target network, or the
-        // target network at the online network's argmax (Double DQN).
-        s.td_target.clear();
         let next = &s.batch.next_observations;
-        let values: Vec<f32> = match (&self.target_network, c.double_dqn) {
-            (None, _) => {
-                let q = self.q_network.forward(next, b, &mut s.tape_next);
-                (0..b)
-                    .map(|i| masked_max(&q[i * n..(i + 1) * n], row_mask(i)))
-                    .collect()
+        s.td_target.clear();
+        match &self.target_network {
+            None => {
+                let values = (0..b).map(|i| masked_max(row(q_next_online, i, n), row_mask(i)));
+                s.td_target.extend(values);
             }
-            (Some(target), false) => {
-                let q = target.forward(next, b, &mut s.tape_target);
-                (0..b)
-                    .map(|i| masked_max(&q[i * n..(i + 1) * n], row_mask(i)))
-                    .collect()
+            Some(target) => {
+                let q_target = target.forward(next, b, &mut s.tape_target);
+                for i in 0..b {
+                    s.td_target.push(if c.double_dqn {
+                        let best = masked_argmax(row(q_next_online, i, n), row_mask(i));
+                        row(q_target, i, n)[best]
+                    } else {
+                        masked_max(row(q_target, i, n), row_mask(i))
+                    });
+                }
             }
-            (Some(target), true) => {
-                let online = self.q_network.forward(next, b, &mut s.tape_next);
-                let q = target.forward(next, b, &mut s.tape_target);
-                (0..b)
-                    .map(|i| q[i * n + masked_argmax(&online[i * n..(i + 1) * n], row_mask(i))])
-                    .collect()
-            }
-        };
+        }
         let batch = &s.batch;
-        for ((r, terminated), value) in batch.rewards.iter().zip(&batch.terminated).zip(values) {
+        for ((y, r), terminated) in s
+            .td_target
+            .iter_mut()
+            .zip(&batch.rewards)
+            .zip(&batch.terminated)
+        {
             // Terminated: y = r. Otherwise (also truncated): y = r + gamma max Q(s').
-            s.td_target.push(r + c.gamma * (1.0 - terminated) * value);
+            *y = r + c.gamma * (1.0 - terminated) * *y;
         }
 
-        // Forward on s, and dL/dQ on the chosen actions only (the paper's
-        // Y vector equals the prediction elsewhere, so its error is zero).
-        let q = self
-            .q_network
-            .forward(&s.batch.observations, b, &mut s.tape);
+        // dL/dQ on the chosen actions only (the paper's Y vector equals the
+        // prediction elsewhere, so its error is zero there).
         s.d_output.clear();
         s.d_output.resize(b * n, 0.0);
+        let scale = if c.loss == Loss::MseAllActions {
+            (b * n) as f32
+        } else {
+            b as f32
+        };
         let (mut loss, mut q_sum) = (0.0f32, 0.0f32);
-        for i in 0..b {
-            let j = i * n + s.batch.actions[i];
-            let td = q[j] - s.td_target[i];
-            q_sum += q[j];
+        for (i, &y) in s.td_target.iter().enumerate() {
+            let j = i * n + batch.actions[i];
+            let td = q_s[j] - y;
+            q_sum += q_s[j];
             let (l, g) = match c.loss {
                 Loss::Mse | Loss::MseAllActions => (td * td, 2.0 * td),
                 Loss::Huber if td.abs() <= c.huber_delta => (0.5 * td * td, td),
-                Loss::Huber => (
-                    c.huber_delta * (td.abs() - 0.5 * c.huber_delta),
-                    c.huber_delta * td.signum(),
-                ),
-            };
-            let scale = if c.loss == Loss::MseAllActions {
-                (b * n) as f32
-            } else {
-                b as f32
+                Loss::Huber => {
+                    let delta = c.huber_delta;
+                    (delta * (td.abs() - 0.5 * delta), delta * td.signum())
+                }
             };
             loss += l / scale;
             s.d_output[j] = g / scale;
@@ -242,10 +260,13 @@ impl Dqn {
                 loss,
             });
         }
+
+        // Backward through the rows of s only, clip, one optimiser step.
+        s.tape.keep_rows(b);
         s.grads.resize(self.q_network.params().len(), 0.0);
-        let obs = &s.batch.observations;
+        let input = &s.input[..b * d];
         self.q_network
-            .backward(obs, &mut s.tape, &s.d_output, &mut s.grads);
+            .backward(input, &mut s.tape, &s.d_output, &mut s.grads);
         if let Some(max_norm) = c.max_grad_norm {
             clip_grad_norm(&mut s.grads, max_norm);
         }
@@ -299,6 +320,11 @@ pub(crate) fn masked_argmax(values: &[f32], mask: Option<&[bool]>) -> usize {
         }
     }
     best.unwrap_or(0)
+}
+
+/// Row `i` of a row-major matrix with `n` columns.
+fn row(q: &[f32], i: usize, n: usize) -> &[f32] {
+    &q[i * n..(i + 1) * n]
 }
 
 fn masked_max(values: &[f32], mask: Option<&[bool]>) -> f32 {

@@ -66,7 +66,8 @@ pub fn fast_tanh(x: f32) -> f32 {
     // Round to nearest with the 1.5·2^23 trick, which vectorises (f32::round
     // is a library call).
     const MAGIC: f32 = 12_582_912.0;
-    let k = (y + MAGIC) - MAGIC;
+    let shifted = y + MAGIC;
+    let k = shifted - MAGIC;
     let r = (y - k) * std::f32::consts::LN_2;
     // e^r by Horner on the Taylor series, |r| <= ln2 / 2.
     let p = 1.0
@@ -75,7 +76,11 @@ pub fn fast_tanh(x: f32) -> f32 {
                 + r * (1.0 / 6.0
                     + r * (1.0 / 24.0
                         + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
-    let scale = f32::from_bits((((k as i32) + 127) << 23) as u32);
+    // 2^k from the integer k held in the low mantissa bits of `shifted`
+    // (its ulp is 1): integer operations only, which vectorise, where a
+    // float-to-int cast would not on baseline x86-64.
+    let k_int = shifted.to_bits().wrapping_sub(MAGIC.to_bits());
+    let scale = f32::from_bits(k_int.wrapping_add(127) << 23);
     let t = p * scale;
     let magnitude = (1.0 - t) / (1.0 + t);
     magnitude.copysign(x)

@@ -41,6 +41,19 @@ impl Tape {
     pub fn new() -> Self {
         Self::default()
     }
+
+    /// Keeps only the first `rows` rows of the last forward pass for the
+    /// backward pass (row-major, so they are a prefix of every layer). This
+    /// lets one forward pass serve two batches, e.g. states and next states,
+    /// with gradients through the first one only.
+    pub fn keep_rows(&mut self, rows: usize) {
+        assert!(
+            rows <= self.batch,
+            "keep_rows({rows}) after a forward pass of {} rows",
+            self.batch
+        );
+        self.batch = rows;
+    }
 }
 
 impl Mlp {
@@ -176,10 +189,15 @@ impl Network for Mlp {
         tape.delta.extend_from_slice(d_output);
         for (l, &(w, b, fan_in, fan_out)) in self.layout.iter().enumerate().rev() {
             // delta = dL/dy ⊙ f'(y): the gradient at the pre-activation.
+            let y = &tape.outputs[l][..batch * fan_out];
             self.config.layers[l]
                 .activation
-                .backprop(&tape.outputs[l], &mut tape.delta);
-            let x = if l == 0 { input } else { &tape.outputs[l - 1] };
+                .backprop(y, &mut tape.delta);
+            let x = if l == 0 {
+                input
+            } else {
+                &tape.outputs[l - 1][..batch * fan_in]
+            };
             let delta = Mat::new(&tape.delta, batch, fan_out);
             // dW = x^T · delta, db = column sums of delta.
             gemm(Mat::new(x, batch, fan_in).t(), delta, 0.0, &mut grads[w..b]);
