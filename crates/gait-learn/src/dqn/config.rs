@@ -71,13 +71,16 @@ impl EpsilonSchedule {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct QNetworkConfig {
-    /// Units of each hidden layer, input side first (neurons).
+    /// Units of each hidden layer, input side first (neurons); paper and
+    /// tuned `[165, 120]` (level 1; level 2 uses `[150, 120]`).
     pub hidden_units: Vec<usize>,
-    /// Activation of the hidden layers.
+    /// Activation of the hidden layers; paper and tuned `tanh`.
     pub hidden_activation: Activation,
-    /// Activation of the output layer (one unit per action).
+    /// Activation of the output layer (one unit per action); paper and tuned
+    /// `linear` (the paper prints `relu` for level 2).
     pub output_activation: Activation,
-    /// Weight initialisation.
+    /// Weight initialisation; paper `glorot_uniform` (Keras), tuned
+    /// `torch_default`.
     pub init: Init,
 }
 
@@ -100,37 +103,44 @@ pub struct DqnConfig {
     /// Environment steps before the first update (steps, >= `batch_size`).
     /// Paper 60: train once the buffer is full. Tuned 1 000.
     pub learning_starts: u64,
-    /// Environment steps between training phases (steps, > 0); paper 1.
+    /// Environment steps between training phases (steps, > 0); paper 1,
+    /// tuned 4.
     pub train_frequency: u64,
-    /// Gradient updates per training phase (updates, > 0); paper 1.
+    /// Gradient updates per training phase (updates, > 0); paper and tuned 1.
     pub gradient_steps: u32,
     /// The target network, or none (the paper bootstraps from the Q-network
-    /// itself).
+    /// itself); tuned: hard sync every 500 steps.
     pub target_network: Option<TargetNetwork>,
     /// Double DQN (van Hasselt et al. 2016): the online network picks the next
-    /// action, the target network values it. Needs `target_network`.
+    /// action, the target network values it. Needs `target_network`. Paper
+    /// false, tuned true.
     pub double_dqn: bool,
-    /// The loss on the TD error.
+    /// The loss on the TD error; paper `mse_all_actions`, tuned `huber`.
     pub loss: Loss,
-    /// Width of the quadratic zone of the Huber loss (Q units); default 1.
+    /// Width of the quadratic zone of the Huber loss (Q units); paper and
+    /// tuned 1.
     pub huber_delta: f32,
-    /// Clip the gradient to this global L2 norm, or not at all; tuned 10.
+    /// Clip the gradient to this global L2 norm, or not at all; paper none,
+    /// tuned 10.
     pub max_grad_norm: Option<f32>,
-    /// The optimiser and its learning rate.
+    /// The optimiser and its learning rate; paper RMSprop 1e-3, tuned Adam
+    /// 5e-4.
     pub optimizer: OptimizerConfig,
-    /// Exploration schedule.
+    /// Exploration schedule; paper 1 -> 0 over 2 000 steps, tuned 1 -> 0.05
+    /// over 10 000 steps.
     pub epsilon: EpsilonSchedule,
-    /// Restrict `max_a' Q(s', a')` to the actions allowed in `s'` (the paper
-    /// has no mask, so the preset `paper` sets it false).
+    /// Restrict `max_a' Q(s', a')` to the actions allowed in `s'`; paper false
+    /// (its max runs over all actions), tuned true.
     pub mask_bootstrap: bool,
     /// The Q-network's hidden layers.
     pub q_network: QNetworkConfig,
-    /// Environment steps of a run (steps, > 0).
+    /// Environment steps of a run (steps, > 0); paper 3 000, tuned 50 000.
     pub total_steps: u64,
     /// Environment steps between checkpoints during a run (steps; 0 = only at
-    /// the end and on interruption).
+    /// the end and on interruption); paper 0, tuned 10 000.
     pub checkpoint_interval: u64,
-    /// Environment steps between training-metrics lines (steps, > 0).
+    /// Environment steps between training-metrics lines (steps, > 0); paper
+    /// 100, tuned 1 000.
     pub log_interval: u64,
 }
 
