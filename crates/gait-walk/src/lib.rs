@@ -13,3 +13,11 @@ pub mod settings;
 
 pub use error::{SettingsError, WalkError};
 pub use settings::{StabilizerSettings, WalkSettings};
+pub mod engine;
+pub mod footstep;
+pub mod stabilizer;
+pub mod swing;
+
+pub use engine::{Phase, WalkCommand, WalkEngine, WalkTick};
+pub use footstep::FootstepPlan;
+pub use stabilizer::{FootPressure, Measured};

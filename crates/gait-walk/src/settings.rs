@@ -29,7 +29,10 @@ pub struct WalkSettings {
     /// lets the feet come closer than 0.101 (data sheet §7.1-7.2).
     pub foot_separation_m: f64,
     /// Height of the Torso frame origin above the floor while walking, metres.
-    /// Default 0.315, NAOqi 1.x average torso height (data sheet §7.2).
+    /// Default 0.305: NAOqi 1.x gives 0.315 as its average torso height (data sheet
+    /// §7.2); we walk 1 cm lower because at 0.315 m the knee is so nearly straight that
+    /// the `fast` swing asks the knee for 6.55 rad/s, above its 6.40 rad/s rating
+    /// (data sheet §2.1); at 0.305 m it peaks at 5.45 rad/s. StandInit is 0.313 m.
     pub torso_height_m: f64,
     /// Duration of one step (double plus single support), seconds. Default 0.5:
     /// **our choice**; the data sheet found no absolute step period or frequency for
@@ -111,7 +114,7 @@ impl WalkSettings {
             step_length_m: 0.04,
             step_height_m: 0.02,
             foot_separation_m: 0.10,
-            torso_height_m: 0.315,
+            torso_height_m: 0.305,
             step_period_s: 0.5,
             double_support_ratio: 1.0 / 3.0,
             start_double_support_s: 0.6,

@@ -10,7 +10,7 @@ use gait_walk::preview::{AxisController, PreviewGains};
 // ```python
 // import numpy as np
 // from scipy.linalg import solve_discrete_are
-// dt, zc, g, qe, r, n = 0.01, 0.261, 9.81, 1.0, 1e-6, 80
+// dt, zc, g, qe, r, n = 0.01, 0.251, 9.81, 1.0, 1e-6, 80
 // A = np.array([[1, dt, dt**2/2], [0, 1, dt], [0, 0, 1]])
 // B = np.array([[dt**3/6], [dt**2/2], [dt]])
 // C = np.array([[1, 0, -zc/g]])
@@ -33,18 +33,18 @@ use gait_walk::preview::{AxisController, PreviewGains};
 //     print(j, repr(gd[j - 1]))
 // ```
 //
-// Output (the `normal` setting: dt 0.01 s, z_c = 0.315 - 0.054 = 0.261 m, Q_e 1,
+// Output (the `normal` setting: dt 0.01 s, z_c = 0.305 - 0.054 = 0.251 m, Q_e 1,
 // R 1e-6, 80 samples = 0.8 s):
-const G_I: f64 = 652.2062436978966;
-const G_X: [f64; 3] = [23118.325689398655, 4212.89204411602, 78.14185636054471];
+const G_I: f64 = 656.272360845353;
+const G_X: [f64; 3] = [22881.69666829926, 4103.392887205369, 77.06626166384689];
 const G_P: [(usize, f64); 7] = [
-    (1, -652.2062436978966),
-    (2, -765.3079770561469),
-    (5, -1062.3048693830904),
-    (10, -898.2866431047718),
-    (20, -467.81875979917805),
-    (40, -137.5387824519709),
-    (80, -11.841259179980113),
+    (1, -656.272360845353),
+    (2, -766.398383212254),
+    (5, -1061.344470506414),
+    (10, -901.3807753476746),
+    (20, -462.557442550975),
+    (40, -132.7972930811664),
+    (80, -10.893591065040054),
 ];
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -55,7 +55,7 @@ fn rel(a: f64, b: f64) -> f64 {
 fn gains_match_scipy_solve_discrete_are() {
     let model = CartTable {
         dt: 0.01,
-        z_c: 0.261,
+        z_c: 0.251,
     };
     let g = PreviewGains::new(&model, 1.0, 1e-6, 80).expect("converges");
     assert_eq!(g.g_p.len(), 80);
@@ -83,7 +83,7 @@ fn model_zmp_follows_a_step_in_the_reference() {
     // settle on it, with the CoM ending at rest above it.
     let model = CartTable {
         dt: 0.01,
-        z_c: 0.261,
+        z_c: 0.251,
     };
     let g = PreviewGains::new(&model, 1.0, 1e-6, 80).unwrap();
     let p_ref = |k: usize| if k >= 100 { 0.05 } else { 0.0 };

@@ -1,0 +1,363 @@
+//! The walking engine: commands in, joint targets out, one call per control tick.
+//!
+//! States of the walk ([`Phase`]): `Standing` at StandInit until a command; a
+//! `Transition` that lowers (or raises) the torso from StandInit to the walking
+//! height and puts the CoM above the middle of the feet; `Walking` through the
+//! footstep plan; `Stopped` at the walking posture, ready for another command.
+//!
+//! The world frame has its origin on the floor, midway between the ankles at
+//! StandInit, x forward, y left, z up. The body the legs' inverse kinematics places is
+//! the torso, kept upright, at the fixed walking height; the CoM is the torso origin
+//! plus a constant offset (a simplification: the real CoM moves with the legs).
+
+use gait_robot::{JointId, Joints, RobotModel, Side};
+
+use crate::error::WalkError;
+use crate::footstep::{FootPlace, FootState, FootstepPlan};
+use crate::frame::{Pose, mat_vec, rot_z};
+use crate::kinematics::{LegAngles, LegGeometry, forward, leg_joints, solve_legs};
+use crate::pendulum::CartTable;
+use crate::preview::{AxisController, PreviewGains};
+use crate::settings::WalkSettings;
+use crate::stabilizer::{Measured, correction};
+use crate::swing::blend;
+
+/// Where the walk is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    /// At StandInit, nothing commanded yet.
+    Standing,
+    /// Moving from StandInit to the walking posture.
+    Transition,
+    /// Stepping through the plan.
+    Walking,
+    /// The plan is done; holding the walking posture.
+    Stopped,
+}
+
+/// What to walk.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WalkCommand {
+    /// Straight ahead for this distance, metres (the last step is shortened to land
+    /// on it exactly).
+    Distance(f64),
+    /// Straight ahead with full steps, as many as fit, with start and end double
+    /// support, in this time, seconds (the StandInit transition comes before it).
+    Duration(f64),
+}
+
+/// One tick's output: the servo targets and the plan, for logging.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkTick {
+    /// Engine time of this tick, seconds since the engine was built.
+    pub time_s: f64,
+    /// Phase of this tick.
+    pub phase: Phase,
+    /// Joint targets, radians, all 26 joints (arms and head at StandInit), clamped to
+    /// the joint ranges; LHipYawPitch = RHipYawPitch.
+    pub joints: Joints<f64>,
+    /// Joints whose target had to be clamped to its range this tick.
+    pub clamped: Vec<JointId>,
+    /// False if a leg's ankle was out of reach this tick.
+    pub reachable: bool,
+    /// Planned CoM, world `[x, y, z]`, metres.
+    pub com: [f64; 3],
+    /// ZMP reference of the plan, world `[x, y]`, metres.
+    pub zmp_ref: [f64; 2],
+    /// ZMP of the cart-table model for the planned CoM, world `[x, y]`, metres.
+    pub zmp_model: [f64; 2],
+    /// Torso pose the legs were solved for (world).
+    pub torso: Pose,
+    /// Left and right foot (world).
+    pub feet: [FootState; 2],
+}
+
+/// The LIPM / ZMP preview-control walking engine.
+#[derive(Debug, Clone)]
+pub struct WalkEngine {
+    settings: WalkSettings,
+    geom: LegGeometry,
+    stand_init: Joints<f64>,
+    ranges: Joints<[f64; 2]>,
+    model: CartTable,
+    gains: PreviewGains,
+    tick: u64,
+    phase: Phase,
+    axes: [AxisController; 2],
+    feet: [FootPlace; 2],
+    stand_torso: [f64; 3],
+    plan: Option<FootstepPlan>,
+    /// Tick at which the transition (if any) began and the plan begins.
+    transition_start: u64,
+    plan_start: u64,
+}
+
+impl WalkEngine {
+    /// Builds the engine for a robot: StandInit and joint ranges from the model.
+    pub fn new(settings: WalkSettings, robot: &RobotModel) -> Result<WalkEngine, WalkError> {
+        WalkEngine::from_posture(settings, robot.stand_init, robot.joint_range)
+    }
+
+    /// Builds the engine from a StandInit posture and joint ranges (radians), for
+    /// callers without a robot file. StandInit must have both soles flat and level.
+    pub fn from_posture(
+        settings: WalkSettings,
+        stand_init: Joints<f64>,
+        ranges: Joints<[f64; 2]>,
+    ) -> Result<WalkEngine, WalkError> {
+        settings.validate()?;
+        let model = CartTable {
+            dt: settings.dt_s,
+            z_c: settings.com_height(),
+        };
+        let gains = PreviewGains::new(
+            &model,
+            settings.preview_q_e,
+            settings.preview_r,
+            settings.horizon_ticks(),
+        )
+        .ok_or(WalkError::GainsDiverged {
+            z_c: model.z_c,
+            dt: model.dt,
+        })?;
+        let geom = LegGeometry::NAO;
+        let soles = [Side::Left, Side::Right]
+            .map(|s| forward(&geom, s, &LegAngles::from_joints(&stand_init, s)));
+        let mid = |k: usize| 0.5 * (soles[0].position[k] + soles[1].position[k]);
+        let stand_torso = [-mid(0), -mid(1), -mid(2)];
+        let feet = soles.map(|p| FootPlace {
+            x: p.position[0] + stand_torso[0],
+            y: p.position[1] + stand_torso[1],
+            yaw: p.yaw(),
+        });
+        let com = [stand_torso[0] + settings.com_offset_x_m, stand_torso[1]];
+        Ok(WalkEngine {
+            settings,
+            geom,
+            stand_init,
+            ranges,
+            model,
+            gains,
+            tick: 0,
+            phase: Phase::Standing,
+            axes: com.map(AxisController::at_rest),
+            feet,
+            stand_torso,
+            plan: None,
+            transition_start: 0,
+            plan_start: 0,
+        })
+    }
+
+    /// The settings in use.
+    pub fn settings(&self) -> &WalkSettings {
+        &self.settings
+    }
+
+    /// The preview gains in use.
+    pub fn gains(&self) -> &PreviewGains {
+        &self.gains
+    }
+
+    /// Control tick, seconds.
+    pub fn dt(&self) -> f64 {
+        self.settings.dt_s
+    }
+
+    /// Current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The current (or last) plan.
+    pub fn plan(&self) -> Option<&FootstepPlan> {
+        self.plan.as_ref()
+    }
+
+    /// Steady walking speed of the settings, m/s.
+    pub fn expected_speed(&self) -> f64 {
+        self.settings.expected_speed()
+    }
+
+    /// Plans a walk; it starts at the next tick (after the StandInit transition when
+    /// standing). Refused while a walk is under way.
+    pub fn command(&mut self, cmd: WalkCommand) -> Result<&FootstepPlan, WalkError> {
+        if matches!(self.phase, Phase::Transition | Phase::Walking) {
+            return Err(WalkError::BadCommand {
+                reason: "a walk is under way",
+                value: self.tick as f64,
+            });
+        }
+        let s = &self.settings;
+        let distance = match cmd {
+            WalkCommand::Distance(d) if d.is_finite() && d >= 0.0 => d,
+            WalkCommand::Distance(d) => {
+                return Err(WalkError::BadCommand {
+                    reason: "distance must be finite and >= 0 m",
+                    value: d,
+                });
+            }
+            WalkCommand::Duration(t) => {
+                let fit = ((t - s.start_double_support_s - s.end_double_support_s)
+                    / s.step_period_s
+                    + 1e-9)
+                    .floor();
+                // One of the steps that fit is the closing step.
+                if !(fit >= 2.0) {
+                    return Err(WalkError::BadCommand {
+                        reason: "too short for one step and the closing step",
+                        value: t,
+                    });
+                }
+                (fit - 1.0) * s.step_length_m
+            }
+        };
+        let plan = FootstepPlan::straight(s, self.feet, distance);
+        if self.phase == Phase::Standing {
+            self.phase = Phase::Transition;
+            self.transition_start = self.tick;
+            let ticks = (s.transition_s / s.dt_s).round() as u64;
+            self.plan_start = self.tick + ticks;
+            let com0 = plan.zmp_ref(0.0);
+            self.axes = com0.map(AxisController::at_rest);
+        } else {
+            self.phase = Phase::Walking;
+            self.plan_start = self.tick;
+        }
+        Ok(self.plan.insert(plan))
+    }
+
+    /// One control tick: the joint targets for now, then time moves on by `dt`.
+    /// `measured` feeds the stabiliser (ignored unless it is enabled).
+    pub fn tick(&mut self, measured: Option<&Measured>) -> WalkTick {
+        let dt = self.settings.dt_s;
+        let time_s = self.tick as f64 * dt;
+        if self.phase == Phase::Transition && self.tick >= self.plan_start {
+            self.phase = Phase::Walking;
+        }
+        let phase = self.phase;
+        let z_c = self.settings.com_height();
+        let (com, zmp_ref, zmp_model, feet) = match phase {
+            Phase::Standing | Phase::Transition => {
+                let feet = self.feet.map(|place| FootState {
+                    place,
+                    height_m: 0.0,
+                    swinging: false,
+                });
+                let com = [self.axes[0].state.pos, self.axes[1].state.pos];
+                (com, com, com, feet)
+            }
+            Phase::Walking | Phase::Stopped => self.advance_plan(),
+        };
+        let yaw = 0.5 * (feet[0].place.yaw + feet[1].place.yaw);
+        let off = mat_vec(
+            &rot_z(yaw),
+            &[
+                self.settings.com_offset_x_m,
+                0.0,
+                self.settings.com_offset_z_m,
+            ],
+        );
+        let walk_torso = [
+            com[0] - off[0],
+            com[1] - off[1],
+            self.settings.torso_height_m,
+        ];
+        let torso_pos = match phase {
+            Phase::Standing => self.stand_torso,
+            Phase::Transition => {
+                let total = (self.plan_start - self.transition_start).max(1) as f64;
+                let s = blend((self.tick - self.transition_start) as f64 / total);
+                [0, 1, 2].map(|k| self.stand_torso[k] + s * (walk_torso[k] - self.stand_torso[k]))
+            }
+            _ => walk_torso,
+        };
+        let mut torso = Pose::from_xyz_yaw(torso_pos, yaw);
+        let soles =
+            feet.map(|f| Pose::from_xyz_yaw([f.place.x, f.place.y, f.height_m], f.place.yaw));
+        let fix = match (measured, phase) {
+            (Some(m), Phase::Walking | Phase::Stopped) => {
+                let ankles = soles.map(|p| p.translated_local([0.0, 0.0, self.geom.foot_height]));
+                correction(&self.settings.stabilizer, m, &ankles, zmp_model)
+            }
+            _ => Default::default(),
+        };
+        torso.position[0] += fix.torso_shift[0];
+        torso.position[1] += fix.torso_shift[1];
+        let (mut joints, reachable) = if phase == Phase::Standing {
+            (self.stand_init, true)
+        } else {
+            self.solve(&torso, &soles)
+        };
+        for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
+            if !feet[i].swinging {
+                let j = leg_joints(side);
+                joints[j[4]] += fix.ankle_pitch;
+                joints[j[5]] += fix.ankle_roll;
+            }
+        }
+        let clamped = self.clamp(&mut joints);
+        self.tick += 1;
+        WalkTick {
+            time_s,
+            phase,
+            joints,
+            clamped,
+            reachable,
+            com: [com[0], com[1], z_c],
+            zmp_ref,
+            zmp_model,
+            torso,
+            feet,
+        }
+    }
+
+    /// Runs the preview controller one tick along the plan.
+    fn advance_plan(&mut self) -> ([f64; 2], [f64; 2], [f64; 2], [FootState; 2]) {
+        let plan = self.plan.as_ref().expect("walking without a plan");
+        let dt = self.settings.dt_s;
+        let t = (self.tick - self.plan_start) as f64 * dt;
+        let now = plan.zmp_ref(t);
+        let future: Vec<[f64; 2]> = (1..=self.gains.g_p.len())
+            .map(|j| plan.zmp_ref(t + j as f64 * dt))
+            .collect();
+        let com = [self.axes[0].state.pos, self.axes[1].state.pos];
+        let mut zmp_model = [0.0; 2];
+        for (k, axis) in self.axes.iter_mut().enumerate() {
+            let f: Vec<f64> = future.iter().map(|p| p[k]).collect();
+            zmp_model[k] = axis.update(&self.model, &self.gains, now[k], &f);
+        }
+        let feet = plan.feet_at(t);
+        if t >= plan.duration() {
+            self.phase = Phase::Stopped;
+            self.feet = plan.feet_after();
+        }
+        (com, now, zmp_model, feet)
+    }
+
+    /// Leg inverse kinematics for a torso and two sole poses (world).
+    fn solve(&self, torso: &Pose, soles: &[Pose; 2]) -> (Joints<f64>, bool) {
+        let inv = torso.inverse();
+        let [l, r] = soles.map(|s| inv.compose(&s));
+        let sol = solve_legs(&self.geom, &l, &r);
+        let mut joints = self.stand_init;
+        sol.left.angles.write_to(&mut joints, Side::Left);
+        sol.right.angles.write_to(&mut joints, Side::Right);
+        (joints, sol.left.reachable && sol.right.reachable)
+    }
+
+    /// Clamps every target to its range; HipYawPitch stays one value for both legs.
+    fn clamp(&self, joints: &mut Joints<f64>) -> Vec<JointId> {
+        let mut clamped = Vec::new();
+        for j in JointId::ALL {
+            let [lo, hi] = self.ranges[j];
+            let v = joints[j].clamp(lo, hi);
+            if v != joints[j] {
+                clamped.push(j);
+                joints[j] = v;
+            }
+        }
+        joints[JointId::RHipYawPitch] = joints[JointId::LHipYawPitch];
+        clamped
+    }
+}

@@ -1,0 +1,252 @@
+//! The footstep plan of a straight walk and the ZMP reference it implies.
+//!
+//! Timeline (plan time, seconds): a start double support; then `n` steps of one
+//! period each, a step being a double support (the ZMP moves from the old support
+//! foot to the new one along the minimum-jerk blend of [`crate::swing::blend`], whose
+//! smooth corners the cart-table can follow closely) and a single support (the ZMP rests under the
+//! support foot while the other foot swings); then an end double support in which the
+//! ZMP goes back to the middle of the feet during the first double-support time and
+//! rests there. The right foot swings first. Each advancing step lands `step_length`
+//! ahead of the support foot (NAOqi's meaning of `StepX`), the last advancing step is
+//! shortened to end exactly on the distance, and a closing step brings the other
+//! foot alongside.
+
+use crate::settings::WalkSettings;
+use gait_robot::Side;
+
+/// Where a foot rests: the ankle projected on the floor and its yaw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootPlace {
+    /// Forward position, metres (world frame).
+    pub x: f64,
+    /// Lateral position, metres (world frame, left positive).
+    pub y: f64,
+    /// Yaw, radians.
+    pub yaw: f64,
+}
+
+/// One step: which foot swings, from where to where, and when.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Footstep {
+    /// The swing foot.
+    pub foot: Side,
+    /// Where it lifts off.
+    pub from: FootPlace,
+    /// Where it lands.
+    pub to: FootPlace,
+    /// Start of the step (start of its double support), plan time, seconds.
+    pub start_s: f64,
+}
+
+/// The state of one foot at a given time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootState {
+    /// Ankle projection and yaw.
+    pub place: FootPlace,
+    /// Height of the sole above the floor, metres.
+    pub height_m: f64,
+    /// True while the foot is in the air.
+    pub swinging: bool,
+}
+
+/// A straight walk, planned in full before it starts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FootstepPlan {
+    /// The steps in time order.
+    pub steps: Vec<Footstep>,
+    /// Left and right foot before the first step.
+    pub start: [FootPlace; 2],
+    period: f64,
+    double_support: f64,
+    start_ds: f64,
+    end_ds: f64,
+    zmp_offset_x: f64,
+    step_height: f64,
+    step_length: f64,
+}
+
+fn index(side: Side) -> usize {
+    match side {
+        Side::Left => 0,
+        Side::Right => 1,
+    }
+}
+
+impl FootstepPlan {
+    /// Walks `distance_m` straight ahead (along +x) from the feet `start` (left, right).
+    /// `distance_m` = 0 gives a plan with no step.
+    pub fn straight(
+        settings: &WalkSettings,
+        start: [FootPlace; 2],
+        distance_m: f64,
+    ) -> FootstepPlan {
+        let s = settings.step_length_m;
+        let x0 = 0.5 * (start[0].x + start[1].x);
+        let half = 0.5 * settings.foot_separation_m;
+        let advancing = if distance_m > 0.0 {
+            (distance_m / s - 1e-9).ceil() as usize
+        } else {
+            0
+        };
+        let mut feet = start;
+        let mut steps = Vec::new();
+        let mut push = |foot: Side, x: f64, feet: &mut [FootPlace; 2]| {
+            let y = if foot == Side::Left { half } else { -half };
+            let to = FootPlace { x, y, yaw: 0.0 };
+            let k = steps.len() as f64;
+            let start_s = settings.start_double_support_s + k * settings.step_period_s;
+            steps.push(Footstep {
+                foot,
+                from: feet[index(foot)],
+                to,
+                start_s,
+            });
+            feet[index(foot)] = to;
+        };
+        let mut foot = Side::Right;
+        for k in 1..=advancing {
+            push(foot, x0 + (k as f64 * s).min(distance_m), &mut feet);
+            foot = if foot == Side::Right {
+                Side::Left
+            } else {
+                Side::Right
+            };
+        }
+        if advancing > 0 {
+            push(foot, x0 + distance_m, &mut feet);
+        }
+        FootstepPlan {
+            steps,
+            start,
+            period: settings.step_period_s,
+            double_support: settings.double_support_ratio * settings.step_period_s,
+            start_ds: settings.start_double_support_s,
+            end_ds: settings.end_double_support_s,
+            zmp_offset_x: settings.zmp_offset_x_m,
+            step_height: settings.step_height_m,
+            step_length: s,
+        }
+    }
+
+    /// Total length of the plan, seconds.
+    pub fn duration(&self) -> f64 {
+        self.steps_end() + self.end_ds
+    }
+
+    fn steps_end(&self) -> f64 {
+        self.start_ds + self.steps.len() as f64 * self.period
+    }
+
+    /// Distance the feet (and the body) travel, metres.
+    pub fn distance(&self) -> f64 {
+        let end = self.feet_after();
+        0.5 * (end[0].x + end[1].x) - 0.5 * (self.start[0].x + self.start[1].x)
+    }
+
+    /// Steady speed while stepping, m/s: step length over step period.
+    pub fn expected_speed(&self) -> f64 {
+        self.step_length / self.period
+    }
+
+    /// Feet after the last step.
+    pub fn feet_after(&self) -> [FootPlace; 2] {
+        let mut feet = self.start;
+        for st in &self.steps {
+            feet[index(st.foot)] = st.to;
+        }
+        feet
+    }
+
+    /// The planned ZMP point under a resting foot: ahead of the ankle by the offset.
+    fn zmp_point(&self, f: &FootPlace) -> [f64; 2] {
+        [
+            f.x + self.zmp_offset_x * f.yaw.cos(),
+            f.y + self.zmp_offset_x * f.yaw.sin(),
+        ]
+    }
+
+    fn middle(&self, feet: &[FootPlace; 2]) -> [f64; 2] {
+        let (a, b) = (self.zmp_point(&feet[0]), self.zmp_point(&feet[1]));
+        [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
+    }
+
+    /// Index of the step running at `t`, if any.
+    fn step_at(&self, t: f64) -> Option<usize> {
+        if t < self.start_ds || t >= self.steps_end() {
+            return None;
+        }
+        Some((((t - self.start_ds) / self.period) as usize).min(self.steps.len() - 1))
+    }
+
+    /// Feet before step `i` (both resting).
+    fn feet_before(&self, i: usize) -> [FootPlace; 2] {
+        let mut feet = self.start;
+        for st in &self.steps[..i] {
+            feet[index(st.foot)] = st.to;
+        }
+        feet
+    }
+
+    /// The ZMP reference at plan time `t` (seconds), `[x, y]` metres.
+    pub fn zmp_ref(&self, t: f64) -> [f64; 2] {
+        let lerp = |a: [f64; 2], b: [f64; 2], s: f64| {
+            let s = crate::swing::blend(s);
+            [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]
+        };
+        if self.steps.is_empty() || t < self.start_ds {
+            return self.middle(&self.start);
+        }
+        let Some(i) = self.step_at(t) else {
+            let last = self.steps.last().expect("non-empty");
+            let feet = self.feet_after();
+            let support = self.zmp_point(&feet[1 - index(last.foot)]);
+            return lerp(
+                support,
+                self.middle(&feet),
+                (t - self.steps_end()) / self.double_support,
+            );
+        };
+        let st = &self.steps[i];
+        let feet = self.feet_before(i);
+        let new = self.zmp_point(&feet[1 - index(st.foot)]);
+        let old = if i == 0 {
+            self.middle(&feet)
+        } else {
+            self.zmp_point(&feet[index(st.foot)])
+        };
+        lerp(old, new, (t - st.start_s) / self.double_support)
+    }
+
+    /// Both feet (left, right) at plan time `t`, seconds.
+    pub fn feet_at(&self, t: f64) -> [FootState; 2] {
+        let rest = |place| FootState {
+            place,
+            height_m: 0.0,
+            swinging: false,
+        };
+        let Some(i) = self.step_at(t) else {
+            let feet = if t < self.start_ds {
+                self.start
+            } else {
+                self.feet_after()
+            };
+            return feet.map(rest);
+        };
+        let st = &self.steps[i];
+        let mut out = self.feet_before(i).map(rest);
+        let s = (t - st.start_s - self.double_support) / (self.period - self.double_support);
+        if s > 0.0 {
+            let (p, yaw) = crate::swing::swing_foot(&st.from, &st.to, self.step_height, s);
+            out[index(st.foot)] = FootState {
+                place: FootPlace {
+                    x: p[0],
+                    y: p[1],
+                    yaw,
+                },
+                height_m: p[2],
+                swinging: s < 1.0,
+            };
+        }
+        out
+    }
+}
