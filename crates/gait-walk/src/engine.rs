@@ -203,7 +203,7 @@ impl WalkEngine {
                     + 1e-9)
                     .floor();
                 // One of the steps that fit is the closing step.
-                if !(fit >= 2.0) {
+                if fit.is_nan() || fit < 2.0 {
                     return Err(WalkError::BadCommand {
                         reason: "too short for one step and the closing step",
                         value: t,

@@ -1,23 +1,87 @@
 //! # gait-walk: a LIPM + ZMP preview-control walk for the NAO
 //!
-//! (overview written below)
+//! The classic walking engine gaitlab compares its learned walk with, standing in for
+//! NAOqi's built-in walk (which is itself a linear-inverted-pendulum walk solved by
+//! preview control). Pure math: no physics engine, no neural network.
+//!
+//! One control tick of [`WalkEngine::tick`]:
+//!
+//! 1. the [`footstep`] plan gives the ZMP reference for now and the next
+//!    `preview_horizon_s` seconds, and where both feet are (the [`swing`] foot
+//!    rising to `step_height_m`);
+//! 2. the [`preview`] controller drives the CoM of the [`pendulum`] (cart-table)
+//!    model one tick so that its ZMP tracks the reference;
+//! 3. the torso is placed at the CoM minus a constant offset, at the walking height;
+//! 4. the [`kinematics`] solve both legs (one shared HipYawPitch), the optional
+//!    [`stabilizer`] corrects from measured values, targets are clamped to the ranges.
+//!
+//! ```
+//! use gait_walk::{Phase, WalkCommand, WalkEngine, WalkSettings};
+//! let robot = gait_robot::RobotModel::load(concat!(
+//!     env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/nao.toml")).unwrap();
+//! let mut walk = WalkEngine::new(WalkSettings::normal(), &robot).unwrap();
+//! walk.command(WalkCommand::Distance(0.08)).unwrap();
+//! let mut ticks = 0;
+//! while walk.phase() != Phase::Stopped {
+//!     let out = walk.tick(None); // send out.joints to the servos, wait dt
+//!     ticks += 1;
+//! }
+//! // 1 s transition, 0.6 s start, 3 steps of 0.5 s, 0.6 s end, ticks of 0.01 s.
+//! assert_eq!(ticks, 100 + 60 + 150 + 60 + 1);
+//! ```
+//!
+//! ## References
+//!
+//! - S. Kajita, F. Kanehiro, K. Kaneko, K. Fujiwara, K. Harada, K. Yokoi,
+//!   H. Hirukawa, "Biped walking pattern generation by using preview control of
+//!   zero-moment point", ICRA 2003: the cart-table model and the preview controller.
+//! - S. Kajita, K. Tani, "Study of dynamic biped locomotion on rugged terrain:
+//!   derivation and application of the linear inverted pendulum mode", ICRA 1991, and
+//!   "Experimental study of biped dynamic walking in the linear inverted pendulum
+//!   mode", ICRA 1995: the LIPM NAOqi's walk is built on.
+//! - T. Katayama, T. Ohki, T. Inoue, T. Kato, "Design of an optimal controller for a
+//!   discrete-time system subject to previewable demand", Int. J. Control 1985: the
+//!   servo form of the preview controller.
+//! - P.-B. Wieber, "Trajectory free linear model predictive control for stable
+//!   walking in the presence of strong perturbations", Humanoids 2006: the QP form of
+//!   preview control NAOqi uses; we use Kajita's LQ form instead.
+//! - C. Graf, A. Härtl, T. Röfer, T. Laue, "A robust closed-loop gait for the Standard
+//!   Platform League humanoid", Humanoids workshop 2009: the NAO leg IK with the
+//!   45°-tilted HipYawPitch.
+//! - S. Caron's `lipm_walking_controller`: the split into pendulum, plan, preview,
+//!   swing foot and stabiliser.
+//!
+//! ## Limitations
+//!
+//! - The CoM is the torso origin plus a constant offset (measured at StandInit); the
+//!   legs' own motion moves the real CoM, which the plan ignores.
+//! - The pendulum height is constant and the torso upright; no torso sway
+//!   (NAOqi's `TorsoWx`/`TorsoWy` = 0 defaults).
+//! - Straight walks only: the plan has no turning or side steps, though feet carry a
+//!   yaw and the IK handles it. With one HipYawPitch for both legs, turned feet at
+//!   different positions get a small foot-yaw error (reported; below 3° for feet
+//!   within ±0.175 rad of the torso).
+//! - Kajita's LQ preview, not Wieber's constrained QP: the ZMP is not kept inside the
+//!   support polygon by constraint, only by tracking (error below 5 mm in the model).
+//! - The step period (0.5 s) is our choice: NAOqi's absolute step frequency was not
+//!   found. The stabiliser is untuned and off by default.
+//! - Open loop by default: nothing here knows whether the simulated robot follows.
 
 #![deny(unsafe_code)]
 
+pub mod engine;
 pub mod error;
+pub mod footstep;
 pub mod frame;
 pub mod kinematics;
 pub mod pendulum;
 pub mod preview;
 pub mod settings;
-
-pub use error::{SettingsError, WalkError};
-pub use settings::{StabilizerSettings, WalkSettings};
-pub mod engine;
-pub mod footstep;
 pub mod stabilizer;
 pub mod swing;
 
 pub use engine::{Phase, WalkCommand, WalkEngine, WalkTick};
+pub use error::{SettingsError, WalkError};
 pub use footstep::FootstepPlan;
+pub use settings::{StabilizerSettings, WalkSettings};
 pub use stabilizer::{FootPressure, Measured};

@@ -171,7 +171,8 @@ impl WalkSettings {
     /// Checks every field once; the error names the field and its value.
     pub fn validate(&self) -> Result<(), SettingsError> {
         let ticks = self.dt_s / PHYSICS_STEP_S;
-        if !(self.dt_s > 0.0) || (ticks - ticks.round()).abs() > 1e-6 {
+        // `is_nan` and `<= 0` spelled out so that NaN is refused too.
+        if self.dt_s.is_nan() || self.dt_s <= 0.0 || (ticks - ticks.round()).abs() > 1e-6 {
             return Err(SettingsError::NotAMultiple {
                 field: "dt_s",
                 value: self.dt_s,

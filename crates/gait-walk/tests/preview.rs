@@ -60,12 +60,11 @@ fn gains_match_scipy_solve_discrete_are() {
     let g = PreviewGains::new(&model, 1.0, 1e-6, 80).expect("converges");
     assert_eq!(g.g_p.len(), 80);
     assert!(rel(g.g_i, G_I) < 1e-6, "G_i {} vs {G_I}", g.g_i);
-    for k in 0..3 {
+    for (k, want) in G_X.iter().enumerate() {
         assert!(
-            rel(g.g_x[k], G_X[k]) < 1e-6,
-            "G_x[{k}] {} vs {}",
-            g.g_x[k],
-            G_X[k]
+            rel(g.g_x[k], *want) < 1e-6,
+            "G_x[{k}] {} vs {want}",
+            g.g_x[k]
         );
     }
     for (j, want) in G_P {
