@@ -19,7 +19,7 @@ use crate::kinematics::{LegAngles, LegGeometry, forward, leg_joints, solve_legs}
 use crate::pendulum::CartTable;
 use crate::preview::{AxisController, PreviewGains};
 use crate::settings::WalkSettings;
-use crate::stabilizer::{Measured, correction};
+use crate::stabilizer::{Correction, Measured, correction};
 use crate::swing::blend;
 
 /// Where the walk is.
@@ -230,13 +230,11 @@ impl WalkEngine {
     /// One control tick: the joint targets for now, then time moves on by `dt`.
     /// `measured` feeds the stabiliser (ignored unless it is enabled).
     pub fn tick(&mut self, measured: Option<&Measured>) -> WalkTick {
-        let dt = self.settings.dt_s;
-        let time_s = self.tick as f64 * dt;
+        let time_s = self.tick as f64 * self.settings.dt_s;
         if self.phase == Phase::Transition && self.tick >= self.plan_start {
             self.phase = Phase::Walking;
         }
         let phase = self.phase;
-        let z_c = self.settings.com_height();
         let (com, zmp_ref, zmp_model, feet) = match phase {
             Phase::Standing | Phase::Transition => {
                 let feet = self.feet.map(|place| FootState {
@@ -258,21 +256,9 @@ impl WalkEngine {
                 self.settings.com_offset_z_m,
             ],
         );
-        let walk_torso = [
-            com[0] - off[0],
-            com[1] - off[1],
-            self.settings.torso_height_m,
-        ];
-        let torso_pos = match phase {
-            Phase::Standing => self.stand_torso,
-            Phase::Transition => {
-                let total = (self.plan_start - self.transition_start).max(1) as f64;
-                let s = blend((self.tick - self.transition_start) as f64 / total);
-                [0, 1, 2].map(|k| self.stand_torso[k] + s * (walk_torso[k] - self.stand_torso[k]))
-            }
-            _ => walk_torso,
-        };
-        let mut torso = Pose::from_xyz_yaw(torso_pos, yaw);
+        let mut torso = Pose::from_xyz_yaw(self.torso_position(phase, com, off), yaw);
+        // Reported CoM: torso plus offset, so that it is right in the transition too.
+        let com = [0, 1, 2].map(|k| torso.position[k] + off[k]);
         let soles =
             feet.map(|f| Pose::from_xyz_yaw([f.place.x, f.place.y, f.height_m], f.place.yaw));
         let fix = match (measured, phase) {
@@ -280,14 +266,59 @@ impl WalkEngine {
                 let ankles = soles.map(|p| p.translated_local([0.0, 0.0, self.geom.foot_height]));
                 correction(&self.settings.stabilizer, m, &ankles, zmp_model)
             }
-            _ => Default::default(),
+            _ => Correction::default(),
         };
         torso.position[0] += fix.torso_shift[0];
         torso.position[1] += fix.torso_shift[1];
+        let (joints, reachable, clamped) = self.joint_targets(phase, &torso, &soles, &feet, &fix);
+        self.tick += 1;
+        WalkTick {
+            time_s,
+            phase,
+            joints,
+            clamped,
+            reachable,
+            com,
+            zmp_ref,
+            zmp_model,
+            torso,
+            feet,
+        }
+    }
+
+    /// Torso origin (world): StandInit, the blend to the walking posture, or the CoM
+    /// minus its offset at the walking height.
+    fn torso_position(&self, phase: Phase, com: [f64; 2], off: [f64; 3]) -> [f64; 3] {
+        let walk = [
+            com[0] - off[0],
+            com[1] - off[1],
+            self.settings.torso_height_m,
+        ];
+        match phase {
+            Phase::Standing => self.stand_torso,
+            Phase::Transition => {
+                let total = (self.plan_start - self.transition_start).max(1) as f64;
+                let s = blend((self.tick - self.transition_start) as f64 / total);
+                [0, 1, 2].map(|k| self.stand_torso[k] + s * (walk[k] - self.stand_torso[k]))
+            }
+            Phase::Walking | Phase::Stopped => walk,
+        }
+    }
+
+    /// Joint targets: StandInit while standing, else the legs' IK plus the ankle
+    /// corrections on the feet that are down, clamped to the ranges.
+    fn joint_targets(
+        &self,
+        phase: Phase,
+        torso: &Pose,
+        soles: &[Pose; 2],
+        feet: &[FootState; 2],
+        fix: &Correction,
+    ) -> (Joints<f64>, bool, Vec<JointId>) {
         let (mut joints, reachable) = if phase == Phase::Standing {
             (self.stand_init, true)
         } else {
-            self.solve(&torso, &soles)
+            self.solve(torso, soles)
         };
         for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
             if !feet[i].swinging {
@@ -297,19 +328,7 @@ impl WalkEngine {
             }
         }
         let clamped = self.clamp(&mut joints);
-        self.tick += 1;
-        WalkTick {
-            time_s,
-            phase,
-            joints,
-            clamped,
-            reachable,
-            com: [com[0], com[1], z_c],
-            zmp_ref,
-            zmp_model,
-            torso,
-            feet,
-        }
+        (joints, reachable, clamped)
     }
 
     /// Runs the preview controller one tick along the plan.

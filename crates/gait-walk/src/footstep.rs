@@ -250,3 +250,66 @@ impl FootstepPlan {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(distance: f64) -> FootstepPlan {
+        let start = [
+            FootPlace {
+                x: 0.0,
+                y: 0.05,
+                yaw: 0.0,
+            },
+            FootPlace {
+                x: 0.0,
+                y: -0.05,
+                yaw: 0.0,
+            },
+        ];
+        FootstepPlan::straight(&WalkSettings::normal(), start, distance)
+    }
+
+    #[test]
+    fn steps_alternate_land_step_length_ahead_and_close() {
+        let p = plan(0.1);
+        let x: Vec<f64> = p.steps.iter().map(|s| s.to.x).collect();
+        // 0.04, 0.08, then the short 0.10, then the closing step to 0.10.
+        assert_eq!(x, [0.04, 0.08, 0.1, 0.1]);
+        let feet: Vec<Side> = p.steps.iter().map(|s| s.foot).collect();
+        assert_eq!(feet, [Side::Right, Side::Left, Side::Right, Side::Left]);
+        assert!(plan(0.0).steps.is_empty());
+    }
+
+    #[test]
+    fn zmp_rests_under_the_support_foot_and_never_jumps() {
+        let p = plan(0.2);
+        let ss = 0.6 + 0.5 / 3.0 + 0.1; // inside the first single support
+        assert_eq!(p.zmp_ref(ss), [0.02, 0.05]); // left foot's FSR centre
+        let mut t = -0.1;
+        let mut last = p.zmp_ref(t);
+        while t < p.duration() + 0.5 {
+            t += 0.001;
+            let z = p.zmp_ref(t);
+            // The fastest planned shift, 0.1 m in 1/6 s with a minimum-jerk peak of
+            // 1.875 times the mean, moves 1.125 mm per ms; a jump would be centimetres.
+            assert!((z[0] - last[0]).hypot(z[1] - last[1]) < 2e-3, "jump at {t}");
+            last = z;
+        }
+        assert!((last[0] - 0.22).abs() < 1e-12 && last[1].abs() < 1e-12);
+    }
+
+    #[test]
+    fn swing_foot_goes_from_lift_off_to_touch_down_and_the_other_rests() {
+        let p = plan(0.2);
+        let st = p.steps[1];
+        let (lift, land) = (st.start_s + 0.5 / 3.0, st.start_s + 0.5);
+        let (a, b) = (p.feet_at(lift + 1e-9), p.feet_at(land - 1e-9));
+        assert_eq!(st.foot, Side::Left);
+        assert!((a[0].place.x - st.from.x).abs() < 1e-9 && (b[0].place.x - st.to.x).abs() < 1e-9);
+        assert!(a[0].swinging && a[1].place == b[1].place && !a[1].swinging);
+        let mid = p.feet_at(0.5 * (lift + land));
+        assert!((mid[0].height_m - 0.02).abs() < 1e-12);
+    }
+}

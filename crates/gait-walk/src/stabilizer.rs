@@ -8,9 +8,11 @@
 //!   back by `k θ` and pushes the body upright.
 //! - **Torso from ZMP error.** The measured ZMP (force-weighted over the feet in
 //!   contact) minus the model ZMP, times a gain, shifts the torso towards the
-//!   measured ZMP: a simple form of the ZMP compliance of Kajita et al.'s later
-//!   stabilisers. It keeps the CoM over the real centre of pressure when the body
-//!   sways more than the model says.
+//!   measured ZMP. Moving the CoM towards a ZMP that runs ahead accelerates the body
+//!   that way, which pulls the ZMP back (`p = x - ẍ/ω²`): the sign of the ZMP
+//!   feedback of Kajita et al. 2010 ("Biped walking stabilization based on linear
+//!   inverted pendulum tracking", IROS), here as a proportional position shift
+//!   rather than their velocity law.
 //!
 //! This is not tuned on a robot; it is here so the integrator can try it, and it is
 //! documented as such in `docs/baseline.md`.

@@ -77,6 +77,38 @@ fn starts_at_stand_init_and_walks_the_distance() {
 }
 
 #[test]
+fn transition_reaches_the_walking_posture_smoothly() {
+    let s = WalkSettings::normal();
+    let (_, ticks) = run(s.clone(), WalkCommand::Distance(0.08));
+    let first_walk = ticks
+        .iter()
+        .position(|t| t.phase == Phase::Walking)
+        .unwrap();
+    // 1 s of transition at 0.01 s per tick, after the one standing tick.
+    assert_eq!(first_walk, 101);
+    let w = &ticks[first_walk];
+    assert!((w.torso.position[2] - s.torso_height_m).abs() < 1e-12);
+    // The CoM starts above the middle of the feet's FSR centres.
+    assert!((w.com[0] - s.zmp_offset_x_m).abs() < 1e-9 && w.com[1].abs() < 1e-9);
+    // StandInit torso height from the leg geometry: about 0.313 m.
+    assert!((ticks[0].torso.position[2] - 0.3133).abs() < 1e-4);
+    let mut worst = 0.0f64;
+    for (a, b) in ticks[..=first_walk + 1]
+        .iter()
+        .zip(&ticks[1..=first_walk + 1])
+    {
+        worst = worst.max(
+            sub(&a.torso.position, &b.torso.position)
+                .iter()
+                .map(|d| d.abs())
+                .fold(0.0, f64::max),
+        );
+    }
+    // About 9 mm over 1 s of minimum-jerk motion: no tick moves more than 0.2 mm.
+    assert!(worst < 2e-4, "{worst} m per tick");
+}
+
+#[test]
 fn targets_stay_in_range_with_one_hip_yaw_pitch_and_legal_speeds() {
     let r = robot();
     for s in [WalkSettings::normal(), WalkSettings::fast()] {
