@@ -295,6 +295,18 @@ pub struct LegsSolution {
 
 /// Both legs: HipYawPitch is the mean of what each sole pose needs on its own, then
 /// each leg meets its position and sole plane with that shared value.
+///
+/// ```
+/// use gait_walk::frame::Pose;
+/// use gait_walk::kinematics::{LegGeometry, solve_legs};
+/// // Feet straight below the hips, 0.25 m down, turned out by 0.1 rad each.
+/// let l = Pose::from_xyz_yaw([0.0, 0.05, -0.25], 0.1);
+/// let r = Pose::from_xyz_yaw([0.0, -0.05, -0.25], -0.1);
+/// let s = solve_legs(&LegGeometry::NAO, &l, &r);
+/// assert_eq!(s.left.angles.hip_yaw_pitch, s.right.angles.hip_yaw_pitch);
+/// assert!(s.left.angles.hip_yaw_pitch < 0.0); // turning out is negative
+/// assert!(s.yaw_error[0] < 1e-6 && s.yaw_error[1] < 1e-6); // mirror images: exact
+/// ```
 pub fn solve_legs(geom: &LegGeometry, left: &Pose, right: &Pose) -> LegsSolution {
     let hyp = 0.5
         * (hip_yaw_pitch_for(geom, Side::Left, left) + hip_yaw_pitch_for(geom, Side::Right, right));

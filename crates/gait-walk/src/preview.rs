@@ -63,6 +63,15 @@ impl PreviewGains {
     ///
     /// Returns `None` when the Riccati iteration does not converge (only possible for
     /// non-positive weights, which the settings reject).
+    ///
+    /// ```
+    /// use gait_walk::pendulum::CartTable;
+    /// use gait_walk::preview::PreviewGains;
+    /// let g = PreviewGains::new(&CartTable { dt: 0.01, z_c: 0.251 }, 1.0, 1e-6, 80).unwrap();
+    /// // The first preview gain is minus the integral gain, by construction.
+    /// assert_eq!(g.g_p[0], -g.g_i);
+    /// assert_eq!(g.g_p.len(), 80);
+    /// ```
     pub fn new(model: &CartTable, q_e: f64, r: f64, horizon: usize) -> Option<PreviewGains> {
         let (a, b, c) = (model.a(), model.b(), model.c());
         let ca = [0, 1, 2].map(|j| (0..3).map(|k| c[k] * a[k][j]).sum::<f64>());
