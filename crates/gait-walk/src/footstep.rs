@@ -148,6 +148,16 @@ impl FootstepPlan {
         self.step_length / self.period
     }
 
+    /// Mean speed over the whole plan, start and end double support included, m/s
+    /// (0 for a plan without steps).
+    pub fn average_speed(&self) -> f64 {
+        if self.steps.is_empty() {
+            0.0
+        } else {
+            self.distance() / self.duration()
+        }
+    }
+
     /// Feet after the last step.
     pub fn feet_after(&self) -> [FootPlace; 2] {
         let mut feet = self.start;
@@ -280,6 +290,9 @@ mod tests {
         let feet: Vec<Side> = p.steps.iter().map(|s| s.foot).collect();
         assert_eq!(feet, [Side::Right, Side::Left, Side::Right, Side::Left]);
         assert!(plan(0.0).steps.is_empty());
+        assert_eq!(plan(0.0).average_speed(), 0.0);
+        // 4 steps of 0.5 s between 0.6 s of double support at each end.
+        assert!((p.average_speed() - 0.1 / 3.2).abs() < 1e-12);
     }
 
     #[test]
