@@ -47,15 +47,16 @@ const TANH_CLAMP: f32 = 9.0;
 /// so that the compiler vectorises it over a layer.
 ///
 /// Method: `tanh|x| = (1 - t) / (1 + t)` with `t = e^{-2|x|} = 2^y`; `2^y` is
-/// `2^k · 2^r` with `k = round(y)` put into the exponent bits and `2^r`,
-/// `|r| <= 1/2`, from its degree-7 Taylor polynomial (truncation error below
-/// 6e-9). Maximum absolute error against `f64::tanh`: below 2.5e-7 over all of
-/// `f32` (tested on a dense grid in this module's tests).
+/// `2^k · 2^u` with `k = round(y)` put into the exponent bits and `2^u`,
+/// `|u| <= 1/2`, from a degree-5 polynomial (relative error 1.02e-7).
+/// Maximum absolute error against `f64::tanh`: 1.47e-7 (at x = -0.844), on a
+/// grid of 2.4 million points over [-12, 12] and near 0; the test bounds it
+/// by 2e-7. Beyond |x| = 9 the result is ±1, within 3e-8 of the truth.
 ///
 /// ```
 /// use gait_learn::nn::fast_tanh;
 /// assert_eq!(fast_tanh(0.0), 0.0);
-/// assert!((fast_tanh(0.5) - 0.5f32.tanh()).abs() < 2.5e-7);
+/// assert!((fast_tanh(0.5) - 0.5f32.tanh()).abs() < 2e-7);
 /// assert_eq!(fast_tanh(-20.0), -1.0);
 /// ```
 #[inline]
@@ -67,15 +68,16 @@ pub fn fast_tanh(x: f32) -> f32 {
     // is a library call).
     const MAGIC: f32 = 12_582_912.0;
     let shifted = y + MAGIC;
-    let k = shifted - MAGIC;
-    let r = (y - k) * std::f32::consts::LN_2;
-    // e^r by Horner on the Taylor series, |r| <= ln2 / 2.
-    let p = 1.0
-        + r * (1.0
-            + r * (1.0 / 2.0
-                + r * (1.0 / 6.0
-                    + r * (1.0 / 24.0
-                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    let u = y - (shifted - MAGIC);
+    // 2^u for |u| <= 1/2: the degree-5 Chebyshev interpolant of 2^u on
+    // [-1/2, 1/2] in monomial form, relative error 1.02e-7, computed with
+    // numpy by `chebinterpolate(lambda t: 2**(t/2), 5)`, `cheb2poly`, then
+    // rescaled from t = 2u to u.
+    let p = 1.000_000_075_454_897_2
+        + u * (0.693_147_188_026_227_3
+            + u * (0.240_221_074_853_096_8
+                + u * (0.055_503_571_142_220_94
+                    + u * (0.009_676_031_918_255_982 + u * 0.001_339_086_336_353_527))));
     // 2^k from the integer k held in the low mantissa bits of `shifted`
     // (its ulp is 1): integer operations only, which vectorise, where a
     // float-to-int cast would not on baseline x86-64.
@@ -87,7 +89,7 @@ pub fn fast_tanh(x: f32) -> f32 {
 }
 
 /// The logistic sigmoid as `0.5 + 0.5 tanh(x / 2)`, through [`fast_tanh`]
-/// (maximum absolute error below 1.3e-7).
+/// (maximum absolute error 1.01e-7, bounded by 1.3e-7 in the tests).
 ///
 /// ```
 /// use gait_learn::nn::fast_sigmoid;
@@ -118,14 +120,16 @@ mod tests {
     }
 
     #[test]
-    fn fast_tanh_max_error_is_below_2_5e_7() {
+    fn fast_tanh_max_error_is_below_2e_7() {
         let (err, at) = max_error(fast_tanh, f64::tanh);
-        assert!(err < 2.5e-7, "max error {err:e} at x = {at}");
+        println!("fast_tanh: max error {err:e} at x = {at}");
+        assert!(err < 2e-7, "max error {err:e} at x = {at}");
     }
 
     #[test]
     fn fast_sigmoid_max_error_is_below_1_3e_7() {
         let (err, at) = max_error(fast_sigmoid, |x| 1.0 / (1.0 + (-x).exp()));
+        println!("fast_sigmoid: max error {err:e} at x = {at}");
         assert!(err < 1.3e-7, "max error {err:e} at x = {at}");
     }
 

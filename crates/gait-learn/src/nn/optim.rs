@@ -116,13 +116,16 @@ impl Optimizer {
             } => {
                 let t = self.t as i32;
                 let c1 = 1.0 - beta1.powi(t);
-                let c2 = 1.0 - beta2.powi(t);
+                // PyTorch's form: denominator sqrt(v) / sqrt(1 - beta2^t) + eps,
+                // with the division by the constant as a multiplication (one
+                // division per parameter is the loop's cost).
+                let inv_sqrt_c2 = 1.0 / (1.0 - beta2.powi(t)).sqrt();
                 let step = learning_rate / c1;
                 let state = self.m.iter_mut().zip(self.v.iter_mut());
                 for ((p, g), (m, v)) in params.iter_mut().zip(grads).zip(state) {
                     *m = beta1 * *m + (1.0 - beta1) * g;
                     *v = beta2 * *v + (1.0 - beta2) * g * g;
-                    *p -= step * *m / ((*v / c2).sqrt() + epsilon);
+                    *p -= step * *m / (v.sqrt() * inv_sqrt_c2 + epsilon);
                 }
             }
             OptimizerConfig::RmsProp {
