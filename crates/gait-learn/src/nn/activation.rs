@@ -48,8 +48,8 @@ const TANH_CLAMP: f32 = 9.0;
 ///
 /// Method: `tanh|x| = (1 - t) / (1 + t)` with `t = e^{-2|x|} = 2^y`; `2^y` is
 /// `2^k · 2^u` with `k = round(y)` put into the exponent bits and `2^u`,
-/// `|u| <= 1/2`, from a degree-5 polynomial (relative error 1.02e-7).
-/// Maximum absolute error against `f64::tanh`: 1.47e-7 (at x = -0.844), on a
+/// `|u| <= 1/2`, from a degree-5 polynomial (relative error 2.0e-7).
+/// Maximum absolute error against `f64::tanh`: 1.51e-7 (at x = -0.834), on a
 /// grid of 2.4 million points over [-12, 12] and near 0; the test bounds it
 /// by 2e-7. Beyond |x| = 9 the result is ±1, within 3e-8 of the truth.
 ///
@@ -69,15 +69,15 @@ pub fn fast_tanh(x: f32) -> f32 {
     const MAGIC: f32 = 12_582_912.0;
     let shifted = y + MAGIC;
     let u = y - (shifted - MAGIC);
-    // 2^u for |u| <= 1/2: the degree-5 Chebyshev interpolant of 2^u on
-    // [-1/2, 1/2] in monomial form, relative error 1.02e-7, computed with
-    // numpy by `chebinterpolate(lambda t: 2**(t/2), 5)`, `cheb2poly`, then
-    // rescaled from t = 2u to u.
-    let p = 1.000_000_075_454_897_2
-        + u * (0.693_147_188_026_227_3
-            + u * (0.240_221_074_853_096_8
-                + u * (0.055_503_571_142_220_94
-                    + u * (0.009_676_031_918_255_982 + u * 0.001_339_086_336_353_527))));
+    // 2^u for |u| <= 1/2 as 1 + u q(u), so that tanh(0) is exactly 0; q is
+    // the degree-4 Chebyshev interpolant of (2^u - 1) / u on [-1/2, 1/2]
+    // (relative error of 2^u: 2.0e-7), computed with numpy:
+    // `chebinterpolate(lambda t: expm1(t / 2 * log(2)) / (t / 2), 4)`,
+    // `cheb2poly`, rescaled from t = 2u to u.
+    // Its constant term rounds to ln 2 in f32.
+    let q = std::f32::consts::LN_2
+        + u * (0.240_223_5 + u * (0.055_503_81 + u * (0.009_666_368 + u * 0.001_338_130_2)));
+    let p = 1.0 + u * q;
     // 2^k from the integer k held in the low mantissa bits of `shifted`
     // (its ulp is 1): integer operations only, which vectorise, where a
     // float-to-int cast would not on baseline x86-64.
