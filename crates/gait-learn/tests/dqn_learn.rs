@@ -64,6 +64,7 @@ fn cartpole_return_rises_with_updates_and_target_syncs() {
         .policy()
         .evaluate(&mut cartpole_v1(), 20, 10_000)
         .unwrap();
+    println!("greedy return {after} after training, random policy {random}");
     assert!(
         after > 80.0 && after > 3.0 * random,
         "greedy return {after}, random policy {random}"
