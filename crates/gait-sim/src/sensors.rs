@@ -101,8 +101,8 @@ impl World {
                 continue;
             }
             sum += f;
-            for k in 0..3 {
-                acc[k] += f * c.pos[k];
+            for (a, p) in acc.iter_mut().zip(c.pos) {
+                *a += f * p;
             }
         }
         (sum > 0.0).then(|| (acc.map(|a| a / sum), sum))
@@ -122,11 +122,11 @@ impl World {
         let noise = self.config.noise;
         let max_n = self.robot.fsr_max_n;
         let mut fsr = [FsrReading::default(); 2];
-        for foot in 0..2 {
+        for (foot, reading) in fsr.iter_mut().enumerate() {
             if let Some((cop, total)) = self.foot_cop_local(foot) {
-                fsr[foot] = distribute_to_fsr(cop, total, &self.robot.fsr[foot]);
+                *reading = distribute_to_fsr(cop, total, &self.robot.fsr[foot]);
             }
-            for f in &mut fsr[foot].0 {
+            for f in &mut reading.0 {
                 *f = (*f + gauss(&mut self.noise_rng, noise.fsr_n)).clamp(0.0, max_n);
             }
         }

@@ -144,16 +144,16 @@ fn eq_1_2_matches_the_engine_centre_of_pressure() {
         w.run_for(0.6).unwrap();
         let s = w.sense();
         let truth = w.ground_truth();
-        for k in 0..2 {
+        for (k, layout) in layout.iter().enumerate() {
             let (cop, _) = truth.foot_cop[k].unwrap();
-            let c = layout[k].centre();
-            let inside = (cop[0] - c[0]).abs() < layout[k].row_spacing() / 2.0
-                && (cop[1] - c[1]).abs() < layout[k].column_spacing() / 2.0;
+            let c = layout.centre();
+            let inside = (cop[0] - c[0]).abs() < layout.row_spacing() / 2.0
+                && (cop[1] - c[1]).abs() < layout.column_spacing() / 2.0;
             assert!(
                 inside,
                 "case {offsets:?} foot {k}: CoP {cop:?} left the sensor rectangle"
             );
-            let zmp = zmp_from_fsr(&s.fsr[k], &layout[k], 1.0).unwrap();
+            let zmp = zmp_from_fsr(&s.fsr[k], layout, 1.0).unwrap();
             // eq. 1-2 frame: x across (right +), y along (front +), from the rectangle centre.
             let engine = [-(cop[1] - c[1]), cop[0] - c[0]];
             let err = ((zmp[0] - engine[0]).powi(2) + (zmp[1] - engine[1]).powi(2)).sqrt();

@@ -2,10 +2,11 @@
 //!
 //! Samples joint configurations uniformly inside the limits of the controlled joints
 //! (Table 1, and with `--rolls` also HipRoll and AnkleRoll in [-10, 10] deg), moves the
-//! robot there from StandInit, lets it settle, and reports the range of each foot's
-//! ZMP and how many samples landed in each of the paper's 12 pose regions.
+//! robot there from StandInit over 0.5 s, lets it settle for `--settle` seconds (1.5 by
+//! default, the pose task's hold), and reports for each of the paper's 12 regions how
+//! many standing samples landed in it and how close the nearest one came.
 //!
-//! `cargo run --release -p gait-tasks --example reachability -- [--samples N] [--rolls]`
+//! `cargo run --release -p gait-tasks --example reachability -- [--samples N] [--rolls] [--settle S]`
 
 use std::path::Path;
 
@@ -13,39 +14,48 @@ use gait_robot::{ControlledJoint, JointId, Joints, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::PoseTarget;
 
+fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+/// Distance from a point to a rectangle (0 inside), cm.
+fn distance(t: &PoseTarget, [x, y]: [f64; 2]) -> f64 {
+    let r = &t.region;
+    let dx = (r.x_cm[0] - x).max(0.0).max(x - r.x_cm[1]);
+    let dy = (r.y_cm[0] - y).max(0.0).max(y - r.y_cm[1]);
+    dx.hypot(dy)
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let samples: usize = args
-        .iter()
-        .position(|a| a == "--samples")
-        .map_or(300, |i| args[i + 1].parse().unwrap());
+    let samples: usize = arg(&args, "--samples", 300);
+    let settle: f64 = arg(&args, "--settle", 1.5);
     let rolls = args.iter().any(|a| a == "--rolls");
     let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
-    let robot = RobotModel::load(toml).unwrap();
-    let mut world = World::new(&robot, SimConfig::default()).unwrap();
+    let robot = RobotModel::load(toml).expect("robots/nao/nao.toml loads");
+    let mut world = World::new(&robot, SimConfig::default()).expect("the world builds");
     let mut joints: Vec<ControlledJoint> = robot.controlled.clone();
     if rolls {
-        for j in [
+        for joint in [
             JointId::LHipRoll,
             JointId::RHipRoll,
             JointId::LAnkleRoll,
             JointId::RAnkleRoll,
         ] {
             joints.push(ControlledJoint {
-                joint: j,
+                joint,
                 min: -10f64.to_radians(),
                 max: 10f64.to_radians(),
             });
         }
     }
     let targets = PoseTarget::all_paper();
-    let mut hits = vec![0usize; 12];
-    let mut range = [[
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    ]; 2];
+    let mut hits = [0usize; 12];
+    let mut nearest = [f64::INFINITY; 12];
     let mut falls = 0;
     // A small deterministic generator (xorshift) keeps the example dependency-free.
     let mut state = 0x2545_F491_4F6C_DD1Du64;
@@ -65,43 +75,28 @@ fn main() {
         for k in 1..=50 {
             let a = k as f64 / 50.0;
             world.set_targets_clamped(&Joints::from_fn(|j| start[j] + a * (goal[j] - start[j])));
-            world.step_n(10).unwrap();
+            world.step_n(5).expect("stable");
         }
-        world.run_for(1.0).unwrap();
+        world.run_for(settle).expect("stable");
         if world.ground_truth().fell {
             falls += 1;
             continue;
         }
         let s = world.sense();
-        for foot in 0..2 {
-            if let Some([x, y]) = s.zmp[foot] {
-                let (x, y) = (x * 100.0, y * 100.0);
-                let r = &mut range[foot];
-                r[0] = r[0].min(x);
-                r[1] = r[1].max(x);
-                r[2] = r[2].min(y);
-                r[3] = r[3].max(y);
-            }
-        }
         for (i, t) in targets.iter().enumerate() {
             let foot = if t.id <= 6 { 1 } else { 0 };
-            if s.zmp[foot].is_some_and(|[x, y]| t.region.contains([x * 100.0, y * 100.0])) {
-                hits[i] += 1;
+            if let Some([x, y]) = s.zmp[foot] {
+                let d = distance(t, [x * 100.0, y * 100.0]);
+                nearest[i] = nearest[i].min(d);
+                hits[i] += usize::from(d == 0.0);
             }
         }
     }
-    println!("samples {samples}, rolls {rolls}, falls {falls}");
-    for (foot, name) in [(0, "left"), (1, "right")] {
-        let r = range[foot];
-        println!(
-            "{name:5} ZMP x in [{:+.2}, {:+.2}] cm, y in [{:+.2}, {:+.2}] cm",
-            r[0], r[1], r[2], r[3]
-        );
-    }
+    println!("samples {samples}, rolls {rolls}, settle {settle} s, falls {falls}");
     for (i, t) in targets.iter().enumerate() {
         println!(
-            "pose {:2}: {:4} samples in x {:?} y {:?}",
-            t.id, hits[i], t.region.x_cm, t.region.y_cm
+            "pose {:2}: {:4} samples inside x {:?} y {:?}; nearest {:.2} cm away",
+            t.id, hits[i], t.region.x_cm, t.region.y_cm, nearest[i]
         );
     }
 }

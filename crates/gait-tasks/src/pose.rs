@@ -137,9 +137,12 @@ pub struct PoseTaskConfig {
     /// (a multiple of the physics step). Default 0.1 (the paper's action time).
     pub module_time_s: f64,
     /// Once the target ZMP enters its region the targets are held this long; the goal
-    /// is paid if the ZMP is still inside at the end (no fall meanwhile), seconds. Default 0.3.
+    /// is paid if the ZMP is still inside at the end (no fall meanwhile), seconds. Default 1.5:
+    /// with both feet down the split of the load between them relaxes over about a
+    /// second (MuJoCo's soft friction lets internal forces creep), so a shorter hold
+    /// accepts postures whose ZMP is only passing through.
     pub settle_s: f64,
-    /// Module calls before the episode is truncated. Default 300.
+    /// Module calls before the episode is truncated. Default 100.
     pub max_episode_steps: u32,
     /// Reward of reaching the region (terminal). Paper: +10.
     pub reward_goal: f32,
@@ -154,8 +157,8 @@ impl Default for PoseTaskConfig {
         PoseTaskConfig {
             step_deg: 1.0,
             module_time_s: 0.1,
-            settle_s: 0.3,
-            max_episode_steps: 300,
+            settle_s: 1.5,
+            max_episode_steps: 100,
             reward_goal: 10.0,
             reward_fall: -10.0,
             extra_joints: Vec::new(),

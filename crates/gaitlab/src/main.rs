@@ -1,7 +1,7 @@
 //! The `gaitlab` command: parses the command line once into a validated config, runs
 //! it, and maps errors to a message and a non-zero exit code.
 
-mod stand;
+mod cmd;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -22,7 +22,15 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Simulate the robot standing in StandInit and print its sensors.
-    Stand(stand::StandArgs),
+    Stand(cmd::stand::StandArgs),
+    /// Level 1: learn the 12 ZMP poses, or verify a pose library.
+    Poses(cmd::poses::PosesArgs),
+    /// The fall module: collect samples, train, test.
+    Fall(cmd::fall::FallArgs),
+    /// Trials of any gait: time to 8 cm, speed, falls, yaw deviation.
+    Eval(cmd::eval::EvalArgs),
+    /// The ZMP walking engine's Table 4 beside the paper's.
+    Baseline(cmd::baseline::BaselineArgs),
 }
 
 fn default_robot() -> &'static str {
@@ -31,8 +39,12 @@ fn default_robot() -> &'static str {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
-        Command::Stand(args) => stand::run(&cli.robot, &args),
+    let result = match &cli.command {
+        Command::Stand(args) => cmd::stand::run(&cli.robot, args),
+        Command::Poses(args) => cmd::poses::run(&cli.robot, args),
+        Command::Fall(args) => cmd::fall::run(&cli.robot, args),
+        Command::Eval(args) => cmd::eval::run(&cli.robot, args),
+        Command::Baseline(args) => cmd::baseline::run(&cli.robot, args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

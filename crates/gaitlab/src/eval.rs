@@ -1,0 +1,330 @@
+//! The evaluation harness: trials of any gait, measured the same way.
+//!
+//! A [`Gait`] is anything that sets servo targets from the robot's own sensors once
+//! per control tick: the ZMP baseline, a fixed pose sequence, a learned walker.
+//! [`evaluate`] runs it for a number of trials from the standing state and measures,
+//! with ground truth (the sonar reading beside it), what the paper measures: the time
+//! to cover 8 cm, and the falls; plus the mean speed, the distance and the largest
+//! yaw deviation.
+//!
+//! Distance is the forward displacement of the whole-body centre of mass along the
+//! world x axis from where it was when the gait started: the CoM does not rock back
+//! and forth with the torso pitch, so "8 cm covered" is not triggered by a lean.
+
+use anyhow::{Context, Result, bail};
+use gait_learn::derive_seed_indexed;
+use gait_robot::{JointId, RobotModel};
+use gait_sim::{SensorNoise, Sensors, SimConfig, World};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// A gait under evaluation. It reads only [`Sensors`] (never the ground truth) and
+/// sets servo targets on the world.
+pub trait Gait {
+    /// A short name for reports (`baseline:normal`).
+    fn name(&self) -> String;
+    /// Control tick, seconds; a whole number of physics steps.
+    fn control_dt_s(&self) -> f64;
+    /// Called once at the start of each trial, the robot standing (or perturbed).
+    fn start(&mut self, world: &mut World) -> Result<()>;
+    /// Called once per control tick with this tick's sensor readings.
+    fn tick(&mut self, world: &mut World, sensors: &Sensors) -> Result<()>;
+}
+
+/// How the trials are run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrialConfig {
+    /// Number of trials. Default 10 (the paper's Table 4).
+    pub trials: usize,
+    /// Length of a trial, seconds of simulated time. Default 5.0 (Table 4).
+    pub seconds: f64,
+    /// Distance whose covering time is measured, metres. Default 0.08 (the paper).
+    pub goal_distance_m: f64,
+    /// Torso yaw deviation that counts as leaving the straight line, degrees. Default
+    /// 10 (the paper's deviation flag of level 2).
+    pub deviation_limit_deg: f64,
+    /// Root seed; trial k uses `derive_seed_indexed(seed, "trial", k)`.
+    pub seed: u64,
+    /// Largest random offset of each joint's servo target, degrees, held for
+    /// [`PERTURB_SETTLE_S`] before the gait starts. Default 0: the exact standing state.
+    pub start_perturbation_deg: f64,
+    /// Sensor noise of the trials (replaces the simulation config's).
+    pub noise: SensorNoise,
+}
+
+/// How long the perturbed start posture is held before the gait starts, seconds.
+pub const PERTURB_SETTLE_S: f64 = 0.3;
+
+impl Default for TrialConfig {
+    fn default() -> Self {
+        TrialConfig {
+            trials: 10,
+            seconds: 5.0,
+            goal_distance_m: 0.08,
+            deviation_limit_deg: 10.0,
+            seed: 0,
+            start_perturbation_deg: 0.0,
+            noise: SensorNoise::default(),
+        }
+    }
+}
+
+impl TrialConfig {
+    /// Checks every field once; the error names the field and the value.
+    pub fn validate(&self) -> Result<()> {
+        if self.trials == 0 || self.trials > 10_000 {
+            bail!("trials = {}: give 1 to 10000 trials", self.trials);
+        }
+        if !(self.seconds.is_finite() && self.seconds > 0.0 && self.seconds <= 3600.0) {
+            bail!("seconds = {}: a trial lasts (0, 3600] s", self.seconds);
+        }
+        if !(self.goal_distance_m.is_finite() && self.goal_distance_m > 0.0) {
+            bail!(
+                "goal_distance_m = {}: must be a positive distance",
+                self.goal_distance_m
+            );
+        }
+        if !(self.deviation_limit_deg > 0.0 && self.deviation_limit_deg <= 180.0) {
+            bail!(
+                "deviation_limit_deg = {}: must be in (0, 180]",
+                self.deviation_limit_deg
+            );
+        }
+        if !(self.start_perturbation_deg >= 0.0 && self.start_perturbation_deg <= 20.0) {
+            bail!(
+                "start_perturbation_deg = {}: must be in [0, 20]",
+                self.start_perturbation_deg
+            );
+        }
+        Ok(())
+    }
+}
+
+/// What one trial measured (ground truth unless named `sonar`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrialResult {
+    /// Trial number, from 0.
+    pub trial: usize,
+    /// Seed of the trial (noise and perturbation).
+    pub seed: u64,
+    /// Time from the gait's start until the CoM had moved `goal_distance_m` forward,
+    /// seconds; `None` if it never did.
+    pub time_to_goal_s: Option<f64>,
+    /// Forward CoM displacement at the end of the trial, metres.
+    pub distance_m: f64,
+    /// `distance_m` over the trial's simulated duration, cm/s.
+    pub mean_speed_cm_s: f64,
+    /// Simulated duration of the trial (shorter if it fell), seconds.
+    pub duration_s: f64,
+    /// Whether the robot fell.
+    pub fell: bool,
+    /// Time of the fall from the gait's start, seconds.
+    pub fall_time_s: Option<f64>,
+    /// Largest absolute torso yaw from the start heading, degrees.
+    pub max_yaw_deg: f64,
+    /// Whether that yaw went past `deviation_limit_deg`.
+    pub left_deviation_limit: bool,
+    /// Sideways CoM displacement at the end, metres (left positive).
+    pub lateral_m: f64,
+    /// Decrease of the sonar distance (mean of both) from start to end, metres;
+    /// `None` when either reading had no echo or sat at a range limit.
+    pub sonar_distance_m: Option<f64>,
+}
+
+/// The trials summarised.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalSummary {
+    /// Number of trials.
+    pub trials: usize,
+    /// Trials that covered the goal distance.
+    pub reached_goal: usize,
+    /// Mean time to the goal over the trials that reached it, seconds.
+    pub mean_time_to_goal_s: Option<f64>,
+    /// Median of the same, seconds.
+    pub median_time_to_goal_s: Option<f64>,
+    /// The goal distance over the mean time to it, cm/s (the paper's speed).
+    pub goal_speed_cm_s: Option<f64>,
+    /// Mean of the trials' mean speeds, cm/s.
+    pub mean_speed_cm_s: f64,
+    /// Mean distance, metres.
+    pub mean_distance_m: f64,
+    /// Trials that ended in a fall.
+    pub falls: usize,
+    /// Trials whose yaw left the deviation limit.
+    pub deviations: usize,
+    /// Largest yaw deviation over all trials, degrees.
+    pub max_yaw_deg: f64,
+}
+
+/// A whole evaluation: what was run, each trial, the summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalReport {
+    /// The gait's name.
+    pub gait: String,
+    /// The trial settings.
+    pub config: TrialConfig,
+    /// One row per trial.
+    pub rows: Vec<TrialResult>,
+    /// The summary.
+    pub summary: EvalSummary,
+}
+
+/// Runs `config.trials` trials of `gait` and measures them. `progress` is called
+/// after each trial. Trials stop early on a fall.
+pub fn evaluate(
+    gait: &mut dyn Gait,
+    robot: &RobotModel,
+    sim: &SimConfig,
+    config: &TrialConfig,
+    progress: &mut dyn FnMut(&TrialResult),
+) -> Result<EvalReport> {
+    config.validate()?;
+    let sim = SimConfig {
+        noise: config.noise,
+        ..sim.clone()
+    };
+    let dt = gait.control_dt_s();
+    let steps = sim
+        .steps_per(dt, "control_dt_s")
+        .with_context(|| format!("gait {}", gait.name()))?;
+    let mut world = World::new(robot, sim.clone()).context("building the simulated world")?;
+    let mut rows = Vec::with_capacity(config.trials);
+    for k in 0..config.trials {
+        let seed = derive_seed_indexed(config.seed, "trial", k as u64);
+        let row = run_trial(gait, &mut world, config, steps, k, seed)
+            .with_context(|| format!("trial {k} of {}", gait.name()))?;
+        progress(&row);
+        rows.push(row);
+    }
+    let summary = summarise(&rows, config.goal_distance_m);
+    Ok(EvalReport {
+        gait: gait.name(),
+        config: config.clone(),
+        rows,
+        summary,
+    })
+}
+
+fn run_trial(
+    gait: &mut dyn Gait,
+    world: &mut World,
+    config: &TrialConfig,
+    steps: usize,
+    trial: usize,
+    seed: u64,
+) -> Result<TrialResult> {
+    world.reset_with_seed(seed);
+    if config.start_perturbation_deg > 0.0 {
+        perturb(world, config.start_perturbation_deg, seed)?;
+    }
+    let t0 = world.time();
+    let start = world.ground_truth();
+    let sonar0 = world.sense().sonar;
+    gait.start(world)?;
+    let dt = steps as f64 * world.config().timestep_s;
+    let ticks = (config.seconds / dt).round().max(1.0) as usize;
+    let limit = config.deviation_limit_deg;
+    let (mut time_to_goal, mut fall_time, mut max_yaw) = (None, None, 0.0_f64);
+    let mut truth = start;
+    for _ in 0..ticks {
+        let sensors = world.sense();
+        gait.tick(world, &sensors)?;
+        world.step_n(steps)?;
+        truth = world.ground_truth();
+        let t = world.time() - t0;
+        let yaw = wrap(truth.yaw - start.yaw).to_degrees().abs();
+        max_yaw = max_yaw.max(yaw);
+        if time_to_goal.is_none() && truth.com[0] - start.com[0] >= config.goal_distance_m {
+            time_to_goal = Some(t);
+        }
+        if truth.fell {
+            fall_time = Some(t);
+            break;
+        }
+    }
+    let duration_s = world.time() - t0;
+    let distance_m = truth.com[0] - start.com[0];
+    let sonar1 = world.sense().sonar;
+    Ok(TrialResult {
+        trial,
+        seed,
+        time_to_goal_s: time_to_goal,
+        distance_m,
+        mean_speed_cm_s: 100.0 * distance_m / duration_s,
+        duration_s,
+        fell: fall_time.is_some(),
+        fall_time_s: fall_time,
+        max_yaw_deg: max_yaw,
+        left_deviation_limit: max_yaw > limit,
+        lateral_m: truth.com[1] - start.com[1],
+        sonar_distance_m: sonar_covered(world.robot(), sonar0, sonar1),
+    })
+}
+
+/// Holds StandInit plus a random offset of up to `max_deg` on every joint, so that
+/// trials do not all start from the same posture.
+fn perturb(world: &mut World, max_deg: f64, seed: u64) -> Result<()> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let stand = world.robot().stand_init;
+    let mut targets = stand;
+    for j in JointId::ALL {
+        if !matches!(j, JointId::LHand | JointId::RHand) {
+            targets[j] += rng.random_range(-max_deg..=max_deg).to_radians();
+        }
+    }
+    world.set_targets_clamped(&targets);
+    world.run_for(PERTURB_SETTLE_S)?;
+    Ok(())
+}
+
+/// Mean sonar distance decrease, only when both readings of both sonars are inside
+/// the range (a clipped or missing echo says nothing about distance).
+fn sonar_covered(robot: &RobotModel, before: [f64; 2], after: [f64; 2]) -> Option<f64> {
+    let s = &robot.sonar;
+    let ok = |v: f64| v > s.min_range_m && v < s.max_range_m;
+    before
+        .iter()
+        .chain(&after)
+        .all(|&v| ok(v))
+        .then(|| 0.5 * ((before[0] - after[0]) + (before[1] - after[1])))
+}
+
+/// An angle wrapped into (-π, π], radians.
+fn wrap(a: f64) -> f64 {
+    let w = a.rem_euclid(std::f64::consts::TAU);
+    if w > std::f64::consts::PI {
+        w - std::f64::consts::TAU
+    } else {
+        w
+    }
+}
+
+/// Means, median and counts over the rows.
+pub fn summarise(rows: &[TrialResult], goal_distance_m: f64) -> EvalSummary {
+    let n = rows.len().max(1) as f64;
+    let mut times: Vec<f64> = rows.iter().filter_map(|r| r.time_to_goal_s).collect();
+    times.sort_by(f64::total_cmp);
+    let mean_time = (!times.is_empty()).then(|| times.iter().sum::<f64>() / times.len() as f64);
+    let median = (!times.is_empty()).then(|| {
+        let m = times.len() / 2;
+        if times.len() % 2 == 1 {
+            times[m]
+        } else {
+            0.5 * (times[m - 1] + times[m])
+        }
+    });
+    EvalSummary {
+        trials: rows.len(),
+        reached_goal: times.len(),
+        mean_time_to_goal_s: mean_time,
+        median_time_to_goal_s: median,
+        goal_speed_cm_s: mean_time.map(|t| 100.0 * goal_distance_m / t),
+        mean_speed_cm_s: rows.iter().map(|r| r.mean_speed_cm_s).sum::<f64>() / n,
+        mean_distance_m: rows.iter().map(|r| r.distance_m).sum::<f64>() / n,
+        falls: rows.iter().filter(|r| r.fell).count(),
+        deviations: rows.iter().filter(|r| r.left_deviation_limit).count(),
+        max_yaw_deg: rows.iter().map(|r| r.max_yaw_deg).fold(0.0, f64::max),
+    }
+}

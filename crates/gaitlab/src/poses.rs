@@ -1,0 +1,284 @@
+//! Level 1 runs: learn the 12 poses (in parallel), write the pose library, verify it.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use gait_env::Env;
+use gait_learn::derive_seed_indexed;
+use gait_learn::dqn::{CHECKPOINT_FILE, Dqn, GreedyPolicy, Outcome, TrainControl, train};
+use gait_robot::{Joints, RobotModel};
+use gait_sim::World;
+use gait_tasks::{FallDetection, LibraryPose, PoseEnv, PoseLibrary, PoseTarget};
+use indicatif::ProgressBar;
+use serde::{Deserialize, Serialize};
+
+use crate::fall::FallModule;
+use crate::preset::Preset;
+use crate::rundir::{write_atomic, write_json};
+
+/// How the pose tasks detect falls.
+#[derive(Debug, Clone)]
+pub enum FallChoice {
+    /// Ground truth.
+    GroundTruth,
+    /// The learned module, fallen below `threshold`.
+    Learned(FallModule, f32),
+}
+
+impl FallChoice {
+    fn detection(&self) -> FallDetection {
+        match self {
+            FallChoice::GroundTruth => FallDetection::GroundTruth,
+            FallChoice::Learned(m, threshold) => FallDetection::Learned {
+                classifier: Box::new(m.clone()),
+                threshold: *threshold,
+            },
+        }
+    }
+}
+
+/// What one pose run found.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PoseResult {
+    /// The paper's pose number.
+    pub id: u8,
+    /// Whether the greedy policy reached the region.
+    pub found: bool,
+    /// Environment steps until then (or the whole budget).
+    pub iterations: u64,
+    /// The ZMP of the target foot at the end of the greedy episode, cm.
+    pub zmp_cm: Option<[f64; 2]>,
+    /// Servo targets of the pose, degrees.
+    pub joint_deg: std::collections::BTreeMap<String, f64>,
+    /// Module calls of the greedy episode (its length).
+    pub greedy_steps: u32,
+    /// Wall time of the run, seconds.
+    pub wall_s: f64,
+}
+
+/// How a greedy episode of a pose task ended.
+struct Greedy {
+    goal: bool,
+    targets: Joints<f64>,
+    zmp_cm: Option<[f64; 2]>,
+    steps: u32,
+}
+
+/// Runs the greedy policy for one episode.
+fn greedy_episode(policy: &mut GreedyPolicy, env: &mut PoseEnv, seed: u64) -> Result<Greedy> {
+    let mut obs = env.reset(Some(seed))?;
+    let foot = match env.target().foot {
+        gait_tasks::FootName::Left => 0,
+        gait_tasks::FootName::Right => 1,
+    };
+    let mut n = 0;
+    loop {
+        let action = policy.act(&obs, &env.action_mask());
+        let step = env.step(action)?;
+        n += 1;
+        if step.done() {
+            let goal = step.reward.term("goal").is_some_and(|g| g > 0.0);
+            return Ok(Greedy {
+                goal,
+                targets: *env.targets(),
+                zmp_cm: step.info.zmp_cm[foot],
+                steps: n,
+            });
+        }
+        obs = step.observation;
+    }
+}
+
+/// The result file of a finished pose run (lets an interrupted `poses learn` skip it).
+pub const RESULT_FILE: &str = "result.json";
+
+/// What every pose run of one `poses learn` shares.
+pub struct PoseJob<'a> {
+    /// The robot.
+    pub robot: &'a RobotModel,
+    /// The settings.
+    pub preset: &'a Preset,
+    /// Fall detection.
+    pub fall: &'a FallChoice,
+    /// Set by Ctrl-C: checkpoint and stop.
+    pub stop: Option<&'a AtomicBool>,
+    /// Progress over all poses, in environment steps.
+    pub bar: &'a ProgressBar,
+}
+
+/// Learns one pose in `dir` (resuming from its checkpoint if there is one).
+pub fn learn_pose(
+    job: &PoseJob<'_>,
+    target: PoseTarget,
+    seed: u64,
+    dir: &Path,
+) -> Result<PoseResult> {
+    let PoseJob {
+        robot,
+        preset,
+        fall,
+        stop,
+        bar,
+    } = *job;
+    let result_file = dir.join(RESULT_FILE);
+    if result_file.exists() {
+        let text = std::fs::read_to_string(&result_file)?;
+        let r: PoseResult = serde_json::from_str(&text)
+            .with_context(|| format!("reading {}", result_file.display()))?;
+        bar.inc(preset.dqn.total_steps);
+        return Ok(r);
+    }
+    let start = Instant::now();
+    let make = || -> Result<PoseEnv> {
+        let world = World::new(robot, preset.sim.clone())?;
+        PoseEnv::new(world, target, preset.pose.clone(), fall.detection())
+            .map_err(anyhow::Error::msg)
+    };
+    let mut env = make()?;
+    let mut eval_env = make()?;
+    std::fs::create_dir_all(dir)?;
+    let checkpoint = dir.join(CHECKPOINT_FILE);
+    let mut dqn = if checkpoint.exists() {
+        Dqn::load_checkpoint(&checkpoint, preset.dqn.clone(), seed, &env)?
+    } else {
+        Dqn::new(preset.dqn.clone(), seed, &env)?
+    };
+    let header = format!(
+        "# pose {} run\nseed = {seed}\nenv_id = {:?}\n\n",
+        target.id,
+        env.id().to_string()
+    );
+    write_atomic(
+        &dir.join("config.toml"),
+        (header + &dqn.config().to_toml()).as_bytes(),
+    )?;
+    let every = preset.pose_learning.eval_every_steps;
+    let total = preset.dqn.total_steps;
+    let eval_seed = derive_seed_indexed(seed, "pose-eval", 0);
+    bar.inc(dqn.counters().steps);
+    let greedy = loop {
+        let before = dqn.counters().steps;
+        let next = ((before / every + 1) * every).min(total);
+        let control = TrainControl {
+            until_step: Some(next),
+            run_dir: Some(dir),
+            stop,
+        };
+        if let Outcome::Interrupted { checkpoint, .. } = train(&mut dqn, &mut env, &control)? {
+            bail!(
+                "interrupted at step {}; checkpoint {}",
+                dqn.counters().steps,
+                checkpoint.map_or("(none)".into(), |p| p.display().to_string())
+            );
+        }
+        bar.inc(dqn.counters().steps - before);
+        let mut policy = dqn.policy();
+        let greedy = greedy_episode(&mut policy, &mut eval_env, eval_seed)?;
+        if greedy.goal || dqn.counters().steps >= total {
+            if greedy.goal {
+                bar.inc(total - dqn.counters().steps);
+            }
+            policy.save(&dir.join("q_network.safetensors"))?;
+            break greedy;
+        }
+    };
+    let result = PoseResult {
+        id: target.id,
+        found: greedy.goal,
+        iterations: dqn.counters().steps,
+        zmp_cm: greedy.zmp_cm,
+        joint_deg: LibraryPose::joint_deg_from(&greedy.targets),
+        greedy_steps: greedy.steps,
+        wall_s: start.elapsed().as_secs_f64(),
+    };
+    write_json(&result_file, &result)?;
+    Ok(result)
+}
+
+/// The pose library of a set of results (the poses in the order of `results`).
+pub fn library(robot: &RobotModel, preset_name: &str, results: &[PoseResult]) -> PoseLibrary {
+    let pose = results
+        .iter()
+        .map(|r| {
+            let t = PoseTarget::paper(r.id).expect("paper pose ids");
+            LibraryPose {
+                id: r.id,
+                foot: t.foot,
+                region: t.region,
+                found: r.found,
+                iterations: r.iterations,
+                zmp_cm: r.zmp_cm,
+                joint_deg: r.joint_deg.clone(),
+            }
+        })
+        .collect();
+    PoseLibrary {
+        robot: robot.name.clone(),
+        preset: preset_name.to_owned(),
+        pose,
+    }
+}
+
+/// One row of `poses verify`.
+#[derive(Debug, Clone, Serialize)]
+pub struct VerifyRow {
+    /// Pose id.
+    pub id: u8,
+    /// The ZMP of the target foot after settling, cm.
+    pub zmp_cm: Option<[f64; 2]>,
+    /// Inside the region after settling.
+    pub in_region: bool,
+    /// Stood the whole hold time.
+    pub stood: bool,
+}
+
+/// Commands each pose of `lib` from StandInit (ramped over `ramp_s`), holds it for
+/// `hold_s`, and checks that the ZMP is in its region and the robot stands.
+pub fn verify(
+    robot: &RobotModel,
+    preset: &Preset,
+    lib: &PoseLibrary,
+    ramp_s: f64,
+    hold_s: f64,
+) -> Result<Vec<VerifyRow>> {
+    let mut world = World::new(robot, preset.sim.clone())?;
+    let mut rows = Vec::new();
+    for p in &lib.pose {
+        world.reset();
+        let goal = p.targets().map_err(anyhow::Error::msg)?;
+        let start = world.targets();
+        let n = (ramp_s / preset.sim.timestep_s).round().max(1.0) as usize;
+        for k in 1..=n {
+            let a = k as f64 / n as f64;
+            world.set_targets_clamped(&Joints::from_fn(|j| start[j] + a * (goal[j] - start[j])));
+            world.step()?;
+        }
+        let mut stood = true;
+        let checks = (hold_s / 0.1).round().max(1.0) as usize;
+        for _ in 0..checks {
+            world.run_for(0.1)?;
+            stood &= !world.ground_truth().fell;
+        }
+        let s = world.sense();
+        let foot = match p.foot {
+            gait_tasks::FootName::Left => 0,
+            gait_tasks::FootName::Right => 1,
+        };
+        let zmp_cm = s.zmp[foot].map(|[x, y]| [x * 100.0, y * 100.0]);
+        let in_region = zmp_cm.is_some_and(|z| p.region.contains(z));
+        rows.push(VerifyRow {
+            id: p.id,
+            zmp_cm,
+            in_region,
+            stood,
+        });
+    }
+    Ok(rows)
+}
+
+/// Where a `poses learn` run keeps one pose.
+pub fn pose_dir(out: &Path, id: u8) -> PathBuf {
+    out.join(format!("pose-{id:02}"))
+}

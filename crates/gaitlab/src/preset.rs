@@ -1,0 +1,146 @@
+//! Presets: every setting of a run in one TOML file (`presets/paper.toml`,
+//! `presets/tuned.toml`), read and validated once.
+//!
+//! Layering: defaults (the paper's values) < the preset file < a few command-line
+//! flags. Unknown tables and fields are errors that name the file, the field and
+//! the line.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use gait_learn::dqn::DqnConfig;
+use gait_sim::SimConfig;
+use gait_tasks::PoseTaskConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::fall::FallConfig;
+
+/// How level 1 decides that a pose has been learned.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PoseLearning {
+    /// Environment steps between greedy checks of the policy (steps). Default 200.
+    pub eval_every_steps: u64,
+}
+
+impl Default for PoseLearning {
+    fn default() -> Self {
+        PoseLearning {
+            eval_every_steps: 200,
+        }
+    }
+}
+
+/// Every setting of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Preset {
+    /// The physics world.
+    #[serde(default)]
+    pub sim: SimConfig,
+    /// The level-1 pose task.
+    #[serde(default)]
+    pub pose: PoseTaskConfig,
+    /// When a pose counts as learned.
+    #[serde(default)]
+    pub pose_learning: PoseLearning,
+    /// The fall module.
+    #[serde(default)]
+    pub fall: FallConfig,
+    /// The level-1 Q-learning (figure 15 under `paper`).
+    #[serde(default)]
+    pub dqn: DqnConfig,
+}
+
+/// The folder of the shipped presets.
+pub fn presets_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../presets")
+}
+
+/// A preset by name (`paper`, `tuned`: files in `presets/`) or by path.
+pub fn resolve(name_or_path: &str) -> PathBuf {
+    let p = Path::new(name_or_path);
+    if p.extension().is_some() || p.components().count() > 1 {
+        p.to_owned()
+    } else {
+        presets_dir().join(format!("{name_or_path}.toml"))
+    }
+}
+
+impl Preset {
+    /// Reads and validates a preset by name or path.
+    pub fn load(name_or_path: &str) -> Result<(String, Preset)> {
+        let path = resolve(name_or_path);
+        if !path.exists() {
+            bail!(
+                "preset {name_or_path:?} not found (looked for {}); shipped presets: paper, tuned",
+                path.display()
+            );
+        }
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading preset {}", path.display()))?;
+        let preset =
+            Preset::parse(&text).with_context(|| format!("invalid preset {}", path.display()))?;
+        let name = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or(name_or_path)
+            .to_owned();
+        Ok((name, preset))
+    }
+
+    /// Parses and validates preset text.
+    pub fn parse(text: &str) -> Result<Preset> {
+        let preset: Preset = toml::from_str(text)?;
+        preset.sim.validate()?;
+        preset.dqn.validate()?;
+        preset.fall.validate()?;
+        if preset.pose_learning.eval_every_steps == 0 {
+            bail!("pose_learning.eval_every_steps = 0: must be at least 1");
+        }
+        Ok(preset)
+    }
+
+    /// The merged configuration as TOML, for run directories.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a preset always serialises")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shipped_presets_load() {
+        for name in ["paper", "tuned"] {
+            let (n, p) = Preset::load(name).unwrap();
+            assert_eq!(n, name);
+            assert!(p.dqn.total_steps > 0);
+        }
+        let (_, paper) = Preset::load("paper").unwrap();
+        assert_eq!(paper.dqn.buffer_capacity, 60);
+        assert_eq!(paper.dqn.batch_size, 30);
+        assert_eq!(paper.pose.step_deg, 1.0);
+    }
+
+    #[test]
+    fn a_typo_names_the_field() {
+        let err = Preset::parse("[pose]\nstep_degs = 2.0\n").unwrap_err();
+        let text = format!("{err:#}");
+        assert!(text.contains("step_degs"), "{text}");
+        let err = Preset::parse("[posse]\n").unwrap_err();
+        assert!(format!("{err:#}").contains("posse"));
+        let err = Preset::parse("[sim]\ntimestep_s = -1.0\n").unwrap_err();
+        assert!(format!("{err:#}").contains("timestep_s"));
+    }
+
+    #[test]
+    fn a_missing_preset_says_where_it_looked() {
+        let err = Preset::load("papr").unwrap_err().to_string();
+        assert!(
+            err.contains("papr") && err.contains("paper, tuned"),
+            "{err}"
+        );
+    }
+}

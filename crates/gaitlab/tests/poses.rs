@@ -1,0 +1,204 @@
+//! `gaitlab poses` and `gaitlab fall` end to end on a tiny budget.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use gait_robot::RobotModel;
+use gait_tasks::PoseLibrary;
+
+fn gaitlab() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+}
+
+fn smoke_preset() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/smoke.toml")
+        .display()
+        .to_string()
+}
+
+fn fresh_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn nao() -> RobotModel {
+    RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
+        .unwrap()
+}
+
+#[test]
+fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
+    let out = fresh_dir("poses");
+    let status = gaitlab()
+        .args([
+            "poses",
+            "learn",
+            "--preset",
+            &smoke_preset(),
+            "--pose",
+            "2",
+            "--pose",
+            "8",
+            "--json",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();
+    let poses = summary["poses"].as_array().unwrap();
+    assert_eq!(poses.len(), 2);
+    for p in poses {
+        for key in ["found", "iterations", "zmp_cm", "joint_deg"] {
+            assert!(p.get(key).is_some(), "{key} missing in {p}");
+        }
+        assert_eq!(p["joint_deg"].as_object().unwrap().len(), 26);
+    }
+    // At least one gradient update happened: the metrics say so.
+    let metrics = std::fs::read_to_string(out.join("pose-02/metrics.jsonl")).unwrap();
+    let updates = metrics
+        .lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter_map(|v| v["updates"].as_u64())
+        .max()
+        .unwrap_or(0);
+    assert!(updates > 0, "no gradient update in {metrics}");
+    let lib = PoseLibrary::load(&out.join("poses.toml"), &nao()).unwrap();
+    assert_eq!(
+        lib.pose.iter().map(|p| p.id).collect::<Vec<_>>(),
+        vec![2, 8]
+    );
+    assert!(out.join("fall/fall_module.safetensors").exists());
+    assert!(out.join("pose-08/q_network.safetensors").exists());
+
+    // The same command again resumes: the finished poses are read back, same summary.
+    let again = gaitlab()
+        .args([
+            "poses",
+            "learn",
+            "--preset",
+            &smoke_preset(),
+            "--pose",
+            "2",
+            "--pose",
+            "8",
+            "--json",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(again.status.success());
+    let again: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(again["poses"], summary["poses"]);
+
+    // Another configuration in the same directory is refused, and nothing is overwritten.
+    let before = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    let other = gaitlab()
+        .args([
+            "poses",
+            "learn",
+            "--preset",
+            &smoke_preset(),
+            "--steps",
+            "77",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!other.status.success());
+    assert!(String::from_utf8_lossy(&other.stderr).contains("another configuration"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("config.toml")).unwrap(),
+        before
+    );
+}
+
+#[test]
+fn bad_pose_numbers_and_presets_are_refused() {
+    let out = gaitlab()
+        .args(["poses", "learn", "--pose", "13", "--out", "/tmp/never"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--pose 13"));
+    let out = gaitlab()
+        .args(["poses", "learn", "--preset", "papr"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("papr"));
+}
+
+#[test]
+fn fall_build_smoke_run_writes_module_and_report() {
+    let out = fresh_dir("fall");
+    let status = gaitlab()
+        .args([
+            "fall",
+            "build",
+            "--preset",
+            &smoke_preset(),
+            "--json",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();
+    assert!(report["samples"].as_u64().unwrap() >= 40);
+    assert!(report["accuracy"].as_f64().unwrap() > 0.5);
+    // train and test again from the files alone
+    assert!(
+        gaitlab()
+            .args(["fall", "train", "--preset", &smoke_preset(), "--out"])
+            .arg(&out)
+            .status()
+            .unwrap()
+            .success()
+    );
+    assert!(
+        gaitlab()
+            .args(["fall", "test", "--preset", &smoke_preset(), "--out"])
+            .arg(&out)
+            .status()
+            .unwrap()
+            .success()
+    );
+}
+
+#[test]
+fn verify_refuses_a_corrupt_library() {
+    let dir = fresh_dir("verify");
+    std::fs::create_dir_all(&dir).unwrap();
+    let lib = dir.join("poses.toml");
+    std::fs::write(
+        &lib,
+        "robot = \"NAO H25 V5\"\npreset = \"x\"\n[[pose]]\nid = 1\n",
+    )
+    .unwrap();
+    let out = gaitlab()
+        .args(["poses", "verify"])
+        .arg(&lib)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("poses.toml") && err.contains("missing field"),
+        "{err}"
+    );
+}
