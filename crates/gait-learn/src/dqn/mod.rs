@@ -25,6 +25,7 @@ mod policy;
 mod replay;
 mod run;
 mod train;
+mod update;
 
 pub use agent::{Counters, Dqn};
 pub use checkpoint::CHECKPOINT_FILE;

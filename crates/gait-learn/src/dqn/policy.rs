@@ -4,7 +4,7 @@ use std::path::Path;
 
 use gait_env::{ActionMask, Env, EnvError};
 
-use super::agent::masked_argmax;
+use super::update::masked_argmax;
 use crate::NnError;
 use crate::nn::{Mlp, MlpConfig, Network, Tape, load_mlp, save_mlp};
 
