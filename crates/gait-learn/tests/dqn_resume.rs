@@ -211,3 +211,26 @@ fn corrupt_and_mismatched_checkpoints_are_refused_and_kept() {
     assert_eq!(std::fs::read(&path).unwrap(), damaged);
     assert_eq!(std::fs::read(dir.join(METRICS_FILE)).unwrap(), metrics);
 }
+
+#[test]
+fn a_finished_run_can_be_extended_and_a_lost_metrics_file_is_not_padded() {
+    let dir = temp_dir("extend");
+    let short = DqnConfig {
+        total_steps: 300,
+        ..config()
+    };
+    dqn::run(&mut cartpole_v1(), short.clone(), 3, &dir, None).unwrap();
+    std::fs::remove_file(dir.join(METRICS_FILE)).unwrap();
+    let longer = DqnConfig {
+        total_steps: 450,
+        log_interval: 50,
+        ..short
+    };
+    let (d, outcome) = dqn::run(&mut cartpole_v1(), longer, 3, &dir, None).unwrap();
+    assert_eq!(outcome, Outcome::Finished { steps: 450 });
+    assert_eq!(d.counters().steps, 450);
+    let text = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
+    assert!(!text.contains('\0'), "metrics file padded with NUL bytes");
+    let first: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
+    assert!(first["step"].as_u64().unwrap() > 300, "{first}");
+}

@@ -142,8 +142,16 @@ impl Dqn {
         }
         let saved: DqnConfig = serde_json::from_str(r.meta("config").map_err(refuse)?)
             .map_err(|e| refuse(format!("unreadable config ({e})")))?;
-        if saved != dqn.config {
-            let diff = diff_fields(&saved, &dqn.config);
+        // The run length and the logging cadence may change (a run can be
+        // extended); everything that shapes learning must match.
+        let comparable = DqnConfig {
+            total_steps: dqn.config.total_steps,
+            checkpoint_interval: dqn.config.checkpoint_interval,
+            log_interval: dqn.config.log_interval,
+            ..saved
+        };
+        if comparable != dqn.config {
+            let diff = diff_fields(&comparable, &dqn.config);
             return Err(refuse(format!(
                 "written with another configuration (differs in: {diff})"
             )));

@@ -36,7 +36,11 @@ impl Metrics {
             .append(true)
             .open(&path)
             .map_err(io)?;
-        file.set_len(keep_bytes).map_err(io)?;
+        // Only ever cut: a file shorter than the checkpoint remembers (edited
+        // by hand) is continued as it is, never padded.
+        if file.metadata().map_err(io)?.len() > keep_bytes {
+            file.set_len(keep_bytes).map_err(io)?;
+        }
         Ok(Self {
             out: BufWriter::new(file),
             path,

@@ -17,6 +17,21 @@ pub const CONFIG_FILE: &str = "config.toml";
 /// a mismatched or corrupt one), else starts afresh; writes `config.toml`
 /// (the `[dqn]` table, the seed and the crate version), `metrics.jsonl` and
 /// `checkpoint.safetensors`.
+///
+/// A binary wires Ctrl-C to `stop` with the `ctrlc` crate:
+///
+/// ```text
+/// let stop = Arc::new(AtomicBool::new(false));
+/// let flag = Arc::clone(&stop);
+/// ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))?;
+/// match gait_learn::dqn::run(&mut env, config, seed, &run_dir, Some(&stop))? {
+///     (_, Outcome::Interrupted { steps, checkpoint }) => {
+///         eprintln!("interrupted at step {steps}; checkpoint {checkpoint:?}; run again to resume");
+///         std::process::exit(130);
+///     }
+///     (dqn, Outcome::Finished { .. }) => dqn.policy().save(&run_dir.join("policy.safetensors"))?,
+/// }
+/// ```
 pub fn run<E: Env>(
     env: &mut E,
     config: DqnConfig,
