@@ -2,8 +2,9 @@
 //!
 //! States of the walk ([`Phase`]): `Standing` at StandInit until a command; a
 //! `Transition` that lowers (or raises) the torso from StandInit to the walking
-//! height and puts the CoM above the middle of the feet; `Walking` through the
-//! footstep plan; `Stopped` at the walking posture, ready for another command.
+//! height while the preview controller already starts the CoM's swing along the
+//! plan; `Walking` through the footstep plan; `Stopped` at the walking posture,
+//! ready for another command.
 //!
 //! The world frame has its origin on the floor, midway between the ankles at
 //! StandInit, x forward, y left, z up. The body the legs' inverse kinematics places is
@@ -27,7 +28,8 @@ use crate::swing::blend;
 pub enum Phase {
     /// At StandInit, nothing commanded yet.
     Standing,
-    /// Moving from StandInit to the walking posture.
+    /// Moving from StandInit to the walking posture (the CoM already follows the
+    /// preview of the plan).
     Transition,
     /// Stepping through the plan.
     Walking,
@@ -235,8 +237,12 @@ impl WalkEngine {
             self.phase = Phase::Walking;
         }
         let phase = self.phase;
+        // The preview controller runs through the transition too: the first weight
+        // shift needs the CoM to start swinging a few pendulum time constants
+        // (sqrt(z_c / g) = 0.16 s) before the first lift-off, and the transition is
+        // time the robot spends anyway.
         let (com, zmp_ref, zmp_model, feet) = match phase {
-            Phase::Standing | Phase::Transition => {
+            Phase::Standing => {
                 let feet = self.feet.map(|place| FootState {
                     place,
                     height_m: 0.0,
@@ -245,7 +251,7 @@ impl WalkEngine {
                 let com = [self.axes[0].state.pos, self.axes[1].state.pos];
                 (com, com, com, feet)
             }
-            Phase::Walking | Phase::Stopped => self.advance_plan(),
+            Phase::Transition | Phase::Walking | Phase::Stopped => self.advance_plan(),
         };
         let yaw = 0.5 * (feet[0].place.yaw + feet[1].place.yaw);
         let off = mat_vec(
@@ -335,7 +341,8 @@ impl WalkEngine {
     fn advance_plan(&mut self) -> ([f64; 2], [f64; 2], [f64; 2], [FootState; 2]) {
         let plan = self.plan.as_ref().expect("walking without a plan");
         let dt = self.settings.dt_s;
-        let t = (self.tick - self.plan_start) as f64 * dt;
+        // Negative in the transition, where the plan still holds its start.
+        let t = (self.tick as f64 - self.plan_start as f64) * dt;
         let now = plan.zmp_ref(t);
         let future: Vec<[f64; 2]> = (1..=self.gains.g_p.len())
             .map(|j| plan.zmp_ref(t + j as f64 * dt))

@@ -278,7 +278,14 @@ mod tests {
                 yaw: 0.0,
             },
         ];
-        FootstepPlan::straight(&WalkSettings::normal(), start, distance)
+        // A fixed timing (0.6 s start, 0.5 s steps), so that the numbers below stay
+        // readable whatever the presets become.
+        let timing = WalkSettings {
+            step_period_s: 0.5,
+            start_double_support_s: 0.6,
+            ..WalkSettings::normal()
+        };
+        FootstepPlan::straight(&timing, start, distance)
     }
 
     #[test]

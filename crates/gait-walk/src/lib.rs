@@ -26,8 +26,9 @@
 //!     let out = walk.tick(None); // send out.joints to the servos, wait dt
 //!     ticks += 1;
 //! }
-//! // 1 s transition, 0.6 s start, 3 steps of 0.5 s, 0.6 s end, ticks of 0.01 s.
-//! assert_eq!(ticks, 100 + 60 + 150 + 60 + 1);
+//! // 0.1 s transition, 0.1 s start, 3 steps of 0.4 s, 0.6 s end, ticks of 0.01 s
+//! // (give or take the last tick: the plan's end is a sum of floats).
+//! assert!((ticks as i64 - (10 + 10 + 120 + 60 + 1)).abs() <= 1, "{ticks}");
 //! ```
 //!
 //! ## References
@@ -63,7 +64,7 @@
 //!   within ±0.175 rad of the torso).
 //! - Kajita's LQ preview, not Wieber's constrained QP: the ZMP is not kept inside the
 //!   support polygon by constraint, only by tracking (error below 5 mm in the model).
-//! - The step period (0.5 s) is our choice: NAOqi's absolute step frequency was not
+//! - The step period (0.4 s) is our choice: NAOqi's absolute step frequency was not
 //!   found. The stabiliser is untuned and off by default.
 //! - Open loop by default: nothing here knows whether the simulated robot follows.
 

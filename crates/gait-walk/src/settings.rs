@@ -29,20 +29,24 @@ pub struct WalkSettings {
     /// lets the feet come closer than 0.101 (data sheet §7.1-7.2).
     pub foot_separation_m: f64,
     /// Height of the Torso frame origin above the floor while walking, metres.
-    /// Default 0.305: NAOqi 1.x gives 0.315 as its average torso height (data sheet
-    /// §7.2); we walk 1 cm lower because at 0.315 m the knee is so nearly straight that
-    /// the `fast` swing asks the knee for 6.55 rad/s, above its 6.40 rad/s rating
-    /// (data sheet §2.1); at 0.305 m it peaks at 5.45 rad/s. StandInit is 0.313 m.
+    /// Default 0.300: NAOqi 1.x gives 0.315 as its average torso height (data sheet
+    /// §7.2); we walk 1.5 cm lower because with 0.4 s steps the `fast` swing asks the
+    /// pitch joints for 6.77 rad/s at 0.305 m, above their 6.40 rad/s rating (data
+    /// sheet §2.1); at 0.300 m they peak at 6.35 rad/s. StandInit is 0.313 m.
     pub torso_height_m: f64,
-    /// Duration of one step (double plus single support), seconds. Default 0.5:
-    /// **our choice**; the data sheet found no absolute step period or frequency for
-    /// NAOqi's `MaxStepFrequency` = 1, the value both NAOqi examples use.
+    /// Duration of one step (double plus single support), seconds. Default 0.4:
+    /// **our choice**, tuned in the simulator; the data sheet found no absolute step
+    /// period or frequency for NAOqi's `MaxStepFrequency` = 1, the value both NAOqi
+    /// examples use. 0.5 s walked too, slower; 0.35 s made `fast` turn and fall.
     pub step_period_s: f64,
     /// Fraction of each step spent in double support (no unit). Default 1/3
     /// (data sheet §7.2).
     pub double_support_ratio: f64,
-    /// Double support before the first step, seconds. Default 0.6 (NAOqi 1.14;
-    /// NAOqi 1.x gives 0.4; data sheet §7.2).
+    /// Double support before the first step, seconds. Default 0.1: tuned in the
+    /// simulator for the time to 8 cm (NAOqi 1.14 uses 0.6, NAOqi 1.x 0.4; data sheet
+    /// §7.2). The preview also runs through the transition, so the CoM has
+    /// `transition_s + start_double_support_s` = 0.2 s to start its swing: the model
+    /// ZMP then swings well past the reference but stays on the soles.
     pub start_double_support_s: f64,
     /// Double support after the last step, seconds. Default 0.6 (as the start).
     pub end_double_support_s: f64,
@@ -65,7 +69,8 @@ pub struct WalkSettings {
     /// of the FSR rectangle (data sheet §4.1: rows at +70.25 and -30.25 mm).
     pub zmp_offset_x_m: f64,
     /// Time to go from StandInit to the walking posture before the first step,
-    /// seconds. Default 1.0: our choice.
+    /// seconds. Default 0.1: our choice (the posture changes by 1.3 cm of torso
+    /// height only).
     pub transition_s: f64,
     /// The optional feedback from the foot sensors and the inertial unit.
     pub stabilizer: StabilizerSettings,
@@ -114,10 +119,10 @@ impl WalkSettings {
             step_length_m: 0.04,
             step_height_m: 0.02,
             foot_separation_m: 0.10,
-            torso_height_m: 0.305,
-            step_period_s: 0.5,
+            torso_height_m: 0.300,
+            step_period_s: 0.4,
             double_support_ratio: 1.0 / 3.0,
-            start_double_support_s: 0.6,
+            start_double_support_s: 0.1,
             end_double_support_s: 0.6,
             preview_horizon_s: 0.8,
             preview_q_e: 1.0,
@@ -125,7 +130,7 @@ impl WalkSettings {
             com_offset_x_m: 0.007,
             com_offset_z_m: -0.054,
             zmp_offset_x_m: 0.020,
-            transition_s: 1.0,
+            transition_s: 0.1,
             stabilizer: StabilizerSettings::default(),
         }
     }
@@ -151,8 +156,8 @@ impl WalkSettings {
     ///
     /// ```
     /// use gait_walk::WalkSettings;
-    /// assert!((WalkSettings::normal().expected_speed() - 0.08).abs() < 1e-12);
-    /// assert!((WalkSettings::fast().expected_speed() - 0.12).abs() < 1e-12);
+    /// assert!((WalkSettings::normal().expected_speed() - 0.10).abs() < 1e-12);
+    /// assert!((WalkSettings::fast().expected_speed() - 0.15).abs() < 1e-12);
     /// ```
     pub fn expected_speed(&self) -> f64 {
         self.step_length_m / self.step_period_s

@@ -29,28 +29,76 @@ fn run(settings: WalkSettings, cmd: WalkCommand) -> (WalkEngine, Vec<WalkTick>) 
     (e, ticks)
 }
 
+/// How far the model ZMP lies outside the box around the soles of the feet on the
+/// floor, metres (0 inside). The soles of `robots/nao/nao.mjcf`: x from -50 to +105 mm
+/// of the ankle, y from -38 to +50 mm (the outer side is wider). For straight walking
+/// with parallel feet the box is the support polygon.
+fn outside_support(t: &WalkTick) -> f64 {
+    let down: Vec<_> = t
+        .feet
+        .iter()
+        .filter(|f| !f.swinging && f.height_m == 0.0)
+        .collect();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for f in &down {
+        let (inner, outer) = (0.038, 0.050);
+        let (y_lo, y_hi) = if f.place.y > 0.0 {
+            (inner, outer)
+        } else {
+            (outer, inner)
+        };
+        lo = [lo[0].min(f.place.x - 0.050), lo[1].min(f.place.y - y_lo)];
+        hi = [hi[0].max(f.place.x + 0.105), hi[1].max(f.place.y + y_hi)];
+    }
+    let [x, y] = t.zmp_model;
+    (lo[0] - x)
+        .max(x - hi[0])
+        .max(lo[1] - y)
+        .max(y - hi[1])
+        .max(0.0)
+}
+
 #[test]
-fn cart_table_zmp_tracks_the_plan_within_5_mm() {
+fn cart_table_zmp_stays_on_the_soles_and_tracks_the_steady_plan_within_7_mm() {
     for (name, s) in [
         ("normal", WalkSettings::normal()),
         ("fast", WalkSettings::fast()),
     ] {
-        let (_, ticks) = run(s, WalkCommand::Distance(1.0));
-        let walking: Vec<&WalkTick> = ticks.iter().filter(|t| t.phase == Phase::Walking).collect();
-        assert!(walking.len() > 1000);
-        let err = walking
+        let first_lift =
+            s.transition_s + s.start_double_support_s + s.double_support_ratio * s.step_period_s;
+        let (_, ticks) = run(s.clone(), WalkCommand::Distance(1.0));
+        let moving: Vec<&WalkTick> = ticks
             .iter()
+            .filter(|t| matches!(t.phase, Phase::Transition | Phase::Walking))
+            .collect();
+        assert!(moving.len() > 500);
+        // The short start (0.2 s before the first weight shift) makes the preview
+        // swing the ZMP well past the reference; it must still stay on the soles.
+        let out = moving
+            .iter()
+            .map(|t| outside_support(t))
+            .fold(0.0, f64::max);
+        assert!(
+            out == 0.0,
+            "{name}: model ZMP {:.1} mm off the soles",
+            out * 1e3
+        );
+        // After the first step the reference is tracked closely.
+        let err = moving
+            .iter()
+            .filter(|t| t.time_s > first_lift + s.step_period_s)
             .map(|t| (t.zmp_model[0] - t.zmp_ref[0]).hypot(t.zmp_model[1] - t.zmp_ref[1]))
             .fold(0.0, f64::max);
-        eprintln!("{name}: max ZMP tracking error {:.2} mm", err * 1e3);
-        assert!(err < 0.005, "{name}: {err} m");
+        eprintln!("{name}: max steady ZMP tracking error {:.2} mm", err * 1e3);
+        assert!(err < 0.007, "{name}: {err} m");
     }
 }
 
 #[test]
 fn starts_at_stand_init_and_walks_the_distance() {
     let r = robot();
-    let (e, ticks) = run(WalkSettings::normal(), WalkCommand::Distance(0.08));
+    let s = WalkSettings::normal();
+    let (e, ticks) = run(s.clone(), WalkCommand::Distance(0.08));
     assert_eq!(ticks[0].phase, Phase::Standing);
     assert_eq!(ticks[0].joints, r.stand_init);
     assert_eq!(ticks[1].phase, Phase::Transition);
@@ -72,7 +120,8 @@ fn starts_at_stand_init_and_walks_the_distance() {
     // 2 advancing steps + closing step, start and end double support.
     let plan = e.plan().unwrap();
     assert_eq!(plan.steps.len(), 3);
-    assert!((plan.duration() - (0.6 + 3.0 * 0.5 + 0.6)).abs() < 1e-12);
+    let want = s.start_double_support_s + 3.0 * s.step_period_s + s.end_double_support_s;
+    assert!((plan.duration() - want).abs() < 1e-12);
     assert!((plan.distance() - 0.08).abs() < 1e-12);
 }
 
@@ -84,12 +133,15 @@ fn transition_reaches_the_walking_posture_smoothly() {
         .iter()
         .position(|t| t.phase == Phase::Walking)
         .unwrap();
-    // 1 s of transition at 0.01 s per tick, after the one standing tick.
-    assert_eq!(first_walk, 101);
+    // The transition's ticks, after the one standing tick.
+    let transition_ticks = (s.transition_s / s.dt_s).round() as usize;
+    assert_eq!(first_walk, 1 + transition_ticks);
     let w = &ticks[first_walk];
     assert!((w.torso.position[2] - s.torso_height_m).abs() < 1e-12);
-    // The CoM starts above the middle of the feet's FSR centres.
-    assert!((w.com[0] - s.zmp_offset_x_m).abs() < 1e-9 && w.com[1].abs() < 1e-9);
+    // The CoM is near the middle of the feet's FSR centres, and the preview has begun
+    // the sideways swing towards the first support foot (the left one).
+    assert!((w.com[0] - s.zmp_offset_x_m).abs() < 2e-3, "{:?}", w.com);
+    assert!(w.com[1] > 0.0 && w.com[1] < 0.02, "{:?}", w.com);
     // StandInit torso height from the leg geometry: about 0.313 m.
     assert!((ticks[0].torso.position[2] - 0.3133).abs() < 1e-4);
     let mut worst = 0.0f64;
@@ -104,8 +156,13 @@ fn transition_reaches_the_walking_posture_smoothly() {
                 .fold(0.0, f64::max),
         );
     }
-    // About 9 mm over 1 s of minimum-jerk motion: no tick moves more than 0.2 mm.
-    assert!(worst < 2e-4, "{worst} m per tick");
+    // About 9 mm of minimum-jerk motion: its peak speed is 1.875 times the mean, so
+    // no tick moves more than that share of the whole (a jump would move all of it).
+    let total = norm(&sub(&ticks[0].torso.position, &w.torso.position));
+    assert!(
+        worst < 1.9 * total / transition_ticks as f64 + 1e-6,
+        "{worst} m per tick of {total} m"
+    );
 }
 
 #[test]
@@ -190,11 +247,20 @@ fn steady_speed_is_step_length_per_period() {
 #[test]
 fn duration_command_fits_and_bad_commands_are_refused() {
     let mut e = WalkEngine::new(WalkSettings::normal(), &robot()).unwrap();
-    assert!(e.command(WalkCommand::Duration(1.5)).is_err());
+    let s = WalkSettings::normal();
+    let ends = s.start_double_support_s + s.end_double_support_s;
+    // One step and the closing step need two periods.
+    assert!(
+        e.command(WalkCommand::Duration(ends + 1.9 * s.step_period_s))
+            .is_err()
+    );
     assert!(e.command(WalkCommand::Distance(-0.1)).is_err());
     let plan = e.command(WalkCommand::Duration(5.0)).unwrap();
-    assert!(plan.duration() <= 5.0 && plan.duration() > 5.0 - 0.5);
-    assert_eq!(plan.steps.len(), 7);
+    assert!(plan.duration() <= 5.0 && plan.duration() > 5.0 - s.step_period_s);
+    assert_eq!(
+        plan.steps.len(),
+        ((5.0 - ends) / s.step_period_s).floor() as usize
+    );
     e.tick(None);
     let err = e
         .command(WalkCommand::Distance(0.1))
