@@ -10,7 +10,9 @@
 //!   puts the ZMP of one foot into one of 12 regions of its sole ([`PoseTarget`]);
 //! - fall detection ([`FallDetection`], section 4.2.2): ground truth or a learned
 //!   classifier of the 8 FSRs and the torso angles;
-//! - [`PoseLibrary`]: the poses learned at level 1, the actions of level 2.
+//! - [`PoseLibrary`]: the poses learned at level 1, the actions of level 2;
+//! - **level 2** ([`WalkEnv`], section 3.4): cover 8 cm as a sequence of poses,
+//!   without falling and without turning more than 10 degrees.
 //!
 //! The simulator knows nothing of rewards; the environments here own time (the
 //! module time, the settle time) and the reward terms (`goal`, `fall`).
@@ -19,8 +21,10 @@ mod base;
 mod fall;
 mod library;
 mod pose;
+mod walk;
 
 pub use base::{BaseModule, BaseModules};
 pub use fall::{FallClassifier, FallDetection, fall_features};
 pub use library::{LibraryError, LibraryPose, PoseLibrary};
 pub use pose::{ExtraJoint, FootName, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};
+pub use walk::{WALK_STATE_JOINTS, WalkEnv, WalkInfo, WalkTaskConfig, walk_observation};

@@ -2,7 +2,8 @@
 //!
 //! The binary parses its command line and calls into this library, which ties the
 //! crates together: presets ([`preset`]), run directories ([`rundir`]), the fall
-//! module ([`fall`]), and the level-1 pose runs ([`poses`]).
+//! module ([`fall`]), the level-1 pose runs ([`poses`]), the level-2 walk runs
+//! ([`walk`]), the evaluation harness ([`eval`]) and the walking baseline ([`baseline`]).
 
 pub mod baseline;
 pub mod eval;
@@ -10,4 +11,6 @@ pub mod fall;
 pub mod poses;
 pub mod preset;
 pub mod progress;
+pub mod report;
 pub mod rundir;
+pub mod walk;

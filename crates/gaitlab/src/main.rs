@@ -27,6 +27,12 @@ enum Command {
     Poses(cmd::poses::PosesArgs),
     /// The fall module: collect samples, train, test.
     Fall(cmd::fall::FallArgs),
+    /// Level 2: learn to walk as a sequence of poses, for one or more action times.
+    Walk(cmd::walk::WalkArgs),
+    /// Everything: fall module, 12 poses, the action-time sweep, the baseline, the report.
+    Reproduce(cmd::reproduce::ReproduceArgs),
+    /// Regenerate the report (Tables 2, 3, 4) of a reproduce run directory.
+    Report(cmd::reproduce::ReportArgs),
     /// Trials of any gait: time to 8 cm, speed, falls, yaw deviation.
     Eval(cmd::eval::EvalArgs),
     /// The ZMP walking engine's Table 4 beside the paper's.
@@ -43,6 +49,9 @@ fn main() -> ExitCode {
         Command::Stand(args) => cmd::stand::run(&cli.robot, args),
         Command::Poses(args) => cmd::poses::run(&cli.robot, args),
         Command::Fall(args) => cmd::fall::run(&cli.robot, args),
+        Command::Walk(args) => cmd::walk::run(&cli.robot, args),
+        Command::Reproduce(args) => cmd::reproduce::run(&cli.robot, args),
+        Command::Report(args) => cmd::reproduce::report(args),
         Command::Eval(args) => cmd::eval::run(&cli.robot, args),
         Command::Baseline(args) => cmd::baseline::run(&cli.robot, args),
     };

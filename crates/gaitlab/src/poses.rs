@@ -28,7 +28,8 @@ pub enum FallChoice {
 }
 
 impl FallChoice {
-    fn detection(&self) -> FallDetection {
+    /// A fresh detector for one environment.
+    pub fn detection(&self) -> FallDetection {
         match self {
             FallChoice::GroundTruth => FallDetection::GroundTruth,
             FallChoice::Learned(m, threshold) => FallDetection::Learned {

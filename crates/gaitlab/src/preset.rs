@@ -10,10 +10,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use gait_learn::dqn::DqnConfig;
 use gait_sim::SimConfig;
-use gait_tasks::PoseTaskConfig;
+use gait_tasks::{PoseTaskConfig, WalkTaskConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::fall::FallConfig;
+use crate::walk::WalkLearning;
 
 /// How level 1 decides that a pose has been learned.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,8 +33,7 @@ impl Default for PoseLearning {
 }
 
 /// Every setting of a run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Preset {
     /// The physics world.
     #[serde(default)]
@@ -50,6 +50,48 @@ pub struct Preset {
     /// The level-1 Q-learning (figure 15 under `paper`).
     #[serde(default)]
     pub dqn: DqnConfig,
+    /// The level-2 walk task.
+    pub walk: WalkTaskConfig,
+    /// The level-2 sweep.
+    pub walk_learning: WalkLearning,
+    /// The level-2 Q-learning: fields not given take the values of
+    /// [`crate::walk::paper_walk_dqn`] (the 11-150-120-12 ReLU-output network).
+    pub walk_dqn: DqnConfig,
+}
+
+/// The file as written: `walk_dqn` is merged onto its own defaults, not the
+/// level-1 ones.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPreset {
+    #[serde(default)]
+    sim: SimConfig,
+    #[serde(default)]
+    pose: PoseTaskConfig,
+    #[serde(default)]
+    pose_learning: PoseLearning,
+    #[serde(default)]
+    fall: FallConfig,
+    #[serde(default)]
+    dqn: DqnConfig,
+    #[serde(default)]
+    walk: WalkTaskConfig,
+    #[serde(default)]
+    walk_learning: WalkLearning,
+    #[serde(default)]
+    walk_dqn: toml::Table,
+}
+
+/// Overlays `over` onto `base`, table by table.
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
 }
 
 /// The folder of the shipped presets.
@@ -91,7 +133,30 @@ impl Preset {
 
     /// Parses and validates preset text.
     pub fn parse(text: &str) -> Result<Preset> {
-        let preset: Preset = toml::from_str(text)?;
+        let raw: RawPreset = toml::from_str(text)?;
+        let mut walk_dqn = toml::Table::try_from(crate::walk::paper_walk_dqn())?;
+        merge(&mut walk_dqn, raw.walk_dqn);
+        let walk_dqn: DqnConfig = toml::Value::Table(walk_dqn)
+            .try_into()
+            .map_err(|e| anyhow::anyhow!("[walk_dqn]: {e}"))?;
+        walk_dqn.validate()?;
+        let preset = Preset {
+            sim: raw.sim,
+            pose: raw.pose,
+            pose_learning: raw.pose_learning,
+            fall: raw.fall,
+            dqn: raw.dqn,
+            walk: raw.walk,
+            walk_learning: raw.walk_learning,
+            walk_dqn,
+        };
+        if preset.walk_learning.action_times_s.is_empty()
+            || preset.walk_learning.eval_every_steps == 0
+        {
+            bail!(
+                "walk_learning: action_times_s must not be empty and eval_every_steps must be at least 1"
+            );
+        }
         preset.sim.validate()?;
         preset.dqn.validate()?;
         preset.fall.validate()?;
@@ -122,6 +187,20 @@ mod tests {
         assert_eq!(paper.dqn.buffer_capacity, 60);
         assert_eq!(paper.dqn.batch_size, 30);
         assert_eq!(paper.pose.step_deg, 1.0);
+        assert_eq!(paper.walk_dqn.q_network.hidden_units, vec![150, 120]);
+        assert_eq!(
+            paper.walk_learning.action_times_s,
+            vec![0.10, 0.15, 0.20, 0.25]
+        );
+    }
+
+    #[test]
+    fn walk_dqn_fields_merge_onto_the_walk_network() {
+        let p = Preset::parse("[walk_dqn]\ntotal_steps = 123\n").unwrap();
+        assert_eq!(p.walk_dqn.total_steps, 123);
+        assert_eq!(p.walk_dqn.q_network.hidden_units, vec![150, 120]);
+        let err = Preset::parse("[walk_dqn]\ntotal_step = 1\n").unwrap_err();
+        assert!(format!("{err:#}").contains("total_step"));
     }
 
     #[test]

@@ -4,7 +4,9 @@ pub mod baseline;
 pub mod eval;
 pub mod fall;
 pub mod poses;
+pub mod reproduce;
 pub mod stand;
+pub mod walk;
 
 use std::path::Path;
 use std::sync::Arc;

@@ -1,0 +1,329 @@
+//! Level 2: walk 8 cm as fast as possible as a sequence of poses (paper section 3.4).
+
+use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
+use gait_robot::{JointId, Joints};
+use gait_sim::{Sensors, World};
+use serde::{Deserialize, Serialize};
+
+use crate::{FallDetection, PoseLibrary};
+
+/// Settings of the walk task.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WalkTaskConfig {
+    /// Time the world runs after a pose is sent to the servos, seconds (a multiple of
+    /// the physics step). The paper's sweep: 0.10, 0.15, 0.20, 0.25. Default 0.15.
+    pub action_time_s: f64,
+    /// Distance the sonars must see covered for the goal, metres. Paper: 0.08.
+    pub goal_distance_m: f64,
+    /// Torso yaw beyond which the robot has deviated, degrees. Paper: 10.
+    pub deviation_limit_deg: f64,
+    /// Pose calls before the episode is truncated. Default 60.
+    pub max_episode_steps: u32,
+    /// Reward of covering the distance (terminal). Paper: +10.
+    pub reward_goal: f32,
+    /// Reward of a fall (terminal). Paper: -10.
+    pub reward_fall: f32,
+    /// Reward of leaving the deviation limit (terminal). Paper: -10.
+    pub reward_deviation: f32,
+    /// Once the sonars say the distance is covered, the last pose is held this long
+    /// and the goal is paid only if the robot is still standing (a fall meanwhile pays
+    /// the fall reward), seconds. The paper has no hold (0, the default): its reward
+    /// also pays a lunge of the chest toward the wall that ends in a fall.
+    pub goal_hold_s: f64,
+}
+
+impl Default for WalkTaskConfig {
+    fn default() -> Self {
+        WalkTaskConfig {
+            action_time_s: 0.15,
+            goal_distance_m: 0.08,
+            deviation_limit_deg: 10.0,
+            max_episode_steps: 60,
+            reward_goal: 10.0,
+            reward_fall: -10.0,
+            reward_deviation: -10.0,
+            goal_hold_s: 0.0,
+        }
+    }
+}
+
+/// What a walk step tells beside the observation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WalkInfo {
+    /// Distance covered by the sonars' account (mean of the two), metres.
+    pub sonar_distance_m: f64,
+    /// Distance covered by ground truth (torso forward displacement), metres.
+    pub truth_distance_m: f64,
+    /// Torso yaw from the inertial unit, degrees.
+    pub yaw_deg: f64,
+    /// Simulated time of the episode, seconds.
+    pub sim_time_s: f64,
+    /// The ground truth's fall rule.
+    pub truth_fell: bool,
+    /// When the sonars first said the distance was covered in this step (before any
+    /// hold), seconds of episode time.
+    pub covered_at_s: Option<f64>,
+}
+
+/// The joints of the observation, in the paper's order (section 3.4.4).
+pub const WALK_STATE_JOINTS: [JointId; 8] = [
+    JointId::LHipPitch,
+    JointId::LKneePitch,
+    JointId::LAnklePitch,
+    JointId::LAnkleRoll,
+    JointId::RHipPitch,
+    JointId::RKneePitch,
+    JointId::RAnklePitch,
+    JointId::RAnkleRoll,
+];
+
+/// The paper's 11 state values from a sensor reading: the 8 leg angles of
+/// [`WALK_STATE_JOINTS`] (radians), the two sonar distances (metres), and the deviation
+/// flag (+1, or -1 once the inertial unit's yaw has left +-`deviation_limit_deg`).
+pub fn walk_observation(s: &Sensors, deviation_limit_deg: f64) -> Vec<f32> {
+    let deviated = s.imu.yaw.abs().to_degrees() > deviation_limit_deg;
+    let mut obs: Vec<f32> = WALK_STATE_JOINTS
+        .iter()
+        .map(|&j| s.joints[j] as f32)
+        .collect();
+    obs.extend([
+        s.sonar[0] as f32,
+        s.sonar[1] as f32,
+        if deviated { -1.0 } else { 1.0 },
+    ]);
+    obs
+}
+
+/// The level-2 environment: one action per pose of a library, the 11 values of the
+/// paper's state (8 leg angles in radians, 2 sonar distances in metres, the deviation
+/// flag), reward terms `goal`, `fall`, `deviation`.
+///
+/// Version history: v1, the paper's task.
+pub struct WalkEnv {
+    id: EnvId,
+    world: World,
+    config: WalkTaskConfig,
+    poses: Vec<Joints<f64>>,
+    fall: FallDetection,
+    space: BoxSpace,
+    action_steps: usize,
+    running: bool,
+    steps: u32,
+    next_seed: u64,
+    sonar_start: f64,
+    torso_start_x: f64,
+}
+
+fn backend(id: &EnvId, e: impl std::fmt::Display) -> EnvError {
+    EnvError::Backend {
+        id: id.clone(),
+        message: e.to_string(),
+    }
+}
+
+impl WalkEnv {
+    /// A walk task on `world` with the poses of `library` as actions.
+    pub fn new(
+        world: World,
+        library: &PoseLibrary,
+        config: WalkTaskConfig,
+        fall: FallDetection,
+    ) -> Result<WalkEnv, String> {
+        let action_steps = world
+            .config()
+            .steps_per(config.action_time_s, "walk.action_time_s")
+            .map_err(|e| e.to_string())?;
+        if !(config.goal_distance_m > 0.0 && config.goal_distance_m < 0.5) {
+            return Err(format!(
+                "walk.goal_distance_m = {} must be in (0, 0.5) m",
+                config.goal_distance_m
+            ));
+        }
+        if !(config.deviation_limit_deg > 0.0 && config.deviation_limit_deg < 180.0) {
+            return Err(format!(
+                "walk.deviation_limit_deg = {} must be in (0, 180)",
+                config.deviation_limit_deg
+            ));
+        }
+        if config.max_episode_steps == 0 {
+            return Err("walk.max_episode_steps must be at least 1".to_owned());
+        }
+        if !(config.goal_hold_s >= 0.0 && config.goal_hold_s <= 10.0) {
+            return Err(format!(
+                "walk.goal_hold_s = {} must be in [0, 10] s",
+                config.goal_hold_s
+            ));
+        }
+        let poses = library
+            .pose
+            .iter()
+            .map(|p| p.targets())
+            .collect::<Result<Vec<_>, _>>()?;
+        if poses.is_empty() {
+            return Err("the pose library has no poses".to_owned());
+        }
+        let robot = world.robot();
+        let mut low: Vec<f32> = WALK_STATE_JOINTS
+            .iter()
+            .map(|&j| robot.joint_range[j][0] as f32 - 0.05)
+            .collect();
+        let mut high: Vec<f32> = WALK_STATE_JOINTS
+            .iter()
+            .map(|&j| robot.joint_range[j][1] as f32 + 0.05)
+            .collect();
+        low.extend([
+            robot.sonar.min_range_m as f32,
+            robot.sonar.min_range_m as f32,
+            -1.0,
+        ]);
+        let far = robot.sonar.no_echo_m.max(robot.sonar.max_range_m) as f32;
+        high.extend([far, far, 1.0]);
+        Ok(WalkEnv {
+            id: EnvId::new("NaoWalk", 1),
+            world,
+            config,
+            poses,
+            fall,
+            space: BoxSpace::new(low, high),
+            action_steps,
+            running: false,
+            steps: 0,
+            next_seed: 0,
+            sonar_start: 0.0,
+            torso_start_x: 0.0,
+        })
+    }
+
+    /// The simulated world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &WalkTaskConfig {
+        &self.config
+    }
+
+    fn deviated(&self, s: &Sensors) -> bool {
+        s.imu.yaw.abs().to_degrees() > self.config.deviation_limit_deg
+    }
+
+    fn observe(&self, s: &Sensors) -> Vec<f32> {
+        walk_observation(s, self.config.deviation_limit_deg)
+    }
+
+    /// The pose targets of each action.
+    pub fn poses(&self) -> &[Joints<f64>] {
+        &self.poses
+    }
+
+    fn info(&self, s: &Sensors) -> WalkInfo {
+        let truth = self.world.ground_truth();
+        WalkInfo {
+            sonar_distance_m: self.sonar_start - (s.sonar[0] + s.sonar[1]) / 2.0,
+            truth_distance_m: truth.torso_pos[0] - self.torso_start_x,
+            yaw_deg: s.imu.yaw.to_degrees(),
+            sim_time_s: self.world.time(),
+            truth_fell: truth.fell,
+            covered_at_s: None,
+        }
+    }
+}
+
+impl Env for WalkEnv {
+    type Info = WalkInfo;
+
+    fn id(&self) -> &EnvId {
+        &self.id
+    }
+
+    fn observation_space(&self) -> &BoxSpace {
+        &self.space
+    }
+
+    fn n_actions(&self) -> usize {
+        self.poses.len()
+    }
+
+    fn action_mask(&self) -> ActionMask {
+        ActionMask::all(self.poses.len())
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
+        let seed = seed.unwrap_or(self.next_seed);
+        self.next_seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        self.world.reset_with_seed(seed);
+        self.running = true;
+        self.steps = 0;
+        let s = self.world.sense();
+        self.sonar_start = (s.sonar[0] + s.sonar[1]) / 2.0;
+        self.torso_start_x = self.world.ground_truth().torso_pos[0];
+        Ok(self.observe(&s))
+    }
+
+    fn step(&mut self, action: usize) -> Result<Step<WalkInfo>, EnvError> {
+        if !self.running {
+            return Err(EnvError::NeedsReset {
+                id: self.id.clone(),
+            });
+        }
+        if action >= self.poses.len() {
+            return Err(EnvError::ActionOutOfRange {
+                action,
+                n_actions: self.poses.len(),
+            });
+        }
+        self.steps += 1;
+        self.world.set_targets_clamped(&self.poses[action]);
+        self.world
+            .step_n(self.action_steps)
+            .map_err(|e| backend(&self.id, e))?;
+        let mut s = self.world.sense();
+        let mut info = self.info(&s);
+        let mut fell = self.fall.fallen(&s, info.truth_fell);
+        let deviated = self.deviated(&s);
+        let mut goal =
+            !fell && !deviated && info.sonar_distance_m >= self.config.goal_distance_m - 1e-9;
+        let covered_at = goal.then_some(info.sim_time_s);
+        if goal && self.config.goal_hold_s > 0.0 {
+            // Covered: hold the pose and check that the robot stays up (every 20 ms).
+            let chunk = 10;
+            let checks = (self.config.goal_hold_s / (chunk as f64 * self.world.config().timestep_s))
+                .round() as usize;
+            for _ in 0..checks.max(1) {
+                self.world.step_n(chunk).map_err(|e| backend(&self.id, e))?;
+                s = self.world.sense();
+                info = self.info(&s);
+                if self.fall.fallen(&s, info.truth_fell) {
+                    fell = true;
+                    goal = false;
+                    break;
+                }
+            }
+        }
+        info.covered_at_s = covered_at;
+        let c = &self.config;
+        let reward = Reward::new()
+            .with("goal", if goal { c.reward_goal } else { 0.0 })
+            .with("fall", if fell { c.reward_fall } else { 0.0 })
+            .with(
+                "deviation",
+                if deviated && !fell {
+                    c.reward_deviation
+                } else {
+                    0.0
+                },
+            );
+        let terminated = goal || fell || deviated;
+        let truncated = !terminated && self.steps >= c.max_episode_steps;
+        self.running = !(terminated || truncated);
+        Ok(Step {
+            observation: self.observe(&s),
+            reward,
+            terminated,
+            truncated,
+            info,
+        })
+    }
+}

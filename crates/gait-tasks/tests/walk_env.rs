@@ -1,0 +1,152 @@
+//! The walk environment against the contract, and its rewards.
+
+use std::path::Path;
+
+use gait_env::{Env, check_env};
+use gait_robot::{JointId, RobotModel};
+use gait_sim::{SimConfig, World};
+use gait_tasks::{
+    FallDetection, FootName, LibraryPose, PoseLibrary, PoseRegion, WalkEnv, WalkTaskConfig,
+};
+
+fn robot() -> RobotModel {
+    RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
+        .unwrap()
+}
+
+/// Three poses: StandInit, and StandInit leaning on the ankles by `lean_deg` both ways.
+fn library(robot: &RobotModel, lean_deg: f64) -> PoseLibrary {
+    let pose = [0.0, -lean_deg, lean_deg]
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let mut t = robot.stand_init;
+            t[JointId::LAnklePitch] += d.to_radians();
+            t[JointId::RAnklePitch] += d.to_radians();
+            LibraryPose {
+                id: i as u8 + 1,
+                foot: FootName::Right,
+                region: PoseRegion {
+                    x_cm: [-1.0, 1.0],
+                    y_cm: [-1.0, 1.0],
+                },
+                found: true,
+                iterations: 0,
+                zmp_cm: None,
+                joint_deg: LibraryPose::joint_deg_from(&t),
+            }
+        })
+        .collect();
+    PoseLibrary {
+        robot: robot.name.clone(),
+        preset: "test".into(),
+        pose,
+    }
+}
+
+fn env(lean_deg: f64, config: WalkTaskConfig) -> WalkEnv {
+    let r = robot();
+    let world = World::new(&r, SimConfig::default()).unwrap();
+    WalkEnv::new(
+        world,
+        &library(&r, lean_deg),
+        config,
+        FallDetection::GroundTruth,
+    )
+    .unwrap()
+}
+
+#[test]
+fn walk_env_passes_check_env() {
+    let mut e = env(
+        5.0,
+        WalkTaskConfig {
+            max_episode_steps: 20,
+            ..WalkTaskConfig::default()
+        },
+    );
+    assert_eq!(e.observation_space().dim(), 11);
+    assert_eq!(e.n_actions(), 3);
+    check_env(&mut e, 3, 40).unwrap();
+}
+
+#[test]
+fn the_observation_is_the_papers_state() {
+    let mut e = env(5.0, WalkTaskConfig::default());
+    let obs = e.reset(Some(0)).unwrap();
+    let r = robot();
+    assert!(
+        (obs[1] as f64 - r.stand_init[JointId::LKneePitch]).abs() < 0.02,
+        "{obs:?}"
+    );
+    // Sonars see the wall 0.5 m ahead of the torso (the transducers sit 5 cm ahead of it).
+    assert!(
+        (obs[8] - 0.44).abs() < 0.02 && (obs[9] - 0.44).abs() < 0.02,
+        "{obs:?}"
+    );
+    assert_eq!(obs[10], 1.0);
+}
+
+#[test]
+fn standing_still_truncates_without_reward() {
+    let mut e = env(
+        5.0,
+        WalkTaskConfig {
+            max_episode_steps: 5,
+            ..WalkTaskConfig::default()
+        },
+    );
+    e.reset(Some(0)).unwrap();
+    let mut last = None;
+    for _ in 0..5 {
+        last = Some(e.step(0).unwrap());
+    }
+    let s = last.unwrap();
+    assert!(s.truncated && !s.terminated);
+    assert_eq!(s.reward.total(), 0.0);
+    assert!(s.info.truth_distance_m.abs() < 0.01);
+    assert!(e.step(0).is_err(), "a step after the end needs a reset");
+}
+
+#[test]
+fn toppling_backward_is_a_fall() {
+    // A lean far beyond Table 1 topples the robot: the fall term pays -10. (Forward,
+    // the chest would first come 8 cm closer to the wall: a lunge the sonars count.)
+    let mut e = env(
+        40.0,
+        WalkTaskConfig {
+            action_time_s: 0.25,
+            ..WalkTaskConfig::default()
+        },
+    );
+    e.reset(Some(0)).unwrap();
+    let mut last = None;
+    for _ in 0..30 {
+        let s = e.step(2).unwrap();
+        let done = s.done();
+        last = Some(s);
+        if done {
+            break;
+        }
+    }
+    let s = last.unwrap();
+    assert!(s.terminated, "{:?}", s.info);
+    assert_eq!(s.reward.term("fall"), Some(-10.0));
+}
+
+#[test]
+fn impossible_action_times_are_refused() {
+    let r = robot();
+    let world = World::new(&r, SimConfig::default()).unwrap();
+    let config = WalkTaskConfig {
+        action_time_s: 0.1234,
+        ..WalkTaskConfig::default()
+    };
+    let err = WalkEnv::new(world, &library(&r, 5.0), config, FallDetection::GroundTruth)
+        .err()
+        .unwrap();
+    assert!(
+        err.contains("action_time_s") && err.contains("0.1234"),
+        "{err}"
+    );
+}

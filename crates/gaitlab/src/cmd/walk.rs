@@ -1,0 +1,346 @@
+//! `gaitlab walk learn`: level 2, one walker per action time, then Table 3 and the
+//! stability trials.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand};
+use gait_learn::derive_seed_indexed;
+use gait_sim::SensorNoise;
+use gait_tasks::PoseLibrary;
+use gaitlab::eval::{EvalReport, TrialConfig, evaluate};
+use gaitlab::fall::{self, FallDetectorKind, FallModule};
+use gaitlab::poses::FallChoice;
+use gaitlab::preset::Preset;
+use gaitlab::progress;
+use gaitlab::rundir::{default_dir, write_atomic, write_json};
+use gaitlab::walk::{self, WalkJob, WalkerGait, WalkerResult};
+use rayon::prelude::*;
+
+/// Options of `gaitlab walk`.
+#[derive(Args, Debug)]
+pub struct WalkArgs {
+    #[command(subcommand)]
+    step: WalkStep,
+}
+
+#[derive(Subcommand, Debug)]
+enum WalkStep {
+    /// Learn to walk with the poses of a library, one walker per action time.
+    Learn(LearnArgs),
+}
+
+#[derive(Args, Debug)]
+struct LearnArgs {
+    /// The pose library (poses.toml of `gaitlab poses learn`).
+    #[arg(long)]
+    poses: PathBuf,
+    /// Action times, seconds, comma separated (default: the preset's sweep).
+    #[arg(long, value_delimiter = ',')]
+    action_time: Vec<f64>,
+    /// Preset (name in presets/ or a path).
+    #[arg(long, default_value = "paper")]
+    preset: String,
+    /// Root seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run directory (default runs/walk-<preset>-seed<seed>); an existing one resumes.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Environment steps per walker (overrides walk_dqn.total_steps).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Trials of the harder test (random start perturbation and sensor noise).
+    #[arg(long, default_value_t = 100)]
+    robust_trials: usize,
+    /// A trained fall module to use instead of building one in the run directory.
+    #[arg(long)]
+    fall_module: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `gaitlab walk ...`.
+pub fn run(robot_path: &Path, args: &WalkArgs) -> Result<()> {
+    match &args.step {
+        WalkStep::Learn(a) => learn(robot_path, a),
+    }
+}
+
+/// The paper's Table 3: action time, poses used, time, speed.
+const TABLE_3: [(f64, &str, f64, f64); 4] = [
+    (0.10, "10, 1, 3, 4, 7, 7, 8, 12", 1.621, 4.93),
+    (0.15, "1, 3, 4, 7, 12", 1.520, 5.26),
+    (0.20, "1, 3, 4, 7, 12", 2.200, 3.63),
+    (0.25, "1, 4, 7, 12", 2.015, 3.97),
+];
+
+fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
+    let robot = super::load_robot(robot_path)?;
+    let (name, mut preset) = Preset::load(&a.preset)?;
+    if let Some(steps) = a.steps {
+        if steps == 0 {
+            bail!("--steps 0: give at least one environment step");
+        }
+        preset.walk_dqn.total_steps = steps;
+    }
+    if a.robust_trials > 10_000 {
+        bail!("--robust-trials {}: at most 10000", a.robust_trials);
+    }
+    let times = if a.action_time.is_empty() {
+        preset.walk_learning.action_times_s.clone()
+    } else {
+        a.action_time.clone()
+    };
+    for &t in &times {
+        preset
+            .sim
+            .steps_per(t, "--action-time")
+            .with_context(|| format!("--action-time {t}"))?;
+        if !(0.02..=2.0).contains(&t) {
+            bail!("--action-time {t}: give action times between 0.02 and 2 s");
+        }
+    }
+    let library = PoseLibrary::load(&a.poses, &robot)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| default_dir("walk", &name, a.seed));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let config_text = format!(
+        "# gaitlab {} walk run\nrobot = {:?}\npreset = {name:?}\nseed = {}\naction_times_s = {times:?}\nposes = {:?}\n\n{}",
+        env!("CARGO_PKG_VERSION"),
+        robot.name,
+        a.seed,
+        a.poses.display().to_string(),
+        preset.to_toml()
+    );
+    let config_file = out.join("config.toml");
+    if config_file.exists() && std::fs::read_to_string(&config_file)? != config_text {
+        bail!(
+            "{} holds a run with another configuration; give another --out or remove it",
+            out.display()
+        );
+    }
+    write_atomic(&config_file, config_text.as_bytes())?;
+    library.save(&out.join("poses.toml"))?;
+
+    let fall = fall_choice(
+        &out,
+        &robot,
+        &preset,
+        a.fall_module.as_deref(),
+        a.seed,
+        a.json,
+    )?;
+    let stop = super::stop_flag();
+    let bar = progress::bar(
+        preset.walk_dqn.total_steps * times.len() as u64,
+        "walk",
+        "steps",
+        a.json,
+    );
+    let job = WalkJob {
+        robot: &robot,
+        sim: &preset.sim,
+        library: &library,
+        task: &preset.walk,
+        dqn: &preset.walk_dqn,
+        eval_every_steps: preset.walk_learning.eval_every_steps,
+        fall: &fall,
+        stop: Some(&stop),
+        bar: &bar,
+    };
+    let start = std::time::Instant::now();
+    let results: Vec<Result<WalkerResult>> = times
+        .par_iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let seed = derive_seed_indexed(a.seed, "walker", k as u64);
+            walk::learn_walker(&job, t, seed, &walk::walker_dir(&out, t))
+                .with_context(|| format!("action time {t} s"))
+        })
+        .collect();
+    bar.finish_and_clear();
+    let results: Vec<WalkerResult> = results.into_iter().collect::<Result<_>>()?;
+    let train_wall = start.elapsed().as_secs_f64();
+
+    // Stability: the paper's 10 trials of 5 s, then a harder test with perturbations and noise.
+    let trials = progress::bar(
+        (times.len() * (10 + a.robust_trials)) as u64,
+        "trials",
+        "trials",
+        a.json,
+    );
+    let evals: Vec<Result<(EvalReport, EvalReport)>> = times
+        .par_iter()
+        .map(|&t| {
+            let dir = walk::walker_dir(&out, t);
+            let mut gait = WalkerGait::load(&dir)?;
+            let paper = TrialConfig {
+                trials: 10,
+                seconds: 5.0,
+                seed: a.seed,
+                ..TrialConfig::default()
+            };
+            let r1 = evaluate(&mut gait, &robot, &preset.sim, &paper, &mut |_| {
+                trials.inc(1)
+            })?;
+            let noise = SensorNoise {
+                joint_rad: 0.002,
+                fsr_n: 0.3,
+                imu_angle_rad: 0.005,
+                sonar_m: 0.005,
+            };
+            let hard = TrialConfig {
+                trials: a.robust_trials.max(1),
+                seconds: 5.0,
+                seed: derive_seed_indexed(a.seed, "robust", 0),
+                start_perturbation_deg: 2.0,
+                noise,
+                ..TrialConfig::default()
+            };
+            let r2 = evaluate(&mut gait, &robot, &preset.sim, &hard, &mut |_| {
+                trials.inc(1)
+            })?;
+            write_json(&dir.join("trials.json"), &r1)?;
+            write_json(&dir.join("trials_robust.json"), &r2)?;
+            Ok((r1, r2))
+        })
+        .collect();
+    trials.finish_and_clear();
+    let evals: Vec<(EvalReport, EvalReport)> = evals.into_iter().collect::<Result<_>>()?;
+
+    let goal = preset.walk.goal_distance_m;
+    let rows: Vec<serde_json::Value> = results
+        .iter()
+        .zip(&evals)
+        .map(|(r, (paper, hard))| {
+            serde_json::json!({
+                "action_time_s": r.action_time_s,
+                "reached": r.reached,
+                "poses_used": r.poses_used,
+                "time_to_goal_s": r.time_to_goal_s,
+                "speed_cm_s": r.speed_cm_s(goal),
+                "truth_distance_m": r.truth_distance_m,
+                "iterations_to_converge": r.iterations_to_converge,
+                "falls": paper.summary.falls,
+                "deviations": paper.summary.deviations,
+                "trials": paper.summary.trials,
+                "trial_distance_m": paper.summary.mean_distance_m,
+                "trial_speed_cm_s": paper.summary.mean_speed_cm_s,
+                "robust_trials": hard.summary.trials,
+                "robust_falls": hard.summary.falls,
+                "robust_deviations": hard.summary.deviations,
+                "robust_reached": hard.summary.reached_goal,
+            })
+        })
+        .collect();
+    let steps: u64 = results.iter().map(|r| r.steps).sum();
+    let summary = serde_json::json!({
+        "preset": name, "seed": a.seed, "poses": a.poses.display().to_string(),
+        "train_wall_seconds": train_wall, "wall_seconds": start.elapsed().as_secs_f64(),
+        "env_steps": steps, "walkers": rows,
+    });
+    write_json(&out.join("summary.json"), &summary)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
+    print_table_3(&results, &evals, goal);
+    println!(
+        "\ntrained {} walkers in {train_wall:.1} s ({steps} environment steps, {:.0} steps/s); trials took {:.1} s",
+        results.len(),
+        steps as f64 / train_wall.max(1e-9),
+        start.elapsed().as_secs_f64() - train_wall
+    );
+    println!(
+        "wrote {}/summary.json and {}/at-T/ (walker, metrics, trials)",
+        out.display(),
+        out.display()
+    );
+    Ok(())
+}
+
+fn fall_choice(
+    out: &Path,
+    robot: &gait_robot::RobotModel,
+    preset: &Preset,
+    module: Option<&Path>,
+    seed: u64,
+    quiet: bool,
+) -> Result<FallChoice> {
+    Ok(match (preset.fall.detector, module) {
+        (FallDetectorKind::GroundTruth, _) => FallChoice::GroundTruth,
+        (FallDetectorKind::Learned, Some(path)) => {
+            FallChoice::Learned(FallModule::load(path, robot)?, preset.fall.threshold)
+        }
+        (FallDetectorKind::Learned, None) => {
+            let dir = out.join("fall");
+            let file = dir.join(fall::MODULE_FILE);
+            if !file.exists() {
+                if !quiet {
+                    eprintln!("building the fall module in {}", dir.display());
+                }
+                fall::build(
+                    &dir,
+                    robot,
+                    &preset.sim,
+                    &preset.fall,
+                    derive_seed_indexed(seed, "fall", 0),
+                )?;
+            }
+            FallChoice::Learned(FallModule::load(&file, robot)?, preset.fall.threshold)
+        }
+    })
+}
+
+fn print_table_3(results: &[WalkerResult], evals: &[(EvalReport, EvalReport)], goal: f64) {
+    println!("Table 3, Q-network results: ours (paper)");
+    println!(
+        "action time  poses  list of poses                 distance  time              speed                falls/10x5s  robust falls"
+    );
+    for (r, (paper, hard)) in results.iter().zip(evals) {
+        let p = TABLE_3
+            .iter()
+            .find(|row| (row.0 - r.action_time_s).abs() < 1e-9);
+        let list = r
+            .poses_used
+            .iter()
+            .map(u8::to_string)
+            .collect::<Vec<_>>()
+            .join(", ");
+        let time = r
+            .time_to_goal_s
+            .map_or("not reached".to_owned(), |t| format!("{t:.3} s"));
+        let speed = r
+            .speed_cm_s(goal)
+            .map_or("-".to_owned(), |v| format!("{v:.2} cm/s"));
+        let (pt, ps, pl) = p.map_or(("".to_owned(), "".to_owned(), ""), |row| {
+            (
+                format!("({:.3} s)", row.2),
+                format!("({:.2})", row.3),
+                row.1,
+            )
+        });
+        println!(
+            "{:>6.2} s    {:>5}  {:<28}  {:>4.0} cm   {time:>11} {pt:<9} {speed:>10} {ps:<8}  {:>2}/{:<2}        {}/{}",
+            r.action_time_s,
+            r.poses_used.len(),
+            if list.is_empty() {
+                "-".to_owned()
+            } else {
+                list
+            },
+            100.0 * goal,
+            paper.summary.falls,
+            paper.summary.trials,
+            hard.summary.falls,
+            hard.summary.trials
+        );
+        if !pl.is_empty() {
+            println!("{:>12}  paper: {pl}", "");
+        }
+    }
+}
