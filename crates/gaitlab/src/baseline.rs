@@ -171,6 +171,8 @@ pub struct BaselineRow {
     pub planned_speed_cm_s: f64,
     /// The paper's row.
     pub paper: PaperRow,
+    /// The engine settings of the mode.
+    pub settings: WalkSettings,
     /// Every trial.
     pub report: EvalReport,
 }
@@ -200,6 +202,7 @@ pub fn table_row(
         deviations: s.deviations,
         planned_speed_cm_s: 100.0 * gait.settings().expected_speed(),
         paper,
+        settings: gait.settings().clone(),
         report,
     })
 }

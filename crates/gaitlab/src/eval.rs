@@ -219,7 +219,6 @@ fn run_trial(
     if config.start_perturbation_deg > 0.0 {
         perturb(world, config.start_perturbation_deg, seed)?;
     }
-    let t0 = world.time();
     let start = world.ground_truth();
     let sonar0 = world.sense().sonar;
     gait.start(world)?;
@@ -228,12 +227,17 @@ fn run_trial(
     let limit = config.deviation_limit_deg;
     let (mut time_to_goal, mut fall_time, mut max_yaw) = (None, None, 0.0_f64);
     let mut truth = start;
-    for _ in 0..ticks {
+    // Time counted in ticks and rounded to the nanosecond: a sum of float steps would
+    // print 1.2560000000000011 s.
+    let at = |k: usize| (k as f64 * dt * 1e9).round() / 1e9;
+    let mut done = 0;
+    for k in 1..=ticks {
+        done = k;
         let sensors = world.sense();
         gait.tick(world, &sensors)?;
         world.step_n(steps)?;
         truth = world.ground_truth();
-        let t = world.time() - t0;
+        let t = at(k);
         let yaw = wrap(truth.yaw - start.yaw).to_degrees().abs();
         max_yaw = max_yaw.max(yaw);
         if time_to_goal.is_none() && truth.com[0] - start.com[0] >= config.goal_distance_m {
@@ -244,7 +248,7 @@ fn run_trial(
             break;
         }
     }
-    let duration_s = world.time() - t0;
+    let duration_s = at(done);
     let distance_m = truth.com[0] - start.com[0];
     let sonar1 = world.sense().sonar;
     Ok(TrialResult {

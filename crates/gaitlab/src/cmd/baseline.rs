@@ -1,8 +1,10 @@
 //! `gaitlab baseline`: the ZMP walking engine's Table 4 beside the paper's.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use gait_walk::WalkSettings;
 use gaitlab::baseline::{BaselineRow, MODES, table_row};
 use gaitlab::eval::TrialConfig;
 use gaitlab::preset::Preset;
@@ -22,6 +24,10 @@ pub struct BaselineArgs {
     /// Simulated seconds per trial (the paper: 5).
     #[arg(long, default_value_t = 5.0)]
     seconds: f64,
+    /// Largest random offset of each joint's target at the start, degrees: without
+    /// it every trial of the (deterministic) engine would be the same.
+    #[arg(long, default_value_t = 2.0)]
+    perturb_deg: f64,
     /// Root seed of the trials.
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -41,8 +47,7 @@ pub struct BaselineArgs {
 
 /// What `summary.json` holds per mode.
 #[derive(Serialize)]
-struct ModeSummary<'a> {
-    mode: &'a str,
+struct ModeSummary {
     time_to_8cm_s: Option<f64>,
     speed_cm_s: Option<f64>,
     sustained_speed_cm_s: f64,
@@ -60,9 +65,12 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
         trials: args.trials,
         seconds: args.seconds,
         seed: args.seed,
+        start_perturbation_deg: args.perturb_deg,
         ..TrialConfig::default()
     };
-    config.validate().context("--trials/--seconds")?;
+    config
+        .validate()
+        .context("--trials/--seconds/--perturb-deg")?;
     let robot = super::load_robot(robot_path)?;
     let (preset_name, preset) = Preset::load(&args.preset)?;
     let sim = gait_sim::SimConfig {
@@ -90,23 +98,41 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
         rows.push(table_row(mode, &robot, &sim, &config, &mut |_| bar.inc(1))?);
     }
     bar.finish_and_clear();
-    let summary: Vec<ModeSummary> = rows
+    // Keyed by mode: `summary["fast"]["speed_cm_s"]`.
+    let summary: BTreeMap<&str, ModeSummary> = rows
         .iter()
-        .map(|r| ModeSummary {
-            mode: &r.mode,
-            time_to_8cm_s: r.time_to_8cm_s,
-            speed_cm_s: r.speed_cm_s,
-            sustained_speed_cm_s: r.sustained_speed_cm_s,
-            falls: r.falls,
-            trials: r.trials,
-            trial_seconds: r.trial_seconds,
-            deviations: r.deviations,
-            planned_speed_cm_s: r.planned_speed_cm_s,
-            paper: r.paper,
+        .map(|r| {
+            let m = ModeSummary {
+                time_to_8cm_s: r.time_to_8cm_s,
+                speed_cm_s: r.speed_cm_s,
+                sustained_speed_cm_s: r.sustained_speed_cm_s,
+                falls: r.falls,
+                trials: r.trials,
+                trial_seconds: r.trial_seconds,
+                deviations: r.deviations,
+                planned_speed_cm_s: r.planned_speed_cm_s,
+                paper: r.paper,
+            };
+            (r.mode.as_str(), m)
         })
         .collect();
     let summary_file = out.join("summary.json");
     let trials_file = out.join("trials.json");
+    let config_file = out.join("config.json");
+    let settings: BTreeMap<&str, &WalkSettings> = rows
+        .iter()
+        .map(|r| (r.mode.as_str(), &r.settings))
+        .collect();
+    let record = serde_json::json!({
+        "gaitlab": env!("CARGO_PKG_VERSION"),
+        "engine": gait_sim::World::engine_version(),
+        "robot": robot.name,
+        "preset": preset_name,
+        "sim": sim,
+        "trials": config,
+        "walk": settings,
+    });
+    write_json(&config_file, &record)?;
     write_json(&summary_file, &summary)?;
     write_json(
         &trials_file,
@@ -117,9 +143,10 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
     } else {
         print_table(&rows);
         println!(
-            "wrote {} (Table 4) and {} (every trial)",
+            "wrote {} (Table 4), {} (every trial) and {} (settings)",
             summary_file.display(),
-            trials_file.display()
+            trials_file.display(),
+            config_file.display()
         );
     }
     Ok(())

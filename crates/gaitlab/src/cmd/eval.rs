@@ -36,8 +36,9 @@ pub struct EvalArgs {
     /// Root seed of the trials.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Largest random offset of each joint at the start, degrees.
-    #[arg(long, default_value_t = 0.0)]
+    /// Largest random offset of each joint's target at the start, degrees: without
+    /// it (or sensor noise) every trial of a deterministic gait is the same.
+    #[arg(long, default_value_t = 2.0)]
     perturb_deg: f64,
     /// Distance from the torso to the wall ahead, metres (the sonars' obstacle).
     #[arg(long, default_value_t = 0.8)]
