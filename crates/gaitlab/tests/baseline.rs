@@ -178,15 +178,24 @@ fn baseline_json_end_to_end() {
     let file: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(v, file, "stdout and summary.json agree");
+    let modes = v.as_array().expect("a list of modes");
+    assert_eq!(modes.len(), 2);
+    let by_mode = |mode: &str| {
+        modes
+            .iter()
+            .find(|m| m["mode"] == mode)
+            .expect(mode)
+            .clone()
+    };
     for mode in ["normal", "fast"] {
-        let m = &v[mode];
+        let m = &by_mode(mode);
         for key in ["time_to_8cm_s", "speed_cm_s", "falls", "trials"] {
             assert!(m.get(key).is_some(), "{mode}: no {key} in {m}");
         }
         assert_eq!(m["trials"], 2);
         assert!(m["speed_cm_s"].as_f64().unwrap() > 0.0, "{m}");
     }
-    let speed = |m: &str| v[m]["speed_cm_s"].as_f64().unwrap();
+    let speed = |m: &str| by_mode(m)["speed_cm_s"].as_f64().unwrap();
     assert!(speed("fast") > speed("normal"), "{v}");
     assert!(out.join("trials.json").exists() && out.join("config.json").exists());
     std::fs::remove_dir_all(out).unwrap();

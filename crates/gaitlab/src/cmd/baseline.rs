@@ -47,7 +47,8 @@ pub struct BaselineArgs {
 
 /// What `summary.json` holds per mode.
 #[derive(Serialize)]
-struct ModeSummary {
+struct ModeSummary<'a> {
+    mode: &'a str,
     time_to_8cm_s: Option<f64>,
     speed_cm_s: Option<f64>,
     sustained_speed_cm_s: f64,
@@ -98,22 +99,20 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
         rows.push(table_row(mode, &robot, &sim, &config, &mut |_| bar.inc(1))?);
     }
     bar.finish_and_clear();
-    // Keyed by mode: `summary["fast"]["speed_cm_s"]`.
-    let summary: BTreeMap<&str, ModeSummary> = rows
+    // A list in the order run, each naming its mode (`gaitlab report` reads it so).
+    let summary: Vec<ModeSummary> = rows
         .iter()
-        .map(|r| {
-            let m = ModeSummary {
-                time_to_8cm_s: r.time_to_8cm_s,
-                speed_cm_s: r.speed_cm_s,
-                sustained_speed_cm_s: r.sustained_speed_cm_s,
-                falls: r.falls,
-                trials: r.trials,
-                trial_seconds: r.trial_seconds,
-                deviations: r.deviations,
-                planned_speed_cm_s: r.planned_speed_cm_s,
-                paper: r.paper,
-            };
-            (r.mode.as_str(), m)
+        .map(|r| ModeSummary {
+            mode: &r.mode,
+            time_to_8cm_s: r.time_to_8cm_s,
+            speed_cm_s: r.speed_cm_s,
+            sustained_speed_cm_s: r.sustained_speed_cm_s,
+            falls: r.falls,
+            trials: r.trials,
+            trial_seconds: r.trial_seconds,
+            deviations: r.deviations,
+            planned_speed_cm_s: r.planned_speed_cm_s,
+            paper: r.paper,
         })
         .collect();
     let summary_file = out.join("summary.json");
