@@ -42,13 +42,16 @@ struct Args {
     /// One JSON object per seed (otherwise a table).
     #[arg(long)]
     json: bool,
+    /// Use Double DQN (van Hasselt et al. 2016) on top of RL Zoo's settings.
+    #[arg(long)]
+    double_dqn: bool,
 }
 
 /// RL Zoo's DQN hyper-parameters for CartPole-v1 (lr 2.3e-3, batch 64, buffer
 /// 100 000, learning starts 1 000, gamma 0.99, target sync every 10 steps,
 /// 128 updates every 256 steps, epsilon 1 -> 0.04 over the first 16 % of
 /// 50 000 steps, [256, 256] ReLU), with SB3's Huber loss and gradient norm 10.
-fn cartpole_config(total_steps: u64) -> DqnConfig {
+fn cartpole_config(total_steps: u64, double_dqn: bool) -> DqnConfig {
     let mut c = DqnConfig::tuned();
     c.gamma = 0.99;
     c.buffer_capacity = 100_000;
@@ -60,7 +63,7 @@ fn cartpole_config(total_steps: u64) -> DqnConfig {
         interval_steps: 10,
         tau: 1.0,
     });
-    c.double_dqn = false;
+    c.double_dqn = double_dqn;
     c.loss = Loss::Huber;
     c.max_grad_norm = Some(10.0);
     c.optimizer = OptimizerConfig::adam(2.3e-3);
@@ -80,7 +83,8 @@ fn cartpole_config(total_steps: u64) -> DqnConfig {
 fn run_seed(seed: u64, args: &Args) -> serde_json::Value {
     let start = Instant::now();
     let mut env = cartpole_v1();
-    let mut dqn = Dqn::new(cartpole_config(args.steps), seed, &env).expect("valid config");
+    let mut dqn =
+        Dqn::new(cartpole_config(args.steps, args.double_dqn), seed, &env).expect("valid config");
     let mut steps_to_475 = None;
     let mut evaluations = Vec::new();
     let mut step = 0;
