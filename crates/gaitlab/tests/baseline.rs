@@ -282,6 +282,16 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    // An action time that is not a whole number of 2 ms physics steps.
+    let o = gaitlab()
+        .args(["eval", &gait, "--action-time", "0.101"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("--action-time"),
+        "{err}"
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }
 
@@ -291,6 +301,7 @@ fn bad_gaits_and_impossible_trials_are_clear_errors() {
         ("baseline", "expected one of"),
         ("baseline:slow", "normal, fast"),
         ("walk:normal", "unknown kind"),
+        ("walker:runs/walk", "not wired"),
         ("poses:lib.toml", "poses:FILE:ID"),
         ("poses:lib.toml:1,x", "not a number"),
         ("poses:/nonexistent/poses.toml:1", "/nonexistent/poses.toml"),

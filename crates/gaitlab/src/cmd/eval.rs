@@ -100,6 +100,10 @@ impl GaitSpec {
                     ids,
                 })
             }
+            // The place for learned walkers (level 2) once they can be loaded as a Gait.
+            "walker" => bail!(
+                "gait {text:?}: learned walkers are not wired into eval yet; expected one of {FORMS}"
+            ),
             _ => bail!("gait {text:?}: unknown kind {kind:?}; expected one of {FORMS}"),
         }
     }
@@ -202,6 +206,9 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
         ..preset.sim
     };
     sim.validate().context("--wall-distance")?;
+    if matches!(spec, GaitSpec::Poses { .. }) {
+        sim.steps_per(args.action_time, "--action-time")?;
+    }
     let mut gait = build(&spec, &args.gait, &robot, args)?;
     let bar = progress::bar(config.trials as u64, "eval", "trials", args.json);
     let report = evaluate(gait.as_mut(), &robot, &sim, &config, &mut |_| bar.inc(1))?;
