@@ -96,20 +96,20 @@ pub struct DqnConfig {
     /// Discount factor (dimensionless, in [0, 1]); paper 0.9, tuned 0.99.
     pub gamma: f32,
     /// Replay ring capacity (transitions); the oldest is overwritten when full.
-    /// Paper 60, tuned 50 000.
+    /// Paper 60, tuned 20 000.
     pub buffer_capacity: usize,
     /// Transitions per minibatch; paper 30, tuned 64.
     pub batch_size: usize,
     /// Environment steps before the first update (steps, >= `batch_size`).
-    /// Paper 60: train once the buffer is full. Tuned 1 000.
+    /// Paper 60: train once the buffer is full. Tuned 500.
     pub learning_starts: u64,
     /// Environment steps between training phases (steps, > 0); paper 1,
-    /// tuned 4.
+    /// tuned 1 (on the robot a simulated step costs far more than an update).
     pub train_frequency: u64,
     /// Gradient updates per training phase (updates, > 0); paper and tuned 1.
     pub gradient_steps: u32,
     /// The target network, or none (the paper bootstraps from the Q-network
-    /// itself); tuned: hard sync every 500 steps.
+    /// itself); tuned: hard sync every 250 steps.
     pub target_network: Option<TargetNetwork>,
     /// Double DQN (van Hasselt et al. 2016): the online network picks the next
     /// action, the target network values it. Needs `target_network`. Paper
@@ -127,20 +127,21 @@ pub struct DqnConfig {
     /// 5e-4.
     pub optimizer: OptimizerConfig,
     /// Exploration schedule; paper 1 -> 0 over 2 000 steps, tuned 1 -> 0.05
-    /// over 10 000 steps.
+    /// over 4 000 steps.
     pub epsilon: EpsilonSchedule,
     /// Restrict `max_a' Q(s', a')` to the actions allowed in `s'`; paper false
     /// (its max runs over all actions), tuned true.
     pub mask_bootstrap: bool,
     /// The Q-network's hidden layers.
     pub q_network: QNetworkConfig,
-    /// Environment steps of a run (steps, > 0); paper 3 000, tuned 50 000.
+    /// Environment steps of a run (steps, > 0); paper 3 000, tuned 8 000 (one
+    /// pose).
     pub total_steps: u64,
     /// Environment steps between checkpoints during a run (steps; 0 = only at
-    /// the end and on interruption); paper 0, tuned 10 000.
+    /// the end and on interruption); paper 0, tuned 2 000.
     pub checkpoint_interval: u64,
     /// Environment steps between training-metrics lines (steps, > 0); paper
-    /// 100, tuned 1 000.
+    /// 100, tuned 200.
     pub log_interval: u64,
 }
 
@@ -192,13 +193,13 @@ impl DqnConfig {
     pub fn tuned() -> Self {
         Self {
             gamma: 0.99,
-            buffer_capacity: 50_000,
+            buffer_capacity: 20_000,
             batch_size: 64,
-            learning_starts: 1_000,
-            train_frequency: 4,
+            learning_starts: 500,
+            train_frequency: 1,
             gradient_steps: 1,
             target_network: Some(TargetNetwork {
-                interval_steps: 500,
+                interval_steps: 250,
                 tau: 1.0,
             }),
             double_dqn: true,
@@ -209,7 +210,7 @@ impl DqnConfig {
             epsilon: EpsilonSchedule {
                 start: 1.0,
                 end: 0.05,
-                decay_steps: 10_000,
+                decay_steps: 4_000,
             },
             mask_bootstrap: true,
             q_network: QNetworkConfig {
@@ -218,9 +219,9 @@ impl DqnConfig {
                 output_activation: Activation::Linear,
                 init: Init::TorchDefault,
             },
-            total_steps: 50_000,
-            checkpoint_interval: 10_000,
-            log_interval: 1_000,
+            total_steps: 8_000,
+            checkpoint_interval: 2_000,
+            log_interval: 200,
         }
     }
 
