@@ -31,6 +31,11 @@ pub struct WalkTaskConfig {
     /// the fall reward), seconds. The paper has no hold (0, the default): its reward
     /// also pays a lunge of the chest toward the wall that ends in a fall.
     pub goal_hold_s: f64,
+    /// If set, the goal also needs the torso upright at the end of the hold (both
+    /// TorsoAngleX and TorsoAngleY within this many degrees) with the distance still
+    /// covered, so that leaning the chest toward the wall does not count as walking.
+    /// The paper has no such check (none, the default).
+    pub goal_upright_deg: Option<f64>,
 }
 
 impl Default for WalkTaskConfig {
@@ -44,6 +49,7 @@ impl Default for WalkTaskConfig {
             reward_fall: -10.0,
             reward_deviation: -10.0,
             goal_hold_s: 0.0,
+            goal_upright_deg: None,
         }
     }
 }
@@ -301,6 +307,11 @@ impl Env for WalkEnv {
                     break;
                 }
             }
+        }
+        if goal && let Some(limit) = self.config.goal_upright_deg {
+            let upright = s.imu.angle_x.abs().to_degrees() <= limit
+                && s.imu.angle_y.abs().to_degrees() <= limit;
+            goal = upright && info.sonar_distance_m >= self.config.goal_distance_m - 1e-9;
         }
         info.covered_at_s = covered_at;
         let c = &self.config;

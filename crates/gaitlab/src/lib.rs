@@ -8,6 +8,7 @@
 pub mod baseline;
 pub mod eval;
 pub mod fall;
+pub mod picture;
 pub mod poses;
 pub mod preset;
 pub mod progress;

@@ -279,6 +279,28 @@ pub fn verify(
     Ok(rows)
 }
 
+/// Draws each pose of `lib` into `out/pose-NN.png`: commanded from StandInit, held
+/// 1.5 s, side and front stick figures with the robot's centre of pressure in red.
+pub fn pictures(
+    robot: &RobotModel,
+    preset: &Preset,
+    lib: &PoseLibrary,
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    let mut world = World::new(robot, preset.sim.clone())?;
+    let mut files = Vec::new();
+    for p in &lib.pose {
+        world.reset();
+        world.set_targets_clamped(&p.targets().map_err(anyhow::Error::msg)?);
+        world.run_for(1.5)?;
+        let mark = world.ground_truth().cop.map(|c| [c[0], c[1], 0.0]);
+        let file = out.join(format!("pose-{:02}.png", p.id));
+        crate::picture::write_png(&file, &world.skeleton(), mark)?;
+        files.push(file);
+    }
+    Ok(files)
+}
+
 /// Where a `poses learn` run keeps one pose.
 pub fn pose_dir(out: &Path, id: u8) -> PathBuf {
     out.join(format!("pose-{id:02}"))

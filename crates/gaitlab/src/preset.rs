@@ -82,11 +82,14 @@ struct RawPreset {
     walk_dqn: toml::Table,
 }
 
-/// Overlays `over` onto `base`, table by table.
+/// Overlays `over` onto `base`, table by table. A table with a `kind` tag (the
+/// optimiser) replaces the default whole: the fields of another kind do not apply.
 fn merge(base: &mut toml::Table, over: toml::Table) {
     for (k, v) in over {
         match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) if !o.contains_key("kind") => {
+                merge(b, o)
+            }
             (_, v) => {
                 base.insert(k, v);
             }

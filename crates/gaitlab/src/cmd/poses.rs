@@ -198,6 +198,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         })).collect::<Vec<_>>(),
     });
     write_json(&out.join("summary.json"), &summary)?;
+    poses::pictures(&robot, &preset, &library, &out)?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
         return Ok(());
@@ -213,8 +214,9 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         steps as f64 / wall.max(1e-9)
     );
     println!(
-        "wrote {} (pose library), {}/summary.json, {}/pose-NN/ (networks, metrics)",
+        "wrote {} (pose library), {}/summary.json, {}/pose-NN.png (pictures), {}/pose-NN/ (networks, metrics)",
         library_file.display(),
+        out.display(),
         out.display(),
         out.display()
     );
