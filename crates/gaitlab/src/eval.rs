@@ -12,15 +12,16 @@
 //! and forth with the torso pitch, so "8 cm covered" is not triggered by a lean.
 
 use anyhow::{Context, Result, bail};
-use gait_learn::derive_seed_indexed;
+use gait_learn::{derive_seed, derive_seed_indexed};
 use gait_robot::{JointId, RobotModel};
 use gait_sim::{SensorNoise, Sensors, SimConfig, World};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-/// A gait under evaluation. It reads only [`Sensors`] (never the ground truth) and
-/// sets servo targets on the world.
+/// A gait under evaluation. It reads only [`Sensors`] and sets servo targets on the
+/// world; by contract it never calls `world.ground_truth()` (the world is passed
+/// mutably only so that it can set targets).
 pub trait Gait {
     /// A short name for reports (`baseline:normal`).
     fn name(&self) -> String;
@@ -270,7 +271,8 @@ fn run_trial(
 /// Holds StandInit plus a random offset of up to `max_deg` on every joint, so that
 /// trials do not all start from the same posture.
 fn perturb(world: &mut World, max_deg: f64, seed: u64) -> Result<()> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    // A stream of its own, apart from the sensor noise the trial seed also drives.
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "start perturbation"));
     let stand = world.robot().stand_init;
     let mut targets = stand;
     for j in JointId::ALL {
