@@ -62,7 +62,7 @@ struct ModeSummary<'a> {
 
 /// Runs `gaitlab baseline`.
 pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
-    let config = TrialConfig {
+    let mut config = TrialConfig {
         trials: args.trials,
         seconds: args.seconds,
         seed: args.seed,
@@ -74,6 +74,8 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
         .context("--trials/--seconds/--perturb-deg")?;
     let robot = super::load_robot(robot_path)?;
     let (preset_name, preset) = Preset::load(&args.preset)?;
+    // The preset's sensor noise, if any, applies to the trials too.
+    config.noise = preset.sim.noise;
     let sim = gait_sim::SimConfig {
         wall_distance_m: args.wall_distance,
         ..preset.sim

@@ -182,7 +182,7 @@ fn build(
 /// Runs `gaitlab eval`.
 pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
     let spec = GaitSpec::parse(&args.gait)?;
-    let config = TrialConfig {
+    let mut config = TrialConfig {
         trials: args.trials,
         seconds: args.seconds,
         goal_distance_m: args.goal,
@@ -201,6 +201,8 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
     }
     let robot = super::load_robot(robot_path)?;
     let (_, preset) = Preset::load(&args.preset)?;
+    // The preset's sensor noise, if any, applies to the trials too.
+    config.noise = preset.sim.noise;
     let sim = gait_sim::SimConfig {
         wall_distance_m: args.wall_distance,
         ..preset.sim
