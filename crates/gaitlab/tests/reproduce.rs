@@ -10,31 +10,57 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
     let _ = std::fs::remove_dir_all(&out);
     let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke.toml");
     let run = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .args(["reproduce", "--robust-trials", "2", "--baseline-trials", "1", "--preset"])
+        .args([
+            "reproduce",
+            "--robust-trials",
+            "2",
+            "--baseline-trials",
+            "1",
+            "--preset",
+        ])
         .arg(&preset)
         .arg("--out")
         .arg(&out)
         .output()
         .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     for heading in ["Fall module", "Table 2", "Table 3", "Table 4"] {
         assert!(report.contains(heading), "{heading} missing in\n{report}");
     }
     assert!(!report.contains("missing:"), "{report}");
     let walk: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("walk/summary.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("walk/summary.json")).unwrap())
+            .unwrap();
     let walkers = walk["walkers"].as_array().unwrap();
     assert_eq!(walkers.len(), 2);
     for w in walkers {
-        for key in ["poses_used", "time_to_goal_s", "speed_cm_s", "iterations_to_converge", "falls", "trials"] {
+        for key in [
+            "poses_used",
+            "time_to_goal_s",
+            "speed_cm_s",
+            "iterations_to_converge",
+            "falls",
+            "trials",
+        ] {
             assert!(w.get(key).is_some(), "{key} missing in {w}");
         }
     }
     // Every walker can be run by `gaitlab eval` later: its files are there.
     assert!(out.join("walk/at-0.15/walker.safetensors").exists());
     // `gaitlab report` regenerates the same report from the files alone.
-    let again = Command::new(env!("CARGO_BIN_EXE_gaitlab")).arg("report").arg(&out).output().unwrap();
+    let again = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+        .arg("report")
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(again.status.success());
-    assert_eq!(std::fs::read_to_string(out.join("report.md")).unwrap(), report);
+    assert_eq!(
+        std::fs::read_to_string(out.join("report.md")).unwrap(),
+        report
+    );
 }
