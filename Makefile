@@ -9,7 +9,7 @@ setup:
 	bash scripts/setup.sh
 
 run: setup
-	$(CARGO) run --release -p gaitlab -- stand
+	$(CARGO) run --release -p gaitlab -- reproduce
 
 test: setup
 	$(CARGO) test --workspace

@@ -97,9 +97,9 @@ pub fn render(dir: &Path) -> Result<String> {
             }
             writeln!(
                 md,
-                "\nWall time {} s for {} environment steps.\n",
-                num(&s["wall_seconds"], 1),
-                s["env_steps"]
+                "\n{} environment steps in {} s of pose runs (summed over the runs, which share the cores).\n",
+                s["env_steps"],
+                num(&s["pose_run_seconds"], 1)
             )?;
             if let Some(p1) = poses.iter().find(|p| p["id"] == 1) {
                 writeln!(
@@ -163,9 +163,9 @@ pub fn render(dir: &Path) -> Result<String> {
             }
             writeln!(
                 md,
-                "\nTraining wall time {} s ({} environment steps).\n",
-                num(&s["train_wall_seconds"], 1),
-                s["env_steps"]
+                "\n{} environment steps in {} s of walker runs (summed over the runs, which share the cores).\n",
+                s["env_steps"],
+                num(&s["walker_run_seconds"], 1)
             )?;
         }
         Err(e) => writeln!(md, "missing: {e:#}\n")?,

@@ -50,8 +50,26 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
             assert!(w.get(key).is_some(), "{key} missing in {w}");
         }
     }
-    // Every walker can be run by `gaitlab eval` later: its files are there.
-    assert!(out.join("walk/at-0.15/walker.safetensors").exists());
+    // Every walker can be run by `gaitlab eval` later.
+    let eval = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+        .args([
+            "eval",
+            &format!("walker:{}", out.join("walk/at-0.15").display()),
+            "--trials",
+            "2",
+            "--seconds",
+            "1",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        eval.status.success(),
+        "{}",
+        String::from_utf8_lossy(&eval.stderr)
+    );
+    let eval: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
+    assert_eq!(eval["summary"]["trials"], 2, "{eval}");
     // `gaitlab report` regenerates the same report from the files alone.
     let again = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
         .arg("report")

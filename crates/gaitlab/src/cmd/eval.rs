@@ -2,7 +2,7 @@
 //!
 //! GAIT names: `baseline:normal`, `baseline:fast`, `baseline:FILE.toml` (walk
 //! settings from a file), `poses:FILE:1,3,4,7` (a cyclic sequence of poses from a
-//! pose library). Learned walkers will come in as `walker:DIR`.
+//! pose library), or a learned walker (`walker:DIR`).
 
 use std::path::{Path, PathBuf};
 
@@ -63,13 +63,15 @@ pub enum GaitSpec {
         /// Pose ids, in order.
         ids: Vec<u8>,
     },
+    /// A learned level-2 walker (a directory `gaitlab walk learn` wrote, `at-T/`).
+    Walker(PathBuf),
 }
 
 impl GaitSpec {
     /// Parses `kind:rest`; errors list the forms that exist.
     pub fn parse(text: &str) -> Result<GaitSpec> {
         const FORMS: &str =
-            "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7";
+            "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7, walker:DIR";
         let (kind, rest) = text
             .split_once(':')
             .with_context(|| format!("gait {text:?}: expected one of {FORMS}"))?;
@@ -100,10 +102,8 @@ impl GaitSpec {
                     ids,
                 })
             }
-            // The place for learned walkers (level 2) once they can be loaded as a Gait.
-            "walker" => bail!(
-                "gait {text:?}: learned walkers are not wired into eval yet; expected one of {FORMS}"
-            ),
+            "walker" if !rest.is_empty() => Ok(GaitSpec::Walker(PathBuf::from(rest))),
+            "walker" => bail!("gait {text:?}: give the walker's directory, walker:DIR"),
             _ => bail!("gait {text:?}: unknown kind {kind:?}; expected one of {FORMS}"),
         }
     }
@@ -154,6 +154,7 @@ fn build(
             )?))
         }
         GaitSpec::Baseline(mode) => Ok(Box::new(BaselineGait::preset(mode, robot, args.seconds)?)),
+        GaitSpec::Walker(dir) => Ok(Box::new(gaitlab::walk::WalkerGait::load(dir)?)),
         GaitSpec::Poses { library, ids } => {
             let lib = PoseLibrary::load(library, robot)?;
             let poses = ids

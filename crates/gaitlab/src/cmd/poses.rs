@@ -183,6 +183,8 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     bar.finish_and_clear();
     let results: Vec<PoseResult> = results.into_iter().collect::<Result<_>>()?;
     let wall = start.elapsed().as_secs_f64();
+    // Each pose run's own time, summed: stays true when a resumed run reads finished poses back.
+    let run_seconds: f64 = results.iter().map(|r| r.wall_s).sum();
     let library = poses::library(&robot, &name, &results);
     let library_file = out.join("poses.toml");
     library.save(&library_file)?;
@@ -191,6 +193,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         "preset": name,
         "seed": a.seed,
         "wall_seconds": wall,
+        "pose_run_seconds": run_seconds,
         "env_steps": steps,
         "poses": results.iter().map(|r| serde_json::json!({
             "id": r.id, "found": r.found, "iterations": r.iterations,
@@ -209,9 +212,9 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     }
     let found = results.iter().filter(|r| r.found).count();
     println!(
-        "\n{found} of {} poses found in {wall:.1} s ({steps} environment steps, {:.0} steps/s)",
+        "\n{found} of {} poses found in {wall:.1} s of wall time ({run_seconds:.1} s of pose runs, {steps} environment steps, {:.0} steps/s a core)",
         results.len(),
-        steps as f64 / wall.max(1e-9)
+        steps as f64 / run_seconds.max(1e-9)
     );
     println!(
         "wrote {} (pose library), {}/summary.json, {}/pose-NN.png (pictures), {}/pose-NN/ (networks, metrics)",

@@ -165,6 +165,8 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     bar.finish_and_clear();
     let results: Vec<WalkerResult> = results.into_iter().collect::<Result<_>>()?;
     let train_wall = start.elapsed().as_secs_f64();
+    // Each walker run's own time, summed: stays true when a resumed run reads finished walkers back.
+    let run_seconds: f64 = results.iter().map(|r| r.wall_s).sum();
 
     // Stability: the paper's 10 trials of 5 s, then a harder test with perturbations and noise.
     let trials = progress::bar(
@@ -240,7 +242,8 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let steps: u64 = results.iter().map(|r| r.steps).sum();
     let summary = serde_json::json!({
         "preset": name, "seed": a.seed, "poses": a.poses.display().to_string(),
-        "train_wall_seconds": train_wall, "wall_seconds": start.elapsed().as_secs_f64(),
+        "train_wall_seconds": train_wall, "walker_run_seconds": run_seconds,
+        "wall_seconds": start.elapsed().as_secs_f64(),
         "env_steps": steps, "walkers": rows,
     });
     write_json(&out.join("summary.json"), &summary)?;
@@ -250,9 +253,9 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     }
     print_table_3(&results, &evals, goal);
     println!(
-        "\ntrained {} walkers in {train_wall:.1} s ({steps} environment steps, {:.0} steps/s); trials took {:.1} s",
+        "\ntrained {} walkers in {train_wall:.1} s of wall time ({run_seconds:.1} s of walker runs, {steps} environment steps, {:.0} steps/s a core); trials took {:.1} s",
         results.len(),
-        steps as f64 / train_wall.max(1e-9),
+        steps as f64 / run_seconds.max(1e-9),
         start.elapsed().as_secs_f64() - train_wall
     );
     println!(
