@@ -2,11 +2,16 @@
 
 use gait_robot::{ControlledJoint, JointId, Joints};
 
-/// One joint-angle module: move one joint by `step` radians (positive or negative).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// One joint-angle module: move one joint by `step` radians (positive or negative),
+/// and, for a synergy, other joints with it.
+#[derive(Debug, Clone, PartialEq)]
 pub struct BaseModule {
-    /// The joint it moves.
+    /// The joint it moves (the lead joint of a synergy; its limits apply).
     pub joint: JointId,
+    /// Joints that move with the lead one, each by `factor` times its change.
+    pub followers: Vec<(JointId, f64)>,
+    /// A name for a synergy (`None`: the joint's name).
+    pub label: Option<&'static str>,
     /// Signed change of the joint's target per call, radians.
     pub step: f64,
     /// Lowest target it may reach, radians.
@@ -19,12 +24,10 @@ impl BaseModule {
     /// A readable name, e.g. `LKneePitch+1°`.
     pub fn name(&self) -> String {
         let sign = if self.step >= 0.0 { '+' } else { '-' };
-        format!(
-            "{}{}{}°",
-            self.joint,
-            sign,
-            format_deg(self.step.abs().to_degrees())
-        )
+        let name = self
+            .label
+            .map_or_else(|| self.joint.name().to_owned(), str::to_owned);
+        format!("{name}{sign}{}°", format_deg(self.step.abs().to_degrees()))
     }
 }
 
@@ -53,6 +56,8 @@ impl BaseModules {
             .flat_map(|c| {
                 [1.0, -1.0].map(|s| BaseModule {
                     joint: c.joint,
+                    followers: Vec::new(),
+                    label: None,
                     step: s * step_rad,
                     min: c.min,
                     max: c.max,
@@ -60,6 +65,39 @@ impl BaseModules {
             })
             .collect();
         BaseModules { modules }
+    }
+
+    /// Adds the lateral-lean synergy (beyond the paper): two modules that move both
+    /// AnkleRolls by `step_rad` and both HipRolls by minus as much, so that the pelvis
+    /// shifts sideways over flat feet with an upright torso (positive: toward the
+    /// left), within `max_rad` of StandInit's zero roll.
+    pub fn with_lean(mut self, max_rad: f64, step_rad: f64) -> BaseModules {
+        for s in [1.0, -1.0] {
+            self.modules.push(BaseModule {
+                joint: JointId::LAnkleRoll,
+                followers: vec![
+                    (JointId::RAnkleRoll, 1.0),
+                    (JointId::LHipRoll, -1.0),
+                    (JointId::RHipRoll, -1.0),
+                ],
+                label: Some("Lean"),
+                step: s * step_rad,
+                min: -max_rad,
+                max: max_rad,
+            });
+        }
+        self
+    }
+
+    /// The lead joints of the modules, each once, in action order, with their limits.
+    pub fn lead_joints(&self) -> Vec<(JointId, f64, f64)> {
+        let mut out: Vec<(JointId, f64, f64)> = Vec::new();
+        for m in &self.modules {
+            if !out.iter().any(|(j, _, _)| *j == m.joint) {
+                out.push((m.joint, m.min, m.max));
+            }
+        }
+        out
     }
 
     /// Number of modules (actions).
@@ -93,7 +131,12 @@ impl BaseModules {
     /// Applies `action` to the targets (clamped to the module's limits).
     pub fn apply(&self, action: usize, targets: &mut Joints<f64>) {
         let m = &self.modules[action];
-        targets[m.joint] = (targets[m.joint] + m.step).clamp(m.min, m.max);
+        let before = targets[m.joint];
+        targets[m.joint] = (before + m.step).clamp(m.min, m.max);
+        let change = targets[m.joint] - before;
+        for &(j, factor) in &m.followers {
+            targets[j] += factor * change;
+        }
     }
 }
 
@@ -119,6 +162,14 @@ mod tests {
         assert!(m.allowed(0, &t) && !m.allowed(1, &t));
         m.apply(0, &mut t);
         m.apply(0, &mut t);
+        let lean = m.clone().with_lean(1f64.to_radians(), 1f64.to_radians());
+        assert_eq!(lean.len(), 6);
+        assert_eq!(lean.get(4).unwrap().name(), "Lean+1°");
+        let mut u = Joints::splat(0.0);
+        lean.apply(4, &mut u);
+        assert!((u[JointId::RAnkleRoll] - 1f64.to_radians()).abs() < 1e-12);
+        assert!((u[JointId::LHipRoll] + 1f64.to_radians()).abs() < 1e-12);
+        assert!(!lean.allowed(4, &u) && lean.allowed(5, &u));
         assert!((t[JointId::LKneePitch].to_degrees() - 2.0).abs() < 1e-9);
         assert!(!m.allowed(0, &t) && m.allowed(1, &t));
     }

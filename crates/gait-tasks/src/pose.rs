@@ -148,8 +148,23 @@ pub struct PoseTaskConfig {
     pub reward_goal: f32,
     /// Reward of a fall (terminal). Paper: -10.
     pub reward_fall: f32,
-    /// Joints added to Table 1's ten (e.g. HipRoll, AnkleRoll under `tuned`).
+    /// Joints added to Table 1's ten.
     pub extra_joints: Vec<ExtraJoint>,
+    /// Adds the lateral-lean synergy (both AnkleRolls +, both HipRolls -) within this
+    /// many degrees of zero (beyond the paper; `tuned`: 10). None: not added.
+    pub lean_max_deg: Option<f64>,
+    /// Appends each module joint's servo target, scaled to [-1, 1] inside its limits,
+    /// to the observation, which makes it Markov (beyond the paper; `tuned`: true).
+    pub observe_targets: bool,
+    /// Weight of the `progress` reward term: this many reward units per centimetre by
+    /// which a step brings the target foot's ZMP closer to its region (a shaping
+    /// term after Ng, Harada and Russell 1999, with the distance as potential). 0 (the
+    /// paper, the default): no such term.
+    pub progress_per_cm: f32,
+    /// The goal asks the ZMP to be this far inside the region's edges at the end of
+    /// the hold, cm, so that a pose found at an edge still lands inside when it is
+    /// commanded directly from StandInit (`tuned`: 0.1). 0 (the paper, the default).
+    pub goal_margin_cm: f64,
 }
 
 impl Default for PoseTaskConfig {
@@ -162,6 +177,10 @@ impl Default for PoseTaskConfig {
             reward_goal: 10.0,
             reward_fall: -10.0,
             extra_joints: Vec::new(),
+            lean_max_deg: None,
+            observe_targets: false,
+            progress_per_cm: 0.0,
+            goal_margin_cm: 0.0,
         }
     }
 }
@@ -198,6 +217,7 @@ pub struct PoseEnv {
     running: bool,
     steps: u32,
     next_seed: u64,
+    last_zmp_cm: [Option<[f64; 2]>; 2],
 }
 
 fn backend(id: &EnvId, e: impl std::fmt::Display) -> EnvError {
@@ -224,6 +244,12 @@ impl PoseEnv {
             return Err(format!(
                 "pose.step_deg = {} must be in (0, 10] degrees",
                 config.step_deg
+            ));
+        }
+        if !(config.goal_margin_cm >= 0.0 && config.goal_margin_cm < 0.25) {
+            return Err(format!(
+                "pose.goal_margin_cm = {} must be in [0, 0.25) cm",
+                config.goal_margin_cm
             ));
         }
         if !(config.settle_s >= 0.0 && config.settle_s <= 5.0) {
@@ -257,7 +283,15 @@ impl PoseEnv {
             }
             joints.push(ControlledJoint { joint, min, max });
         }
-        let modules = BaseModules::new(&joints, config.step_deg.to_radians());
+        let mut modules = BaseModules::new(&joints, config.step_deg.to_radians());
+        if let Some(lean) = config.lean_max_deg {
+            if !(lean > 0.0 && lean <= 20.0) {
+                return Err(format!(
+                    "pose.lean_max_deg = {lean} must be in (0, 20] degrees"
+                ));
+            }
+            modules = modules.with_lean(lean.to_radians(), config.step_deg.to_radians());
+        }
         // The settle time is checked every 20 ms (10 physics steps at 2 ms).
         let settle_chunk = sim
             .steps_per(sim.timestep_s * 10.0, "settle check")
@@ -272,6 +306,11 @@ impl PoseEnv {
             let hy = 100.0 * layout.row_spacing() / 2.0 + 0.01;
             low.extend([-hx as f32, -hy as f32]);
             high.extend([hx as f32, hy as f32]);
+        }
+        if config.observe_targets {
+            let n = modules.lead_joints().len();
+            low.extend(std::iter::repeat_n(-1.0f32, n));
+            high.extend(std::iter::repeat_n(1.0f32, n));
         }
         let targets = world.robot().stand_init;
         Ok(PoseEnv {
@@ -289,6 +328,7 @@ impl PoseEnv {
             running: false,
             steps: 0,
             next_seed: 0,
+            last_zmp_cm: [None, None],
         })
     }
 
@@ -317,6 +357,18 @@ impl PoseEnv {
         &mut self.world
     }
 
+    /// The observation: the ZMPs, and with `observe_targets` the scaled targets.
+    fn observation(&self, s: &Sensors) -> Vec<f32> {
+        let mut obs = Self::observe(s).1;
+        if self.config.observe_targets {
+            for (j, min, max) in self.modules.lead_joints() {
+                let t = self.targets[j];
+                obs.push((2.0 * (t - min) / (max - min) - 1.0).clamp(-1.0, 1.0) as f32);
+            }
+        }
+        obs
+    }
+
     fn observe(s: &Sensors) -> ([Option<[f64; 2]>; 2], Vec<f32>) {
         let zmp_cm = s.zmp.map(|z| z.map(|[x, y]| [x * 100.0, y * 100.0]));
         let mut obs = Vec::with_capacity(4);
@@ -327,12 +379,51 @@ impl PoseEnv {
         (zmp_cm, obs)
     }
 
+    /// Distance of the target foot's ZMP from its region, cm (0 inside; the largest
+    /// possible distance when the foot carries no load).
+    fn distance_cm(&self, zmp_cm: &[Option<[f64; 2]>; 2]) -> f64 {
+        let r = &self.target.region;
+        zmp_cm[self.target.foot_index()].map_or(12.0, |[x, y]| {
+            let dx = (r.x_cm[0] - x).max(0.0).max(x - r.x_cm[1]);
+            let dy = (r.y_cm[0] - y).max(0.0).max(y - r.y_cm[1]);
+            dx.hypot(dy)
+        })
+    }
+
+    /// Whether the target ZMP lies inside the region shrunk by `margin` cm on each side.
+    fn inside_by(&self, zmp_cm: &[Option<[f64; 2]>; 2], margin: f64) -> bool {
+        let r = &self.target.region;
+        zmp_cm[self.target.foot_index()].is_some_and(|[x, y]| {
+            x >= r.x_cm[0] + margin
+                && x <= r.x_cm[1] - margin
+                && y >= r.y_cm[0] + margin
+                && y <= r.y_cm[1] - margin
+        })
+    }
+
     fn in_region(&self, zmp_cm: &[Option<[f64; 2]>; 2]) -> bool {
         zmp_cm[self.target.foot_index()].is_some_and(|z| self.target.region.contains(z))
     }
 
-    fn finish(&mut self, s: &Sensors, reward: Reward, terminated: bool) -> Step<PoseInfo> {
-        let (zmp_cm, observation) = Self::observe(s);
+    fn finish(
+        &mut self,
+        s: &Sensors,
+        reward: Reward,
+        terminated: bool,
+        before_cm: f64,
+    ) -> Step<PoseInfo> {
+        let zmp_cm = Self::observe(s).0;
+        self.last_zmp_cm = zmp_cm;
+        let progress = self.config.progress_per_cm * (before_cm - self.distance_cm(&zmp_cm)) as f32;
+        let reward = reward.with(
+            "progress",
+            if self.config.progress_per_cm > 0.0 {
+                progress
+            } else {
+                0.0
+            },
+        );
+        let observation = self.observation(s);
         let truncated = !terminated && self.steps >= self.config.max_episode_steps;
         self.running = !(terminated || truncated);
         let info = PoseInfo {
@@ -384,7 +475,8 @@ impl Env for PoseEnv {
         self.running = true;
         self.steps = 0;
         let s = self.world.sense();
-        Ok(Self::observe(&s).1)
+        self.last_zmp_cm = Self::observe(&s).0;
+        Ok(self.observation(&s))
     }
 
     fn step(&mut self, action: usize) -> Result<Step<PoseInfo>, EnvError> {
@@ -403,6 +495,7 @@ impl Env for PoseEnv {
             return Err(EnvError::MaskedAction { action });
         }
         self.steps += 1;
+        let before = self.distance_cm(&self.last_zmp_cm);
         self.modules.apply(action, &mut self.targets);
         self.world.set_targets_clamped(&self.targets);
         self.world
@@ -417,7 +510,7 @@ impl Env for PoseEnv {
             .with("fall", self.config.reward_fall);
         let none = Reward::new().with("goal", 0.0).with("fall", 0.0);
         if self.fall.fallen(&s, self.world.ground_truth().fell) {
-            return Ok(self.finish(&s, fall, true));
+            return Ok(self.finish(&s, fall, true, before));
         }
         if self.in_region(&Self::observe(&s).0) {
             // A pose is a posture that holds: keep the targets for the settle time; the
@@ -428,13 +521,13 @@ impl Env for PoseEnv {
                     .map_err(|e| backend(&self.id, e))?;
                 s = self.world.sense();
                 if self.fall.fallen(&s, self.world.ground_truth().fell) {
-                    return Ok(self.finish(&s, fall, true));
+                    return Ok(self.finish(&s, fall, true, before));
                 }
             }
-            if self.in_region(&Self::observe(&s).0) {
-                return Ok(self.finish(&s, goal, true));
+            if self.inside_by(&Self::observe(&s).0, self.config.goal_margin_cm) {
+                return Ok(self.finish(&s, goal, true, before));
             }
         }
-        Ok(self.finish(&s, none, false))
+        Ok(self.finish(&s, none, false, before))
     }
 }

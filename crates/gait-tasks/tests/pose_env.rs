@@ -135,3 +135,68 @@ fn a_config_with_an_impossible_module_time_is_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn tuned_options_add_the_lean_modules_the_targets_and_a_progress_term() {
+    let config = PoseTaskConfig {
+        lean_max_deg: Some(10.0),
+        observe_targets: true,
+        progress_per_cm: 1.0,
+        ..PoseTaskConfig::default()
+    };
+    let mut e = env(2, config);
+    assert_eq!(e.n_actions(), 22);
+    // 4 ZMP values and 11 scaled targets (10 Table 1 joints, the lean's lead joint).
+    assert_eq!(e.observation_space().dim(), 15);
+    let obs = e.reset(Some(0)).unwrap();
+    assert_eq!(obs.len(), 15);
+    assert!(obs[4..].iter().all(|v| (-1.0..=1.0).contains(v)));
+    // Leaning forward with both ankles brings the right ZMP toward pose 2's region
+    // (y 1.25-1.75 cm); the progress terms add up to the distance gained, in cm.
+    let region = PoseTarget::paper(2).unwrap().region;
+    let distance = |o: &[f32]| {
+        let (x, y) = (o[2] as f64, o[3] as f64);
+        let dx = (region.x_cm[0] - x).max(0.0).max(x - region.x_cm[1]);
+        let dy = (region.y_cm[0] - y).max(0.0).max(y - region.y_cm[1]);
+        dx.hypot(dy)
+    };
+    let mut total = 0.0;
+    let mut last = obs.clone();
+    for a in [9, 19, 9, 19] {
+        let s = e.step(a).unwrap();
+        total += f64::from(s.reward.term("progress").unwrap());
+        let done = s.done();
+        last = s.observation;
+        if done {
+            break;
+        }
+    }
+    let gained = distance(&obs) - distance(&last);
+    assert!(gained > 0.0, "{obs:?} -> {last:?}");
+    assert!(
+        (total - gained).abs() < 1e-4,
+        "progress {total} vs gained {gained}"
+    );
+    check_env(&mut e, 5, 30).unwrap();
+}
+
+#[test]
+fn the_lean_synergy_moves_the_centre_of_pressure_sideways_over_flat_feet() {
+    let config = PoseTaskConfig {
+        lean_max_deg: Some(10.0),
+        ..PoseTaskConfig::default()
+    };
+    let mut e = env(6, config);
+    let start = e.reset(Some(0)).unwrap();
+    // Action 20 = Lean+1 deg (toward the left), five times.
+    let mut obs = start.clone();
+    for _ in 0..5 {
+        obs = e.step(20).unwrap().observation;
+    }
+    // The load moves to the left foot: the right foot's ZMP x moves toward its left
+    // (inner) edge, the left foot's too (x is right-positive on both feet).
+    assert!(
+        obs[2] < start[2] - 0.2 && obs[0] < start[0] - 0.2,
+        "{start:?} -> {obs:?}"
+    );
+}
