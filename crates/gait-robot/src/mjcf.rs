@@ -19,7 +19,7 @@ pub struct MjcfJoint {
     pub range: Option<[f64; 2]>,
 }
 
-/// What [`read_mjcf`] found.
+/// What a light reading of an MJCF file found (see `RobotModel::load`).
 #[derive(Debug, Clone, Default)]
 pub struct MjcfSummary {
     /// Named joints in document order (the free joint included).

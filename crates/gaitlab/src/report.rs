@@ -42,6 +42,12 @@ fn num(v: &Value, digits: usize) -> String {
         .map_or("-".to_owned(), |x| format!("{x:.digits$}"))
 }
 
+/// A number with its unit, or "-" alone when there is none.
+fn with_unit(v: &Value, digits: usize, unit: &str) -> String {
+    v.as_f64()
+        .map_or("-".to_owned(), |x| format!("{x:.digits$} {unit}"))
+}
+
 /// Writes the Markdown report of the run directory `dir` (with `fall/`, `poses/`,
 /// `walk/`, `baseline/` inside; missing parts are reported as missing).
 pub fn render(dir: &Path) -> Result<String> {
@@ -144,7 +150,7 @@ pub fn render(dir: &Path) -> Result<String> {
                 });
                 writeln!(
                     md,
-                    "| {at:.2} s | {} [{}] | {} [{pl}] | {} s [{pt} s] | {} cm/s [{ps} cm/s] | {} [2500-2800] | {}/{} [0/10] | {}/{} |",
+                    "| {at:.2} s | {} [{}] | {} [{pl}] | {} [{pt} s] | {} [{ps} cm/s] | {} [2500-2800] | {}/{} [0/10] | {}/{} |",
                     list.len(),
                     pl.split(',').count(),
                     if list.is_empty() {
@@ -152,9 +158,11 @@ pub fn render(dir: &Path) -> Result<String> {
                     } else {
                         list.join(", ")
                     },
-                    num(&w["time_to_goal_s"], 3),
-                    num(&w["speed_cm_s"], 2),
-                    w["iterations_to_converge"],
+                    with_unit(&w["time_to_goal_s"], 3, "s"),
+                    with_unit(&w["speed_cm_s"], 2, "cm/s"),
+                    w["iterations_to_converge"]
+                        .as_u64()
+                        .map_or("-".to_owned(), |n| n.to_string()),
                     w["falls"],
                     w["trials"],
                     w["robust_falls"],
