@@ -20,6 +20,61 @@ pub fn load_robot(path: &Path) -> Result<RobotModel> {
     RobotModel::load(path).with_context(|| format!("loading robot {}", path.display()))
 }
 
+/// Claims `out` for a run with `config_text` (written as `out/config.toml`): a new
+/// directory takes it, the same configuration resumes, another one is refused without
+/// touching anything.
+pub fn claim_run_dir(out: &Path, config_text: &str) -> Result<()> {
+    let config_file = out.join("config.toml");
+    if config_file.exists() && std::fs::read_to_string(&config_file)? != config_text {
+        anyhow::bail!(
+            "{} holds a run with another configuration; give another --out or remove it",
+            out.display()
+        );
+    }
+    gaitlab::rundir::write_atomic(&config_file, config_text.as_bytes())
+}
+
+/// The fall detection a run uses: ground truth, the module at `module`, or one built
+/// (once) into `out/fall`.
+pub fn fall_choice(
+    out: &Path,
+    robot: &RobotModel,
+    preset: &gaitlab::preset::Preset,
+    module: Option<&Path>,
+    seed: u64,
+    quiet: bool,
+) -> Result<gaitlab::poses::FallChoice> {
+    use gaitlab::fall::{self, FallDetectorKind, FallModule};
+    use gaitlab::poses::FallChoice;
+    let threshold = preset.fall.threshold;
+    Ok(match (preset.fall.detector, module) {
+        (FallDetectorKind::GroundTruth, _) => FallChoice::GroundTruth,
+        (FallDetectorKind::Learned, Some(path)) => {
+            FallChoice::Learned(FallModule::load(path, robot)?, threshold)
+        }
+        (FallDetectorKind::Learned, None) => {
+            let dir = out.join("fall");
+            let file = dir.join(fall::MODULE_FILE);
+            if !file.exists() {
+                if !quiet {
+                    eprintln!("building the fall module in {}", dir.display());
+                }
+                let seed = gait_learn::derive_seed_indexed(seed, "fall", 0);
+                let r = fall::build(&dir, robot, &preset.sim, &preset.fall, seed)?;
+                if !quiet {
+                    eprintln!(
+                        "  held-out accuracy {:.2} %, precision {:.2} %, recall {:.2} %",
+                        100.0 * r.accuracy,
+                        100.0 * r.precision,
+                        100.0 * r.recall
+                    );
+                }
+            }
+            FallChoice::Learned(FallModule::load(&file, robot)?, threshold)
+        }
+    })
+}
+
 /// A flag that Ctrl-C sets; long runs checkpoint and stop when they see it.
 pub fn stop_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));

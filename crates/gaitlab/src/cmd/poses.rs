@@ -6,11 +6,10 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use gait_learn::derive_seed_indexed;
 use gait_tasks::{PoseLibrary, PoseTarget};
-use gaitlab::fall::{self, FallDetectorKind, FallModule};
-use gaitlab::poses::{self, FallChoice, PoseResult};
+use gaitlab::poses::{self, PoseResult};
 use gaitlab::preset::Preset;
 use gaitlab::progress;
-use gaitlab::rundir::{default_dir, write_atomic, write_json};
+use gaitlab::rundir::{default_dir, write_json};
 use rayon::prelude::*;
 
 /// Options of `gaitlab poses`.
@@ -110,52 +109,16 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         a.seed,
         preset.to_toml()
     );
-    let config_file = out.join("config.toml");
-    if config_file.exists() {
-        let old = std::fs::read_to_string(&config_file)?;
-        if old != config_text {
-            bail!(
-                "{} holds a run with another configuration; give another --out or remove it",
-                out.display()
-            );
-        }
-    }
-    write_atomic(&config_file, config_text.as_bytes())?;
+    super::claim_run_dir(&out, &config_text)?;
 
-    let fall = match (preset.fall.detector, &a.fall_module) {
-        (FallDetectorKind::GroundTruth, _) => FallChoice::GroundTruth,
-        (FallDetectorKind::Learned, Some(path)) => {
-            FallChoice::Learned(FallModule::load(path, &robot)?, preset.fall.threshold)
-        }
-        (FallDetectorKind::Learned, None) => {
-            let dir = out.join("fall");
-            let module_file = dir.join(fall::MODULE_FILE);
-            if !module_file.exists() {
-                if !a.json {
-                    eprintln!("building the fall module in {}", dir.display());
-                }
-                let report = fall::build(
-                    &dir,
-                    &robot,
-                    &preset.sim,
-                    &preset.fall,
-                    derive_seed_indexed(a.seed, "fall", 0),
-                )?;
-                if !a.json {
-                    eprintln!(
-                        "  held-out accuracy {:.2} %, precision {:.2} %, recall {:.2} %",
-                        100.0 * report.accuracy,
-                        100.0 * report.precision,
-                        100.0 * report.recall
-                    );
-                }
-            }
-            FallChoice::Learned(
-                FallModule::load(&module_file, &robot)?,
-                preset.fall.threshold,
-            )
-        }
-    };
+    let fall = super::fall_choice(
+        &out,
+        &robot,
+        &preset,
+        a.fall_module.as_deref(),
+        a.seed,
+        a.json,
+    )?;
 
     let stop = super::stop_flag();
     let bar = progress::bar(
@@ -249,36 +212,15 @@ fn print_results(results: &[PoseResult]) {
     }
 }
 
-/// The paper's Table 2 (angles of pose 1, degrees), for comparison.
-const TABLE_2: [(&str, f64, &str, f64); 13] = [
-    ("HeadPitch", 0.0, "", f64::NAN),
-    ("HeadYaw", 0.0, "", f64::NAN),
-    ("LShoulderPitch", 105.20, "RShoulderPitch", 105.08),
-    ("LShoulderRoll", 15.69, "RShoulderRoll", -15.31),
-    ("LElbowYaw", -85.87, "RElbowYaw", 85.85),
-    ("LElbowRoll", -29.59, "RElbowRoll", 29.72),
-    ("LWristYaw", 0.00, "RWristYaw", 0.00),
-    ("LHipYawPitch", 0.00, "RHipYawPitch", 0.00),
-    ("LHipRoll", 2.87, "RHipRoll", 2.87),
-    ("LHipPitch", -18.51, "RHipPitch", -18.51),
-    ("LKneePitch", 48.04, "RKneePitch", 48.04),
-    ("LAnklePitch", -29.53, "RAnklePitch", -29.53),
-    ("LAnkleRoll", -6.33, "RAnkleRoll", -6.33),
-];
-
 fn print_table_2(p: &PoseResult) {
     println!("\nTable 2, angles of pose 1 (deg): ours | paper");
     let ours = |n: &str| p.joint_deg.get(n).copied().unwrap_or(f64::NAN);
-    for (l, lp, r, rp) in TABLE_2 {
-        if r.is_empty() {
-            println!("  {l:<16} {:>8.2} | {lp:>7.2}", ours(l));
-        } else {
-            println!(
-                "  {l:<16} {:>8.2} | {lp:>7.2}    {r:<16} {:>8.2} | {rp:>7.2}",
-                ours(l),
-                ours(r)
-            );
-        }
+    for (l, lp, r, rp) in gaitlab::report::TABLE_2 {
+        println!(
+            "  {l:<16} {:>8.2} | {lp:>7.2}    {r:<16} {:>8.2} | {rp:>7.2}",
+            ours(l),
+            ours(r)
+        );
     }
 }
 

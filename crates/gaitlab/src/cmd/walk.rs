@@ -9,11 +9,9 @@ use gait_learn::derive_seed_indexed;
 use gait_sim::SensorNoise;
 use gait_tasks::PoseLibrary;
 use gaitlab::eval::{EvalReport, TrialConfig, evaluate};
-use gaitlab::fall::{self, FallDetectorKind, FallModule};
-use gaitlab::poses::FallChoice;
 use gaitlab::preset::Preset;
 use gaitlab::progress;
-use gaitlab::rundir::{default_dir, write_atomic, write_json};
+use gaitlab::rundir::{default_dir, write_json};
 use gaitlab::walk::{self, WalkJob, WalkerGait, WalkerResult};
 use rayon::prelude::*;
 
@@ -68,14 +66,6 @@ pub fn run(robot_path: &Path, args: &WalkArgs) -> Result<()> {
     }
 }
 
-/// The paper's Table 3: action time, poses used, time, speed.
-const TABLE_3: [(f64, &str, f64, f64); 4] = [
-    (0.10, "10, 1, 3, 4, 7, 7, 8, 12", 1.621, 4.93),
-    (0.15, "1, 3, 4, 7, 12", 1.520, 5.26),
-    (0.20, "1, 3, 4, 7, 12", 2.200, 3.63),
-    (0.25, "1, 4, 7, 12", 2.015, 3.97),
-];
-
 fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let robot = super::load_robot(robot_path)?;
     let (name, mut preset) = Preset::load(&a.preset)?;
@@ -116,17 +106,10 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         a.poses.display().to_string(),
         preset.to_toml()
     );
-    let config_file = out.join("config.toml");
-    if config_file.exists() && std::fs::read_to_string(&config_file)? != config_text {
-        bail!(
-            "{} holds a run with another configuration; give another --out or remove it",
-            out.display()
-        );
-    }
-    write_atomic(&config_file, config_text.as_bytes())?;
+    super::claim_run_dir(&out, &config_text)?;
     library.save(&out.join("poses.toml"))?;
 
-    let fall = fall_choice(
+    let fall = super::fall_choice(
         &out,
         &robot,
         &preset,
@@ -266,46 +249,13 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     Ok(())
 }
 
-fn fall_choice(
-    out: &Path,
-    robot: &gait_robot::RobotModel,
-    preset: &Preset,
-    module: Option<&Path>,
-    seed: u64,
-    quiet: bool,
-) -> Result<FallChoice> {
-    Ok(match (preset.fall.detector, module) {
-        (FallDetectorKind::GroundTruth, _) => FallChoice::GroundTruth,
-        (FallDetectorKind::Learned, Some(path)) => {
-            FallChoice::Learned(FallModule::load(path, robot)?, preset.fall.threshold)
-        }
-        (FallDetectorKind::Learned, None) => {
-            let dir = out.join("fall");
-            let file = dir.join(fall::MODULE_FILE);
-            if !file.exists() {
-                if !quiet {
-                    eprintln!("building the fall module in {}", dir.display());
-                }
-                fall::build(
-                    &dir,
-                    robot,
-                    &preset.sim,
-                    &preset.fall,
-                    derive_seed_indexed(seed, "fall", 0),
-                )?;
-            }
-            FallChoice::Learned(FallModule::load(&file, robot)?, preset.fall.threshold)
-        }
-    })
-}
-
 fn print_table_3(results: &[WalkerResult], evals: &[(EvalReport, EvalReport)], goal: f64) {
     println!("Table 3, Q-network results: ours (paper)");
     println!(
         "action time  poses  list of poses                 distance  time              speed                falls/10x5s  robust falls"
     );
     for (r, (paper, hard)) in results.iter().zip(evals) {
-        let p = TABLE_3
+        let p = gaitlab::report::TABLE_3
             .iter()
             .find(|row| (row.0 - r.action_time_s).abs() < 1e-9);
         let list = r
