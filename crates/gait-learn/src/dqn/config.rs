@@ -134,7 +134,7 @@ pub struct DqnConfig {
     pub mask_bootstrap: bool,
     /// The Q-network's hidden layers.
     pub q_network: QNetworkConfig,
-    /// Environment steps of a run (steps, > 0); paper 6 000, tuned 16 000 (one
+    /// Environment steps of a run (steps, > 0); paper 6 000, tuned 32 000 (one
     /// pose).
     pub total_steps: u64,
     /// Environment steps between checkpoints during a run (steps; 0 = only at
@@ -219,7 +219,7 @@ impl DqnConfig {
                 output_activation: Activation::Linear,
                 init: Init::TorchDefault,
             },
-            total_steps: 16_000,
+            total_steps: 32_000,
             checkpoint_interval: 2_000,
             log_interval: 200,
         }
