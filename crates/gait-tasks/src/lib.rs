@@ -23,6 +23,14 @@ mod library;
 mod pose;
 mod walk;
 
+/// A simulator failure as the contract's error, naming the environment.
+fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvError {
+    gait_env::EnvError::Backend {
+        id: id.clone(),
+        message: e.to_string(),
+    }
+}
+
 pub use base::{BaseModule, BaseModules};
 pub use fall::{FallClassifier, FallDetection, fall_features};
 pub use library::{LibraryError, LibraryPose, PoseLibrary};

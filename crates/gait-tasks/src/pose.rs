@@ -6,7 +6,7 @@ use gait_robot::{ControlledJoint, Foot, JointId, Joints};
 use gait_sim::{Sensors, World};
 use serde::{Deserialize, Serialize};
 
-use crate::{BaseModules, FallDetection};
+use crate::{BaseModules, FallDetection, backend};
 
 /// A rectangle of a sole in the paper's ZMP frame: x across the foot (robot's right
 /// positive), y along it (front positive), centimetres from the FSR rectangle's centre.
@@ -218,13 +218,6 @@ pub struct PoseEnv {
     steps: u32,
     next_seed: u64,
     last_zmp_cm: [Option<[f64; 2]>; 2],
-}
-
-fn backend(id: &EnvId, e: impl std::fmt::Display) -> EnvError {
-    EnvError::Backend {
-        id: id.clone(),
-        message: e.to_string(),
-    }
 }
 
 impl PoseEnv {

@@ -5,7 +5,7 @@ use gait_robot::{JointId, Joints};
 use gait_sim::{Sensors, World};
 use serde::{Deserialize, Serialize};
 
-use crate::{FallDetection, PoseLibrary};
+use crate::{FallDetection, PoseLibrary, backend};
 
 /// Settings of the walk task.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -119,13 +119,6 @@ pub struct WalkEnv {
     next_seed: u64,
     sonar_start: f64,
     torso_start_x: f64,
-}
-
-fn backend(id: &EnvId, e: impl std::fmt::Display) -> EnvError {
-    EnvError::Backend {
-        id: id.clone(),
-        message: e.to_string(),
-    }
 }
 
 impl WalkEnv {

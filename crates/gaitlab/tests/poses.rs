@@ -31,22 +31,26 @@ fn nao() -> RobotModel {
 #[test]
 fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
     let out = fresh_dir("poses");
-    let status = gaitlab()
-        .args([
-            "poses",
-            "learn",
-            "--preset",
-            &smoke_preset(),
-            "--pose",
-            "2",
-            "--pose",
-            "8",
-            "--json",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
+    // Poses 2 and 8 of the smoke preset into `out`, summary as JSON.
+    let learn = || {
+        gaitlab()
+            .args([
+                "poses",
+                "learn",
+                "--preset",
+                &smoke_preset(),
+                "--pose",
+                "2",
+                "--pose",
+                "8",
+                "--json",
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let status = learn();
     assert!(
         status.status.success(),
         "{}",
@@ -79,22 +83,7 @@ fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
     assert!(out.join("pose-08/q_network.safetensors").exists());
 
     // The same command again resumes: the finished poses are read back, same summary.
-    let again = gaitlab()
-        .args([
-            "poses",
-            "learn",
-            "--preset",
-            &smoke_preset(),
-            "--pose",
-            "2",
-            "--pose",
-            "8",
-            "--json",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let again = learn();
     assert!(again.status.success());
     let again: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
     assert_eq!(again["poses"], summary["poses"]);
