@@ -2,7 +2,7 @@
 //! against environment steps, read from the runs' `metrics.jsonl` and drawn as one SVG
 //! per level with plotters.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use plotters::prelude::*;
@@ -25,23 +25,27 @@ pub struct Curve {
     pub points: Vec<(f64, f64)>,
 }
 
-/// The success-rate curve of a run's `metrics.jsonl` (its `episode` lines).
-pub fn success_curve(metrics: &Path, label: &str) -> Result<Curve> {
-    let text = std::fs::read_to_string(metrics)
-        .with_context(|| format!("reading {}", metrics.display()))?;
+/// The success-rate curve of a run's `metrics.jsonl` files (their `episode` lines),
+/// each given with the environment steps spent before it (a run that restarted
+/// writes one file per attempt); the window runs across the files.
+pub fn success_curve(files: &[(PathBuf, u64)], label: &str) -> Result<Curve> {
     let mut hits: Vec<bool> = Vec::new();
     let mut points = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        let v: serde_json::Value = serde_json::from_str(line)
-            .with_context(|| format!("{}: line {} is not JSON", metrics.display(), n + 1))?;
-        if v["kind"] != "episode" {
-            continue;
+    for (metrics, offset) in files {
+        let text = std::fs::read_to_string(metrics)
+            .with_context(|| format!("reading {}", metrics.display()))?;
+        for (n, line) in text.lines().enumerate() {
+            let v: serde_json::Value = serde_json::from_str(line)
+                .with_context(|| format!("{}: line {} is not JSON", metrics.display(), n + 1))?;
+            if v["kind"] != "episode" {
+                continue;
+            }
+            let goal = v["reward_terms"]["goal"].as_f64().unwrap_or(0.0) > 0.0;
+            hits.push(goal);
+            let recent = &hits[hits.len().saturating_sub(WINDOW)..];
+            let rate = recent.iter().filter(|&&h| h).count() as f64 / recent.len() as f64;
+            points.push((v["step"].as_f64().unwrap_or(0.0) + *offset as f64, rate));
         }
-        let goal = v["reward_terms"]["goal"].as_f64().unwrap_or(0.0) > 0.0;
-        hits.push(goal);
-        let recent = &hits[hits.len().saturating_sub(WINDOW)..];
-        let rate = recent.iter().filter(|&&h| h).count() as f64 / recent.len() as f64;
-        points.push((v["step"].as_f64().unwrap_or(0.0), rate));
     }
     Ok(Curve {
         label: label.to_owned(),
@@ -115,17 +119,23 @@ mod tests {
             );
         }
         std::fs::write(&metrics, text).unwrap();
-        let curve = success_curve(&metrics, "pose 1").unwrap();
+        let curve = success_curve(&[(metrics.clone(), 0)], "pose 1").unwrap();
         assert_eq!(curve.points.len(), 60);
         assert_eq!(curve.points[0], (10.0, 0.0));
         assert_eq!(curve.points[1], (20.0, 0.5));
         assert_eq!(curve.points[59], (600.0, 0.5));
+        // A second attempt's file continues the steps and the window.
+        let files = [(metrics.clone(), 0), (metrics.clone(), 600)];
+        let both = success_curve(&files, "pose 1").unwrap();
+        assert_eq!(both.points.len(), 120);
+        assert_eq!(both.points[60], (610.0, 0.5));
+        assert_eq!(both.points[119], (1200.0, 0.5));
         let svg = dir.join("curves.svg");
         write_svg(&svg, "level 1", &[curve]).unwrap();
         let page = std::fs::read_to_string(&svg).unwrap();
         assert!(page.starts_with("<svg") && page.contains("pose 1") && page.contains("polyline"));
         std::fs::write(&metrics, "not json\n").unwrap();
-        let err = success_curve(&metrics, "x").unwrap_err();
+        let err = success_curve(&[(metrics, 0)], "x").unwrap_err();
         assert!(format!("{err:#}").contains("line 1"));
     }
 }

@@ -22,12 +22,25 @@ use crate::walk::WalkLearning;
 pub struct PoseLearning {
     /// Environment steps between greedy checks of the policy (steps). Default 200.
     pub eval_every_steps: u64,
+    /// A greedy success counts only if its pose, commanded from StandInit, also
+    /// passes the check of `gaitlab poses verify` (its ZMP inside the region and the
+    /// robot standing after the hold); otherwise training goes on. Default true: in
+    /// double support a foot's ZMP depends on the path to a posture as well as on
+    /// the posture, and a pose of the library is commanded directly.
+    pub verify_found: bool,
+    /// Steps after which a network that has not found its pose is set aside and a
+    /// fresh one (its own seed, a new replay and epsilon schedule) takes the next
+    /// share of `dqn.total_steps`; 0 = never (the default). The epsilon schedule
+    /// then counts the steps of each attempt.
+    pub restart_every_steps: u64,
 }
 
 impl Default for PoseLearning {
     fn default() -> Self {
         PoseLearning {
             eval_every_steps: 200,
+            verify_found: true,
+            restart_every_steps: 0,
         }
     }
 }

@@ -136,9 +136,9 @@ pub fn render(dir: &Path) -> Result<String> {
         Ok(s) => {
             writeln!(
                 md,
-                "| action time | number of poses | list of poses | time to 8 cm | speed | iterations to converge | falls in 10 trials of 5 s | robust trials: falls |"
+                "| action time | number of poses | list of poses | time to 8 cm (sonars) | speed | body moved by then (ground truth) | iterations to converge | 10 trials of 5 s: reached 8 cm | falls | robust trials: falls |"
             )?;
-            writeln!(md, "|---|---|---|---|---|---|---|---|")?;
+            writeln!(md, "|---|---|---|---|---|---|---|---|---|---|")?;
             for w in s["walkers"].as_array().cloned().unwrap_or_default() {
                 let at = w["action_time_s"].as_f64().unwrap_or(0.0);
                 let paper = TABLE_3.iter().find(|r| (r.0 - at).abs() < 1e-9);
@@ -150,7 +150,7 @@ pub fn render(dir: &Path) -> Result<String> {
                 });
                 writeln!(
                     md,
-                    "| {at:.2} s | {} [{}] | {} [{pl}] | {} [{pt} s] | {} [{ps} cm/s] | {} [2500-2800] | {}/{} [0/10] | {}/{} |",
+                    "| {at:.2} s | {} [{}] | {} [{pl}] | {} [{pt} s] | {} [{ps} cm/s] | {} | {} [2500-2800] | {} | {}/{} [0/10] | {}/{} |",
                     list.len(),
                     pl.split(',').count(),
                     if list.is_empty() {
@@ -160,9 +160,15 @@ pub fn render(dir: &Path) -> Result<String> {
                     },
                     with_unit(&w["time_to_goal_s"], 3, "s"),
                     with_unit(&w["speed_cm_s"], 2, "cm/s"),
+                    w["truth_distance_m"]
+                        .as_f64()
+                        .map_or("-".to_owned(), |d| format!("{:.1} cm", 100.0 * d)),
                     w["iterations_to_converge"]
                         .as_u64()
                         .map_or("-".to_owned(), |n| n.to_string()),
+                    w["trials_reached"]
+                        .as_u64()
+                        .map_or("-".to_owned(), |n| format!("{n}/{}", w["trials"])),
                     w["falls"],
                     w["trials"],
                     w["robust_falls"],
@@ -171,7 +177,7 @@ pub fn render(dir: &Path) -> Result<String> {
             }
             writeln!(
                 md,
-                "\n{} environment steps in {} s of walker runs (summed over the runs, which share the cores).\n",
+                "\nThe time to 8 cm is the fastest greedy episode of training, by the sonars (as the paper); the body's move by then (the torso's, ground truth) and the 10 trials of 5 s (the centre of mass's, ground truth) are not, so a lean toward the wall shows as a short move and no trial reaching 8 cm.\n\n{} environment steps in {} s of walker runs (summed over the runs, which share the cores).\n",
                 s["env_steps"],
                 num(&s["walker_run_seconds"], 1)
             )?;

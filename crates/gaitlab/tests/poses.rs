@@ -218,3 +218,94 @@ fn verify_refuses_a_corrupt_library() {
         "{err}"
     );
 }
+
+#[test]
+fn a_pose_run_that_restarts_archives_each_attempt_and_spends_the_whole_budget() {
+    let out = fresh_dir("restarts");
+    std::fs::create_dir_all(&out).unwrap();
+    // Two module calls of 1 degree cannot carry the right foot's ZMP from StandInit to
+    // the toe (pose 4), so every attempt fails and the run restarts twice.
+    let preset = out.join("restarts.toml");
+    let text = std::fs::read_to_string(smoke_preset())
+        .unwrap()
+        .replace(
+            "[pose]\nmax_episode_steps = 30",
+            "[pose]\nmax_episode_steps = 2",
+        )
+        .replace(
+            "[pose_learning]\neval_every_steps = 50",
+            "[pose_learning]\neval_every_steps = 50\nrestart_every_steps = 40",
+        );
+    assert!(text.contains("restart_every_steps = 40") && text.contains("= 2\n"));
+    std::fs::write(&preset, text).unwrap();
+    let learn = || {
+        gaitlab()
+            .args(["poses", "learn", "--preset"])
+            .arg(&preset)
+            .args(["--pose", "4", "--json", "--out"])
+            .arg(out.join("run"))
+            .output()
+            .unwrap()
+    };
+    let first = learn();
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&first.stdout).unwrap();
+    assert_eq!(summary["poses"][0]["found"], false);
+    assert_eq!(summary["poses"][0]["iterations"], 120);
+    let pose = out.join("run/pose-04");
+    let mut seeds = Vec::new();
+    for k in 1..=2 {
+        let record: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(pose.join(format!("attempt-{k}/attempt.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(record["steps"], 40);
+        assert!(pose.join(format!("attempt-{k}/metrics.jsonl")).is_file());
+        seeds.push(record["seed"].as_u64().unwrap());
+    }
+    assert!(!pose.join("attempt-3").exists());
+    assert_ne!(seeds[0], seeds[1], "each attempt has its own seed");
+    assert!(pose.join("metrics.jsonl").is_file() && pose.join("result.json").is_file());
+    // The curve runs over all three attempts: its last point is past the second restart.
+    let files = gaitlab::poses::metrics_files(&pose);
+    assert_eq!(
+        files.iter().map(|f| f.1).collect::<Vec<_>>(),
+        vec![0, 40, 80]
+    );
+    // Run again: the finished pose is read back.
+    let again = learn();
+    assert!(again.status.success());
+    let again: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(again["poses"], summary["poses"]);
+}
+
+#[test]
+fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_one() {
+    use gait_tasks::{FootName, PoseRegion, PoseTarget};
+    let robot = nao();
+    let (_, preset) = gaitlab::preset::Preset::load("paper").unwrap();
+    let mut world = gait_sim::World::new(&robot, preset.sim.clone()).unwrap();
+    let stand = world.targets();
+    let target = |x: [f64; 2], y: [f64; 2]| PoseTarget {
+        id: 1,
+        foot: FootName::Right,
+        region: PoseRegion { x_cm: x, y_cm: y },
+    };
+    let check = |world: &mut gait_sim::World, t| {
+        gaitlab::poses::verify_pose(world, &preset, &stand, t, 0.5, 2.0).unwrap()
+    };
+    let row = check(&mut world, target([-9.0, 9.0], [-9.0, 9.0]));
+    assert!(row.passes() && row.stood);
+    let [x, y] = row.zmp_cm.unwrap();
+    let around = check(&mut world, target([x - 0.2, x + 0.2], [y - 0.2, y + 0.2]));
+    assert!(around.passes(), "{around:?}");
+    let ahead = check(&mut world, target([x - 0.2, x + 0.2], [y + 1.0, y + 1.5]));
+    assert!(
+        ahead.stood && !ahead.in_region && !ahead.passes(),
+        "{ahead:?}"
+    );
+}

@@ -170,10 +170,12 @@ impl DqnConfig {
             huber_delta: 1.0,
             max_grad_norm: None,
             optimizer: OptimizerConfig::rms_prop(1e-3),
+            // Over each network's 5 000 steps: the `paper` preset restarts a pose's
+            // learner with a fresh network every 5 000 steps until it succeeds.
             epsilon: EpsilonSchedule {
                 start: 1.0,
                 end: 0.0,
-                decay_steps: 20_000,
+                decay_steps: 5_000,
             },
             mask_bootstrap: false,
             q_network: QNetworkConfig {

@@ -61,7 +61,7 @@ struct VerifyArgs {
     #[arg(long, default_value = "paper")]
     preset: String,
     /// Seconds each pose must stand.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = poses::VERIFY_HOLD_S)]
     hold: f64,
     /// Print JSON.
     #[arg(long)]
@@ -162,8 +162,8 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let curves = results
         .iter()
         .map(|r| {
-            let metrics = poses::pose_dir(&out, r.id).join("metrics.jsonl");
-            gaitlab::curves::success_curve(&metrics, &format!("pose {}", r.id))
+            let files = poses::metrics_files(&poses::pose_dir(&out, r.id));
+            gaitlab::curves::success_curve(&files, &format!("pose {}", r.id))
         })
         .collect::<Result<Vec<_>>>()?;
     gaitlab::curves::write_svg(
@@ -239,8 +239,8 @@ fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
         bail!("--hold {} must be a positive number of seconds", a.hold);
     }
     let lib = PoseLibrary::load(&a.library, &robot)?;
-    let rows = poses::verify(&robot, &preset, &lib, 0.5, a.hold)?;
-    let failed = rows.iter().filter(|r| !(r.in_region && r.stood)).count();
+    let rows = poses::verify(&robot, &preset, &lib, poses::VERIFY_RAMP_S, a.hold)?;
+    let failed = rows.iter().filter(|r| !r.passes()).count();
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {

@@ -230,6 +230,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
                 "falls": paper.summary.falls,
                 "deviations": paper.summary.deviations,
                 "trials": paper.summary.trials,
+                "trials_reached": paper.summary.reached_goal,
                 "trial_distance_m": paper.summary.mean_distance_m,
                 "trial_speed_cm_s": paper.summary.mean_speed_cm_s,
                 "robust_trials": hard.summary.trials,
@@ -251,7 +252,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         .iter()
         .map(|&t| {
             let metrics = walk::walker_dir(&out, t).join("metrics.jsonl");
-            gaitlab::curves::success_curve(&metrics, &format!("{t:.2} s"))
+            gaitlab::curves::success_curve(&[(metrics, 0)], &format!("{t:.2} s"))
         })
         .collect::<Result<Vec<_>>>()?;
     gaitlab::curves::write_svg(
@@ -283,7 +284,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
 fn print_table_3(results: &[WalkerResult], evals: &[(EvalReport, EvalReport)], goal: f64) {
     println!("Table 3, Q-network results: ours (paper)");
     println!(
-        "action time  poses  list of poses                 distance  time              speed                falls/10x5s  robust falls"
+        "action time  poses  list of poses                 distance  time              speed                body moved  10x5s: reached falls  robust falls"
     );
     for (r, (paper, hard)) in results.iter().zip(evals) {
         let p = gaitlab::report::TABLE_3
@@ -309,7 +310,7 @@ fn print_table_3(results: &[WalkerResult], evals: &[(EvalReport, EvalReport)], g
             )
         });
         println!(
-            "{:>6.2} s    {:>5}  {:<28}  {:>4.0} cm   {time:>11} {pt:<9} {speed:>10} {ps:<8}  {:>2}/{:<2}        {}/{}",
+            "{:>6.2} s    {:>5}  {:<28}  {:>4.0} cm   {time:>11} {pt:<9} {speed:>10} {ps:<8}  {:>10}  {:>6}/{:<2} {:>3}/{:<2}   {}/{}",
             r.action_time_s,
             r.poses_used.len(),
             if list.is_empty() {
@@ -318,6 +319,10 @@ fn print_table_3(results: &[WalkerResult], evals: &[(EvalReport, EvalReport)], g
                 list
             },
             100.0 * goal,
+            r.truth_distance_m
+                .map_or("-".to_owned(), |d| format!("{:.1} cm", 100.0 * d)),
+            paper.summary.reached_goal,
+            paper.summary.trials,
             paper.summary.falls,
             paper.summary.trials,
             hard.summary.falls,
