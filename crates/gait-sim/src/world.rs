@@ -251,6 +251,28 @@ impl World {
         self.noise_rng = ChaCha8Rng::seed_from_u64(seed);
     }
 
+    /// Holds StandInit plus a random offset of up to `max_deg` degrees on every joint
+    /// but the hands for `settle_s` seconds, so that runs do not all start from the same
+    /// posture. The offsets are drawn from a stream seeded by `seed`; give it a seed
+    /// apart from the one of `reset_with_seed`, which drives the sensor noise.
+    pub fn hold_perturbed_stand(
+        &mut self,
+        max_deg: f64,
+        seed: u64,
+        settle_s: f64,
+    ) -> Result<(), SimError> {
+        use rand::Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut targets = self.robot.stand_init;
+        for j in JointId::ALL {
+            if !matches!(j, JointId::LHand | JointId::RHand) {
+                targets[j] += rng.random_range(-max_deg..=max_deg).to_radians();
+            }
+        }
+        self.set_targets_clamped(&targets);
+        self.run_for(settle_s)
+    }
+
     /// Saves the whole state.
     pub fn snapshot(&self) -> Snapshot {
         Snapshot {

@@ -35,4 +35,6 @@ pub use base::{BaseModule, BaseModules};
 pub use fall::{FallClassifier, FallDetection, fall_features};
 pub use library::{LibraryError, LibraryPose, PoseLibrary};
 pub use pose::{ExtraJoint, FootName, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};
-pub use walk::{WALK_STATE_JOINTS, WalkEnv, WalkInfo, WalkTaskConfig, walk_observation};
+pub use walk::{
+    START_SETTLE_S, WALK_STATE_JOINTS, WalkEnv, WalkInfo, WalkTaskConfig, walk_observation,
+};

@@ -51,7 +51,18 @@ pub struct WalkTaskConfig {
     /// says otherwise. Not read from preset files.
     #[serde(skip)]
     pub progress_discount: f32,
+    /// Each episode starts from StandInit plus a random offset of up to this many
+    /// degrees on every joint, held for [`START_SETTLE_S`] (the offsets are drawn from
+    /// the reset's seed), so that a walker learns from more than one start posture.
+    /// The paper has none (0, the default). gaitlab's walk runs set it for training
+    /// from `walk_learning.train_start_perturbation_deg`; not read from preset files.
+    #[serde(skip)]
+    pub start_perturbation_deg: f64,
 }
+
+/// How long a perturbed start posture (`start_perturbation_deg`) is held before the
+/// episode begins, seconds (as gaitlab's robust trials).
+pub const START_SETTLE_S: f64 = 0.3;
 
 impl Default for WalkTaskConfig {
     fn default() -> Self {
@@ -67,6 +78,7 @@ impl Default for WalkTaskConfig {
             goal_upright_deg: None,
             progress_per_cm: 0.0,
             progress_discount: 1.0,
+            start_perturbation_deg: 0.0,
         }
     }
 }
@@ -186,6 +198,12 @@ impl WalkEnv {
                 config.progress_discount
             ));
         }
+        if !(config.start_perturbation_deg >= 0.0 && config.start_perturbation_deg <= 20.0) {
+            return Err(format!(
+                "walk.start_perturbation_deg = {} must be in [0, 20]",
+                config.start_perturbation_deg
+            ));
+        }
         let poses = library
             .pose
             .iter()
@@ -286,6 +304,13 @@ impl Env for WalkEnv {
         let seed = seed.unwrap_or(self.next_seed);
         self.next_seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
         self.world.reset_with_seed(seed);
+        if self.config.start_perturbation_deg > 0.0 {
+            // A stream apart from the sensor noise, which the reset seed drives.
+            let stream = seed.rotate_left(32) ^ 0xA076_1D64_78BD_642F;
+            self.world
+                .hold_perturbed_stand(self.config.start_perturbation_deg, stream, START_SETTLE_S)
+                .map_err(|e| backend(&self.id, e))?;
+        }
         self.running = true;
         self.steps = 0;
         let s = self.world.sense();

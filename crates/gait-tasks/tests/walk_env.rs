@@ -221,3 +221,37 @@ fn progress_is_off_by_default_and_checked() {
         "{err}"
     );
 }
+
+#[test]
+fn a_perturbed_start_depends_on_the_seed_alone_and_passes_check_env() {
+    let perturbed = WalkTaskConfig {
+        start_perturbation_deg: 2.0,
+        ..WalkTaskConfig::default()
+    };
+    let mut e = env(3.0, perturbed.clone());
+    let a = e.reset(Some(7)).unwrap();
+    let b = e.reset(Some(7)).unwrap();
+    let c = e.reset(Some(8)).unwrap();
+    assert_eq!(a, b, "the same seed gives the same start");
+    assert_ne!(a, c, "another seed gives another start");
+    let nominal = env(3.0, WalkTaskConfig::default()).reset(Some(7)).unwrap();
+    // The measured leg joints (the first 8 values) moved by up to 2 degrees.
+    let moved = (0..8)
+        .map(|i| (a[i] - nominal[i]).abs())
+        .fold(0.0_f32, f32::max);
+    assert!(
+        moved > 0.1_f32.to_radians() && moved < 3.0_f32.to_radians(),
+        "largest joint offset {moved} rad"
+    );
+    check_env(&mut e, 3, 40).unwrap();
+    let bad = WalkTaskConfig {
+        start_perturbation_deg: 30.0,
+        ..WalkTaskConfig::default()
+    };
+    let r = robot();
+    let world = World::new(&r, SimConfig::default()).unwrap();
+    let err = WalkEnv::new(world, &library(&r, 3.0), bad, FallDetection::GroundTruth)
+        .err()
+        .unwrap();
+    assert!(err.contains("start_perturbation_deg = 30"), "{err}");
+}

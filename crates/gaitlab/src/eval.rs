@@ -13,10 +13,8 @@
 
 use anyhow::{Context, Result, bail};
 use gait_learn::{derive_seed, derive_seed_indexed};
-use gait_robot::{JointId, RobotModel};
+use gait_robot::RobotModel;
 use gait_sim::{SensorNoise, Sensors, SimConfig, World};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::replay::{self, Replay};
@@ -263,7 +261,9 @@ fn run_trial(
 ) -> Result<TrialResult> {
     world.reset_with_seed(seed);
     if config.start_perturbation_deg > 0.0 {
-        perturb(world, config.start_perturbation_deg, seed)?;
+        // A stream of its own, apart from the sensor noise the trial seed also drives.
+        let stream = derive_seed(seed, "start perturbation");
+        world.hold_perturbed_stand(config.start_perturbation_deg, stream, PERTURB_SETTLE_S)?;
     }
     let start = world.ground_truth();
     let sonar0 = world.sense().sonar;
@@ -323,23 +323,6 @@ fn run_trial(
         lateral_m: truth.com[1] - start.com[1],
         sonar_distance_m: sonar_covered(world.robot(), sonar0, sonar1),
     })
-}
-
-/// Holds StandInit plus a random offset of up to `max_deg` on every joint, so that
-/// trials do not all start from the same posture.
-fn perturb(world: &mut World, max_deg: f64, seed: u64) -> Result<()> {
-    // A stream of its own, apart from the sensor noise the trial seed also drives.
-    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, "start perturbation"));
-    let stand = world.robot().stand_init;
-    let mut targets = stand;
-    for j in JointId::ALL {
-        if !matches!(j, JointId::LHand | JointId::RHand) {
-            targets[j] += rng.random_range(-max_deg..=max_deg).to_radians();
-        }
-    }
-    world.set_targets_clamped(&targets);
-    world.run_for(PERTURB_SETTLE_S)?;
-    Ok(())
 }
 
 /// Mean sonar distance decrease, only when both readings of both sonars are inside

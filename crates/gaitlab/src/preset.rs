@@ -178,6 +178,23 @@ impl Preset {
         {
             bail!("walk_learning.progress_discount = {d}: must be in (0, 1]");
         }
+        let d = preset.walk_learning.train_start_perturbation_deg;
+        if !(0.0..=20.0).contains(&d) {
+            bail!("walk_learning.train_start_perturbation_deg = {d}: must be in [0, 20] degrees");
+        }
+        let n = &preset.walk_learning.train_noise;
+        for (field, v) in [
+            ("joint_rad", n.joint_rad),
+            ("fsr_n", n.fsr_n),
+            ("imu_angle_rad", n.imu_angle_rad),
+            ("sonar_m", n.sonar_m),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                bail!(
+                    "walk_learning.train_noise.{field} = {v}: must be a non-negative standard deviation"
+                );
+            }
+        }
         preset.sim.validate()?;
         preset.dqn.validate()?;
         preset.fall.validate()?;
@@ -233,6 +250,13 @@ mod tests {
         assert!(format!("{err:#}").contains("posse"));
         let err = Preset::parse("[sim]\ntimestep_s = -1.0\n").unwrap_err();
         assert!(format!("{err:#}").contains("timestep_s"));
+        let err =
+            Preset::parse("[walk_learning]\ntrain_start_perturbation_deg = 45.0\n").unwrap_err();
+        assert!(format!("{err:#}").contains("train_start_perturbation_deg = 45"));
+        let err = Preset::parse("[walk_learning.train_noise]\nsonar_m = -0.1\n").unwrap_err();
+        assert!(format!("{err:#}").contains("train_noise.sonar_m = -0.1"));
+        let err = Preset::parse("[walk_learning.train_noise]\nsonar = 0.1\n").unwrap_err();
+        assert!(format!("{err:#}").contains("sonar"));
     }
 
     #[test]

@@ -13,7 +13,7 @@ use gait_learn::dqn::{
 };
 use gait_learn::nn::Network;
 use gait_robot::{Joints, RobotModel};
-use gait_sim::{Sensors, SimConfig, World};
+use gait_sim::{SensorNoise, Sensors, SimConfig, World};
 use gait_tasks::{PoseLibrary, WalkEnv, WalkTaskConfig, walk_observation};
 use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
@@ -39,6 +39,13 @@ pub struct WalkLearning {
     /// undiscounted difference, which also pays the learner about (1 - γ) Φ a step for
     /// standing ahead (see `gait_tasks::WalkTaskConfig::progress_discount`).
     pub progress_discount: Option<f32>,
+    /// Training episodes (not the greedy checks, not the trials) start from StandInit
+    /// plus a random offset of up to this many degrees on every joint (domain
+    /// randomisation, beyond the paper). Default 0.
+    pub train_start_perturbation_deg: f64,
+    /// Sensor noise of the training episodes (not of the greedy checks or the trials;
+    /// beyond the paper). Default: none.
+    pub train_noise: SensorNoise,
 }
 
 impl Default for WalkLearning {
@@ -48,6 +55,8 @@ impl Default for WalkLearning {
             eval_every_steps: 100,
             use_unfound_poses: false,
             progress_discount: None,
+            train_start_perturbation_deg: 0.0,
+            train_noise: SensorNoise::default(),
         }
     }
 }
@@ -131,10 +140,8 @@ pub struct WalkJob<'a> {
     pub task: &'a WalkTaskConfig,
     /// The level-2 DQN.
     pub dqn: &'a DqnConfig,
-    /// Greedy check cadence, steps.
-    pub eval_every_steps: u64,
-    /// The shaping's discount; None: the DQN's.
-    pub progress_discount: Option<f32>,
+    /// Greedy checks, the shaping's discount, training randomisation.
+    pub learning: &'a WalkLearning,
     /// Fall detection.
     pub fall: &'a FallChoice,
     /// Set by Ctrl-C.
@@ -177,15 +184,24 @@ pub fn learn_walker(
     let start = Instant::now();
     let task = WalkTaskConfig {
         action_time_s,
-        progress_discount: job.progress_discount.unwrap_or(job.dqn.gamma),
+        progress_discount: job.learning.progress_discount.unwrap_or(job.dqn.gamma),
         ..job.task.clone()
     };
-    let make = || -> Result<WalkEnv> {
-        let world = World::new(job.robot, job.sim.clone())?;
-        WalkEnv::new(world, job.library, task.clone(), job.fall.detection())
-            .map_err(anyhow::Error::msg)
+    let make = |sim: SimConfig, task: WalkTaskConfig| -> Result<WalkEnv> {
+        let world = World::new(job.robot, sim)?;
+        WalkEnv::new(world, job.library, task, job.fall.detection()).map_err(anyhow::Error::msg)
     };
-    let (mut env, mut eval_env) = (make()?, make()?);
+    // Training episodes may be randomised; the greedy checks run the nominal task.
+    let train_sim = SimConfig {
+        noise: job.learning.train_noise,
+        ..job.sim.clone()
+    };
+    let train_task = WalkTaskConfig {
+        start_perturbation_deg: job.learning.train_start_perturbation_deg,
+        ..task.clone()
+    };
+    let mut env = make(train_sim, train_task)?;
+    let mut eval_env = make(job.sim.clone(), task.clone())?;
     std::fs::create_dir_all(dir)?;
     let checkpoint = dir.join(CHECKPOINT_FILE);
     let mut dqn = if checkpoint.exists() {
@@ -200,7 +216,7 @@ pub fn learn_walker(
     )?;
     let eval_seed = derive_seed_indexed(seed, "walk-eval", 0);
     let total = job.dqn.total_steps;
-    let every = job.eval_every_steps;
+    let every = job.learning.eval_every_steps;
     job.bar.inc(dqn.counters().steps);
     let mut best: Option<(GreedyWalk, GreedyPolicy)> = None;
     let mut converged = None;
