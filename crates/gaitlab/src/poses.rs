@@ -268,13 +268,16 @@ fn learn_attempt(
         stop,
         bar,
     } = *job;
-    let make = || -> Result<PoseEnv> {
+    let make = |task: gait_tasks::PoseTaskConfig| -> Result<PoseEnv> {
         let world = World::new(robot, preset.sim.clone())?;
-        PoseEnv::new(world, target, preset.pose.clone(), fall.detection())
-            .map_err(anyhow::Error::msg)
+        PoseEnv::new(world, target, task, fall.detection()).map_err(anyhow::Error::msg)
     };
-    let mut env = make()?;
-    let mut eval_env = make()?;
+    let mut env = make(preset.pose.clone())?;
+    let mut greedy_task = preset.pose.clone();
+    if let Some(n) = preset.pose_learning.greedy_max_steps {
+        greedy_task.max_episode_steps = greedy_task.max_episode_steps.min(n);
+    }
+    let mut eval_env = make(greedy_task)?;
     let mut check_world = World::new(robot, preset.sim.clone())?;
     let mut rejected = 0;
     let mut config = preset.dqn.clone();

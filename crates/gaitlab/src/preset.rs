@@ -33,6 +33,11 @@ pub struct PoseLearning {
     /// share of `dqn.total_steps`; 0 = never (the default). The epsilon schedule
     /// then counts the steps of each attempt.
     pub restart_every_steps: u64,
+    /// Module calls after which a greedy check's episode is cut, if fewer than
+    /// `pose.max_episode_steps` (a greedy check that has not reached the region by
+    /// then rarely does later, and checks cost more simulation than training). None
+    /// (the default): the training episodes' limit.
+    pub greedy_max_steps: Option<u32>,
 }
 
 impl Default for PoseLearning {
@@ -41,6 +46,7 @@ impl Default for PoseLearning {
             eval_every_steps: 200,
             verify_found: true,
             restart_every_steps: 0,
+            greedy_max_steps: None,
         }
     }
 }
@@ -198,6 +204,9 @@ impl Preset {
         preset.sim.validate()?;
         preset.dqn.validate()?;
         preset.fall.validate()?;
+        if preset.pose_learning.greedy_max_steps == Some(0) {
+            bail!("pose_learning.greedy_max_steps = 0: must be at least 1");
+        }
         if preset.pose_learning.eval_every_steps == 0 {
             bail!("pose_learning.eval_every_steps = 0: must be at least 1");
         }

@@ -309,3 +309,53 @@ fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_o
         "{ahead:?}"
     );
 }
+
+#[test]
+fn greedy_checks_stop_at_their_own_limit() {
+    let out = fresh_dir("greedy-limit");
+    std::fs::create_dir_all(&out).unwrap();
+    let preset = out.join("greedy.toml");
+    let text = std::fs::read_to_string(smoke_preset()).unwrap().replace(
+        "[pose_learning]\neval_every_steps = 50",
+        "[pose_learning]\neval_every_steps = 50\ngreedy_max_steps = 3",
+    );
+    assert!(text.contains("greedy_max_steps = 3"));
+    std::fs::write(&preset, text).unwrap();
+    let run = gaitlab()
+        .args(["poses", "learn", "--preset"])
+        .arg(&preset)
+        .args(["--pose", "4", "--out"])
+        .arg(out.join("run"))
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    // Three 1-degree moves cannot reach the toe: the last check ran its 3 calls, not
+    // the 30 of a training episode.
+    let result: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("run/pose-04/result.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(result["found"], false);
+    assert_eq!(result["greedy_steps"], 3);
+    let zero = std::fs::read_to_string(&preset)
+        .unwrap()
+        .replace("greedy_max_steps = 3", "greedy_max_steps = 0");
+    std::fs::write(&preset, zero).unwrap();
+    let refused = gaitlab()
+        .args(["poses", "learn", "--preset"])
+        .arg(&preset)
+        .args(["--pose", "4", "--out"])
+        .arg(out.join("other"))
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("greedy_max_steps = 0"));
+    assert!(
+        !out.join("other").exists(),
+        "nothing written for a bad preset"
+    );
+}

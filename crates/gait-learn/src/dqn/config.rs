@@ -184,7 +184,7 @@ impl DqnConfig {
                 output_activation: Activation::Linear,
                 init: Init::GlorotUniform,
             },
-            total_steps: 30_000,
+            total_steps: 50_000,
             checkpoint_interval: 0,
             log_interval: 100,
         }
