@@ -18,6 +18,21 @@ pub struct SensorNoise {
     pub sonar_m: f64,
 }
 
+impl SensorNoise {
+    /// The first field that is not a non-negative, finite standard deviation, with its
+    /// value; None when all are.
+    pub fn invalid_field(&self) -> Option<(&'static str, f64)> {
+        [
+            ("joint_rad", self.joint_rad),
+            ("fsr_n", self.fsr_n),
+            ("imu_angle_rad", self.imu_angle_rad),
+            ("sonar_m", self.sonar_m),
+        ]
+        .into_iter()
+        .find(|(_, v)| !(*v >= 0.0 && v.is_finite()))
+    }
+}
+
 /// Settings of a [`crate::World`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -73,16 +88,15 @@ impl SimConfig {
                 "must be a non-negative number of seconds",
             );
         }
-        let n = &self.noise;
-        for (field, v) in [
-            ("noise.joint_rad", n.joint_rad),
-            ("noise.fsr_n", n.fsr_n),
-            ("noise.imu_angle_rad", n.imu_angle_rad),
-            ("noise.sonar_m", n.sonar_m),
-        ] {
-            if !(v >= 0.0 && v.is_finite()) {
-                return bad(field, v, "must be a non-negative standard deviation");
-            }
+        if let Some((field, v)) = self.noise.invalid_field() {
+            let field = match field {
+                "joint_rad" => "noise.joint_rad",
+                "fsr_n" => "noise.fsr_n",
+                "imu_angle_rad" => "noise.imu_angle_rad",
+                "sonar_m" => "noise.sonar_m",
+                other => other,
+            };
+            return bad(field, v, "must be a non-negative standard deviation");
         }
         Ok(())
     }

@@ -188,18 +188,10 @@ impl Preset {
         if !(0.0..=20.0).contains(&d) {
             bail!("walk_learning.train_start_perturbation_deg = {d}: must be in [0, 20] degrees");
         }
-        let n = &preset.walk_learning.train_noise;
-        for (field, v) in [
-            ("joint_rad", n.joint_rad),
-            ("fsr_n", n.fsr_n),
-            ("imu_angle_rad", n.imu_angle_rad),
-            ("sonar_m", n.sonar_m),
-        ] {
-            if !(v >= 0.0 && v.is_finite()) {
-                bail!(
-                    "walk_learning.train_noise.{field} = {v}: must be a non-negative standard deviation"
-                );
-            }
+        if let Some((field, v)) = preset.walk_learning.train_noise.invalid_field() {
+            bail!(
+                "walk_learning.train_noise.{field} = {v}: must be a non-negative standard deviation"
+            );
         }
         preset.sim.validate()?;
         preset.dqn.validate()?;
