@@ -188,7 +188,11 @@ impl Preset {
         if !(0.0..=20.0).contains(&d) {
             bail!("walk_learning.train_start_perturbation_deg = {d}: must be in [0, 20] degrees");
         }
-        if let Some((field, v)) = preset.walk_learning.train_noise.invalid_field() {
+        if let Some((field, v)) = preset
+            .walk_learning
+            .train_noise
+            .and_then(|n| n.invalid_field())
+        {
             bail!(
                 "walk_learning.train_noise.{field} = {v}: must be a non-negative standard deviation"
             );

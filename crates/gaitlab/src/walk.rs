@@ -43,9 +43,10 @@ pub struct WalkLearning {
     /// plus a random offset of up to this many degrees on every joint (domain
     /// randomisation, beyond the paper). Default 0.
     pub train_start_perturbation_deg: f64,
-    /// Sensor noise of the training episodes (not of the greedy checks or the trials;
-    /// beyond the paper). Default: none.
-    pub train_noise: SensorNoise,
+    /// Sensor noise of the training episodes, in place of `[sim] noise` (not of the
+    /// greedy checks or the trials; beyond the paper). None (the default): the
+    /// simulation's, off in both presets.
+    pub train_noise: Option<SensorNoise>,
 }
 
 impl Default for WalkLearning {
@@ -56,7 +57,7 @@ impl Default for WalkLearning {
             use_unfound_poses: false,
             progress_discount: None,
             train_start_perturbation_deg: 0.0,
-            train_noise: SensorNoise::default(),
+            train_noise: None,
         }
     }
 }
@@ -193,7 +194,7 @@ pub fn learn_walker(
     };
     // Training episodes may be randomised; the greedy checks run the nominal task.
     let train_sim = SimConfig {
-        noise: job.learning.train_noise,
+        noise: job.learning.train_noise.unwrap_or(job.sim.noise),
         ..job.sim.clone()
     };
     let train_task = WalkTaskConfig {
