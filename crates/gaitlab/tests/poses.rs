@@ -87,6 +87,8 @@ fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
     assert!(again.status.success());
     let again: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
     assert_eq!(again["poses"], summary["poses"]);
+    assert_eq!(summary["poses_read_back"], 0);
+    assert_eq!(again["poses_read_back"], 2);
 
     // Another configuration in the same directory is refused, and nothing is overwritten.
     let before = std::fs::read_to_string(out.join("config.toml")).unwrap();

@@ -121,6 +121,15 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         "steps",
         a.json,
     );
+    // Poses finished by an earlier invocation are read back, not learned again.
+    let read_back = targets
+        .iter()
+        .filter(|t| {
+            poses::pose_dir(&out, t.id)
+                .join(poses::RESULT_FILE)
+                .exists()
+        })
+        .count();
     let start = std::time::Instant::now();
     let job = poses::PoseJob {
         robot: &robot,
@@ -150,6 +159,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         "preset": name,
         "seed": a.seed,
         "wall_seconds": wall,
+        "poses_read_back": read_back,
         "pose_run_seconds": run_seconds,
         "env_steps": steps,
         "poses": results.iter().map(|r| serde_json::json!({
@@ -180,8 +190,13 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         print_table_2(p1);
     }
     let found = results.iter().filter(|r| r.found).count();
+    let earlier = if read_back > 0 {
+        format!("; {read_back} read back from an earlier invocation")
+    } else {
+        String::new()
+    };
     println!(
-        "\n{found} of {} poses found in {wall:.1} s of wall time ({run_seconds:.1} s of pose runs, {steps} environment steps, {:.0} steps/s a core)",
+        "\n{found} of {} poses found in {wall:.1} s of wall time ({run_seconds:.1} s of pose runs, {steps} environment steps, {:.0} steps/s a core{earlier})",
         results.len(),
         steps as f64 / run_seconds.max(1e-9)
     );

@@ -151,6 +151,11 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         stop: Some(&stop),
         bar: &bar,
     };
+    // Walkers finished by an earlier invocation are read back, not trained again.
+    let read_back = times
+        .iter()
+        .filter(|&&t| walk::walker_dir(&out, t).join(walk::WALKER_FILE).exists())
+        .count();
     let start = std::time::Instant::now();
     let results: Vec<Result<WalkerResult>> = times
         .par_iter()
@@ -242,7 +247,8 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let steps: u64 = results.iter().map(|r| r.steps).sum();
     let summary = serde_json::json!({
         "preset": name, "seed": a.seed, "poses": a.poses.display().to_string(),
-        "train_wall_seconds": train_wall, "walker_run_seconds": run_seconds,
+        "train_wall_seconds": train_wall, "walkers_read_back": read_back,
+        "walker_run_seconds": run_seconds,
         "wall_seconds": start.elapsed().as_secs_f64(),
         "env_steps": steps, "walkers": rows,
     });
@@ -264,8 +270,13 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         return Ok(());
     }
     print_table_3(&results, &evals, goal);
+    let earlier = if read_back > 0 {
+        format!("; {read_back} read back from an earlier invocation")
+    } else {
+        String::new()
+    };
     println!(
-        "\ntrained {} walkers in {train_wall:.1} s of wall time ({run_seconds:.1} s of walker runs, {steps} environment steps, {:.0} steps/s a core); trials took {:.1} s",
+        "\ntrained {} walkers in {train_wall:.1} s of wall time ({run_seconds:.1} s of walker runs, {steps} environment steps, {:.0} steps/s a core{earlier}); trials took {:.1} s",
         results.len(),
         steps as f64 / run_seconds.max(1e-9),
         start.elapsed().as_secs_f64() - train_wall
