@@ -179,7 +179,6 @@ pub fn learn_pose(
         0 => total,
         n => n.min(total),
     };
-    let attempts = total.div_ceil(share);
     let mut spent = 0;
     let mut rejected = 0;
     let mut k = 0;
@@ -198,7 +197,7 @@ pub fn learn_pose(
             derive_seed_indexed(seed, "pose-attempt", k)
         };
         let budget = share.min(total - spent);
-        let last = k + 1 >= attempts || spent + budget >= total;
+        let last = spent + budget >= total;
         let out = learn_attempt(job, target, attempt_seed, dir, budget)?;
         spent += out.steps;
         rejected += out.rejected;

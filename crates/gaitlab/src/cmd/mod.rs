@@ -165,6 +165,16 @@ pub fn stop_flag() -> Arc<AtomicBool> {
     flag
 }
 
+/// The clause a summary line adds for results read back from an earlier invocation
+/// ("" when there are none).
+pub fn read_back_note(read_back: usize) -> String {
+    if read_back > 0 {
+        format!("; {read_back} read back from an earlier invocation")
+    } else {
+        String::new()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

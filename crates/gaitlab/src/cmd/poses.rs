@@ -190,11 +190,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         print_table_2(p1);
     }
     let found = results.iter().filter(|r| r.found).count();
-    let earlier = if read_back > 0 {
-        format!("; {read_back} read back from an earlier invocation")
-    } else {
-        String::new()
-    };
+    let earlier = super::read_back_note(read_back);
     println!(
         "\n{found} of {} poses found in {wall:.1} s of wall time ({run_seconds:.1} s of pose runs, {steps} environment steps, {:.0} steps/s a core{earlier})",
         results.len(),

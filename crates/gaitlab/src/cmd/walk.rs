@@ -270,11 +270,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         return Ok(());
     }
     print_table_3(&results, &evals, goal);
-    let earlier = if read_back > 0 {
-        format!("; {read_back} read back from an earlier invocation")
-    } else {
-        String::new()
-    };
+    let earlier = super::read_back_note(read_back);
     println!(
         "\ntrained {} walkers in {train_wall:.1} s of wall time ({run_seconds:.1} s of walker runs, {steps} environment steps, {:.0} steps/s a core{earlier}); trials took {:.1} s",
         results.len(),
