@@ -1,35 +1,15 @@
 //! The evaluation harness and the ZMP baseline: trivial gaits, a short walk, the
 //! `eval` and `baseline` commands end to end, and their errors.
 
-use std::path::PathBuf;
-use std::process::Command;
-
 use anyhow::Result;
-use gait_robot::RobotModel;
 use gait_sim::{Sensors, SimConfig, World};
 use gait_tasks::{FootName, LibraryPose, PoseLibrary, PoseRegion};
 use gait_walk::WalkSettings;
 use gaitlab::baseline::BaselineGait;
 use gaitlab::eval::{EvalReport, Gait, TrialConfig, evaluate};
 
-fn robot() -> RobotModel {
-    RobotModel::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../robots/nao/nao.toml"
-    ))
-    .unwrap()
-}
-
-fn gaitlab() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("gaitlab-test-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+mod common;
+use common::{assert_ran, empty_dir, gaitlab, nao};
 
 /// Holds StandInit; optionally pushes the torso forward with a constant force.
 struct Stand {
@@ -56,7 +36,7 @@ impl Gait for Stand {
 
 fn run(gait: &mut dyn Gait, config: &TrialConfig) -> EvalReport {
     let mut seen = 0;
-    let report = evaluate(gait, &robot(), &SimConfig::default(), config, &mut |_| {
+    let report = evaluate(gait, &nao(), &SimConfig::default(), config, &mut |_| {
         seen += 1
     })
     .unwrap();
@@ -107,7 +87,7 @@ fn a_push_over_is_a_fall_and_ends_the_trial() {
 
 #[test]
 fn the_baseline_walks_a_short_distance_without_falling() {
-    let robot = robot();
+    let robot = nao();
     for (mode, settings) in [
         ("normal", WalkSettings::normal()),
         ("fast", WalkSettings::fast()),
@@ -137,7 +117,7 @@ fn the_baseline_walks_a_short_distance_without_falling() {
 
 #[test]
 fn the_same_seed_gives_the_same_trials() {
-    let robot = robot();
+    let robot = nao();
     let config = TrialConfig {
         trials: 2,
         seconds: 1.5,
@@ -159,7 +139,7 @@ fn the_same_seed_gives_the_same_trials() {
 
 #[test]
 fn baseline_json_end_to_end() {
-    let out = temp_dir("baseline");
+    let out = empty_dir("baseline");
     let o = gaitlab()
         .args([
             "baseline",
@@ -173,7 +153,7 @@ fn baseline_json_end_to_end() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ran(&o);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let file: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
@@ -215,7 +195,7 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
         ])
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ran(&o);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["gait"], "baseline:normal");
     assert_eq!(v["rows"].as_array().unwrap().len(), 2);
@@ -241,7 +221,7 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
     );
 
     // Two StandInit poses, alternated: a gait that goes nowhere.
-    let robot = robot();
+    let robot = nao();
     let pose = |id| LibraryPose {
         id,
         foot: FootName::Right,
@@ -254,7 +234,7 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
         zmp_cm: None,
         joint_deg: LibraryPose::joint_deg_from(&robot.stand_init),
     };
-    let dir = temp_dir("poses");
+    let dir = empty_dir("poses");
     let file = dir.join("poses.toml");
     PoseLibrary {
         robot: robot.name.clone(),
@@ -268,7 +248,7 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
         .args(["eval", &gait, "--trials", "1", "--seconds", "1", "--json"])
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_ran(&o);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["rows"][0]["fell"], false);
     assert!(v["rows"][0]["distance_m"].as_f64().unwrap().abs() < 0.01);
@@ -342,7 +322,7 @@ fn bad_gaits_and_impossible_trials_are_clear_errors() {
 #[test]
 #[ignore = "long: 30 trials of 5 to 15 s (about 10 s in the debug profile); run with --ignored"]
 fn normal_walks_one_metre_ten_times_and_fast_is_faster() {
-    let robot = robot();
+    let robot = nao();
     let sim = SimConfig {
         wall_distance_m: 3.0,
         ..SimConfig::default()

@@ -1,36 +1,13 @@
 //! `gaitlab poses` and `gaitlab fall` end to end on a tiny budget.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-use gait_robot::RobotModel;
 use gait_tasks::PoseLibrary;
 
-fn gaitlab() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-}
-
-fn smoke_preset() -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data/smoke.toml")
-        .display()
-        .to_string()
-}
-
-fn fresh_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
-
-fn nao() -> RobotModel {
-    RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
-        .unwrap()
-}
+mod common;
+use common::{absent_dir, assert_ran, gaitlab, nao, smoke_preset};
 
 #[test]
 fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
-    let out = fresh_dir("poses");
+    let out = absent_dir("poses");
     // Poses 2 and 8 of the smoke preset into `out`, summary as JSON.
     let learn = || {
         gaitlab()
@@ -51,11 +28,7 @@ fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
             .unwrap()
     };
     let status = learn();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
+    assert_ran(&status);
     let summary: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();
     let poses = summary["poses"].as_array().unwrap();
     assert_eq!(poses.len(), 2);
@@ -131,7 +104,7 @@ fn bad_pose_numbers_and_presets_are_refused() {
 
 #[test]
 fn a_missing_fall_module_is_refused_before_anything_is_written() {
-    let dir = fresh_dir("no-fall-module");
+    let dir = absent_dir("no-fall-module");
     let out = gaitlab()
         .args([
             "poses",
@@ -158,7 +131,7 @@ fn a_missing_fall_module_is_refused_before_anything_is_written() {
 
 #[test]
 fn fall_build_smoke_run_writes_module_and_report() {
-    let out = fresh_dir("fall");
+    let out = absent_dir("fall");
     let status = gaitlab()
         .args([
             "fall",
@@ -171,11 +144,7 @@ fn fall_build_smoke_run_writes_module_and_report() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(
-        status.status.success(),
-        "{}",
-        String::from_utf8_lossy(&status.stderr)
-    );
+    assert_ran(&status);
     let report: serde_json::Value = serde_json::from_slice(&status.stdout).unwrap();
     assert!(report["samples"].as_u64().unwrap() >= 40);
     assert!(report["accuracy"].as_f64().unwrap() > 0.5);
@@ -200,7 +169,7 @@ fn fall_build_smoke_run_writes_module_and_report() {
 
 #[test]
 fn verify_refuses_a_corrupt_library() {
-    let dir = fresh_dir("verify");
+    let dir = absent_dir("verify");
     std::fs::create_dir_all(&dir).unwrap();
     let lib = dir.join("poses.toml");
     std::fs::write(
@@ -223,7 +192,7 @@ fn verify_refuses_a_corrupt_library() {
 
 #[test]
 fn a_pose_run_that_restarts_archives_each_attempt_and_spends_the_whole_budget() {
-    let out = fresh_dir("restarts");
+    let out = absent_dir("restarts");
     std::fs::create_dir_all(&out).unwrap();
     // Two module calls of 1 degree cannot carry the right foot's ZMP from StandInit to
     // the toe (pose 4), so every attempt fails and the run restarts twice.
@@ -250,11 +219,7 @@ fn a_pose_run_that_restarts_archives_each_attempt_and_spends_the_whole_budget() 
             .unwrap()
     };
     let first = learn();
-    assert!(
-        first.status.success(),
-        "{}",
-        String::from_utf8_lossy(&first.stderr)
-    );
+    assert_ran(&first);
     let summary: serde_json::Value = serde_json::from_slice(&first.stdout).unwrap();
     assert_eq!(summary["poses"][0]["found"], false);
     assert_eq!(summary["poses"][0]["iterations"], 120);
@@ -314,7 +279,7 @@ fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_o
 
 #[test]
 fn greedy_checks_stop_at_their_own_limit() {
-    let out = fresh_dir("greedy-limit");
+    let out = absent_dir("greedy-limit");
     std::fs::create_dir_all(&out).unwrap();
     let preset = out.join("greedy.toml");
     let text = std::fs::read_to_string(smoke_preset()).unwrap().replace(
@@ -330,11 +295,7 @@ fn greedy_checks_stop_at_their_own_limit() {
         .arg(out.join("run"))
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ran(&run);
     // Three 1-degree moves cannot reach the toe: the last check ran its 3 calls, not
     // the 30 of a training episode.
     let result: serde_json::Value = serde_json::from_str(

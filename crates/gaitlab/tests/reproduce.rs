@@ -2,14 +2,16 @@
 //! holds the paper's three tables.
 
 use std::path::Path;
-use std::process::Command;
+
+mod common;
+use common::{assert_ran, gaitlab};
 
 #[test]
 fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
     let out = std::env::temp_dir().join(format!("gaitlab-test-{}-reproduce", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke.toml");
-    let run = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+    let run = gaitlab()
         .args([
             "reproduce",
             "--robust-trials",
@@ -23,11 +25,7 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
         .arg(&out)
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ran(&run);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     for heading in ["Fall module", "Table 2", "Table 3", "Table 4"] {
         assert!(report.contains(heading), "{heading} missing in\n{report}");
@@ -73,7 +71,7 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
         }
     }
     // Every walker can be run by `gaitlab eval` later.
-    let eval = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+    let eval = gaitlab()
         .args([
             "eval",
             &format!("walker:{}", out.join("walk/at-0.15").display()),
@@ -85,19 +83,11 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
         ])
         .output()
         .unwrap();
-    assert!(
-        eval.status.success(),
-        "{}",
-        String::from_utf8_lossy(&eval.stderr)
-    );
+    assert_ran(&eval);
     let eval: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
     assert_eq!(eval["summary"]["trials"], 2, "{eval}");
     // `gaitlab report` regenerates the same report from the files alone.
-    let again = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-        .arg("report")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let again = gaitlab().arg("report").arg(&out).output().unwrap();
     assert!(again.status.success());
     assert_eq!(
         std::fs::read_to_string(out.join("report.md")).unwrap(),

@@ -1,10 +1,7 @@
 //! `gaitlab stand` end to end: its JSON, and its errors on bad input.
 
-use std::process::Command;
-
-fn gaitlab() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
-}
+mod common;
+use common::{assert_ran, gaitlab};
 
 #[test]
 fn stand_json_has_the_documented_fields() {
@@ -12,11 +9,7 @@ fn stand_json_has_the_documented_fields() {
         .args(["stand", "--seconds", "1", "--json"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_ran(&out);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for key in [
         "mass_kg",

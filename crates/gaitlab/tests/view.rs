@@ -1,14 +1,7 @@
 //! `gaitlab view`: the 3D replay page of a trial.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn fresh_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{assert_ran, empty_dir, gaitlab};
 
 /// The replay data a page carries.
 fn replay_of(page: &str) -> serde_json::Value {
@@ -20,18 +13,14 @@ fn replay_of(page: &str) -> serde_json::Value {
 
 #[test]
 fn view_writes_a_page_with_the_trial_frame_by_frame() {
-    let dir = fresh_dir("view");
+    let dir = empty_dir("view");
     let out = dir.join("walk.html");
-    let run = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+    let run = gaitlab()
         .args(["view", "baseline:normal", "--seconds", "1", "--out"])
         .arg(&out)
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ran(&run);
     assert!(String::from_utf8_lossy(&run.stdout).contains("51 frames"));
     let replay = replay_of(&std::fs::read_to_string(&out).unwrap());
     let frames = replay["frames"].as_array().unwrap();
@@ -60,9 +49,9 @@ fn view_writes_a_page_with_the_trial_frame_by_frame() {
 
 #[test]
 fn view_refuses_a_page_that_is_not_html_and_writes_nothing() {
-    let dir = fresh_dir("view-bad");
+    let dir = empty_dir("view-bad");
     let out = dir.join("walk.txt");
-    let run = Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+    let run = gaitlab()
         .args(["view", "baseline:normal", "--out"])
         .arg(&out)
         .output()

@@ -1,22 +1,12 @@
 //! `gaitlab walk learn`: which poses of a library level 2 acts on.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-use gait_robot::{JointId, RobotModel};
+use gait_robot::JointId;
 use gait_tasks::{FootName, LibraryPose, PoseLibrary, PoseRegion};
 
-fn fresh_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn nao() -> RobotModel {
-    RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
-        .unwrap()
-}
+mod common;
+use common::{assert_ran, empty_dir, gaitlab, nao};
 
 /// A library of three StandInit variants; `found[i]` marks pose `i + 1` as found.
 fn library(found: [bool; 3]) -> PoseLibrary {
@@ -62,7 +52,7 @@ fn found_only_preset(dir: &Path) -> PathBuf {
 }
 
 fn walk_learn(dir: &Path, lib: &Path, preset: &Path, out: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+    gaitlab()
         .args([
             "walk",
             "learn",
@@ -84,16 +74,12 @@ fn walk_learn(dir: &Path, lib: &Path, preset: &Path, out: &Path) -> std::process
 
 #[test]
 fn level_2_acts_on_found_poses_only() {
-    let dir = fresh_dir("walk-found-only");
+    let dir = empty_dir("walk-found-only");
     let lib = dir.join("poses.toml");
     library([true, false, true]).save(&lib).unwrap();
     let out = dir.join("run");
     let run = walk_learn(&dir, &lib, &found_only_preset(&dir), &out);
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    assert_ran(&run);
     let used = PoseLibrary::load(&out.join("poses.toml"), &nao()).unwrap();
     let ids: Vec<u8> = used.pose.iter().map(|p| p.id).collect();
     assert_eq!(ids, [1, 3]);
@@ -102,7 +88,7 @@ fn level_2_acts_on_found_poses_only() {
 
 #[test]
 fn a_library_without_found_poses_is_refused_before_anything_is_written() {
-    let dir = fresh_dir("walk-none-found");
+    let dir = empty_dir("walk-none-found");
     let lib = dir.join("poses.toml");
     library([false; 3]).save(&lib).unwrap();
     let out = dir.join("run");

@@ -1,0 +1,51 @@
+//! What the end-to-end tests of the `gaitlab` binary share.
+
+// Each test file uses a part of this module.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use gait_robot::RobotModel;
+
+/// The `gaitlab` binary under test.
+pub fn gaitlab() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_gaitlab"))
+}
+
+/// Fails the test with the command's error output unless it exited with success.
+pub fn assert_ran(out: &Output) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The shipped NAO.
+pub fn nao() -> RobotModel {
+    RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
+        .unwrap()
+}
+
+/// The tiny preset of the smoke tests.
+pub fn smoke_preset() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/smoke.toml")
+        .display()
+        .to_string()
+}
+
+/// A path in the temporary directory for this test process, with nothing there.
+pub fn absent_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// An empty directory in the temporary directory for this test process.
+pub fn empty_dir(name: &str) -> PathBuf {
+    let dir = absent_dir(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
