@@ -90,7 +90,49 @@ fn roll_pitch_yaw(m: &[f64; 9]) -> [f64; 3] {
     [roll, pitch, yaw]
 }
 
+/// The unit quaternion `[w, x, y, z]` of the rotation Rz(yaw)·Ry(pitch)·Rx(roll), the
+/// inverse of [`roll_pitch_yaw`].
+fn quat_from_roll_pitch_yaw(roll: f64, pitch: f64, yaw: f64) -> [f64; 4] {
+    let (sr, cr) = (roll / 2.0).sin_cos();
+    let (sp, cp) = (pitch / 2.0).sin_cos();
+    let (sy, cy) = (yaw / 2.0).sin_cos();
+    [
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    ]
+}
+
 impl World {
+    /// How far the sonars are ahead of the feet, metres: the mean of the two sonar
+    /// sites' forward positions minus the mean of the two foot frames', along the
+    /// world's x (the wall's normal).
+    ///
+    /// It is computed from the robot's own readings only (no ground truth): forward
+    /// kinematics of the model with the joints at the encoder readings of `s` and
+    /// the torso at the inertial unit's roll, pitch and yaw. Added to the sonars'
+    /// reading it gives the distance from the feet to the wall, which a bow or a lean
+    /// of the chest does not change.
+    pub fn sonar_lead_over_feet_m(&mut self, s: &Sensors) -> f64 {
+        let idx = &self.idx;
+        {
+            let q = self.kin.qpos_mut();
+            for j in JointId::ALL {
+                q[idx.qpos[j]] = s.joints[j];
+            }
+            let quat = quat_from_roll_pitch_yaw(s.imu.angle_x, s.imu.angle_y, s.imu.yaw);
+            q[idx.free_qpos..idx.free_qpos + 3].copy_from_slice(&[0.0; 3]);
+            q[idx.free_qpos + 3..idx.free_qpos + 7].copy_from_slice(&quat);
+        }
+        self.kin.kinematics();
+        let sites = self.kin.site_xpos();
+        let bodies = self.kin.xpos();
+        let sonar_x = (sites[idx.sonar_site[0]][0] + sites[idx.sonar_site[1]][0]) / 2.0;
+        let feet_x = (bodies[idx.foot_body[0]][0] + bodies[idx.foot_body[1]][0]) / 2.0;
+        sonar_x - feet_x
+    }
+
     /// Normal-force-weighted centre of the contacts of `geom` with anything, world frame.
     fn contact_cop(&self, geom: usize) -> Option<([f64; 3], f64)> {
         let mut sum = 0.0;

@@ -47,6 +47,9 @@ pub struct World {
     pub(crate) config: SimConfig,
     pub(crate) idx: Indices,
     pub(crate) noise_rng: ChaCha8Rng,
+    /// Scratch data for forward kinematics from the robot's own readings
+    /// ([`World::sonar_lead_over_feet_m`]); never stepped.
+    pub(crate) kin: MjData<Arc<MjModel>>,
     standing: Snapshot,
 }
 
@@ -145,6 +148,7 @@ impl World {
         let idx = indices(&model, robot)?;
         let model = Arc::new(model);
         let data = MjData::new(model.clone());
+        let kin = MjData::new(model.clone());
         let noise_rng = ChaCha8Rng::seed_from_u64(config.seed);
         let placeholder = Snapshot {
             state: Box::new([]),
@@ -156,6 +160,7 @@ impl World {
             config,
             idx,
             noise_rng,
+            kin,
             standing: placeholder,
         };
         world.place_standing()?;

@@ -258,3 +258,50 @@ fn a_model_the_engine_refuses_is_an_error_naming_the_file() {
         .to_string();
     assert!(err.contains("nao.xml"), "{err}");
 }
+
+/// The wall's distance from the feet by ground truth, metres.
+fn wall_from_feet_truth(w: &World) -> f64 {
+    let feet = w.ground_truth().foot_pos;
+    w.config().wall_distance_m - (feet[0][0] + feet[1][0]) / 2.0
+}
+
+#[test]
+fn sonars_referred_to_the_feet_by_kinematics_ignore_a_bow() {
+    let mut w = world();
+    let s = w.sense();
+    let raw_start = (s.sonar[0] + s.sonar[1]) / 2.0;
+    let lead_start = w.sonar_lead_over_feet_m(&s);
+    // Standing, the chest is ahead of the feet and the estimate is the truth within the
+    // sonars' 1 cm resolution.
+    assert!(lead_start > 0.0, "sonars {lead_start} m ahead of the feet");
+    let truth = wall_from_feet_truth(&w);
+    assert!((raw_start + lead_start - truth).abs() <= 0.011);
+    // A bow at the hips and ankles moves the chest toward the wall, not the feet.
+    let bow = stand_with(
+        &w,
+        &[
+            (JointId::LHipPitch, -20.0),
+            (JointId::RHipPitch, -20.0),
+            (JointId::LAnklePitch, -5.0),
+            (JointId::RAnklePitch, -5.0),
+        ],
+    );
+    ramp_to(&mut w, &bow, 0.5);
+    w.run_for(1.0).unwrap();
+    assert!(!w.ground_truth().fell);
+    let s = w.sense();
+    let raw = (s.sonar[0] + s.sonar[1]) / 2.0;
+    let lead = w.sonar_lead_over_feet_m(&s);
+    assert!(
+        raw_start - raw >= 0.03,
+        "the bow brings the chest {} m closer",
+        raw_start - raw
+    );
+    assert!(
+        ((raw + lead) - (raw_start + lead_start)).abs() <= 0.011,
+        "from the feet: {} m before, {} m bowed",
+        raw_start + lead_start,
+        raw + lead
+    );
+    assert!((raw + lead - wall_from_feet_truth(&w)).abs() <= 0.011);
+}

@@ -36,5 +36,6 @@ pub use fall::{FallClassifier, FallDetection, fall_features};
 pub use library::{LibraryError, LibraryPose, PoseLibrary};
 pub use pose::{ExtraJoint, FootName, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};
 pub use walk::{
-    START_SETTLE_S, WALK_STATE_JOINTS, WalkEnv, WalkInfo, WalkTaskConfig, walk_observation,
+    DistanceFrom, START_SETTLE_S, WALK_STATE_JOINTS, WalkEnv, WalkInfo, WalkTaskConfig,
+    walk_observation,
 };

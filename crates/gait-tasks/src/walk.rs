@@ -16,6 +16,9 @@ pub struct WalkTaskConfig {
     pub action_time_s: f64,
     /// Distance the sonars must see covered for the goal, metres. Paper: 0.08.
     pub goal_distance_m: f64,
+    /// What the sonars' distance is measured from: the chest that carries them (the
+    /// paper's reading, the default) or the feet ([`DistanceFrom`]).
+    pub distance_from: DistanceFrom,
     /// Torso yaw beyond which the robot has deviated, degrees. Paper: 10.
     pub deviation_limit_deg: f64,
     /// Pose calls before the episode is truncated. Default 60.
@@ -60,6 +63,23 @@ pub struct WalkTaskConfig {
     pub start_perturbation_deg: f64,
 }
 
+/// What the walk's distance to the wall is measured from. Both read the sonars; neither
+/// reads ground truth.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DistanceFrom {
+    /// The sonars' reading as it is, the distance from the chest to the wall (the
+    /// paper reads the sonars through the memory proxy). Bowing or leaning the chest
+    /// toward the wall counts as distance covered.
+    #[default]
+    Chest,
+    /// The sonars' reading plus how far the sonars are ahead of the feet, computed by
+    /// forward kinematics from the joint encoders and the inertial unit
+    /// ([`World::sonar_lead_over_feet_m`]): the distance from the feet to the wall, which
+    /// only steps change.
+    Feet,
+}
+
 /// How long a perturbed start posture (`start_perturbation_deg`) is held before the
 /// episode begins, seconds (as gaitlab's robust trials).
 pub const START_SETTLE_S: f64 = 0.3;
@@ -69,6 +89,7 @@ impl Default for WalkTaskConfig {
         WalkTaskConfig {
             action_time_s: 0.15,
             goal_distance_m: 0.08,
+            distance_from: DistanceFrom::Chest,
             deviation_limit_deg: 10.0,
             max_episode_steps: 60,
             reward_goal: 10.0,
@@ -86,7 +107,8 @@ impl Default for WalkTaskConfig {
 /// What a walk step tells beside the observation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WalkInfo {
-    /// Distance covered by the sonars' account (mean of the two), metres.
+    /// Distance covered by the sonars' account (mean of the two), measured from
+    /// [`WalkTaskConfig::distance_from`], metres.
     pub sonar_distance_m: f64,
     /// Distance covered by ground truth (torso forward displacement), metres.
     pub truth_distance_m: f64,
@@ -268,10 +290,20 @@ impl WalkEnv {
         &self.poses
     }
 
-    fn info(&self, s: &Sensors) -> WalkInfo {
+    /// The distance to the wall by the sonars, measured from `config.distance_from`.
+    fn wall_distance(&mut self, s: &Sensors) -> f64 {
+        let chest = (s.sonar[0] + s.sonar[1]) / 2.0;
+        match self.config.distance_from {
+            DistanceFrom::Chest => chest,
+            DistanceFrom::Feet => chest + self.world.sonar_lead_over_feet_m(s),
+        }
+    }
+
+    fn info(&mut self, s: &Sensors) -> WalkInfo {
+        let sonar_distance_m = self.sonar_start - self.wall_distance(s);
         let truth = self.world.ground_truth();
         WalkInfo {
-            sonar_distance_m: self.sonar_start - (s.sonar[0] + s.sonar[1]) / 2.0,
+            sonar_distance_m,
             truth_distance_m: truth.torso_pos[0] - self.torso_start_x,
             yaw_deg: s.imu.yaw.to_degrees(),
             sim_time_s: self.world.time(),
@@ -314,7 +346,7 @@ impl Env for WalkEnv {
         self.running = true;
         self.steps = 0;
         let s = self.world.sense();
-        self.sonar_start = (s.sonar[0] + s.sonar[1]) / 2.0;
+        self.sonar_start = self.wall_distance(&s);
         self.torso_start_x = self.world.ground_truth().torso_pos[0];
         self.potential_m = 0.0;
         Ok(self.observe(&s))

@@ -6,7 +6,8 @@ use gait_env::{Env, check_env};
 use gait_robot::{JointId, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::{
-    FallDetection, FootName, LibraryPose, PoseLibrary, PoseRegion, WalkEnv, WalkTaskConfig,
+    DistanceFrom, FallDetection, FootName, LibraryPose, PoseLibrary, PoseRegion, WalkEnv, WalkInfo,
+    WalkTaskConfig,
 };
 
 fn robot() -> RobotModel {
@@ -188,6 +189,37 @@ fn a_lunge_gives_back_the_progress_it_was_paid() {
     );
     assert!(paid > 0.5, "the lean was paid on the way: {paid}");
     assert!(sum.abs() < 1e-4, "discounted progress sums to {sum}");
+}
+
+/// The sonars' distance covered after holding the forward lean for 1 s.
+fn distance_after_a_lean(distance_from: DistanceFrom) -> WalkInfo {
+    let mut e = env(
+        6.0,
+        WalkTaskConfig {
+            action_time_s: 0.1,
+            distance_from,
+            ..WalkTaskConfig::default()
+        },
+    );
+    e.reset(Some(0)).unwrap();
+    let mut info = None;
+    for _ in 0..10 {
+        let s = e.step(1).unwrap();
+        assert!(!s.done(), "{:?}", s.info);
+        info = Some(s.info);
+    }
+    info.unwrap()
+}
+
+#[test]
+fn measured_from_the_feet_a_lean_covers_no_distance() {
+    // Leaning on the ankles brings the chest, and its sonars, toward the wall while
+    // the feet stay where they are.
+    let chest = distance_after_a_lean(DistanceFrom::Chest);
+    let feet = distance_after_a_lean(DistanceFrom::Feet);
+    assert_eq!(chest.truth_distance_m, feet.truth_distance_m);
+    assert!(chest.sonar_distance_m >= 0.02, "{chest:?}");
+    assert!(feet.sonar_distance_m.abs() <= 0.011, "{feet:?}");
 }
 
 #[test]
