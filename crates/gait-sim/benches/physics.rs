@@ -32,6 +32,10 @@ fn physics(c: &mut Criterion) {
     w.step_n(10).unwrap();
     c.bench_function("sense", |b| b.iter(|| black_box(w.sense())));
     c.bench_function("ground_truth", |b| b.iter(|| black_box(w.ground_truth())));
+    let s = w.sense();
+    c.bench_function("sonar_lead_over_feet", |b| {
+        b.iter(|| black_box(w.sonar_lead_over_feet_m(&s)))
+    });
 }
 
 criterion_group!(benches, physics);

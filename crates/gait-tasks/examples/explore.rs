@@ -10,7 +10,11 @@
 //! learner with the paper's sparse reward learns nothing toward the goal until some
 //! episode reaches it.
 //!
-//! `cargo run --release -p gait-tasks --example explore -- LIBRARY [--episodes N] [--seed S]`
+//! `cargo run --release -p gait-tasks --example explore -- LIBRARY [--episodes N] [--seed S]
+//! [--max-steps N] [--from chest|feet]`
+//!
+//! `--max-steps` changes the episode's limit of poses (the paper's episodes end only at
+//! the goal, a fall or a deviation); `--from` keeps one of the two measures.
 
 use std::path::Path;
 
@@ -32,26 +36,42 @@ fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let Some(library) = args.get(1).filter(|a| !a.starts_with("--")) else {
-        eprintln!("usage: explore LIBRARY [--episodes N] [--seed S]");
+        eprintln!(
+            "usage: explore LIBRARY [--episodes N] [--seed S] [--max-steps N] [--from chest|feet]"
+        );
         std::process::exit(2);
     };
     let episodes: usize = arg(&args, "--episodes", 200);
     let seed: u64 = arg(&args, "--seed", 0);
+    let max_episode_steps: u32 = arg(
+        &args,
+        "--max-steps",
+        WalkTaskConfig::default().max_episode_steps,
+    );
+    let from: String = arg(&args, "--from", "both".to_owned());
+    let measures: Vec<DistanceFrom> = match from.as_str() {
+        "chest" => vec![DistanceFrom::Chest],
+        "feet" => vec![DistanceFrom::Feet],
+        _ => vec![DistanceFrom::Chest, DistanceFrom::Feet],
+    };
     let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
     let robot = RobotModel::load(toml).expect("robots/nao/nao.toml loads");
     let lib = PoseLibrary::load(Path::new(library), &robot).unwrap_or_else(|e| {
         eprintln!("{e}");
         std::process::exit(1);
     });
-    println!("random poses, {episodes} episodes an action time and measure (seed {seed})");
+    println!(
+        "random poses, {episodes} episodes of up to {max_episode_steps} poses an action time and measure (seed {seed})"
+    );
     println!(
         "action time  measured from  goals  falls  deviations  farthest cm: median  90 %   max"
     );
     for action_time_s in [0.10, 0.15, 0.20, 0.25] {
-        for distance_from in [DistanceFrom::Chest, DistanceFrom::Feet] {
+        for &distance_from in &measures {
             let config = WalkTaskConfig {
                 action_time_s,
                 distance_from,
+                max_episode_steps,
                 ..WalkTaskConfig::default()
             };
             let world = World::new(&robot, SimConfig::default()).expect("the world builds");

@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use gait_tasks::DistanceFrom;
 use serde_json::Value;
 
 /// The paper's Table 2 (angles of pose 1, degrees): (left joint, value, right joint, value).
@@ -22,6 +23,14 @@ pub const TABLE_2: [(&str, f64, &str, f64); 12] = [
     ("LAnklePitch", -29.53, "RAnklePitch", -29.53),
     ("LAnkleRoll", -6.33, "RAnkleRoll", -6.33),
 ];
+
+/// Words for what a walk run measured its distance from, as its tables say it.
+pub fn measured_from(from: DistanceFrom) -> &'static str {
+    match from {
+        DistanceFrom::Chest => "from the chest",
+        DistanceFrom::Feet => "from the feet",
+    }
+}
 
 /// The paper's Table 3: (action time s, poses, time s, speed cm/s).
 pub const TABLE_3: [(f64, &str, f64, f64); 4] = [
@@ -134,9 +143,11 @@ pub fn render(dir: &Path) -> Result<String> {
     writeln!(md, "## Level 2: Table 3, learning to walk (section 4.4)\n")?;
     match read(&dir.join("walk/summary.json")) {
         Ok(s) => {
+            let from = serde_json::from_value::<DistanceFrom>(s["distance_from"].clone())
+                .map_or(String::new(), |f| format!(" {}", measured_from(f)));
             writeln!(
                 md,
-                "| action time | number of poses | list of poses | time to 8 cm (sonars) | speed | body moved by then (ground truth) | iterations to converge | 10 trials of 5 s: reached 8 cm | falls | robust trials: falls |"
+                "| action time | number of poses | list of poses | time to 8 cm (sonars{from}) | speed | body moved by then (ground truth) | iterations to converge | 10 trials of 5 s: reached 8 cm | falls | robust trials: falls |"
             )?;
             writeln!(md, "|---|---|---|---|---|---|---|---|---|---|")?;
             for w in s["walkers"].as_array().cloned().unwrap_or_default() {
@@ -177,7 +188,7 @@ pub fn render(dir: &Path) -> Result<String> {
             }
             writeln!(
                 md,
-                "\nThe time to 8 cm is the fastest greedy episode of training, by the sonars (as the paper); the body's move by then (the torso's, ground truth) and the 10 trials of 5 s (the centre of mass's, ground truth) are not, so a lean toward the wall shows as a short move and no trial reaching 8 cm.\n\n{} environment steps in {} s of walker runs (summed over the runs, which share the cores).\n",
+                "\nThe time to 8 cm is the fastest greedy episode of training, by the sonars{from} (the paper reads them from the chest); the body's move by then (the torso's, ground truth) and the 10 trials of 5 s (the centre of mass's, ground truth) are not, so a lean toward the wall shows as a short move and no trial reaching 8 cm.\n\n{} environment steps in {} s of walker runs (summed over the runs, which share the cores).\n",
                 s["env_steps"],
                 num(&s["walker_run_seconds"], 1)
             )?;

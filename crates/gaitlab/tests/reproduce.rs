@@ -58,6 +58,12 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
             .unwrap();
     let walkers = walk["walkers"].as_array().unwrap();
     assert_eq!(walkers.len(), 2);
+    // Table 3 says what the sonars' distance was measured from.
+    assert_eq!(walk["distance_from"], "chest", "{walk}");
+    assert!(
+        report.contains("time to 8 cm (sonars from the chest)"),
+        "{report}"
+    );
     for w in walkers {
         for key in [
             "poses_used",

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use gait_learn::derive_seed_indexed;
 use gait_sim::SensorNoise;
-use gait_tasks::PoseLibrary;
+use gait_tasks::{DistanceFrom, PoseLibrary};
 use gaitlab::eval::{EvalReport, TrialConfig, evaluate};
 use gaitlab::preset::Preset;
 use gaitlab::progress;
@@ -250,7 +250,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         "train_wall_seconds": train_wall, "walkers_read_back": read_back,
         "walker_run_seconds": run_seconds,
         "wall_seconds": start.elapsed().as_secs_f64(),
-        "env_steps": steps, "walkers": rows,
+        "env_steps": steps, "distance_from": preset.walk.distance_from, "walkers": rows,
     });
     write_json(&out.join("summary.json"), &summary)?;
     let curves = times
@@ -269,7 +269,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&summary)?);
         return Ok(());
     }
-    print_table_3(&results, &evals, goal);
+    print_table_3(&results, &evals, goal, preset.walk.distance_from);
     let earlier = super::read_back_note(read_back);
     println!(
         "\ntrained {} walkers in {train_wall:.1} s of wall time ({run_seconds:.1} s of walker runs, {steps} environment steps, {:.0} steps/s a core{earlier}); trials took {:.1} s",
@@ -287,8 +287,17 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     Ok(())
 }
 
-fn print_table_3(results: &[WalkerResult], evals: &[(EvalReport, EvalReport)], goal: f64) {
-    println!("Table 3, Q-network results: ours (paper)");
+fn print_table_3(
+    results: &[WalkerResult],
+    evals: &[(EvalReport, EvalReport)],
+    goal: f64,
+    from: DistanceFrom,
+) {
+    println!(
+        "Table 3, Q-network results: ours (paper); time to {:.0} cm by the sonars, {}",
+        goal * 100.0,
+        gaitlab::report::measured_from(from)
+    );
     println!(
         "action time  poses  list of poses                 distance  time              speed                body moved  10x5s: reached falls  robust falls"
     );
