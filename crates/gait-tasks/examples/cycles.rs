@@ -21,13 +21,8 @@ use gait_robot::{Joints, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::PoseLibrary;
 
-fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+mod common;
+use common::arg;
 
 /// What one cycle did.
 struct Outcome {

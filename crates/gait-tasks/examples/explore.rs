@@ -25,13 +25,8 @@ use gait_tasks::{DistanceFrom, FallDetection, PoseLibrary, WalkEnv, WalkTaskConf
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+mod common;
+use common::arg;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

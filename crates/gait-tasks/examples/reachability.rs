@@ -14,13 +14,8 @@ use gait_robot::{ControlledJoint, JointId, Joints, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::PoseTarget;
 
-fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
-    args.iter()
-        .position(|a| a == name)
-        .and_then(|i| args.get(i + 1))
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
+mod common;
+use common::arg;
 
 /// Distance from a point to a rectangle (0 inside), cm.
 fn distance(t: &PoseTarget, [x, y]: [f64; 2]) -> f64 {

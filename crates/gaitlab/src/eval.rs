@@ -31,6 +31,12 @@ pub trait Gait {
     fn start(&mut self, world: &mut World) -> Result<()>;
     /// Called once per control tick with this tick's sensor readings.
     fn tick(&mut self, world: &mut World, sensors: &Sensors) -> Result<()>;
+    /// The wall distance this gait expects, metres, if it reads the sonars: a learned
+    /// walker acts on what its sonars read, so it is tried before the wall it was
+    /// trained with. None (the default) for gaits the wall does not affect.
+    fn wall_distance_m(&self) -> Option<f64> {
+        None
+    }
 }
 
 /// How the trials are run.
@@ -166,6 +172,10 @@ pub struct EvalReport {
     pub gait: String,
     /// The trial settings.
     pub config: TrialConfig,
+    /// Where the wall (the sonars' obstacle) stood, metres ahead of the start (absent
+    /// in reports written before it was recorded).
+    #[serde(default)]
+    pub wall_distance_m: Option<f64>,
     /// One row per trial.
     pub rows: Vec<TrialResult>,
     /// The summary.
@@ -203,6 +213,7 @@ pub fn evaluate(
     Ok(EvalReport {
         gait: gait.name(),
         config: config.clone(),
+        wall_distance_m: Some(sim.wall_distance_m),
         rows,
         summary,
     })

@@ -165,6 +165,10 @@ pub struct WalkerFile {
     pub library: PoseLibrary,
     /// The run's result.
     pub result: WalkerResult,
+    /// The distance of the wall the sonars saw in training, metres (absent in walkers
+    /// saved before it was recorded).
+    #[serde(default)]
+    pub wall_distance_m: Option<f64>,
 }
 
 /// Learns one walker in `dir` (resuming from its checkpoint), keeping the greedy
@@ -271,6 +275,7 @@ pub fn learn_walker(
             task,
             library: job.library.clone(),
             result: result.clone(),
+            wall_distance_m: Some(job.sim.wall_distance_m),
         },
     )?;
     Ok(result)
@@ -283,6 +288,7 @@ pub struct WalkerGait {
     policy: GreedyPolicy,
     poses: Vec<Joints<f64>>,
     task: WalkTaskConfig,
+    wall_distance_m: Option<f64>,
 }
 
 impl WalkerGait {
@@ -315,6 +321,7 @@ impl WalkerGait {
             policy,
             poses,
             task: w.task,
+            wall_distance_m: w.wall_distance_m,
         })
     }
 }
@@ -337,6 +344,10 @@ impl Gait for WalkerGait {
         let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
         world.set_targets_clamped(&self.poses[a]);
         Ok(())
+    }
+
+    fn wall_distance_m(&self) -> Option<f64> {
+        self.wall_distance_m
     }
 }
 

@@ -101,3 +101,53 @@ fn a_library_without_found_poses_is_refused_before_anything_is_written() {
     );
     assert!(!out.exists());
 }
+
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// `gaitlab eval walker:DIR` with the settings of `walk learn`'s trials of 5 s, and the
+/// wall `wall` if given: its JSON report of one trial.
+fn eval_one_trial(
+    dir: &Path,
+    walker: &Path,
+    preset: &Path,
+    wall: Option<&str>,
+) -> serde_json::Value {
+    let mut cmd = gaitlab();
+    cmd.arg("eval")
+        .arg(format!("walker:{}", walker.display()))
+        .args(["--trials", "1", "--perturb-deg", "0", "--json", "--preset"])
+        .arg(preset)
+        .current_dir(dir);
+    if let Some(w) = wall {
+        cmd.args(["--wall-distance", w]);
+    }
+    let run = cmd.output().unwrap();
+    assert_ran(&run);
+    serde_json::from_slice(&run.stdout).unwrap()
+}
+
+#[test]
+fn eval_tries_a_walker_before_the_wall_it_was_trained_with() {
+    let dir = empty_dir("walk-eval-wall");
+    let lib = dir.join("poses.toml");
+    library([true; 3]).save(&lib).unwrap();
+    let out = dir.join("run");
+    let preset = found_only_preset(&dir);
+    assert_ran(&walk_learn(&dir, &lib, &preset, &out));
+    let walker = out.join("at-0.15");
+    assert_eq!(
+        read_json(&walker.join("walker_run.json"))["wall_distance_m"],
+        0.5
+    );
+    // By default, eval repeats the run's own first trial of 5 s, before its wall.
+    let own = read_json(&walker.join("trials.json"));
+    assert_eq!(own["wall_distance_m"], 0.5, "{own}");
+    let again = eval_one_trial(&dir, &walker, &preset, None);
+    assert_eq!(again["wall_distance_m"], 0.5, "{again}");
+    assert_eq!(again["rows"][0], own["rows"][0]);
+    // `--wall-distance` still moves it.
+    let moved = eval_one_trial(&dir, &walker, &preset, Some("0.7"));
+    assert_eq!(moved["wall_distance_m"], 0.7, "{moved}");
+}

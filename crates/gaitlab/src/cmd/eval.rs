@@ -35,20 +35,25 @@ pub struct GaitArgs {
     /// it (or sensor noise) every trial of a deterministic gait is the same.
     #[arg(long, default_value_t = 2.0)]
     pub perturb_deg: f64,
-    /// Distance from the torso to the wall ahead, metres (the sonars' obstacle; a
-    /// walker's trials in `walk learn` use the preset's).
-    #[arg(long, default_value_t = 0.8)]
-    pub wall_distance: f64,
+    /// Distance from the torso to the wall ahead, metres, the sonars' obstacle
+    /// (default: for a walker the wall it was trained with, otherwise 0.8).
+    #[arg(long)]
+    pub wall_distance: Option<f64>,
     /// Preset whose simulation settings to use.
     #[arg(long, default_value = "paper")]
     pub preset: String,
 }
 
+/// The wall of a gait that does not name its own, metres: inside the sonars' 0.2-0.8 m
+/// range at the start and beyond a 5 s walk of the baseline.
+const DEFAULT_WALL_DISTANCE_M: f64 = 0.8;
+
 /// What trials of a gait run on, from [`GaitArgs`].
 pub struct GaitSetup {
     /// The robot.
     pub robot: RobotModel,
-    /// The preset's simulation settings with the wall of `--wall-distance`.
+    /// The preset's simulation settings with the wall of `--wall-distance` (or the
+    /// gait's own, [`Gait::wall_distance_m`]).
     pub sim: gait_sim::SimConfig,
     /// The gait, built.
     pub gait: Box<dyn Gait>,
@@ -66,15 +71,27 @@ impl GaitArgs {
         }
         let robot = super::load_robot(robot_path)?;
         let (_, preset) = Preset::load(&self.preset)?;
-        let sim = gait_sim::SimConfig {
-            wall_distance_m: self.wall_distance,
-            ..preset.sim
-        };
-        sim.validate().context("--wall-distance")?;
+        if let Some(d) = self.wall_distance {
+            gait_sim::SimConfig {
+                wall_distance_m: d,
+                ..preset.sim.clone()
+            }
+            .validate()
+            .context("--wall-distance")?;
+        }
         if matches!(spec, GaitSpec::Poses { .. }) {
-            sim.steps_per(self.action_time, "--action-time")?;
+            preset.sim.steps_per(self.action_time, "--action-time")?;
         }
         let gait = build(&spec, &self.gait, &robot, self.seconds, self.action_time)?;
+        let sim = gait_sim::SimConfig {
+            wall_distance_m: self
+                .wall_distance
+                .or(gait.wall_distance_m())
+                .unwrap_or(DEFAULT_WALL_DISTANCE_M),
+            ..preset.sim
+        };
+        sim.validate()
+            .with_context(|| format!("the wall of {}", self.gait))?;
         Ok(GaitSetup { robot, sim, gait })
     }
 
@@ -266,8 +283,11 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
 
 fn print_report(r: &EvalReport) {
     let opt = |v: Option<f64>, unit: &str| v.map_or("-".to_owned(), |v| format!("{v:.3} {unit}"));
+    let wall = r
+        .wall_distance_m
+        .map_or(String::new(), |d| format!(", the wall {d:.2} m ahead"));
     println!(
-        "{}: {} trials of {} s (ground truth; sonar beside it)",
+        "{}: {} trials of {} s (ground truth; sonar beside it{wall})",
         r.gait, r.config.trials, r.config.seconds
     );
     println!(
