@@ -90,7 +90,26 @@ fn config_difference(
     relevant
         .iter()
         .find(|t| a.get(**t) != b.get(**t))
-        .map(|t| format!("[{t}] differs"))
+        .map(|t| match (a.get(*t), b.get(*t)) {
+            (Some(toml::Value::Table(old)), Some(toml::Value::Table(new))) => {
+                format!("[{t}] differs: {}", differing_keys(old, new).join(", "))
+            }
+            _ => format!("[{t}] differs"),
+        })
+}
+
+/// The keys whose values differ between two tables (present in one only included),
+/// sorted.
+fn differing_keys(a: &toml::Table, b: &toml::Table) -> Vec<String> {
+    let mut keys: Vec<String> = a
+        .keys()
+        .chain(b.keys())
+        .filter(|k| a.get(*k) != b.get(*k))
+        .cloned()
+        .collect();
+    keys.sort();
+    keys.dedup();
+    keys
 }
 
 /// Loads the fall module a user named with `--fall-module`: its weights file, or a
@@ -207,7 +226,10 @@ mod tests {
         let mut other_pose = paper.clone();
         other_pose.dqn.total_steps += 1;
         let err = claim_run_dir(&dir, HEADER, &other_pose, POSE_TABLES).unwrap_err();
-        assert!(format!("{err:#}").contains("[dqn] differs"), "{err:#}");
+        assert!(
+            format!("{err:#}").contains("[dqn] differs: total_steps"),
+            "{err:#}"
+        );
         let err = claim_run_dir(
             &dir,
             &HEADER.replace("seed = 0", "seed = 1"),
