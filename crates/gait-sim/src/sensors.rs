@@ -365,3 +365,42 @@ fn gauss(rng: &mut rand_chacha::ChaCha8Rng, std: f64) -> f64 {
         0.0
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The rotation matrix (row-major) of a unit quaternion `[w, x, y, z]`.
+    fn matrix(q: [f64; 4]) -> [f64; 9] {
+        let [w, x, y, z] = q;
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ]
+    }
+
+    proptest! {
+        #[test]
+        fn quaternion_from_angles_round_trips(
+            roll in -1.5f64..1.5,
+            pitch in -1.5f64..1.5,
+            yaw in -3.1f64..3.1,
+        ) {
+            let q = quat_from_roll_pitch_yaw(roll, pitch, yaw);
+            let norm: f64 = q.iter().map(|c| c * c).sum();
+            prop_assert!((norm - 1.0).abs() < 1e-12);
+            let back = roll_pitch_yaw(&matrix(q));
+            for (a, b) in back.iter().zip([roll, pitch, yaw]) {
+                prop_assert!((a - b).abs() < 1e-9, "{back:?} vs {:?}", [roll, pitch, yaw]);
+            }
+        }
+    }
+}
