@@ -38,6 +38,14 @@ fn library(found: [bool; 3]) -> PoseLibrary {
     }
 }
 
+/// A scratch directory named `name` holding `poses.toml`, the library of `found`.
+fn with_library(name: &str, found: [bool; 3]) -> (PathBuf, PathBuf) {
+    let dir = empty_dir(name);
+    let lib = dir.join("poses.toml");
+    library(found).save(&lib).unwrap();
+    (dir, lib)
+}
+
 /// The smoke preset, with level 2 restricted to found poses.
 fn found_only_preset(dir: &Path) -> PathBuf {
     let smoke = std::fs::read_to_string(
@@ -74,9 +82,7 @@ fn walk_learn(dir: &Path, lib: &Path, preset: &Path, out: &Path) -> std::process
 
 #[test]
 fn level_2_acts_on_found_poses_only() {
-    let dir = empty_dir("walk-found-only");
-    let lib = dir.join("poses.toml");
-    library([true, false, true]).save(&lib).unwrap();
+    let (dir, lib) = with_library("walk-found-only", [true, false, true]);
     let out = dir.join("run");
     let run = walk_learn(&dir, &lib, &found_only_preset(&dir), &out);
     assert_ran(&run);
@@ -88,9 +94,7 @@ fn level_2_acts_on_found_poses_only() {
 
 #[test]
 fn a_library_without_found_poses_is_refused_before_anything_is_written() {
-    let dir = empty_dir("walk-none-found");
-    let lib = dir.join("poses.toml");
-    library([false; 3]).save(&lib).unwrap();
+    let (dir, lib) = with_library("walk-none-found", [false; 3]);
     let out = dir.join("run");
     let run = walk_learn(&dir, &lib, &found_only_preset(&dir), &out);
     assert!(!run.status.success());
@@ -130,9 +134,7 @@ fn eval_one_trial(
 
 #[test]
 fn eval_tries_a_walker_before_the_wall_it_was_trained_with() {
-    let dir = empty_dir("walk-eval-wall");
-    let lib = dir.join("poses.toml");
-    library([true; 3]).save(&lib).unwrap();
+    let (dir, lib) = with_library("walk-eval-wall", [true; 3]);
     let out = dir.join("run");
     let preset = found_only_preset(&dir);
     assert_ran(&walk_learn(&dir, &lib, &preset, &out));
