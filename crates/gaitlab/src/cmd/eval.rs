@@ -71,27 +71,20 @@ impl GaitArgs {
         }
         let robot = super::load_robot(robot_path)?;
         let (_, preset) = Preset::load(&self.preset)?;
-        if let Some(d) = self.wall_distance {
-            gait_sim::SimConfig {
-                wall_distance_m: d,
-                ..preset.sim.clone()
-            }
-            .validate()
-            .context("--wall-distance")?;
-        }
         if matches!(spec, GaitSpec::Poses { .. }) {
             preset.sim.steps_per(self.action_time, "--action-time")?;
         }
         let gait = build(&spec, &self.gait, &robot, self.seconds, self.action_time)?;
+        let (wall_distance_m, source) = match (self.wall_distance, gait.wall_distance_m()) {
+            (Some(d), _) => (d, "--wall-distance".to_owned()),
+            (None, Some(d)) => (d, format!("the wall {} was trained with", self.gait)),
+            (None, None) => (DEFAULT_WALL_DISTANCE_M, "the default wall".to_owned()),
+        };
         let sim = gait_sim::SimConfig {
-            wall_distance_m: self
-                .wall_distance
-                .or(gait.wall_distance_m())
-                .unwrap_or(DEFAULT_WALL_DISTANCE_M),
+            wall_distance_m,
             ..preset.sim
         };
-        sim.validate()
-            .with_context(|| format!("the wall of {}", self.gait))?;
+        sim.validate().context(source)?;
         Ok(GaitSetup { robot, sim, gait })
     }
 
