@@ -3,7 +3,7 @@
 use gait_tasks::PoseLibrary;
 
 mod common;
-use common::{absent_dir, assert_ran, gaitlab, nao, smoke_preset};
+use common::{absent_dir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, nao, smoke_preset};
 
 #[test]
 fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
@@ -192,23 +192,22 @@ fn verify_refuses_a_corrupt_library() {
 
 #[test]
 fn a_pose_run_that_restarts_archives_each_attempt_and_spends_the_whole_budget() {
-    let out = absent_dir("restarts");
-    std::fs::create_dir_all(&out).unwrap();
+    let out = empty_dir("restarts");
     // Two module calls of 1 degree cannot carry the right foot's ZMP from StandInit to
     // the toe (pose 4), so every attempt fails and the run restarts twice.
-    let preset = out.join("restarts.toml");
-    let text = std::fs::read_to_string(smoke_preset())
-        .unwrap()
-        .replace(
-            "[pose]\nmax_episode_steps = 30",
-            "[pose]\nmax_episode_steps = 2",
-        )
-        .replace(
-            "[pose_learning]\neval_every_steps = 50",
-            "[pose_learning]\neval_every_steps = 50\nrestart_every_steps = 40",
-        );
-    assert!(text.contains("restart_every_steps = 40") && text.contains("= 2\n"));
-    std::fs::write(&preset, text).unwrap();
+    let preset = edited_smoke_preset(
+        &out.join("restarts.toml"),
+        &[
+            (
+                "[pose]\nmax_episode_steps = 30",
+                "[pose]\nmax_episode_steps = 2",
+            ),
+            (
+                "[pose_learning]\neval_every_steps = 50",
+                "[pose_learning]\neval_every_steps = 50\nrestart_every_steps = 40",
+            ),
+        ],
+    );
     let learn = || {
         gaitlab()
             .args(["poses", "learn", "--preset"])
@@ -279,15 +278,14 @@ fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_o
 
 #[test]
 fn greedy_checks_stop_at_their_own_limit() {
-    let out = absent_dir("greedy-limit");
-    std::fs::create_dir_all(&out).unwrap();
-    let preset = out.join("greedy.toml");
-    let text = std::fs::read_to_string(smoke_preset()).unwrap().replace(
-        "[pose_learning]\neval_every_steps = 50",
-        "[pose_learning]\neval_every_steps = 50\ngreedy_max_steps = 3",
+    let out = empty_dir("greedy-limit");
+    let preset = edited_smoke_preset(
+        &out.join("greedy.toml"),
+        &[(
+            "[pose_learning]\neval_every_steps = 50",
+            "[pose_learning]\neval_every_steps = 50\ngreedy_max_steps = 3",
+        )],
     );
-    assert!(text.contains("greedy_max_steps = 3"));
-    std::fs::write(&preset, text).unwrap();
     let run = gaitlab()
         .args(["poses", "learn", "--preset"])
         .arg(&preset)

@@ -6,7 +6,7 @@ use gait_robot::JointId;
 use gait_tasks::{FootName, LibraryPose, PoseLibrary, PoseRegion};
 
 mod common;
-use common::{assert_ran, empty_dir, gaitlab, nao};
+use common::{assert_ran, edited_smoke_preset, empty_dir, gaitlab, nao};
 
 /// A library of three StandInit variants; `found[i]` marks pose `i + 1` as found.
 fn library(found: [bool; 3]) -> PoseLibrary {
@@ -48,15 +48,10 @@ fn with_library(name: &str, found: [bool; 3]) -> (PathBuf, PathBuf) {
 
 /// The smoke preset, with level 2 restricted to found poses.
 fn found_only_preset(dir: &Path) -> PathBuf {
-    let smoke = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke.toml"),
+    edited_smoke_preset(
+        &dir.join("found-only.toml"),
+        &[("use_unfound_poses = true", "use_unfound_poses = false")],
     )
-    .unwrap();
-    let text = smoke.replace("use_unfound_poses = true", "use_unfound_poses = false");
-    assert_ne!(text, smoke, "the smoke preset sets use_unfound_poses");
-    let path = dir.join("found-only.toml");
-    std::fs::write(&path, text).unwrap();
-    path
 }
 
 fn walk_learn(dir: &Path, lib: &Path, preset: &Path, out: &Path) -> std::process::Output {

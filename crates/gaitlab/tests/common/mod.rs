@@ -36,6 +36,18 @@ pub fn smoke_preset() -> String {
         .to_string()
 }
 
+/// Writes the smoke preset to `path` with each `(from, to)` replacement made, failing
+/// the test if any `from` is not in it; returns `path`.
+pub fn edited_smoke_preset(path: &Path, edits: &[(&str, &str)]) -> PathBuf {
+    let mut text = std::fs::read_to_string(smoke_preset()).unwrap();
+    for (from, to) in edits {
+        assert!(text.contains(from), "the smoke preset has no {from:?}");
+        text = text.replace(from, to);
+    }
+    std::fs::write(path, text).unwrap();
+    path.to_owned()
+}
+
 /// A path in the temporary directory for this test process, with nothing there.
 pub fn absent_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
