@@ -3,6 +3,8 @@
 
 use std::path::Path;
 
+use serde_json::{Value, json};
+
 mod common;
 use common::{assert_ran, gaitlab};
 
@@ -92,11 +94,78 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
     assert_ran(&eval);
     let eval: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
     assert_eq!(eval["summary"]["trials"], 2, "{eval}");
+    assert_pinned(&out);
     // `gaitlab report` regenerates the same report from the files alone.
     let again = gaitlab().arg("report").arg(&out).output().unwrap();
     assert!(again.status.success());
     assert_eq!(
         std::fs::read_to_string(out.join("report.md")).unwrap(),
         report
+    );
+}
+
+/// The smoke reproduction's results, pinned: what each level learned and what its
+/// trials measured, without wall times or paths. A change of behaviour (not of
+/// speed) fails here; `tests/data/smoke_pinned.json` is rewritten when
+/// `GAITLAB_WRITE_PIN=1` is set, for a change that means to alter results.
+fn assert_pinned(out: &Path) {
+    let read = |file: &str| -> Value {
+        let path = out.join(file);
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap())
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+    };
+    let fall = read("fall/report.json");
+    let poses = read("poses/summary.json");
+    let walk = read("walk/summary.json");
+    let baseline = read("baseline/summary.json");
+    let rows = |file: &str| -> Value {
+        read(file)["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| json!([r["distance_m"], r["max_yaw_deg"], r["fell"], r["time_to_goal_s"]]))
+            .collect()
+    };
+    let walkers: Vec<Value> = walk["walkers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| {
+            let dir = format!("walk/at-{:.2}", w["action_time_s"].as_f64().unwrap());
+            json!({
+                "action_time_s": w["action_time_s"],
+                "poses_used": w["poses_used"],
+                "time_to_goal_s": w["time_to_goal_s"],
+                "iterations_to_converge": w["iterations_to_converge"],
+                "trials": rows(&format!("{dir}/trials.json")),
+                "robust_trials": rows(&format!("{dir}/trials_robust.json")),
+            })
+        })
+        .collect();
+    let digest = json!({
+        "fall": [fall["samples"], fall["accuracy"], fall["precision"], fall["recall"]],
+        "poses": poses["poses"].as_array().unwrap().iter().map(|p| json!({
+            "id": p["id"], "found": p["found"], "iterations": p["iterations"],
+            "zmp_cm": p["zmp_cm"], "joint_deg": p["joint_deg"],
+        })).collect::<Vec<_>>(),
+        "env_steps": [poses["env_steps"], walk["env_steps"]],
+        "walkers": walkers,
+        "baseline": baseline.as_array().unwrap().iter().map(|m| json!([
+            m["mode"], m["time_to_8cm_s"], m["sustained_speed_cm_s"], m["falls"],
+        ])).collect::<Vec<_>>(),
+        "baseline_trials": read("baseline/trials.json").as_array().unwrap().iter().map(|r| {
+            r["rows"].as_array().unwrap().iter().map(|t| json!([t["distance_m"], t["max_yaw_deg"]])).collect::<Vec<_>>()
+        }).collect::<Vec<_>>(),
+    });
+    let pinned = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke_pinned.json");
+    if std::env::var_os("GAITLAB_WRITE_PIN").is_some() {
+        std::fs::write(&pinned, serde_json::to_string_pretty(&digest).unwrap() + "\n").unwrap();
+    }
+    let expected: Value = serde_json::from_str(&std::fs::read_to_string(&pinned).unwrap()).unwrap();
+    assert_eq!(
+        digest, expected,
+        "the smoke reproduction's results changed (see {}); got\n{}",
+        pinned.display(),
+        serde_json::to_string_pretty(&digest).unwrap()
     );
 }
