@@ -14,15 +14,19 @@
 //!   for bit; see `docs/dqn.md` for every implementation detail and deviation.
 //! * [`supervised`]: minibatch fitting of an MLP on a loss (the fall module's
 //!   binary cross-entropy).
+//! * [`Learner`] and [`Policy`]: the algorithm and its greedy policy as a level
+//!   runner drives them ([`open_learner`] by the preset's [`LearnerKind`]).
 //! * [`derive_seed`]: one root seed per run, every random stream derived from
 //!   it by label.
 
 pub mod dqn;
 mod error;
+mod learner;
 pub mod nn;
 mod seed;
 mod store;
 pub mod supervised;
 
 pub use error::NnError;
+pub use learner::{Learner, LearnerKind, Policy, Trained, open_learner};
 pub use seed::{derive_rng, derive_seed, derive_seed_indexed};

@@ -18,6 +18,7 @@
 //! module time, the settle time) and the reward terms (`goal`, `fall`).
 
 mod base;
+mod error;
 mod fall;
 mod library;
 mod pose;
@@ -32,6 +33,7 @@ fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvErro
 }
 
 pub use base::{BaseModule, BaseModules};
+pub use error::TaskError;
 pub use fall::{FallClassifier, FallDetection, fall_features};
 pub use library::{LibraryError, LibraryPose, PoseLibrary};
 pub use pose::{ExtraJoint, FootName, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use gait_robot::{JointId, Joints, RobotModel};
 use serde::{Deserialize, Serialize};
 
-use crate::{FootName, PoseRegion};
+use crate::{FootName, PoseRegion, TaskError};
 
 /// One learned pose.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -31,11 +31,20 @@ pub struct LibraryPose {
 
 impl LibraryPose {
     /// The joint targets in radians; errors name the missing or unknown joint.
-    pub fn targets(&self) -> Result<Joints<f64>, String> {
+    pub fn targets(&self) -> Result<Joints<f64>, TaskError> {
         let mut t = Joints::splat(f64::NAN);
         for (name, &v) in &self.joint_deg {
-            let j = JointId::from_name(name)
-                .ok_or_else(|| format!("pose {}: unknown joint {name:?}", self.id))?;
+            let j = JointId::from_name(name).ok_or_else(|| TaskError::UnknownJoint {
+                pose: self.id,
+                joint: name.clone(),
+            })?;
+            if !v.is_finite() {
+                return Err(TaskError::NonFiniteJoint {
+                    pose: self.id,
+                    joint: j,
+                    value: v,
+                });
+            }
             t[j] = if matches!(j, JointId::LHand | JointId::RHand) {
                 v
             } else {
@@ -43,7 +52,10 @@ impl LibraryPose {
             };
         }
         if let Some((j, _)) = t.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(format!("pose {}: joint {j} has no finite value", self.id));
+            return Err(TaskError::MissingJoint {
+                pose: self.id,
+                joint: j,
+            });
         }
         Ok(t)
     }

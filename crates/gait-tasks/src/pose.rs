@@ -6,6 +6,7 @@ use gait_robot::{ControlledJoint, Foot, JointId, Joints};
 use gait_sim::{Sensors, World};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{TaskError, invalid};
 use crate::{BaseModules, FallDetection, backend};
 
 /// A rectangle of a sole in the paper's ZMP frame: x across the foot (robot's right
@@ -54,6 +55,16 @@ pub enum FootName {
     Left,
     /// The right foot.
     Right,
+}
+
+impl FootName {
+    /// Its index in per-foot arrays (`[left, right]`, as the sensors give them).
+    pub fn index(self) -> usize {
+        match self {
+            FootName::Left => 0,
+            FootName::Right => 1,
+        }
+    }
 }
 
 impl From<FootName> for Foot {
@@ -228,50 +239,53 @@ impl PoseEnv {
         target: PoseTarget,
         config: PoseTaskConfig,
         fall: FallDetection,
-    ) -> Result<PoseEnv, String> {
+    ) -> Result<PoseEnv, TaskError> {
         let sim = world.config().clone();
-        let module_steps = sim
-            .steps_per(config.module_time_s, "pose.module_time_s")
-            .map_err(|e| e.to_string())?;
+        let module_steps = sim.steps_per(config.module_time_s, "pose.module_time_s")?;
         if !(config.step_deg > 0.0 && config.step_deg <= 10.0) {
-            return Err(format!(
-                "pose.step_deg = {} must be in (0, 10] degrees",
-                config.step_deg
+            return Err(invalid(
+                "pose.step_deg",
+                config.step_deg,
+                "must be in (0, 10] degrees",
             ));
         }
         if !(config.goal_margin_cm >= 0.0 && config.goal_margin_cm < 0.25) {
-            return Err(format!(
-                "pose.goal_margin_cm = {} must be in [0, 0.25) cm",
-                config.goal_margin_cm
+            return Err(invalid(
+                "pose.goal_margin_cm",
+                config.goal_margin_cm,
+                "must be in [0, 0.25) cm",
             ));
         }
         if !(config.settle_s >= 0.0 && config.settle_s <= 5.0) {
-            return Err(format!(
-                "pose.settle_s = {} must be in [0, 5] s",
-                config.settle_s
+            return Err(invalid(
+                "pose.settle_s",
+                config.settle_s,
+                "must be in [0, 5] s",
             ));
         }
         if config.max_episode_steps == 0 {
-            return Err("pose.max_episode_steps must be at least 1".to_owned());
+            return Err(invalid("pose.max_episode_steps", 0, "must be at least 1"));
         }
         let mut joints: Vec<ControlledJoint> = world.robot().controlled.clone();
         for (i, e) in config.extra_joints.iter().enumerate() {
             let joint = JointId::from_name(&e.joint).ok_or_else(|| {
-                format!(
-                    "pose.extra_joints[{i}].joint = {:?} is not a joint",
-                    e.joint
+                invalid(
+                    format!("pose.extra_joints[{i}].joint"),
+                    format!("{:?}", e.joint),
+                    "is not a joint",
                 )
             })?;
             let [lo, hi] = world.robot().joint_range[joint];
             let (min, max) = (e.min_deg.to_radians(), e.max_deg.to_radians());
             if !(min < max && min >= lo - 1e-9 && max <= hi + 1e-9) {
-                return Err(format!(
-                    "pose.extra_joints[{i}] ({}) limits [{}, {}] deg must be increasing and inside [{:.2}, {:.2}] deg",
-                    e.joint,
-                    e.min_deg,
-                    e.max_deg,
-                    lo.to_degrees(),
-                    hi.to_degrees()
+                return Err(invalid(
+                    format!("pose.extra_joints[{i}] ({}) limits", e.joint),
+                    format!("[{}, {}] deg", e.min_deg, e.max_deg),
+                    format!(
+                        "must be increasing and inside [{:.2}, {:.2}] deg",
+                        lo.to_degrees(),
+                        hi.to_degrees()
+                    ),
                 ));
             }
             joints.push(ControlledJoint { joint, min, max });
@@ -279,16 +293,16 @@ impl PoseEnv {
         let mut modules = BaseModules::new(&joints, config.step_deg.to_radians());
         if let Some(lean) = config.lean_max_deg {
             if !(lean > 0.0 && lean <= 20.0) {
-                return Err(format!(
-                    "pose.lean_max_deg = {lean} must be in (0, 20] degrees"
+                return Err(invalid(
+                    "pose.lean_max_deg",
+                    lean,
+                    "must be in (0, 20] degrees",
                 ));
             }
             modules = modules.with_lean(lean.to_radians(), config.step_deg.to_radians());
         }
         // The settle time is checked every 20 ms (10 physics steps at 2 ms).
-        let settle_chunk = sim
-            .steps_per(sim.timestep_s * 10.0, "settle check")
-            .map_err(|e| e.to_string())?;
+        let settle_chunk = sim.steps_per(sim.timestep_s * 10.0, "settle check")?;
         let settle_checks =
             ((config.settle_s / (settle_chunk as f64 * sim.timestep_s)).round() as usize).max(1);
         // Observation bounds: eq. 1-2 cannot leave the sensor rectangle.

@@ -5,6 +5,7 @@ use gait_robot::{JointId, Joints};
 use gait_sim::{Sensors, World};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{TaskError, invalid};
 use crate::{FallDetection, PoseLibrary, backend};
 
 /// Settings of the walk task.
@@ -182,48 +183,53 @@ impl WalkEnv {
         library: &PoseLibrary,
         config: WalkTaskConfig,
         fall: FallDetection,
-    ) -> Result<WalkEnv, String> {
+    ) -> Result<WalkEnv, TaskError> {
         let action_steps = world
             .config()
-            .steps_per(config.action_time_s, "walk.action_time_s")
-            .map_err(|e| e.to_string())?;
+            .steps_per(config.action_time_s, "walk.action_time_s")?;
         if !(config.goal_distance_m > 0.0 && config.goal_distance_m < 0.5) {
-            return Err(format!(
-                "walk.goal_distance_m = {} must be in (0, 0.5) m",
-                config.goal_distance_m
+            return Err(invalid(
+                "walk.goal_distance_m",
+                config.goal_distance_m,
+                "must be in (0, 0.5) m",
             ));
         }
         if !(config.deviation_limit_deg > 0.0 && config.deviation_limit_deg < 180.0) {
-            return Err(format!(
-                "walk.deviation_limit_deg = {} must be in (0, 180)",
-                config.deviation_limit_deg
+            return Err(invalid(
+                "walk.deviation_limit_deg",
+                config.deviation_limit_deg,
+                "must be in (0, 180)",
             ));
         }
         if config.max_episode_steps == 0 {
-            return Err("walk.max_episode_steps must be at least 1".to_owned());
+            return Err(invalid("walk.max_episode_steps", 0, "must be at least 1"));
         }
         if !(config.goal_hold_s >= 0.0 && config.goal_hold_s <= 10.0) {
-            return Err(format!(
-                "walk.goal_hold_s = {} must be in [0, 10] s",
-                config.goal_hold_s
+            return Err(invalid(
+                "walk.goal_hold_s",
+                config.goal_hold_s,
+                "must be in [0, 10] s",
             ));
         }
         if !(config.progress_per_cm >= 0.0 && config.progress_per_cm <= 100.0) {
-            return Err(format!(
-                "walk.progress_per_cm = {} must be in [0, 100]",
-                config.progress_per_cm
+            return Err(invalid(
+                "walk.progress_per_cm",
+                config.progress_per_cm,
+                "must be in [0, 100]",
             ));
         }
         if !(config.progress_discount > 0.0 && config.progress_discount <= 1.0) {
-            return Err(format!(
-                "walk.progress_discount = {} must be in (0, 1]",
-                config.progress_discount
+            return Err(invalid(
+                "walk.progress_discount",
+                config.progress_discount,
+                "must be in (0, 1]",
             ));
         }
         if !(config.start_perturbation_deg >= 0.0 && config.start_perturbation_deg <= 20.0) {
-            return Err(format!(
-                "walk.start_perturbation_deg = {} must be in [0, 20]",
-                config.start_perturbation_deg
+            return Err(invalid(
+                "walk.start_perturbation_deg",
+                config.start_perturbation_deg,
+                "must be in [0, 20]",
             ));
         }
         let poses = library
@@ -232,7 +238,7 @@ impl WalkEnv {
             .map(|p| p.targets())
             .collect::<Result<Vec<_>, _>>()?;
         if poses.is_empty() {
-            return Err("the pose library has no poses".to_owned());
+            return Err(TaskError::EmptyLibrary);
         }
         let robot = world.robot();
         let mut low: Vec<f32> = WALK_STATE_JOINTS

@@ -129,7 +129,8 @@ fn a_config_with_an_impossible_module_time_is_refused() {
         FallDetection::GroundTruth,
     )
     .err()
-    .unwrap();
+    .unwrap()
+    .to_string();
     assert!(
         err.contains("module_time_s") && err.contains("0.1003"),
         "{err}"

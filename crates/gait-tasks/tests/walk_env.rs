@@ -145,7 +145,8 @@ fn impossible_action_times_are_refused() {
     };
     let err = WalkEnv::new(world, &library(&r, 5.0), config, FallDetection::GroundTruth)
         .err()
-        .unwrap();
+        .unwrap()
+        .to_string();
     assert!(
         err.contains("action_time_s") && err.contains("0.1234"),
         "{err}"
@@ -235,7 +236,8 @@ fn progress_is_off_by_default_and_checked() {
     };
     let err = WalkEnv::new(world, &library(&r, 5.0), config, FallDetection::GroundTruth)
         .err()
-        .unwrap();
+        .unwrap()
+        .to_string();
     assert!(
         err.contains("walk.progress_per_cm") && err.contains("-1"),
         "{err}"
@@ -247,7 +249,8 @@ fn progress_is_off_by_default_and_checked() {
     };
     let err = WalkEnv::new(world, &library(&r, 5.0), config, FallDetection::GroundTruth)
         .err()
-        .unwrap();
+        .unwrap()
+        .to_string();
     assert!(
         err.contains("walk.progress_discount") && err.contains("1.5"),
         "{err}"
@@ -284,6 +287,7 @@ fn a_perturbed_start_depends_on_the_seed_alone_and_passes_check_env() {
     let world = World::new(&r, SimConfig::default()).unwrap();
     let err = WalkEnv::new(world, &library(&r, 3.0), bad, FallDetection::GroundTruth)
         .err()
-        .unwrap();
+        .unwrap()
+        .to_string();
     assert!(err.contains("start_perturbation_deg = 30"), "{err}");
 }

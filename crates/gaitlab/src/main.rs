@@ -2,6 +2,7 @@
 //! it, and maps errors to a message and a non-zero exit code.
 
 mod cmd;
+mod progress;
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -2,11 +2,11 @@
 //! `eval` and `baseline` commands end to end, and their errors.
 
 use anyhow::Result;
+use gait_runs::baseline::BaselineGait;
+use gait_runs::eval::{EvalReport, Gait, TrialConfig, evaluate};
 use gait_sim::{Sensors, SimConfig, World};
 use gait_tasks::{FootName, LibraryPose, PoseLibrary, PoseRegion};
 use gait_walk::WalkSettings;
-use gaitlab::baseline::BaselineGait;
-use gaitlab::eval::{EvalReport, Gait, TrialConfig, evaluate};
 
 mod common;
 use common::{assert_ran, empty_dir, gaitlab, nao};
@@ -169,7 +169,13 @@ fn baseline_json_end_to_end() {
     };
     for mode in ["normal", "fast"] {
         let m = &by_mode(mode);
-        for key in ["time_to_8cm_s", "speed_cm_s", "falls", "trials"] {
+        for key in [
+            "time_to_goal_s",
+            "goal_distance_m",
+            "speed_cm_s",
+            "falls",
+            "trials",
+        ] {
             assert!(m.get(key).is_some(), "{mode}: no {key} in {m}");
         }
         assert_eq!(m["trials"], 2);

@@ -237,7 +237,7 @@ fn a_pose_run_that_restarts_archives_each_attempt_and_spends_the_whole_budget() 
     assert_ne!(seeds[0], seeds[1], "each attempt has its own seed");
     assert!(pose.join("metrics.jsonl").is_file() && pose.join("result.json").is_file());
     // The curve runs over all three attempts: its last point is past the second restart.
-    let files = gaitlab::poses::metrics_files(&pose);
+    let files = gait_runs::level::metrics_files(&pose);
     assert_eq!(
         files.iter().map(|f| f.1).collect::<Vec<_>>(),
         vec![0, 40, 80]
@@ -253,7 +253,7 @@ fn a_pose_run_that_restarts_archives_each_attempt_and_spends_the_whole_budget() 
 fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_one() {
     use gait_tasks::{FootName, PoseRegion, PoseTarget};
     let robot = nao();
-    let (_, preset) = gaitlab::preset::Preset::load("paper").unwrap();
+    let (_, preset) = gait_runs::preset::Preset::load("paper").unwrap();
     let mut world = gait_sim::World::new(&robot, preset.sim.clone()).unwrap();
     let stand = world.targets();
     let target = |x: [f64; 2], y: [f64; 2]| PoseTarget {
@@ -262,7 +262,7 @@ fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_o
         region: PoseRegion { x_cm: x, y_cm: y },
     };
     let check = |world: &mut gait_sim::World, t| {
-        gaitlab::poses::verify_pose(world, &preset, &stand, t, 0.5, 2.0).unwrap()
+        gait_runs::poses::verify_pose(world, &preset, &stand, t, 0.5, 2.0).unwrap()
     };
     let row = check(&mut world, target([-9.0, 9.0], [-9.0, 9.0]));
     assert!(row.passes() && row.stood);

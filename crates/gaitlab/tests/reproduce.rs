@@ -123,7 +123,14 @@ fn assert_pinned(out: &Path) {
             .as_array()
             .unwrap()
             .iter()
-            .map(|r| json!([r["distance_m"], r["max_yaw_deg"], r["fell"], r["time_to_goal_s"]]))
+            .map(|r| {
+                json!([
+                    r["distance_m"],
+                    r["max_yaw_deg"],
+                    r["fell"],
+                    r["time_to_goal_s"]
+                ])
+            })
             .collect()
     };
     let walkers: Vec<Value> = walk["walkers"]
@@ -151,21 +158,49 @@ fn assert_pinned(out: &Path) {
         "env_steps": [poses["env_steps"], walk["env_steps"]],
         "walkers": walkers,
         "baseline": baseline.as_array().unwrap().iter().map(|m| json!([
-            m["mode"], m["time_to_8cm_s"], m["sustained_speed_cm_s"], m["falls"],
+            m["mode"], m["time_to_goal_s"], m["sustained_speed_cm_s"], m["falls"],
         ])).collect::<Vec<_>>(),
         "baseline_trials": read("baseline/trials.json").as_array().unwrap().iter().map(|r| {
             r["rows"].as_array().unwrap().iter().map(|t| json!([t["distance_m"], t["max_yaw_deg"]])).collect::<Vec<_>>()
         }).collect::<Vec<_>>(),
     });
+    // The replay pages, byte for byte but for the run directory's path in them.
+    let replays: Vec<Value> = [
+        "walk/at-0.15/replay.html",
+        "walk/at-0.25/replay.html",
+        "baseline/replay-normal.html",
+        "baseline/replay-fast.html",
+    ]
+    .iter()
+    .map(|page| {
+        let text = std::fs::read_to_string(out.join(page)).unwrap();
+        let text = text.replace(&out.display().to_string(), "OUT");
+        json!([page, text.len(), format!("{:016x}", fnv1a(text.as_bytes()))])
+    })
+    .collect();
+    let mut digest = digest;
+    digest["replays"] = Value::Array(replays);
     let pinned = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke_pinned.json");
     if std::env::var_os("GAITLAB_WRITE_PIN").is_some() {
-        std::fs::write(&pinned, serde_json::to_string_pretty(&digest).unwrap() + "\n").unwrap();
+        std::fs::write(
+            &pinned,
+            serde_json::to_string_pretty(&digest).unwrap() + "\n",
+        )
+        .unwrap();
     }
     let expected: Value = serde_json::from_str(&std::fs::read_to_string(&pinned).unwrap()).unwrap();
     assert_eq!(
-        digest, expected,
+        digest,
+        expected,
         "the smoke reproduction's results changed (see {}); got\n{}",
         pinned.display(),
         serde_json::to_string_pretty(&digest).unwrap()
     );
+}
+
+/// The 64-bit FNV-1a hash of `bytes` (a fingerprint, not a security measure).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }

@@ -1,16 +1,16 @@
 //! `gaitlab baseline`: the ZMP walking engine's Table 4 beside the paper's.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use gait_walk::WalkSettings;
-use gaitlab::baseline::{BaselineRow, MODES, table_row};
-use gaitlab::eval::TrialConfig;
-use gaitlab::preset::Preset;
-use gaitlab::progress;
-use gaitlab::rundir::{default_dir, write_json};
-use serde::Serialize;
+use gait_runs::baseline::{
+    BaselineJob, BaselineRow, BaselineRun, MODES, ModeSummary, run_baseline,
+};
+use gait_runs::eval::TrialConfig;
+use gait_runs::preset::Preset;
+use gait_runs::rundir::default_dir;
+
+use crate::progress::Bars;
 
 /// Options of `gaitlab baseline`.
 #[derive(clap::Args, Debug)]
@@ -45,112 +45,63 @@ pub struct BaselineArgs {
     json: bool,
 }
 
-/// What `summary.json` holds per mode.
-#[derive(Serialize)]
-struct ModeSummary<'a> {
-    mode: &'a str,
-    time_to_8cm_s: Option<f64>,
-    speed_cm_s: Option<f64>,
-    sustained_speed_cm_s: f64,
-    falls: usize,
-    trials: usize,
-    trial_seconds: f64,
-    deviations: usize,
-    planned_speed_cm_s: f64,
-    paper: gaitlab::baseline::PaperRow,
-}
-
 /// Runs `gaitlab baseline`.
 pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
-    let mut config = TrialConfig {
+    let mut trials = TrialConfig {
         trials: args.trials,
         seconds: args.seconds,
         seed: args.seed,
         start_perturbation_deg: args.perturb_deg,
         ..TrialConfig::default()
     };
-    config
+    trials
         .validate()
         .context("--trials/--seconds/--perturb-deg")?;
     let robot = super::load_robot(robot_path)?;
     let (preset_name, preset) = Preset::load(&args.preset)?;
     // The preset's sensor noise, if any, applies to the trials too.
-    config.noise = preset.sim.noise;
+    trials.noise = preset.sim.noise;
     let sim = gait_sim::SimConfig {
         wall_distance_m: args.wall_distance,
         ..preset.sim
     };
     sim.validate().context("--wall-distance")?;
-    let modes: Vec<&str> = match &args.mode {
-        Some(m) => vec![m.as_str()],
-        None => MODES.to_vec(),
+    let modes: Vec<String> = match &args.mode {
+        Some(m) => vec![m.clone()],
+        None => MODES.iter().map(|m| m.to_string()).collect(),
     };
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| default_dir("baseline", &preset_name, args.seed));
-    let bar = progress::bar(
-        (modes.len() * config.trials) as u64,
-        "baseline",
-        "trials",
-        args.json,
-    );
-    let mut rows: Vec<BaselineRow> = Vec::new();
-    for mode in &modes {
-        bar.set_message(mode.to_string());
-        rows.push(table_row(mode, &robot, &sim, &config, &mut |_| bar.inc(1))?);
-    }
-    bar.finish_and_clear();
-    // A list in the order run, each naming its mode (`gaitlab report` reads it so).
-    let summary: Vec<ModeSummary> = rows
-        .iter()
-        .map(|r| ModeSummary {
-            mode: &r.mode,
-            time_to_8cm_s: r.time_to_8cm_s,
-            speed_cm_s: r.speed_cm_s,
-            sustained_speed_cm_s: r.sustained_speed_cm_s,
-            falls: r.falls,
-            trials: r.trials,
-            trial_seconds: r.trial_seconds,
-            deviations: r.deviations,
-            planned_speed_cm_s: r.planned_speed_cm_s,
-            paper: r.paper,
-        })
-        .collect();
-    let summary_file = out.join("summary.json");
-    let trials_file = out.join("trials.json");
-    let config_file = out.join("config.json");
-    let settings: BTreeMap<&str, &WalkSettings> = rows
-        .iter()
-        .map(|r| (r.mode.as_str(), &r.settings))
-        .collect();
-    let record = serde_json::json!({
-        "gaitlab": env!("CARGO_PKG_VERSION"),
-        "engine": gait_sim::World::engine_version(),
-        "robot": robot.name,
-        "preset": preset_name,
-        "sim": sim,
-        "trials": config,
-        "walk": settings,
-    });
-    write_json(&config_file, &record)?;
-    write_json(&summary_file, &summary)?;
-    write_json(
-        &trials_file,
-        &rows.iter().map(|r| &r.report).collect::<Vec<_>>(),
-    )?;
+    let job = BaselineJob {
+        robot: &robot,
+        preset_name: &preset_name,
+        sim: &sim,
+        trials,
+        modes,
+        out: &out,
+    };
+    let run = run_baseline(&job, &Bars::new(args.json))?;
     if args.json {
+        let summary: Vec<ModeSummary> = run.rows.iter().map(ModeSummary::from).collect();
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
-        print_table(&rows);
-        println!(
-            "wrote {} (Table 4), {} (every trial) and {} (settings)",
-            summary_file.display(),
-            trials_file.display(),
-            config_file.display()
-        );
+        print_summary(&run, &out);
     }
     Ok(())
+}
+
+/// Prints Table 4 and where the files went.
+pub fn print_summary(run: &BaselineRun, out: &Path) {
+    print_table(&run.rows);
+    println!(
+        "wrote {}/summary.json (Table 4), {}/trials.json (every trial), {}/config.json (settings) and {} replays (replay-MODE.html)",
+        out.display(),
+        out.display(),
+        out.display(),
+        run.replays.len()
+    );
 }
 
 fn print_table(rows: &[BaselineRow]) {
@@ -173,7 +124,7 @@ fn print_table(rows: &[BaselineRow]) {
             "  {:6}  {:4.0} cm   {:>5}  {:5.2}   {:>6}  {:6.3}   {:>2}/{:<3}  {:>5}      {:6.2}     {:5.2}",
             r.mode,
             r.distance_cm,
-            opt(r.time_to_8cm_s, 2),
+            opt(r.time_to_goal_s, 2),
             r.paper.time_s,
             opt(r.speed_cm_s, 2),
             r.paper.speed_cm_s,

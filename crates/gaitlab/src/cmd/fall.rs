@@ -4,9 +4,9 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
-use gaitlab::fall::{self, FallModule};
-use gaitlab::preset::Preset;
-use gaitlab::rundir::{default_dir, write_atomic, write_json};
+use gait_runs::fall::{self, FallModule};
+use gait_runs::preset::Preset;
+use gait_runs::rundir::{default_dir, write_atomic, write_json};
 
 /// Options of `gaitlab fall`.
 #[derive(Args, Debug)]
@@ -113,7 +113,7 @@ pub fn run(robot_path: &std::path::Path, args: &FallArgs) -> Result<()> {
     Ok(())
 }
 
-fn print_report(r: &fall::FallReport, json: bool) -> Result<()> {
+pub fn print_report(r: &fall::FallReport, json: bool) -> Result<()> {
     if json {
         println!("{}", serde_json::to_string_pretty(r)?);
         return Ok(());

@@ -2,15 +2,16 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
-use gait_learn::derive_seed_indexed;
+use gait_runs::fall::given_fall_module;
+use gait_runs::paper::TABLE_2;
+use gait_runs::poses::{self, PoseRow, PosesJob, PosesRun};
+use gait_runs::preset::Preset;
+use gait_runs::rundir::default_dir;
 use gait_tasks::{PoseLibrary, PoseTarget};
-use gaitlab::poses::{self, PoseResult};
-use gaitlab::preset::Preset;
-use gaitlab::progress;
-use gaitlab::rundir::{default_dir, write_json};
-use rayon::prelude::*;
+
+use crate::progress::Bars;
 
 /// Options of `gaitlab poses`.
 #[derive(Args, Debug)]
@@ -78,137 +79,65 @@ pub fn run(robot_path: &Path, args: &PosesArgs) -> Result<()> {
 
 fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let robot = super::load_robot(robot_path)?;
-    let (name, mut preset) = Preset::load(&a.preset)?;
-    if let Some(steps) = a.steps {
-        if steps == 0 {
-            bail!("--steps 0: give at least one environment step");
-        }
-        preset.dqn.total_steps = steps;
-    }
-    let ids: Vec<u8> = if a.poses.is_empty() {
-        (1..=12).collect()
-    } else {
-        a.poses.clone()
-    };
-    let targets: Vec<PoseTarget> = ids
-        .iter()
-        .map(|&id| {
-            PoseTarget::paper(id)
-                .with_context(|| format!("--pose {id}: the paper's poses are 1-12"))
-        })
-        .collect::<Result<_>>()?;
+    let (name, preset) =
+        super::preset_with_steps(&a.preset, a.steps, "--steps", |p| &mut p.dqn.total_steps)?;
+    let targets = poses::targets(&a.poses)?;
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| default_dir("poses", &name, a.seed));
-    let given_module = super::given_fall_module(a.fall_module.as_deref(), &robot)?;
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    // A run directory belongs to one configuration: refuse to resume another.
-    let header = format!(
-        "# gaitlab {} poses run\nrobot = {:?}\npreset = {name:?}\nseed = {}\n",
-        env!("CARGO_PKG_VERSION"),
-        robot.name,
-        a.seed,
-    );
-    super::claim_run_dir(&out, &header, &preset, super::POSE_TABLES)?;
-
-    let fall = super::fall_choice(&out, &robot, &preset, given_module, a.seed, a.json)?;
-
+    let fall_module = given_fall_module(a.fall_module.as_deref(), &robot)?;
     let stop = super::stop_flag();
-    let bar = progress::bar(
-        preset.dqn.total_steps * targets.len() as u64,
-        "poses",
-        "steps",
-        a.json,
-    );
-    // Poses finished by an earlier invocation are read back, not learned again.
-    let read_back = targets
-        .iter()
-        .filter(|t| {
-            poses::pose_dir(&out, t.id)
-                .join(poses::RESULT_FILE)
-                .exists()
-        })
-        .count();
-    let start = std::time::Instant::now();
-    let job = poses::PoseJob {
-        robot: &robot,
-        preset: &preset,
-        fall: &fall,
-        stop: Some(&stop),
-        bar: &bar,
-    };
-    let results: Vec<Result<PoseResult>> = targets
-        .par_iter()
-        .map(|t| {
-            let seed = derive_seed_indexed(a.seed, "pose", u64::from(t.id));
-            poses::learn_pose(&job, *t, seed, &poses::pose_dir(&out, t.id))
-                .with_context(|| format!("pose {}", t.id))
-        })
-        .collect();
-    bar.finish_and_clear();
-    let results: Vec<PoseResult> = results.into_iter().collect::<Result<_>>()?;
-    let wall = start.elapsed().as_secs_f64();
-    // Each pose run's own time, summed: stays true when a resumed run reads finished poses back.
-    let run_seconds: f64 = results.iter().map(|r| r.wall_s).sum();
-    let library = poses::library(&robot, &name, &results);
-    let library_file = out.join("poses.toml");
-    library.save(&library_file)?;
-    let steps: u64 = results.iter().map(|r| r.iterations).sum();
-    let summary = serde_json::json!({
-        "preset": name,
-        "seed": a.seed,
-        "wall_seconds": wall,
-        "poses_read_back": read_back,
-        "pose_run_seconds": run_seconds,
-        "env_steps": steps,
-        "poses": results.iter().map(|r| serde_json::json!({
-            "id": r.id, "found": r.found, "iterations": r.iterations,
-            "zmp_cm": r.zmp_cm, "joint_deg": r.joint_deg,
-        })).collect::<Vec<_>>(),
-    });
-    write_json(&out.join("summary.json"), &summary)?;
-    poses::pictures(&robot, &preset, &library, &out)?;
-    let curves = results
-        .iter()
-        .map(|r| {
-            let files = poses::metrics_files(&poses::pose_dir(&out, r.id));
-            gaitlab::curves::success_curve(&files, &format!("pose {}", r.id))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    gaitlab::curves::write_svg(
-        &out.join(gaitlab::curves::FILE),
-        "Level 1: training episodes that reached their pose region",
-        &curves,
+    let run = poses::run_poses(
+        PosesJob {
+            robot: &robot,
+            preset: &preset,
+            preset_name: &name,
+            targets,
+            seed: a.seed,
+            out: &out,
+            fall_module,
+            stop: Some(&stop),
+        },
+        &Bars::new(a.json),
     )?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        println!("{}", serde_json::to_string_pretty(&run.summary)?);
         return Ok(());
     }
-    print_results(&results);
-    if let Some(p1) = results.iter().find(|r| r.id == 1) {
-        print_table_2(p1);
-    }
-    let found = results.iter().filter(|r| r.found).count();
-    let earlier = super::read_back_note(read_back);
-    println!(
-        "\n{found} of {} poses found in {wall:.1} s of wall time ({run_seconds:.1} s of pose runs, {steps} environment steps, {:.0} steps/s a core{earlier})",
-        results.len(),
-        steps as f64 / run_seconds.max(1e-9)
-    );
-    println!(
-        "wrote {} (pose library), {}/summary.json, {}/pose-NN.png (pictures), {}/{} (learning curves), {}/pose-NN/ (networks, metrics)",
-        library_file.display(),
-        out.display(),
-        out.display(),
-        out.display(),
-        gaitlab::curves::FILE,
-        out.display()
-    );
+    print_summary(&run, &out);
     Ok(())
 }
 
-fn print_results(results: &[PoseResult]) {
+/// Prints what `poses learn` found: each pose, Table 2, where the files went.
+pub fn print_summary(run: &PosesRun, out: &Path) {
+    let s = &run.summary;
+    print_results(&s.poses);
+    if let Some(p1) = s.poses.iter().find(|r| r.id == 1) {
+        print_table_2(p1);
+    }
+    let found = s.poses.iter().filter(|r| r.found).count();
+    let earlier = super::read_back_note(s.poses_read_back);
+    println!(
+        "\n{found} of {} poses found in {:.1} s of wall time ({:.1} s of pose runs, {} environment steps, {:.0} steps/s a core{earlier})",
+        s.poses.len(),
+        s.wall_seconds,
+        s.pose_run_seconds,
+        s.env_steps,
+        s.env_steps as f64 / s.pose_run_seconds.max(1e-9)
+    );
+    println!(
+        "wrote {} (pose library), {}/summary.json, {}/pose-NN.png (pictures), {}/{} (learning curves), {}/pose-NN/ (networks, metrics)",
+        run.library_file.display(),
+        out.display(),
+        out.display(),
+        out.display(),
+        gait_runs::curves::FILE,
+        out.display()
+    );
+}
+
+fn print_results(results: &[PoseRow]) {
     println!(
         "pose  foot   region x (cm)      region y (cm)      found  iterations  ZMP reached (cm)"
     );
@@ -231,14 +160,18 @@ fn print_results(results: &[PoseResult]) {
     }
 }
 
-fn print_table_2(p: &PoseResult) {
+fn print_table_2(p: &PoseRow) {
     println!("\nTable 2, angles of pose 1 (deg): ours | paper");
     let ours = |n: &str| p.joint_deg.get(n).copied().unwrap_or(f64::NAN);
-    for (l, lp, r, rp) in gaitlab::report::TABLE_2 {
+    for r in TABLE_2 {
         println!(
-            "  {l:<16} {:>8.2} | {lp:>7.2}    {r:<16} {:>8.2} | {rp:>7.2}",
-            ours(l),
-            ours(r)
+            "  {:<16} {:>8.2} | {:>7.2}    {:<16} {:>8.2} | {:>7.2}",
+            r.left,
+            ours(r.left),
+            r.left_deg,
+            r.right,
+            ours(r.right),
+            r.right_deg
         );
     }
 }
@@ -246,9 +179,7 @@ fn print_table_2(p: &PoseResult) {
 fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
     let robot = super::load_robot(robot_path)?;
     let (_, preset) = Preset::load(&a.preset)?;
-    if !(a.hold.is_finite() && a.hold > 0.0) {
-        bail!("--hold {} must be a positive number of seconds", a.hold);
-    }
+    poses::check_hold(a.hold)?;
     let lib = PoseLibrary::load(&a.library, &robot)?;
     let rows = poses::verify(&robot, &preset, &lib, poses::VERIFY_RAMP_S, a.hold)?;
     let failed = rows.iter().filter(|r| !r.passes()).count();

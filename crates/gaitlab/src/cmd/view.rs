@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use gaitlab::eval::{TrialConfig, record_trial};
+use gait_runs::eval::{TrialConfig, record_trial};
 
 use super::eval::{GaitArgs, GaitSetup};
 
@@ -36,7 +36,7 @@ pub fn run(robot_path: &Path, args: &ViewArgs) -> Result<()> {
         .trials(1, TrialConfig::default().goal_distance_m, sim.noise);
     config.validate().context("--seconds/--perturb-deg")?;
     let (_, replay) = record_trial(gait.as_mut(), &robot, &sim, &config)?;
-    gaitlab::rundir::write_atomic(&args.out, replay.to_html().as_bytes())?;
+    gait_runs::rundir::write_atomic(&args.out, replay.to_html().as_bytes())?;
     println!(
         "{}: {}; wrote {} ({} frames; open it in a browser)",
         replay.gait,

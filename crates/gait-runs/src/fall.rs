@@ -305,7 +305,7 @@ pub fn read_csv(path: &Path) -> Result<Vec<Sample>> {
 }
 
 /// Held-out test figures of a fall module.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FallReport {
     /// Balanced samples used (train + test).
     pub samples: usize,
@@ -471,4 +471,74 @@ pub fn build(
     let report = test(&module, &all, &balanced, config);
     write_json(&dir.join(REPORT_FILE), &report)?;
     Ok(report)
+}
+
+/// How the levels detect falls.
+#[derive(Debug, Clone)]
+pub enum FallChoice {
+    /// Ground truth.
+    GroundTruth,
+    /// The learned module, fallen below `threshold`.
+    Learned(FallModule, f32),
+}
+
+impl FallChoice {
+    /// A fresh detector for one environment.
+    pub fn detection(&self) -> gait_tasks::FallDetection {
+        match self {
+            FallChoice::GroundTruth => gait_tasks::FallDetection::GroundTruth,
+            FallChoice::Learned(m, threshold) => gait_tasks::FallDetection::Learned {
+                classifier: Box::new(m.clone()),
+                threshold: *threshold,
+            },
+        }
+    }
+}
+
+/// Loads the fall module a user named (`--fall-module`): its weights file, or a
+/// directory holding `fall_module.safetensors` (the `fall` folder of a run). Called
+/// before a run directory is touched, so a bad path writes nothing.
+pub fn given_fall_module(path: Option<&Path>, robot: &RobotModel) -> Result<Option<FallModule>> {
+    let Some(path) = path else { return Ok(None) };
+    let file = if path.is_dir() {
+        path.join(MODULE_FILE)
+    } else {
+        path.to_owned()
+    };
+    FallModule::load(&file, robot)
+        .with_context(|| format!("--fall-module {}", path.display()))
+        .map(Some)
+}
+
+/// The fall detection a run uses: ground truth, the module given (see
+/// [`given_fall_module`]), or one built (once) into `out/fall`.
+pub fn fall_choice(
+    out: &Path,
+    robot: &RobotModel,
+    preset: &crate::preset::Preset,
+    module: Option<FallModule>,
+    seed: u64,
+    progress: &dyn crate::progress::Progress,
+) -> Result<FallChoice> {
+    let threshold = preset.fall.threshold;
+    Ok(match (preset.fall.detector, module) {
+        (FallDetectorKind::GroundTruth, _) => FallChoice::GroundTruth,
+        (FallDetectorKind::Learned, Some(module)) => FallChoice::Learned(module, threshold),
+        (FallDetectorKind::Learned, None) => {
+            let dir = out.join("fall");
+            let file = dir.join(MODULE_FILE);
+            if !file.exists() {
+                progress.note(&format!("building the fall module in {}", dir.display()));
+                let seed = gait_learn::derive_seed_indexed(seed, "fall", 0);
+                let r = build(&dir, robot, &preset.sim, &preset.fall, seed)?;
+                progress.note(&format!(
+                    "  held-out accuracy {:.2} %, precision {:.2} %, recall {:.2} %",
+                    100.0 * r.accuracy,
+                    100.0 * r.precision,
+                    100.0 * r.recall
+                ));
+            }
+            FallChoice::Learned(FallModule::load(&file, robot)?, threshold)
+        }
+    })
 }

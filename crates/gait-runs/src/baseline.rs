@@ -11,42 +11,13 @@ use gait_sim::{Sensors, SimConfig, World};
 use gait_walk::{FootPressure, Measured, WalkCommand, WalkEngine, WalkSettings};
 use serde::{Deserialize, Serialize};
 
-use crate::eval::{EvalReport, Gait, TrialConfig, TrialResult, evaluate};
+use crate::eval::{EvalReport, Gait, TrialConfig, TrialResult, evaluate_recorded};
+use crate::replay::Replay;
 
 /// The walking modes of Table 4.
 pub const MODES: [&str; 2] = ["normal", "fast"];
 
-/// One row of the paper's Table 4 (NAOqi's built-in walk on the real NAO).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PaperRow {
-    /// Distance covered, cm.
-    pub distance_cm: f64,
-    /// Time to cover it, seconds.
-    pub time_s: f64,
-    /// Speed, cm/s.
-    pub speed_cm_s: f64,
-    /// Falls in 10 trials of 5 s, where the paper gives them.
-    pub falls_in_10: Option<u32>,
-}
-
-/// The paper's Table 4 for a mode (`normal`, `fast`).
-pub fn paper_row(mode: &str) -> Option<PaperRow> {
-    match mode {
-        "normal" => Some(PaperRow {
-            distance_cm: 8.0,
-            time_s: 2.04,
-            speed_cm_s: 3.92,
-            falls_in_10: None,
-        }),
-        "fast" => Some(PaperRow {
-            distance_cm: 8.0,
-            time_s: 1.30,
-            speed_cm_s: 6.153,
-            falls_in_10: Some(3),
-        }),
-        _ => None,
-    }
-}
+pub use crate::paper::{PaperRow, table_4 as paper_row};
 
 /// The walking engine as a gait: a fresh engine each trial, walking straight ahead
 /// for `distance_m`.
@@ -154,7 +125,7 @@ pub struct BaselineRow {
     /// Distance of the time measure, cm (8, the paper's).
     pub distance_cm: f64,
     /// Mean time to cover it over the trials that did, seconds.
-    pub time_to_8cm_s: Option<f64>,
+    pub time_to_goal_s: Option<f64>,
     /// `distance_cm` over that time, cm/s.
     pub speed_cm_s: Option<f64>,
     /// Mean speed over the whole trials, cm/s.
@@ -177,23 +148,23 @@ pub struct BaselineRow {
     pub report: EvalReport,
 }
 
-/// Runs the trials of one mode and makes its Table 4 row.
+/// Runs the trials of one mode and makes its Table 4 row, with trial 0 recorded.
 pub fn table_row(
     mode: &str,
     robot: &RobotModel,
     sim: &SimConfig,
     config: &TrialConfig,
     progress: &mut dyn FnMut(&TrialResult),
-) -> Result<BaselineRow> {
+) -> Result<(BaselineRow, Replay)> {
     let paper = paper_row(mode)
         .with_context(|| format!("unknown baseline mode {mode:?}: the modes are normal, fast"))?;
     let mut gait = BaselineGait::preset(mode, robot, config.seconds)?;
-    let report = evaluate(&mut gait, robot, sim, config, progress)?;
+    let (report, replay) = evaluate_recorded(&mut gait, robot, sim, config, progress)?;
     let s = &report.summary;
-    Ok(BaselineRow {
+    let row = BaselineRow {
         mode: mode.to_owned(),
         distance_cm: 100.0 * config.goal_distance_m,
-        time_to_8cm_s: s.mean_time_to_goal_s,
+        time_to_goal_s: s.mean_time_to_goal_s,
         speed_cm_s: s.goal_speed_cm_s,
         sustained_speed_cm_s: s.mean_speed_cm_s,
         falls: s.falls,
@@ -204,5 +175,130 @@ pub fn table_row(
         paper,
         settings: gait.settings().clone(),
         report,
-    })
+    };
+    Ok((row, replay))
+}
+
+/// What `summary.json` of a baseline run holds per mode (Table 4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModeSummary {
+    /// `normal` or `fast`.
+    pub mode: String,
+    /// The distance of the time measure, metres (absent before it was recorded: 0.08).
+    #[serde(default = "paper_goal_m")]
+    pub goal_distance_m: f64,
+    /// Mean time to cover it, seconds (`time_to_8cm_s` in runs written before).
+    #[serde(alias = "time_to_8cm_s")]
+    pub time_to_goal_s: Option<f64>,
+    /// The goal distance over that time, cm/s.
+    pub speed_cm_s: Option<f64>,
+    /// Mean speed over the whole trials, cm/s.
+    pub sustained_speed_cm_s: f64,
+    /// Falls.
+    pub falls: usize,
+    /// Trials.
+    pub trials: usize,
+    /// Length of a trial, seconds.
+    pub trial_seconds: f64,
+    /// Trials whose yaw left the deviation limit.
+    pub deviations: usize,
+    /// The engine's planned steady speed, cm/s.
+    pub planned_speed_cm_s: f64,
+    /// The paper's row.
+    pub paper: PaperRow,
+}
+
+fn paper_goal_m() -> f64 {
+    0.08
+}
+
+impl From<&BaselineRow> for ModeSummary {
+    fn from(r: &BaselineRow) -> Self {
+        ModeSummary {
+            mode: r.mode.clone(),
+            goal_distance_m: r.distance_cm / 100.0,
+            time_to_goal_s: r.time_to_goal_s,
+            speed_cm_s: r.speed_cm_s,
+            sustained_speed_cm_s: r.sustained_speed_cm_s,
+            falls: r.falls,
+            trials: r.trials,
+            trial_seconds: r.trial_seconds,
+            deviations: r.deviations,
+            planned_speed_cm_s: r.planned_speed_cm_s,
+            paper: r.paper,
+        }
+    }
+}
+
+/// A `baseline` run: which modes, how many trials, where the wall stands.
+pub struct BaselineJob<'a> {
+    /// The robot.
+    pub robot: &'a RobotModel,
+    /// The preset's name.
+    pub preset_name: &'a str,
+    /// The simulation settings (the wall included).
+    pub sim: &'a SimConfig,
+    /// The trials (the preset's sensor noise in them).
+    pub trials: TrialConfig,
+    /// The modes, in order.
+    pub modes: Vec<String>,
+    /// The run directory.
+    pub out: &'a std::path::Path,
+}
+
+/// What a baseline run produced.
+pub struct BaselineRun {
+    /// Table 4, a row per mode.
+    pub rows: Vec<BaselineRow>,
+    /// The replay page written of each mode's trial 0.
+    pub replays: Vec<std::path::PathBuf>,
+}
+
+/// Runs `baseline`: each mode's trials, then `summary.json` (Table 4), `trials.json`,
+/// `config.json` and a replay of each mode's trial 0 (`replay-MODE.html`).
+pub fn run_baseline(
+    job: &BaselineJob<'_>,
+    progress: &dyn crate::progress::Progress,
+) -> Result<BaselineRun> {
+    job.trials.validate()?;
+    job.sim.validate()?;
+    progress.stage(
+        "baseline",
+        (job.modes.len() * job.trials.trials) as u64,
+        "trials",
+    );
+    let mut rows = Vec::new();
+    let mut replays = Vec::new();
+    for mode in &job.modes {
+        let (row, replay) = table_row(mode, job.robot, job.sim, &job.trials, &mut |_| {
+            progress.inc(1)
+        })?;
+        let page = job.out.join(format!("replay-{mode}.html"));
+        crate::rundir::write_atomic(&page, replay.to_html().as_bytes())?;
+        replays.push(page);
+        rows.push(row);
+    }
+    progress.finish();
+    let summary: Vec<ModeSummary> = rows.iter().map(ModeSummary::from).collect();
+    let settings: std::collections::BTreeMap<&str, &WalkSettings> = rows
+        .iter()
+        .map(|r| (r.mode.as_str(), &r.settings))
+        .collect();
+    let record = serde_json::json!({
+        "gaitlab": env!("CARGO_PKG_VERSION"),
+        "engine": World::engine_version(),
+        "robot": job.robot.name,
+        "preset": job.preset_name,
+        "sim": job.sim,
+        "trials": job.trials,
+        "walk": settings,
+    });
+    use crate::rundir::write_json;
+    write_json(&job.out.join("config.json"), &record)?;
+    write_json(&job.out.join(crate::poses::SUMMARY_FILE), &summary)?;
+    write_json(
+        &job.out.join("trials.json"),
+        &rows.iter().map(|r| &r.report).collect::<Vec<_>>(),
+    )?;
+    Ok(BaselineRun { rows, replays })
 }

@@ -191,42 +191,48 @@ pub fn evaluate(
     config: &TrialConfig,
     progress: &mut dyn FnMut(&TrialResult),
 ) -> Result<EvalReport> {
-    config.validate()?;
-    let sim = SimConfig {
-        noise: config.noise,
-        ..sim.clone()
-    };
-    let dt = gait.control_dt_s();
-    let steps = sim
-        .steps_per(dt, "control_dt_s")
-        .with_context(|| format!("gait {}", gait.name()))?;
-    let mut world = World::new(robot, sim.clone()).context("building the simulated world")?;
-    let mut rows = Vec::with_capacity(config.trials);
-    for k in 0..config.trials {
-        let seed = derive_seed_indexed(config.seed, "trial", k as u64);
-        let row = run_trial(gait, &mut world, config, steps, k, seed, &mut |_, _| {})
-            .with_context(|| format!("trial {k} of {}", gait.name()))?;
-        progress(&row);
-        rows.push(row);
-    }
-    let summary = summarise(&rows, config.goal_distance_m);
-    Ok(EvalReport {
-        gait: gait.name(),
-        config: config.clone(),
-        wall_distance_m: Some(sim.wall_distance_m),
-        rows,
-        summary,
-    })
+    Ok(run_trials(gait, robot, sim, config, false, progress)?.0)
+}
+
+/// [`evaluate`], with trial 0 recorded for a 3D replay (one frame every
+/// [`replay::FRAME_S`]): the replay of a run shows one of the trials it reports.
+pub fn evaluate_recorded(
+    gait: &mut dyn Gait,
+    robot: &RobotModel,
+    sim: &SimConfig,
+    config: &TrialConfig,
+    progress: &mut dyn FnMut(&TrialResult),
+) -> Result<(EvalReport, Replay)> {
+    let (report, replay) = run_trials(gait, robot, sim, config, true, progress)?;
+    Ok((report, replay.expect("trial 0 is recorded")))
 }
 
 /// Runs the first trial of `config` (the same as [`evaluate`]'s first) and records it
-/// for a 3D replay, one frame every [`replay::FRAME_S`].
+/// for a 3D replay.
 pub fn record_trial(
     gait: &mut dyn Gait,
     robot: &RobotModel,
     sim: &SimConfig,
     config: &TrialConfig,
 ) -> Result<(TrialResult, Replay)> {
+    let one = TrialConfig {
+        trials: 1,
+        ..config.clone()
+    };
+    let (report, replay) = evaluate_recorded(gait, robot, sim, &one, &mut |_| {})?;
+    let row = report.rows.into_iter().next().expect("one trial");
+    Ok((row, replay))
+}
+
+/// The trials of [`evaluate`], trial 0 recorded when `record` is set.
+fn run_trials(
+    gait: &mut dyn Gait,
+    robot: &RobotModel,
+    sim: &SimConfig,
+    config: &TrialConfig,
+    record: bool,
+    progress: &mut dyn FnMut(&TrialResult),
+) -> Result<(EvalReport, Option<Replay>)> {
     config.validate()?;
     let sim = SimConfig {
         noise: config.noise,
@@ -235,18 +241,46 @@ pub fn record_trial(
     let steps = sim
         .steps_per(gait.control_dt_s(), "control_dt_s")
         .with_context(|| format!("gait {}", gait.name()))?;
-    let mut world = World::new(robot, sim).context("building the simulated world")?;
-    let mut replay = Replay::new(&gait.name(), &world);
-    let seed = derive_seed_indexed(config.seed, "trial", 0);
-    let row = run_trial(gait, &mut world, config, steps, 0, seed, &mut |w, t| {
-        replay.record(w, t)
-    })
-    .with_context(|| format!("trial 0 of {}", gait.name()))?;
-    replay.summary = match (row.time_to_goal_s, row.fall_time_s) {
+    let mut world = World::new(robot, sim.clone()).context("building the simulated world")?;
+    let mut rows = Vec::with_capacity(config.trials);
+    let mut replay = None;
+    for k in 0..config.trials {
+        let seed = derive_seed_indexed(config.seed, "trial", k as u64);
+        let row = if record && k == 0 {
+            let mut r = Replay::new(&gait.name(), &world);
+            let row = run_trial(gait, &mut world, config, steps, k, seed, &mut |w, t| {
+                r.record(w, t)
+            });
+            replay = Some(r);
+            row
+        } else {
+            run_trial(gait, &mut world, config, steps, k, seed, &mut |_, _| {})
+        }
+        .with_context(|| format!("trial {k} of {}", gait.name()))?;
+        if let Some(r) = replay.as_mut().filter(|_| k == 0) {
+            r.summary = replay_summary(&row, config.goal_distance_m);
+        }
+        progress(&row);
+        rows.push(row);
+    }
+    let summary = summarise(&rows, config.goal_distance_m);
+    let report = EvalReport {
+        gait: gait.name(),
+        config: config.clone(),
+        wall_distance_m: Some(sim.wall_distance_m),
+        rows,
+        summary,
+    };
+    Ok((report, replay))
+}
+
+/// The line a replay page shows of its trial.
+fn replay_summary(row: &TrialResult, goal_distance_m: f64) -> String {
+    match (row.time_to_goal_s, row.fall_time_s) {
         (_, Some(t)) => format!("fell at {t:.2} s"),
         (Some(t), None) => format!(
             "{:.0} cm in {t:.2} s, {:.1} cm in {:.1} s, no fall",
-            100.0 * config.goal_distance_m,
+            100.0 * goal_distance_m,
             100.0 * row.distance_m,
             row.duration_s
         ),
@@ -255,8 +289,7 @@ pub fn record_trial(
             100.0 * row.distance_m,
             row.duration_s
         ),
-    };
-    Ok((row, replay))
+    }
 }
 
 /// One trial; `on_frame` sees the world every [`replay::FRAME_S`] of simulated time

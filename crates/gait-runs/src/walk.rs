@@ -1,31 +1,36 @@
-//! Level 2 runs: learn to walk with the poses of a library, one walker per action
-//! time, and the learned walker as a gait for the evaluation harness.
+//! Level 2: walking as a [`Level`] over the poses of a library, one walker per action
+//! time, its trials (the paper's 10 of 5 s and a harder, perturbed test), and the
+//! learned walker as a [`Gait`].
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
-use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use gait_env::{ActionMask, Env};
-use gait_learn::derive_seed_indexed;
-use gait_learn::dqn::{
-    CHECKPOINT_FILE, Dqn, DqnConfig, GreedyPolicy, Outcome, TrainControl, train,
-};
+use gait_learn::Policy;
+use gait_learn::dqn::{DqnConfig, GreedyPolicy};
 use gait_learn::nn::Network;
 use gait_robot::{Joints, RobotModel};
 use gait_sim::{SensorNoise, Sensors, SimConfig, World};
 use gait_tasks::{PoseLibrary, WalkEnv, WalkTaskConfig, walk_observation};
-use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 
 use crate::eval::Gait;
-use crate::poses::FallChoice;
-use crate::rundir::{write_atomic, write_json};
+use crate::fall::FallChoice;
+use crate::level::{Check, Keep, Learned, Level, LevelPlan, LevelRun, Purpose, run_level};
+
+pub use crate::walk_run::{
+    REPLAY_FILE, ROBUST_NOISE, WalkJob, WalkRun, WalkSummary, WalkerEvals, WalkerRow,
+    check_action_times, is_walker_dir, paper_trials, robust_trials, run_walk, walk_library,
+    walker_dirs,
+};
 
 /// How level 2 is run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkLearning {
+    /// The learning algorithm. Default `dqn` (configured by `[walk_dqn]`).
+    pub learner: gait_learn::LearnerKind,
     /// The action times of the sweep, seconds. Paper: 0.10, 0.15, 0.20, 0.25.
     pub action_times_s: Vec<f64>,
     /// Environment steps between greedy checks (steps). Default 100.
@@ -52,6 +57,7 @@ pub struct WalkLearning {
 impl Default for WalkLearning {
     fn default() -> Self {
         WalkLearning {
+            learner: gait_learn::LearnerKind::Dqn,
             action_times_s: vec![0.10, 0.15, 0.20, 0.25],
             eval_every_steps: 100,
             use_unfound_poses: false,
@@ -102,53 +108,15 @@ impl WalkerResult {
     }
 }
 
-/// A greedy episode's outcome.
-struct GreedyWalk {
-    goal: bool,
-    actions: Vec<usize>,
-    time_s: f64,
-    truth_distance_m: f64,
-}
-
-fn greedy_walk(policy: &mut GreedyPolicy, env: &mut WalkEnv, seed: u64) -> Result<GreedyWalk> {
-    let mut obs = env.reset(Some(seed))?;
-    let mut actions = Vec::new();
-    loop {
-        let a = policy.act(&obs, &env.action_mask());
-        actions.push(a);
-        let step = env.step(a)?;
-        if step.done() {
-            return Ok(GreedyWalk {
-                goal: step.reward.term("goal").is_some_and(|g| g > 0.0),
-                actions,
-                time_s: step.info.covered_at_s.unwrap_or(step.info.sim_time_s),
-                truth_distance_m: step.info.truth_distance_m,
-            });
-        }
-        obs = step.observation;
-    }
-}
-
-/// What every walker run of one `walk learn` shares.
-pub struct WalkJob<'a> {
-    /// The robot.
-    pub robot: &'a RobotModel,
-    /// Simulation settings.
-    pub sim: &'a SimConfig,
-    /// The pose library (the actions).
-    pub library: &'a PoseLibrary,
-    /// Task settings (the action time is set per run).
-    pub task: &'a WalkTaskConfig,
-    /// The level-2 DQN.
-    pub dqn: &'a DqnConfig,
-    /// Greedy checks, the shaping's discount, training randomisation.
-    pub learning: &'a WalkLearning,
-    /// Fall detection.
-    pub fall: &'a FallChoice,
-    /// Set by Ctrl-C.
-    pub stop: Option<&'a AtomicBool>,
-    /// Progress in environment steps.
-    pub bar: &'a ProgressBar,
+/// A greedy walk episode's outcome.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct WalkEpisode {
+    /// The actions (indices into the library), in order.
+    pub actions: Vec<usize>,
+    /// When the sonars said the goal was covered (or the episode's end), seconds.
+    pub time_s: f64,
+    /// The ground-truth distance then, metres.
+    pub truth_distance_m: f64,
 }
 
 /// The walker's files inside its run directory.
@@ -171,114 +139,157 @@ pub struct WalkerFile {
     pub wall_distance_m: Option<f64>,
 }
 
-/// Learns one walker in `dir` (resuming from its checkpoint), keeping the greedy
+/// Walking at one action time as a [`Level`]: cover the goal distance by the sonars
+/// (`WalkEnv`), the fastest greedy episode kept.
+pub struct WalkLevel<'a> {
+    robot: &'a RobotModel,
+    sim: &'a SimConfig,
+    library: &'a PoseLibrary,
+    learning: &'a WalkLearning,
+    fall: &'a FallChoice,
+    task: WalkTaskConfig,
+}
+
+impl<'a> WalkLevel<'a> {
+    /// The walk of `job` at `action_time_s`.
+    pub fn new(job: &WalkJob<'a>, fall: &'a FallChoice, action_time_s: f64) -> Self {
+        let task = WalkTaskConfig {
+            action_time_s,
+            progress_discount: job
+                .preset
+                .walk_learning
+                .progress_discount
+                .unwrap_or(job.preset.walk_dqn.gamma),
+            ..job.preset.walk.clone()
+        };
+        WalkLevel {
+            robot: job.robot,
+            sim: &job.preset.sim,
+            library: job.library,
+            learning: &job.preset.walk_learning,
+            fall,
+            task,
+        }
+    }
+}
+
+impl Level for WalkLevel<'_> {
+    type Env = WalkEnv;
+    type Outcome = WalkEpisode;
+    type Result = WalkerFile;
+
+    fn seed_label(&self) -> &'static str {
+        "walk"
+    }
+    fn result_file(&self) -> &'static str {
+        WALKER_FILE
+    }
+    fn policy_file(&self) -> &'static str {
+        WALKER_NET
+    }
+    fn keep(&self) -> Keep {
+        Keep::Best
+    }
+    fn describe(&self) -> String {
+        format!("walker, action time {} s,", self.task.action_time_s)
+    }
+
+    fn make_env(&self, purpose: Purpose) -> Result<WalkEnv> {
+        // Training episodes may be randomised; the greedy checks run the nominal task.
+        let (sim, task) = match purpose {
+            Purpose::Train => (
+                SimConfig {
+                    noise: self.learning.train_noise.unwrap_or(self.sim.noise),
+                    ..self.sim.clone()
+                },
+                WalkTaskConfig {
+                    start_perturbation_deg: self.learning.train_start_perturbation_deg,
+                    ..self.task.clone()
+                },
+            ),
+            Purpose::Check => (self.sim.clone(), self.task.clone()),
+        };
+        let world = World::new(self.robot, sim)?;
+        Ok(WalkEnv::new(
+            world,
+            self.library,
+            task,
+            self.fall.detection(),
+        )?)
+    }
+
+    fn check(
+        &mut self,
+        policy: &mut dyn Policy,
+        env: &mut WalkEnv,
+        seed: u64,
+    ) -> Result<Check<WalkEpisode>> {
+        let mut obs = env.reset(Some(seed))?;
+        let mut actions = Vec::new();
+        loop {
+            let a = policy.act(&obs, &env.action_mask());
+            actions.push(a);
+            let step = env.step(a)?;
+            if step.done() {
+                let time_s = step.info.covered_at_s.unwrap_or(step.info.sim_time_s);
+                return Ok(Check {
+                    success: step.reward.term("goal").is_some_and(|g| g > 0.0),
+                    rejected: false,
+                    score: time_s,
+                    outcome: WalkEpisode {
+                        actions,
+                        time_s,
+                        truth_distance_m: step.info.truth_distance_m,
+                    },
+                });
+            }
+            obs = step.observation;
+        }
+    }
+
+    fn result(&self, learned: Learned<WalkEpisode>) -> WalkerFile {
+        let kept = learned.kept.as_ref().map(|k| &k.outcome);
+        let result = WalkerResult {
+            action_time_s: self.task.action_time_s,
+            reached: kept.is_some(),
+            iterations_to_converge: learned.steps_to_first_success,
+            steps: learned.steps,
+            poses_used: kept.map_or_else(Vec::new, |g| {
+                g.actions.iter().map(|&a| self.library.pose[a].id).collect()
+            }),
+            time_to_goal_s: kept.map(|g| g.time_s),
+            truth_distance_m: kept.map(|g| g.truth_distance_m),
+            wall_s: learned.wall_s,
+        };
+        WalkerFile {
+            task: self.task.clone(),
+            library: self.library.clone(),
+            result,
+            wall_distance_m: Some(self.sim.wall_distance_m),
+        }
+    }
+}
+
+/// Learns one walker in `dir` (resuming whatever is there), keeping the greedy
 /// policy with the fastest episode that covers the distance.
 pub fn learn_walker(
     job: &WalkJob<'_>,
+    fall: &FallChoice,
     action_time_s: f64,
     seed: u64,
     dir: &Path,
-) -> Result<WalkerResult> {
-    let file = dir.join(WALKER_FILE);
-    if file.exists() {
-        let w: WalkerFile = serde_json::from_str(&std::fs::read_to_string(&file)?)
-            .with_context(|| format!("reading {}", file.display()))?;
-        job.bar.inc(job.dqn.total_steps);
-        return Ok(w.result);
-    }
-    let start = Instant::now();
-    let task = WalkTaskConfig {
-        action_time_s,
-        progress_discount: job.learning.progress_discount.unwrap_or(job.dqn.gamma),
-        ..job.task.clone()
+    stop: Option<&AtomicBool>,
+    progress: &dyn crate::progress::Progress,
+) -> Result<LevelRun<WalkerFile>> {
+    let mut level = WalkLevel::new(job, fall, action_time_s);
+    let plan = LevelPlan {
+        learner: job.preset.walk_learning.learner,
+        config: &job.preset.walk_dqn,
+        check_every_steps: job.preset.walk_learning.eval_every_steps,
+        restart_every_steps: 0,
+        seed,
     };
-    let make = |sim: SimConfig, task: WalkTaskConfig| -> Result<WalkEnv> {
-        let world = World::new(job.robot, sim)?;
-        WalkEnv::new(world, job.library, task, job.fall.detection()).map_err(anyhow::Error::msg)
-    };
-    // Training episodes may be randomised; the greedy checks run the nominal task.
-    let train_sim = SimConfig {
-        noise: job.learning.train_noise.unwrap_or(job.sim.noise),
-        ..job.sim.clone()
-    };
-    let train_task = WalkTaskConfig {
-        start_perturbation_deg: job.learning.train_start_perturbation_deg,
-        ..task.clone()
-    };
-    let mut env = make(train_sim, train_task)?;
-    let mut eval_env = make(job.sim.clone(), task.clone())?;
-    std::fs::create_dir_all(dir)?;
-    let checkpoint = dir.join(CHECKPOINT_FILE);
-    let mut dqn = if checkpoint.exists() {
-        Dqn::load_checkpoint(&checkpoint, job.dqn.clone(), seed, &env)?
-    } else {
-        Dqn::new(job.dqn.clone(), seed, &env)?
-    };
-    let header = format!("# walker run, action time {action_time_s} s\nseed = {seed}\n\n");
-    write_atomic(
-        &dir.join("config.toml"),
-        (header + &dqn.config().to_toml()).as_bytes(),
-    )?;
-    let eval_seed = derive_seed_indexed(seed, "walk-eval", 0);
-    let total = job.dqn.total_steps;
-    let every = job.learning.eval_every_steps;
-    job.bar.inc(dqn.counters().steps);
-    let mut best: Option<(GreedyWalk, GreedyPolicy)> = None;
-    let mut converged = None;
-    while dqn.counters().steps < total {
-        let before = dqn.counters().steps;
-        let next = ((before / every + 1) * every).min(total);
-        let control = TrainControl {
-            until_step: Some(next),
-            run_dir: Some(dir),
-            stop: job.stop,
-        };
-        if let Outcome::Interrupted { .. } = train(&mut dqn, &mut env, &control)? {
-            bail!(
-                "interrupted at step {}; run the same command to resume",
-                dqn.counters().steps
-            );
-        }
-        job.bar.inc(dqn.counters().steps - before);
-        let mut policy = dqn.policy();
-        let g = greedy_walk(&mut policy, &mut eval_env, eval_seed)?;
-        if g.goal {
-            converged.get_or_insert(dqn.counters().steps);
-            if best.as_ref().is_none_or(|(b, _)| g.time_s < b.time_s) {
-                best = Some((g, policy));
-            }
-        }
-    }
-    let ids = |actions: &[usize]| {
-        actions
-            .iter()
-            .map(|&a| job.library.pose[a].id)
-            .collect::<Vec<u8>>()
-    };
-    let result = WalkerResult {
-        action_time_s,
-        reached: best.is_some(),
-        iterations_to_converge: converged,
-        steps: dqn.counters().steps,
-        poses_used: best
-            .as_ref()
-            .map_or_else(Vec::new, |(g, _)| ids(&g.actions)),
-        time_to_goal_s: best.as_ref().map(|(g, _)| g.time_s),
-        truth_distance_m: best.as_ref().map(|(g, _)| g.truth_distance_m),
-        wall_s: start.elapsed().as_secs_f64(),
-    };
-    let policy = best.map_or_else(|| dqn.policy(), |(_, p)| p);
-    policy.save(&dir.join(WALKER_NET))?;
-    write_json(
-        &file,
-        &WalkerFile {
-            task,
-            library: job.library.clone(),
-            result: result.clone(),
-            wall_distance_m: Some(job.sim.wall_distance_m),
-        },
-    )?;
-    Ok(result)
+    run_level(&mut level, &plan, dir, stop, progress)
 }
 
 /// A learned walker as a gait: every action time it reads the sensors, picks a pose
@@ -306,8 +317,7 @@ impl WalkerGait {
             .pose
             .iter()
             .map(|p| p.targets())
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(anyhow::Error::msg)?;
+            .collect::<Result<Vec<_>, _>>()?;
         if policy.q_network().n_outputs() != poses.len() {
             bail!(
                 "walker {}: the network has {} outputs but the library {} poses",

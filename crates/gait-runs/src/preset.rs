@@ -20,6 +20,8 @@ use crate::walk::WalkLearning;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PoseLearning {
+    /// The learning algorithm. Default `dqn` (configured by `[dqn]`).
+    pub learner: gait_learn::LearnerKind,
     /// Environment steps between greedy checks of the policy (steps). Default 200.
     pub eval_every_steps: u64,
     /// A greedy success counts only if its pose, commanded from StandInit, also
@@ -43,6 +45,7 @@ pub struct PoseLearning {
 impl Default for PoseLearning {
     fn default() -> Self {
         PoseLearning {
+            learner: gait_learn::LearnerKind::Dqn,
             eval_every_steps: 200,
             verify_found: true,
             restart_every_steps: 0,

@@ -1,0 +1,200 @@
+//! The gaits `eval` and `view` run, by name: `baseline:normal`, `baseline:fast`,
+//! `baseline:FILE.toml` (walk settings from a file), `poses:FILE:1,3,4,7` (a cyclic
+//! sequence of poses from a pose library), `walker:DIR` (a learned walker).
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use gait_robot::{Joints, RobotModel};
+use gait_sim::{Sensors, SimConfig, World};
+use gait_tasks::PoseLibrary;
+use gait_walk::WalkSettings;
+
+use crate::baseline::BaselineGait;
+use crate::eval::Gait;
+use crate::preset::Preset;
+
+/// The wall of a gait that does not name its own, metres: inside the sonars' 0.2-0.8 m
+/// range at the start and beyond a 5 s walk of the baseline.
+pub const DEFAULT_WALL_DISTANCE_M: f64 = 0.8;
+
+/// What trials of a gait run on.
+pub struct GaitSetup {
+    /// The preset's simulation settings with the wall asked for (or the gait's own,
+    /// [`Gait::wall_distance_m`]).
+    pub sim: SimConfig,
+    /// The gait, built.
+    pub gait: Box<dyn Gait>,
+}
+
+/// How a gait is set up for trials.
+#[derive(Debug, Clone)]
+pub struct GaitOptions {
+    /// Simulated seconds a trial lasts (a baseline plans a walk that long).
+    pub seconds: f64,
+    /// Seconds each pose of a `poses:` gait is held.
+    pub action_time_s: f64,
+    /// The wall's distance, metres; None: the gait's own, else the default.
+    pub wall_distance_m: Option<f64>,
+}
+
+/// Parses `text`, builds its gait for `robot` and the simulation it runs in. The
+/// errors name the flag: `--action-time`, `--wall-distance`.
+pub fn set_up_gait(
+    text: &str,
+    robot: &RobotModel,
+    preset: &Preset,
+    options: &GaitOptions,
+) -> Result<GaitSetup> {
+    let spec = GaitSpec::parse(text)?;
+    let action_time = options.action_time_s;
+    if !(action_time.is_finite() && action_time > 0.0) {
+        bail!("--action-time {action_time}: must be a positive number of seconds");
+    }
+    if matches!(spec, GaitSpec::Poses { .. }) {
+        preset.sim.steps_per(action_time, "--action-time")?;
+    }
+    let gait = build(&spec, text, robot, options.seconds, action_time)?;
+    let (wall_distance_m, source) = match (options.wall_distance_m, gait.wall_distance_m()) {
+        (Some(d), _) => (d, "--wall-distance".to_owned()),
+        (None, Some(d)) => (d, format!("the wall {text} was trained with")),
+        (None, None) => (DEFAULT_WALL_DISTANCE_M, "the default wall".to_owned()),
+    };
+    let sim = SimConfig {
+        wall_distance_m,
+        ..preset.sim.clone()
+    };
+    sim.validate().context(source)?;
+    Ok(GaitSetup { sim, gait })
+}
+
+/// A parsed GAIT name.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GaitSpec {
+    /// The ZMP walking engine: a preset mode, or settings read from a TOML file.
+    Baseline(String),
+    /// A fixed cyclic sequence of poses (ids) from a pose library.
+    Poses {
+        /// The pose library.
+        library: PathBuf,
+        /// Pose ids, in order.
+        ids: Vec<u8>,
+    },
+    /// A learned level-2 walker (a directory `gaitlab walk learn` wrote, `at-T/`).
+    Walker(PathBuf),
+}
+
+impl GaitSpec {
+    /// Parses `kind:rest`; errors list the forms that exist.
+    pub fn parse(text: &str) -> Result<GaitSpec> {
+        const FORMS: &str =
+            "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7, walker:DIR";
+        let (kind, rest) = text
+            .split_once(':')
+            .with_context(|| format!("gait {text:?}: expected one of {FORMS}"))?;
+        match kind {
+            "baseline" if rest == "normal" || rest == "fast" || rest.ends_with(".toml") => {
+                Ok(GaitSpec::Baseline(rest.to_owned()))
+            }
+            "baseline" => bail!(
+                "gait {text:?}: baseline modes are normal, fast, or a FILE.toml of walk settings"
+            ),
+            "poses" => {
+                let (file, list) = rest
+                    .rsplit_once(':')
+                    .with_context(|| format!("gait {text:?}: expected poses:FILE:ID,ID,..."))?;
+                let ids = list
+                    .split(',')
+                    .map(|s| {
+                        s.trim().parse::<u8>().with_context(|| {
+                            format!("gait {text:?}: pose id {s:?} is not a number")
+                        })
+                    })
+                    .collect::<Result<Vec<u8>>>()?;
+                if file.is_empty() {
+                    bail!("gait {text:?}: no pose library file");
+                }
+                Ok(GaitSpec::Poses {
+                    library: PathBuf::from(file),
+                    ids,
+                })
+            }
+            "walker" if !rest.is_empty() => Ok(GaitSpec::Walker(PathBuf::from(rest))),
+            "walker" => bail!("gait {text:?}: give the walker's directory, walker:DIR"),
+            _ => bail!("gait {text:?}: unknown kind {kind:?}; expected one of {FORMS}"),
+        }
+    }
+}
+
+/// Holds each pose of a list for one action time, in a cycle.
+struct PoseSequence {
+    name: String,
+    poses: Vec<Joints<f64>>,
+    dt_s: f64,
+    next: usize,
+}
+
+impl Gait for PoseSequence {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+    fn control_dt_s(&self) -> f64 {
+        self.dt_s
+    }
+    fn start(&mut self, _world: &mut World) -> Result<()> {
+        self.next = 0;
+        Ok(())
+    }
+    fn tick(&mut self, world: &mut World, _sensors: &Sensors) -> Result<()> {
+        world.set_targets_clamped(&self.poses[self.next % self.poses.len()]);
+        self.next += 1;
+        Ok(())
+    }
+}
+
+/// Builds the gait a spec names, for trials of `seconds`; `action_time` is the hold of
+/// each pose of a `poses:` gait.
+pub fn build(
+    spec: &GaitSpec,
+    text: &str,
+    robot: &RobotModel,
+    seconds: f64,
+    action_time: f64,
+) -> Result<Box<dyn Gait>> {
+    match spec {
+        GaitSpec::Baseline(mode) if mode.ends_with(".toml") => {
+            let body = std::fs::read_to_string(mode)
+                .with_context(|| format!("reading walk settings {mode}"))?;
+            let settings: WalkSettings =
+                toml::from_str(&body).with_context(|| format!("invalid walk settings {mode}"))?;
+            let distance = seconds * settings.expected_speed();
+            Ok(Box::new(BaselineGait::new(
+                mode, settings, robot, distance,
+            )?))
+        }
+        GaitSpec::Baseline(mode) => Ok(Box::new(BaselineGait::preset(mode, robot, seconds)?)),
+        GaitSpec::Walker(dir) => Ok(Box::new(crate::walk::WalkerGait::load(dir)?)),
+        GaitSpec::Poses { library, ids } => {
+            let lib = PoseLibrary::load(library, robot)?;
+            let poses = ids
+                .iter()
+                .map(|id| {
+                    let pose = lib.pose.iter().find(|p| p.id == *id).with_context(|| {
+                        let have: Vec<u8> = lib.pose.iter().map(|p| p.id).collect();
+                        format!(
+                            "gait {text:?}: pose {id} is not in {} (it has {have:?})",
+                            library.display()
+                        )
+                    })?;
+                    Ok(pose.targets()?)
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Ok(Box::new(PoseSequence {
+                name: text.to_owned(),
+                poses,
+                dt_s: action_time,
+                next: 0,
+            }))
+        }
+    }
+}

@@ -1,0 +1,38 @@
+//! # gait-runs: gaitlab's runs as a library
+//!
+//! Everything a `gaitlab` command does, as functions that return typed results; the
+//! binary only parses flags, draws progress and prints.
+//!
+//! * [`level`]: the level runner. A [`level::Level`] (its environments, what a
+//!   success is, its typed result) and a [`gait_learn::Learner`] meet in
+//!   [`level::run_level`], which trains, checks greedily, keeps the first or the best
+//!   success, restarts a learner that found nothing, checkpoints and resumes.
+//! * The levels: [`poses`] (level 1, the 12 poses) and [`walk`] (level 2, walking).
+//! * [`fall`]: the fall module (samples, the MLP, its test) and the runs' choice of
+//!   fall detection.
+//! * [`eval`]: the evaluation harness (the [`eval::Gait`] trait, trials, summaries);
+//!   [`gaits`] the gaits by name; [`baseline`] the ZMP engine as a gait and Table 4.
+//! * [`preset`], [`rundir`]: presets read and validated once; run directories that
+//!   resume only their own configuration.
+//! * [`reproduce`]: the whole paper in one process; [`report`] its Markdown report
+//!   from the typed summaries, with the paper's numbers from [`paper`].
+//! * [`replay`], [`curves`], [`picture`]: 3D replay pages, learning curves, pose
+//!   pictures. [`progress`]: how long work reports its progress.
+
+pub mod baseline;
+pub mod curves;
+pub mod eval;
+pub mod fall;
+pub mod gaits;
+pub mod level;
+pub mod paper;
+pub mod picture;
+pub mod poses;
+pub mod preset;
+pub mod progress;
+pub mod replay;
+pub mod report;
+pub mod reproduce;
+pub mod rundir;
+pub mod walk;
+mod walk_run;

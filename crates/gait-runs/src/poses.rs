@@ -1,0 +1,517 @@
+//! Level 1: the 12 poses as [`Level`]s, learned in parallel into a pose library,
+//! and the checks of a library (`poses verify`) and its pictures.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use anyhow::{Context, Result, bail};
+use gait_env::Env;
+use gait_learn::{Policy, derive_seed_indexed};
+use gait_robot::{Joints, RobotModel};
+use gait_sim::World;
+use gait_tasks::{LibraryPose, PoseEnv, PoseLibrary, PoseTarget};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::fall::{FallChoice, FallModule, fall_choice};
+use crate::level::{Check, Keep, Learned, Level, LevelPlan, LevelRun, Purpose, run_level};
+use crate::preset::Preset;
+use crate::progress::Progress;
+use crate::rundir::{POSE_TABLES, claim_run_dir, run_header, write_json};
+
+/// What one pose run found.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PoseResult {
+    /// The paper's pose number.
+    pub id: u8,
+    /// Whether the greedy policy reached the region.
+    pub found: bool,
+    /// Environment steps until then (or the whole budget).
+    pub iterations: u64,
+    /// The ZMP of the target foot at the end of the greedy episode, cm.
+    pub zmp_cm: Option<[f64; 2]>,
+    /// Servo targets of the pose, degrees.
+    pub joint_deg: BTreeMap<String, f64>,
+    /// Module calls of the greedy episode (its length).
+    pub greedy_steps: u32,
+    /// Greedy successes whose pose failed the direct-command check
+    /// (`pose_learning.verify_found`), so that training went on.
+    #[serde(default)]
+    pub rejected: u32,
+    /// Wall time of the run, seconds.
+    pub wall_s: f64,
+}
+
+/// How a greedy episode of a pose task ended.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PoseEpisode {
+    /// The servo targets it ended in, degrees (hands: normalised), by joint name.
+    pub joint_deg: BTreeMap<String, f64>,
+    /// The target foot's ZMP at its end, cm.
+    pub zmp_cm: Option<[f64; 2]>,
+    /// Its module calls.
+    pub steps: u32,
+}
+
+/// The result file of a finished pose run (lets an interrupted `poses learn` skip it).
+pub const RESULT_FILE: &str = "result.json";
+/// The kept Q-network of a pose run.
+pub const POLICY_FILE: &str = "q_network.safetensors";
+
+/// One pose of level 1 as a [`Level`]: reach the target foot's region (`PoseEnv`),
+/// the first success kept, and (with `pose_learning.verify_found`) only if the pose,
+/// commanded directly from StandInit, passes `poses verify`.
+pub struct PoseLevel<'a> {
+    robot: &'a RobotModel,
+    preset: &'a Preset,
+    fall: &'a FallChoice,
+    target: PoseTarget,
+    check_world: Option<World>,
+}
+
+impl<'a> PoseLevel<'a> {
+    /// The level of one pose target.
+    pub fn new(
+        robot: &'a RobotModel,
+        preset: &'a Preset,
+        fall: &'a FallChoice,
+        target: PoseTarget,
+    ) -> Self {
+        PoseLevel {
+            robot,
+            preset,
+            fall,
+            target,
+            check_world: None,
+        }
+    }
+
+    /// Whether the pose a greedy episode ended in passes the direct-command check.
+    fn verified(&mut self, targets: &Joints<f64>) -> Result<bool> {
+        let world = match &mut self.check_world {
+            Some(w) => w,
+            none => none.insert(World::new(self.robot, self.preset.sim.clone())?),
+        };
+        let row = verify_pose(
+            world,
+            self.preset,
+            targets,
+            self.target,
+            VERIFY_RAMP_S,
+            VERIFY_HOLD_S,
+        )?;
+        Ok(row.passes())
+    }
+}
+
+impl Level for PoseLevel<'_> {
+    type Env = PoseEnv;
+    type Outcome = PoseEpisode;
+    type Result = PoseResult;
+
+    fn seed_label(&self) -> &'static str {
+        "pose"
+    }
+    fn result_file(&self) -> &'static str {
+        RESULT_FILE
+    }
+    fn policy_file(&self) -> &'static str {
+        POLICY_FILE
+    }
+    fn keep(&self) -> Keep {
+        Keep::First
+    }
+    fn describe(&self) -> String {
+        format!("pose {}", self.target.id)
+    }
+
+    fn make_env(&self, purpose: Purpose) -> Result<PoseEnv> {
+        let mut task = self.preset.pose.clone();
+        if purpose == Purpose::Check
+            && let Some(n) = self.preset.pose_learning.greedy_max_steps
+        {
+            task.max_episode_steps = task.max_episode_steps.min(n);
+        }
+        let world = World::new(self.robot, self.preset.sim.clone())?;
+        Ok(PoseEnv::new(
+            world,
+            self.target,
+            task,
+            self.fall.detection(),
+        )?)
+    }
+
+    fn check(
+        &mut self,
+        policy: &mut dyn Policy,
+        env: &mut PoseEnv,
+        seed: u64,
+    ) -> Result<Check<PoseEpisode>> {
+        let mut obs = env.reset(Some(seed))?;
+        let foot = env.target().foot.index();
+        let mut steps = 0;
+        let (goal, targets, episode) = loop {
+            let action = policy.act(&obs, &env.action_mask());
+            let step = env.step(action)?;
+            steps += 1;
+            if step.done() {
+                let goal = step.reward.term("goal").is_some_and(|g| g > 0.0);
+                let episode = PoseEpisode {
+                    joint_deg: LibraryPose::joint_deg_from(env.targets()),
+                    zmp_cm: step.info.zmp_cm[foot],
+                    steps,
+                };
+                break (goal, *env.targets(), episode);
+            }
+            obs = step.observation;
+        };
+        let rejected =
+            goal && self.preset.pose_learning.verify_found && !self.verified(&targets)?;
+        Ok(Check {
+            success: goal && !rejected,
+            rejected,
+            score: 0.0,
+            outcome: episode,
+        })
+    }
+
+    fn result(&self, learned: Learned<PoseEpisode>) -> PoseResult {
+        let found = learned.kept.is_some();
+        let episode = learned.kept.unwrap_or(learned.last).outcome;
+        PoseResult {
+            id: self.target.id,
+            found,
+            iterations: learned.steps,
+            zmp_cm: episode.zmp_cm,
+            joint_deg: episode.joint_deg,
+            greedy_steps: episode.steps,
+            rejected: learned.rejected,
+            wall_s: learned.wall_s,
+        }
+    }
+}
+
+/// The plan of a pose run from the preset.
+fn plan(preset: &Preset, seed: u64) -> LevelPlan<'_> {
+    LevelPlan {
+        learner: preset.pose_learning.learner,
+        config: &preset.dqn,
+        check_every_steps: preset.pose_learning.eval_every_steps,
+        restart_every_steps: preset.pose_learning.restart_every_steps,
+        seed,
+    }
+}
+
+/// A `poses learn` run: which poses, into which directory.
+pub struct PosesJob<'a> {
+    /// The robot.
+    pub robot: &'a RobotModel,
+    /// The settings.
+    pub preset: &'a Preset,
+    /// The preset's name (for the run directory and the library).
+    pub preset_name: &'a str,
+    /// The pose targets.
+    pub targets: Vec<PoseTarget>,
+    /// Root seed.
+    pub seed: u64,
+    /// The run directory.
+    pub out: &'a Path,
+    /// A trained fall module given by the user, in place of building one.
+    pub fall_module: Option<FallModule>,
+    /// Set by Ctrl-C: checkpoint and stop.
+    pub stop: Option<&'a AtomicBool>,
+}
+
+/// A row of a `poses learn` summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseRow {
+    /// The pose number.
+    pub id: u8,
+    /// Found and verified.
+    pub found: bool,
+    /// Environment steps spent on it.
+    pub iterations: u64,
+    /// The target foot's ZMP at the end of the kept (or last) greedy episode, cm.
+    pub zmp_cm: Option<[f64; 2]>,
+    /// Servo targets of the pose, degrees.
+    pub joint_deg: BTreeMap<String, f64>,
+}
+
+/// What `poses learn` writes to `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PosesSummary {
+    /// The preset's name.
+    pub preset: String,
+    /// Root seed.
+    pub seed: u64,
+    /// Wall time of this invocation, seconds.
+    pub wall_seconds: f64,
+    /// Poses read back from an earlier invocation.
+    #[serde(default)]
+    pub poses_read_back: usize,
+    /// Each pose run's own wall time, summed, seconds (true across resumes).
+    pub pose_run_seconds: f64,
+    /// Environment steps over all poses.
+    pub env_steps: u64,
+    /// One row per pose, in the order learned.
+    pub poses: Vec<PoseRow>,
+}
+
+/// What a `poses learn` run produced.
+pub struct PosesRun {
+    /// Its summary (also in `summary.json`).
+    pub summary: PosesSummary,
+    /// Each pose's full result.
+    pub results: Vec<PoseResult>,
+    /// The pose library written (`poses.toml`).
+    pub library_file: PathBuf,
+}
+
+/// The files of a `poses learn` run.
+pub const LIBRARY_FILE: &str = "poses.toml";
+/// The summary of a run directory.
+pub const SUMMARY_FILE: &str = "summary.json";
+
+/// Runs `poses learn`: claims the directory, builds or loads the fall module, learns
+/// the poses in parallel (reading back those already finished), and writes the pose
+/// library, the summary, a picture per pose and the learning curves.
+pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun> {
+    let PosesJob {
+        robot,
+        preset,
+        preset_name,
+        ref targets,
+        seed,
+        out,
+        fall_module,
+        stop,
+    } = job;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    // A run directory belongs to one configuration: refuse to resume another.
+    let header = run_header("poses", robot, preset_name, seed, &[]);
+    claim_run_dir(out, &header, preset, POSE_TABLES)?;
+    let fall = fall_choice(out, robot, preset, fall_module, seed, progress)?;
+    progress.stage(
+        "poses",
+        preset.dqn.total_steps * targets.len() as u64,
+        "steps",
+    );
+    let start = std::time::Instant::now();
+    let runs: Vec<Result<LevelRun<PoseResult>>> = targets
+        .par_iter()
+        .map(|t| {
+            let pose_seed = derive_seed_indexed(seed, "pose", u64::from(t.id));
+            let dir = pose_dir(out, t.id);
+            let mut level = PoseLevel::new(robot, preset, &fall, *t);
+            run_level(&mut level, &plan(preset, pose_seed), &dir, stop, progress)
+                .with_context(|| format!("pose {}", t.id))
+        })
+        .collect();
+    progress.finish();
+    let runs: Vec<LevelRun<PoseResult>> = runs.into_iter().collect::<Result<_>>()?;
+    let read_back = runs
+        .iter()
+        .filter(|r| matches!(r, LevelRun::ReadBack(_)))
+        .count();
+    let results: Vec<PoseResult> = runs.into_iter().map(LevelRun::into_result).collect();
+    let lib = library(robot, preset_name, &results);
+    let library_file = out.join(LIBRARY_FILE);
+    lib.save(&library_file)?;
+    let summary = PosesSummary {
+        preset: preset_name.to_owned(),
+        seed,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        poses_read_back: read_back,
+        pose_run_seconds: results.iter().map(|r| r.wall_s).sum(),
+        env_steps: results.iter().map(|r| r.iterations).sum(),
+        poses: results
+            .iter()
+            .map(|r| PoseRow {
+                id: r.id,
+                found: r.found,
+                iterations: r.iterations,
+                zmp_cm: r.zmp_cm,
+                joint_deg: r.joint_deg.clone(),
+            })
+            .collect(),
+    };
+    write_json(&out.join(SUMMARY_FILE), &summary)?;
+    pictures(robot, preset, &lib, out)?;
+    let curves = results
+        .iter()
+        .map(|r| {
+            let files = crate::level::metrics_files(&pose_dir(out, r.id));
+            crate::curves::success_curve(&files, &format!("pose {}", r.id))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    crate::curves::write_svg(
+        &out.join(crate::curves::FILE),
+        "Level 1: training episodes that reached their pose region",
+        &curves,
+    )?;
+    Ok(PosesRun {
+        summary,
+        results,
+        library_file,
+    })
+}
+
+/// The pose targets of a list of ids (all 12 when empty), refused by id.
+pub fn targets(ids: &[u8]) -> Result<Vec<PoseTarget>> {
+    if ids.is_empty() {
+        return Ok(PoseTarget::all_paper());
+    }
+    ids.iter()
+        .map(|&id| {
+            PoseTarget::paper(id)
+                .with_context(|| format!("--pose {id}: the paper's poses are 1-12"))
+        })
+        .collect()
+}
+
+/// The pose library of a set of results (the poses in the order of `results`).
+pub fn library(robot: &RobotModel, preset_name: &str, results: &[PoseResult]) -> PoseLibrary {
+    let pose = results
+        .iter()
+        .map(|r| {
+            let t = PoseTarget::paper(r.id).expect("paper pose ids");
+            LibraryPose {
+                id: r.id,
+                foot: t.foot,
+                region: t.region,
+                found: r.found,
+                iterations: r.iterations,
+                zmp_cm: r.zmp_cm,
+                joint_deg: r.joint_deg.clone(),
+            }
+        })
+        .collect();
+    PoseLibrary {
+        robot: robot.name.clone(),
+        preset: preset_name.to_owned(),
+        pose,
+    }
+}
+
+/// One row of `poses verify`.
+#[derive(Debug, Clone, Serialize)]
+pub struct VerifyRow {
+    /// Pose id.
+    pub id: u8,
+    /// The ZMP of the target foot after settling, cm.
+    pub zmp_cm: Option<[f64; 2]>,
+    /// Inside the region after settling.
+    pub in_region: bool,
+    /// Stood the whole hold time.
+    pub stood: bool,
+}
+
+/// How long `poses verify` ramps from StandInit to a pose, seconds.
+pub const VERIFY_RAMP_S: f64 = 0.5;
+/// How long `poses verify` holds a pose by default, seconds.
+pub const VERIFY_HOLD_S: f64 = 2.0;
+
+impl VerifyRow {
+    /// Inside the region and standing.
+    pub fn passes(&self) -> bool {
+        self.in_region && self.stood
+    }
+}
+
+/// Refuses a hold time that is not a positive number of seconds, or longer than 10
+/// minutes of simulated time.
+pub fn check_hold(hold_s: f64) -> Result<()> {
+    if !(hold_s.is_finite() && hold_s > 0.0 && hold_s <= 600.0) {
+        bail!("--hold {hold_s}: must be a positive number of seconds, at most 600");
+    }
+    Ok(())
+}
+
+/// Commands each pose of `lib` from StandInit (ramped over `ramp_s`), holds it for
+/// `hold_s`, and checks that the ZMP is in its region and the robot stands.
+pub fn verify(
+    robot: &RobotModel,
+    preset: &Preset,
+    lib: &PoseLibrary,
+    ramp_s: f64,
+    hold_s: f64,
+) -> Result<Vec<VerifyRow>> {
+    check_hold(hold_s)?;
+    let mut world = World::new(robot, preset.sim.clone())?;
+    lib.pose
+        .iter()
+        .map(|p| {
+            let goal = p.targets()?;
+            let target = PoseTarget {
+                id: p.id,
+                foot: p.foot,
+                region: p.region,
+            };
+            verify_pose(&mut world, preset, &goal, target, ramp_s, hold_s)
+        })
+        .collect()
+}
+
+/// The check of one pose: from StandInit the servo targets ramp to `goal` over
+/// `ramp_s` and hold for `hold_s`; the robot must stand throughout and the target
+/// foot's ZMP must end inside the region.
+pub fn verify_pose(
+    world: &mut World,
+    preset: &Preset,
+    goal: &Joints<f64>,
+    target: PoseTarget,
+    ramp_s: f64,
+    hold_s: f64,
+) -> Result<VerifyRow> {
+    world.reset();
+    let start = world.targets();
+    let n = (ramp_s / preset.sim.timestep_s).round().max(1.0) as usize;
+    for k in 1..=n {
+        let a = k as f64 / n as f64;
+        world.set_targets_clamped(&Joints::from_fn(|j| start[j] + a * (goal[j] - start[j])));
+        world.step()?;
+    }
+    let mut stood = true;
+    let checks = (hold_s / 0.1).round().max(1.0) as usize;
+    for _ in 0..checks {
+        world.run_for(0.1)?;
+        stood &= !world.ground_truth().fell;
+    }
+    let s = world.sense();
+    let zmp_cm = s.zmp[target.foot.index()].map(|[x, y]| [x * 100.0, y * 100.0]);
+    let in_region = zmp_cm.is_some_and(|z| target.region.contains(z));
+    Ok(VerifyRow {
+        id: target.id,
+        zmp_cm,
+        in_region,
+        stood,
+    })
+}
+
+/// Draws each pose of `lib` into `out/pose-NN.png`: commanded from StandInit, held
+/// 1.5 s, side and front stick figures with the robot's centre of pressure in red.
+pub fn pictures(
+    robot: &RobotModel,
+    preset: &Preset,
+    lib: &PoseLibrary,
+    out: &Path,
+) -> Result<Vec<PathBuf>> {
+    let mut world = World::new(robot, preset.sim.clone())?;
+    let mut files = Vec::new();
+    for p in &lib.pose {
+        world.reset();
+        world.set_targets_clamped(&p.targets()?);
+        world.run_for(1.5)?;
+        let mark = world.ground_truth().cop.map(|c| [c[0], c[1], 0.0]);
+        let file = out.join(format!("pose-{:02}.png", p.id));
+        crate::picture::write_png(&file, &world.skeleton(), mark)?;
+        files.push(file);
+    }
+    Ok(files)
+}
+
+/// Where a `poses learn` run keeps one pose.
+pub fn pose_dir(out: &Path, id: u8) -> PathBuf {
+    out.join(format!("pose-{id:02}"))
+}

@@ -1,0 +1,257 @@
+//! The reproduction report: the paper's Tables 2, 3 and 4 regenerated from the typed
+//! summaries of a `gaitlab reproduce` run directory, as Markdown. Each table is
+//! rendered here and only here; the paper's values come from [`crate::paper`].
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use gait_tasks::DistanceFrom;
+use serde::de::DeserializeOwned;
+
+use crate::baseline::ModeSummary;
+use crate::fall::FallReport;
+use crate::paper::{TABLE_2, TABLE_3_ITERATIONS, table_3};
+use crate::poses::PosesSummary;
+use crate::walk::WalkSummary;
+
+/// Words for what a walk run measured its distance from, as its tables say it.
+pub fn measured_from(from: DistanceFrom) -> &'static str {
+    match from {
+        DistanceFrom::Chest => "from the chest",
+        DistanceFrom::Feet => "from the feet",
+    }
+}
+
+/// Reads a typed summary file.
+pub fn read_summary<T: DeserializeOwned>(path: &Path) -> Result<T> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("invalid JSON in {}", path.display()))
+}
+
+/// A number with `digits` decimals, or "-".
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".to_owned(), |x| format!("{x:.digits$}"))
+}
+
+/// A number with its unit, or "-" alone when there is none.
+fn with_unit(v: Option<f64>, digits: usize, unit: &str) -> String {
+    v.map_or("-".to_owned(), |x| format!("{x:.digits$} {unit}"))
+}
+
+/// Writes the Markdown report of the run directory `dir` (with `fall/`, `poses/`,
+/// `walk/`, `baseline/` inside; missing parts are reported as missing).
+pub fn render(dir: &Path) -> Result<String> {
+    let mut md = String::new();
+    writeln!(md, "# gaitlab: the paper's tables, regenerated\n")?;
+    writeln!(
+        md,
+        "Run directory: `{}`. Every number below was measured in this run; the paper's values are in brackets.\n",
+        dir.display()
+    )?;
+    writeln!(md, "## Fall module (section 4.2.2)\n")?;
+    match read_summary(&dir.join("fall/report.json")) {
+        Ok(r) => fall_table(&mut md, &r)?,
+        Err(e) => writeln!(md, "missing: {e:#}\n")?,
+    }
+    writeln!(md, "## Level 1: the 12 poses (section 4.3)\n")?;
+    match read_summary(&dir.join("poses/summary.json")) {
+        Ok(s) => pose_tables(&mut md, &s)?,
+        Err(e) => writeln!(md, "missing: {e:#}\n")?,
+    }
+    writeln!(md, "## Level 2: Table 3, learning to walk (section 4.4)\n")?;
+    match read_summary(&dir.join("walk/summary.json")) {
+        Ok(s) => table_3_md(&mut md, &s)?,
+        Err(e) => writeln!(md, "missing: {e:#}\n")?,
+    }
+    writeln!(
+        md,
+        "## Table 4: the ZMP walking engine (stand-in for NAO's built-in walk)\n"
+    )?;
+    match read_summary::<Vec<ModeSummary>>(&dir.join("baseline/summary.json")) {
+        Ok(modes) => table_4_md(&mut md, &modes)?,
+        Err(e) => writeln!(md, "missing: {e:#}\n")?,
+    }
+    curves_and_replays(&mut md, dir)?;
+    Ok(md)
+}
+
+fn fall_table(md: &mut String, r: &FallReport) -> Result<()> {
+    writeln!(
+        md,
+        "| samples | held-out accuracy | precision | recall | warning before ground truth | inference |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|")?;
+    writeln!(
+        md,
+        "| {} (paper: 790) | {:.2} % | {:.2} % | {:.2} % | {} s on average | {:.2} us (paper: < 0.2 s; NAOqi 3 s) |\n",
+        r.samples,
+        100.0 * r.accuracy,
+        100.0 * r.precision,
+        100.0 * r.recall,
+        opt(r.mean_lead_s, 3),
+        r.inference_us
+    )?;
+    Ok(())
+}
+
+fn pose_tables(md: &mut String, s: &PosesSummary) -> Result<()> {
+    writeln!(
+        md,
+        "| pose | found | iterations | ZMP reached (cm) |\n|---|---|---|---|"
+    )?;
+    for p in &s.poses {
+        let zmp = p.zmp_cm.map_or("no contact".to_owned(), |[x, y]| {
+            format!("x {x:.2}, y {y:.2}")
+        });
+        writeln!(
+            md,
+            "| {} | {} | {} | {zmp} |",
+            p.id,
+            if p.found { "yes" } else { "no" },
+            p.iterations
+        )?;
+    }
+    writeln!(
+        md,
+        "\n{} environment steps in {:.1} s of pose runs (summed over the runs, which share the cores).\n",
+        s.env_steps, s.pose_run_seconds
+    )?;
+    if let Some(p1) = s.poses.iter().find(|p| p.id == 1) {
+        writeln!(
+            md,
+            "### Table 2: angles of pose 1 (degrees), ours [paper]\n"
+        )?;
+        writeln!(
+            md,
+            "| joint | ours [paper] | joint | ours [paper] |\n|---|---|---|---|"
+        )?;
+        let v = |n: &str| opt(p1.joint_deg.get(n).copied(), 2);
+        for r in TABLE_2 {
+            writeln!(
+                md,
+                "| {} | {} [{:.2}] | {} | {} [{:.2}] |",
+                r.left,
+                v(r.left),
+                r.left_deg,
+                r.right,
+                v(r.right),
+                r.right_deg
+            )?;
+        }
+        writeln!(md)?;
+    }
+    Ok(())
+}
+
+fn table_3_md(md: &mut String, s: &WalkSummary) -> Result<()> {
+    let from = s
+        .distance_from
+        .map_or(String::new(), |f| format!(" {}", measured_from(f)));
+    let cm = 100.0 * s.goal_distance_m;
+    writeln!(
+        md,
+        "| action time | number of poses | list of poses | time to {cm:.0} cm (sonars{from}) | speed | body moved by then (ground truth) | iterations to converge | 10 trials of 5 s: reached {cm:.0} cm | falls | robust trials: falls |"
+    )?;
+    writeln!(md, "|---|---|---|---|---|---|---|---|---|---|")?;
+    for w in &s.walkers {
+        let paper = table_3(w.action_time_s);
+        let (pl, pt, ps) = paper.map_or(("-".into(), "-".into(), "-".into()), |r| {
+            (
+                r.poses.to_owned(),
+                format!("{:.3}", r.time_s),
+                format!("{:.2}", r.speed_cm_s),
+            )
+        });
+        let list: Vec<String> = w.poses_used.iter().map(u8::to_string).collect();
+        writeln!(
+            md,
+            "| {:.2} s | {} [{}] | {} [{pl}] | {} [{pt} s] | {} [{ps} cm/s] | {} | {} [{TABLE_3_ITERATIONS}] | {}/{} | {}/{} [0/10] | {}/{} |",
+            w.action_time_s,
+            list.len(),
+            pl.split(',').count(),
+            if list.is_empty() {
+                "not reached".to_owned()
+            } else {
+                list.join(", ")
+            },
+            with_unit(w.time_to_goal_s, 3, "s"),
+            with_unit(w.speed_cm_s, 2, "cm/s"),
+            w.truth_distance_m
+                .map_or("-".to_owned(), |d| format!("{:.1} cm", 100.0 * d)),
+            w.iterations_to_converge
+                .map_or("-".to_owned(), |n| n.to_string()),
+            w.trials_reached,
+            w.trials,
+            w.falls,
+            w.trials,
+            w.robust_falls,
+            w.robust_trials,
+        )?;
+    }
+    writeln!(
+        md,
+        "\nThe time to {cm:.0} cm is the fastest greedy episode of training, by the sonars{from} (the paper reads them from the chest); the body's move by then (the torso's, ground truth) and the 10 trials of 5 s (the centre of mass's, ground truth) are not, so a lean toward the wall shows as a short move and no trial reaching {cm:.0} cm.\n\n{} environment steps in {:.1} s of walker runs (summed over the runs, which share the cores).\n",
+        s.env_steps, s.walker_run_seconds
+    )?;
+    Ok(())
+}
+
+fn table_4_md(md: &mut String, modes: &[ModeSummary]) -> Result<()> {
+    writeln!(
+        md,
+        "| mode | distance | time to it | speed | falls in trials of 5 s | paper |\n|---|---|---|---|---|---|"
+    )?;
+    for m in modes {
+        writeln!(
+            md,
+            "| {} | {:.0} cm | {} s | {} cm/s | {}/{} | {} |",
+            m.mode,
+            100.0 * m.goal_distance_m,
+            opt(m.time_to_goal_s, 3),
+            opt(m.speed_cm_s, 2),
+            m.falls,
+            m.trials,
+            m.paper.describe()
+        )?;
+    }
+    writeln!(md)?;
+    Ok(())
+}
+
+/// The learning curves and the replay pages present in the run directory.
+fn curves_and_replays(md: &mut String, dir: &Path) -> Result<()> {
+    let curves: Vec<&str> = ["poses", "walk"]
+        .into_iter()
+        .filter(|sub| dir.join(sub).join(crate::curves::FILE).is_file())
+        .collect();
+    if !curves.is_empty() {
+        writeln!(md, "## Learning curves\n")?;
+        for sub in curves {
+            let file = format!("{sub}/{}", crate::curves::FILE);
+            writeln!(md, "![{sub}]({file})\n")?;
+        }
+    }
+    let mut pages: Vec<String> = ["walk", "baseline"]
+        .iter()
+        .filter_map(|sub| std::fs::read_dir(dir.join(sub)).ok())
+        .flatten()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .map(|p| if p.is_dir() { p.join("replay.html") } else { p })
+        .filter(|p| p.extension().is_some_and(|e| e == "html") && p.is_file())
+        .filter_map(|p| p.strip_prefix(dir).ok().map(|r| r.display().to_string()))
+        .collect();
+    pages.sort();
+    if !pages.is_empty() {
+        writeln!(
+            md,
+            "## 3D replays\n\nTrial 0 of each walker and each baseline mode (`gaitlab view`); open them in a browser:\n"
+        )?;
+        for page in &pages {
+            writeln!(md, "- [{page}]({page})")?;
+        }
+        writeln!(md)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,218 @@
+//! Run directories: atomic writes and the files every run leaves.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use gait_robot::RobotModel;
+
+/// Writes `bytes` to `path` atomically: a temporary file beside it, then a rename,
+/// so that a reader (or an interrupted run) never sees half a file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+    ));
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+}
+
+/// Writes a value as pretty JSON, atomically.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    write_atomic(path, (text + "\n").as_bytes())
+}
+
+/// The default run directory of a command: `runs/<kind>-<preset>-seed<seed>`.
+pub fn default_dir(kind: &str, preset: &str, seed: u64) -> PathBuf {
+    PathBuf::from("runs").join(format!("{kind}-{preset}-seed{seed}"))
+}
+
+/// The preset tables a level-1 run reads.
+pub const POSE_TABLES: &[&str] = &["sim", "pose", "pose_learning", "fall", "dqn"];
+/// The preset tables a level-2 run reads.
+pub const WALK_TABLES: &[&str] = &["sim", "fall", "walk", "walk_learning", "walk_dqn"];
+
+/// Claims `out` for a run, whose `config.toml` is `header` (TOML keys of the run: robot,
+/// preset name, seed, ...) followed by the whole preset. A new directory takes it. An
+/// existing one resumes only if its header keys and the preset tables in `relevant`
+/// (the ones this step reads) are the same, the old preset read with today's defaults:
+/// a field added to gaitlab since, or a table this step does not read, does not block
+/// a resume; a changed value does, and is refused without touching anything.
+pub fn claim_run_dir(
+    out: &Path,
+    header: &str,
+    preset: &crate::preset::Preset,
+    relevant: &[&str],
+) -> Result<()> {
+    let config_file = out.join("config.toml");
+    let text = format!("{header}\n{}", preset.to_toml());
+    if config_file.exists() {
+        let old = std::fs::read_to_string(&config_file)
+            .with_context(|| format!("reading {}", config_file.display()))?;
+        if let Some(why) = config_difference(&old, header, preset, relevant) {
+            anyhow::bail!(
+                "{} holds a run with another configuration ({why}); give another --out or remove it",
+                out.display()
+            );
+        }
+    }
+    write_atomic(&config_file, text.as_bytes())
+}
+
+/// Whether a stored configuration (a preset's TOML, without a header) holds the same
+/// `tables` as `preset`, read with today's defaults.
+pub fn same_tables(old: &str, preset: &crate::preset::Preset, tables: &[&str]) -> bool {
+    config_difference(old, "", preset, tables).is_none()
+}
+
+/// What differs between a stored `config.toml` and a new run's header and preset, in
+/// the tables of `relevant`; None when the run may resume.
+fn config_difference(
+    old: &str,
+    header: &str,
+    preset: &crate::preset::Preset,
+    relevant: &[&str],
+) -> Option<String> {
+    // The header is every line before the first table.
+    let split = old
+        .lines()
+        .position(|l| l.trim_start().starts_with('['))
+        .unwrap_or(old.lines().count());
+    let old_header = old.lines().take(split).collect::<Vec<_>>().join("\n");
+    let old_preset = old.lines().skip(split).collect::<Vec<_>>().join("\n");
+    let keys = |text: &str| text.parse::<toml::Table>().map_err(|e| e.to_string());
+    match (keys(&old_header), keys(header)) {
+        (Ok(a), Ok(b)) if a == b => {}
+        (Ok(a), Ok(b)) => {
+            let key = b
+                .iter()
+                .find(|(k, v)| a.get(*k) != Some(*v))
+                .map(|(k, _)| k.clone())
+                .or_else(|| a.keys().find(|k| !b.contains_key(*k)).cloned());
+            return Some(format!("{} differs", key.unwrap_or_default()));
+        }
+        (Err(e), _) | (_, Err(e)) => return Some(format!("unreadable header: {e}")),
+    }
+    let old_preset = match crate::preset::Preset::parse(&old_preset) {
+        Ok(p) => p,
+        Err(e) => return Some(format!("its preset no longer reads: {e:#}")),
+    };
+    let tables = |p: &crate::preset::Preset| toml::Table::try_from(p).ok();
+    let (a, b) = (tables(&old_preset)?, tables(preset)?);
+    relevant
+        .iter()
+        .find(|t| a.get(**t) != b.get(**t))
+        .map(|t| match (a.get(*t), b.get(*t)) {
+            (Some(toml::Value::Table(old)), Some(toml::Value::Table(new))) => {
+                format!("[{t}] differs: {}", differing_keys(old, new).join(", "))
+            }
+            _ => format!("[{t}] differs"),
+        })
+}
+
+/// The keys whose values differ between two tables (present in one only included),
+/// sorted.
+fn differing_keys(a: &toml::Table, b: &toml::Table) -> Vec<String> {
+    let mut keys: Vec<String> = a
+        .keys()
+        .chain(b.keys())
+        .filter(|k| a.get(*k) != b.get(*k))
+        .cloned()
+        .collect();
+    keys.sort();
+    keys.dedup();
+    keys
+}
+
+/// The header of a run directory's `config.toml`: what kind of run, the robot, the
+/// preset, the seed, and `extra` lines (`key = value`).
+pub fn run_header(
+    kind: &str,
+    robot: &RobotModel,
+    preset: &str,
+    seed: u64,
+    extra: &[String],
+) -> String {
+    let mut h = format!(
+        "# gaitlab {} {kind} run\nrobot = {:?}\npreset = {preset:?}\nseed = {seed}\n",
+        env!("CARGO_PKG_VERSION"),
+        robot.name,
+    );
+    for line in extra {
+        h.push_str(line);
+        h.push('\n');
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::preset::Preset;
+
+    fn fresh_dir(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("gaitlab-unit-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    const HEADER: &str = "# gaitlab poses run\nrobot = \"NAO\"\npreset = \"paper\"\nseed = 0\n";
+
+    #[test]
+    fn a_run_directory_resumes_only_its_own_configuration() {
+        let dir = fresh_dir("claim");
+        let (_, paper) = Preset::load("paper").unwrap();
+        claim_run_dir(&dir, HEADER, &paper, POSE_TABLES).unwrap();
+        let stored = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+        claim_run_dir(&dir, HEADER, &paper, POSE_TABLES).unwrap();
+
+        // A table a level-1 run does not read may change.
+        let mut other_walk = paper.clone();
+        other_walk.walk_dqn.total_steps += 1;
+        claim_run_dir(&dir, HEADER, &other_walk, POSE_TABLES).unwrap();
+
+        // One it reads may not, nor the header; the file stays as it was.
+        std::fs::write(dir.join("config.toml"), &stored).unwrap();
+        let mut other_pose = paper.clone();
+        other_pose.dqn.total_steps += 1;
+        let err = claim_run_dir(&dir, HEADER, &other_pose, POSE_TABLES).unwrap_err();
+        assert!(
+            format!("{err:#}").contains("[dqn] differs: total_steps"),
+            "{err:#}"
+        );
+        let err = claim_run_dir(
+            &dir,
+            &HEADER.replace("seed = 0", "seed = 1"),
+            &paper,
+            POSE_TABLES,
+        )
+        .unwrap_err();
+        assert!(format!("{err:#}").contains("seed differs"), "{err:#}");
+        assert_eq!(
+            std::fs::read_to_string(dir.join("config.toml")).unwrap(),
+            stored
+        );
+    }
+
+    #[test]
+    fn a_run_written_before_a_field_existed_resumes() {
+        let dir = fresh_dir("claim-old");
+        let (_, paper) = Preset::load("paper").unwrap();
+        claim_run_dir(&dir, HEADER, &paper, WALK_TABLES).unwrap();
+        // As written by a gaitlab without `walk_learning.use_unfound_poses`.
+        let stored = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+        let older: String = stored
+            .lines()
+            .filter(|l| !l.starts_with("use_unfound_poses"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        assert_ne!(older, stored);
+        std::fs::write(dir.join("config.toml"), older).unwrap();
+        claim_run_dir(&dir, HEADER, &paper, WALK_TABLES).unwrap();
+    }
+}

@@ -1,0 +1,391 @@
+//! `walk learn` as a library call: one walker per action time in parallel, their
+//! trials, the typed summary (Table 3) and the learning curves.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+use anyhow::{Context, Result, bail};
+use gait_learn::derive_seed_indexed;
+use gait_robot::RobotModel;
+use gait_sim::SensorNoise;
+use gait_tasks::{DistanceFrom, PoseLibrary};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::eval::{EvalReport, TrialConfig, evaluate_recorded};
+use crate::fall::{FallModule, fall_choice};
+use crate::level::LevelRun;
+use crate::preset::Preset;
+use crate::progress::Progress;
+use crate::rundir::{WALK_TABLES, claim_run_dir, run_header, write_atomic, write_json};
+use crate::walk::{WALKER_FILE, WalkerGait, WalkerResult, learn_walker, walker_dir};
+
+/// A `walk learn` run.
+pub struct WalkJob<'a> {
+    /// The robot.
+    pub robot: &'a RobotModel,
+    /// The settings.
+    pub preset: &'a Preset,
+    /// The preset's name.
+    pub preset_name: &'a str,
+    /// The poses level 2 acts with (see [`walk_library`]).
+    pub library: &'a PoseLibrary,
+    /// Where the library was read from (recorded in the run's configuration).
+    pub library_path: &'a Path,
+    /// The action times, seconds.
+    pub action_times_s: &'a [f64],
+    /// Root seed.
+    pub seed: u64,
+    /// The run directory.
+    pub out: &'a Path,
+    /// A trained fall module given by the user, in place of building one.
+    pub fall_module: Option<FallModule>,
+    /// Trials of the harder test.
+    pub robust_trials: usize,
+    /// Set by Ctrl-C.
+    pub stop: Option<&'a AtomicBool>,
+}
+
+/// The trials of one walker: the paper's, the harder test's.
+#[derive(Debug, Clone)]
+pub struct WalkerEvals {
+    /// The paper's 10 trials of 5 s ([`paper_trials`]).
+    pub paper: EvalReport,
+    /// The harder test ([`robust_trials`]).
+    pub robust: EvalReport,
+}
+
+/// One row of Table 3 as `summary.json` holds it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WalkerRow {
+    /// Action time, seconds.
+    pub action_time_s: f64,
+    /// Whether a greedy episode covered the goal distance.
+    pub reached: bool,
+    /// The fastest such episode's pose ids.
+    pub poses_used: Vec<u8>,
+    /// Its time to the goal by the sonars, seconds.
+    pub time_to_goal_s: Option<f64>,
+    /// The goal distance over that time, cm/s.
+    pub speed_cm_s: Option<f64>,
+    /// The ground-truth distance the body had moved by then, metres.
+    pub truth_distance_m: Option<f64>,
+    /// Environment steps until the first greedy success.
+    pub iterations_to_converge: Option<u64>,
+    /// Falls in the paper's trials.
+    pub falls: usize,
+    /// Yaw deviations in the paper's trials.
+    pub deviations: usize,
+    /// Number of the paper's trials.
+    pub trials: usize,
+    /// The paper's trials that covered the goal distance (ground truth).
+    pub trials_reached: usize,
+    /// Their mean distance, metres.
+    pub trial_distance_m: f64,
+    /// Their mean speed, cm/s.
+    pub trial_speed_cm_s: f64,
+    /// Number of the harder trials.
+    pub robust_trials: usize,
+    /// Falls in them.
+    pub robust_falls: usize,
+    /// Yaw deviations in them.
+    pub robust_deviations: usize,
+    /// Those that covered the goal distance.
+    pub robust_reached: usize,
+}
+
+/// What `walk learn` writes to `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WalkSummary {
+    /// The preset's name.
+    pub preset: String,
+    /// Root seed.
+    pub seed: u64,
+    /// The pose library's path.
+    pub poses: String,
+    /// Wall time of training, seconds.
+    pub train_wall_seconds: f64,
+    /// Walkers read back from an earlier invocation.
+    #[serde(default)]
+    pub walkers_read_back: usize,
+    /// Each walker run's own wall time, summed, seconds.
+    pub walker_run_seconds: f64,
+    /// Wall time of this invocation, trials included, seconds.
+    pub wall_seconds: f64,
+    /// Environment steps over all walkers.
+    pub env_steps: u64,
+    /// What the sonars' distance was measured from (absent before it was recorded).
+    #[serde(default)]
+    pub distance_from: Option<DistanceFrom>,
+    /// The goal distance of the task, metres (absent before it was recorded: 0.08).
+    #[serde(default = "paper_goal_m")]
+    pub goal_distance_m: f64,
+    /// One row per walker.
+    pub walkers: Vec<WalkerRow>,
+}
+
+fn paper_goal_m() -> f64 {
+    0.08
+}
+
+/// What a `walk learn` run produced.
+pub struct WalkRun {
+    /// Its summary (also in `summary.json`).
+    pub summary: WalkSummary,
+    /// Each walker's result.
+    pub results: Vec<WalkerResult>,
+    /// Each walker's trials.
+    pub evals: Vec<WalkerEvals>,
+}
+
+/// The page of each walker's trial 0 of the paper's trials.
+pub const REPLAY_FILE: &str = "replay.html";
+
+/// The poses level 2 acts on: the library's found poses unless the preset offers
+/// the others too (`walk_learning.use_unfound_poses`); also the ids left out.
+pub fn walk_library(
+    mut library: PoseLibrary,
+    preset: &Preset,
+    path: &Path,
+) -> Result<(PoseLibrary, Vec<u8>)> {
+    if preset.walk_learning.use_unfound_poses {
+        return Ok((library, Vec::new()));
+    }
+    let unfound: Vec<u8> = library
+        .pose
+        .iter()
+        .filter(|p| !p.found)
+        .map(|p| p.id)
+        .collect();
+    library.pose.retain(|p| p.found);
+    if library.pose.is_empty() {
+        bail!(
+            "{}: no pose of the library was found by level 1; learn the poses again, or \
+             set walk_learning.use_unfound_poses = true in the preset",
+            path.display()
+        );
+    }
+    Ok((library, unfound))
+}
+
+/// Checks the action times of a run against the physics step; the error names
+/// `name` (the flag or preset field they came from) and the value.
+pub fn check_action_times(preset: &Preset, times: &[f64], name: &'static str) -> Result<()> {
+    for &t in times {
+        preset
+            .sim
+            .steps_per(t, name)
+            .with_context(|| format!("{name} {t}"))?;
+        if !(0.02..=2.0).contains(&t) {
+            bail!("{name} {t}: give action times between 0.02 and 2 s");
+        }
+    }
+    Ok(())
+}
+
+/// The paper's stability trials of a walker: 10 of 5 s from the exact standing state.
+pub fn paper_trials(seed: u64) -> TrialConfig {
+    TrialConfig {
+        trials: 10,
+        seconds: 5.0,
+        seed,
+        ..TrialConfig::default()
+    }
+}
+
+/// The sensor noise of the harder test: a standard deviation per sensor of 0.002 rad
+/// (encoders), 0.3 N (FSRs), 0.005 rad (inertial unit), 5 mm (sonars).
+pub const ROBUST_NOISE: SensorNoise = SensorNoise {
+    joint_rad: 0.002,
+    fsr_n: 0.3,
+    imu_angle_rad: 0.005,
+    sonar_m: 0.005,
+};
+
+/// The harder test of a walker: `trials` of 5 s, the start perturbed by up to 2° a
+/// joint, with [`ROBUST_NOISE`].
+pub fn robust_trials(trials: usize, seed: u64) -> TrialConfig {
+    TrialConfig {
+        trials: trials.max(1),
+        seconds: 5.0,
+        seed: derive_seed_indexed(seed, "robust", 0),
+        start_perturbation_deg: 2.0,
+        noise: ROBUST_NOISE,
+        ..TrialConfig::default()
+    }
+}
+
+/// Runs `walk learn`: claims the directory, trains one walker per action time in
+/// parallel (reading back those already finished), runs their trials (recording trial
+/// 0 of the paper's as a replay page), and writes the summary and learning curves.
+pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
+    let (robot, preset, out, times) = (job.robot, job.preset, job.out, job.action_times_s);
+    check_action_times(preset, times, "action time")?;
+    if job.robust_trials > 10_000 {
+        bail!("--robust-trials {}: at most 10000", job.robust_trials);
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let extra = [
+        format!("action_times_s = {times:?}"),
+        format!("poses = {:?}", job.library_path.display().to_string()),
+    ];
+    let header = run_header("walk", robot, job.preset_name, job.seed, &extra);
+    claim_run_dir(out, &header, preset, WALK_TABLES)?;
+    job.library.save(&out.join("poses.toml"))?;
+    let fall = fall_choice(
+        out,
+        robot,
+        preset,
+        job.fall_module.clone(),
+        job.seed,
+        progress,
+    )?;
+    progress.stage(
+        "walk",
+        preset.walk_dqn.total_steps * times.len() as u64,
+        "steps",
+    );
+    let start = std::time::Instant::now();
+    let runs: Vec<Result<LevelRun<_>>> = times
+        .par_iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let seed = derive_seed_indexed(job.seed, "walker", k as u64);
+            let dir = walker_dir(out, t);
+            learn_walker(&job, &fall, t, seed, &dir, job.stop, progress)
+                .with_context(|| format!("action time {t} s"))
+        })
+        .collect();
+    progress.finish();
+    let runs: Vec<LevelRun<_>> = runs.into_iter().collect::<Result<_>>()?;
+    let read_back = runs
+        .iter()
+        .filter(|r| matches!(r, LevelRun::ReadBack(_)))
+        .count();
+    let results: Vec<WalkerResult> = runs.into_iter().map(|r| r.into_result().result).collect();
+    let train_wall = start.elapsed().as_secs_f64();
+
+    progress.stage(
+        "trials",
+        (times.len() * (10 + job.robust_trials)) as u64,
+        "trials",
+    );
+    let evals: Vec<Result<WalkerEvals>> = times
+        .par_iter()
+        .map(|&t| walker_trials(&job, &walker_dir(out, t), progress))
+        .collect();
+    progress.finish();
+    let evals: Vec<WalkerEvals> = evals.into_iter().collect::<Result<_>>()?;
+
+    let goal = preset.walk.goal_distance_m;
+    let walkers = results
+        .iter()
+        .zip(&evals)
+        .map(|(r, e)| table_3_row(r, e, goal))
+        .collect();
+    let summary = WalkSummary {
+        preset: job.preset_name.to_owned(),
+        seed: job.seed,
+        poses: job.library_path.display().to_string(),
+        train_wall_seconds: train_wall,
+        walkers_read_back: read_back,
+        walker_run_seconds: results.iter().map(|r| r.wall_s).sum(),
+        wall_seconds: start.elapsed().as_secs_f64(),
+        env_steps: results.iter().map(|r| r.steps).sum(),
+        distance_from: Some(preset.walk.distance_from),
+        goal_distance_m: goal,
+        walkers,
+    };
+    write_json(&out.join(crate::poses::SUMMARY_FILE), &summary)?;
+    let curves = times
+        .iter()
+        .map(|&t| {
+            let metrics = walker_dir(out, t).join("metrics.jsonl");
+            crate::curves::success_curve(&[(metrics, 0)], &format!("{t:.2} s"))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    crate::curves::write_svg(
+        &out.join(crate::curves::FILE),
+        &format!(
+            "Level 2: training episodes that covered the {:.0} cm, by action time",
+            100.0 * goal
+        ),
+        &curves,
+    )?;
+    Ok(WalkRun {
+        summary,
+        results,
+        evals,
+    })
+}
+
+/// The paper's trials and the harder test of the walker in `dir`; writes
+/// `trials.json`, `trials_robust.json` and the replay of the paper's trial 0.
+fn walker_trials(job: &WalkJob<'_>, dir: &Path, progress: &dyn Progress) -> Result<WalkerEvals> {
+    let mut gait = WalkerGait::load(dir)?;
+    let sim = &job.preset.sim;
+    let (paper, replay) = evaluate_recorded(
+        &mut gait,
+        job.robot,
+        sim,
+        &paper_trials(job.seed),
+        &mut |_| progress.inc(1),
+    )?;
+    let robust = crate::eval::evaluate(
+        &mut gait,
+        job.robot,
+        sim,
+        &robust_trials(job.robust_trials, job.seed),
+        &mut |_| progress.inc(1),
+    )?;
+    write_json(&dir.join("trials.json"), &paper)?;
+    write_json(&dir.join("trials_robust.json"), &robust)?;
+    write_atomic(&dir.join(REPLAY_FILE), replay.to_html().as_bytes())?;
+    Ok(WalkerEvals { paper, robust })
+}
+
+/// Table 3's row of a walker.
+fn table_3_row(r: &WalkerResult, e: &WalkerEvals, goal: f64) -> WalkerRow {
+    let (p, h) = (&e.paper.summary, &e.robust.summary);
+    WalkerRow {
+        action_time_s: r.action_time_s,
+        reached: r.reached,
+        poses_used: r.poses_used.clone(),
+        time_to_goal_s: r.time_to_goal_s,
+        speed_cm_s: r.speed_cm_s(goal),
+        truth_distance_m: r.truth_distance_m,
+        iterations_to_converge: r.iterations_to_converge,
+        falls: p.falls,
+        deviations: p.deviations,
+        trials: p.trials,
+        trials_reached: p.reached_goal,
+        trial_distance_m: p.mean_distance_m,
+        trial_speed_cm_s: p.mean_speed_cm_s,
+        robust_trials: h.trials,
+        robust_falls: h.falls,
+        robust_deviations: h.deviations,
+        robust_reached: h.reached_goal,
+    }
+}
+
+/// Whether `dir` holds a finished walker.
+pub fn is_walker_dir(dir: &Path) -> bool {
+    dir.join(WALKER_FILE).is_file()
+}
+
+/// The walker directories of a `walk learn` run, sorted.
+pub fn walker_dirs(out: &Path) -> Result<Vec<PathBuf>> {
+    let listing = std::fs::read_dir(out)
+        .with_context(|| format!("listing the walkers in {}", out.display()))?;
+    let mut dirs = Vec::new();
+    for entry in listing {
+        let dir = entry
+            .with_context(|| format!("listing the walkers in {}", out.display()))?
+            .path();
+        if dir.is_dir() && is_walker_dir(&dir) {
+            dirs.push(dir);
+        }
+    }
+    dirs.sort();
+    Ok(dirs)
+}
