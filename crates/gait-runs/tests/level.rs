@@ -1,0 +1,185 @@
+//! The level runner over a toy level (CartPole): a run stopped and resumed keeps what
+//! the run that never stopped keeps, including a success found before the stop.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+
+use anyhow::Result;
+use gait_env::classic::cartpole_v1;
+use gait_env::{Env, TimeLimit};
+use gait_learn::dqn::DqnConfig;
+use gait_learn::{LearnerKind, Policy};
+use gait_runs::level::{Check, Keep, Learned, Level, LevelPlan, LevelRun, Purpose, run_level};
+use gait_runs::progress::{Progress, Quiet};
+
+type CartPoleEnv = TimeLimit<gait_env::classic::CartPole>;
+
+/// Balance the pole for `goal_steps` steps; a longer episode is a better one.
+struct Balance {
+    keep: Keep,
+    goal_steps: usize,
+}
+
+impl Level for Balance {
+    type Env = CartPoleEnv;
+    type Outcome = usize;
+    type Result = (Option<usize>, Option<u64>, u64, usize);
+
+    fn seed_label(&self) -> &'static str {
+        "balance"
+    }
+    fn result_file(&self) -> &'static str {
+        "result.json"
+    }
+    fn policy_file(&self) -> &'static str {
+        "policy.safetensors"
+    }
+    fn keep(&self) -> Keep {
+        self.keep
+    }
+    fn describe(&self) -> String {
+        "balance".into()
+    }
+    fn make_env(&self, _purpose: Purpose) -> Result<CartPoleEnv> {
+        Ok(cartpole_v1())
+    }
+    fn check(
+        &mut self,
+        policy: &mut dyn Policy,
+        env: &mut CartPoleEnv,
+        seed: u64,
+    ) -> Result<Check<usize>> {
+        let mut obs = env.reset(Some(seed))?;
+        let mut steps = 0;
+        loop {
+            let step = env.step(policy.act(&obs, &env.action_mask()))?;
+            steps += 1;
+            if step.done() {
+                return Ok(Check {
+                    success: steps >= self.goal_steps,
+                    rejected: false,
+                    score: -(steps as f64),
+                    outcome: steps,
+                });
+            }
+            obs = step.observation;
+        }
+    }
+    fn result(&self, learned: Learned<usize>) -> Self::Result {
+        (
+            learned.kept.map(|k| k.outcome),
+            learned.steps_to_first_success,
+            learned.steps,
+            learned.last.outcome,
+        )
+    }
+}
+
+fn config() -> DqnConfig {
+    let mut c = DqnConfig::tuned();
+    c.buffer_capacity = 2_000;
+    c.batch_size = 32;
+    c.learning_starts = 200;
+    c.epsilon.decay_steps = 1_500;
+    c.q_network.hidden_units = vec![32, 32];
+    c.total_steps = 3_000;
+    c.log_interval = 100;
+    c
+}
+
+fn plan(config: &DqnConfig) -> LevelPlan<'_> {
+    LevelPlan {
+        learner: LearnerKind::Dqn,
+        config,
+        check_every_steps: 100,
+        restart_every_steps: 0,
+        seed: 5,
+    }
+}
+
+fn fresh(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gait-runs-level-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// Sets the stop flag once `after` environment steps have been reported.
+struct StopAfter<'a> {
+    after: u64,
+    seen: AtomicU64,
+    stop: &'a AtomicBool,
+}
+
+impl Progress for StopAfter<'_> {
+    fn stage(&self, _: &str, _: u64, _: &str) {}
+    fn inc(&self, n: u64) {
+        if self.seen.fetch_add(n, Ordering::SeqCst) + n >= self.after {
+            self.stop.store(true, Ordering::SeqCst);
+        }
+    }
+    fn finish(&self) {}
+    fn note(&self, _: &str) {}
+}
+
+fn run(
+    level: &mut Balance,
+    dir: &Path,
+    stop: Option<&AtomicBool>,
+    p: &dyn Progress,
+) -> Result<LevelRun<<Balance as Level>::Result>> {
+    run_level(level, &plan(&config()), dir, stop, p)
+}
+
+#[test]
+fn a_best_kept_before_a_stop_survives_the_resume() {
+    let (straight, stopped) = (fresh("straight"), fresh("stopped"));
+    let mut level = Balance {
+        keep: Keep::Best,
+        goal_steps: 30,
+    };
+    let expected = run(&mut level, &straight, None, &Quiet)
+        .unwrap()
+        .into_result();
+    let first = expected
+        .1
+        .expect("the toy level is learned within the budget");
+    assert!(first < 2_500, "first success at {first}");
+
+    // Stopped in the middle of the chunk after the first success.
+    let stop = AtomicBool::new(false);
+    let stopper = StopAfter {
+        after: first + 50,
+        seen: AtomicU64::new(0),
+        stop: &stop,
+    };
+    let err = run(&mut level, &stopped, Some(&stop), &stopper)
+        .err()
+        .expect("stopped");
+    assert!(format!("{err:#}").contains("interrupted"), "{err:#}");
+    let resumed = run(&mut level, &stopped, None, &Quiet).unwrap();
+    assert!(matches!(resumed, LevelRun::Learned(_)));
+    assert_eq!(resumed.into_result(), expected);
+    assert_eq!(
+        std::fs::read(straight.join("policy.safetensors")).unwrap(),
+        std::fs::read(stopped.join("policy.safetensors")).unwrap(),
+        "the kept policy is the same network"
+    );
+    // A finished run is read back.
+    assert!(matches!(
+        run(&mut level, &stopped, None, &Quiet).unwrap(),
+        LevelRun::ReadBack(r) if r == expected
+    ));
+}
+
+#[test]
+fn keep_first_stops_at_the_first_success() {
+    let dir = fresh("first");
+    let mut level = Balance {
+        keep: Keep::First,
+        goal_steps: 30,
+    };
+    let (kept, first, steps, last) = run(&mut level, &dir, None, &Quiet).unwrap().into_result();
+    assert_eq!(first, Some(steps), "learning stops at the first success");
+    assert_eq!(kept, Some(last));
+    assert!(last >= 30);
+}
