@@ -295,7 +295,7 @@ pub fn run_baseline(
     });
     use crate::rundir::write_json;
     write_json(&job.out.join("config.json"), &record)?;
-    write_json(&job.out.join(crate::poses::SUMMARY_FILE), &summary)?;
+    write_json(&job.out.join(crate::rundir::SUMMARY_FILE), &summary)?;
     write_json(
         &job.out.join("trials.json"),
         &rows.iter().map(|r| &r.report).collect::<Vec<_>>(),

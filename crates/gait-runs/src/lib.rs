@@ -7,7 +7,8 @@
 //!   success is, its typed result) and a [`gait_learn::Learner`] meet in
 //!   [`level::run_level`], which trains, checks greedily, keeps the first or the best
 //!   success, restarts a learner that found nothing, checkpoints and resumes.
-//! * The levels: [`poses`] (level 1, the 12 poses) and [`walk`] (level 2, walking).
+//! * The levels: [`poses`] (level 1, the 12 poses) and [`walk`] (level 2, walking;
+//!   [`walk_run`] the `walk learn` run over it).
 //! * [`fall`]: the fall module (samples, the MLP, its test) and the runs' choice of
 //!   fall detection.
 //! * [`eval`]: the evaluation harness (the [`eval::Gait`] trait, trials, summaries);
@@ -35,4 +36,4 @@ pub mod report;
 pub mod reproduce;
 pub mod rundir;
 pub mod walk;
-mod walk_run;
+pub mod walk_run;

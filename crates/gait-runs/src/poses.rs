@@ -268,10 +268,8 @@ pub struct PosesRun {
     pub library_file: PathBuf,
 }
 
-/// The files of a `poses learn` run.
+/// The pose library a `poses learn` run writes.
 pub const LIBRARY_FILE: &str = "poses.toml";
-/// The summary of a run directory.
-pub const SUMMARY_FILE: &str = "summary.json";
 
 /// Runs `poses learn`: claims the directory, builds or loads the fall module, learns
 /// the poses in parallel (reading back those already finished), and writes the pose
@@ -336,7 +334,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
             })
             .collect(),
     };
-    write_json(&out.join(SUMMARY_FILE), &summary)?;
+    write_json(&out.join(crate::rundir::SUMMARY_FILE), &summary)?;
     pictures(robot, preset, &lib, out)?;
     let curves = results
         .iter()

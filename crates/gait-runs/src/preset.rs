@@ -13,8 +13,7 @@ use gait_sim::SimConfig;
 use gait_tasks::{PoseTaskConfig, WalkTaskConfig};
 use serde::{Deserialize, Serialize};
 
-use crate::fall::FallConfig;
-use crate::walk::WalkLearning;
+use gait_sim::SensorNoise;
 
 /// How level 1 decides that a pose has been learned.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -54,6 +53,140 @@ impl Default for PoseLearning {
     }
 }
 
+/// Which detector the levels use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FallDetectorKind {
+    /// The learned fall module.
+    Learned,
+    /// The simulator's ground truth (for comparison).
+    GroundTruth,
+}
+
+/// Settings of the fall module.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FallConfig {
+    /// Detector the levels use. Default `learned`.
+    pub detector: FallDetectorKind,
+    /// Fallen when the module's output is below this. Default 0.5.
+    pub threshold: f32,
+    /// Simulated episodes of data collection. Default 160.
+    pub episodes: usize,
+    /// Length of one collection episode, seconds. Default 3.0.
+    pub episode_s: f64,
+    /// Time between two samples of an episode, seconds. Default 0.05.
+    pub sample_every_s: f64,
+    /// Fewest balanced samples to keep (the paper had 790). Default 790.
+    pub min_samples: usize,
+    /// Training passes over the data. Default 300.
+    pub epochs: usize,
+    /// Samples per minibatch. Default 32.
+    pub batch_size: usize,
+    /// Adam learning rate. Default 0.01.
+    pub learning_rate: f32,
+    /// Every `held_out_every`-th episode is kept out of training for the test. Default 5.
+    pub held_out_every: usize,
+}
+
+impl Default for FallConfig {
+    fn default() -> Self {
+        FallConfig {
+            detector: FallDetectorKind::Learned,
+            threshold: 0.5,
+            episodes: 160,
+            episode_s: 3.0,
+            sample_every_s: 0.05,
+            min_samples: 790,
+            epochs: 300,
+            batch_size: 32,
+            learning_rate: 0.01,
+            held_out_every: 5,
+        }
+    }
+}
+
+impl FallConfig {
+    /// Checks every value once.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.threshold > 0.0 && self.threshold < 1.0) {
+            bail!("fall.threshold = {} must be in (0, 1)", self.threshold);
+        }
+        if self.episodes < 4 {
+            bail!("fall.episodes = {} must be at least 4", self.episodes);
+        }
+        if !(self.episode_s > 0.2 && self.episode_s <= 60.0) {
+            bail!("fall.episode_s = {} must be in (0.2, 60] s", self.episode_s);
+        }
+        if !(self.sample_every_s > 0.0 && self.sample_every_s < self.episode_s) {
+            bail!(
+                "fall.sample_every_s = {} must be in (0, episode_s)",
+                self.sample_every_s
+            );
+        }
+        if self.epochs == 0 || self.batch_size == 0 || self.held_out_every < 2 {
+            bail!(
+                "fall.epochs, fall.batch_size must be positive and fall.held_out_every at least 2"
+            );
+        }
+        Ok(())
+    }
+}
+
+/// How level 2 is run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WalkLearning {
+    /// The learning algorithm. Default `dqn` (configured by `[walk_dqn]`).
+    pub learner: gait_learn::LearnerKind,
+    /// The action times of the sweep, seconds. Paper: 0.10, 0.15, 0.20, 0.25.
+    pub action_times_s: Vec<f64>,
+    /// Environment steps between greedy checks (steps). Default 100.
+    pub eval_every_steps: u64,
+    /// Also offer the poses level 1 did not find (`found = false` in the library: the
+    /// configuration a pose run ended in) as actions. Default false: level 2 acts on
+    /// learned poses only.
+    pub use_unfound_poses: bool,
+    /// The discount of the `progress` shaping (`walk.progress_per_cm`). None (the
+    /// default): the learner's `walk_dqn.gamma`, which makes it potential-based. 1: the
+    /// undiscounted difference, which also pays the learner about (1 - γ) Φ a step for
+    /// standing ahead (see `gait_tasks::WalkTaskConfig::progress_discount`).
+    pub progress_discount: Option<f32>,
+    /// Training episodes (not the greedy checks, not the trials) start from StandInit
+    /// plus a random offset of up to this many degrees on every joint (domain
+    /// randomisation, beyond the paper). Default 0.
+    pub train_start_perturbation_deg: f64,
+    /// Sensor noise of the training episodes, in place of `[sim] noise` (not of the
+    /// greedy checks or the trials; beyond the paper). None (the default): the
+    /// simulation's, off in both presets.
+    pub train_noise: Option<SensorNoise>,
+}
+
+impl Default for WalkLearning {
+    fn default() -> Self {
+        WalkLearning {
+            learner: gait_learn::LearnerKind::Dqn,
+            action_times_s: vec![0.10, 0.15, 0.20, 0.25],
+            eval_every_steps: 100,
+            use_unfound_poses: false,
+            progress_discount: None,
+            train_start_perturbation_deg: 0.0,
+            train_noise: None,
+        }
+    }
+}
+
+/// The level-2 DQN of the paper: figure 15 with the 11-150(tanh)-120(tanh)-12(ReLU) net.
+pub fn paper_walk_dqn() -> DqnConfig {
+    let mut c = DqnConfig::paper();
+    c.q_network.hidden_units = vec![150, 120];
+    c.q_network.output_activation = gait_learn::nn::Activation::Relu;
+    c.total_steps = 4000;
+    // Exploration ends halfway through the shorter level-2 run.
+    c.epsilon.decay_steps = 2000;
+    c
+}
+
 /// Every setting of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Preset {
@@ -77,7 +210,7 @@ pub struct Preset {
     /// The level-2 sweep.
     pub walk_learning: WalkLearning,
     /// The level-2 Q-learning: fields not given take the values of
-    /// [`crate::walk::paper_walk_dqn`] (the 11-150-120-12 ReLU-output network).
+    /// [`paper_walk_dqn`] (the 11-150-120-12 ReLU-output network).
     pub walk_dqn: DqnConfig,
 }
 
@@ -159,7 +292,7 @@ impl Preset {
     /// Parses and validates preset text.
     pub fn parse(text: &str) -> Result<Preset> {
         let raw: RawPreset = toml::from_str(text)?;
-        let mut walk_dqn = toml::Table::try_from(crate::walk::paper_walk_dqn())?;
+        let mut walk_dqn = toml::Table::try_from(paper_walk_dqn())?;
         merge(&mut walk_dqn, raw.walk_dqn);
         let walk_dqn: DqnConfig = toml::Value::Table(walk_dqn)
             .try_into()

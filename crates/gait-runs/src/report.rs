@@ -13,7 +13,7 @@ use crate::baseline::ModeSummary;
 use crate::fall::FallReport;
 use crate::paper::{TABLE_2, TABLE_3_ITERATIONS, table_3};
 use crate::poses::PosesSummary;
-use crate::walk::WalkSummary;
+use crate::walk_run::WalkSummary;
 
 /// Words for what a walk run measured its distance from, as its tables say it.
 pub fn measured_from(from: DistanceFrom) -> &'static str {

@@ -18,7 +18,7 @@ use crate::poses::{PosesJob, PosesRun, run_poses, targets};
 use crate::preset::Preset;
 use crate::progress::Progress;
 use crate::rundir::write_atomic;
-use crate::walk::{WalkJob, WalkRun, run_walk, walk_library};
+use crate::walk_run::{WalkJob, WalkRun, run_walk, walk_library};
 
 /// A reproduction.
 pub struct ReproduceJob<'a> {
@@ -157,9 +157,9 @@ pub fn reproduce(
     let report = crate::report::render(out)?;
     let report_file = out.join(REPORT_FILE);
     write_atomic(&report_file, report.as_bytes())?;
-    let mut replays: Vec<PathBuf> = crate::walk::walker_dirs(&out.join("walk"))?
+    let mut replays: Vec<PathBuf> = crate::walk_run::walker_dirs(&out.join("walk"))?
         .into_iter()
-        .map(|d| d.join(crate::walk::REPLAY_FILE))
+        .map(|d| d.join(crate::walk_run::REPLAY_FILE))
         .collect();
     replays.extend(baseline.replays.iter().cloned());
     Ok(ReproduceRun {

@@ -26,6 +26,9 @@ pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
     write_atomic(path, (text + "\n").as_bytes())
 }
 
+/// The summary every run directory's step writes.
+pub const SUMMARY_FILE: &str = "summary.json";
+
 /// The default run directory of a command: `runs/<kind>-<preset>-seed<seed>`.
 pub fn default_dir(kind: &str, preset: &str, seed: u64) -> PathBuf {
     PathBuf::from("runs").join(format!("{kind}-{preset}-seed{seed}"))

@@ -3,81 +3,23 @@
 //! learned walker as a [`Gait`].
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 
 use anyhow::{Context, Result, bail};
 use gait_env::{ActionMask, Env};
 use gait_learn::Policy;
-use gait_learn::dqn::{DqnConfig, GreedyPolicy};
+use gait_learn::dqn::GreedyPolicy;
 use gait_learn::nn::Network;
 use gait_robot::{Joints, RobotModel};
-use gait_sim::{SensorNoise, Sensors, SimConfig, World};
+use gait_sim::{Sensors, SimConfig, World};
 use gait_tasks::{PoseLibrary, WalkEnv, WalkTaskConfig, walk_observation};
 use serde::{Deserialize, Serialize};
 
 use crate::eval::Gait;
 use crate::fall::FallChoice;
-use crate::level::{Check, Keep, Learned, Level, LevelPlan, LevelRun, Purpose, run_level};
+use crate::level::{Check, Keep, Learned, Level, Purpose};
+use crate::preset::Preset;
 
-pub use crate::walk_run::{
-    REPLAY_FILE, ROBUST_NOISE, WalkJob, WalkRun, WalkSummary, WalkerEvals, WalkerRow,
-    check_action_times, is_walker_dir, paper_trials, robust_trials, run_walk, walk_library,
-    walker_dirs,
-};
-
-/// How level 2 is run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct WalkLearning {
-    /// The learning algorithm. Default `dqn` (configured by `[walk_dqn]`).
-    pub learner: gait_learn::LearnerKind,
-    /// The action times of the sweep, seconds. Paper: 0.10, 0.15, 0.20, 0.25.
-    pub action_times_s: Vec<f64>,
-    /// Environment steps between greedy checks (steps). Default 100.
-    pub eval_every_steps: u64,
-    /// Also offer the poses level 1 did not find (`found = false` in the library: the
-    /// configuration a pose run ended in) as actions. Default false: level 2 acts on
-    /// learned poses only.
-    pub use_unfound_poses: bool,
-    /// The discount of the `progress` shaping (`walk.progress_per_cm`). None (the
-    /// default): the learner's `walk_dqn.gamma`, which makes it potential-based. 1: the
-    /// undiscounted difference, which also pays the learner about (1 - γ) Φ a step for
-    /// standing ahead (see `gait_tasks::WalkTaskConfig::progress_discount`).
-    pub progress_discount: Option<f32>,
-    /// Training episodes (not the greedy checks, not the trials) start from StandInit
-    /// plus a random offset of up to this many degrees on every joint (domain
-    /// randomisation, beyond the paper). Default 0.
-    pub train_start_perturbation_deg: f64,
-    /// Sensor noise of the training episodes, in place of `[sim] noise` (not of the
-    /// greedy checks or the trials; beyond the paper). None (the default): the
-    /// simulation's, off in both presets.
-    pub train_noise: Option<SensorNoise>,
-}
-
-impl Default for WalkLearning {
-    fn default() -> Self {
-        WalkLearning {
-            learner: gait_learn::LearnerKind::Dqn,
-            action_times_s: vec![0.10, 0.15, 0.20, 0.25],
-            eval_every_steps: 100,
-            use_unfound_poses: false,
-            progress_discount: None,
-            train_start_perturbation_deg: 0.0,
-            train_noise: None,
-        }
-    }
-}
-
-/// The level-2 DQN of the paper: figure 15 with the 11-150(tanh)-120(tanh)-12(ReLU) net.
-pub fn paper_walk_dqn() -> DqnConfig {
-    let mut c = DqnConfig::paper();
-    c.q_network.hidden_units = vec![150, 120];
-    c.q_network.output_activation = gait_learn::nn::Activation::Relu;
-    c.total_steps = 4000;
-    // Exploration ends halfway through the shorter level-2 run.
-    c.epsilon.decay_steps = 2000;
-    c
-}
+pub use crate::preset::{WalkLearning, paper_walk_dqn};
 
 /// What one walker run found.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -151,22 +93,27 @@ pub struct WalkLevel<'a> {
 }
 
 impl<'a> WalkLevel<'a> {
-    /// The walk of `job` at `action_time_s`.
-    pub fn new(job: &WalkJob<'a>, fall: &'a FallChoice, action_time_s: f64) -> Self {
+    /// The walk of `preset` at `action_time_s` over the poses of `library`.
+    pub fn new(
+        robot: &'a RobotModel,
+        preset: &'a Preset,
+        library: &'a PoseLibrary,
+        fall: &'a FallChoice,
+        action_time_s: f64,
+    ) -> Self {
         let task = WalkTaskConfig {
             action_time_s,
-            progress_discount: job
-                .preset
+            progress_discount: preset
                 .walk_learning
                 .progress_discount
-                .unwrap_or(job.preset.walk_dqn.gamma),
-            ..job.preset.walk.clone()
+                .unwrap_or(preset.walk_dqn.gamma),
+            ..preset.walk.clone()
         };
         WalkLevel {
-            robot: job.robot,
-            sim: &job.preset.sim,
-            library: job.library,
-            learning: &job.preset.walk_learning,
+            robot,
+            sim: &preset.sim,
+            library,
+            learning: &preset.walk_learning,
             fall,
             task,
         }
@@ -270,28 +217,6 @@ impl Level for WalkLevel<'_> {
     }
 }
 
-/// Learns one walker in `dir` (resuming whatever is there), keeping the greedy
-/// policy with the fastest episode that covers the distance.
-pub fn learn_walker(
-    job: &WalkJob<'_>,
-    fall: &FallChoice,
-    action_time_s: f64,
-    seed: u64,
-    dir: &Path,
-    stop: Option<&AtomicBool>,
-    progress: &dyn crate::progress::Progress,
-) -> Result<LevelRun<WalkerFile>> {
-    let mut level = WalkLevel::new(job, fall, action_time_s);
-    let plan = LevelPlan {
-        learner: job.preset.walk_learning.learner,
-        config: &job.preset.walk_dqn,
-        check_every_steps: job.preset.walk_learning.eval_every_steps,
-        restart_every_steps: 0,
-        seed,
-    };
-    run_level(&mut level, &plan, dir, stop, progress)
-}
-
 /// A learned walker as a gait: every action time it reads the sensors, picks a pose
 /// greedily and sends it to the servos.
 pub struct WalkerGait {
@@ -303,7 +228,7 @@ pub struct WalkerGait {
 }
 
 impl WalkerGait {
-    /// Loads a walker directory written by [`learn_walker`].
+    /// Loads a walker directory written by `walk learn`.
     pub fn load(dir: &Path) -> Result<WalkerGait> {
         let file = dir.join(WALKER_FILE);
         let w: WalkerFile = serde_json::from_str(

@@ -13,12 +13,14 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::eval::{EvalReport, TrialConfig, evaluate_recorded};
+use crate::fall::FallChoice;
 use crate::fall::{FallModule, fall_choice};
 use crate::level::LevelRun;
+use crate::level::{LevelPlan, run_level};
 use crate::preset::Preset;
 use crate::progress::Progress;
 use crate::rundir::{WALK_TABLES, claim_run_dir, run_header, write_atomic, write_json};
-use crate::walk::{WALKER_FILE, WalkerGait, WalkerResult, learn_walker, walker_dir};
+use crate::walk::{WALKER_FILE, WalkLevel, WalkerFile, WalkerGait, WalkerResult, walker_dir};
 
 /// A `walk learn` run.
 pub struct WalkJob<'a> {
@@ -296,7 +298,7 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
         goal_distance_m: goal,
         walkers,
     };
-    write_json(&out.join(crate::poses::SUMMARY_FILE), &summary)?;
+    write_json(&out.join(crate::rundir::SUMMARY_FILE), &summary)?;
     let curves = times
         .iter()
         .map(|&t| {
@@ -366,6 +368,28 @@ fn table_3_row(r: &WalkerResult, e: &WalkerEvals, goal: f64) -> WalkerRow {
         robust_deviations: h.deviations,
         robust_reached: h.reached_goal,
     }
+}
+
+/// Learns one walker in `dir` (resuming whatever is there), keeping the greedy
+/// policy with the fastest episode that covers the distance.
+pub fn learn_walker(
+    job: &WalkJob<'_>,
+    fall: &FallChoice,
+    action_time_s: f64,
+    seed: u64,
+    dir: &Path,
+    stop: Option<&AtomicBool>,
+    progress: &dyn Progress,
+) -> Result<LevelRun<WalkerFile>> {
+    let mut level = WalkLevel::new(job.robot, job.preset, job.library, fall, action_time_s);
+    let plan = LevelPlan {
+        learner: job.preset.walk_learning.learner,
+        config: &job.preset.walk_dqn,
+        check_every_steps: job.preset.walk_learning.eval_every_steps,
+        restart_every_steps: 0,
+        seed,
+    };
+    run_level(&mut level, &plan, dir, stop, progress)
 }
 
 /// Whether `dir` holds a finished walker.

@@ -9,7 +9,7 @@ use gait_runs::fall::given_fall_module;
 use gait_runs::paper::table_3;
 use gait_runs::report::measured_from;
 use gait_runs::rundir::default_dir;
-use gait_runs::walk::{self, WalkJob, WalkRun};
+use gait_runs::walk_run::{self as walk, WalkJob, WalkRun};
 use gait_tasks::PoseLibrary;
 
 use crate::progress::Bars;
