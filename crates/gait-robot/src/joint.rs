@@ -1,4 +1,6 @@
-//! Joint names in NAOqi order, and a container indexed by them.
+//! The robot's joints as data: the joint table a robot description declares, a typed
+//! handle into it ([`JointId`]), and a fixed-capacity container indexed by it
+//! ([`Joints<T>`]). No joint list of any robot is compiled in.
 
 use std::fmt;
 use std::ops::{Index, IndexMut};
@@ -12,165 +14,255 @@ pub enum Side {
     Right,
 }
 
-macro_rules! joints {
-    ($($variant:ident),+ $(,)?) => {
-        /// A joint of the NAO H25, in NAOqi's `Body` order (26 entries, 25 degrees of
-        /// freedom: `RHipYawPitch` is driven by the same motor as `LHipYawPitch`).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-        #[allow(missing_docs)]
-        pub enum JointId { $($variant),+ }
+impl Side {
+    /// Both sides, left first (the order of every per-foot array).
+    pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
 
-        impl JointId {
-            /// Every joint, in NAOqi order.
-            pub const ALL: [JointId; JointId::COUNT] = [$(JointId::$variant),+];
-            /// Number of joint entries (26).
-            pub const COUNT: usize = [$(stringify!($variant)),+].len();
-
-            /// The NAOqi name, for example `"LKneePitch"`.
-            pub const fn name(self) -> &'static str {
-                match self { $(JointId::$variant => stringify!($variant)),+ }
-            }
+    /// Its index in per-side arrays: 0 left, 1 right.
+    pub fn index(self) -> usize {
+        match self {
+            Side::Left => 0,
+            Side::Right => 1,
         }
-    };
+    }
 }
 
-joints!(
-    HeadYaw,
-    HeadPitch,
-    LShoulderPitch,
-    LShoulderRoll,
-    LElbowYaw,
-    LElbowRoll,
-    LWristYaw,
-    LHand,
-    LHipYawPitch,
-    LHipRoll,
-    LHipPitch,
-    LKneePitch,
-    LAnklePitch,
-    LAnkleRoll,
-    RHipYawPitch,
-    RHipRoll,
-    RHipPitch,
-    RKneePitch,
-    RAnklePitch,
-    RAnkleRoll,
-    RShoulderPitch,
-    RShoulderRoll,
-    RElbowYaw,
-    RElbowRoll,
-    RWristYaw,
-    RHand,
-);
+/// The most joints a robot description may declare. A capacity, not a robot: it
+/// keeps [`Joints<T>`] a plain `Copy` array on the stack (the NAO has 26, the
+/// ROBOTIS OP3 20).
+pub const MAX_JOINTS: usize = 40;
+
+/// A joint of the robot: its position in the robot's joint table
+/// ([`JointTable`], in the order the description lists them). Get one by name
+/// with [`JointTable::find`] (or `RobotModel::joint`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct JointId(u8);
 
 impl JointId {
-    /// Position in NAOqi order.
+    /// The joint at position `index` of a table; `None` past [`MAX_JOINTS`].
+    pub fn from_index(index: usize) -> Option<JointId> {
+        (index < MAX_JOINTS).then_some(JointId(index as u8))
+    }
+
+    /// Position in the robot's joint table.
     pub const fn index(self) -> usize {
-        self as usize
-    }
-
-    /// Looks a joint up by its NAOqi name.
-    ///
-    /// ```
-    /// use gait_robot::JointId;
-    /// assert_eq!(JointId::from_name("RKneePitch"), Some(JointId::RKneePitch));
-    /// assert_eq!(JointId::from_name("RKnee"), None);
-    /// ```
-    pub fn from_name(name: &str) -> Option<JointId> {
-        JointId::ALL.iter().copied().find(|j| j.name() == name)
-    }
-
-    /// The side of the joint, `None` for the head.
-    pub fn side(self) -> Option<Side> {
-        match self.name().as_bytes()[0] {
-            b'L' => Some(Side::Left),
-            b'R' => Some(Side::Right),
-            _ => None,
-        }
-    }
-
-    /// The same joint on the other side (the head joints are their own mirror).
-    ///
-    /// ```
-    /// use gait_robot::JointId;
-    /// assert_eq!(JointId::LAnklePitch.mirror(), JointId::RAnklePitch);
-    /// assert_eq!(JointId::HeadYaw.mirror(), JointId::HeadYaw);
-    /// ```
-    pub fn mirror(self) -> JointId {
-        let name = self.name();
-        let other = match self.side() {
-            Some(Side::Left) => format!("R{}", &name[1..]),
-            Some(Side::Right) => format!("L{}", &name[1..]),
-            None => return self,
-        };
-        JointId::from_name(&other).expect("every paired joint has a mirror")
-    }
-
-    /// Whether mirroring the robot left to right flips the sign of this joint's angle.
-    ///
-    /// Pitch joints keep their sign; roll and yaw joints change it (NAOqi convention:
-    /// `LShoulderRoll` = 15 deg mirrors to `RShoulderRoll` = -15 deg). `HipYawPitch`
-    /// keeps its sign because its two axes are already mirrored.
-    pub fn mirror_flips_sign(self) -> bool {
-        let name = self.name();
-        !(name.ends_with("Pitch") || name.ends_with("Hand"))
+        self.0 as usize
     }
 }
 
 impl fmt::Display for JointId {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+        write!(f, "joint #{}", self.0)
     }
 }
 
-/// One value per joint, indexed by [`JointId`]: the only way joint vectors cross an API.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Joints<T>(pub [T; JointId::COUNT]);
+/// A robot's joints: their names in order, which of them are not angles, and which
+/// follow another's motor.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct JointTable {
+    names: Vec<String>,
+    normalised: Vec<bool>,
+    follows: Vec<Option<JointId>>,
+}
 
-impl<T: Copy> Joints<T> {
-    /// Every joint set to `value`.
-    pub fn splat(value: T) -> Self {
-        Joints([value; JointId::COUNT])
+impl JointTable {
+    /// A table of `names` (at most [`MAX_JOINTS`], each once); `None` otherwise.
+    ///
+    /// ```
+    /// use gait_robot::JointTable;
+    /// let t = JointTable::new(["hip", "knee"]).unwrap();
+    /// let knee = t.find("knee").unwrap();
+    /// assert_eq!((knee.index(), t.name(knee)), (1, "knee"));
+    /// assert!(t.find("ankle").is_none());
+    /// assert!(JointTable::new(["a", "a"]).is_none());
+    /// ```
+    pub fn new<S: Into<String>>(names: impl IntoIterator<Item = S>) -> Option<JointTable> {
+        let names: Vec<String> = names.into_iter().map(Into::into).collect();
+        let unique = names
+            .iter()
+            .enumerate()
+            .all(|(i, n)| !names[..i].contains(n));
+        (unique && !names.is_empty() && names.len() <= MAX_JOINTS).then(|| JointTable {
+            normalised: vec![false; names.len()],
+            follows: vec![None; names.len()],
+            names,
+        })
     }
 
-    /// Builds from a function of the joint.
-    pub fn from_fn(mut f: impl FnMut(JointId) -> T) -> Self {
-        Joints(JointId::ALL.map(&mut f))
+    /// Marks `joint` as normalised: its value is an opening from 0 to 1 (the NAO's
+    /// hands), not an angle.
+    pub fn set_normalised(&mut self, joint: JointId) {
+        self.normalised[joint.index()] = true;
+    }
+
+    /// Makes `joint` follow `leader`'s motor (it has none of its own: the NAO's
+    /// RHipYawPitch follows LHipYawPitch).
+    pub fn set_follows(&mut self, joint: JointId, leader: JointId) {
+        self.follows[joint.index()] = Some(leader);
+    }
+
+    /// Number of joints.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Never: a table has at least one joint.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// Every joint, in table order.
+    pub fn ids(&self) -> impl Iterator<Item = JointId> + use<> {
+        (0..self.names.len()).map(|i| JointId(i as u8))
+    }
+
+    /// The joint's name in the robot's files.
+    pub fn name(&self, joint: JointId) -> &str {
+        &self.names[joint.index()]
+    }
+
+    /// The joint named `name`.
+    pub fn find(&self, name: &str) -> Option<JointId> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| JointId(i as u8))
+    }
+
+    /// Whether its value is an opening from 0 to 1 rather than an angle.
+    pub fn is_normalised(&self, joint: JointId) -> bool {
+        self.normalised[joint.index()]
+    }
+
+    /// The joint whose motor drives this one, if it has none of its own.
+    pub fn follows(&self, joint: JointId) -> Option<JointId> {
+        self.follows[joint.index()]
+    }
+
+    /// The joint whose motor drives this one: its leader, or itself.
+    pub fn motor_of(&self, joint: JointId) -> JointId {
+        self.follows(joint).unwrap_or(joint)
+    }
+
+    /// One value for every joint of this table.
+    pub fn splat<T: Copy + Default>(&self, value: T) -> Joints<T> {
+        Joints::splat(self.len(), value)
+    }
+
+    /// Values from a function of the joint, called once per joint in table order.
+    pub fn from_fn<T: Copy + Default>(&self, f: impl FnMut(JointId) -> T) -> Joints<T> {
+        Joints::from_fn(self.len(), f)
+    }
+}
+
+/// One value per joint of a robot, indexed by [`JointId`]: the only way joint vectors
+/// cross an API. A fixed-capacity array (see [`MAX_JOINTS`]) that holds as many
+/// values as its robot has joints.
+#[derive(Clone, Copy)]
+pub struct Joints<T> {
+    len: u8,
+    values: [T; MAX_JOINTS],
+}
+
+impl<T: Copy + Default> Joints<T> {
+    /// `len` joints, each set to `value`.
+    ///
+    /// # Panics
+    /// If `len` exceeds [`MAX_JOINTS`].
+    pub fn splat(len: usize, value: T) -> Self {
+        assert!(len <= MAX_JOINTS, "{len} joints: at most {MAX_JOINTS}");
+        let mut values = [T::default(); MAX_JOINTS];
+        values[..len].fill(value);
+        Joints {
+            len: len as u8,
+            values,
+        }
+    }
+
+    /// `len` joints from a function of the joint, called once per joint in order.
+    ///
+    /// # Panics
+    /// If `len` exceeds [`MAX_JOINTS`].
+    pub fn from_fn(len: usize, mut f: impl FnMut(JointId) -> T) -> Self {
+        assert!(len <= MAX_JOINTS, "{len} joints: at most {MAX_JOINTS}");
+        let mut values = [T::default(); MAX_JOINTS];
+        for (i, v) in values[..len].iter_mut().enumerate() {
+            *v = f(JointId(i as u8));
+        }
+        Joints {
+            len: len as u8,
+            values,
+        }
     }
 
     /// Applies `f` to every value.
-    pub fn map<U: Copy>(&self, mut f: impl FnMut(JointId, T) -> U) -> Joints<U> {
-        Joints::from_fn(|j| f(j, self[j]))
+    pub fn map<U: Copy + Default>(&self, mut f: impl FnMut(JointId, T) -> U) -> Joints<U> {
+        Joints::from_fn(self.len(), |j| f(j, self[j]))
+    }
+}
+
+impl<T> Joints<T> {
+    /// Number of joints.
+    pub fn len(&self) -> usize {
+        self.len as usize
     }
 
-    /// Iterates over `(joint, value)` in NAOqi order.
+    /// Never for a robot's joints.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Every joint, in table order.
+    pub fn ids(&self) -> impl Iterator<Item = JointId> + use<T> {
+        (0..self.len).map(JointId)
+    }
+
+    /// The values in table order.
+    pub fn as_slice(&self) -> &[T] {
+        &self.values[..self.len()]
+    }
+}
+
+impl<T: Copy> Joints<T> {
+    /// Iterates over `(joint, value)` in table order.
     pub fn iter(&self) -> impl Iterator<Item = (JointId, T)> + '_ {
-        JointId::ALL.iter().map(move |&j| (j, self[j]))
+        self.as_slice()
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| (JointId(i as u8), v))
     }
 }
 
 impl<T> Index<JointId> for Joints<T> {
     type Output = T;
     fn index(&self, joint: JointId) -> &T {
-        &self.0[joint.index()]
+        &self.values[..self.len as usize][joint.index()]
     }
 }
 
 impl<T> IndexMut<JointId> for Joints<T> {
     fn index_mut(&mut self, joint: JointId) -> &mut T {
-        &mut self.0[joint.index()]
+        &mut self.values[..self.len as usize][joint.index()]
     }
 }
 
-/// Serialised as a map from NAOqi name to value, in NAOqi order.
+impl<T: PartialEq> PartialEq for Joints<T> {
+    fn eq(&self, other: &Self) -> bool {
+        self.as_slice() == other.as_slice()
+    }
+}
+
+impl<T: fmt::Debug> fmt::Debug for Joints<T> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_list().entries(self.as_slice()).finish()
+    }
+}
+
+/// Serialised as the list of values in table order (the names are the robot's:
+/// `RobotModel::joint_map` gives a map by name).
 impl<T: serde::Serialize> serde::Serialize for Joints<T> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        let mut map = s.serialize_map(Some(JointId::COUNT))?;
-        for j in JointId::ALL {
-            map.serialize_entry(j.name(), &self[j])?;
-        }
-        map.end()
+        s.collect_seq(self.as_slice())
     }
 }
 
@@ -179,26 +271,36 @@ mod tests {
     use super::*;
 
     #[test]
-    fn names_round_trip_in_naoqi_order() {
-        assert_eq!(JointId::COUNT, 26);
-        for (i, j) in JointId::ALL.iter().enumerate() {
-            assert_eq!(j.index(), i);
-            assert_eq!(JointId::from_name(j.name()), Some(*j));
-        }
-        assert_eq!(JointId::ALL[7], JointId::LHand);
-        assert_eq!(JointId::ALL[25], JointId::RHand);
+    fn a_table_finds_its_joints_in_order() {
+        let mut t = JointTable::new(["a", "b", "c"]).unwrap();
+        let (a, c) = (t.find("a").unwrap(), t.find("c").unwrap());
+        t.set_follows(c, a);
+        t.set_normalised(a);
+        assert_eq!(
+            t.ids().map(|j| t.name(j)).collect::<Vec<_>>(),
+            ["a", "b", "c"]
+        );
+        assert_eq!((t.motor_of(c), t.motor_of(a)), (a, a));
+        assert!(t.is_normalised(a) && !t.is_normalised(c));
+        assert!(JointTable::new(Vec::<String>::new()).is_none());
+        assert!(JointTable::new((0..=MAX_JOINTS).map(|i| i.to_string())).is_none());
     }
 
     #[test]
-    fn mirror_is_an_involution_and_sign_rule_matches_naoqi() {
-        for j in JointId::ALL {
-            assert_eq!(j.mirror().mirror(), j);
-        }
-        assert!(JointId::LShoulderRoll.mirror_flips_sign());
-        assert!(JointId::LElbowYaw.mirror_flips_sign());
-        assert!(JointId::LAnkleRoll.mirror_flips_sign());
-        assert!(!JointId::LHipPitch.mirror_flips_sign());
-        assert!(!JointId::LHipYawPitch.mirror_flips_sign());
-        assert!(!JointId::LHand.mirror_flips_sign());
+    fn joints_hold_as_many_values_as_their_table() {
+        let t = JointTable::new(["a", "b"]).unwrap();
+        let mut v = t.from_fn(|j| j.index() as f64);
+        assert_eq!(v.as_slice(), [0.0, 1.0]);
+        v[t.find("b").unwrap()] = 5.0;
+        assert_eq!(v.map(|_, x| x * 2.0).as_slice(), [0.0, 10.0]);
+        assert_eq!(v, Joints::from_fn(2, |j| [0.0, 5.0][j.index()]));
+        assert_eq!(serde_json::to_string(&v).unwrap(), "[0.0,5.0]");
+    }
+
+    #[test]
+    #[should_panic]
+    fn a_joint_past_the_table_is_refused() {
+        let v = Joints::splat(2, 0.0);
+        let _ = v[JointId::from_index(2).unwrap()];
     }
 }

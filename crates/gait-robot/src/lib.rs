@@ -6,7 +6,9 @@
 //! [`RobotModel::load`] reads both and checks them against each other.
 //!
 //! This crate knows nothing of physics or learning. It gives the domain's words:
-//! [`JointId`] in NAOqi order with [`Joints<T>`] indexed by it, the foot sensor layout
+//! the robot's joint table ([`JointTable`], read from its description) with [`JointId`]
+//! handles and [`Joints<T>`] indexed by them, the legs by role ([`LegJoints`],
+//! [`LegGeometry`]), the foot sensor layout
 //! ([`FsrLayout`]) and the paper's ZMP formula ([`zmp_from_fsr`], eq. 1 and 2 of
 //! Calvo et al., "Learning an Efficient Gait Cycle of a Biped Robot Based on
 //! Reinforcement Learning and Artificial Neural Networks", Appl. Sci. 2019).
@@ -21,7 +23,9 @@ mod model;
 mod zmp;
 
 pub use error::RobotError;
-pub use joint::{JointId, Joints, Side};
+pub use joint::{JointId, JointTable, Joints, MAX_JOINTS, Side};
 pub use mjcf::{MjcfJoint, MjcfSummary};
-pub use model::{ControlledJoint, ImuSpec, RobotModel, SonarSpec};
+pub use model::{
+    ControlledJoint, HipYawAxis, ImuSpec, LegGeometry, LegJoints, RobotModel, SonarSpec,
+};
 pub use zmp::{Foot, FsrLayout, FsrReading, distribute_to_fsr, zmp_from_fsr};

@@ -6,7 +6,68 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::mjcf::{MjcfSummary, read_mjcf};
-use crate::{FsrLayout, JointId, Joints, RobotError};
+use crate::{FsrLayout, JointId, JointTable, Joints, RobotError, Side};
+
+/// The six joints of one leg by role, hip to ankle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LegJoints {
+    /// Hip yaw (the NAO's HipYawPitch, about its tilted axis).
+    pub hip_yaw: JointId,
+    /// Hip roll.
+    pub hip_roll: JointId,
+    /// Hip pitch.
+    pub hip_pitch: JointId,
+    /// Knee pitch.
+    pub knee_pitch: JointId,
+    /// Ankle pitch.
+    pub ankle_pitch: JointId,
+    /// Ankle roll.
+    pub ankle_roll: JointId,
+}
+
+impl LegJoints {
+    /// The six joints in chain order, hip to ankle.
+    pub fn chain(&self) -> [JointId; 6] {
+        [
+            self.hip_yaw,
+            self.hip_roll,
+            self.hip_pitch,
+            self.knee_pitch,
+            self.ankle_pitch,
+            self.ankle_roll,
+        ]
+    }
+}
+
+/// How a leg's hip yaw axis stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HipYawAxis {
+    /// Tilted 45° inward in the y-z plane, `(0, √½, ∓√½)` (the NAO's HipYawPitch);
+    /// written `tilted_45`.
+    #[serde(rename = "tilted_45")]
+    Tilted45,
+    /// Along the torso's z axis (most bipeds: a hip yaw per leg).
+    Vertical,
+}
+
+/// Link lengths of a leg, metres, and its hip yaw axis: what a walking engine's
+/// inverse kinematics needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LegGeometry {
+    /// Torso origin to hip joints, along -z, metres (NAO HipOffsetZ, 0.085).
+    pub hip_offset_z: f64,
+    /// Torso origin to each hip joint, along ±y, metres (NAO HipOffsetY, 0.050).
+    pub hip_offset_y: f64,
+    /// Hip to knee, metres (NAO ThighLength, 0.100).
+    pub thigh: f64,
+    /// Knee to ankle, metres (NAO TibiaLength, 0.1029).
+    pub tibia: f64,
+    /// Ankle to sole plane, metres (NAO FootHeight, 0.04519).
+    pub foot_height: f64,
+    /// The hip yaw axis.
+    pub hip_yaw_axis: HipYawAxis,
+}
 
 /// A joint the learner may move, with the limits of the paper's Table 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,6 +111,8 @@ pub struct ImuSpec {
 /// A robot: its MJCF file and everything the MJCF cannot hold.
 #[derive(Debug, Clone)]
 pub struct RobotModel {
+    /// The joints: names in the robot's order, normalised joints, couplings.
+    pub joints: JointTable,
     /// Human name, for example "NAO H25 V5".
     pub name: String,
     /// The TOML file this was read from.
@@ -64,6 +127,13 @@ pub struct RobotModel {
     pub stand_init: Joints<f64>,
     /// The joints of the paper's Table 1, in its order.
     pub controlled: Vec<ControlledJoint>,
+    /// The legs' joints by role, left then right.
+    pub legs: [LegJoints; 2],
+    /// The legs' link lengths, for a walking engine's inverse kinematics.
+    pub leg_geometry: LegGeometry,
+    /// The joints the fall module's collection episodes move at random, in table
+    /// order.
+    pub fall_data_moved: Vec<JointId>,
     /// FSR layout of the left and the right foot (ankle frame).
     pub fsr: [FsrLayout; 2],
     /// MJCF geoms of the left and the right sole.
@@ -88,6 +158,11 @@ pub struct RobotModel {
 #[serde(deny_unknown_fields)]
 struct RobotFile {
     robot: RobotSection,
+    joints: JointsSection,
+    #[serde(default)]
+    coupling: Vec<CouplingEntry>,
+    legs: LegsSection,
+    fall_data: FallDataSection,
     stand_init_deg: BTreeMap<String, f64>,
     controlled: Vec<ControlledEntry>,
     fsr: FsrSection,
@@ -102,6 +177,57 @@ struct RobotSection {
     name: String,
     mjcf: PathBuf,
     torso_body: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointsSection {
+    order: Vec<String>,
+    #[serde(default)]
+    normalised: Vec<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CouplingEntry {
+    joint: String,
+    follows: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LegEntry {
+    hip_yaw: String,
+    hip_roll: String,
+    hip_pitch: String,
+    knee_pitch: String,
+    ankle_pitch: String,
+    ankle_roll: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LegsSection {
+    left: LegEntry,
+    right: LegEntry,
+    geometry: LegGeometryEntry,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LegGeometryEntry {
+    hip_offset_z_m: f64,
+    hip_offset_y_m: f64,
+    thigh_m: f64,
+    tibia_m: f64,
+    foot_height_m: f64,
+    hip_yaw_axis: HipYawAxis,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FallDataSection {
+    moved: Vec<String>,
 }
 
 #[derive(Deserialize)]
@@ -150,6 +276,29 @@ struct GroundTruthSection {
 }
 
 impl RobotModel {
+    /// The joint named `name` in the robot's files.
+    pub fn joint(&self, name: &str) -> Option<JointId> {
+        self.joints.find(name)
+    }
+
+    /// The joint's name in the robot's files.
+    pub fn joint_name(&self, joint: JointId) -> &str {
+        self.joints.name(joint)
+    }
+
+    /// One leg's joints.
+    pub fn leg(&self, side: Side) -> &LegJoints {
+        &self.legs[side.index()]
+    }
+
+    /// A joint vector as a map by name, for files and JSON.
+    pub fn joint_map<T: Copy>(&self, values: &Joints<T>) -> BTreeMap<String, T> {
+        values
+            .iter()
+            .map(|(j, v)| (self.joint_name(j).to_owned(), v))
+            .collect()
+    }
+
     /// Reads a robot TOML and the MJCF it names (relative to the TOML's folder), and
     /// checks them against each other: every [`JointId`] must be an MJCF joint, every
     /// Table 1 limit and `StandInit` value must lie inside the MJCF range, every named
@@ -182,17 +331,100 @@ fn build(
     mjcf: &MjcfSummary,
 ) -> Result<RobotModel, RobotError> {
     let tp = || toml_path.to_owned();
-    let mut joint_range = Joints::splat([0.0, 0.0]);
-    for j in JointId::ALL {
-        let mj = mjcf
-            .joint(j.name())
-            .ok_or_else(|| RobotError::MissingJoint {
-                path: mjcf_path.clone(),
-                joint: j.name().to_owned(),
-            })?;
+    let mut joints =
+        JointTable::new(file.joints.order.iter().cloned()).ok_or_else(|| RobotError::Invalid {
+            path: tp(),
+            element: "joints.order".to_owned(),
+            value: format!("{} names", file.joints.order.len()),
+            reason: format!(
+                "must name 1 to {} joints, each once",
+                crate::joint::MAX_JOINTS
+            ),
+        })?;
+    let find = |element: String, name: &str, joints: &JointTable| {
+        joints.find(name).ok_or_else(|| RobotError::UnknownJoint {
+            path: tp(),
+            element,
+            name: name.to_owned(),
+        })
+    };
+    for (i, name) in file.joints.normalised.iter().enumerate() {
+        let j = find(format!("joints.normalised[{i}]"), name, &joints)?;
+        joints.set_normalised(j);
+    }
+    for (i, c) in file.coupling.iter().enumerate() {
+        let j = find(format!("coupling[{i}].joint"), &c.joint, &joints)?;
+        let leader = find(format!("coupling[{i}].follows"), &c.follows, &joints)?;
+        if j == leader || joints.follows(leader).is_some() {
+            return Err(RobotError::Invalid {
+                path: tp(),
+                element: format!("coupling[{i}].follows"),
+                value: c.follows.clone(),
+                reason: "must be another joint with a motor of its own".to_owned(),
+            });
+        }
+        joints.set_follows(j, leader);
+    }
+    let leg = |side: &str, e: &LegEntry| -> Result<LegJoints, RobotError> {
+        let f = |role: &str, name: &str| find(format!("legs.{side}.{role}"), name, &joints);
+        Ok(LegJoints {
+            hip_yaw: f("hip_yaw", &e.hip_yaw)?,
+            hip_roll: f("hip_roll", &e.hip_roll)?,
+            hip_pitch: f("hip_pitch", &e.hip_pitch)?,
+            knee_pitch: f("knee_pitch", &e.knee_pitch)?,
+            ankle_pitch: f("ankle_pitch", &e.ankle_pitch)?,
+            ankle_roll: f("ankle_roll", &e.ankle_roll)?,
+        })
+    };
+    let legs = [
+        leg("left", &file.legs.left)?,
+        leg("right", &file.legs.right)?,
+    ];
+    let moved: Vec<JointId> = file
+        .fall_data
+        .moved
+        .iter()
+        .enumerate()
+        .map(|(i, n)| find(format!("fall_data.moved[{i}]"), n, &joints))
+        .collect::<Result<_, _>>()?;
+    // In table order, whatever order the file lists them in.
+    let fall_data_moved: Vec<JointId> = joints.ids().filter(|j| moved.contains(j)).collect();
+    let g = &file.legs.geometry;
+    let geometry = [
+        ("legs.geometry.hip_offset_z_m", g.hip_offset_z_m),
+        ("legs.geometry.hip_offset_y_m", g.hip_offset_y_m),
+        ("legs.geometry.thigh_m", g.thigh_m),
+        ("legs.geometry.tibia_m", g.tibia_m),
+        ("legs.geometry.foot_height_m", g.foot_height_m),
+    ];
+    for (element, v) in geometry {
+        if !(v.is_finite() && v > 0.0 && v < 10.0) {
+            return Err(RobotError::Invalid {
+                path: tp(),
+                element: element.to_owned(),
+                value: v.to_string(),
+                reason: "must be a length in (0, 10) m".to_owned(),
+            });
+        }
+    }
+    let leg_geometry = LegGeometry {
+        hip_offset_z: g.hip_offset_z_m,
+        hip_offset_y: g.hip_offset_y_m,
+        thigh: g.thigh_m,
+        tibia: g.tibia_m,
+        foot_height: g.foot_height_m,
+        hip_yaw_axis: g.hip_yaw_axis,
+    };
+    let mut joint_range = joints.splat([0.0, 0.0]);
+    for j in joints.ids() {
+        let name = joints.name(j);
+        let mj = mjcf.joint(name).ok_or_else(|| RobotError::MissingJoint {
+            path: mjcf_path.clone(),
+            joint: name.to_owned(),
+        })?;
         joint_range[j] = mj.range.ok_or_else(|| RobotError::Mjcf {
             path: mjcf_path.clone(),
-            message: format!("<joint name=\"{}\"> has no range", j.name()),
+            message: format!("<joint name=\"{name}\"> has no range"),
         })?;
     }
     let check_in_range = |element: String, joint: JointId, value: f64| -> Result<(), RobotError> {
@@ -202,7 +434,7 @@ fn build(
             return Err(RobotError::OutOfRange {
                 path: toml_path.to_owned(),
                 element,
-                joint: joint.name().to_owned(),
+                joint: joints.name(joint).to_owned(),
                 value_deg: value.to_degrees(),
                 lower_deg: lo.to_degrees(),
                 upper_deg: hi.to_degrees(),
@@ -211,14 +443,10 @@ fn build(
         Ok(())
     };
 
-    let mut stand = Joints::splat(f64::NAN);
+    let mut stand = joints.splat(f64::NAN);
     for (name, &value) in &file.stand_init_deg {
-        let j = JointId::from_name(name).ok_or_else(|| RobotError::UnknownJoint {
-            path: tp(),
-            element: "stand_init_deg".to_owned(),
-            name: name.clone(),
-        })?;
-        let rad = if matches!(j, JointId::LHand | JointId::RHand) {
+        let j = find("stand_init_deg".to_owned(), name, &joints)?;
+        let rad = if joints.is_normalised(j) {
             value
         } else {
             deg(value)
@@ -229,7 +457,7 @@ fn build(
     if let Some((j, _)) = stand.iter().find(|(_, v)| v.is_nan()) {
         return Err(RobotError::Invalid {
             path: tp(),
-            element: format!("stand_init_deg.{j}"),
+            element: format!("stand_init_deg.{}", joints.name(j)),
             value: "(missing)".to_owned(),
             reason: "every joint needs a StandInit value".to_owned(),
         });
@@ -237,11 +465,7 @@ fn build(
 
     let mut controlled = Vec::new();
     for (i, c) in file.controlled.iter().enumerate() {
-        let j = JointId::from_name(&c.joint).ok_or_else(|| RobotError::UnknownJoint {
-            path: tp(),
-            element: format!("controlled[{i}].joint"),
-            name: c.joint.clone(),
-        })?;
+        let j = find(format!("controlled[{i}].joint"), &c.joint, &joints)?;
         if c.min_deg >= c.max_deg {
             return Err(RobotError::Invalid {
                 path: tp(),
@@ -314,6 +538,10 @@ fn build(
     };
 
     Ok(RobotModel {
+        joints,
+        legs,
+        leg_geometry,
+        fall_data_moved,
         name: file.robot.name,
         toml_path: toml_path.to_owned(),
         mjcf_path,

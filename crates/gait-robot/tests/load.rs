@@ -4,6 +4,11 @@ use std::path::{Path, PathBuf};
 
 use gait_robot::{JointId, RobotError, RobotModel};
 
+/// The shipped NAO's joint named `name`.
+fn joint(name: &str) -> JointId {
+    RobotModel::load(nao_toml()).unwrap().joint(name).unwrap()
+}
+
 fn nao_toml() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml")
 }
@@ -29,19 +34,26 @@ fn variant(
 fn nao_loads_with_table_1_and_stand_init() {
     let robot = RobotModel::load(nao_toml()).unwrap();
     assert_eq!(robot.controlled.len(), 10);
-    assert_eq!(robot.controlled[0].joint, JointId::LShoulderPitch);
+    assert_eq!(robot.controlled[0].joint, joint("LShoulderPitch"));
     assert!((robot.controlled[3].min.to_degrees() - 45.0).abs() < 1e-9);
-    assert!((robot.stand_init[JointId::LKneePitch].to_degrees() - 50.0).abs() < 1e-9);
-    // Mirror symmetry of StandInit, by NAOqi's sign rule.
-    for j in JointId::ALL {
-        let sign = if j.mirror_flips_sign() { -1.0 } else { 1.0 };
+    assert!((robot.stand_init[joint("LKneePitch")].to_degrees() - 50.0).abs() < 1e-9);
+    // Mirror symmetry of StandInit, by NAOqi's sign rule: L and R joints mirror each
+    // other; pitch joints (and the hands) keep their sign, roll and yaw joints change it.
+    for j in robot.joints.ids() {
+        let name = robot.joint_name(j);
+        let Some(rest) = name.strip_prefix('L') else {
+            continue;
+        };
+        let mirror = joint(&format!("R{rest}"));
+        let keeps = name.ends_with("Pitch") || name.ends_with("Hand");
+        let sign = if keeps { 1.0 } else { -1.0 };
         assert!(
-            (robot.stand_init[j] - sign * robot.stand_init[j.mirror()]).abs() < 1e-12,
-            "{j}"
+            (robot.stand_init[j] - sign * robot.stand_init[mirror]).abs() < 1e-12,
+            "{name}"
         );
     }
     // Data sheet: RKneePitch doc range -5.90 .. 121.47 deg.
-    let [lo, hi] = robot.joint_range[JointId::RKneePitch];
+    let [lo, hi] = robot.joint_range[joint("RKneePitch")];
     assert!((lo.to_degrees() + 5.906).abs() < 0.01 && (hi.to_degrees() - 121.478).abs() < 0.01);
 }
 

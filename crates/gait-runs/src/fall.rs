@@ -13,7 +13,7 @@ use anyhow::{Context, Result, bail};
 use gait_learn::derive_rng;
 use gait_learn::nn::{Mlp, MlpConfig, OptimizerConfig, load_mlp, save_mlp};
 use gait_learn::supervised::{FitConfig, SupervisedLoss, fit};
-use gait_robot::{JointId, Joints, RobotModel};
+use gait_robot::{Joints, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::{FallClassifier, fall_features};
 use rand::Rng;
@@ -78,18 +78,11 @@ impl FallClassifier for FallModule {
 }
 
 /// Draws joint targets for a collection episode: StandInit moved by up to `spread`
-/// radians on the leg joints.
+/// radians on the joints the robot description names for it (`fall_data.moved`).
 fn random_targets(robot: &RobotModel, rng: &mut impl Rng, spread: f64) -> Joints<f64> {
     let mut t = robot.stand_init;
-    for j in JointId::ALL {
-        let name = j.name();
-        if name.contains("Hip")
-            || name.contains("Knee")
-            || name.contains("Ankle")
-            || name.contains("Shoulder")
-        {
-            t[j] += rng.random_range(-spread..=spread);
-        }
+    for &j in &robot.fall_data_moved {
+        t[j] += rng.random_range(-spread..=spread);
     }
     t
 }
@@ -125,12 +118,11 @@ pub fn collect(
             if kind == 3 {
                 // Lean: ramp ankles and hips toward a random direction beyond Table 1.
                 let a = (k as f64 / per_episode as f64).min(1.0);
-                targets[JointId::LAnklePitch] =
-                    robot.stand_init[JointId::LAnklePitch] - a * 0.6 * angle.cos();
-                targets[JointId::RAnklePitch] =
-                    robot.stand_init[JointId::RAnklePitch] - a * 0.6 * angle.cos();
-                targets[JointId::LAnkleRoll] = a * 0.5 * angle.sin();
-                targets[JointId::RAnkleRoll] = a * 0.5 * angle.sin();
+                for leg in &robot.legs {
+                    targets[leg.ankle_pitch] =
+                        robot.stand_init[leg.ankle_pitch] - a * 0.6 * angle.cos();
+                    targets[leg.ankle_roll] = a * 0.5 * angle.sin();
+                }
             }
             world.set_targets_clamped(&targets);
             let pushing = kind == 2 && (push_at..push_at + push_len).contains(&k);

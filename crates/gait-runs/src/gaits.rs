@@ -173,7 +173,7 @@ pub fn build(
             )?))
         }
         GaitSpec::Baseline(mode) => Ok(Box::new(BaselineGait::preset(mode, robot, seconds)?)),
-        GaitSpec::Walker(dir) => Ok(Box::new(crate::walk::WalkerGait::load(dir)?)),
+        GaitSpec::Walker(dir) => Ok(Box::new(crate::walk::WalkerGait::load(dir, robot)?)),
         GaitSpec::Poses { library, ids } => {
             let lib = PoseLibrary::load(library, robot)?;
             let poses = ids
@@ -186,7 +186,7 @@ pub fn build(
                             library.display()
                         )
                     })?;
-                    Ok(pose.targets()?)
+                    Ok(pose.targets(robot)?)
                 })
                 .collect::<Result<Vec<_>>>()?;
             Ok(Box::new(PoseSequence {

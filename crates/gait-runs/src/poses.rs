@@ -158,7 +158,7 @@ impl Level for PoseLevel<'_> {
             if step.done() {
                 let goal = step.reward.term("goal").is_some_and(|g| g > 0.0);
                 let episode = PoseEpisode {
-                    joint_deg: LibraryPose::joint_deg_from(env.targets()),
+                    joint_deg: LibraryPose::joint_deg_from(self.robot, env.targets()),
                     zmp_cm: step.info.zmp_cm[foot],
                     steps,
                 };
@@ -440,7 +440,7 @@ pub fn verify(
     lib.pose
         .iter()
         .map(|p| {
-            let goal = p.targets()?;
+            let goal = p.targets(robot)?;
             let target = PoseTarget {
                 id: p.id,
                 foot: p.foot,
@@ -467,7 +467,7 @@ pub fn verify_pose(
     let n = (ramp_s / preset.sim.timestep_s).round().max(1.0) as usize;
     for k in 1..=n {
         let a = k as f64 / n as f64;
-        world.set_targets_clamped(&Joints::from_fn(|j| start[j] + a * (goal[j] - start[j])));
+        world.set_targets_clamped(&start.map(|j, s| s + a * (goal[j] - s)));
         world.step()?;
     }
     let mut stood = true;
@@ -499,7 +499,7 @@ pub fn pictures(
     let mut files = Vec::new();
     for p in &lib.pose {
         world.reset();
-        world.set_targets_clamped(&p.targets()?);
+        world.set_targets_clamped(&p.targets(robot)?);
         world.run_for(1.5)?;
         let mark = world.ground_truth().cop.map(|c| [c[0], c[1], 0.0]);
         let file = out.join(format!("pose-{:02}.png", p.id));

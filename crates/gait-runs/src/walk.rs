@@ -11,7 +11,7 @@ use gait_learn::dqn::GreedyPolicy;
 use gait_learn::nn::Network;
 use gait_robot::{Joints, RobotModel};
 use gait_sim::{Sensors, SimConfig, World};
-use gait_tasks::{PoseLibrary, WalkEnv, WalkTaskConfig, walk_observation};
+use gait_tasks::{PoseLibrary, WalkEnv, WalkTaskConfig, walk_observation, walk_state_joints};
 use serde::{Deserialize, Serialize};
 
 use crate::eval::Gait;
@@ -221,6 +221,7 @@ impl Level for WalkLevel<'_> {
 /// greedily and sends it to the servos.
 pub struct WalkerGait {
     name: String,
+    state_joints: [gait_robot::JointId; 8],
     policy: GreedyPolicy,
     poses: Vec<Joints<f64>>,
     task: WalkTaskConfig,
@@ -228,8 +229,8 @@ pub struct WalkerGait {
 }
 
 impl WalkerGait {
-    /// Loads a walker directory written by `walk learn`.
-    pub fn load(dir: &Path) -> Result<WalkerGait> {
+    /// Loads a walker directory written by `walk learn`, for `robot`.
+    pub fn load(dir: &Path, robot: &RobotModel) -> Result<WalkerGait> {
         let file = dir.join(WALKER_FILE);
         let w: WalkerFile = serde_json::from_str(
             &std::fs::read_to_string(&file)
@@ -241,7 +242,7 @@ impl WalkerGait {
             .library
             .pose
             .iter()
-            .map(|p| p.targets())
+            .map(|p| p.targets(robot))
             .collect::<Result<Vec<_>, _>>()?;
         if policy.q_network().n_outputs() != poses.len() {
             bail!(
@@ -253,6 +254,7 @@ impl WalkerGait {
         }
         Ok(WalkerGait {
             name: format!("walker:{}", dir.display()),
+            state_joints: walk_state_joints(robot),
             policy,
             poses,
             task: w.task,
@@ -275,7 +277,7 @@ impl Gait for WalkerGait {
     }
 
     fn tick(&mut self, world: &mut World, sensors: &Sensors) -> Result<()> {
-        let obs = walk_observation(sensors, self.task.deviation_limit_deg);
+        let obs = walk_observation(&self.state_joints, sensors, self.task.deviation_limit_deg);
         let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
         world.set_targets_clamped(&self.poses[a]);
         Ok(())

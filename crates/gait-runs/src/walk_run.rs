@@ -324,7 +324,7 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
 /// The paper's trials and the harder test of the walker in `dir`; writes
 /// `trials.json`, `trials_robust.json` and the replay of the paper's trial 0.
 fn walker_trials(job: &WalkJob<'_>, dir: &Path, progress: &dyn Progress) -> Result<WalkerEvals> {
-    let mut gait = WalkerGait::load(dir)?;
+    let mut gait = WalkerGait::load(dir, job.robot)?;
     let sim = &job.preset.sim;
     let (paper, replay) = evaluate_recorded(
         &mut gait,

@@ -39,7 +39,7 @@ pub enum SimError {
     )]
     TargetOutOfRange {
         /// The joint.
-        joint: &'static str,
+        joint: String,
         /// The target, degrees.
         value_deg: f64,
         /// Lower limit, degrees.

@@ -1,6 +1,6 @@
 //! What the robot senses, and the ground truth kept apart from it.
 
-use gait_robot::{Foot, FsrReading, JointId, Joints, distribute_to_fsr, zmp_from_fsr};
+use gait_robot::{Foot, FsrReading, Joints, distribute_to_fsr, zmp_from_fsr};
 use rand_distr::{Distribution, Normal};
 use serde::Serialize;
 
@@ -118,8 +118,8 @@ impl World {
         let idx = &self.idx;
         {
             let q = self.kin.qpos_mut();
-            for j in JointId::ALL {
-                q[idx.qpos[j]] = s.joints[j];
+            for (j, v) in s.joints.iter() {
+                q[idx.qpos[j]] = v;
             }
             let quat = quat_from_roll_pitch_yaw(s.imu.angle_x, s.imu.angle_y, s.imu.yaw);
             q[idx.free_qpos..idx.free_qpos + 3].copy_from_slice(&[0.0; 3]);
@@ -179,9 +179,9 @@ impl World {
         let zmp = [0, 1].map(|k| zmp_from_fsr(&fsr[k], &self.robot.fsr[k], min_n));
 
         let qpos = self.data.qpos();
-        let mut joints = Joints::from_fn(|j| qpos[self.idx.qpos[j]]);
+        let mut joints = self.idx.qpos.map(|_, adr| qpos[adr]);
         if noise.joint_rad > 0.0 {
-            for j in JointId::ALL {
+            for j in joints.ids() {
                 joints[j] += gauss(&mut self.noise_rng, noise.joint_rad);
             }
         }

@@ -73,18 +73,20 @@ fn lookup(
 
 fn indices(model: &MjModel, robot: &RobotModel) -> Result<Indices, SimError> {
     let find = |kind, obj, name: &str| lookup(model, robot, kind, obj, name);
-    let mut qpos = Joints::splat(0);
-    let mut actuator = Joints::splat(None);
-    for j in JointId::ALL {
-        let id = find("joint", MjtObjBase::mjOBJ_JOINT, j.name())?;
+    let joints = &robot.joints;
+    let mut qpos = joints.splat(0);
+    let mut actuator = joints.splat(None);
+    for j in joints.ids() {
+        let name = joints.name(j);
+        let id = find("joint", MjtObjBase::mjOBJ_JOINT, name)?;
         qpos[j] = model.jnt_qposadr()[id] as usize;
-        // RHipYawPitch has no motor of its own: it follows LHipYawPitch.
-        actuator[j] = model.name_to_id(MjtObjBase::mjOBJ_ACTUATOR, j.name());
-        if actuator[j].is_none() && j != JointId::RHipYawPitch {
+        // A joint that follows another's motor (the NAO's RHipYawPitch) has none.
+        actuator[j] = model.name_to_id(MjtObjBase::mjOBJ_ACTUATOR, name);
+        if actuator[j].is_none() && joints.follows(j).is_none() {
             return Err(SimError::Missing {
                 path: robot.mjcf_path.clone(),
                 kind: "actuator",
-                name: j.name().to_owned(),
+                name: name.to_owned(),
             });
         }
     }
@@ -173,8 +175,8 @@ impl World {
         let idx = self.idx.clone();
         {
             let qpos = self.data.qpos_mut();
-            for j in JointId::ALL {
-                qpos[idx.qpos[j]] = stand[j];
+            for (j, v) in stand.iter() {
+                qpos[idx.qpos[j]] = v;
             }
             // Upright torso, origin above the world origin; height fixed below.
             qpos[idx.free_qpos..idx.free_qpos + 7]
@@ -269,8 +271,8 @@ impl World {
         use rand::Rng;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut targets = self.robot.stand_init;
-        for j in JointId::ALL {
-            if !matches!(j, JointId::LHand | JointId::RHand) {
+        for j in targets.ids() {
+            if !self.robot.joints.is_normalised(j) {
                 targets[j] += rng.random_range(-max_deg..=max_deg).to_radians();
             }
         }
@@ -297,13 +299,14 @@ impl World {
     }
 
     /// Sets the servo target of every joint, clamping each to its range.
-    /// `RHipYawPitch` is ignored: its motor is `LHipYawPitch`'s (NAOqi gives the left
+    /// A joint that follows another's motor (the NAO's `RHipYawPitch`) is ignored: its
+    /// leader's target drives both (NAOqi gives the left
     /// priority too).
     pub fn set_targets_clamped(&mut self, targets: &Joints<f64>) {
         let range = self.robot.joint_range;
         let actuator = self.idx.actuator;
         let ctrl = self.data.ctrl_mut();
-        for j in JointId::ALL {
+        for j in actuator.ids() {
             if let Some(a) = actuator[j] {
                 let [lo, hi] = range[j];
                 ctrl[a] = targets[j].clamp(lo, hi);
@@ -316,34 +319,27 @@ impl World {
         let [lo, hi] = self.robot.joint_range[joint];
         if !(lo..=hi).contains(&angle) {
             return Err(SimError::TargetOutOfRange {
-                joint: joint.name(),
+                joint: self.robot.joint_name(joint).to_owned(),
                 value_deg: angle.to_degrees(),
                 lower_deg: lo.to_degrees(),
                 upper_deg: hi.to_degrees(),
             });
         }
-        let joint = if joint == JointId::RHipYawPitch {
-            JointId::LHipYawPitch
-        } else {
-            joint
-        };
-        if let Some(a) = self.idx.actuator[joint] {
+        if let Some(a) = self.idx.actuator[self.robot.joints.motor_of(joint)] {
             self.data.ctrl_mut()[a] = angle;
         }
         Ok(())
     }
 
-    /// The current servo targets (radians); `RHipYawPitch` reports `LHipYawPitch`'s.
+    /// The current servo targets (radians); a joint that follows another's motor
+    /// reports its leader's.
     pub fn targets(&self) -> Joints<f64> {
         let ctrl = self.data.ctrl();
         let actuator = self.idx.actuator;
-        Joints::from_fn(|j| {
-            let j = if j == JointId::RHipYawPitch {
-                JointId::LHipYawPitch
-            } else {
-                j
-            };
-            ctrl[actuator[j].expect("every joint but RHipYawPitch has a motor")]
+        let joints = &self.robot.joints;
+        joints.from_fn(|j| {
+            let motor = actuator[joints.motor_of(j)];
+            ctrl[motor.expect("every joint has a motor or follows one")]
         })
     }
 

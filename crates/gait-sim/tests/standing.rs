@@ -2,8 +2,8 @@
 
 mod common;
 
-use common::{ramp_to, stand_with, world};
-use gait_robot::{JointId, zmp_from_fsr};
+use common::{joint, ramp_to, stand_with, world};
+use gait_robot::zmp_from_fsr;
 
 #[test]
 fn stands_ten_seconds_in_stand_init() {
@@ -75,7 +75,7 @@ fn pitching_both_ankles_forward_moves_both_zmps_forward() {
     // AnklePitch more negative turns the shank forward over the foot: the body leans forward.
     let goal = stand_with(
         &w,
-        &[(JointId::LAnklePitch, -5.0), (JointId::RAnklePitch, -5.0)],
+        &[(joint("LAnklePitch"), -5.0), (joint("RAnklePitch"), -5.0)],
     );
     ramp_to(&mut w, &goal, 0.5);
     w.run_for(1.0).unwrap();
@@ -100,17 +100,17 @@ fn leaning_on_one_leg_empties_the_other_foot() {
     let lean = stand_with(
         &w,
         &[
-            (JointId::LAnkleRoll, 18.0),
-            (JointId::RAnkleRoll, 18.0),
-            (JointId::LHipRoll, -18.0),
-            (JointId::RHipRoll, -18.0),
+            (joint("LAnkleRoll"), 18.0),
+            (joint("RAnkleRoll"), 18.0),
+            (joint("LHipRoll"), -18.0),
+            (joint("RHipRoll"), -18.0),
         ],
     );
     ramp_to(&mut w, &lean, 1.0);
     let mut lift = lean;
-    lift[JointId::RHipPitch] -= 15f64.to_radians();
-    lift[JointId::RKneePitch] += 30f64.to_radians();
-    lift[JointId::RAnklePitch] -= 15f64.to_radians();
+    lift[joint("RHipPitch")] -= 15f64.to_radians();
+    lift[joint("RKneePitch")] += 30f64.to_radians();
+    lift[joint("RAnklePitch")] -= 15f64.to_radians();
     ramp_to(&mut w, &lift, 1.0);
     w.run_for(1.0).unwrap();
     let s = w.sense();
@@ -135,8 +135,8 @@ fn eq_1_2_matches_the_engine_centre_of_pressure() {
     let layout = w.robot().fsr;
     for offsets in [
         vec![],
-        vec![(JointId::LAnklePitch, -4.0), (JointId::RAnklePitch, -4.0)],
-        vec![(JointId::LAnklePitch, 3.0)],
+        vec![(joint("LAnklePitch"), -4.0), (joint("RAnklePitch"), -4.0)],
+        vec![(joint("LAnklePitch"), 3.0)],
     ] {
         w.reset();
         let goal = stand_with(&w, &offsets);

@@ -2,8 +2,7 @@
 
 mod common;
 
-use common::{nao, ramp_to, stand_with, world};
-use gait_robot::JointId;
+use common::{joint, nao, ramp_to, stand_with, world};
 use gait_sim::{SensorNoise, SimConfig, SimError, World};
 
 #[test]
@@ -65,11 +64,11 @@ fn trace(w: &mut World) -> Vec<u64> {
     let mut out = Vec::new();
     for k in 0..20 {
         let d = if k % 2 == 0 { -3.0 } else { 2.0 };
-        let goal = stand_with(w, &[(JointId::LAnklePitch, d), (JointId::RKneePitch, d)]);
+        let goal = stand_with(w, &[(joint("LAnklePitch"), d), (joint("RKneePitch"), d)]);
         w.set_targets_clamped(&goal);
         w.run_for(0.05).unwrap();
         let s = w.sense();
-        out.extend(s.joints.0.iter().map(|v| v.to_bits()));
+        out.extend(s.joints.as_slice().iter().map(|v| v.to_bits()));
         out.extend(s.fsr.iter().flat_map(|f| f.0).map(f64::to_bits));
         out.extend(s.sonar.iter().map(|v| v.to_bits()));
         out.extend([s.imu.angle_x, s.imu.angle_y, s.imu.yaw].map(f64::to_bits));
@@ -127,7 +126,7 @@ fn snapshot_restore_and_reset_round_trip_exactly() {
 }
 
 /// Time for `joint` to cover 63 % of a step of `step_deg` from the current target.
-fn rise_time(w: &mut World, joint: JointId, step_deg: f64) -> f64 {
+fn rise_time(w: &mut World, joint: gait_robot::JointId, step_deg: f64) -> f64 {
     let q0 = w.sense().joints[joint];
     let goal = w.targets()[joint] + step_deg.to_radians();
     w.set_target(joint, goal).unwrap();
@@ -149,16 +148,16 @@ fn servo_step_reaches_63_percent_in_about_80_ms() {
     // closed chain of a standing robot.
     let mut w = world();
     for (joint, step) in [
-        (JointId::HeadYaw, 20.0),
-        (JointId::LShoulderPitch, 10.0),
-        (JointId::RElbowRoll, 10.0),
-        (JointId::LHipYawPitch, -5.0),
-        (JointId::LHipRoll, 5.0),
-        (JointId::RHipPitch, -5.0),
-        (JointId::LKneePitch, 5.0),
-        (JointId::RAnklePitch, -3.0),
-        (JointId::LAnkleRoll, 3.0),
-        (JointId::LHand, 20.0),
+        (joint("HeadYaw"), 20.0),
+        (joint("LShoulderPitch"), 10.0),
+        (joint("RElbowRoll"), 10.0),
+        (joint("LHipYawPitch"), -5.0),
+        (joint("LHipRoll"), 5.0),
+        (joint("RHipPitch"), -5.0),
+        (joint("LKneePitch"), 5.0),
+        (joint("RAnklePitch"), -3.0),
+        (joint("LAnkleRoll"), 3.0),
+        (joint("LHand"), 20.0),
     ] {
         w.reset();
         w.set_on_stand(true).unwrap();
@@ -171,25 +170,22 @@ fn servo_step_reaches_63_percent_in_about_80_ms() {
 #[test]
 fn hip_yaw_pitch_joints_move_together() {
     let mut w = world();
-    let goal = stand_with(&w, &[(JointId::LHipYawPitch, -10.0)]);
+    let goal = stand_with(&w, &[(joint("LHipYawPitch"), -10.0)]);
     ramp_to(&mut w, &goal, 0.3);
     w.run_for(0.5).unwrap();
     let q = w.sense().joints;
-    assert!((q[JointId::LHipYawPitch] - q[JointId::RHipYawPitch]).abs() < 0.2f64.to_radians());
-    assert!(q[JointId::LHipYawPitch].to_degrees() < -8.0);
+    assert!((q[joint("LHipYawPitch")] - q[joint("RHipYawPitch")]).abs() < 0.2f64.to_radians());
+    assert!(q[joint("LHipYawPitch")].to_degrees() < -8.0);
 }
 
 #[test]
 fn checked_target_refuses_values_outside_the_range() {
     let mut w = world();
-    let err = w.set_target(JointId::LKneePitch, 3.0).unwrap_err();
+    let err = w.set_target(joint("LKneePitch"), 3.0).unwrap_err();
     assert!(
         matches!(
             err,
-            SimError::TargetOutOfRange {
-                joint: "LKneePitch",
-                ..
-            }
+            SimError::TargetOutOfRange { ref joint, .. } if joint == "LKneePitch"
         ),
         "{err}"
     );
@@ -280,10 +276,10 @@ fn sonars_referred_to_the_feet_by_kinematics_ignore_a_bow() {
     let bow = stand_with(
         &w,
         &[
-            (JointId::LHipPitch, -20.0),
-            (JointId::RHipPitch, -20.0),
-            (JointId::LAnklePitch, -5.0),
-            (JointId::RAnklePitch, -5.0),
+            (joint("LHipPitch"), -20.0),
+            (joint("RHipPitch"), -20.0),
+            (joint("LAnklePitch"), -5.0),
+            (joint("RAnklePitch"), -5.0),
         ],
     );
     ramp_to(&mut w, &bow, 0.5);

@@ -92,7 +92,7 @@ fn main() {
     let poses: Vec<Joints<f64>> = lib
         .pose
         .iter()
-        .map(|p| p.targets().expect("library targets"))
+        .map(|p| p.targets(&robot).expect("library targets"))
         .collect();
     if let Some(show) = args
         .iter()

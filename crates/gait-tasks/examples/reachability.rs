@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use gait_robot::{ControlledJoint, JointId, Joints, RobotModel};
+use gait_robot::{ControlledJoint, Joints, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::PoseTarget;
 
@@ -35,12 +35,8 @@ fn main() {
     let mut world = World::new(&robot, SimConfig::default()).expect("the world builds");
     let mut joints: Vec<ControlledJoint> = robot.controlled.clone();
     if rolls {
-        for joint in [
-            JointId::LHipRoll,
-            JointId::RHipRoll,
-            JointId::LAnkleRoll,
-            JointId::RAnkleRoll,
-        ] {
+        let [l, r] = robot.legs;
+        for joint in [l.hip_roll, r.hip_roll, l.ankle_roll, r.ankle_roll] {
             joints.push(ControlledJoint {
                 joint,
                 min: -10f64.to_radians(),
@@ -69,7 +65,7 @@ fn main() {
         }
         for k in 1..=50 {
             let a = k as f64 / 50.0;
-            world.set_targets_clamped(&Joints::from_fn(|j| start[j] + a * (goal[j] - start[j])));
+            world.set_targets_clamped(&start.map(|j, s| s + a * (goal[j] - s)));
             world.step_n(5).expect("stable");
         }
         world.run_for(settle).expect("stable");

@@ -1,6 +1,6 @@
 //! The base level: joint-angle modules (paper section 3.2, Table 1).
 
-use gait_robot::{ControlledJoint, JointId, Joints};
+use gait_robot::{ControlledJoint, JointId, JointTable, Joints, LegJoints};
 
 /// One joint-angle module: move one joint by `step` radians (positive or negative),
 /// and, for a synergy, other joints with it.
@@ -10,8 +10,8 @@ pub struct BaseModule {
     pub joint: JointId,
     /// Joints that move with the lead one, each by `factor` times its change.
     pub followers: Vec<(JointId, f64)>,
-    /// A name for a synergy (`None`: the joint's name).
-    pub label: Option<&'static str>,
+    /// Its name: the lead joint's, or the synergy's (`Lean`).
+    pub label: String,
     /// Signed change of the joint's target per call, radians.
     pub step: f64,
     /// Lowest target it may reach, radians.
@@ -24,10 +24,11 @@ impl BaseModule {
     /// A readable name, e.g. `LKneePitch+1°`.
     pub fn name(&self) -> String {
         let sign = if self.step >= 0.0 { '+' } else { '-' };
-        let name = self
-            .label
-            .map_or_else(|| self.joint.name().to_owned(), str::to_owned);
-        format!("{name}{sign}{}°", format_deg(self.step.abs().to_degrees()))
+        format!(
+            "{}{sign}{}°",
+            self.label,
+            format_deg(self.step.abs().to_degrees())
+        )
     }
 }
 
@@ -49,15 +50,16 @@ pub struct BaseModules {
 }
 
 impl BaseModules {
-    /// Modules for `joints`, each moving by `step_rad` per call within its limits.
-    pub fn new(joints: &[ControlledJoint], step_rad: f64) -> BaseModules {
+    /// Modules for `joints` of the robot's `table`, each moving by `step_rad` per call
+    /// within its limits.
+    pub fn new(table: &JointTable, joints: &[ControlledJoint], step_rad: f64) -> BaseModules {
         let modules = joints
             .iter()
             .flat_map(|c| {
                 [1.0, -1.0].map(|s| BaseModule {
                     joint: c.joint,
                     followers: Vec::new(),
-                    label: None,
+                    label: table.name(c.joint).to_owned(),
                     step: s * step_rad,
                     min: c.min,
                     max: c.max,
@@ -71,16 +73,17 @@ impl BaseModules {
     /// AnkleRolls by `step_rad` and both HipRolls by minus as much, so that the pelvis
     /// shifts sideways over flat feet with an upright torso (positive: toward the
     /// left), within `max_rad` of StandInit's zero roll.
-    pub fn with_lean(mut self, max_rad: f64, step_rad: f64) -> BaseModules {
+    pub fn with_lean(mut self, legs: &[LegJoints; 2], max_rad: f64, step_rad: f64) -> BaseModules {
+        let [left, right] = legs;
         for s in [1.0, -1.0] {
             self.modules.push(BaseModule {
-                joint: JointId::LAnkleRoll,
+                joint: left.ankle_roll,
                 followers: vec![
-                    (JointId::RAnkleRoll, 1.0),
-                    (JointId::LHipRoll, -1.0),
-                    (JointId::RHipRoll, -1.0),
+                    (right.ankle_roll, 1.0),
+                    (left.hip_roll, -1.0),
+                    (right.hip_roll, -1.0),
                 ],
-                label: Some("Lean"),
+                label: "Lean".to_owned(),
                 step: s * step_rad,
                 min: -max_rad,
                 max: max_rad,
@@ -144,33 +147,63 @@ impl BaseModules {
 mod tests {
     use super::*;
 
+    /// A table of six leg joints and two legs over it (the roles the tests do not
+    /// use point at the knee).
+    fn table() -> (JointTable, [LegJoints; 2]) {
+        let t = JointTable::new([
+            "LKneePitch",
+            "RAnklePitch",
+            "LHipRoll",
+            "RHipRoll",
+            "LAnkleRoll",
+            "RAnkleRoll",
+        ])
+        .unwrap();
+        let j = |n: &str| t.find(n).unwrap();
+        let leg = |side: &str| LegJoints {
+            hip_yaw: j("LKneePitch"),
+            hip_roll: j(&format!("{side}HipRoll")),
+            hip_pitch: j("LKneePitch"),
+            knee_pitch: j("LKneePitch"),
+            ankle_pitch: j("RAnklePitch"),
+            ankle_roll: j(&format!("{side}AnkleRoll")),
+        };
+        let legs = [leg("L"), leg("R")];
+        (t, legs)
+    }
+
     #[test]
     fn twenty_modules_for_ten_joints_with_masks_at_the_limits() {
-        let joints: Vec<ControlledJoint> = [JointId::LKneePitch, JointId::RAnklePitch]
+        let (table, legs) = table();
+        let joints: Vec<ControlledJoint> = ["LKneePitch", "RAnklePitch"]
             .iter()
-            .map(|&joint| ControlledJoint {
+            .map(|n| table.find(n).unwrap())
+            .map(|joint| ControlledJoint {
                 joint,
                 min: 0.0,
                 max: 2f64.to_radians(),
             })
             .collect();
-        let m = BaseModules::new(&joints, 1f64.to_radians());
+        let m = BaseModules::new(&table, &joints, 1f64.to_radians());
         assert_eq!(m.len(), 4);
         assert_eq!(m.get(0).unwrap().name(), "LKneePitch+1°");
         assert_eq!(m.get(3).unwrap().name(), "RAnklePitch-1°");
-        let mut t = Joints::splat(0.0);
+        let mut t = table.splat(0.0);
         assert!(m.allowed(0, &t) && !m.allowed(1, &t));
         m.apply(0, &mut t);
         m.apply(0, &mut t);
-        let lean = m.clone().with_lean(1f64.to_radians(), 1f64.to_radians());
+        let lean = m
+            .clone()
+            .with_lean(&legs, 1f64.to_radians(), 1f64.to_radians());
         assert_eq!(lean.len(), 6);
         assert_eq!(lean.get(4).unwrap().name(), "Lean+1°");
-        let mut u = Joints::splat(0.0);
+        let mut u = table.splat(0.0);
         lean.apply(4, &mut u);
-        assert!((u[JointId::RAnkleRoll] - 1f64.to_radians()).abs() < 1e-12);
-        assert!((u[JointId::LHipRoll] + 1f64.to_radians()).abs() < 1e-12);
+        let j = |n: &str| table.find(n).unwrap();
+        assert!((u[j("RAnkleRoll")] - 1f64.to_radians()).abs() < 1e-12);
+        assert!((u[j("LHipRoll")] + 1f64.to_radians()).abs() < 1e-12);
         assert!(!lean.allowed(4, &u) && lean.allowed(5, &u));
-        assert!((t[JointId::LKneePitch].to_degrees() - 2.0).abs() < 1e-9);
+        assert!((t[j("LKneePitch")].to_degrees() - 2.0).abs() < 1e-9);
         assert!(!m.allowed(0, &t) && m.allowed(1, &t));
     }
 }

@@ -1,7 +1,6 @@
 //! Errors of the levels: a setting that breaks its rule, a pose that cannot be
 //! commanded, the simulator failing underneath.
 
-use gait_robot::JointId;
 use gait_sim::SimError;
 
 /// Why a task could not be built or a pose not commanded.
@@ -30,16 +29,16 @@ pub enum TaskError {
     MissingJoint {
         /// The pose id.
         pose: u8,
-        /// The joint.
-        joint: JointId,
+        /// The joint's name.
+        joint: String,
     },
     /// A pose gives a joint a value that is not a finite number.
     #[error("pose {pose}: joint {joint} = {value} is not a finite number")]
     NonFiniteJoint {
         /// The pose id.
         pose: u8,
-        /// The joint.
-        joint: JointId,
+        /// The joint's name.
+        joint: String,
         /// The value.
         value: f64,
     },

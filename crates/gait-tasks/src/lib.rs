@@ -38,6 +38,6 @@ pub use fall::{FallClassifier, FallDetection, fall_features};
 pub use library::{LibraryError, LibraryPose, PoseLibrary};
 pub use pose::{ExtraJoint, FootName, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};
 pub use walk::{
-    DistanceFrom, START_SETTLE_S, WALK_STATE_JOINTS, WalkEnv, WalkInfo, WalkTaskConfig,
-    walk_observation,
+    DistanceFrom, START_SETTLE_S, WalkEnv, WalkInfo, WalkTaskConfig, walk_observation,
+    walk_state_joints,
 };

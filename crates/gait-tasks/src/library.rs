@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use gait_robot::{JointId, Joints, RobotModel};
+use gait_robot::{Joints, RobotModel};
 use serde::{Deserialize, Serialize};
 
 use crate::{FootName, PoseRegion, TaskError};
@@ -31,21 +31,21 @@ pub struct LibraryPose {
 
 impl LibraryPose {
     /// The joint targets in radians; errors name the missing or unknown joint.
-    pub fn targets(&self) -> Result<Joints<f64>, TaskError> {
-        let mut t = Joints::splat(f64::NAN);
+    pub fn targets(&self, robot: &RobotModel) -> Result<Joints<f64>, TaskError> {
+        let mut t = robot.joints.splat(f64::NAN);
         for (name, &v) in &self.joint_deg {
-            let j = JointId::from_name(name).ok_or_else(|| TaskError::UnknownJoint {
+            let j = robot.joint(name).ok_or_else(|| TaskError::UnknownJoint {
                 pose: self.id,
                 joint: name.clone(),
             })?;
             if !v.is_finite() {
                 return Err(TaskError::NonFiniteJoint {
                     pose: self.id,
-                    joint: j,
+                    joint: name.clone(),
                     value: v,
                 });
             }
-            t[j] = if matches!(j, JointId::LHand | JointId::RHand) {
+            t[j] = if robot.joints.is_normalised(j) {
                 v
             } else {
                 v.to_radians()
@@ -54,23 +54,23 @@ impl LibraryPose {
         if let Some((j, _)) = t.iter().find(|(_, v)| !v.is_finite()) {
             return Err(TaskError::MissingJoint {
                 pose: self.id,
-                joint: j,
+                joint: robot.joint_name(j).to_owned(),
             });
         }
         Ok(t)
     }
 
-    /// Builds the `joint_deg` map from targets in radians.
-    pub fn joint_deg_from(targets: &Joints<f64>) -> BTreeMap<String, f64> {
+    /// Builds the `joint_deg` map of `robot` from targets in radians.
+    pub fn joint_deg_from(robot: &RobotModel, targets: &Joints<f64>) -> BTreeMap<String, f64> {
         targets
             .iter()
             .map(|(j, v)| {
-                let d = if matches!(j, JointId::LHand | JointId::RHand) {
+                let d = if robot.joints.is_normalised(j) {
                     v
                 } else {
                     v.to_degrees()
                 };
-                (j.name().to_owned(), (d * 1e4).round() / 1e4)
+                (robot.joint_name(j).to_owned(), (d * 1e4).round() / 1e4)
             })
             .collect()
     }
@@ -136,13 +136,14 @@ impl PoseLibrary {
                 return Err(invalid(format!("pose[{i}].id = {} appears twice", p.id)));
             }
             let t = p
-                .targets()
+                .targets(robot)
                 .map_err(|m| invalid(format!("pose[{i}]: {m}")))?;
             for (j, v) in t.iter() {
                 let [lo, hi] = robot.joint_range[j];
                 if v < lo - 1e-6 || v > hi + 1e-6 {
                     return Err(invalid(format!(
-                        "pose[{i}].joint_deg.{j} = {:.3} is outside [{:.3}, {:.3}] deg",
+                        "pose[{i}].joint_deg.{} = {:.3} is outside [{:.3}, {:.3}] deg",
+                        robot.joint_name(j),
                         v.to_degrees(),
                         lo.to_degrees(),
                         hi.to_degrees()

@@ -2,7 +2,7 @@
 //! (paper section 3.3, figures 5-6).
 
 use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
-use gait_robot::{ControlledJoint, Foot, JointId, Joints};
+use gait_robot::{ControlledJoint, Foot, Joints};
 use gait_sim::{Sensors, World};
 use serde::{Deserialize, Serialize};
 
@@ -268,7 +268,7 @@ impl PoseEnv {
         }
         let mut joints: Vec<ControlledJoint> = world.robot().controlled.clone();
         for (i, e) in config.extra_joints.iter().enumerate() {
-            let joint = JointId::from_name(&e.joint).ok_or_else(|| {
+            let joint = world.robot().joint(&e.joint).ok_or_else(|| {
                 invalid(
                     format!("pose.extra_joints[{i}].joint"),
                     format!("{:?}", e.joint),
@@ -290,7 +290,8 @@ impl PoseEnv {
             }
             joints.push(ControlledJoint { joint, min, max });
         }
-        let mut modules = BaseModules::new(&joints, config.step_deg.to_radians());
+        let mut modules =
+            BaseModules::new(&world.robot().joints, &joints, config.step_deg.to_radians());
         if let Some(lean) = config.lean_max_deg {
             if !(lean > 0.0 && lean <= 20.0) {
                 return Err(invalid(
@@ -299,7 +300,11 @@ impl PoseEnv {
                     "must be in (0, 20] degrees",
                 ));
             }
-            modules = modules.with_lean(lean.to_radians(), config.step_deg.to_radians());
+            modules = modules.with_lean(
+                &world.robot().legs,
+                lean.to_radians(),
+                config.step_deg.to_radians(),
+            );
         }
         // The settle time is checked every 20 ms (10 physics steps at 2 ms).
         let settle_chunk = sim.steps_per(sim.timestep_s * 10.0, "settle check")?;

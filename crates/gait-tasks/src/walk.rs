@@ -1,7 +1,7 @@
 //! Level 2: walk 8 cm as fast as possible as a sequence of poses (paper section 3.4).
 
 use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
-use gait_robot::{JointId, Joints};
+use gait_robot::{JointId, Joints, RobotModel};
 use gait_sim::{Sensors, World};
 use serde::{Deserialize, Serialize};
 
@@ -124,27 +124,28 @@ pub struct WalkInfo {
     pub covered_at_s: Option<f64>,
 }
 
-/// The joints of the observation, in the paper's order (section 3.4.4).
-pub const WALK_STATE_JOINTS: [JointId; 8] = [
-    JointId::LHipPitch,
-    JointId::LKneePitch,
-    JointId::LAnklePitch,
-    JointId::LAnkleRoll,
-    JointId::RHipPitch,
-    JointId::RKneePitch,
-    JointId::RAnklePitch,
-    JointId::RAnkleRoll,
-];
+/// The joints of the observation, in the paper's order (section 3.4.4): hip pitch,
+/// knee pitch, ankle pitch and ankle roll of the left leg, then of the right one.
+pub fn walk_state_joints(robot: &RobotModel) -> [JointId; 8] {
+    let [l, r] = &robot.legs;
+    [
+        l.hip_pitch,
+        l.knee_pitch,
+        l.ankle_pitch,
+        l.ankle_roll,
+        r.hip_pitch,
+        r.knee_pitch,
+        r.ankle_pitch,
+        r.ankle_roll,
+    ]
+}
 
 /// The paper's 11 state values from a sensor reading: the 8 leg angles of
-/// [`WALK_STATE_JOINTS`] (radians), the two sonar distances (metres), and the deviation
+/// [`walk_state_joints`] (radians), the two sonar distances (metres), and the deviation
 /// flag (+1, or -1 once the inertial unit's yaw has left +-`deviation_limit_deg`).
-pub fn walk_observation(s: &Sensors, deviation_limit_deg: f64) -> Vec<f32> {
+pub fn walk_observation(state: &[JointId; 8], s: &Sensors, deviation_limit_deg: f64) -> Vec<f32> {
     let deviated = s.imu.yaw.abs().to_degrees() > deviation_limit_deg;
-    let mut obs: Vec<f32> = WALK_STATE_JOINTS
-        .iter()
-        .map(|&j| s.joints[j] as f32)
-        .collect();
+    let mut obs: Vec<f32> = state.iter().map(|&j| s.joints[j] as f32).collect();
     obs.extend([
         s.sonar[0] as f32,
         s.sonar[1] as f32,
@@ -163,6 +164,7 @@ pub struct WalkEnv {
     world: World,
     config: WalkTaskConfig,
     poses: Vec<Joints<f64>>,
+    state_joints: [JointId; 8],
     fall: FallDetection,
     space: BoxSpace,
     action_steps: usize,
@@ -235,17 +237,18 @@ impl WalkEnv {
         let poses = library
             .pose
             .iter()
-            .map(|p| p.targets())
+            .map(|p| p.targets(world.robot()))
             .collect::<Result<Vec<_>, _>>()?;
         if poses.is_empty() {
             return Err(TaskError::EmptyLibrary);
         }
         let robot = world.robot();
-        let mut low: Vec<f32> = WALK_STATE_JOINTS
+        let state_joints = walk_state_joints(robot);
+        let mut low: Vec<f32> = state_joints
             .iter()
             .map(|&j| robot.joint_range[j][0] as f32 - 0.05)
             .collect();
-        let mut high: Vec<f32> = WALK_STATE_JOINTS
+        let mut high: Vec<f32> = state_joints
             .iter()
             .map(|&j| robot.joint_range[j][1] as f32 + 0.05)
             .collect();
@@ -261,6 +264,7 @@ impl WalkEnv {
             world,
             config,
             poses,
+            state_joints,
             fall,
             space: BoxSpace::new(low, high),
             action_steps,
@@ -288,7 +292,7 @@ impl WalkEnv {
     }
 
     fn observe(&self, s: &Sensors) -> Vec<f32> {
-        walk_observation(s, self.config.deviation_limit_deg)
+        walk_observation(&self.state_joints, s, self.config.deviation_limit_deg)
     }
 
     /// The pose targets of each action.

@@ -10,6 +10,11 @@ use gait_tasks::{
     WalkTaskConfig,
 };
 
+/// The shipped NAO's joint named `name`.
+fn joint(name: &str) -> JointId {
+    robot().joint(name).unwrap()
+}
+
 fn robot() -> RobotModel {
     RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
         .unwrap()
@@ -22,8 +27,8 @@ fn library(robot: &RobotModel, lean_deg: f64) -> PoseLibrary {
         .enumerate()
         .map(|(i, d)| {
             let mut t = robot.stand_init;
-            t[JointId::LAnklePitch] += d.to_radians();
-            t[JointId::RAnklePitch] += d.to_radians();
+            t[joint("LAnklePitch")] += d.to_radians();
+            t[joint("RAnklePitch")] += d.to_radians();
             LibraryPose {
                 id: i as u8 + 1,
                 foot: FootName::Right,
@@ -34,7 +39,7 @@ fn library(robot: &RobotModel, lean_deg: f64) -> PoseLibrary {
                 found: true,
                 iterations: 0,
                 zmp_cm: None,
-                joint_deg: LibraryPose::joint_deg_from(&t),
+                joint_deg: LibraryPose::joint_deg_from(robot, &t),
             }
         })
         .collect();
@@ -77,7 +82,7 @@ fn the_observation_is_the_papers_state() {
     let obs = e.reset(Some(0)).unwrap();
     let r = robot();
     assert!(
-        (obs[1] as f64 - r.stand_init[JointId::LKneePitch]).abs() < 0.02,
+        (obs[1] as f64 - r.stand_init[joint("LKneePitch")]).abs() < 0.02,
         "{obs:?}"
     );
     // Sonars see the wall 0.5 m ahead of the torso (the transducers sit 5 cm ahead of it).

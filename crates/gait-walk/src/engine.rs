@@ -11,12 +11,12 @@
 //! the torso, kept upright, at the fixed walking height; the CoM is the torso origin
 //! plus a constant offset (a simplification: the real CoM moves with the legs).
 
-use gait_robot::{JointId, Joints, RobotModel, Side};
+use gait_robot::{HipYawAxis, JointId, Joints, LegJoints, RobotModel, Side};
 
 use crate::error::WalkError;
 use crate::footstep::{FootPlace, FootState, FootstepPlan};
 use crate::frame::{Pose, mat_vec, rot_z};
-use crate::kinematics::{LegAngles, LegGeometry, forward, leg_joints, solve_legs};
+use crate::kinematics::{LegAngles, LegGeometry, forward, solve_legs};
 use crate::pendulum::CartTable;
 use crate::preview::{AxisController, PreviewGains};
 use crate::settings::WalkSettings;
@@ -79,6 +79,9 @@ pub struct WalkTick {
 pub struct WalkEngine {
     settings: WalkSettings,
     geom: LegGeometry,
+    legs: [LegJoints; 2],
+    /// Joints that follow another's motor, with their leader.
+    couplings: Vec<(JointId, JointId)>,
     stand_init: Joints<f64>,
     ranges: Joints<[f64; 2]>,
     model: CartTable,
@@ -95,19 +98,24 @@ pub struct WalkEngine {
 }
 
 impl WalkEngine {
-    /// Builds the engine for a robot: StandInit and joint ranges from the model.
+    /// Builds the engine for a robot: its legs (joints by role, geometry), couplings,
+    /// StandInit and joint ranges from the model. StandInit must have both soles flat
+    /// and level.
     pub fn new(settings: WalkSettings, robot: &RobotModel) -> Result<WalkEngine, WalkError> {
-        WalkEngine::from_posture(settings, robot.stand_init, robot.joint_range)
-    }
-
-    /// Builds the engine from a StandInit posture and joint ranges (radians), for
-    /// callers without a robot file. StandInit must have both soles flat and level.
-    pub fn from_posture(
-        settings: WalkSettings,
-        stand_init: Joints<f64>,
-        ranges: Joints<[f64; 2]>,
-    ) -> Result<WalkEngine, WalkError> {
         settings.validate()?;
+        let geom = robot.leg_geometry;
+        if geom.hip_yaw_axis != HipYawAxis::Tilted45 {
+            return Err(WalkError::UnsupportedLegs {
+                robot: robot.name.clone(),
+                axis: format!("{:?}", geom.hip_yaw_axis),
+            });
+        }
+        let (stand_init, ranges, legs) = (robot.stand_init, robot.joint_range, robot.legs);
+        let couplings = robot
+            .joints
+            .ids()
+            .filter_map(|j| robot.joints.follows(j).map(|l| (j, l)))
+            .collect();
         let model = CartTable {
             dt: settings.dt_s,
             z_c: settings.com_height(),
@@ -122,9 +130,13 @@ impl WalkEngine {
             z_c: model.z_c,
             dt: model.dt,
         })?;
-        let geom = LegGeometry::NAO;
-        let soles = [Side::Left, Side::Right]
-            .map(|s| forward(&geom, s, &LegAngles::from_joints(&stand_init, s)));
+        let soles = Side::BOTH.map(|s| {
+            forward(
+                &geom,
+                s,
+                &LegAngles::from_joints(&stand_init, &legs[s.index()]),
+            )
+        });
         let mid = |k: usize| 0.5 * (soles[0].position[k] + soles[1].position[k]);
         let stand_torso = [-mid(0), -mid(1), -mid(2)];
         let feet = soles.map(|p| FootPlace {
@@ -136,6 +148,8 @@ impl WalkEngine {
         Ok(WalkEngine {
             settings,
             geom,
+            legs,
+            couplings,
             stand_init,
             ranges,
             model,
@@ -328,9 +342,9 @@ impl WalkEngine {
         };
         for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
             if !feet[i].swinging {
-                let j = leg_joints(side);
-                joints[j[4]] += fix.ankle_pitch;
-                joints[j[5]] += fix.ankle_roll;
+                let leg = &self.legs[side.index()];
+                joints[leg.ankle_pitch] += fix.ankle_pitch;
+                joints[leg.ankle_roll] += fix.ankle_roll;
             }
         }
         let clamped = self.clamp(&mut joints);
@@ -367,15 +381,16 @@ impl WalkEngine {
         let [l, r] = soles.map(|s| inv.compose(&s));
         let sol = solve_legs(&self.geom, &l, &r);
         let mut joints = self.stand_init;
-        sol.left.angles.write_to(&mut joints, Side::Left);
-        sol.right.angles.write_to(&mut joints, Side::Right);
+        sol.left.angles.write_to(&mut joints, &self.legs[0]);
+        sol.right.angles.write_to(&mut joints, &self.legs[1]);
         (joints, sol.left.reachable && sol.right.reachable)
     }
 
-    /// Clamps every target to its range; HipYawPitch stays one value for both legs.
+    /// Clamps every target to its range; a joint that follows another's motor takes
+    /// its leader's value (the NAO's HipYawPitch: one value for both legs).
     fn clamp(&self, joints: &mut Joints<f64>) -> Vec<JointId> {
         let mut clamped = Vec::new();
-        for j in JointId::ALL {
+        for j in joints.ids() {
             let [lo, hi] = self.ranges[j];
             let v = joints[j].clamp(lo, hi);
             if v != joints[j] {
@@ -383,7 +398,9 @@ impl WalkEngine {
                 joints[j] = v;
             }
         }
-        joints[JointId::RHipYawPitch] = joints[JointId::LHipYawPitch];
+        for &(j, leader) in &self.couplings {
+            joints[j] = joints[leader];
+        }
         clamped
     }
 }

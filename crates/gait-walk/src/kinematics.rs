@@ -18,38 +18,15 @@
 
 use std::f64::consts::FRAC_PI_4;
 
-use gait_robot::{JointId, Joints, Side};
+use gait_robot::{Joints, LegJoints, Side};
 
 use crate::frame::{Mat3, Pose, Vec3, mat_mul, mat_vec, norm, rot_x, rot_y, rot_z, transpose};
 
-/// Link lengths of a NAO leg, metres (data sheet §1.1; the same for V4, V5 and V6).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LegGeometry {
-    /// Torso origin to hip joints, along -z, metres (HipOffsetZ, 0.085).
-    pub hip_offset_z: f64,
-    /// Torso origin to each hip joint, along ±y, metres (HipOffsetY, 0.050).
-    pub hip_offset_y: f64,
-    /// Hip to knee, metres (ThighLength, 0.100).
-    pub thigh: f64,
-    /// Knee to ankle, metres (TibiaLength, 0.1029).
-    pub tibia: f64,
-    /// Ankle to sole plane, metres (FootHeight, 0.04519).
-    pub foot_height: f64,
-}
+pub use gait_robot::LegGeometry;
 
-impl LegGeometry {
-    /// The NAO H25 V4-V6 leg.
-    pub const NAO: LegGeometry = LegGeometry {
-        hip_offset_z: 0.085,
-        hip_offset_y: 0.050,
-        thigh: 0.100,
-        tibia: 0.1029,
-        foot_height: 0.04519,
-    };
-
-    fn hip(&self, side: Side) -> Vec3 {
-        [0.0, sign(side) * self.hip_offset_y, -self.hip_offset_z]
-    }
+/// The hip joint of one side in the torso frame.
+fn hip(geom: &LegGeometry, side: Side) -> Vec3 {
+    [0.0, sign(side) * geom.hip_offset_y, -geom.hip_offset_z]
 }
 
 /// The six angles of one leg, radians, NAOqi signs.
@@ -69,29 +46,6 @@ pub struct LegAngles {
     pub ankle_roll: f64,
 }
 
-/// The joints of one leg, in chain order.
-pub fn leg_joints(side: Side) -> [JointId; 6] {
-    use JointId::*;
-    match side {
-        Side::Left => [
-            LHipYawPitch,
-            LHipRoll,
-            LHipPitch,
-            LKneePitch,
-            LAnklePitch,
-            LAnkleRoll,
-        ],
-        Side::Right => [
-            RHipYawPitch,
-            RHipRoll,
-            RHipPitch,
-            RKneePitch,
-            RAnklePitch,
-            RAnkleRoll,
-        ],
-    }
-}
-
 impl LegAngles {
     fn as_array(&self) -> [f64; 6] {
         [
@@ -105,8 +59,8 @@ impl LegAngles {
     }
 
     /// Reads one leg out of a full joint vector.
-    pub fn from_joints(joints: &Joints<f64>, side: Side) -> LegAngles {
-        let [a, b, c, d, e, f] = leg_joints(side).map(|j| joints[j]);
+    pub fn from_joints(joints: &Joints<f64>, leg: &LegJoints) -> LegAngles {
+        let [a, b, c, d, e, f] = leg.chain().map(|j| joints[j]);
         LegAngles {
             hip_yaw_pitch: a,
             hip_roll: b,
@@ -118,8 +72,8 @@ impl LegAngles {
     }
 
     /// Writes this leg into a full joint vector.
-    pub fn write_to(&self, joints: &mut Joints<f64>, side: Side) {
-        for (j, v) in leg_joints(side).iter().zip(self.as_array()) {
+    pub fn write_to(&self, joints: &mut Joints<f64>, leg: &LegJoints) {
+        for (j, v) in leg.chain().iter().zip(self.as_array()) {
             joints[*j] = v;
         }
     }
@@ -151,14 +105,17 @@ fn hyp_rotation(side: Side, q: f64) -> Mat3 {
 /// ```
 /// use gait_walk::kinematics::{LegAngles, LegGeometry, forward};
 /// use gait_robot::Side;
-/// let sole = forward(&LegGeometry::NAO, Side::Left, &LegAngles::default());
+/// // The NAO leg (data sheet section 1.1), as robots/nao/nao.toml holds it.
+/// let nao = LegGeometry { hip_offset_z: 0.085, hip_offset_y: 0.050, thigh: 0.100,
+///     tibia: 0.1029, foot_height: 0.04519, hip_yaw_axis: gait_robot::HipYawAxis::Tilted45 };
+/// let sole = forward(&nao, Side::Left, &LegAngles::default());
 /// // Zero pose: straight down, 85 + 100 + 102.9 + 45.19 mm below the torso.
 /// let want = [0.0, 0.05, -0.33309];
 /// assert!((0..3).all(|i| (sole.position[i] - want[i]).abs() < 1e-12));
 /// ```
 pub fn forward(geom: &LegGeometry, side: Side, q: &LegAngles) -> Pose {
     let mut pose = Pose {
-        position: geom.hip(side),
+        position: hip(geom, side),
         rotation: hyp_rotation(side, q.hip_yaw_pitch),
     };
     let turn = |p: &Pose, r: Mat3| Pose {
@@ -207,7 +164,7 @@ pub fn inverse_with_hyp(
 ) -> LegSolution {
     let ankle = sole.translated_local([0.0, 0.0, geom.foot_height]);
     let hip = Pose {
-        position: geom.hip(side),
+        position: hip(geom, side),
         rotation: hyp_rotation(side, hip_yaw_pitch),
     };
     // The ankle in the frame after HipYawPitch: Rx(roll) Ry(pitch) ... from here on.
@@ -246,7 +203,7 @@ pub fn inverse_with_hyp(
 pub fn hip_yaw_pitch_for(geom: &LegGeometry, side: Side, sole: &Pose) -> f64 {
     let ankle = sole.translated_local([0.0, 0.0, geom.foot_height]);
     let tilted = Pose {
-        position: geom.hip(side),
+        position: hip(geom, side),
         rotation: hip_tilt(side),
     };
     // m = Rz(∓q0) Rx(·) Ry(·) T Ry(·) T Ry(·) Rx(·): the hip seen from the ankle only
@@ -272,9 +229,12 @@ pub fn hip_yaw_pitch_for(geom: &LegGeometry, side: Side, sole: &Pose) -> f64 {
 /// ```
 /// use gait_walk::kinematics::{LegAngles, LegGeometry, forward, inverse};
 /// use gait_robot::Side;
+/// // The NAO leg (data sheet section 1.1), as robots/nao/nao.toml holds it.
+/// let nao = LegGeometry { hip_offset_z: 0.085, hip_offset_y: 0.050, thigh: 0.100,
+///     tibia: 0.1029, foot_height: 0.04519, hip_yaw_axis: gait_robot::HipYawAxis::Tilted45 };
 /// let q = LegAngles { hip_pitch: -0.349, knee_pitch: 0.873, ankle_pitch: -0.524, ..Default::default() };
-/// let sole = forward(&LegGeometry::NAO, Side::Right, &q);
-/// let back = inverse(&LegGeometry::NAO, Side::Right, &sole).angles;
+/// let sole = forward(&nao, Side::Right, &q);
+/// let back = inverse(&nao, Side::Right, &sole).angles;
 /// assert!((back.knee_pitch - 0.873).abs() < 1e-12 && back.hip_yaw_pitch.abs() < 1e-12);
 /// ```
 pub fn inverse(geom: &LegGeometry, side: Side, sole: &Pose) -> LegSolution {
@@ -302,7 +262,10 @@ pub struct LegsSolution {
 /// // Feet straight below the hips, 0.25 m down, turned out by 0.1 rad each.
 /// let l = Pose::from_xyz_yaw([0.0, 0.05, -0.25], 0.1);
 /// let r = Pose::from_xyz_yaw([0.0, -0.05, -0.25], -0.1);
-/// let s = solve_legs(&LegGeometry::NAO, &l, &r);
+/// // The NAO leg (data sheet section 1.1), as robots/nao/nao.toml holds it.
+/// let nao = LegGeometry { hip_offset_z: 0.085, hip_offset_y: 0.050, thigh: 0.100,
+///     tibia: 0.1029, foot_height: 0.04519, hip_yaw_axis: gait_robot::HipYawAxis::Tilted45 };
+/// let s = solve_legs(&nao, &l, &r);
 /// assert_eq!(s.left.angles.hip_yaw_pitch, s.right.angles.hip_yaw_pitch);
 /// assert!(s.left.angles.hip_yaw_pitch < 0.0); // turning out is negative
 /// assert!(s.yaw_error[0] < 1e-6 && s.yaw_error[1] < 1e-6); // mirror images: exact

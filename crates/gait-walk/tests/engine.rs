@@ -2,9 +2,14 @@
 
 use gait_robot::{JointId, RobotModel, Side};
 use gait_walk::frame::{norm, sub};
-use gait_walk::kinematics::{LegAngles, LegGeometry, forward};
+use gait_walk::kinematics::{LegAngles, forward};
 use gait_walk::stabilizer::FootPressure;
 use gait_walk::{Measured, Phase, WalkCommand, WalkEngine, WalkSettings, WalkTick};
+
+/// The shipped NAO's joint named `name`.
+fn joint(name: &str) -> JointId {
+    robot().joint(name).unwrap()
+}
 
 fn robot() -> RobotModel {
     RobotModel::load(concat!(
@@ -103,8 +108,12 @@ fn starts_at_stand_init_and_walks_the_distance() {
     assert_eq!(ticks[0].joints, r.stand_init);
     assert_eq!(ticks[1].phase, Phase::Transition);
     // The first transition tick is still StandInit (to IK precision).
-    for j in JointId::ALL {
-        assert!((ticks[1].joints[j] - r.stand_init[j]).abs() < 1e-9, "{j}");
+    for j in r.joints.ids() {
+        assert!(
+            (ticks[1].joints[j] - r.stand_init[j]).abs() < 1e-9,
+            "{}",
+            r.joint_name(j)
+        );
     }
     let last = ticks.last().unwrap();
     assert_eq!(last.phase, Phase::Stopped);
@@ -181,13 +190,14 @@ fn targets_stay_in_range_with_one_hip_yaw_pitch_and_legal_speeds() {
             );
             assert!(b.reachable, "unreachable at {}", b.time_s);
             assert_eq!(
-                b.joints[JointId::LHipYawPitch],
-                b.joints[JointId::RHipYawPitch]
+                b.joints[joint("LHipYawPitch")],
+                b.joints[joint("RHipYawPitch")]
             );
-            for j in JointId::ALL {
+            for j in r.joints.ids() {
                 let [lo, hi] = r.joint_range[j];
                 assert!(b.joints[j] >= lo && b.joints[j] <= hi);
-                let k = usize::from(!j.name().ends_with("Pitch") || j.name().ends_with("YawPitch"));
+                let name = r.joint_name(j);
+                let k = usize::from(!name.ends_with("Pitch") || name.ends_with("YawPitch"));
                 fastest[k] = fastest[k].max((b.joints[j] - a.joints[j]).abs() / dt);
             }
         }
@@ -204,11 +214,12 @@ fn targets_stay_in_range_with_one_hip_yaw_pitch_and_legal_speeds() {
 #[test]
 fn legs_put_the_soles_where_the_plan_says() {
     let (_, ticks) = run(WalkSettings::fast(), WalkCommand::Distance(0.3));
-    let g = LegGeometry::NAO;
+    let r = robot();
+    let g = r.leg_geometry;
     let mut lifted = 0.0f64;
     for t in ticks.iter().filter(|t| t.phase == Phase::Walking) {
         for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
-            let got = forward(&g, side, &LegAngles::from_joints(&t.joints, side));
+            let got = forward(&g, side, &LegAngles::from_joints(&t.joints, r.leg(side)));
             let f = &t.feet[i];
             let want = t
                 .torso
@@ -308,9 +319,9 @@ fn stabilizer_is_off_by_default_and_acts_when_enabled() {
         for _ in 0..200 {
             let (a, b) = (with.tick(Some(&m)), without.tick(None));
             diff = diff.max(
-                JointId::ALL
-                    .iter()
-                    .map(|&j| (a.joints[j] - b.joints[j]).abs())
+                a.joints
+                    .ids()
+                    .map(|j| (a.joints[j] - b.joints[j]).abs())
                     .fold(0.0, f64::max),
             );
         }

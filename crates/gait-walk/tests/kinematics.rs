@@ -1,13 +1,30 @@
 //! Inverse kinematics against forward kinematics.
 
-use gait_robot::Side;
+use gait_robot::{HipYawAxis, Side};
 use gait_walk::frame::{Pose, angle_between, norm, rot_z, sub};
 use gait_walk::kinematics::{
     LegAngles, LegGeometry, forward, inverse, inverse_with_hyp, solve_legs,
 };
 use proptest::prelude::*;
 
-const G: LegGeometry = LegGeometry::NAO;
+/// The NAO H25 V4-V6 leg, data sheet section 1.1 (as `robots/nao/nao.toml` holds it).
+const G: LegGeometry = LegGeometry {
+    hip_offset_z: 0.085,
+    hip_offset_y: 0.050,
+    thigh: 0.100,
+    tibia: 0.1029,
+    foot_height: 0.04519,
+    hip_yaw_axis: HipYawAxis::Tilted45,
+};
+
+#[test]
+fn the_nao_file_holds_the_data_sheet_leg() {
+    let nao = gait_robot::RobotModel::load(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"),
+    )
+    .unwrap();
+    assert_eq!(nao.leg_geometry, G);
+}
 
 fn stand_init() -> LegAngles {
     LegAngles {

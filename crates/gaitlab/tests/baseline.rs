@@ -238,7 +238,7 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
         found: true,
         iterations: 0,
         zmp_cm: None,
-        joint_deg: LibraryPose::joint_deg_from(&robot.stand_init),
+        joint_deg: LibraryPose::joint_deg_from(&robot, &robot.stand_init),
     };
     let dir = empty_dir("poses");
     let file = dir.join("poses.toml");

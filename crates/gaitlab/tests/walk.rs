@@ -2,11 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
-use gait_robot::JointId;
 use gait_tasks::{FootName, LibraryPose, PoseLibrary, PoseRegion};
 
 mod common;
-use common::{assert_ran, edited_smoke_preset, empty_dir, gaitlab, nao};
+use common::{assert_ran, edited_smoke_preset, empty_dir, gaitlab, joint, nao};
 
 /// A library of three StandInit variants; `found[i]` marks pose `i + 1` as found.
 fn library(found: [bool; 3]) -> PoseLibrary {
@@ -16,7 +15,7 @@ fn library(found: [bool; 3]) -> PoseLibrary {
         .enumerate()
         .map(|(i, &found)| {
             let mut t = robot.stand_init;
-            t[JointId::LAnklePitch] += (i as f64).to_radians();
+            t[joint("LAnklePitch")] += (i as f64).to_radians();
             LibraryPose {
                 id: i as u8 + 1,
                 foot: FootName::Right,
@@ -27,7 +26,7 @@ fn library(found: [bool; 3]) -> PoseLibrary {
                 found,
                 iterations: 10,
                 zmp_cm: None,
-                joint_deg: LibraryPose::joint_deg_from(&t),
+                joint_deg: LibraryPose::joint_deg_from(&robot, &t),
             }
         })
         .collect();

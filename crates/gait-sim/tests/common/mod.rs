@@ -25,7 +25,7 @@ pub fn ramp_to(w: &mut World, goal: &Joints<f64>, seconds: f64) {
     let n = (seconds / w.config().timestep_s).round() as usize;
     for k in 1..=n {
         let a = k as f64 / n as f64;
-        let t = Joints::from_fn(|j| start[j] + a * (goal[j] - start[j]));
+        let t = start.map(|j, s| s + a * (goal[j] - s));
         w.set_targets_clamped(&t);
         w.step().unwrap();
     }
@@ -38,4 +38,12 @@ pub fn stand_with(w: &World, offsets_deg: &[(JointId, f64)]) -> Joints<f64> {
         t[j] += d.to_radians();
     }
     t
+}
+
+/// The shipped NAO's joint named `name`.
+pub fn joint(name: &str) -> JointId {
+    static NAO: std::sync::OnceLock<RobotModel> = std::sync::OnceLock::new();
+    NAO.get_or_init(nao)
+        .joint(name)
+        .unwrap_or_else(|| panic!("the NAO has no joint {name}"))
 }

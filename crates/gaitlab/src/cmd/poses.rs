@@ -161,6 +161,10 @@ fn print_results(results: &[PoseRow]) {
 }
 
 fn print_table_2(p: &PoseRow) {
+    // Table 2 holds the NAO's joints: shown for robots that have them.
+    if !TABLE_2.iter().any(|r| p.joint_deg.contains_key(r.left)) {
+        return;
+    }
     println!("\nTable 2, angles of pose 1 (deg): ours | paper");
     let ours = |n: &str| p.joint_deg.get(n).copied().unwrap_or(f64::NAN);
     for r in TABLE_2 {

@@ -4,7 +4,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use gait_robot::{JointId, RobotModel};
+use gait_robot::RobotModel;
 use gait_sim::{SimConfig, World};
 use serde::Serialize;
 
@@ -39,7 +39,7 @@ struct StandReport {
     sonar_m: [f64; 2],
     wall_distance_m: f64,
     torso_height_m: f64,
-    joint_deg: std::collections::BTreeMap<&'static str, f64>,
+    joint_deg: std::collections::BTreeMap<String, f64>,
     fell: bool,
     sim_seconds: f64,
     wall_seconds: f64,
@@ -86,10 +86,14 @@ pub fn run(robot_path: &Path, args: &StandArgs) -> Result<()> {
         sonar_m: s.sonar,
         wall_distance_m: truth.wall_distance_m,
         torso_height_m: truth.torso_pos[2],
-        joint_deg: JointId::ALL
-            .iter()
-            .map(|&j| (j.name(), s.joints[j].to_degrees()))
-            .collect(),
+        // Degrees; a normalised joint (a hand's opening) as it is.
+        joint_deg: robot.joint_map(&s.joints.map(|j, v| {
+            if robot.joints.is_normalised(j) {
+                v
+            } else {
+                v.to_degrees()
+            }
+        })),
         fell: truth.fell,
         sim_seconds: world.time(),
         wall_seconds,

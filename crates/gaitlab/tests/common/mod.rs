@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use gait_robot::RobotModel;
+use gait_robot::{JointId, RobotModel};
 
 /// The `gaitlab` binary under test.
 pub fn gaitlab() -> Command {
@@ -60,4 +60,12 @@ pub fn empty_dir(name: &str) -> PathBuf {
     let dir = absent_dir(name);
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// The shipped NAO's joint named `name`.
+pub fn joint(name: &str) -> JointId {
+    static NAO: std::sync::OnceLock<RobotModel> = std::sync::OnceLock::new();
+    NAO.get_or_init(nao)
+        .joint(name)
+        .unwrap_or_else(|| panic!("the NAO has no joint {name}"))
 }
