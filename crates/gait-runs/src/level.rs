@@ -124,6 +124,35 @@ pub struct Learned<O> {
     pub rejected: u32,
     /// Wall time of this invocation's part of the run, seconds.
     pub wall_s: f64,
+    /// Physics steps this invocation's part of the run simulated.
+    pub physics: PhysicsSteps,
+}
+
+/// Physics steps a run simulated, by what for.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct PhysicsSteps {
+    /// In training episodes.
+    pub training: u64,
+    /// In greedy checks (and what a level's check simulates besides, such as a
+    /// pose's direct-command check).
+    pub checks: u64,
+}
+
+impl PhysicsSteps {
+    /// Both.
+    pub fn total(&self) -> u64 {
+        self.training + self.checks
+    }
+}
+
+impl std::ops::Add for PhysicsSteps {
+    type Output = PhysicsSteps;
+    fn add(self, o: PhysicsSteps) -> PhysicsSteps {
+        PhysicsSteps {
+            training: self.training + o.training,
+            checks: self.checks + o.checks,
+        }
+    }
 }
 
 /// How [`run_level`] ended.
@@ -204,6 +233,7 @@ pub fn run_level<L: Level>(
     };
     // Attempts archived by an earlier invocation count as spent.
     let (mut spent, mut rejected, mut k) = (0, 0, 0);
+    let mut physics = PhysicsSteps::default();
     while let Ok(text) = std::fs::read_to_string(attempt_dir(dir, k + 1).join(ATTEMPT_FILE)) {
         let record: AttemptRecord = serde_json::from_str(&text)
             .with_context(|| format!("reading {}", attempt_dir(dir, k + 1).display()))?;
@@ -223,6 +253,7 @@ pub fn run_level<L: Level>(
         let last = spent + budget >= total;
         let out = run_attempt(level, plan, seed, budget, dir, stop, progress)?;
         rejected += out.rejected;
+        physics = physics + out.physics;
         let attempt_steps = out.steps;
         if out.kept.is_some() || last {
             break (out, attempt_steps);
@@ -251,6 +282,7 @@ pub fn run_level<L: Level>(
         steps,
         rejected,
         wall_s: start.elapsed().as_secs_f64(),
+        physics,
     };
     let result = level.result(learned);
     write_json(&result_file, &result)?;
@@ -264,6 +296,7 @@ struct Attempt<O> {
     first_success: Option<u64>,
     steps: u64,
     rejected: u32,
+    physics: PhysicsSteps,
 }
 
 /// What an attempt in progress has checked and kept, written after every check
@@ -331,6 +364,10 @@ fn run_attempt<L: Level>(
     let every = plan.check_every_steps;
     let keep = level.keep();
     let policy_file = dir.join(level.policy_file());
+    // This thread's physics steps, counted apart for training and checks (a level
+    // run keeps to one thread).
+    let mut physics = PhysicsSteps::default();
+    let counted = gait_sim::thread_physics_steps;
     progress.inc(learner.steps());
     loop {
         let steps = learner.steps();
@@ -343,9 +380,10 @@ fn run_attempt<L: Level>(
         let check_point = steps > 0 && (steps % every == 0 || steps >= budget);
         if checked || !check_point {
             let next = ((steps / every + 1) * every).min(budget);
-            if let Trained::Stopped { checkpoint } =
-                learner.train_until(&mut env, next, dir, stop)?
-            {
+            let before = counted();
+            let trained = learner.train_until(&mut env, next, dir, stop)?;
+            physics.training += counted() - before;
+            if let Trained::Stopped { checkpoint } = trained {
                 bail!(
                     "interrupted at step {}; checkpoint {}; run the same command to resume",
                     learner.steps(),
@@ -356,7 +394,9 @@ fn run_attempt<L: Level>(
         }
         let steps = learner.steps();
         let mut policy = learner.greedy_policy();
+        let before = counted();
         let check = level.check(policy.as_mut(), &mut check_env, check_seed)?;
+        physics.checks += counted() - before;
         state.rejected += u32::from(check.rejected);
         if check.success {
             state.first_success.get_or_insert(steps);
@@ -380,6 +420,7 @@ fn run_attempt<L: Level>(
         first_success: state.first_success,
         steps: learner.steps(),
         rejected: state.rejected,
+        physics,
     })
 }
 

@@ -15,7 +15,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::fall::{FallChoice, FallModule, fall_choice};
-use crate::level::{Check, Keep, Learned, Level, LevelPlan, LevelRun, Purpose, run_level};
+use crate::level::{
+    Check, Keep, Learned, Level, LevelPlan, LevelRun, PhysicsSteps, Purpose, run_level,
+};
 use crate::preset::Preset;
 use crate::progress::Progress;
 use crate::rundir::{POSE_TABLES, claim_run_dir, run_header, write_json};
@@ -41,6 +43,10 @@ pub struct PoseResult {
     pub rejected: u32,
     /// Wall time of the run, seconds.
     pub wall_s: f64,
+    /// Physics steps the run simulated (the last invocation's part of it, if it was
+    /// resumed); zero in runs written before they were counted.
+    #[serde(default)]
+    pub physics: PhysicsSteps,
 }
 
 /// How a greedy episode of a pose task ended.
@@ -188,6 +194,7 @@ impl Level for PoseLevel<'_> {
             greedy_steps: episode.steps,
             rejected: learned.rejected,
             wall_s: learned.wall_s,
+            physics: learned.physics,
         }
     }
 }
@@ -254,6 +261,13 @@ pub struct PosesSummary {
     pub pose_run_seconds: f64,
     /// Environment steps over all poses.
     pub env_steps: u64,
+    /// Physics steps this invocation simulated over all poses (training, greedy checks
+    /// and direct-command checks); 0 in runs written before it was counted.
+    #[serde(default)]
+    pub physics_steps: u64,
+    /// The pose runs' physics steps, by what for (runs read back count zero).
+    #[serde(default)]
+    pub physics: PhysicsSteps,
     /// One row per pose, in the order learned.
     pub poses: Vec<PoseRow>,
 }
@@ -296,6 +310,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         "steps",
     );
     let start = std::time::Instant::now();
+    let physics_before = gait_sim::physics_steps();
     let runs: Vec<Result<LevelRun<PoseResult>>> = targets
         .par_iter()
         .map(|t| {
@@ -308,11 +323,13 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         .collect();
     progress.finish();
     let runs: Vec<LevelRun<PoseResult>> = runs.into_iter().collect::<Result<_>>()?;
-    let read_back = runs
+    let read_back_flags: Vec<bool> = runs
         .iter()
-        .filter(|r| matches!(r, LevelRun::ReadBack(_)))
-        .count();
+        .map(|r| matches!(r, LevelRun::ReadBack(_)))
+        .collect();
+    let read_back = read_back_flags.iter().filter(|b| **b).count();
     let results: Vec<PoseResult> = runs.into_iter().map(LevelRun::into_result).collect();
+    let physics_steps = gait_sim::physics_steps() - physics_before;
     let lib = library(robot, preset_name, &results);
     let library_file = out.join(LIBRARY_FILE);
     lib.save(&library_file)?;
@@ -323,6 +340,13 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         poses_read_back: read_back,
         pose_run_seconds: results.iter().map(|r| r.wall_s).sum(),
         env_steps: results.iter().map(|r| r.iterations).sum(),
+        physics_steps,
+        physics: results
+            .iter()
+            .zip(&read_back_flags)
+            .filter(|(_, back)| !**back)
+            .map(|(r, _)| r.physics)
+            .fold(PhysicsSteps::default(), |a, b| a + b),
         poses: results
             .iter()
             .map(|r| PoseRow {

@@ -63,12 +63,26 @@ pub struct ReproduceRun {
 /// The report file of a reproduction.
 pub const REPORT_FILE: &str = "report.md";
 
-/// Runs every step of the paper into `job.out`, then writes the report. `step` is
-/// told each step's name as it begins.
+/// What a reproduction tells as it goes: a step begins, a step's result.
+pub enum Event<'a> {
+    /// A step begins (its name).
+    Begin(&'a str),
+    /// The fall module, and whether it was read back.
+    Fall(&'a FallReport, bool),
+    /// Level 1 is done.
+    Poses(&'a PosesRun),
+    /// Level 2 is done.
+    Walk(&'a WalkRun),
+    /// The baseline is done.
+    Baseline(&'a BaselineRun),
+}
+
+/// Runs every step of the paper into `job.out`, then writes the report. `on` hears
+/// each step begin and end ([`Event`]).
 pub fn reproduce(
     job: &ReproduceJob<'_>,
     progress: &dyn Progress,
-    step: &mut dyn FnMut(&str),
+    on: &mut dyn FnMut(Event<'_>),
 ) -> Result<ReproduceRun> {
     let start = Instant::now();
     let (robot, preset, out) = (job.robot, job.preset, job.out);
@@ -83,13 +97,14 @@ pub fn reproduce(
         Ok(())
     };
     let again = |what: &str| format!("{what} failed; run `gaitlab reproduce` again to resume");
-    step("fall module");
+    on(Event::Begin("fall module"));
     let fall = fall_module(job).with_context(|| again("the fall module"))?;
+    on(Event::Fall(&fall.0, fall.1));
     stopped()?;
     let module_file = out.join("fall").join(fall::MODULE_FILE);
     let module = FallModule::load(&module_file, robot)?;
 
-    step("level 1: 12 poses");
+    on(Event::Begin("level 1: 12 poses"));
     let poses = run_poses(
         PosesJob {
             robot,
@@ -104,9 +119,10 @@ pub fn reproduce(
         progress,
     )
     .with_context(|| again("level 1"))?;
+    on(Event::Poses(&poses));
     stopped()?;
 
-    step("level 2: walking, action-time sweep");
+    on(Event::Begin("level 2: walking, action-time sweep"));
     let library_path = out.join("poses").join(crate::poses::LIBRARY_FILE);
     let full = PoseLibrary::load(&library_path, robot)?;
     let (library, unfound) = walk_library(full, preset, &library_path)?;
@@ -133,9 +149,10 @@ pub fn reproduce(
         progress,
     )
     .with_context(|| again("level 2"))?;
+    on(Event::Walk(&walk));
     stopped()?;
 
-    step("baseline: ZMP walking engine");
+    on(Event::Begin("baseline: ZMP walking engine"));
     let sim = gait_sim::SimConfig {
         wall_distance_m: crate::gaits::DEFAULT_WALL_DISTANCE_M,
         ..preset.sim.clone()
@@ -152,6 +169,7 @@ pub fn reproduce(
         progress,
     )
     .with_context(|| again("the baseline"))?;
+    on(Event::Baseline(&baseline));
     stopped()?;
 
     let report = crate::report::render(out)?;

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::eval::Gait;
 use crate::fall::FallChoice;
-use crate::level::{Check, Keep, Learned, Level, Purpose};
+use crate::level::{Check, Keep, Learned, Level, PhysicsSteps, Purpose};
 use crate::preset::Preset;
 
 pub use crate::preset::{WalkLearning, paper_walk_dqn};
@@ -41,6 +41,10 @@ pub struct WalkerResult {
     pub truth_distance_m: Option<f64>,
     /// Wall time of the run, seconds.
     pub wall_s: f64,
+    /// Physics steps the run simulated (the last invocation's part of it, if it was
+    /// resumed); zero in runs written before they were counted.
+    #[serde(default)]
+    pub physics: PhysicsSteps,
 }
 
 impl WalkerResult {
@@ -207,6 +211,7 @@ impl Level for WalkLevel<'_> {
             time_to_goal_s: kept.map(|g| g.time_s),
             truth_distance_m: kept.map(|g| g.truth_distance_m),
             wall_s: learned.wall_s,
+            physics: learned.physics,
         };
         WalkerFile {
             task: self.task.clone(),

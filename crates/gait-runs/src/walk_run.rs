@@ -16,7 +16,7 @@ use crate::eval::{EvalReport, TrialConfig, evaluate_recorded};
 use crate::fall::FallChoice;
 use crate::fall::{FallModule, fall_choice};
 use crate::level::LevelRun;
-use crate::level::{LevelPlan, run_level};
+use crate::level::{LevelPlan, PhysicsSteps, run_level};
 use crate::preset::Preset;
 use crate::progress::Progress;
 use crate::rundir::{WALK_TABLES, claim_run_dir, run_header, write_atomic, write_json};
@@ -116,6 +116,13 @@ pub struct WalkSummary {
     pub wall_seconds: f64,
     /// Environment steps over all walkers.
     pub env_steps: u64,
+    /// Physics steps this invocation simulated in training (greedy checks included),
+    /// over all walkers; 0 in runs written before it was counted.
+    #[serde(default)]
+    pub physics_steps: u64,
+    /// The walker runs' physics steps, by what for (runs read back count zero).
+    #[serde(default)]
+    pub physics: PhysicsSteps,
     /// What the sonars' distance was measured from (absent before it was recorded).
     #[serde(default)]
     pub distance_from: Option<DistanceFrom>,
@@ -248,6 +255,7 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
         "steps",
     );
     let start = std::time::Instant::now();
+    let physics_before = gait_sim::physics_steps();
     let runs: Vec<Result<LevelRun<_>>> = times
         .par_iter()
         .enumerate()
@@ -264,8 +272,16 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
         .iter()
         .filter(|r| matches!(r, LevelRun::ReadBack(_)))
         .count();
+    let physics = runs
+        .iter()
+        .filter_map(|r| match r {
+            LevelRun::Learned(w) => Some(w.result.physics),
+            LevelRun::ReadBack(_) => None,
+        })
+        .fold(PhysicsSteps::default(), |a, b| a + b);
     let results: Vec<WalkerResult> = runs.into_iter().map(|r| r.into_result().result).collect();
     let train_wall = start.elapsed().as_secs_f64();
+    let physics_steps = gait_sim::physics_steps() - physics_before;
 
     progress.stage(
         "trials",
@@ -294,6 +310,8 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
         walker_run_seconds: results.iter().map(|r| r.wall_s).sum(),
         wall_seconds: start.elapsed().as_secs_f64(),
         env_steps: results.iter().map(|r| r.steps).sum(),
+        physics_steps,
+        physics,
         distance_from: Some(preset.walk.distance_from),
         goal_distance_m: goal,
         walkers,

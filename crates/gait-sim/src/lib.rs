@@ -40,4 +40,4 @@ mod world;
 pub use config::{SensorNoise, SimConfig};
 pub use error::SimError;
 pub use sensors::{GroundTruth, Imu, Sensors};
-pub use world::{Snapshot, World};
+pub use world::{Snapshot, World, physics_steps, thread_physics_steps};

@@ -2,6 +2,8 @@
 
 use std::sync::Arc;
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use gait_robot::{JointId, Joints, RobotModel};
 use mujoco_rs::mujoco_c::{mjtState, mjtWarning};
 use mujoco_rs::prelude::*;
@@ -17,6 +19,27 @@ use crate::{SimConfig, SimError};
 pub struct Snapshot {
     state: Box<[f64]>,
     noise_rng: ChaCha8Rng,
+}
+
+/// Physics steps taken by every world of this process (one relaxed atomic add per
+/// `step_n` call, not per step: free beside a MuJoCo step).
+static PHYSICS_STEPS: AtomicU64 = AtomicU64::new(0);
+
+thread_local! {
+    /// Physics steps taken by the worlds of this thread.
+    static THREAD_PHYSICS_STEPS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+/// Physics steps taken so far by every [`World`] of this process: what a run's
+/// simulation cost is measured in (greedy checks, holds and verification included).
+pub fn physics_steps() -> u64 {
+    PHYSICS_STEPS.load(Ordering::Relaxed)
+}
+
+/// Physics steps taken so far by the worlds of the calling thread: the cost of one
+/// part of a run when runs share the process (each pose run keeps to one thread).
+pub fn thread_physics_steps() -> u64 {
+    THREAD_PHYSICS_STEPS.with(std::cell::Cell::get)
 }
 
 /// Engine indices looked up by name once, when the world is built.
@@ -366,8 +389,7 @@ impl World {
 
     /// Advances one physics step.
     pub fn step(&mut self) -> Result<(), SimError> {
-        self.data.step();
-        self.check_finite()
+        self.step_n(1)
     }
 
     /// Advances `n` physics steps.
@@ -375,6 +397,8 @@ impl World {
         for _ in 0..n {
             self.data.step();
         }
+        PHYSICS_STEPS.fetch_add(n as u64, Ordering::Relaxed);
+        THREAD_PHYSICS_STEPS.with(|c| c.set(c.get() + n as u64));
         self.check_finite()
     }
 

@@ -118,13 +118,17 @@ pub fn print_summary(run: &PosesRun, out: &Path) {
     }
     let found = s.poses.iter().filter(|r| r.found).count();
     let earlier = super::read_back_note(s.poses_read_back);
+    let per_core = |n: u64| n as f64 / s.pose_run_seconds.max(1e-9);
     println!(
-        "\n{found} of {} poses found in {:.1} s of wall time ({:.1} s of pose runs, {} environment steps, {:.0} steps/s a core{earlier})",
+        "\n{found} of {} poses found in {:.1} s of wall time ({:.1} s of pose runs, {} environment steps, {:.0} steps/s a core; {} physics steps, {:.0}/s a core, {:.0} % of them in greedy checks{earlier})",
         s.poses.len(),
         s.wall_seconds,
         s.pose_run_seconds,
         s.env_steps,
-        s.env_steps as f64 / s.pose_run_seconds.max(1e-9)
+        per_core(s.env_steps),
+        s.physics_steps,
+        per_core(s.physics_steps),
+        100.0 * s.physics.checks as f64 / s.physics.total().max(1) as f64,
     );
     println!(
         "wrote {} (pose library), {}/summary.json, {}/pose-NN.png (pictures), {}/{} (learning curves), {}/pose-NN/ (networks, metrics)",

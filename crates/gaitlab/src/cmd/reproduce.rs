@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::Args;
 use gait_runs::report;
-use gait_runs::reproduce::{ReproduceJob, reproduce};
+use gait_runs::reproduce::{Event, ReproduceJob, reproduce};
 use gait_runs::rundir::{default_dir, write_atomic};
 
 use crate::progress::Bars;
@@ -86,15 +86,20 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
         stop: Some(&stop),
     };
     let bars = Bars::new(false);
-    let run = reproduce(&job, &bars, &mut |what| eprintln!("== {what}"))?;
-    let (fall, read_back) = &run.fall;
-    if *read_back {
-        println!("fall module read back from {}", out.join("fall").display());
-    }
-    super::fall::print_report(fall, false)?;
-    super::poses::print_summary(&run.poses, &out.join("poses"));
-    super::walk::print_summary(&run.walk, &out.join("walk"));
-    super::baseline::print_summary(&run.baseline, &out.join("baseline"));
+    // Each step's tables as it ends, as its own command prints them.
+    let run = reproduce(&job, &bars, &mut |event| match event {
+        Event::Begin(what) => eprintln!("== {what}"),
+        Event::Fall(report, read_back) => {
+            if read_back {
+                println!("fall module read back from {}", out.join("fall").display());
+            }
+            // Printing to standard output does not fail here but on a closed pipe.
+            let _ = super::fall::print_report(report, false);
+        }
+        Event::Poses(run) => super::poses::print_summary(run, &out.join("poses")),
+        Event::Walk(run) => super::walk::print_summary(run, &out.join("walk")),
+        Event::Baseline(run) => super::baseline::print_summary(run, &out.join("baseline")),
+    })?;
     println!("{}", run.report);
     println!(
         "reproduced in {:.1} s; wrote {} (the tables), {}/{{fall,poses,walk,baseline}}/ and {} 3D replays (replay*.html)",

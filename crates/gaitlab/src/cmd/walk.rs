@@ -121,12 +121,15 @@ pub fn print_summary(run: &WalkRun, out: &Path) {
     print_table_3(run);
     let earlier = super::read_back_note(s.walkers_read_back);
     println!(
-        "\ntrained {} walkers in {:.1} s of wall time ({:.1} s of walker runs, {} environment steps, {:.0} steps/s a core{earlier}); trials took {:.1} s",
+        "\ntrained {} walkers in {:.1} s of wall time ({:.1} s of walker runs, {} environment steps, {:.0} steps/s a core; {} physics steps, {:.0}/s a core, {:.0} % of them in greedy checks{earlier}); trials took {:.1} s",
         s.walkers.len(),
         s.train_wall_seconds,
         s.walker_run_seconds,
         s.env_steps,
         s.env_steps as f64 / s.walker_run_seconds.max(1e-9),
+        s.physics_steps,
+        s.physics_steps as f64 / s.walker_run_seconds.max(1e-9),
+        100.0 * s.physics.checks as f64 / s.physics.total().max(1) as f64,
         s.wall_seconds - s.train_wall_seconds
     );
     println!(
