@@ -31,6 +31,7 @@ mod env;
 mod error;
 mod id;
 mod reward;
+mod seed;
 mod space;
 mod time_limit;
 
@@ -39,5 +40,6 @@ pub use env::{Env, Step};
 pub use error::EnvError;
 pub use id::EnvId;
 pub use reward::{Reward, RewardTerm};
+pub use seed::{derive_rng, derive_seed, derive_seed_indexed};
 pub use space::{ActionMask, BoxSpace};
 pub use time_limit::{TimeLimit, TimeLimitInfo};

@@ -23,10 +23,10 @@ pub mod dqn;
 mod error;
 mod learner;
 pub mod nn;
-mod seed;
 mod store;
 pub mod supervised;
 
 pub use error::NnError;
+/// The seed derivation every crate shares (its home is `gait-env`).
+pub use gait_env::{derive_rng, derive_seed, derive_seed_indexed};
 pub use learner::{Learner, LearnerKind, Policy, Trained, open_learner};
-pub use seed::{derive_rng, derive_seed, derive_seed_indexed};

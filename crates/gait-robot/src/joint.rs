@@ -5,8 +5,9 @@
 use std::fmt;
 use std::ops::{Index, IndexMut};
 
-/// Side of a paired body part.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// Side of a paired body part (a foot, a leg), written `left` / `right` in files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Side {
     /// The robot's left (+y).
     Left,

@@ -28,4 +28,4 @@ pub use mjcf::{MjcfJoint, MjcfSummary};
 pub use model::{
     ControlledJoint, HipYawAxis, ImuSpec, LegGeometry, LegJoints, RobotModel, SonarSpec,
 };
-pub use zmp::{Foot, FsrLayout, FsrReading, distribute_to_fsr, zmp_from_fsr};
+pub use zmp::{FsrLayout, FsrReading, distribute_to_fsr, zmp_from_fsr};

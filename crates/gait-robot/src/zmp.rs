@@ -26,20 +26,6 @@ impl FsrReading {
     }
 }
 
-/// Which foot.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Foot {
-    /// Left foot.
-    Left,
-    /// Right foot.
-    Right,
-}
-
-impl Foot {
-    /// Both feet, left first.
-    pub const BOTH: [Foot; 2] = [Foot::Left, Foot::Right];
-}
-
 /// Positions of the four FSRs of one foot in its ankle (AnkleRoll) frame, metres,
 /// `[x forward, y left]`, in the order f1..f4.
 #[derive(Debug, Clone, Copy, PartialEq)]

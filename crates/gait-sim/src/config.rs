@@ -101,6 +101,18 @@ impl SimConfig {
         Ok(())
     }
 
+    /// The whole number of physics steps nearest to `seconds`, at least one: for
+    /// intervals (a check every 20 ms) that need not be exact multiples of the step.
+    ///
+    /// ```
+    /// let c = gait_sim::SimConfig::default();
+    /// assert_eq!(c.steps_near(0.02), 10);
+    /// assert_eq!(c.steps_near(0.0), 1);
+    /// ```
+    pub fn steps_near(&self, seconds: f64) -> usize {
+        ((seconds / self.timestep_s).round() as usize).max(1)
+    }
+
     /// How many physics steps make `seconds`; an error unless it is a whole number
     /// (within 1e-9 s) of at least one step. `what` names the interval in the error.
     ///

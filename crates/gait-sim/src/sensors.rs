@@ -1,6 +1,6 @@
 //! What the robot senses, and the ground truth kept apart from it.
 
-use gait_robot::{Foot, FsrReading, Joints, distribute_to_fsr, zmp_from_fsr};
+use gait_robot::{FsrReading, Joints, Side, distribute_to_fsr, zmp_from_fsr};
 use rand_distr::{Distribution, Normal};
 use serde::Serialize;
 
@@ -349,12 +349,8 @@ impl World {
     }
 
     /// World position of the given foot's sole centre and its yaw, for evaluation and plots.
-    pub fn foot_position(&self, foot: Foot) -> [f64; 3] {
-        let k = match foot {
-            Foot::Left => 0,
-            Foot::Right => 1,
-        };
-        self.data.xpos()[self.idx.foot_body[k]]
+    pub fn foot_position(&self, foot: Side) -> [f64; 3] {
+        self.data.xpos()[self.idx.foot_body[foot.index()]]
     }
 }
 

@@ -33,10 +33,16 @@ fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvErro
 }
 
 pub use base::{BaseModule, BaseModules};
+
+/// How often a level checks that the robot stays up while it holds a pose (the
+/// pose's settle time, the walk's goal hold), seconds: 20 ms, a whole number of
+/// physics steps at any step that divides it.
+pub const CHECK_EVERY_S: f64 = 0.02;
 pub use error::TaskError;
 pub use fall::{FallClassifier, FallDetection, fall_features};
+pub use gait_robot::Side;
 pub use library::{LibraryError, LibraryPose, PoseLibrary};
-pub use pose::{ExtraJoint, FootName, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};
+pub use pose::{ExtraJoint, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};
 pub use walk::{
     DistanceFrom, START_SETTLE_S, WalkEnv, WalkInfo, WalkTaskConfig, walk_observation,
     walk_state_joints,

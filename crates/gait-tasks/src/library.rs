@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use gait_robot::{Joints, RobotModel};
 use serde::{Deserialize, Serialize};
 
-use crate::{FootName, PoseRegion, TaskError};
+use crate::{PoseRegion, Side, TaskError};
 
 /// One learned pose.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -15,7 +15,7 @@ pub struct LibraryPose {
     /// The paper's pose number (1-12), or any id for user poses.
     pub id: u8,
     /// The foot whose ZMP defines the pose.
-    pub foot: FootName,
+    pub foot: Side,
     /// The target region, cm.
     pub region: PoseRegion,
     /// Whether learning reached the region with a greedy policy.

@@ -2,7 +2,7 @@
 //! (paper section 3.3, figures 5-6).
 
 use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
-use gait_robot::{ControlledJoint, Foot, Joints};
+use gait_robot::{ControlledJoint, Joints, Side};
 use gait_sim::{Sensors, World};
 use serde::{Deserialize, Serialize};
 
@@ -42,38 +42,9 @@ pub struct PoseTarget {
     /// The paper's number, 1-12 (1-6 right sole, 7-12 the same on the left).
     pub id: u8,
     /// The foot whose ZMP is measured.
-    pub foot: FootName,
+    pub foot: Side,
     /// Where its ZMP must be.
     pub region: PoseRegion,
-}
-
-/// A foot, as written in files.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FootName {
-    /// The left foot.
-    Left,
-    /// The right foot.
-    Right,
-}
-
-impl FootName {
-    /// Its index in per-foot arrays (`[left, right]`, as the sensors give them).
-    pub fn index(self) -> usize {
-        match self {
-            FootName::Left => 0,
-            FootName::Right => 1,
-        }
-    }
-}
-
-impl From<FootName> for Foot {
-    fn from(f: FootName) -> Foot {
-        match f {
-            FootName::Left => Foot::Left,
-            FootName::Right => Foot::Right,
-        }
-    }
 }
 
 impl PoseTarget {
@@ -101,11 +72,7 @@ impl PoseTarget {
             5 => region([0.75, 1.25], [1.75, 2.25]),
             _ => region([-1.25, -0.75], [1.75, 2.25]),
         };
-        let foot = if id <= 6 {
-            FootName::Right
-        } else {
-            FootName::Left
-        };
+        let foot = if id <= 6 { Side::Right } else { Side::Left };
         Some(PoseTarget {
             id,
             foot,
@@ -119,10 +86,7 @@ impl PoseTarget {
     }
 
     fn foot_index(&self) -> usize {
-        match self.foot {
-            FootName::Left => 0,
-            FootName::Right => 1,
-        }
+        self.foot.index()
     }
 }
 

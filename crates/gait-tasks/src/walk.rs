@@ -6,7 +6,7 @@ use gait_sim::{Sensors, World};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{TaskError, invalid};
-use crate::{FallDetection, PoseLibrary, backend};
+use crate::{CHECK_EVERY_S, FallDetection, PoseLibrary, backend};
 
 /// Settings of the walk task.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -348,7 +348,7 @@ impl Env for WalkEnv {
         self.world.reset_with_seed(seed);
         if self.config.start_perturbation_deg > 0.0 {
             // A stream apart from the sensor noise, which the reset seed drives.
-            let stream = seed.rotate_left(32) ^ 0xA076_1D64_78BD_642F;
+            let stream = gait_env::derive_seed(seed, "start perturbation");
             self.world
                 .hold_perturbed_stand(self.config.start_perturbation_deg, stream, START_SETTLE_S)
                 .map_err(|e| backend(&self.id, e))?;
@@ -388,7 +388,7 @@ impl Env for WalkEnv {
         let covered_at = goal.then_some(info.sim_time_s);
         if goal && self.config.goal_hold_s > 0.0 {
             // Covered: hold the pose and check that the robot stays up (every 20 ms).
-            let chunk = 10;
+            let chunk = self.world.config().steps_near(CHECK_EVERY_S);
             let checks = (self.config.goal_hold_s / (chunk as f64 * self.world.config().timestep_s))
                 .round() as usize;
             for _ in 0..checks.max(1) {

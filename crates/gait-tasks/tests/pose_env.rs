@@ -5,7 +5,7 @@ use std::path::Path;
 use gait_env::{Env, check_env};
 use gait_robot::RobotModel;
 use gait_sim::{SimConfig, World};
-use gait_tasks::{FallDetection, FootName, PoseEnv, PoseRegion, PoseTarget, PoseTaskConfig};
+use gait_tasks::{FallDetection, PoseEnv, PoseRegion, PoseTarget, PoseTaskConfig, Side};
 
 fn env(target: u8, config: PoseTaskConfig) -> PoseEnv {
     env_for(PoseTarget::paper(target).unwrap(), config)
@@ -51,7 +51,7 @@ fn leaning_forward_with_the_ankles_reaches_a_front_region_and_pays_the_goal() {
     };
     let target = PoseTarget {
         id: 13,
-        foot: FootName::Right,
+        foot: Side::Right,
         region,
     };
     // Scripted: decrease both AnklePitch (actions 9 and 19: joints 5 and 10 of

@@ -6,7 +6,7 @@ use gait_env::{Env, check_env};
 use gait_robot::{JointId, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::{
-    DistanceFrom, FallDetection, FootName, LibraryPose, PoseLibrary, PoseRegion, WalkEnv, WalkInfo,
+    DistanceFrom, FallDetection, LibraryPose, PoseLibrary, PoseRegion, Side, WalkEnv, WalkInfo,
     WalkTaskConfig,
 };
 
@@ -31,7 +31,7 @@ fn library(robot: &RobotModel, lean_deg: f64) -> PoseLibrary {
             t[joint("RAnklePitch")] += d.to_radians();
             LibraryPose {
                 id: i as u8 + 1,
-                foot: FootName::Right,
+                foot: Side::Right,
                 region: PoseRegion {
                     x_cm: [-1.0, 1.0],
                     y_cm: [-1.0, 1.0],

@@ -5,7 +5,7 @@ use anyhow::Result;
 use gait_runs::baseline::BaselineGait;
 use gait_runs::eval::{EvalReport, Gait, TrialConfig, evaluate};
 use gait_sim::{Sensors, SimConfig, World};
-use gait_tasks::{FootName, LibraryPose, PoseLibrary, PoseRegion};
+use gait_tasks::{LibraryPose, PoseLibrary, PoseRegion, Side};
 use gait_walk::WalkSettings;
 
 mod common;
@@ -230,7 +230,7 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
     let robot = nao();
     let pose = |id| LibraryPose {
         id,
-        foot: FootName::Right,
+        foot: Side::Right,
         region: PoseRegion {
             x_cm: [-0.25, 0.25],
             y_cm: [-0.25, 0.25],

@@ -251,14 +251,14 @@ fn a_pose_run_that_restarts_archives_each_attempt_and_spends_the_whole_budget() 
 
 #[test]
 fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_one() {
-    use gait_tasks::{FootName, PoseRegion, PoseTarget};
+    use gait_tasks::{PoseRegion, PoseTarget, Side};
     let robot = nao();
     let (_, preset) = gait_runs::preset::Preset::load("paper").unwrap();
     let mut world = gait_sim::World::new(&robot, preset.sim.clone()).unwrap();
     let stand = world.targets();
     let target = |x: [f64; 2], y: [f64; 2]| PoseTarget {
         id: 1,
-        foot: FootName::Right,
+        foot: Side::Right,
         region: PoseRegion { x_cm: x, y_cm: y },
     };
     let check = |world: &mut gait_sim::World, t| {

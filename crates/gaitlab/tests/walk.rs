@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use gait_tasks::{FootName, LibraryPose, PoseLibrary, PoseRegion};
+use gait_tasks::{LibraryPose, PoseLibrary, PoseRegion, Side};
 
 mod common;
 use common::{assert_ran, edited_smoke_preset, empty_dir, gaitlab, joint, nao};
@@ -18,7 +18,7 @@ fn library(found: [bool; 3]) -> PoseLibrary {
             t[joint("LAnklePitch")] += (i as f64).to_radians();
             LibraryPose {
                 id: i as u8 + 1,
-                foot: FootName::Right,
+                foot: Side::Right,
                 region: PoseRegion {
                     x_cm: [-1.0, 1.0],
                     y_cm: [-1.0, 1.0],

@@ -16,7 +16,7 @@ fn mix(mut z: u64) -> u64 {
 /// mixed with the root. Stable across platforms and releases (pinned below).
 ///
 /// ```
-/// use gait_learn::derive_seed;
+/// use gait_env::derive_seed;
 /// assert_eq!(derive_seed(42, "replay"), derive_seed(42, "replay"));
 /// assert_ne!(derive_seed(42, "replay"), derive_seed(42, "explore"));
 /// assert_ne!(derive_seed(42, "replay"), derive_seed(43, "replay"));
@@ -35,7 +35,7 @@ pub fn derive_seed(root: u64, label: &str) -> u64 {
 /// `index`).
 ///
 /// ```
-/// use gait_learn::derive_seed_indexed;
+/// use gait_env::derive_seed_indexed;
 /// assert_ne!(derive_seed_indexed(1, "env", 0), derive_seed_indexed(1, "env", 1));
 /// ```
 pub fn derive_seed_indexed(root: u64, label: &str, index: u64) -> u64 {
