@@ -5,12 +5,12 @@
 //! its stabiliser is on) the inertial unit and the FSRs fed back in the engine's
 //! frames.
 
-use anyhow::{Context, Result};
 use gait_robot::RobotModel;
 use gait_sim::{Sensors, SimConfig, World};
 use gait_walk::{FootPressure, Measured, WalkCommand, WalkEngine, WalkSettings};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Result, ResultExt, RunError};
 use crate::eval::{EvalReport, Gait, TrialConfig, TrialResult, evaluate_recorded};
 use crate::replay::Replay;
 
@@ -54,8 +54,8 @@ impl BaselineGait {
     /// The preset mode (`normal`, `fast`), walking far enough for `seconds` of trial:
     /// the plan never ends before the trial does.
     pub fn preset(mode: &str, robot: &RobotModel, seconds: f64) -> Result<BaselineGait> {
-        let settings = WalkSettings::preset(mode).with_context(|| {
-            format!("unknown baseline mode {mode:?}: the modes are normal, fast")
+        let settings = WalkSettings::preset(mode).ok_or_else(|| RunError::UnknownMode {
+            mode: mode.to_owned(),
         })?;
         let distance = (seconds * settings.expected_speed()).max(settings.step_length_m);
         BaselineGait::new(mode, settings, robot, distance)
@@ -105,7 +105,9 @@ impl Gait for BaselineGait {
     }
 
     fn tick(&mut self, world: &mut World, sensors: &Sensors) -> Result<()> {
-        let engine = self.engine.as_mut().context("tick before start")?;
+        let engine = self.engine.as_mut().ok_or(RunError::Internal {
+            what: "tick before start",
+        })?;
         let measured = self
             .settings
             .stabilizer
@@ -156,8 +158,9 @@ pub fn table_row(
     config: &TrialConfig,
     progress: &mut dyn FnMut(&TrialResult),
 ) -> Result<(BaselineRow, Replay)> {
-    let paper = paper_row(mode)
-        .with_context(|| format!("unknown baseline mode {mode:?}: the modes are normal, fast"))?;
+    let paper = paper_row(mode).ok_or_else(|| RunError::UnknownMode {
+        mode: mode.to_owned(),
+    })?;
     let mut gait = BaselineGait::preset(mode, robot, config.seconds)?;
     let (report, replay) = evaluate_recorded(&mut gait, robot, sim, config, progress)?;
     let s = &report.summary;

@@ -4,9 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
 use plotters::prelude::*;
 
+use crate::error::{Result, RunError, io};
 use crate::rundir::write_atomic;
 
 /// Episodes in the moving window of the success rate.
@@ -32,11 +32,13 @@ pub fn success_curve(files: &[(PathBuf, u64)], label: &str) -> Result<Curve> {
     let mut hits: Vec<bool> = Vec::new();
     let mut points = Vec::new();
     for (metrics, offset) in files {
-        let text = std::fs::read_to_string(metrics)
-            .with_context(|| format!("reading {}", metrics.display()))?;
+        let text = std::fs::read_to_string(metrics).map_err(io("reading", metrics))?;
         for (n, line) in text.lines().enumerate() {
-            let v: serde_json::Value = serde_json::from_str(line)
-                .with_context(|| format!("{}: line {} is not JSON", metrics.display(), n + 1))?;
+            let v: serde_json::Value = serde_json::from_str(line).map_err(|e| RunError::Parse {
+                what: "reading",
+                path: metrics.clone(),
+                message: format!("line {} is not JSON: {e}", n + 1),
+            })?;
             if v["kind"] != "episode" {
                 continue;
             }
@@ -62,7 +64,10 @@ pub fn write_svg(path: &Path, title: &str, curves: &[Curve]) -> Result<()> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 520)).into_drawing_area();
-        let draw = |e: DrawingAreaErrorKind<_>| anyhow::anyhow!("drawing {}: {e}", path.display());
+        let draw = |e: DrawingAreaErrorKind<_>| RunError::Draw {
+            path: path.to_owned(),
+            message: e.to_string(),
+        };
         root.fill(&WHITE).map_err(draw)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 20))
@@ -136,6 +141,10 @@ mod tests {
         assert!(page.starts_with("<svg") && page.contains("pose 1") && page.contains("polyline"));
         std::fs::write(&metrics, "not json\n").unwrap();
         let err = success_curve(&[(metrics, 0)], "x").unwrap_err();
-        assert!(format!("{err:#}").contains("line 1"));
+        assert!(
+            err.chain().to_string().contains("line 1"),
+            "{}",
+            err.chain()
+        );
     }
 }

@@ -11,12 +11,12 @@
 //! world x axis from where it was when the gait started: the CoM does not rock back
 //! and forth with the torso pitch, so "8 cm covered" is not triggered by a lean.
 
-use anyhow::{Context, Result, bail};
 use gait_learn::{derive_seed, derive_seed_indexed};
 use gait_robot::RobotModel;
 use gait_sim::{SensorNoise, Sensors, SimConfig, World};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Result, ResultExt, RunError};
 use crate::replay::{self, Replay};
 
 /// A gait under evaluation. It reads only [`Sensors`] and sets servo targets on the
@@ -82,28 +82,39 @@ impl TrialConfig {
     /// Checks every field once; the error names the field and the value.
     pub fn validate(&self) -> Result<()> {
         if self.trials == 0 || self.trials > 10_000 {
-            bail!("trials = {}: give 1 to 10000 trials", self.trials);
+            return Err(RunError::invalid(
+                "trials",
+                self.trials,
+                "give 1 to 10000 trials",
+            ));
         }
         if !(self.seconds.is_finite() && self.seconds > 0.0 && self.seconds <= 3600.0) {
-            bail!("seconds = {}: a trial lasts (0, 3600] s", self.seconds);
+            return Err(RunError::invalid(
+                "seconds",
+                self.seconds,
+                "a trial lasts (0, 3600] s",
+            ));
         }
         if !(self.goal_distance_m.is_finite() && self.goal_distance_m > 0.0) {
-            bail!(
-                "goal_distance_m = {}: must be a positive distance",
-                self.goal_distance_m
-            );
+            return Err(RunError::invalid(
+                "goal_distance_m",
+                self.goal_distance_m,
+                "must be a positive distance",
+            ));
         }
         if !(self.deviation_limit_deg > 0.0 && self.deviation_limit_deg <= 180.0) {
-            bail!(
-                "deviation_limit_deg = {}: must be in (0, 180]",
-                self.deviation_limit_deg
-            );
+            return Err(RunError::invalid(
+                "deviation_limit_deg",
+                self.deviation_limit_deg,
+                "must be in (0, 180]",
+            ));
         }
         if !(self.start_perturbation_deg >= 0.0 && self.start_perturbation_deg <= 20.0) {
-            bail!(
-                "start_perturbation_deg = {}: must be in [0, 20]",
-                self.start_perturbation_deg
-            );
+            return Err(RunError::invalid(
+                "start_perturbation_deg",
+                self.start_perturbation_deg,
+                "must be in [0, 20]",
+            ));
         }
         Ok(())
     }

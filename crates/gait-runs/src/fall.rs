@@ -9,7 +9,6 @@
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
 use gait_learn::derive_rng;
 use gait_learn::nn::{Mlp, MlpConfig, OptimizerConfig, load_mlp, save_mlp};
 use gait_learn::supervised::{FitConfig, SupervisedLoss, fit};
@@ -20,6 +19,7 @@ use rand::Rng;
 use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Result, ResultExt, RunError, io};
 use crate::rundir::{write_atomic, write_json};
 
 pub use crate::preset::{FallConfig, FallDetectorKind};
@@ -185,16 +185,13 @@ pub fn write_csv(path: &Path, samples: &[Sample]) -> Result<()> {
 
 /// Reads samples written by [`write_csv`]; errors name the file and the line.
 pub fn read_csv(path: &Path) -> Result<Vec<Sample>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(io("reading", path))?;
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate().skip(1) {
-        let bad = || {
-            anyhow::anyhow!(
-                "{} line {}: expected 13 numeric fields, got {line:?}",
-                path.display(),
-                i + 1
-            )
+        let bad = || RunError::Parse {
+            what: "reading",
+            path: path.to_owned(),
+            message: format!("line {}: expected 13 numeric fields, got {line:?}", i + 1),
         };
         let v: Vec<&str> = line.split(',').collect();
         if v.len() != 13 {
@@ -260,7 +257,9 @@ pub fn train(
         .filter(|s| !is_test(s.episode, config))
         .collect();
     if train.is_empty() {
-        bail!("no training samples: collect more episodes");
+        return Err(RunError::NoTrainingSamples {
+            samples: balanced.len(),
+        });
     }
     let mut rng = derive_rng(seed, "fall-init");
     let mlp = Mlp::new(MlpConfig::paper_fall(), &mut rng)?;
@@ -371,12 +370,11 @@ pub fn build(
     let all = collect(robot, sim, config, seed)?;
     let balanced = balance(&all, seed);
     if balanced.len() < config.min_samples {
-        bail!(
-            "fall data: only {} balanced samples from {} episodes (fall.min_samples = {}); raise fall.episodes",
-            balanced.len(),
-            config.episodes,
-            config.min_samples
-        );
+        return Err(RunError::TooFewSamples {
+            samples: balanced.len(),
+            episodes: config.episodes,
+            min_samples: config.min_samples,
+        });
     }
     write_csv(&dir.join(ALL_SAMPLES_FILE), &all)?;
     write_csv(&dir.join(SAMPLES_FILE), &balanced)?;

@@ -2,15 +2,15 @@
 //! `baseline:FILE.toml` (walk settings from a file), `poses:FILE:1,3,4,7` (a cyclic
 //! sequence of poses from a pose library), `walker:DIR` (a learned walker).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
 use gait_robot::{Joints, RobotModel};
 use gait_sim::{Sensors, SimConfig, World};
 use gait_tasks::PoseLibrary;
 use gait_walk::WalkSettings;
 
 use crate::baseline::BaselineGait;
+use crate::error::{Result, ResultExt, RunError, io, parse};
 use crate::eval::Gait;
 use crate::preset::Preset;
 
@@ -49,7 +49,11 @@ pub fn set_up_gait(
     let spec = GaitSpec::parse(text)?;
     let action_time = options.action_time_s;
     if !(action_time.is_finite() && action_time > 0.0) {
-        bail!("--action-time {action_time}: must be a positive number of seconds");
+        return Err(RunError::argument(
+            "--action-time",
+            action_time,
+            "must be a positive number of seconds",
+        ));
     }
     if matches!(spec, GaitSpec::Poses { .. }) {
         preset.sim.steps_per(action_time, "--action-time")?;
@@ -89,30 +93,32 @@ impl GaitSpec {
     pub fn parse(text: &str) -> Result<GaitSpec> {
         const FORMS: &str =
             "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7, walker:DIR";
+        // The refusals name the argument and quote it: `gait "walk:x": ...`.
+        let refused = |rule: String| RunError::argument("gait", format!("{text:?}"), rule);
         let (kind, rest) = text
             .split_once(':')
-            .with_context(|| format!("gait {text:?}: expected one of {FORMS}"))?;
+            .ok_or_else(|| refused(format!("expected one of {FORMS}")))?;
         match kind {
             "baseline" if rest == "normal" || rest == "fast" || rest.ends_with(".toml") => {
                 Ok(GaitSpec::Baseline(rest.to_owned()))
             }
-            "baseline" => bail!(
-                "gait {text:?}: baseline modes are normal, fast, or a FILE.toml of walk settings"
-            ),
+            "baseline" => Err(refused(
+                "baseline modes are normal, fast, or a FILE.toml of walk settings".to_owned(),
+            )),
             "poses" => {
                 let (file, list) = rest
                     .rsplit_once(':')
-                    .with_context(|| format!("gait {text:?}: expected poses:FILE:ID,ID,..."))?;
+                    .ok_or_else(|| refused("expected poses:FILE:ID,ID,...".to_owned()))?;
                 let ids = list
                     .split(',')
                     .map(|s| {
-                        s.trim().parse::<u8>().with_context(|| {
-                            format!("gait {text:?}: pose id {s:?} is not a number")
-                        })
+                        s.trim()
+                            .parse::<u8>()
+                            .map_err(|e| refused(format!("pose id {s:?} is not a number: {e}")))
                     })
                     .collect::<Result<Vec<u8>>>()?;
                 if file.is_empty() {
-                    bail!("gait {text:?}: no pose library file");
+                    return Err(refused("no pose library file".to_owned()));
                 }
                 Ok(GaitSpec::Poses {
                     library: PathBuf::from(file),
@@ -120,8 +126,12 @@ impl GaitSpec {
                 })
             }
             "walker" if !rest.is_empty() => Ok(GaitSpec::Walker(PathBuf::from(rest))),
-            "walker" => bail!("gait {text:?}: give the walker's directory, walker:DIR"),
-            _ => bail!("gait {text:?}: unknown kind {kind:?}; expected one of {FORMS}"),
+            "walker" => Err(refused(
+                "give the walker's directory, walker:DIR".to_owned(),
+            )),
+            _ => Err(refused(format!(
+                "unknown kind {kind:?}; expected one of {FORMS}"
+            ))),
         }
     }
 }
@@ -163,10 +173,10 @@ pub fn build(
 ) -> Result<Box<dyn Gait>> {
     match spec {
         GaitSpec::Baseline(mode) if mode.ends_with(".toml") => {
-            let body = std::fs::read_to_string(mode)
-                .with_context(|| format!("reading walk settings {mode}"))?;
+            let path = Path::new(mode);
+            let body = std::fs::read_to_string(path).map_err(io("reading walk settings", path))?;
             let settings: WalkSettings =
-                toml::from_str(&body).with_context(|| format!("invalid walk settings {mode}"))?;
+                toml::from_str(&body).map_err(parse("invalid walk settings", path))?;
             let distance = seconds * settings.expected_speed();
             Ok(Box::new(BaselineGait::new(
                 mode, settings, robot, distance,
@@ -179,11 +189,15 @@ pub fn build(
             let poses = ids
                 .iter()
                 .map(|id| {
-                    let pose = lib.pose.iter().find(|p| p.id == *id).with_context(|| {
+                    let pose = lib.pose.iter().find(|p| p.id == *id).ok_or_else(|| {
                         let have: Vec<u8> = lib.pose.iter().map(|p| p.id).collect();
-                        format!(
-                            "gait {text:?}: pose {id} is not in {} (it has {have:?})",
-                            library.display()
+                        RunError::argument(
+                            "gait",
+                            format!("{text:?}"),
+                            format!(
+                                "pose {id} is not in {} (it has {have:?})",
+                                library.display()
+                            ),
                         )
                     })?;
                     Ok(pose.targets(robot)?)

@@ -17,13 +17,13 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
 use gait_env::Env;
 use gait_learn::dqn::DqnConfig;
 use gait_learn::{LearnerKind, Policy, Trained, derive_seed_indexed, open_learner};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
+use crate::error::{Result, RunError, io, parse};
 use crate::progress::Progress;
 use crate::rundir::{write_atomic, write_json};
 
@@ -218,15 +218,13 @@ pub fn run_level<L: Level>(
     let total = plan.config.total_steps;
     let result_file = dir.join(level.result_file());
     if result_file.exists() {
-        let text = std::fs::read_to_string(&result_file)
-            .with_context(|| format!("reading {}", result_file.display()))?;
-        let r = serde_json::from_str(&text)
-            .with_context(|| format!("reading {}", result_file.display()))?;
+        let text = std::fs::read_to_string(&result_file).map_err(io("reading", &result_file))?;
+        let r = serde_json::from_str(&text).map_err(parse("reading", &result_file))?;
         progress.inc(total);
         return Ok(LevelRun::ReadBack(r));
     }
     let start = Instant::now();
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(io("creating", dir))?;
     let share = match plan.restart_every_steps {
         0 => total,
         n => n.min(total),
@@ -235,8 +233,10 @@ pub fn run_level<L: Level>(
     let (mut spent, mut rejected, mut k) = (0, 0, 0);
     let mut physics = PhysicsSteps::default();
     while let Ok(text) = std::fs::read_to_string(attempt_dir(dir, k + 1).join(ATTEMPT_FILE)) {
-        let record: AttemptRecord = serde_json::from_str(&text)
-            .with_context(|| format!("reading {}", attempt_dir(dir, k + 1).display()))?;
+        let record: AttemptRecord = serde_json::from_str(&text).map_err(parse(
+            "reading",
+            &attempt_dir(dir, k + 1).join(ATTEMPT_FILE),
+        ))?;
         spent += record.steps;
         rejected += record.rejected;
         k += 1;
@@ -350,8 +350,7 @@ fn run_attempt<L: Level>(
     )?;
     let state_file = dir.join(STATE_FILE);
     let mut state: AttemptState<L::Outcome> = match std::fs::read_to_string(&state_file) {
-        Ok(text) => serde_json::from_str(&text)
-            .with_context(|| format!("reading {}", state_file.display()))?,
+        Ok(text) => serde_json::from_str(&text).map_err(parse("reading", &state_file))?,
         Err(_) => AttemptState {
             checked_at: None,
             first_success: None,
@@ -384,11 +383,10 @@ fn run_attempt<L: Level>(
             let trained = learner.train_until(&mut env, next, dir, stop)?;
             physics.training += counted() - before;
             if let Trained::Stopped { checkpoint } = trained {
-                bail!(
-                    "interrupted at step {}; checkpoint {}; run the same command to resume",
-                    learner.steps(),
-                    checkpoint.map_or("(none)".into(), |p| p.display().to_string())
-                );
+                return Err(RunError::Interrupted {
+                    steps: learner.steps(),
+                    checkpoint,
+                });
             }
             progress.inc(learner.steps() - steps);
         }
@@ -415,7 +413,9 @@ fn run_attempt<L: Level>(
         learner.greedy_policy().save(&policy_file)?;
     }
     Ok(Attempt {
-        last: state.last.context("an attempt ends on a check")?,
+        last: state.last.ok_or(RunError::Internal {
+            what: "an attempt ends on a check",
+        })?,
         kept: state.kept,
         first_success: state.first_success,
         steps: learner.steps(),
@@ -430,15 +430,32 @@ fn run_attempt<L: Level>(
 /// the same end) and moves it again.
 fn archive_attempt(dir: &Path, k: u64, record: &AttemptRecord) -> Result<()> {
     let partial = dir.join(format!(".attempt-{k}.partial"));
-    std::fs::create_dir_all(&partial)?;
-    for entry in std::fs::read_dir(dir)? {
-        let entry = entry?;
-        if entry.file_type()?.is_file() {
-            std::fs::rename(entry.path(), partial.join(entry.file_name()))?;
+    std::fs::create_dir_all(&partial).map_err(io("creating", &partial))?;
+    for entry in std::fs::read_dir(dir).map_err(io("listing", dir))? {
+        let entry = entry.map_err(io("listing", dir))?;
+        let path = entry.path();
+        if entry
+            .file_type()
+            .map_err(io("reading the type of", &path))?
+            .is_file()
+        {
+            let to = partial.join(entry.file_name());
+            std::fs::rename(&path, &to).map_err(|source| RunError::Rename {
+                from: path,
+                to,
+                source,
+            })?;
         }
     }
     write_json(&partial.join(ATTEMPT_FILE), record)?;
-    std::fs::rename(&partial, attempt_dir(dir, k))
-        .with_context(|| format!("archiving attempt {k} of {}", dir.display()))?;
+    let archive = attempt_dir(dir, k);
+    std::fs::rename(&partial, &archive).map_err(|source| {
+        RunError::Rename {
+            from: partial.clone(),
+            to: archive,
+            source,
+        }
+        .context(format!("archiving attempt {k} of {}", dir.display()))
+    })?;
     Ok(())
 }

@@ -19,9 +19,12 @@
 //!   from the typed summaries, with the paper's numbers from [`paper`].
 //! * [`replay`], [`curves`], [`picture`]: 3D replay pages, learning curves, pose
 //!   pictures. [`progress`]: how long work reports its progress.
+//! * [`error`]: the one error type, [`RunError`], with the offending values in its
+//!   fields.
 
 pub mod baseline;
 pub mod curves;
+pub mod error;
 pub mod eval;
 pub mod fall;
 pub mod gaits;
@@ -37,3 +40,5 @@ pub mod reproduce;
 pub mod rundir;
 pub mod walk;
 pub mod walk_run;
+
+pub use error::{Result, ResultExt, RunError};

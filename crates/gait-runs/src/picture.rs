@@ -6,8 +6,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
-
+use crate::error::{Result, RunError};
 use crate::rundir::write_atomic;
 
 const W: usize = 640;
@@ -87,8 +86,17 @@ pub fn write_png(path: &Path, segments: &[[[f64; 3]; 2]], mark: Option<[f64; 3]>
         let mut enc = png::Encoder::new(&mut bytes, W as u32, H as u32);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().context("PNG header")?;
-        writer.write_image_data(&c.rgb).context("PNG data")?;
+        let encode = |what: &'static str| {
+            move |source| RunError::Encode {
+                what,
+                path: path.to_owned(),
+                source,
+            }
+        };
+        let mut writer = enc.write_header().map_err(encode("PNG header"))?;
+        writer
+            .write_image_data(&c.rgb)
+            .map_err(encode("PNG data"))?;
     }
     write_atomic(path, &bytes)
 }

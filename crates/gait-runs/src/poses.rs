@@ -5,7 +5,6 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use anyhow::{Context, Result, bail};
 use gait_env::Env;
 use gait_learn::{Policy, derive_seed_indexed};
 use gait_robot::{Joints, RobotModel};
@@ -14,6 +13,7 @@ use gait_tasks::{LibraryPose, PoseEnv, PoseLibrary, PoseTarget};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Result, ResultExt, RunError, io};
 use crate::fall::{FallChoice, FallModule, fall_choice};
 use crate::level::{
     Check, Keep, Learned, Level, LevelPlan, LevelRun, PhysicsSteps, Purpose, run_level,
@@ -299,7 +299,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         fall_module,
         stop,
     } = job;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(io("creating", out))?;
     // A run directory belongs to one configuration: refuse to resume another.
     let header = run_header("poses", robot, preset_name, seed, &[]);
     claim_run_dir(out, &header, preset, POSE_TABLES)?;
@@ -387,7 +387,7 @@ pub fn targets(ids: &[u8]) -> Result<Vec<PoseTarget>> {
     ids.iter()
         .map(|&id| {
             PoseTarget::paper(id)
-                .with_context(|| format!("--pose {id}: the paper's poses are 1-12"))
+                .ok_or_else(|| RunError::argument("--pose", id, "the paper's poses are 1-12"))
         })
         .collect()
 }
@@ -445,7 +445,11 @@ impl VerifyRow {
 /// minutes of simulated time.
 pub fn check_hold(hold_s: f64) -> Result<()> {
     if !(hold_s.is_finite() && hold_s > 0.0 && hold_s <= 600.0) {
-        bail!("--hold {hold_s}: must be a positive number of seconds, at most 600");
+        return Err(RunError::argument(
+            "--hold",
+            hold_s,
+            "must be a positive number of seconds, at most 600",
+        ));
     }
     Ok(())
 }

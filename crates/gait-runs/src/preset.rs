@@ -7,13 +7,14 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
 use gait_learn::dqn::DqnConfig;
 use gait_sim::SimConfig;
 use gait_tasks::{PoseTaskConfig, WalkTaskConfig};
 use serde::{Deserialize, Serialize};
 
 use gait_sim::SensorNoise;
+
+use crate::error::{Result, ResultExt, RunError, io};
 
 /// How level 1 decides that a pose has been learned.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -110,24 +111,53 @@ impl FallConfig {
     /// Checks every value once.
     pub fn validate(&self) -> Result<()> {
         if !(self.threshold > 0.0 && self.threshold < 1.0) {
-            bail!("fall.threshold = {} must be in (0, 1)", self.threshold);
+            return Err(RunError::invalid(
+                "fall.threshold",
+                self.threshold,
+                "must be in (0, 1)",
+            ));
         }
         if self.episodes < 4 {
-            bail!("fall.episodes = {} must be at least 4", self.episodes);
+            return Err(RunError::invalid(
+                "fall.episodes",
+                self.episodes,
+                "must be at least 4",
+            ));
         }
         if !(self.episode_s > 0.2 && self.episode_s <= 60.0) {
-            bail!("fall.episode_s = {} must be in (0.2, 60] s", self.episode_s);
+            return Err(RunError::invalid(
+                "fall.episode_s",
+                self.episode_s,
+                "must be in (0.2, 60] s",
+            ));
         }
         if !(self.sample_every_s > 0.0 && self.sample_every_s < self.episode_s) {
-            bail!(
-                "fall.sample_every_s = {} must be in (0, episode_s)",
-                self.sample_every_s
-            );
+            return Err(RunError::invalid(
+                "fall.sample_every_s",
+                self.sample_every_s,
+                "must be in (0, episode_s)",
+            ));
         }
-        if self.epochs == 0 || self.batch_size == 0 || self.held_out_every < 2 {
-            bail!(
-                "fall.epochs, fall.batch_size must be positive and fall.held_out_every at least 2"
-            );
+        if self.epochs == 0 {
+            return Err(RunError::invalid(
+                "fall.epochs",
+                self.epochs,
+                "must be positive",
+            ));
+        }
+        if self.batch_size == 0 {
+            return Err(RunError::invalid(
+                "fall.batch_size",
+                self.batch_size,
+                "must be positive",
+            ));
+        }
+        if self.held_out_every < 2 {
+            return Err(RunError::invalid(
+                "fall.held_out_every",
+                self.held_out_every,
+                "must be at least 2",
+            ));
         }
         Ok(())
     }
@@ -272,13 +302,12 @@ impl Preset {
     pub fn load(name_or_path: &str) -> Result<(String, Preset)> {
         let path = resolve(name_or_path);
         if !path.exists() {
-            bail!(
-                "preset {name_or_path:?} not found (looked for {}); shipped presets: paper, tuned",
-                path.display()
-            );
+            return Err(RunError::PresetNotFound {
+                name: name_or_path.to_owned(),
+                path,
+            });
         }
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("reading preset {}", path.display()))?;
+        let text = std::fs::read_to_string(&path).map_err(io("reading preset", &path))?;
         let preset =
             Preset::parse(&text).with_context(|| format!("invalid preset {}", path.display()))?;
         let name = path
@@ -296,7 +325,7 @@ impl Preset {
         merge(&mut walk_dqn, raw.walk_dqn);
         let walk_dqn: DqnConfig = toml::Value::Table(walk_dqn)
             .try_into()
-            .map_err(|e| anyhow::anyhow!("[walk_dqn]: {e}"))?;
+            .context("[walk_dqn]")?;
         walk_dqn.validate()?;
         let preset = Preset {
             sim: raw.sim,
@@ -308,39 +337,64 @@ impl Preset {
             walk_learning: raw.walk_learning,
             walk_dqn,
         };
-        if preset.walk_learning.action_times_s.is_empty()
-            || preset.walk_learning.eval_every_steps == 0
-        {
-            bail!(
-                "walk_learning: action_times_s must not be empty and eval_every_steps must be at least 1"
-            );
+        if preset.walk_learning.action_times_s.is_empty() {
+            return Err(RunError::invalid(
+                "walk_learning.action_times_s",
+                "[]",
+                "must not be empty",
+            ));
+        }
+        if preset.walk_learning.eval_every_steps == 0 {
+            return Err(RunError::invalid(
+                "walk_learning.eval_every_steps",
+                0,
+                "must be at least 1",
+            ));
         }
         if let Some(d) = preset.walk_learning.progress_discount
             && !(d > 0.0 && d <= 1.0)
         {
-            bail!("walk_learning.progress_discount = {d}: must be in (0, 1]");
+            return Err(RunError::invalid(
+                "walk_learning.progress_discount",
+                d,
+                "must be in (0, 1]",
+            ));
         }
         let d = preset.walk_learning.train_start_perturbation_deg;
         if !(0.0..=20.0).contains(&d) {
-            bail!("walk_learning.train_start_perturbation_deg = {d}: must be in [0, 20] degrees");
+            return Err(RunError::invalid(
+                "walk_learning.train_start_perturbation_deg",
+                d,
+                "must be in [0, 20] degrees",
+            ));
         }
         if let Some((field, v)) = preset
             .walk_learning
             .train_noise
             .and_then(|n| n.invalid_field())
         {
-            bail!(
-                "walk_learning.train_noise.{field} = {v}: must be a non-negative standard deviation"
-            );
+            return Err(RunError::invalid(
+                format!("walk_learning.train_noise.{field}"),
+                v,
+                "must be a non-negative standard deviation",
+            ));
         }
         preset.sim.validate()?;
         preset.dqn.validate()?;
         preset.fall.validate()?;
         if preset.pose_learning.greedy_max_steps == Some(0) {
-            bail!("pose_learning.greedy_max_steps = 0: must be at least 1");
+            return Err(RunError::invalid(
+                "pose_learning.greedy_max_steps",
+                0,
+                "must be at least 1",
+            ));
         }
         if preset.pose_learning.eval_every_steps == 0 {
-            bail!("pose_learning.eval_every_steps = 0: must be at least 1");
+            return Err(RunError::invalid(
+                "pose_learning.eval_every_steps",
+                0,
+                "must be at least 1",
+            ));
         }
         Ok(preset)
     }
@@ -379,25 +433,33 @@ mod tests {
         assert_eq!(p.walk_dqn.total_steps, 123);
         assert_eq!(p.walk_dqn.q_network.hidden_units, vec![150, 120]);
         let err = Preset::parse("[walk_dqn]\ntotal_step = 1\n").unwrap_err();
-        assert!(format!("{err:#}").contains("total_step"));
+        assert!(err.chain().to_string().contains("total_step"));
     }
 
     #[test]
     fn a_typo_names_the_field() {
         let err = Preset::parse("[pose]\nstep_degs = 2.0\n").unwrap_err();
-        let text = format!("{err:#}");
+        let text = err.chain().to_string();
         assert!(text.contains("step_degs"), "{text}");
         let err = Preset::parse("[posse]\n").unwrap_err();
-        assert!(format!("{err:#}").contains("posse"));
+        assert!(err.chain().to_string().contains("posse"));
         let err = Preset::parse("[sim]\ntimestep_s = -1.0\n").unwrap_err();
-        assert!(format!("{err:#}").contains("timestep_s"));
+        assert!(err.chain().to_string().contains("timestep_s"));
         let err =
             Preset::parse("[walk_learning]\ntrain_start_perturbation_deg = 45.0\n").unwrap_err();
-        assert!(format!("{err:#}").contains("train_start_perturbation_deg = 45"));
+        assert!(
+            err.chain()
+                .to_string()
+                .contains("train_start_perturbation_deg = 45")
+        );
         let err = Preset::parse("[walk_learning.train_noise]\nsonar_m = -0.1\n").unwrap_err();
-        assert!(format!("{err:#}").contains("train_noise.sonar_m = -0.1"));
+        assert!(
+            err.chain()
+                .to_string()
+                .contains("train_noise.sonar_m = -0.1")
+        );
         let err = Preset::parse("[walk_learning.train_noise]\nsonar = 0.1\n").unwrap_err();
-        assert!(format!("{err:#}").contains("sonar"));
+        assert!(err.chain().to_string().contains("sonar"));
     }
 
     #[test]

@@ -5,11 +5,11 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{Context, Result};
 use gait_tasks::DistanceFrom;
 use serde::de::DeserializeOwned;
 
 use crate::baseline::ModeSummary;
+use crate::error::{Result, io, parse};
 use crate::fall::FallReport;
 use crate::paper::{TABLE_2, TABLE_3_ITERATIONS, table_3};
 use crate::poses::PosesSummary;
@@ -25,9 +25,8 @@ pub fn measured_from(from: DistanceFrom) -> &'static str {
 
 /// Reads a typed summary file.
 pub fn read_summary<T: DeserializeOwned>(path: &Path) -> Result<T> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("invalid JSON in {}", path.display()))
+    let text = std::fs::read_to_string(path).map_err(io("reading", path))?;
+    serde_json::from_str(&text).map_err(parse("invalid JSON in", path))
 }
 
 /// A number with `digits` decimals, or "-".
@@ -53,17 +52,17 @@ pub fn render(dir: &Path) -> Result<String> {
     writeln!(md, "## Fall module (section 4.2.2)\n")?;
     match read_summary(&dir.join("fall/report.json")) {
         Ok(r) => fall_table(&mut md, &r)?,
-        Err(e) => writeln!(md, "missing: {e:#}\n")?,
+        Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
     writeln!(md, "## Level 1: the 12 poses (section 4.3)\n")?;
     match read_summary(&dir.join("poses/summary.json")) {
         Ok(s) => pose_tables(&mut md, &s)?,
-        Err(e) => writeln!(md, "missing: {e:#}\n")?,
+        Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
     writeln!(md, "## Level 2: Table 3, learning to walk (section 4.4)\n")?;
     match read_summary(&dir.join("walk/summary.json")) {
         Ok(s) => table_3_md(&mut md, &s)?,
-        Err(e) => writeln!(md, "missing: {e:#}\n")?,
+        Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
     writeln!(
         md,
@@ -71,7 +70,7 @@ pub fn render(dir: &Path) -> Result<String> {
     )?;
     match read_summary::<Vec<ModeSummary>>(&dir.join("baseline/summary.json")) {
         Ok(modes) => table_4_md(&mut md, &modes)?,
-        Err(e) => writeln!(md, "missing: {e:#}\n")?,
+        Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
     curves_and_replays(&mut md, dir)?;
     Ok(md)

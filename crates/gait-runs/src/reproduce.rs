@@ -7,11 +7,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
 use gait_robot::RobotModel;
 use gait_tasks::PoseLibrary;
 
 use crate::baseline::{BaselineJob, BaselineRun, MODES, run_baseline};
+use crate::error::{Result, ResultExt, RunError, io};
 use crate::eval::TrialConfig;
 use crate::fall::{self, FallModule, FallReport};
 use crate::poses::{PosesJob, PosesRun, run_poses, targets};
@@ -86,13 +86,13 @@ pub fn reproduce(
 ) -> Result<ReproduceRun> {
     let start = Instant::now();
     let (robot, preset, out) = (job.robot, job.preset, job.out);
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(io("creating", out))?;
     let stopped = || -> Result<()> {
         if job
             .stop
             .is_some_and(|s| s.load(std::sync::atomic::Ordering::SeqCst))
         {
-            anyhow::bail!("interrupted; run the same command again to resume");
+            return Err(RunError::InterruptedBetweenSteps);
         }
         Ok(())
     };
@@ -217,7 +217,7 @@ fn fall_module(job: &ReproduceJob<'_>) -> Result<(FallReport, bool)> {
     if built && let Ok(r) = crate::report::read_summary(&dir.join(fall::REPORT_FILE)) {
         return Ok((r, true));
     }
-    std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(io("creating", &dir))?;
     let report = fall::build(&dir, job.robot, &job.preset.sim, &job.preset.fall, job.seed)?;
     write_atomic(&dir.join("config.toml"), config.as_bytes())?;
     Ok((report, false))

@@ -2,22 +2,26 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
 use gait_robot::RobotModel;
+
+use crate::error::{Result, RunError, io};
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, then a rename,
 /// so that a reader (or an interrupted run) never sees half a file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(io("creating", dir))?;
     }
     let tmp = path.with_extension(format!(
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("")
     ));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    std::fs::write(&tmp, bytes).map_err(io("writing", &tmp))?;
+    std::fs::rename(&tmp, path).map_err(|source| RunError::Rename {
+        from: tmp,
+        to: path.to_owned(),
+        source,
+    })
 }
 
 /// Writes a value as pretty JSON, atomically.
@@ -54,13 +58,12 @@ pub fn claim_run_dir(
     let config_file = out.join("config.toml");
     let text = format!("{header}\n{}", preset.to_toml());
     if config_file.exists() {
-        let old = std::fs::read_to_string(&config_file)
-            .with_context(|| format!("reading {}", config_file.display()))?;
+        let old = std::fs::read_to_string(&config_file).map_err(io("reading", &config_file))?;
         if let Some(why) = config_difference(&old, header, preset, relevant) {
-            anyhow::bail!(
-                "{} holds a run with another configuration ({why}); give another --out or remove it",
-                out.display()
-            );
+            return Err(RunError::RunDir {
+                dir: out.to_owned(),
+                why,
+            });
         }
     }
     write_atomic(&config_file, text.as_bytes())
@@ -102,7 +105,7 @@ fn config_difference(
     }
     let old_preset = match crate::preset::Preset::parse(&old_preset) {
         Ok(p) => p,
-        Err(e) => return Some(format!("its preset no longer reads: {e:#}")),
+        Err(e) => return Some(format!("its preset no longer reads: {}", e.chain())),
     };
     let tables = |p: &crate::preset::Preset| toml::Table::try_from(p).ok();
     let (a, b) = (tables(&old_preset)?, tables(preset)?);
@@ -185,8 +188,11 @@ mod tests {
         other_pose.dqn.total_steps += 1;
         let err = claim_run_dir(&dir, HEADER, &other_pose, POSE_TABLES).unwrap_err();
         assert!(
-            format!("{err:#}").contains("[dqn] differs: total_steps"),
-            "{err:#}"
+            err.chain()
+                .to_string()
+                .contains("[dqn] differs: total_steps"),
+            "{}",
+            err.chain()
         );
         let err = claim_run_dir(
             &dir,
@@ -195,7 +201,11 @@ mod tests {
             POSE_TABLES,
         )
         .unwrap_err();
-        assert!(format!("{err:#}").contains("seed differs"), "{err:#}");
+        assert!(
+            err.chain().to_string().contains("seed differs"),
+            "{}",
+            err.chain()
+        );
         assert_eq!(
             std::fs::read_to_string(dir.join("config.toml")).unwrap(),
             stored

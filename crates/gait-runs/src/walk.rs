@@ -4,7 +4,6 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
 use gait_env::{ActionMask, Env};
 use gait_learn::Policy;
 use gait_learn::dqn::GreedyPolicy;
@@ -14,6 +13,7 @@ use gait_sim::{Sensors, SimConfig, World};
 use gait_tasks::{PoseLibrary, WalkEnv, WalkTaskConfig, walk_observation, walk_state_joints};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Result, RunError, io, parse};
 use crate::eval::Gait;
 use crate::fall::FallChoice;
 use crate::level::{Check, Keep, Learned, Level, PhysicsSteps, Purpose};
@@ -238,10 +238,9 @@ impl WalkerGait {
     pub fn load(dir: &Path, robot: &RobotModel) -> Result<WalkerGait> {
         let file = dir.join(WALKER_FILE);
         let w: WalkerFile = serde_json::from_str(
-            &std::fs::read_to_string(&file)
-                .with_context(|| format!("reading walker {}", file.display()))?,
+            &std::fs::read_to_string(&file).map_err(io("reading walker", &file))?,
         )
-        .with_context(|| format!("invalid walker file {}", file.display()))?;
+        .map_err(parse("invalid walker file", &file))?;
         let policy = GreedyPolicy::load(&dir.join(WALKER_NET), None)?;
         let poses = w
             .library
@@ -250,12 +249,11 @@ impl WalkerGait {
             .map(|p| p.targets(robot))
             .collect::<Result<Vec<_>, _>>()?;
         if policy.q_network().n_outputs() != poses.len() {
-            bail!(
-                "walker {}: the network has {} outputs but the library {} poses",
-                dir.display(),
-                policy.q_network().n_outputs(),
-                poses.len()
-            );
+            return Err(RunError::WalkerMismatch {
+                dir: dir.to_owned(),
+                outputs: policy.q_network().n_outputs(),
+                poses: poses.len(),
+            });
         }
         Ok(WalkerGait {
             name: format!("walker:{}", dir.display()),

@@ -4,7 +4,6 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use anyhow::{Context, Result, bail};
 use gait_learn::derive_seed_indexed;
 use gait_robot::RobotModel;
 use gait_sim::SensorNoise;
@@ -12,6 +11,7 @@ use gait_tasks::{DistanceFrom, PoseLibrary};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Result, ResultExt, RunError, io};
 use crate::eval::{EvalReport, TrialConfig, evaluate_recorded};
 use crate::fall::FallChoice;
 use crate::fall::{FallModule, fall_choice};
@@ -168,11 +168,9 @@ pub fn walk_library(
         .collect();
     library.pose.retain(|p| p.found);
     if library.pose.is_empty() {
-        bail!(
-            "{}: no pose of the library was found by level 1; learn the poses again, or \
-             set walk_learning.use_unfound_poses = true in the preset",
-            path.display()
-        );
+        return Err(RunError::NoFoundPoses {
+            library: path.to_owned(),
+        });
     }
     Ok((library, unfound))
 }
@@ -186,7 +184,11 @@ pub fn check_action_times(preset: &Preset, times: &[f64], name: &'static str) ->
             .steps_per(t, name)
             .with_context(|| format!("{name} {t}"))?;
         if !(0.02..=2.0).contains(&t) {
-            bail!("{name} {t}: give action times between 0.02 and 2 s");
+            return Err(RunError::argument(
+                name,
+                t,
+                "give action times between 0.02 and 2 s",
+            ));
         }
     }
     Ok(())
@@ -231,9 +233,13 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
     let (robot, preset, out, times) = (job.robot, job.preset, job.out, job.action_times_s);
     check_action_times(preset, times, "action time")?;
     if job.robust_trials > 10_000 {
-        bail!("--robust-trials {}: at most 10000", job.robust_trials);
+        return Err(RunError::argument(
+            "--robust-trials",
+            job.robust_trials,
+            "at most 10000",
+        ));
     }
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(io("creating", out))?;
     let extra = [
         format!("action_times_s = {times:?}"),
         format!("poses = {:?}", job.library_path.display().to_string()),
@@ -417,13 +423,10 @@ pub fn is_walker_dir(dir: &Path) -> bool {
 
 /// The walker directories of a `walk learn` run, sorted.
 pub fn walker_dirs(out: &Path) -> Result<Vec<PathBuf>> {
-    let listing = std::fs::read_dir(out)
-        .with_context(|| format!("listing the walkers in {}", out.display()))?;
+    let listing = std::fs::read_dir(out).map_err(io("listing the walkers in", out))?;
     let mut dirs = Vec::new();
     for entry in listing {
-        let dir = entry
-            .with_context(|| format!("listing the walkers in {}", out.display()))?
-            .path();
+        let dir = entry.map_err(io("listing the walkers in", out))?.path();
         if dir.is_dir() && is_walker_dir(&dir) {
             dirs.push(dir);
         }

@@ -4,11 +4,11 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
-use anyhow::Result;
 use gait_env::classic::cartpole_v1;
 use gait_env::{Env, TimeLimit};
 use gait_learn::dqn::DqnConfig;
 use gait_learn::{LearnerKind, Policy};
+use gait_runs::Result;
 use gait_runs::level::{Check, Keep, Learned, Level, LevelPlan, LevelRun, Purpose, run_level};
 use gait_runs::progress::{Progress, Quiet};
 

@@ -1,7 +1,7 @@
 //! The evaluation harness and the ZMP baseline: trivial gaits, a short walk, the
 //! `eval` and `baseline` commands end to end, and their errors.
 
-use anyhow::Result;
+use gait_runs::Result;
 use gait_runs::baseline::BaselineGait;
 use gait_runs::eval::{EvalReport, Gait, TrialConfig, evaluate};
 use gait_sim::{Sensors, SimConfig, World};
