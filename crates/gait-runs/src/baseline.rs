@@ -119,31 +119,12 @@ impl Gait for BaselineGait {
     }
 }
 
-/// One mode of our Table 4, beside the paper's row.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// One mode of our Table 4, beside the paper's row: its summary, its settings and
+/// every trial.
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BaselineRow {
-    /// `normal` or `fast`.
-    pub mode: String,
-    /// Distance of the time measure, cm (8, the paper's).
-    pub distance_cm: f64,
-    /// Mean time to cover it over the trials that did, seconds.
-    pub time_to_goal_s: Option<f64>,
-    /// `distance_cm` over that time, cm/s.
-    pub speed_cm_s: Option<f64>,
-    /// Mean speed over the whole trials, cm/s.
-    pub sustained_speed_cm_s: f64,
-    /// Falls in `trials` trials.
-    pub falls: usize,
-    /// Number of trials.
-    pub trials: usize,
-    /// Length of each trial, seconds.
-    pub trial_seconds: f64,
-    /// Trials whose yaw left the deviation limit.
-    pub deviations: usize,
-    /// The engine's planned steady speed, cm/s.
-    pub planned_speed_cm_s: f64,
-    /// The paper's row.
-    pub paper: PaperRow,
+    /// What `summary.json` holds of the mode.
+    pub summary: ModeSummary,
     /// The engine settings of the mode.
     pub settings: WalkSettings,
     /// Every trial.
@@ -165,17 +146,19 @@ pub fn table_row(
     let (report, replay) = evaluate_recorded(&mut gait, robot, sim, config, progress)?;
     let s = &report.summary;
     let row = BaselineRow {
-        mode: mode.to_owned(),
-        distance_cm: 100.0 * config.goal_distance_m,
-        time_to_goal_s: s.mean_time_to_goal_s,
-        speed_cm_s: s.goal_speed_cm_s,
-        sustained_speed_cm_s: s.mean_speed_cm_s,
-        falls: s.falls,
-        trials: s.trials,
-        trial_seconds: config.seconds,
-        deviations: s.deviations,
-        planned_speed_cm_s: 100.0 * gait.settings().expected_speed(),
-        paper,
+        summary: ModeSummary {
+            mode: mode.to_owned(),
+            goal_distance_m: config.goal_distance_m,
+            time_to_goal_s: s.mean_time_to_goal_s,
+            speed_cm_s: s.goal_speed_cm_s,
+            sustained_speed_cm_s: s.mean_speed_cm_s,
+            falls: s.falls,
+            trials: s.trials,
+            trial_seconds: config.seconds,
+            deviations: s.deviations,
+            planned_speed_cm_s: 100.0 * gait.settings().expected_speed(),
+            paper,
+        },
         settings: gait.settings().clone(),
         report,
     };
@@ -213,24 +196,6 @@ pub struct ModeSummary {
 
 fn paper_goal_m() -> f64 {
     0.08
-}
-
-impl From<&BaselineRow> for ModeSummary {
-    fn from(r: &BaselineRow) -> Self {
-        ModeSummary {
-            mode: r.mode.clone(),
-            goal_distance_m: r.distance_cm / 100.0,
-            time_to_goal_s: r.time_to_goal_s,
-            speed_cm_s: r.speed_cm_s,
-            sustained_speed_cm_s: r.sustained_speed_cm_s,
-            falls: r.falls,
-            trials: r.trials,
-            trial_seconds: r.trial_seconds,
-            deviations: r.deviations,
-            planned_speed_cm_s: r.planned_speed_cm_s,
-            paper: r.paper,
-        }
-    }
 }
 
 /// A `baseline` run: which modes, how many trials, where the wall stands.
@@ -282,10 +247,10 @@ pub fn run_baseline(
         rows.push(row);
     }
     progress.finish();
-    let summary: Vec<ModeSummary> = rows.iter().map(ModeSummary::from).collect();
+    let summary: Vec<&ModeSummary> = rows.iter().map(|r| &r.summary).collect();
     let settings: std::collections::BTreeMap<&str, &WalkSettings> = rows
         .iter()
-        .map(|r| (r.mode.as_str(), &r.settings))
+        .map(|r| (r.summary.mode.as_str(), &r.settings))
         .collect();
     let record = serde_json::json!({
         "gaitlab": env!("CARGO_PKG_VERSION"),

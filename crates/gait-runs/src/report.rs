@@ -11,7 +11,7 @@ use serde::de::DeserializeOwned;
 use crate::baseline::ModeSummary;
 use crate::error::{Result, io, parse};
 use crate::fall::FallReport;
-use crate::paper::{TABLE_2, TABLE_3_ITERATIONS, table_3};
+use crate::paper::{self, TABLE_2, TABLE_3_ITERATIONS};
 use crate::poses::PosesSummary;
 use crate::walk_run::WalkSummary;
 
@@ -51,17 +51,17 @@ pub fn render(dir: &Path) -> Result<String> {
     )?;
     writeln!(md, "## Fall module (section 4.2.2)\n")?;
     match read_summary(&dir.join("fall/report.json")) {
-        Ok(r) => fall_table(&mut md, &r)?,
+        Ok(r) => md.push_str(&fall_table(&r)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
     writeln!(md, "## Level 1: the 12 poses (section 4.3)\n")?;
     match read_summary(&dir.join("poses/summary.json")) {
-        Ok(s) => pose_tables(&mut md, &s)?,
+        Ok(s) => md.push_str(&pose_tables(&s)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
     writeln!(md, "## Level 2: Table 3, learning to walk (section 4.4)\n")?;
     match read_summary(&dir.join("walk/summary.json")) {
-        Ok(s) => table_3_md(&mut md, &s)?,
+        Ok(s) => md.push_str(&table_3(&s)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
     writeln!(
@@ -69,14 +69,41 @@ pub fn render(dir: &Path) -> Result<String> {
         "## Table 4: the ZMP walking engine (stand-in for NAO's built-in walk)\n"
     )?;
     match read_summary::<Vec<ModeSummary>>(&dir.join("baseline/summary.json")) {
-        Ok(modes) => table_4_md(&mut md, &modes)?,
+        Ok(modes) => md.push_str(&table_4(&modes)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
     curves_and_replays(&mut md, dir)?;
     Ok(md)
 }
 
-fn fall_table(md: &mut String, r: &FallReport) -> Result<()> {
+/// Renders one table with a writer into a string (writing to a `String` cannot fail).
+fn rendered(write: impl FnOnce(&mut String) -> Result<()>) -> String {
+    let mut md = String::new();
+    write(&mut md).expect("writing into a String cannot fail");
+    md
+}
+
+/// The fall module's table (section 4.2.2), Markdown.
+pub fn fall_table(r: &FallReport) -> String {
+    rendered(|md| fall_md(md, r))
+}
+
+/// The pose results and, for a robot with the NAO's joints, Table 2, Markdown.
+pub fn pose_tables(s: &PosesSummary) -> String {
+    rendered(|md| pose_md(md, s))
+}
+
+/// Table 3 of a walk run, Markdown.
+pub fn table_3(s: &WalkSummary) -> String {
+    rendered(|md| table_3_md(md, s))
+}
+
+/// Table 4 of a baseline run, Markdown.
+pub fn table_4(modes: &[ModeSummary]) -> String {
+    rendered(|md| table_4_md(md, modes))
+}
+
+fn fall_md(md: &mut String, r: &FallReport) -> Result<()> {
     writeln!(
         md,
         "| samples | held-out accuracy | precision | recall | warning before ground truth | inference |"
@@ -95,18 +122,29 @@ fn fall_table(md: &mut String, r: &FallReport) -> Result<()> {
     Ok(())
 }
 
-fn pose_tables(md: &mut String, s: &PosesSummary) -> Result<()> {
+fn pose_md(md: &mut String, s: &PosesSummary) -> Result<()> {
     writeln!(
         md,
-        "| pose | found | iterations | ZMP reached (cm) |\n|---|---|---|---|"
+        "| pose | foot | region x (cm) | region y (cm) | found | iterations | ZMP reached (cm) |\n|---|---|---|---|---|---|---|"
     )?;
     for p in &s.poses {
         let zmp = p.zmp_cm.map_or("no contact".to_owned(), |[x, y]| {
             format!("x {x:.2}, y {y:.2}")
         });
+        let (foot, rx, ry) = gait_tasks::PoseTarget::paper(p.id).map_or_else(
+            || ("-".to_owned(), "-".to_owned(), "-".to_owned()),
+            |t| {
+                let r = |[a, b]: [f64; 2]| format!("[{a:+.2}, {b:+.2}]");
+                (
+                    format!("{:?}", t.foot).to_lowercase(),
+                    r(t.region.x_cm),
+                    r(t.region.y_cm),
+                )
+            },
+        );
         writeln!(
             md,
-            "| {} | {} | {} | {zmp} |",
+            "| {} | {foot} | {rx} | {ry} | {} | {} | {zmp} |",
             p.id,
             if p.found { "yes" } else { "no" },
             p.iterations
@@ -155,7 +193,7 @@ fn table_3_md(md: &mut String, s: &WalkSummary) -> Result<()> {
     )?;
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|")?;
     for w in &s.walkers {
-        let paper = table_3(w.action_time_s);
+        let paper = paper::table_3(w.action_time_s);
         let (pl, pt, ps) = paper.map_or(("-".into(), "-".into(), "-".into()), |r| {
             (
                 r.poses.to_owned(),
@@ -200,18 +238,21 @@ fn table_3_md(md: &mut String, s: &WalkSummary) -> Result<()> {
 fn table_4_md(md: &mut String, modes: &[ModeSummary]) -> Result<()> {
     writeln!(
         md,
-        "| mode | distance | time to it | speed | falls in trials of 5 s | paper |\n|---|---|---|---|---|---|"
+        "| mode | distance | time to it | speed | falls in the trials | sustained speed | planned speed | paper |\n|---|---|---|---|---|---|---|---|"
     )?;
     for m in modes {
         writeln!(
             md,
-            "| {} | {:.0} cm | {} s | {} cm/s | {}/{} | {} |",
+            "| {} | {:.0} cm | {} s | {} cm/s | {}/{} of {} s | {:.2} cm/s | {:.2} cm/s | {} |",
             m.mode,
             100.0 * m.goal_distance_m,
             opt(m.time_to_goal_s, 3),
             opt(m.speed_cm_s, 2),
             m.falls,
             m.trials,
+            m.trial_seconds,
+            m.sustained_speed_cm_s,
+            m.planned_speed_cm_s,
             m.paper.describe()
         )?;
     }

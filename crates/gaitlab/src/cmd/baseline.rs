@@ -3,9 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use gait_runs::baseline::{
-    BaselineJob, BaselineRow, BaselineRun, MODES, ModeSummary, run_baseline,
-};
+use gait_runs::baseline::{BaselineJob, BaselineRun, MODES, ModeSummary, run_baseline};
 use gait_runs::eval::TrialConfig;
 use gait_runs::preset::Preset;
 use gait_runs::rundir::default_dir;
@@ -84,7 +82,7 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
     };
     let run = run_baseline(&job, &Bars::new(args.json))?;
     if args.json {
-        let summary: Vec<ModeSummary> = run.rows.iter().map(ModeSummary::from).collect();
+        let summary: Vec<&ModeSummary> = run.rows.iter().map(|r| &r.summary).collect();
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_summary(&run, &out);
@@ -94,49 +92,16 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
 
 /// Prints Table 4 and where the files went.
 pub fn print_summary(run: &BaselineRun, out: &Path) {
-    print_table(&run.rows);
+    let modes: Vec<ModeSummary> = run.rows.iter().map(|r| r.summary.clone()).collect();
+    println!(
+        "Table 4: the ZMP preview-control baseline in simulation, beside NAOqi's walk (the paper)\n"
+    );
+    print!("{}", gait_runs::report::table_4(&modes));
     println!(
         "wrote {}/summary.json (Table 4), {}/trials.json (every trial), {}/config.json (settings) and {} replays (replay-MODE.html)",
         out.display(),
         out.display(),
         out.display(),
         run.replays.len()
-    );
-}
-
-fn print_table(rows: &[BaselineRow]) {
-    let opt = |v: Option<f64>, p: usize| v.map_or("-".to_owned(), |v| format!("{v:.p$}"));
-    println!(
-        "Table 4: the ZMP preview-control baseline in simulation, beside NAOqi's walk (the paper)"
-    );
-    println!(
-        "  mode    distance  time (s)       speed (cm/s)     falls              sustained  planned"
-    );
-    println!(
-        "                    ours   paper   ours    paper    ours    paper      cm/s       cm/s"
-    );
-    for r in rows {
-        let paper_falls = r
-            .paper
-            .falls_in_10
-            .map_or("-".to_owned(), |f| format!("{f}/10"));
-        println!(
-            "  {:6}  {:4.0} cm   {:>5}  {:5.2}   {:>6}  {:6.3}   {:>2}/{:<3}  {:>5}      {:6.2}     {:5.2}",
-            r.mode,
-            r.distance_cm,
-            opt(r.time_to_goal_s, 2),
-            r.paper.time_s,
-            opt(r.speed_cm_s, 2),
-            r.paper.speed_cm_s,
-            r.falls,
-            r.trials,
-            paper_falls,
-            r.sustained_speed_cm_s,
-            r.planned_speed_cm_s,
-        );
-    }
-    println!(
-        "  (falls in {} trials of {} s; time from the command, StandInit transition included)",
-        rows[0].trials, rows[0].trial_seconds
     );
 }

@@ -5,11 +5,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use gait_runs::fall::given_fall_module;
-use gait_runs::paper::TABLE_2;
-use gait_runs::poses::{self, PoseRow, PosesJob, PosesRun};
+use gait_runs::poses::{self, PosesJob, PosesRun};
 use gait_runs::preset::Preset;
 use gait_runs::rundir::default_dir;
-use gait_tasks::{PoseLibrary, PoseTarget};
+use gait_tasks::PoseLibrary;
 
 use crate::progress::Bars;
 
@@ -112,10 +111,8 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
 /// Prints what `poses learn` found: each pose, Table 2, where the files went.
 pub fn print_summary(run: &PosesRun, out: &Path) {
     let s = &run.summary;
-    print_results(&s.poses);
-    if let Some(p1) = s.poses.iter().find(|r| r.id == 1) {
-        print_table_2(p1);
-    }
+    println!("Level 1: the poses, ours [the paper's]\n");
+    print!("{}", gait_runs::report::pose_tables(s));
     let found = s.poses.iter().filter(|r| r.found).count();
     let earlier = super::read_back_note(s.poses_read_back);
     let per_core = |n: u64| n as f64 / s.pose_run_seconds.max(1e-9);
@@ -139,49 +136,6 @@ pub fn print_summary(run: &PosesRun, out: &Path) {
         gait_runs::curves::FILE,
         out.display()
     );
-}
-
-fn print_results(results: &[PoseRow]) {
-    println!(
-        "pose  foot   region x (cm)      region y (cm)      found  iterations  ZMP reached (cm)"
-    );
-    for r in results {
-        let t = PoseTarget::paper(r.id).expect("paper ids");
-        let zmp = r.zmp_cm.map_or("no contact".to_owned(), |[x, y]| {
-            format!("x {x:+.2}, y {y:+.2}")
-        });
-        println!(
-            "{:>4}  {:5}  [{:+.2}, {:+.2}]     [{:+.2}, {:+.2}]     {:5}  {:>10}  {zmp}",
-            r.id,
-            format!("{:?}", t.foot).to_lowercase(),
-            t.region.x_cm[0],
-            t.region.x_cm[1],
-            t.region.y_cm[0],
-            t.region.y_cm[1],
-            if r.found { "yes" } else { "no" },
-            r.iterations
-        );
-    }
-}
-
-fn print_table_2(p: &PoseRow) {
-    // Table 2 holds the NAO's joints: shown for robots that have them.
-    if !TABLE_2.iter().any(|r| p.joint_deg.contains_key(r.left)) {
-        return;
-    }
-    println!("\nTable 2, angles of pose 1 (deg): ours | paper");
-    let ours = |n: &str| p.joint_deg.get(n).copied().unwrap_or(f64::NAN);
-    for r in TABLE_2 {
-        println!(
-            "  {:<16} {:>8.2} | {:>7.2}    {:<16} {:>8.2} | {:>7.2}",
-            r.left,
-            ours(r.left),
-            r.left_deg,
-            r.right,
-            ours(r.right),
-            r.right_deg
-        );
-    }
 }
 
 fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {

@@ -6,8 +6,6 @@ use std::path::{Path, PathBuf};
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use gait_runs::fall::given_fall_module;
-use gait_runs::paper::table_3;
-use gait_runs::report::measured_from;
 use gait_runs::rundir::default_dir;
 use gait_runs::walk_run::{self as walk, WalkJob, WalkRun};
 use gait_tasks::PoseLibrary;
@@ -118,7 +116,8 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
 /// Prints Table 3 of a `walk learn` run and where its files went.
 pub fn print_summary(run: &WalkRun, out: &Path) {
     let s = &run.summary;
-    print_table_3(run);
+    println!("Table 3: learning to walk, ours [the paper's]\n");
+    print!("{}", gait_runs::report::table_3(s));
     let earlier = super::read_back_note(s.walkers_read_back);
     println!(
         "\ntrained {} walkers in {:.1} s of wall time ({:.1} s of walker runs, {} environment steps, {:.0} steps/s a core; {} physics steps, {:.0}/s a core, {:.0} % of them in greedy checks{earlier}); trials took {:.1} s",
@@ -139,61 +138,4 @@ pub fn print_summary(run: &WalkRun, out: &Path) {
         gait_runs::curves::FILE,
         out.display()
     );
-}
-
-fn print_table_3(run: &WalkRun) {
-    let s = &run.summary;
-    let goal = s.goal_distance_m;
-    let from = s.distance_from.map_or("", measured_from);
-    println!(
-        "Table 3, Q-network results: ours (paper); time to {:.0} cm by the sonars, {from}",
-        goal * 100.0
-    );
-    println!(
-        "action time  poses  list of poses                 distance  time              speed                body moved  10x5s: reached falls  robust falls"
-    );
-    for w in &s.walkers {
-        let p = table_3(w.action_time_s);
-        let list = w
-            .poses_used
-            .iter()
-            .map(u8::to_string)
-            .collect::<Vec<_>>()
-            .join(", ");
-        let time = w
-            .time_to_goal_s
-            .map_or("not reached".to_owned(), |t| format!("{t:.3} s"));
-        let speed = w
-            .speed_cm_s
-            .map_or("-".to_owned(), |v| format!("{v:.2} cm/s"));
-        let (pt, ps, pl) = p.map_or((String::new(), String::new(), ""), |row| {
-            (
-                format!("({:.3} s)", row.time_s),
-                format!("({:.2})", row.speed_cm_s),
-                row.poses,
-            )
-        });
-        println!(
-            "{:>6.2} s    {:>5}  {:<28}  {:>4.0} cm   {time:>11} {pt:<9} {speed:>10} {ps:<8}  {:>10}  {:>6}/{:<2} {:>3}/{:<2}   {}/{}",
-            w.action_time_s,
-            w.poses_used.len(),
-            if list.is_empty() {
-                "-".to_owned()
-            } else {
-                list
-            },
-            100.0 * goal,
-            w.truth_distance_m
-                .map_or("-".to_owned(), |d| format!("{:.1} cm", 100.0 * d)),
-            w.trials_reached,
-            w.trials,
-            w.falls,
-            w.trials,
-            w.robust_falls,
-            w.robust_trials
-        );
-        if !pl.is_empty() {
-            println!("{:>12}  paper: {pl}", "");
-        }
-    }
 }
