@@ -1,6 +1,7 @@
 //! The gaits `eval` and `view` run, by name: `baseline:normal`, `baseline:fast`,
 //! `baseline:FILE.toml` (walk settings from a file), `poses:FILE:1,3,4,7` (a cyclic
-//! sequence of poses from a pose library), `walker:DIR` (a learned walker).
+//! sequence of poses from a pose library), `walker:DIR` (a learned walker), `pose:DIR`
+//! (a learned pose, held).
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +13,7 @@ use gait_walk::WalkSettings;
 use crate::baseline::BaselineGait;
 use crate::error::{Result, ResultExt, RunError, io, parse};
 use crate::eval::Gait;
+use crate::level::Level;
 use crate::preset::Preset;
 
 /// The wall of a gait that does not name its own, metres: inside the sonars' 0.2-0.8 m
@@ -86,13 +88,15 @@ pub enum GaitSpec {
     },
     /// A learned level-2 walker (a directory `gaitlab walk learn` wrote, `at-T/`).
     Walker(PathBuf),
+    /// A learned level-1 pose, held (a directory `gaitlab poses learn` wrote,
+    /// `pose-NN/`).
+    Pose(PathBuf),
 }
 
 impl GaitSpec {
     /// Parses `kind:rest`; errors list the forms that exist.
     pub fn parse(text: &str) -> Result<GaitSpec> {
-        const FORMS: &str =
-            "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7, walker:DIR";
+        const FORMS: &str = "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7, walker:DIR, pose:DIR";
         // The refusals name the argument and quote it: `gait "walk:x": ...`.
         let refused = |rule: String| RunError::argument("gait", format!("{text:?}"), rule);
         let (kind, rest) = text
@@ -126,6 +130,7 @@ impl GaitSpec {
                 })
             }
             "walker" if !rest.is_empty() => Ok(GaitSpec::Walker(PathBuf::from(rest))),
+            "pose" if !rest.is_empty() => Ok(GaitSpec::Pose(PathBuf::from(rest))),
             "walker" => Err(refused(
                 "give the walker's directory, walker:DIR".to_owned(),
             )),
@@ -137,11 +142,24 @@ impl GaitSpec {
 }
 
 /// Holds each pose of a list for one action time, in a cycle.
-struct PoseSequence {
+pub struct PoseSequence {
     name: String,
     poses: Vec<Joints<f64>>,
     dt_s: f64,
     next: usize,
+}
+
+impl PoseSequence {
+    /// The gait `name` that holds each of `poses` (servo targets) for `dt_s` seconds,
+    /// in turn, from the first.
+    pub fn new(name: String, poses: Vec<Joints<f64>>, dt_s: f64) -> PoseSequence {
+        PoseSequence {
+            name,
+            poses,
+            dt_s,
+            next: 0,
+        }
+    }
 }
 
 impl Gait for PoseSequence {
@@ -183,7 +201,8 @@ pub fn build(
             )?))
         }
         GaitSpec::Baseline(mode) => Ok(Box::new(BaselineGait::preset(mode, robot, seconds)?)),
-        GaitSpec::Walker(dir) => Ok(Box::new(crate::walk::WalkerGait::load(dir, robot)?)),
+        GaitSpec::Walker(dir) => <crate::walk::WalkLevel as Level>::gait(dir, robot),
+        GaitSpec::Pose(dir) => <crate::poses::PoseLevel as Level>::gait(dir, robot),
         GaitSpec::Poses { library, ids } => {
             let lib = PoseLibrary::load(library, robot)?;
             let poses = ids

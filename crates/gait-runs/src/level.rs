@@ -90,6 +90,12 @@ pub trait Level {
     ) -> Result<Check<Self::Outcome>>;
     /// The result of a finished run.
     fn result(&self, learned: Learned<Self::Outcome>) -> Self::Result;
+    /// What a finished run in `dir` is as a gait for `eval` and `view`, for `robot`
+    /// (a walker walks; a pose is held). The gait names of `gaitlab eval` map to it
+    /// (`walker:DIR`, `pose:DIR`; see [`crate::gaits`]).
+    fn gait(dir: &Path, robot: &gait_robot::RobotModel) -> Result<Box<dyn crate::eval::Gait>>
+    where
+        Self: Sized;
 }
 
 /// How a level is learned: the learner, its budget and the rhythm of the checks.

@@ -197,7 +197,26 @@ impl Level for PoseLevel<'_> {
             physics: learned.physics,
         }
     }
+
+    fn gait(dir: &Path, robot: &RobotModel) -> Result<Box<dyn crate::eval::Gait>> {
+        let file = dir.join(RESULT_FILE);
+        let result: PoseResult = crate::report::read_summary(&file)?;
+        let pose = library(robot, "", std::slice::from_ref(&result))
+            .pose
+            .remove(0);
+        let targets = pose
+            .targets(robot)
+            .with_context(|| format!("pose {}", file.display()))?;
+        Ok(Box::new(crate::gaits::PoseSequence::new(
+            format!("pose:{}", dir.display()),
+            vec![targets],
+            HOLD_TICK_S,
+        )))
+    }
 }
+
+/// How often a held pose (`pose:DIR`) resends its targets, seconds.
+const HOLD_TICK_S: f64 = 0.1;
 
 /// The plan of a pose run from the preset.
 fn plan(preset: &Preset, seed: u64) -> LevelPlan<'_> {

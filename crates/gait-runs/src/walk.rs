@@ -220,6 +220,10 @@ impl Level for WalkLevel<'_> {
             wall_distance_m: Some(self.sim.wall_distance_m),
         }
     }
+
+    fn gait(dir: &Path, robot: &RobotModel) -> Result<Box<dyn Gait>> {
+        Ok(Box::new(WalkerGait::load(dir, robot)?))
+    }
 }
 
 /// A learned walker as a gait: every action time it reads the sensors, picks a pose

@@ -65,6 +65,14 @@ impl Level for Balance {
             obs = step.observation;
         }
     }
+    fn gait(
+        _dir: &Path,
+        _robot: &gait_robot::RobotModel,
+    ) -> Result<Box<dyn gait_runs::eval::Gait>> {
+        Err(gait_runs::RunError::Internal {
+            what: "a balanced pole is no gait",
+        })
+    }
     fn result(&self, learned: Learned<usize>) -> Self::Result {
         (
             learned.kept.map(|k| k.outcome),

@@ -55,6 +55,29 @@ fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
     assert!(out.join("fall/fall_module.safetensors").exists());
     assert!(out.join("pose-08/q_network.safetensors").exists());
 
+    // A learned pose is a gait too: held, under `eval`, its ZMP where the run left it.
+    let held = gaitlab()
+        .arg("eval")
+        .arg(format!("pose:{}", out.join("pose-08").display()))
+        .args([
+            "--trials",
+            "1",
+            "--seconds",
+            "1",
+            "--perturb-deg",
+            "0",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert_ran(&held);
+    let held: serde_json::Value = serde_json::from_slice(&held.stdout).unwrap();
+    assert_eq!(held["summary"]["trials"], 1, "{held}");
+    assert!(
+        held["gait"].as_str().unwrap().starts_with("pose:"),
+        "{held}"
+    );
+
     // The same command again resumes: the finished poses are read back, same summary.
     let again = learn();
     assert!(again.status.success());

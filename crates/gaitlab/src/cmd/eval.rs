@@ -2,7 +2,8 @@
 //!
 //! GAIT names: `baseline:normal`, `baseline:fast`, `baseline:FILE.toml` (walk
 //! settings from a file), `poses:FILE:1,3,4,7` (a cyclic sequence of poses from a
-//! pose library), or a learned walker (`walker:DIR`); see `gait_runs::gaits`.
+//! pose library), a learned walker (`walker:DIR`) or a learned pose, held
+//! (`pose:DIR`); see `gait_runs::gaits`.
 
 use std::path::Path;
 
@@ -19,7 +20,7 @@ use crate::progress::bar;
 #[derive(clap::Args, Debug)]
 pub struct GaitArgs {
     /// The gait: baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7,
-    /// walker:DIR.
+    /// walker:DIR, pose:DIR.
     pub gait: String,
     /// Simulated seconds per trial.
     #[arg(long, default_value_t = 5.0)]
