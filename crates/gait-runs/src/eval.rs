@@ -13,7 +13,7 @@
 
 use gait_learn::{derive_seed, derive_seed_indexed};
 use gait_robot::RobotModel;
-use gait_sim::{SensorNoise, Sensors, SimConfig, World};
+use gait_sim::{Odometry, SensorNoise, Sensors, SimConfig, World};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, ResultExt, RunError};
@@ -149,6 +149,18 @@ pub struct TrialResult {
     /// Decrease of the sonar distance (mean of both) from start to end, metres;
     /// `None` when either reading had no echo or sat at a range limit.
     pub sonar_distance_m: Option<f64>,
+    /// The robot's own estimate of its forward torso displacement, metres
+    /// ([`gait_sim::Odometry`]: stance-foot kinematics from the encoders, the force
+    /// sensors and the inertial unit); 0 in reports written before it was measured.
+    #[serde(default)]
+    pub odometry_distance_m: f64,
+    /// Positive mechanical work of the joints over the trial, joules.
+    #[serde(default)]
+    pub work_j: f64,
+    /// Cost of transport: `work_j` over m·g·`distance_m` (dimensionless); `None` when
+    /// the trial moved less than [`MIN_TRANSPORT_M`] forward.
+    #[serde(default)]
+    pub cost_of_transport: Option<f64>,
 }
 
 /// The trials summarised.
@@ -174,6 +186,9 @@ pub struct EvalSummary {
     pub deviations: usize,
     /// Largest yaw deviation over all trials, degrees.
     pub max_yaw_deg: f64,
+    /// Mean cost of transport over the trials that have one (dimensionless).
+    #[serde(default)]
+    pub cost_of_transport: Option<f64>,
 }
 
 /// A whole evaluation: what was run, each trial, the summary.
@@ -321,7 +336,11 @@ fn run_trial(
         world.hold_perturbed_stand(config.start_perturbation_deg, stream, PERTURB_SETTLE_S)?;
     }
     let start = world.ground_truth();
-    let sonar0 = world.sense().sonar;
+    let first = world.sense();
+    let sonar0 = first.sonar;
+    let mut odometry = Odometry::new();
+    odometry.update(world, &first);
+    let work0 = world.positive_work_j();
     gait.start(world)?;
     let dt = steps as f64 * world.config().timestep_s;
     let ticks = (config.seconds / dt).round().max(1.0) as usize;
@@ -338,6 +357,7 @@ fn run_trial(
     for k in 1..=ticks {
         done = k;
         let sensors = world.sense();
+        odometry.update(world, &sensors);
         gait.tick(world, &sensors)?;
         // In chunks that end on the frame grid of the whole trial: the same physics as
         // one `step_n(steps)`.
@@ -363,7 +383,10 @@ fn run_trial(
     }
     let duration_s = at(done);
     let distance_m = truth.com[0] - start.com[0];
-    let sonar1 = world.sense().sonar;
+    let last = world.sense();
+    odometry.update(world, &last);
+    let work_j = world.positive_work_j() - work0;
+    let m_g = world.robot_mass_kg() * GRAVITY_M_S2;
     Ok(TrialResult {
         trial,
         seed,
@@ -376,9 +399,19 @@ fn run_trial(
         max_yaw_deg: max_yaw,
         left_deviation_limit: max_yaw > limit,
         lateral_m: truth.com[1] - start.com[1],
-        sonar_distance_m: sonar_covered(world.robot(), sonar0, sonar1),
+        sonar_distance_m: sonar_covered(world.robot(), sonar0, last.sonar),
+        odometry_distance_m: odometry.forward_m(),
+        work_j,
+        cost_of_transport: (distance_m >= MIN_TRANSPORT_M).then(|| work_j / (m_g * distance_m)),
     })
 }
+
+/// Standard gravity, m/s² (the cost of transport's m·g).
+const GRAVITY_M_S2: f64 = 9.81;
+
+/// The least forward distance a cost of transport is given for, metres: below it the
+/// ratio measures standing, not walking.
+pub const MIN_TRANSPORT_M: f64 = 0.05;
 
 /// Mean sonar distance decrease, only when both readings of both sonars are inside
 /// the range (a clipped or missing echo says nothing about distance).
@@ -400,6 +433,12 @@ fn wrap(a: f64) -> f64 {
     } else {
         w
     }
+}
+
+/// The mean of some values, `None` for none.
+fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
+    (n > 0).then(|| sum / n as f64)
 }
 
 /// Means, median and counts over the rows.
@@ -427,5 +466,6 @@ pub fn summarise(rows: &[TrialResult], goal_distance_m: f64) -> EvalSummary {
         falls: rows.iter().filter(|r| r.fell).count(),
         deviations: rows.iter().filter(|r| r.left_deviation_limit).count(),
         max_yaw_deg: rows.iter().map(|r| r.max_yaw_deg).fold(0.0, f64::max),
+        cost_of_transport: mean(rows.iter().filter_map(|r| r.cost_of_transport)),
     }
 }

@@ -4,10 +4,12 @@
 //! builds a [`World`] from a [`gait_robot::RobotModel`], drives the position servos,
 //! and reads the robot's own sensors at any control tick:
 //!
-//! - 26 joint encoders (25 degrees of freedom; `RHipYawPitch` follows `LHipYawPitch`),
+//! - an encoder per joint of the robot's description (the NAO: 26, 25 degrees of
+//!   freedom, `RHipYawPitch` following `LHipYawPitch`),
 //! - 8 FSR forces (newtons) and the per-foot ZMP of the paper's eq. 1-2,
 //! - the inertial unit (TorsoAngleX/Y, gyro, accelerometer, and the torso yaw),
-//! - two sonars measuring the distance to a wall placed ahead of the robot.
+//! - two sonars measuring the distance to a wall placed ahead of the robot,
+//! - and, from those readings alone, [`Odometry`]: how far the robot has walked.
 //!
 //! Ground truth (torso pose and velocity, centre of mass, the engine's own centres of
 //! pressure, the fall rule) is a separate type, [`GroundTruth`], so that a learner
@@ -34,10 +36,12 @@
 
 mod config;
 mod error;
+mod odometry;
 mod sensors;
 mod world;
 
 pub use config::{SensorNoise, SimConfig};
 pub use error::SimError;
+pub use odometry::Odometry;
 pub use sensors::{GroundTruth, Imu, Sensors};
 pub use world::{Snapshot, World, physics_steps, thread_physics_steps};

@@ -115,22 +115,40 @@ impl World {
     /// reading it gives the distance from the feet to the wall, which a bow or a lean
     /// of the chest does not change.
     pub fn sonar_lead_over_feet_m(&mut self, s: &Sensors) -> f64 {
+        self.sensed_kinematics(s);
         let idx = &self.idx;
-        {
-            let q = self.kin.qpos_mut();
-            for (j, v) in s.joints.iter() {
-                q[idx.qpos[j]] = v;
-            }
-            let quat = quat_from_roll_pitch_yaw(s.imu.angle_x, s.imu.angle_y, s.imu.yaw);
-            q[idx.free_qpos..idx.free_qpos + 3].copy_from_slice(&[0.0; 3]);
-            q[idx.free_qpos + 3..idx.free_qpos + 7].copy_from_slice(&quat);
-        }
-        self.kin.kinematics();
         let sites = self.kin.site_xpos();
         let bodies = self.kin.xpos();
         let sonar_x = (sites[idx.sonar_site[0]][0] + sites[idx.sonar_site[1]][0]) / 2.0;
         let feet_x = (bodies[idx.foot_body[0]][0] + bodies[idx.foot_body[1]][0]) / 2.0;
         sonar_x - feet_x
+    }
+
+    /// The two feet (the foot bodies' origins: the NAO's ankle frames), relative to the
+    /// torso origin, in a frame with the world's axes, metres (left, then right).
+    ///
+    /// Like [`World::sonar_lead_over_feet_m`] it reads only the robot's own sensors:
+    /// forward kinematics with the joints at the encoder readings of `s` and the torso
+    /// at the inertial unit's roll, pitch and yaw. [`crate::Odometry`] chains it from
+    /// one stance foot to the next.
+    pub fn feet_from_torso(&mut self, s: &Sensors) -> [[f64; 3]; 2] {
+        self.sensed_kinematics(s);
+        let bodies = self.kin.xpos();
+        self.idx.foot_body.map(|b| bodies[b])
+    }
+
+    /// Forward kinematics of the scratch model at what `s` reads: the joints at the
+    /// encoders, the torso at the origin with the inertial unit's roll, pitch and yaw.
+    fn sensed_kinematics(&mut self, s: &Sensors) {
+        let idx = &self.idx;
+        let q = self.kin.qpos_mut();
+        for (j, v) in s.joints.iter() {
+            q[idx.qpos[j]] = v;
+        }
+        let quat = quat_from_roll_pitch_yaw(s.imu.angle_x, s.imu.angle_y, s.imu.yaw);
+        q[idx.free_qpos..idx.free_qpos + 3].copy_from_slice(&[0.0; 3]);
+        q[idx.free_qpos + 3..idx.free_qpos + 7].copy_from_slice(&quat);
+        self.kin.kinematics();
     }
 
     /// Normal-force-weighted centre of the contacts of `geom` with anything, world frame.

@@ -74,6 +74,8 @@ pub struct World {
     /// ([`World::sonar_lead_over_feet_m`]); never stepped.
     pub(crate) kin: MjData<Arc<MjModel>>,
     standing: Snapshot,
+    /// Positive mechanical work of the actuators since the world was built, joules.
+    work_j: f64,
 }
 
 const STATE_SPEC: u32 = mjtState::mjSTATE_INTEGRATION as u32;
@@ -187,6 +189,7 @@ impl World {
             noise_rng,
             kin,
             standing: placeholder,
+            work_j: 0.0,
         };
         world.place_standing()?;
         world.standing = world.snapshot();
@@ -394,8 +397,16 @@ impl World {
 
     /// Advances `n` physics steps.
     pub fn step_n(&mut self, n: usize) -> Result<(), SimError> {
+        let dt = self.config.timestep_s;
         for _ in 0..n {
             self.data.step();
+            // The positive part of each joint's actuator torque times its speed: the
+            // work the motors do (what they absorb braking is not given back).
+            let power: f64 = (self.data.qfrc_actuator().iter())
+                .zip(self.data.qvel())
+                .map(|(f, v)| (f * v).max(0.0))
+                .sum();
+            self.work_j += power * dt;
         }
         PHYSICS_STEPS.fetch_add(n as u64, Ordering::Relaxed);
         THREAD_PHYSICS_STEPS.with(|c| c.set(c.get() + n as u64));
@@ -433,6 +444,15 @@ impl World {
             });
         }
         Ok(())
+    }
+
+    /// The actuators' positive mechanical work since the world was built, joules: per
+    /// physics step and joint, the positive part of the actuator torque times the
+    /// joint speed, times the step. Differences of it measure a trial's work (the
+    /// cost of transport). A joint that follows another's motor (the NAO's
+    /// RHipYawPitch) is moved by its coupling, not an actuator, and adds nothing.
+    pub fn positive_work_j(&self) -> f64 {
+        self.work_j
     }
 
     /// Total mass of the robot (the wall is a static body), kilograms.

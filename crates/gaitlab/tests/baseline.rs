@@ -213,6 +213,9 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
         "max_yaw_deg",
         "left_deviation_limit",
         "sonar_distance_m",
+        "odometry_distance_m",
+        "work_j",
+        "cost_of_transport",
     ] {
         assert!(
             v["rows"][0].get(key).is_some(),
@@ -225,6 +228,20 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
         "{}",
         v["summary"]
     );
+    // The robot's own odometry follows the walk, and walking costs positive work.
+    for row in v["rows"].as_array().unwrap() {
+        let (odo, truth) = (
+            row["odometry_distance_m"].as_f64().unwrap(),
+            row["distance_m"].as_f64().unwrap(),
+        );
+        assert!(
+            (odo - truth).abs() < 0.02,
+            "odometry {odo} m, walked {truth} m"
+        );
+        assert!(row["work_j"].as_f64().unwrap() > 0.0, "{row}");
+    }
+    let cot = v["summary"]["cost_of_transport"].as_f64().unwrap();
+    assert!(cot > 0.1 && cot < 20.0, "cost of transport {cot}");
 
     // Two StandInit poses, alternated: a gait that goes nowhere.
     let robot = nao();

@@ -138,7 +138,7 @@ fn print_report(r: &EvalReport) {
         r.gait, r.config.trials, r.config.seconds
     );
     println!(
-        "  trial  time to {:.0} cm  distance  speed cm/s  fell    max yaw  sonar",
+        "  trial  time to {:.0} cm  distance  odometry  speed cm/s  fell    max yaw  sonar     CoT",
         100.0 * r.config.goal_distance_m
     );
     for t in &r.rows {
@@ -146,20 +146,23 @@ fn print_report(r: &EvalReport) {
             .fall_time_s
             .map_or("no".to_owned(), |s| format!("{s:.2} s"));
         println!(
-            "  {:5}  {:>12}  {:6.3} m  {:10.2}  {:6}  {:5.1} deg{}  {}",
+            "  {:5}  {:>12}  {:6.3} m  {:6.3} m  {:10.2}  {:6}  {:5.1} deg{}  {:>7}  {}",
             t.trial,
             opt(t.time_to_goal_s, "s"),
             t.distance_m,
+            t.odometry_distance_m,
             t.mean_speed_cm_s,
             fell,
             t.max_yaw_deg,
             if t.left_deviation_limit { "!" } else { " " },
             opt(t.sonar_distance_m, "m"),
+            t.cost_of_transport
+                .map_or("-".to_owned(), |c| format!("{c:.3}")),
         );
     }
     let s = &r.summary;
     println!(
-        "  reached {:.0} cm in {}/{} trials: mean {} median {} speed {}; mean speed {:.2} cm/s over {:.3} m; falls {}, deviations {}",
+        "  reached {:.0} cm in {}/{} trials: mean {} median {} speed {}; mean speed {:.2} cm/s over {:.3} m; falls {}, deviations {}; cost of transport {}",
         100.0 * r.config.goal_distance_m,
         s.reached_goal,
         s.trials,
@@ -169,6 +172,8 @@ fn print_report(r: &EvalReport) {
         s.mean_speed_cm_s,
         s.mean_distance_m,
         s.falls,
-        s.deviations
+        s.deviations,
+        s.cost_of_transport
+            .map_or("-".to_owned(), |c| format!("{c:.3}"))
     );
 }

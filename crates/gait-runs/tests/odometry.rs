@@ -1,0 +1,75 @@
+//! Odometry against ground truth over 2 m of the ZMP engine's walk.
+
+use std::path::Path;
+
+use gait_robot::RobotModel;
+use gait_runs::baseline::BaselineGait;
+use gait_runs::eval::Gait;
+use gait_sim::{Odometry, SimConfig, World};
+
+fn nao() -> RobotModel {
+    RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
+        .unwrap()
+}
+
+/// Walks `mode` for `seconds`, updating odometry at every control tick; returns the
+/// odometry's and the ground truth's forward torso displacement, and the steps
+/// odometry counted.
+fn walk(mode: &str, seconds: f64) -> (f64, f64, u32) {
+    let robot = nao();
+    // The sonars' wall out of the way: 2 m of walking would run into the default one.
+    let sim = SimConfig {
+        wall_distance_m: 4.0,
+        ..SimConfig::default()
+    };
+    let mut world = World::new(&robot, sim).unwrap();
+    let mut gait = BaselineGait::preset(mode, &robot, seconds).unwrap();
+    let steps = world.config().steps_per(gait.control_dt_s(), "dt").unwrap();
+    let start = world.ground_truth().torso_pos;
+    gait.start(&mut world).unwrap();
+    let mut odometry = Odometry::new();
+    let ticks = (seconds / gait.control_dt_s()).round() as usize;
+    for _ in 0..ticks {
+        let s = world.sense();
+        odometry.update(&mut world, &s);
+        gait.tick(&mut world, &s).unwrap();
+        world.step_n(steps).unwrap();
+    }
+    let s = world.sense();
+    odometry.update(&mut world, &s);
+    let truth = world.ground_truth();
+    assert!(!truth.fell, "the baseline fell");
+    (
+        odometry.forward_m(),
+        truth.torso_pos[0] - start[0],
+        odometry.steps(),
+    )
+}
+
+#[test]
+fn odometry_follows_two_metres_of_the_zmp_walk_within_5_percent() {
+    for (mode, seconds) in [("fast", 20.0), ("normal", 27.0)] {
+        let (odo, truth, steps) = walk(mode, seconds);
+        eprintln!("{mode}: odometry {odo:.4} m, ground truth {truth:.4} m, {steps} stance changes");
+        assert!(truth > 2.0, "{mode} walked only {truth:.3} m");
+        assert!(
+            (odo - truth).abs() < 0.05 * truth,
+            "{mode}: odometry {odo:.4} m against {truth:.4} m"
+        );
+        assert!(steps > 20, "{mode}: {steps} stance changes");
+    }
+}
+
+#[test]
+fn odometry_stands_still_while_the_robot_does() {
+    let robot = nao();
+    let mut world = World::new(&robot, SimConfig::default()).unwrap();
+    let mut odometry = Odometry::new();
+    for _ in 0..100 {
+        let s = world.sense();
+        odometry.update(&mut world, &s);
+        world.step_n(10).unwrap();
+    }
+    let p = odometry.torso_position();
+    assert!(p.iter().all(|v| v.abs() < 0.005), "{p:?}");
+}

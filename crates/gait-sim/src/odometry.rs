@@ -1,0 +1,105 @@
+//! Odometry: how far the robot has walked, by its own account.
+//!
+//! Kinematic odometry from the stance foot, as legged robots do without a camera:
+//! the foot that the force sensors say carries the load is taken to stand still, and
+//! forward kinematics from the encoders and the inertial unit
+//! ([`World::feet_from_torso`]) places the torso relative to it. When the load passes
+//! to the other foot, that foot's position (from the same kinematics) becomes the new
+//! anchor, so the estimate chains from step to step. No ground truth and no sonar
+//! enter it, so it has no range limit; its error grows with foot slip and with the
+//! inertial unit's yaw drift (none in simulation unless noise is asked for).
+
+use gait_robot::Side;
+
+use crate::{Sensors, World};
+
+/// How much more load the other foot must carry before the stance passes to it: a
+/// hysteresis, so that double support does not hand the anchor back and forth at
+/// every reading.
+const HANDOVER_RATIO: f64 = 1.5;
+
+/// The running estimate of the torso's position, metres, in a frame with the world's
+/// axes and its origin where the torso was at the first update.
+#[derive(Debug, Clone, Default)]
+pub struct Odometry {
+    state: Option<Anchor>,
+    torso: [f64; 3],
+    steps: u32,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Anchor {
+    /// The stance foot.
+    stance: Side,
+    /// Its position in the odometry frame, metres.
+    position: [f64; 3],
+}
+
+impl Odometry {
+    /// An estimate that starts at the next update.
+    pub fn new() -> Odometry {
+        Odometry::default()
+    }
+
+    /// Takes in one sensor reading `s` of `world` (the readings of one control tick).
+    pub fn update(&mut self, world: &mut World, s: &Sensors) {
+        let feet = world.feet_from_torso(s);
+        let load = [s.fsr[0].total(), s.fsr[1].total()];
+        let heavier = if load[0] >= load[1] {
+            Side::Left
+        } else {
+            Side::Right
+        };
+        let anchor = match self.state {
+            None => Anchor {
+                stance: heavier,
+                position: feet[heavier.index()],
+            },
+            Some(a) => {
+                let (now, other) = (a.stance.index(), 1 - a.stance.index());
+                if load[other] > HANDOVER_RATIO * load[now] {
+                    // The torso by the old stance foot, then the new one's place by it.
+                    let torso = sub(a.position, feet[now]);
+                    self.steps += 1;
+                    Anchor {
+                        stance: Side::BOTH[other],
+                        position: add(torso, feet[other]),
+                    }
+                } else {
+                    a
+                }
+            }
+        };
+        self.torso = sub(anchor.position, feet[anchor.stance.index()]);
+        self.state = Some(anchor);
+    }
+
+    /// The torso's position since the first update, metres (x forward at the start,
+    /// y left, z up).
+    pub fn torso_position(&self) -> [f64; 3] {
+        self.torso
+    }
+
+    /// How far the torso has moved forward (along the start's x), metres.
+    pub fn forward_m(&self) -> f64 {
+        self.torso[0]
+    }
+
+    /// How often the stance has passed from one foot to the other.
+    pub fn steps(&self) -> u32 {
+        self.steps
+    }
+
+    /// The foot the estimate stands on now, if it has begun.
+    pub fn stance(&self) -> Option<Side> {
+        self.state.map(|a| a.stance)
+    }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
