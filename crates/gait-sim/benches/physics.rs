@@ -36,6 +36,13 @@ fn physics(c: &mut Criterion) {
     c.bench_function("sonar_lead_over_feet", |b| {
         b.iter(|| black_box(w.sonar_lead_over_feet_m(&s)))
     });
+    let mut odometry = gait_sim::Odometry::new();
+    c.bench_function("odometry_update", |b| {
+        b.iter(|| {
+            odometry.update(&mut w, &s);
+            black_box(odometry.forward_m())
+        })
+    });
 }
 
 criterion_group!(benches, physics);
