@@ -14,6 +14,7 @@
 use gait_learn::{derive_seed, derive_seed_indexed};
 use gait_robot::RobotModel;
 use gait_sim::{Odometry, SensorNoise, Sensors, SimConfig, World};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, ResultExt, RunError};
@@ -59,6 +60,11 @@ pub struct TrialConfig {
     pub start_perturbation_deg: f64,
     /// Sensor noise of the trials (replaces the simulation config's).
     pub noise: SensorNoise,
+    /// Each trial's servos get a stiffness drawn uniformly within this many percent of
+    /// the model's (`SimConfig::servo_stiffness_scale`), from the trial's seed.
+    /// Default 0: the model as written.
+    #[serde(default)]
+    pub stiffness_spread_pct: f64,
 }
 
 /// How long the perturbed start posture is held before the gait starts, seconds.
@@ -74,6 +80,7 @@ impl Default for TrialConfig {
             seed: 0,
             start_perturbation_deg: 0.0,
             noise: SensorNoise::default(),
+            stiffness_spread_pct: 0.0,
         }
     }
 }
@@ -107,6 +114,14 @@ impl TrialConfig {
                 "deviation_limit_deg",
                 self.deviation_limit_deg,
                 "must be in (0, 180]",
+            ));
+        }
+        let p = self.stiffness_spread_pct;
+        if !(p.is_finite() && (0.0..=50.0).contains(&p)) {
+            return Err(RunError::invalid(
+                "stiffness_spread_pct",
+                p,
+                "must be in [0, 50] percent",
             ));
         }
         if !(self.start_perturbation_deg >= 0.0 && self.start_perturbation_deg <= 20.0) {
@@ -161,6 +176,13 @@ pub struct TrialResult {
     /// the trial moved less than [`MIN_TRANSPORT_M`] forward.
     #[serde(default)]
     pub cost_of_transport: Option<f64>,
+    /// The factor on the servos' stiffness in this trial (1: the model's).
+    #[serde(default = "one")]
+    pub servo_stiffness_scale: f64,
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// The trials summarised.
@@ -272,6 +294,16 @@ fn run_trials(
     let mut replay = None;
     for k in 0..config.trials {
         let seed = derive_seed_indexed(config.seed, "trial", k as u64);
+        if config.stiffness_spread_pct > 0.0 {
+            // A world of the trial's own servos (a stream apart from the trial's others).
+            let p = config.stiffness_spread_pct / 100.0;
+            let u = gait_env::derive_rng(seed, "stiffness").random_range(-p..=p);
+            let trial_sim = SimConfig {
+                servo_stiffness_scale: 1.0 + u,
+                ..sim.clone()
+            };
+            world = World::new(robot, trial_sim).context("building the simulated world")?;
+        }
         let row = if record && k == 0 {
             let mut r = Replay::new(&gait.name(), &world);
             let row = run_trial(gait, &mut world, config, steps, k, seed, &mut |w, t| {
@@ -403,6 +435,7 @@ fn run_trial(
         odometry_distance_m: odometry.forward_m(),
         work_j,
         cost_of_transport: (distance_m >= MIN_TRANSPORT_M).then(|| work_j / (m_g * distance_m)),
+        servo_stiffness_scale: world.config().servo_stiffness_scale,
     })
 }
 

@@ -47,6 +47,9 @@ pub struct SimConfig {
     pub noise: SensorNoise,
     /// Seed of the sensor-noise stream. Default 0.
     pub seed: u64,
+    /// Factor on every servo's stiffness (the position gain kp of the MJCF), for
+    /// robustness tests: 1.1 is 10 % stiffer. Default 1.0, the model as written.
+    pub servo_stiffness_scale: f64,
 }
 
 impl Default for SimConfig {
@@ -57,6 +60,7 @@ impl Default for SimConfig {
             settle_s: 1.0,
             noise: SensorNoise::default(),
             seed: 0,
+            servo_stiffness_scale: 1.0,
         }
     }
 }
@@ -87,6 +91,10 @@ impl SimConfig {
                 self.settle_s,
                 "must be a non-negative number of seconds",
             );
+        }
+        let k = self.servo_stiffness_scale;
+        if !(k.is_finite() && (0.5..=2.0).contains(&k)) {
+            return bad("servo_stiffness_scale", k, "must be in [0.5, 2]");
         }
         if let Some((field, v)) = self.noise.invalid_field() {
             let field = match field {

@@ -167,10 +167,23 @@ impl World {
     /// for `config.settle_s`, and saves that state as the standing state (time 0).
     pub fn new(robot: &RobotModel, config: SimConfig) -> Result<World, SimError> {
         config.validate()?;
-        let mut model = MjModel::from_xml(&robot.mjcf_path).map_err(|e| SimError::Load {
+        let load = |e: &dyn std::fmt::Display| SimError::Load {
             path: robot.mjcf_path.clone(),
             message: e.to_string(),
-        })?;
+        };
+        let mut model = if config.servo_stiffness_scale == 1.0 {
+            MjModel::from_xml(&robot.mjcf_path).map_err(|e| load(&e))?
+        } else {
+            // Through the model-editing API: every position actuator's kp (its gain and
+            // the matching bias term) scaled, then compiled.
+            let mut spec = MjSpec::from_xml(&robot.mjcf_path).map_err(|e| load(&e))?;
+            let k = config.servo_stiffness_scale;
+            for actuator in spec.actuator_iter_mut() {
+                actuator.gainprm_mut()[0] *= k;
+                actuator.biasprm_mut()[1] *= k;
+            }
+            spec.compile().map_err(|e| load(&e))?
+        };
         model.opt_mut().timestep = config.timestep_s;
         let idx = indices(&model, robot)?;
         let model = Arc::new(model);
@@ -453,6 +466,13 @@ impl World {
     /// RHipYawPitch) is moved by its coupling, not an actuator, and adds nothing.
     pub fn positive_work_j(&self) -> f64 {
         self.work_j
+    }
+
+    /// The position gain (stiffness, N·m/rad) of the servo that drives `joint`: its
+    /// own, or its leader's for a joint that follows another's motor.
+    pub fn servo_stiffness(&self, joint: JointId) -> Option<f64> {
+        let a = self.idx.actuator[self.robot.joints.motor_of(joint)]?;
+        Some(self.data.model().actuator_gainprm()[a][0])
     }
 
     /// Total mass of the robot (the wall is a static body), kilograms.

@@ -301,3 +301,39 @@ fn sonars_referred_to_the_feet_by_kinematics_ignore_a_bow() {
     );
     assert!((raw + lead - wall_from_feet_truth(&w)).abs() <= 0.011);
 }
+
+#[test]
+fn servo_stiffness_scales_every_servo_and_one_keeps_the_model() {
+    let robot = nao();
+    let at = |k: f64| {
+        World::new(
+            &robot,
+            SimConfig {
+                servo_stiffness_scale: k,
+                ..SimConfig::default()
+            },
+        )
+        .unwrap()
+    };
+    let (one, stiffer) = (at(1.0), at(1.1));
+    for name in ["LKneePitch", "RHipYawPitch", "LShoulderPitch", "RHand"] {
+        let j = joint(name);
+        let (a, b) = (
+            one.servo_stiffness(j).unwrap(),
+            stiffer.servo_stiffness(j).unwrap(),
+        );
+        assert!((b - 1.1 * a).abs() < 1e-9, "{name}: {a} -> {b}");
+    }
+    // The data sheet's leg servo, as the MJCF writes it.
+    assert_eq!(one.servo_stiffness(joint("LKneePitch")), Some(60.0));
+    let err = World::new(
+        &robot,
+        SimConfig {
+            servo_stiffness_scale: 3.0,
+            ..SimConfig::default()
+        },
+    )
+    .err()
+    .unwrap();
+    assert!(err.to_string().contains("servo_stiffness_scale"), "{err}");
+}

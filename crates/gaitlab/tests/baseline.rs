@@ -404,3 +404,39 @@ fn normal_walks_one_metre_ten_times_and_fast_is_faster() {
         "{speed:?} cm/s"
     );
 }
+
+#[test]
+fn eval_draws_each_trials_servo_stiffness_when_asked() {
+    let run = |pct: &str| {
+        let o = gaitlab()
+            .args(["eval", "baseline:normal", "--trials", "3", "--seconds", "1"])
+            .args(["--perturb-deg", "0", "--stiffness-pct", pct, "--json"])
+            .output()
+            .unwrap();
+        assert_ran(&o);
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let scales = |v: &serde_json::Value| -> Vec<f64> {
+        v["rows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["servo_stiffness_scale"].as_f64().unwrap())
+            .collect()
+    };
+    let (spread, plain) = (run("10"), run("0"));
+    let s = scales(&spread);
+    assert!(s.iter().all(|k| (0.9..=1.1).contains(k)), "{s:?}");
+    assert!(s[0] != s[1] && s[1] != s[2], "{s:?}");
+    assert_eq!(scales(&plain), vec![1.0; 3]);
+    // Without noise or a perturbation the plain trials repeat; the drawn servos differ.
+    let d = |v: &serde_json::Value, k: usize| v["rows"][k]["distance_m"].as_f64().unwrap();
+    assert_eq!(d(&plain, 0), d(&plain, 1));
+    assert!(d(&spread, 0) != d(&spread, 1));
+    let bad = gaitlab()
+        .args(["eval", "baseline:normal", "--stiffness-pct", "80"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("stiffness_spread_pct = 80"));
+}

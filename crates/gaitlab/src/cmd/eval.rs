@@ -42,6 +42,10 @@ pub struct GaitArgs {
     /// Preset whose simulation settings to use.
     #[arg(long, default_value = "paper")]
     pub preset: String,
+    /// Each trial's servo stiffness drawn within this many percent of the model's
+    /// (a robustness test: 10 gives 0.9 to 1.1 times the stiffness).
+    #[arg(long, default_value_t = 0.0)]
+    pub stiffness_pct: f64,
 }
 
 /// What trials of a gait run on, from [`GaitArgs`].
@@ -82,6 +86,7 @@ impl GaitArgs {
             seed: self.seed,
             start_perturbation_deg: self.perturb_deg,
             noise,
+            stiffness_spread_pct: self.stiffness_pct,
             ..TrialConfig::default()
         }
     }
@@ -109,7 +114,7 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
     args.gait
         .trials(args.trials, args.goal, SensorNoise::default())
         .validate()
-        .context("--trials/--seconds/--goal/--perturb-deg")?;
+        .context("--trials/--seconds/--goal/--perturb-deg/--stiffness-pct")?;
     let GaitSetup {
         robot,
         sim,
