@@ -17,6 +17,8 @@
 //!   resume only their own configuration.
 //! * [`reproduce`]: the whole paper in one process; [`report`] its Markdown report
 //!   from the typed summaries, with the paper's numbers from [`paper`].
+//! * [`robust_poses`]: whether the poses of a library hold under a step command,
+//!   randomised servos and sensor noise.
 //! * [`replay`], [`curves`], [`picture`]: 3D replay pages, learning curves, pose
 //!   pictures. [`progress`]: how long work reports its progress.
 //! * [`error`]: the one error type, [`RunError`], with the offending values in its
@@ -37,6 +39,7 @@ pub mod progress;
 pub mod replay;
 pub mod report;
 pub mod reproduce;
+pub mod robust_poses;
 pub mod rundir;
 pub mod walk;
 pub mod walk_run;

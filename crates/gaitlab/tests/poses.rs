@@ -55,6 +55,39 @@ fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
     assert!(out.join("fall/fall_module.safetensors").exists());
     assert!(out.join("pose-08/q_network.safetensors").exists());
 
+    // The randomised check: every pose of the library, each trial counted.
+    let robust = gaitlab()
+        .args([
+            "poses",
+            "verify",
+            "--trials",
+            "2",
+            "--min-held-pct",
+            "0",
+            "--json",
+        ])
+        .arg(out.join("poses.toml"))
+        .output()
+        .unwrap();
+    assert_ran(&robust);
+    let rows: serde_json::Value = serde_json::from_slice(&robust.stdout).unwrap();
+    for r in rows.as_array().unwrap() {
+        assert_eq!(
+            (r["trials"].as_u64(), r["from_stand"].as_u64()),
+            (Some(2), Some(1)),
+            "{r}"
+        );
+        assert!(r["held"].as_u64().unwrap() <= 2, "{r}");
+    }
+    // Asked for more than the poses give, it fails and says which share it wanted.
+    let strict = gaitlab()
+        .args(["poses", "verify", "--trials", "2", "--min-held-pct", "100"])
+        .arg(out.join("poses.toml"))
+        .output()
+        .unwrap();
+    let held_all = rows.as_array().unwrap().iter().all(|r| r["held"] == 2);
+    assert_eq!(strict.status.success(), held_all);
+
     // A learned pose is a gait too: held, under `eval`, its ZMP where the run left it.
     let held = gaitlab()
         .arg("eval")

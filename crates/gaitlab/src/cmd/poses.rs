@@ -63,6 +63,17 @@ struct VerifyArgs {
     /// Seconds each pose must stand.
     #[arg(long, default_value_t = poses::VERIFY_HOLD_S)]
     hold: f64,
+    /// Randomised trials a pose instead of the one direct check: each pose commanded
+    /// as a step (no ramp) and held 5 s, from StandInit and from the other poses, with
+    /// the servos' stiffness drawn within ±10 % and sensor noise.
+    #[arg(long)]
+    trials: Option<usize>,
+    /// With --trials: the share of trials every pose must hold in, percent.
+    #[arg(long, default_value_t = 90.0)]
+    min_held_pct: f64,
+    /// With --trials: root seed of the trials.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -142,7 +153,16 @@ fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
     let robot = super::load_robot(robot_path)?;
     let (_, preset) = Preset::load(&a.preset)?;
     poses::check_hold(a.hold)?;
+    if !(0.0..=100.0).contains(&a.min_held_pct) {
+        bail!(
+            "--min-held-pct {}: give a share in [0, 100] percent",
+            a.min_held_pct
+        );
+    }
     let lib = PoseLibrary::load(&a.library, &robot)?;
+    if let Some(trials) = a.trials {
+        return verify_robust(&robot, &preset, &lib, trials, a);
+    }
     let rows = poses::verify(&robot, &preset, &lib, poses::VERIFY_RAMP_S, a.hold)?;
     let failed = rows.iter().filter(|r| !r.passes()).count();
     if a.json {
@@ -165,6 +185,53 @@ fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
     if failed > 0 {
         bail!(
             "{failed} of {} poses of {} fail",
+            rows.len(),
+            a.library.display()
+        );
+    }
+    Ok(())
+}
+
+fn verify_robust(
+    robot: &gait_robot::RobotModel,
+    preset: &Preset,
+    lib: &PoseLibrary,
+    trials: usize,
+    a: &VerifyArgs,
+) -> Result<()> {
+    use gait_runs::robust_poses::{RobustCheck, verify_robust};
+    let check = RobustCheck::new(trials, a.seed);
+    let rows = verify_robust(robot, preset, lib, &check)?;
+    let need = (a.min_held_pct / 100.0 * trials as f64).ceil() as usize;
+    let short = rows.iter().filter(|r| r.held < need).count();
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        println!(
+            "{trials} trials a pose: a step command, a {} s hold, servos within +-{} %, sensor noise",
+            check.hold_s, check.stiffness_pct
+        );
+        println!("pose  held  from StandInit  falls");
+        for r in &rows {
+            println!(
+                "{:>4}  {:>4}  {:>6}/{:<6}  {:>5}{}",
+                r.id,
+                r.held,
+                r.held_from_stand,
+                r.from_stand,
+                r.falls,
+                if r.held < need { "  too few" } else { "" }
+            );
+        }
+        println!(
+            "{} of {} poses hold in at least {need} of {trials} trials",
+            rows.len() - short,
+            rows.len()
+        );
+    }
+    if short > 0 {
+        bail!(
+            "{short} of {} poses of {} hold in fewer than {need} of {trials} trials",
             rows.len(),
             a.library.display()
         );
