@@ -1,7 +1,7 @@
 //! The gaits `eval` and `view` run, by name: `baseline:normal`, `baseline:fast`,
 //! `baseline:FILE.toml` (walk settings from a file), `poses:FILE:1,3,4,7` (a cyclic
 //! sequence of poses from a pose library), `walker:DIR` (a learned walker), `pose:DIR`
-//! (a learned pose, held).
+//! (a learned pose, held), `cycle:FILE` (a walker's extracted cycle, open-loop).
 
 use std::path::{Path, PathBuf};
 
@@ -91,12 +91,14 @@ pub enum GaitSpec {
     /// A learned level-1 pose, held (a directory `gaitlab poses learn` wrote,
     /// `pose-NN/`).
     Pose(PathBuf),
+    /// A walker's extracted cycle, open-loop (a `cycle.json` of `gaitlab walk cycle`).
+    Cycle(PathBuf),
 }
 
 impl GaitSpec {
     /// Parses `kind:rest`; errors list the forms that exist.
     pub fn parse(text: &str) -> Result<GaitSpec> {
-        const FORMS: &str = "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7, walker:DIR, pose:DIR";
+        const FORMS: &str = "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7, walker:DIR, pose:DIR, cycle:FILE";
         // The refusals name the argument and quote it: `gait "walk:x": ...`.
         let refused = |rule: String| RunError::argument("gait", format!("{text:?}"), rule);
         let (kind, rest) = text
@@ -131,6 +133,7 @@ impl GaitSpec {
             }
             "walker" if !rest.is_empty() => Ok(GaitSpec::Walker(PathBuf::from(rest))),
             "pose" if !rest.is_empty() => Ok(GaitSpec::Pose(PathBuf::from(rest))),
+            "cycle" if !rest.is_empty() => Ok(GaitSpec::Cycle(PathBuf::from(rest))),
             "walker" => Err(refused(
                 "give the walker's directory, walker:DIR".to_owned(),
             )),
@@ -203,6 +206,7 @@ pub fn build(
         GaitSpec::Baseline(mode) => Ok(Box::new(BaselineGait::preset(mode, robot, seconds)?)),
         GaitSpec::Walker(dir) => <crate::walk::WalkLevel as Level>::gait(dir, robot),
         GaitSpec::Pose(dir) => <crate::poses::PoseLevel as Level>::gait(dir, robot),
+        GaitSpec::Cycle(file) => crate::cycle::Cycle::load(file)?.gait(text, robot),
         GaitSpec::Poses { library, ids } => {
             let lib = PoseLibrary::load(library, robot)?;
             let poses = ids

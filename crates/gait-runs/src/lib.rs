@@ -17,6 +17,7 @@
 //!   resume only their own configuration.
 //! * [`reproduce`]: the whole paper in one process; [`report`] its Markdown report
 //!   from the typed summaries, with the paper's numbers from [`paper`].
+//! * [`cycle`]: a learned walker's repeating cycle, and the cycle as a gait.
 //! * [`robust_poses`]: whether the poses of a library hold under a step command,
 //!   randomised servos and sensor noise.
 //! * [`replay`], [`curves`], [`picture`]: 3D replay pages, learning curves, pose
@@ -26,6 +27,7 @@
 
 pub mod baseline;
 pub mod curves;
+pub mod cycle;
 pub mod error;
 pub mod eval;
 pub mod fall;

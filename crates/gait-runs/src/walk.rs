@@ -233,8 +233,10 @@ pub struct WalkerGait {
     state_joints: [gait_robot::JointId; 8],
     policy: GreedyPolicy,
     poses: Vec<Joints<f64>>,
+    library: PoseLibrary,
     task: WalkTaskConfig,
     wall_distance_m: Option<f64>,
+    last_action: Option<usize>,
 }
 
 impl WalkerGait {
@@ -264,9 +266,28 @@ impl WalkerGait {
             state_joints: walk_state_joints(robot),
             policy,
             poses,
+            library: w.library,
             task: w.task,
             wall_distance_m: w.wall_distance_m,
+            last_action: None,
         })
+    }
+}
+
+impl WalkerGait {
+    /// The pose library it acts with (action `a` is pose `library().pose[a]`).
+    pub fn library(&self) -> &PoseLibrary {
+        &self.library
+    }
+
+    /// The action of the last tick, if it has ticked.
+    pub fn last_action(&self) -> Option<usize> {
+        self.last_action
+    }
+
+    /// The action time, seconds.
+    pub fn action_time_s(&self) -> f64 {
+        self.task.action_time_s
     }
 }
 
@@ -287,6 +308,7 @@ impl Gait for WalkerGait {
         let obs = walk_observation(&self.state_joints, sensors, self.task.deviation_limit_deg);
         let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
         world.set_targets_clamped(&self.poses[a]);
+        self.last_action = Some(a);
         Ok(())
     }
 

@@ -95,6 +95,32 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
     let eval: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
     assert_eq!(eval["summary"]["trials"], 2, "{eval}");
     assert_pinned(&out);
+    // A walker's cycle: extracted, written, and run open-loop as a gait of its own.
+    let walker = out.join("walk/at-0.15");
+    let cycle = gaitlab()
+        .args(["walk", "cycle", "--seconds", "6", "--json"])
+        .arg(&walker)
+        .output()
+        .unwrap();
+    assert_ran(&cycle);
+    let cycle: Value = serde_json::from_slice(&cycle.stdout).unwrap();
+    let period = cycle["period_s"].as_f64().unwrap();
+    let poses = cycle["poses"].as_array().unwrap().len();
+    assert!(
+        poses >= 1 && (period - 0.15 * poses as f64).abs() < 1e-9,
+        "{cycle}"
+    );
+    let file = walker.join("cycle.json");
+    assert!(file.is_file());
+    let open_loop = gaitlab()
+        .arg("eval")
+        .arg(format!("cycle:{}", file.display()))
+        .args(["--trials", "1", "--seconds", "1", "--json"])
+        .output()
+        .unwrap();
+    assert_ran(&open_loop);
+    let open_loop: Value = serde_json::from_slice(&open_loop.stdout).unwrap();
+    assert_eq!(open_loop["summary"]["trials"], 1, "{open_loop}");
     // `gaitlab report` regenerates the same report from the files alone.
     let again = gaitlab().arg("report").arg(&out).output().unwrap();
     assert!(again.status.success());

@@ -23,6 +23,27 @@ pub struct WalkArgs {
 enum WalkStep {
     /// Learn to walk with the poses of a library, one walker per action time.
     Learn(LearnArgs),
+    /// Extract a learned walker's repeating cycle (poses, period, stride, duty
+    /// factor, speed) into a cycle file that `eval` and `view` run as `cycle:FILE`.
+    Cycle(CycleArgs),
+}
+
+#[derive(Args, Debug)]
+struct CycleArgs {
+    /// The walker's directory (`at-T/` of a `walk learn` run).
+    walker: PathBuf,
+    /// Simulated seconds to run the walker; the second half is searched for a cycle.
+    #[arg(long, default_value_t = 30.0)]
+    seconds: f64,
+    /// Preset whose simulation settings to use.
+    #[arg(long, default_value = "paper")]
+    preset: String,
+    /// The cycle file to write (default: the walker's directory's cycle.json).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the cycle as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -61,6 +82,7 @@ struct LearnArgs {
 pub fn run(robot_path: &Path, args: &WalkArgs) -> Result<()> {
     match &args.step {
         WalkStep::Learn(a) => learn(robot_path, a),
+        WalkStep::Cycle(a) => cycle(robot_path, a),
     }
 }
 
@@ -138,4 +160,43 @@ pub fn print_summary(run: &WalkRun, out: &Path) {
         gait_runs::curves::FILE,
         out.display()
     );
+}
+
+fn cycle(robot_path: &Path, a: &CycleArgs) -> Result<()> {
+    use gait_runs::cycle::{CYCLE_FILE, extract};
+    let robot = super::load_robot(robot_path)?;
+    let (_, preset) = gait_runs::preset::Preset::load(&a.preset)?;
+    let Some(cycle) = extract(&a.walker, &robot, &preset.sim, a.seconds)? else {
+        anyhow::bail!(
+            "walker {}: no repeating cycle in {} s (its actions do not repeat, or it fell)",
+            a.walker.display(),
+            a.seconds
+        );
+    };
+    let out = a.out.clone().unwrap_or_else(|| a.walker.join(CYCLE_FILE));
+    gait_runs::rundir::write_json(&out, &cycle)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&cycle)?);
+        return Ok(());
+    }
+    println!(
+        "cycle of {}: poses {:?} at {} s each",
+        cycle.walker,
+        cycle.ids(),
+        cycle.action_time_s
+    );
+    println!(
+        "  period {:.2} s, stride {:.1} cm, duty factor left {:.0} % right {:.0} %, speed {:.2} cm/s",
+        cycle.period_s,
+        100.0 * cycle.stride_m,
+        100.0 * cycle.duty_factor[0],
+        100.0 * cycle.duty_factor[1],
+        cycle.speed_cm_s
+    );
+    println!(
+        "wrote {} (run it with `gaitlab eval cycle:{}`)",
+        out.display(),
+        out.display()
+    );
+    Ok(())
 }

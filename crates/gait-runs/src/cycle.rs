@@ -1,0 +1,170 @@
+//! The gait cycle of a learned walker: the pose sequence its greedy policy repeats,
+//! with its period, stride, duty factor and speed, and the cycle as a gait of its own
+//! that runs open-loop (`cycle:FILE`).
+//!
+//! A walker is run greedily from the standing state before the wall it was trained
+//! with; its actions are searched for the shortest period `p` such that the second
+//! half of the run repeats with period `p`. A walker whose actions settle into no
+//! repetition has no cycle, and says so.
+
+use std::path::Path;
+
+use gait_robot::RobotModel;
+use gait_sim::{SimConfig, World};
+use gait_tasks::LibraryPose;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, ResultExt, RunError, io, parse};
+use crate::eval::Gait;
+use crate::gaits::PoseSequence;
+use crate::walk::WalkerGait;
+
+/// The cycle file a walker's cycle is written to, in its directory.
+pub const CYCLE_FILE: &str = "cycle.json";
+
+/// A foot counts as loaded (in stance) when its force sensors carry more than this
+/// share of the robot's weight.
+const STANCE_SHARE: f64 = 0.05;
+
+/// A learned walker's repeating cycle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cycle {
+    /// The walker it was taken from.
+    pub walker: String,
+    /// Seconds each pose is held.
+    pub action_time_s: f64,
+    /// The cycle's poses, in order, with their servo targets (the file runs alone).
+    pub poses: Vec<LibraryPose>,
+    /// Its period, seconds.
+    pub period_s: f64,
+    /// Ground-truth forward distance of the centre of mass per cycle, metres, over the
+    /// repeating part of the run.
+    pub stride_m: f64,
+    /// Share of the cycle each foot is loaded (left, right).
+    pub duty_factor: [f64; 2],
+    /// Speed over the repeating part, cm/s.
+    pub speed_cm_s: f64,
+    /// Simulated seconds the walker was run to find it.
+    pub run_s: f64,
+}
+
+/// What one tick of the search run recorded.
+struct Tick {
+    action: usize,
+    loaded: [bool; 2],
+    com_x: f64,
+}
+
+/// Runs the walker in `dir` greedily for `seconds` and extracts its cycle, if its
+/// actions repeat (`Ok(None)` otherwise).
+pub fn extract(
+    dir: &Path,
+    robot: &RobotModel,
+    sim: &SimConfig,
+    seconds: f64,
+) -> Result<Option<Cycle>> {
+    if !(seconds.is_finite() && (1.0..=600.0).contains(&seconds)) {
+        return Err(RunError::argument(
+            "--seconds",
+            seconds,
+            "give 1 to 600 s of walking",
+        ));
+    }
+    let mut gait = WalkerGait::load(dir, robot)?;
+    let sim = SimConfig {
+        wall_distance_m: gait.wall_distance_m().unwrap_or(sim.wall_distance_m),
+        ..sim.clone()
+    };
+    let mut world = World::new(robot, sim).context("building the simulated world")?;
+    let steps = world
+        .config()
+        .steps_per(gait.control_dt_s(), "action time")?;
+    let weight_n = world.robot_mass_kg() * 9.81;
+    gait.start(&mut world)?;
+    let n = (seconds / gait.control_dt_s()).round() as usize;
+    let mut ticks = Vec::with_capacity(n);
+    for _ in 0..n {
+        let s = world.sense();
+        gait.tick(&mut world, &s)?;
+        world.step_n(steps)?;
+        if world.ground_truth().fell {
+            return Ok(None);
+        }
+        let after = world.sense();
+        ticks.push(Tick {
+            action: gait.last_action().ok_or(RunError::Internal {
+                what: "a walker's tick sets an action",
+            })?,
+            loaded: [0, 1].map(|k| after.fsr[k].total() > STANCE_SHARE * weight_n),
+            com_x: world.ground_truth().com[0],
+        });
+    }
+    let actions: Vec<usize> = ticks.iter().map(|t| t.action).collect();
+    let Some(period) = period(&actions) else {
+        return Ok(None);
+    };
+    // Measured over the repeating half, in whole cycles.
+    let tail = &ticks[n / 2..];
+    let cycles = tail.len() / period;
+    let span = &tail[tail.len() - cycles * period..];
+    let dt = gait.control_dt_s();
+    let moved = span.last().map_or(0.0, |t| t.com_x) - (span[0].com_x);
+    let duty =
+        [0, 1].map(|k| span.iter().filter(|t| t.loaded[k]).count() as f64 / span.len() as f64);
+    let library = gait.library();
+    Ok(Some(Cycle {
+        walker: dir.display().to_string(),
+        action_time_s: dt,
+        poses: actions[n - period..]
+            .iter()
+            .map(|&a| library.pose[a].clone())
+            .collect(),
+        period_s: period as f64 * dt,
+        stride_m: moved / cycles as f64,
+        duty_factor: duty,
+        speed_cm_s: 100.0 * moved / (span.len() as f64 * dt),
+        run_s: n as f64 * dt,
+    }))
+}
+
+/// The shortest period `p` with which the second half of `actions` repeats, if one of
+/// at most a quarter of the run does.
+///
+/// ```
+/// use gait_runs::cycle::period;
+/// assert_eq!(period(&[0, 5, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2]), Some(2));
+/// assert_eq!(period(&[3; 12]), Some(1));
+/// assert_eq!(period(&[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), None);
+/// ```
+pub fn period(actions: &[usize]) -> Option<usize> {
+    let n = actions.len();
+    let tail = &actions[n / 2..];
+    (1..=n / 4).find(|&p| tail.len() > p && (p..tail.len()).all(|i| tail[i] == tail[i - p]))
+}
+
+impl Cycle {
+    /// Reads a cycle file.
+    pub fn load(path: &Path) -> Result<Cycle> {
+        let text = std::fs::read_to_string(path).map_err(io("reading cycle", path))?;
+        serde_json::from_str(&text).map_err(parse("invalid cycle file", path))
+    }
+
+    /// The cycle as a gait: its poses in turn, open-loop, each for the action time.
+    pub fn gait(&self, name: &str, robot: &RobotModel) -> Result<Box<dyn Gait>> {
+        let poses = self
+            .poses
+            .iter()
+            .map(|p| p.targets(robot))
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        Ok(Box::new(PoseSequence::new(
+            name.to_owned(),
+            poses,
+            self.action_time_s,
+        )))
+    }
+
+    /// Its pose ids, in order.
+    pub fn ids(&self) -> Vec<u8> {
+        self.poses.iter().map(|p| p.id).collect()
+    }
+}
