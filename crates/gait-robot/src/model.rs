@@ -355,12 +355,16 @@ fn build(
     for (i, c) in file.coupling.iter().enumerate() {
         let j = find(format!("coupling[{i}].joint"), &c.joint, &joints)?;
         let leader = find(format!("coupling[{i}].follows"), &c.follows, &joints)?;
-        if j == leader || joints.follows(leader).is_some() {
+        // One level of coupling: a leader with a motor, a follower followed by none.
+        let leads = joints.ids().any(|k| joints.follows(k) == Some(j));
+        if j == leader || joints.follows(leader).is_some() || joints.follows(j).is_some() || leads {
             return Err(RobotError::Invalid {
                 path: tp(),
                 element: format!("coupling[{i}].follows"),
                 value: c.follows.clone(),
-                reason: "must be another joint with a motor of its own".to_owned(),
+                reason: "must be another joint with a motor of its own, and the joint may follow \
+                         only one and be followed by none"
+                    .to_owned(),
             });
         }
         joints.set_follows(j, leader);

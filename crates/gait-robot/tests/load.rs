@@ -130,3 +130,23 @@ fn unknown_joint_and_malformed_files_are_refused() {
         .to_string();
     assert!(err.contains("/nonexistent/robot.toml"), "{err}");
 }
+
+#[test]
+fn a_coupling_chain_is_refused() {
+    // LHipYawPitch leads RHipYawPitch; making it follow another joint too is a chain.
+    let p = variant(
+        "chain",
+        |t| {
+            t.replace(
+                "[[coupling]]\njoint = \"RHipYawPitch\"",
+                "[[coupling]]\njoint = \"LHipYawPitch\"\nfollows = \"LHipRoll\"\n\n[[coupling]]\njoint = \"RHipYawPitch\"",
+            )
+        },
+        |x| x,
+    );
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("coupling[1]") && err.contains("followed by none"),
+        "{err}"
+    );
+}

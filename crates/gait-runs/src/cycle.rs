@@ -83,8 +83,9 @@ pub fn extract(
     gait.start(&mut world)?;
     let n = (seconds / gait.control_dt_s()).round() as usize;
     let mut ticks = Vec::with_capacity(n);
+    // One reading a tick, as under eval: the reading after a step is the next tick's.
+    let mut s = world.sense();
     for _ in 0..n {
-        let s = world.sense();
         gait.tick(&mut world, &s)?;
         world.step_n(steps)?;
         if world.ground_truth().fell {
@@ -98,17 +99,18 @@ pub fn extract(
             loaded: [0, 1].map(|k| after.fsr[k].total() > STANCE_SHARE * weight_n),
             com_x: world.ground_truth().com[0],
         });
+        s = after;
     }
     let actions: Vec<usize> = ticks.iter().map(|t| t.action).collect();
     let Some(period) = period(&actions) else {
         return Ok(None);
     };
-    // Measured over the repeating half, in whole cycles.
-    let tail = &ticks[n / 2..];
-    let cycles = tail.len() / period;
-    let span = &tail[tail.len() - cycles * period..];
+    // Measured over the repeating half, in whole cycles (at least two: the period is
+    // at most a quarter of the run): from the tick before the span to its last.
+    let start = n - (n - n / 2) / period * period;
+    let (span, cycles) = (&ticks[start..], (n - start) / period);
     let dt = gait.control_dt_s();
-    let moved = span.last().map_or(0.0, |t| t.com_x) - (span[0].com_x);
+    let moved = ticks[n - 1].com_x - ticks[start - 1].com_x;
     let duty =
         [0, 1].map(|k| span.iter().filter(|t| t.loaded[k]).count() as f64 / span.len() as f64);
     let library = gait.library();
@@ -143,10 +145,24 @@ pub fn period(actions: &[usize]) -> Option<usize> {
 }
 
 impl Cycle {
-    /// Reads a cycle file.
+    /// Reads a cycle file; one without poses or with an impossible action time is
+    /// refused, naming the file.
     pub fn load(path: &Path) -> Result<Cycle> {
         let text = std::fs::read_to_string(path).map_err(io("reading cycle", path))?;
-        serde_json::from_str(&text).map_err(parse("invalid cycle file", path))
+        let cycle: Cycle =
+            serde_json::from_str(&text).map_err(parse("invalid cycle file", path))?;
+        let t = cycle.action_time_s;
+        if cycle.poses.is_empty() || !(t.is_finite() && t > 0.0 && t <= 2.0) {
+            return Err(RunError::Parse {
+                what: "invalid cycle file",
+                path: path.to_owned(),
+                message: format!(
+                    "{} poses at action_time_s = {t}: give at least one pose and an action time in (0, 2] s",
+                    cycle.poses.len()
+                ),
+            });
+        }
+        Ok(cycle)
     }
 
     /// The cycle as a gait: its poses in turn, open-loop, each for the action time.
@@ -155,7 +171,8 @@ impl Cycle {
             .poses
             .iter()
             .map(|p| p.targets(robot))
-            .collect::<std::result::Result<Vec<_>, _>>()?;
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .with_context(|| name.to_owned())?;
         Ok(Box::new(PoseSequence::new(
             name.to_owned(),
             poses,

@@ -299,7 +299,7 @@ fn run_trials(
             let p = config.stiffness_spread_pct / 100.0;
             let u = gait_env::derive_rng(seed, "stiffness").random_range(-p..=p);
             let trial_sim = SimConfig {
-                servo_stiffness_scale: 1.0 + u,
+                servo_stiffness_scale: sim.servo_stiffness_scale * (1.0 + u),
                 ..sim.clone()
             };
             world = World::new(robot, trial_sim).context("building the simulated world")?;

@@ -201,6 +201,13 @@ impl Level for PoseLevel<'_> {
     fn gait(dir: &Path, robot: &RobotModel) -> Result<Box<dyn crate::eval::Gait>> {
         let file = dir.join(RESULT_FILE);
         let result: PoseResult = crate::report::read_summary(&file)?;
+        if PoseTarget::paper(result.id).is_none() {
+            return Err(RunError::Parse {
+                what: "invalid pose result",
+                path: file,
+                message: format!("id = {}: the paper's poses are 1-12", result.id),
+            });
+        }
         let pose = library(robot, "", std::slice::from_ref(&result))
             .pose
             .remove(0);

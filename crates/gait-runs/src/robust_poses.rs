@@ -146,7 +146,7 @@ fn trial(
     let p = check.stiffness_pct / 100.0;
     let scale = 1.0 + derive_rng(seed, "stiffness").random_range(-p..=p);
     let sim = SimConfig {
-        servo_stiffness_scale: scale,
+        servo_stiffness_scale: preset.sim.servo_stiffness_scale * scale,
         noise: ROBUST_NOISE,
         seed,
         ..preset.sim.clone()

@@ -2,8 +2,8 @@
 //!
 //! GAIT names: `baseline:normal`, `baseline:fast`, `baseline:FILE.toml` (walk
 //! settings from a file), `poses:FILE:1,3,4,7` (a cyclic sequence of poses from a
-//! pose library), a learned walker (`walker:DIR`) or a learned pose, held
-//! (`pose:DIR`); see `gait_runs::gaits`.
+//! pose library), a learned walker (`walker:DIR`), a learned pose, held
+//! (`pose:DIR`), or a walker's extracted cycle (`cycle:FILE`); see `gait_runs::gaits`.
 
 use std::path::Path;
 
@@ -20,7 +20,7 @@ use crate::progress::bar;
 #[derive(clap::Args, Debug)]
 pub struct GaitArgs {
     /// The gait: baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7,
-    /// walker:DIR, pose:DIR.
+    /// walker:DIR, pose:DIR, cycle:FILE.
     pub gait: String,
     /// Simulated seconds per trial.
     #[arg(long, default_value_t = 5.0)]

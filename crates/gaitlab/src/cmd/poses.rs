@@ -60,9 +60,9 @@ struct VerifyArgs {
     /// Preset whose simulation settings to use.
     #[arg(long, default_value = "paper")]
     preset: String,
-    /// Seconds each pose must stand.
-    #[arg(long, default_value_t = poses::VERIFY_HOLD_S)]
-    hold: f64,
+    /// Seconds each pose must stand (default 2; with --trials, 5).
+    #[arg(long)]
+    hold: Option<f64>,
     /// Randomised trials a pose instead of the one direct check: each pose commanded
     /// as a step (no ramp) and held 5 s, from StandInit and from the other poses, with
     /// the servos' stiffness drawn within ±10 % and sensor noise.
@@ -152,7 +152,12 @@ pub fn print_summary(run: &PosesRun, out: &Path) {
 fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
     let robot = super::load_robot(robot_path)?;
     let (_, preset) = Preset::load(&a.preset)?;
-    poses::check_hold(a.hold)?;
+    let hold = a.hold.unwrap_or(if a.trials.is_some() {
+        5.0
+    } else {
+        poses::VERIFY_HOLD_S
+    });
+    poses::check_hold(hold)?;
     if !(0.0..=100.0).contains(&a.min_held_pct) {
         bail!(
             "--min-held-pct {}: give a share in [0, 100] percent",
@@ -161,14 +166,14 @@ fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
     }
     let lib = PoseLibrary::load(&a.library, &robot)?;
     if let Some(trials) = a.trials {
-        return verify_robust(&robot, &preset, &lib, trials, a);
+        return verify_robust(&robot, &preset, &lib, trials, hold, a);
     }
-    let rows = poses::verify(&robot, &preset, &lib, poses::VERIFY_RAMP_S, a.hold)?;
+    let rows = poses::verify(&robot, &preset, &lib, poses::VERIFY_RAMP_S, hold)?;
     let failed = rows.iter().filter(|r| !r.passes()).count();
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        println!("pose  ZMP after {:.1} s (cm)     in region  stood", a.hold);
+        println!("pose  ZMP after {hold:.1} s (cm)     in region  stood");
         for r in &rows {
             let zmp = r.zmp_cm.map_or("no contact".to_owned(), |[x, y]| {
                 format!("x {x:+.2}, y {y:+.2}")
@@ -197,10 +202,14 @@ fn verify_robust(
     preset: &Preset,
     lib: &PoseLibrary,
     trials: usize,
+    hold_s: f64,
     a: &VerifyArgs,
 ) -> Result<()> {
     use gait_runs::robust_poses::{RobustCheck, verify_robust};
-    let check = RobustCheck::new(trials, a.seed);
+    let check = RobustCheck {
+        hold_s,
+        ..RobustCheck::new(trials, a.seed)
+    };
     let rows = verify_robust(robot, preset, lib, &check)?;
     let need = (a.min_held_pct / 100.0 * trials as f64).ceil() as usize;
     let short = rows.iter().filter(|r| r.held < need).count();
