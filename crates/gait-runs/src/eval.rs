@@ -289,30 +289,37 @@ fn run_trials(
     let steps = sim
         .steps_per(gait.control_dt_s(), "control_dt_s")
         .with_context(|| format!("gait {}", gait.name()))?;
-    let mut world = World::new(robot, sim.clone()).context("building the simulated world")?;
+    let build = |sim: SimConfig| World::new(robot, sim).context("building the simulated world");
+    // One world for every trial, unless each trial draws servos of its own.
+    let mut shared = None;
     let mut rows = Vec::with_capacity(config.trials);
     let mut replay = None;
     for k in 0..config.trials {
         let seed = derive_seed_indexed(config.seed, "trial", k as u64);
-        if config.stiffness_spread_pct > 0.0 {
-            // A world of the trial's own servos (a stream apart from the trial's others).
-            let p = config.stiffness_spread_pct / 100.0;
-            let u = gait_env::derive_rng(seed, "stiffness").random_range(-p..=p);
-            let trial_sim = SimConfig {
-                servo_stiffness_scale: sim.servo_stiffness_scale * (1.0 + u),
+        let mut own;
+        let world = if config.stiffness_spread_pct > 0.0 {
+            let scale =
+                drawn_stiffness(sim.servo_stiffness_scale, config.stiffness_spread_pct, seed);
+            own = build(SimConfig {
+                servo_stiffness_scale: scale,
                 ..sim.clone()
-            };
-            world = World::new(robot, trial_sim).context("building the simulated world")?;
-        }
+            })?;
+            &mut own
+        } else {
+            match &mut shared {
+                Some(w) => w,
+                none => none.insert(build(sim.clone())?),
+            }
+        };
         let row = if record && k == 0 {
-            let mut r = Replay::new(&gait.name(), &world);
-            let row = run_trial(gait, &mut world, config, steps, k, seed, &mut |w, t| {
+            let mut r = Replay::new(&gait.name(), world);
+            let row = run_trial(gait, world, config, steps, k, seed, &mut |w, t| {
                 r.record(w, t)
             });
             replay = Some(r);
             row
         } else {
-            run_trial(gait, &mut world, config, steps, k, seed, &mut |_, _| {})
+            run_trial(gait, world, config, steps, k, seed, &mut |_, _| {})
         }
         .with_context(|| format!("trial {k} of {}", gait.name()))?;
         if let Some(r) = replay.as_mut().filter(|_| k == 0) {
@@ -330,6 +337,13 @@ fn run_trials(
         summary,
     };
     Ok((report, replay))
+}
+
+/// A trial's servo stiffness: `base` times a factor drawn uniformly within
+/// `spread_pct` percent of 1 from a stream of the trial's `seed` of its own.
+pub fn drawn_stiffness(base: f64, spread_pct: f64, seed: u64) -> f64 {
+    let p = spread_pct / 100.0;
+    base * (1.0 + gait_env::derive_rng(seed, "stiffness").random_range(-p..=p))
 }
 
 /// The line a replay page shows of its trial.

@@ -178,6 +178,19 @@ impl<R> LevelRun<R> {
     }
 }
 
+/// What a set of level runs of one invocation adds up to: how many were read back,
+/// and the physics steps of those learned now (`physics` picks them out of a result).
+pub fn tally<R>(
+    runs: &[LevelRun<R>],
+    physics: impl Fn(&R) -> PhysicsSteps,
+) -> (usize, PhysicsSteps) {
+    runs.iter()
+        .fold((0, PhysicsSteps::default()), |(back, sum), run| match run {
+            LevelRun::Learned(r) => (back, sum + physics(r)),
+            LevelRun::ReadBack(_) => (back + 1, sum),
+        })
+}
+
 /// The record an archived attempt leaves (`attempt.json`).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 struct AttemptRecord {

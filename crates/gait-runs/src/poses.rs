@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Result, ResultExt, RunError, io};
 use crate::fall::{FallChoice, FallModule, fall_choice};
 use crate::level::{
-    Check, Keep, Learned, Level, LevelPlan, LevelRun, PhysicsSteps, Purpose, run_level,
+    Check, Keep, Learned, Level, LevelPlan, LevelRun, PhysicsSteps, Purpose, run_level, tally,
 };
 use crate::preset::Preset;
 use crate::progress::Progress;
@@ -349,11 +349,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         .collect();
     progress.finish();
     let runs: Vec<LevelRun<PoseResult>> = runs.into_iter().collect::<Result<_>>()?;
-    let read_back_flags: Vec<bool> = runs
-        .iter()
-        .map(|r| matches!(r, LevelRun::ReadBack(_)))
-        .collect();
-    let read_back = read_back_flags.iter().filter(|b| **b).count();
+    let (read_back, physics) = tally(&runs, |r| r.physics);
     let results: Vec<PoseResult> = runs.into_iter().map(LevelRun::into_result).collect();
     let physics_steps = gait_sim::physics_steps() - physics_before;
     let lib = library(robot, preset_name, &results);
@@ -367,12 +363,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         pose_run_seconds: results.iter().map(|r| r.wall_s).sum(),
         env_steps: results.iter().map(|r| r.iterations).sum(),
         physics_steps,
-        physics: results
-            .iter()
-            .zip(&read_back_flags)
-            .filter(|(_, back)| !**back)
-            .map(|(r, _)| r.physics)
-            .fold(PhysicsSteps::default(), |a, b| a + b),
+        physics,
         poses: results
             .iter()
             .map(|r| PoseRow {

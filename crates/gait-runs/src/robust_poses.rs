@@ -4,15 +4,15 @@
 //! robust sensor noise. A pose a gait can build on lands there however it is reached
 //! and whatever the servos are like today.
 
-use gait_env::{derive_rng, derive_seed_indexed};
+use gait_env::derive_seed_indexed;
 use gait_robot::{Joints, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::{PoseLibrary, PoseTarget};
-use rand::Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, RunError};
+use crate::eval::drawn_stiffness;
 use crate::preset::Preset;
 use crate::walk_run::ROBUST_NOISE;
 
@@ -143,10 +143,12 @@ fn trial(
     goal: &Joints<f64>,
     target: PoseTarget,
 ) -> Result<(bool, bool)> {
-    let p = check.stiffness_pct / 100.0;
-    let scale = 1.0 + derive_rng(seed, "stiffness").random_range(-p..=p);
     let sim = SimConfig {
-        servo_stiffness_scale: preset.sim.servo_stiffness_scale * scale,
+        servo_stiffness_scale: drawn_stiffness(
+            preset.sim.servo_stiffness_scale,
+            check.stiffness_pct,
+            seed,
+        ),
         noise: ROBUST_NOISE,
         seed,
         ..preset.sim.clone()

@@ -16,7 +16,7 @@ use crate::eval::{EvalReport, TrialConfig, evaluate_recorded};
 use crate::fall::FallChoice;
 use crate::fall::{FallModule, fall_choice};
 use crate::level::LevelRun;
-use crate::level::{LevelPlan, PhysicsSteps, run_level};
+use crate::level::{LevelPlan, PhysicsSteps, run_level, tally};
 use crate::preset::Preset;
 use crate::progress::Progress;
 use crate::rundir::{WALK_TABLES, claim_run_dir, run_header, write_atomic, write_json};
@@ -274,17 +274,7 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
         .collect();
     progress.finish();
     let runs: Vec<LevelRun<_>> = runs.into_iter().collect::<Result<_>>()?;
-    let read_back = runs
-        .iter()
-        .filter(|r| matches!(r, LevelRun::ReadBack(_)))
-        .count();
-    let physics = runs
-        .iter()
-        .filter_map(|r| match r {
-            LevelRun::Learned(w) => Some(w.result.physics),
-            LevelRun::ReadBack(_) => None,
-        })
-        .fold(PhysicsSteps::default(), |a, b| a + b);
+    let (read_back, physics) = tally(&runs, |w| w.result.physics);
     let results: Vec<WalkerResult> = runs.into_iter().map(|r| r.into_result().result).collect();
     let train_wall = start.elapsed().as_secs_f64();
     let physics_steps = gait_sim::physics_steps() - physics_before;
