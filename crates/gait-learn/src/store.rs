@@ -65,17 +65,23 @@ impl TensorWriter {
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and
-/// a rename, so that `path` is never half written.
+/// a rename, so that `path` is never half written. The temporary file's name holds
+/// the process id, so that two processes never write the same one, and it is removed
+/// if the write fails.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
+    tmp.push(format!(".{}.tmp", std::process::id()));
     let tmp = PathBuf::from(tmp);
-    {
+    let written = (|| {
         let mut file = fs::File::create(&tmp)?;
         file.write_all(bytes)?;
         file.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if written.is_err() {
+        let _ = fs::remove_file(&tmp);
     }
-    fs::rename(&tmp, path)
+    written
 }
 
 /// A parsed tensor file with checked accessors; errors are plain strings that

@@ -26,6 +26,14 @@ impl Side {
             Side::Right => 1,
         }
     }
+
+    /// The other side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
 }
 
 /// The most joints a robot description may declare. A capacity, not a robot: it

@@ -157,6 +157,7 @@ pub fn table_row(
             trial_seconds: config.seconds,
             deviations: s.deviations,
             planned_speed_cm_s: 100.0 * gait.settings().expected_speed(),
+            cost_of_transport: s.cost_of_transport,
             paper,
         },
         settings: gait.settings().clone(),
@@ -190,6 +191,10 @@ pub struct ModeSummary {
     pub deviations: usize,
     /// The engine's planned steady speed, cm/s.
     pub planned_speed_cm_s: f64,
+    /// The trials' mean cost of transport (absent in runs written before it was
+    /// recorded).
+    #[serde(default)]
+    pub cost_of_transport: Option<f64>,
     /// The paper's row.
     pub paper: PaperRow,
 }

@@ -4,8 +4,11 @@
 //!
 //! A walker is run greedily from the standing state before the wall it was trained
 //! with; its actions are searched for the shortest period `p` such that the second
-//! half of the run repeats with period `p`. A walker whose actions settle into no
-//! repetition has no cycle, and says so.
+//! half of the run repeats with period `p`. A closed-loop walker that corrects its
+//! heading now and then repeats only mostly: the shortest period with which at least
+//! [`MIN_REPEAT_SHARE`] of the second half repeats is taken, and the cycle's poses are
+//! the most frequent pose at each phase (`repeat_share` says how exact it is). A
+//! walker whose actions settle into no such repetition has no cycle, and says so.
 
 use std::path::Path;
 
@@ -46,7 +49,19 @@ pub struct Cycle {
     pub speed_cm_s: f64,
     /// Simulated seconds the walker was run to find it.
     pub run_s: f64,
+    /// The share of the second half's actions that repeat with the period: 1 for an
+    /// exact cycle (absent in cycle files written before it was recorded: exact).
+    #[serde(default = "exact")]
+    pub repeat_share: f64,
 }
+
+fn exact() -> f64 {
+    1.0
+}
+
+/// The least share of a walker's second-half actions that must repeat with a period
+/// for it to count as a cycle.
+pub const MIN_REPEAT_SHARE: f64 = 0.8;
 
 /// What one tick of the search run recorded.
 struct Tick {
@@ -102,7 +117,7 @@ pub fn extract(
         s = after;
     }
     let actions: Vec<usize> = ticks.iter().map(|t| t.action).collect();
-    let Some(period) = period(&actions) else {
+    let Some((period, repeat_share)) = dominant_period(&actions, MIN_REPEAT_SHARE) else {
         return Ok(None);
     };
     // Measured over the repeating half, in whole cycles (at least two: the period is
@@ -117,7 +132,7 @@ pub fn extract(
     Ok(Some(Cycle {
         walker: dir.display().to_string(),
         action_time_s: dt,
-        poses: actions[n - period..]
+        poses: modal_cycle(&actions[start..], period)
             .iter()
             .map(|&a| library.pose[a].clone())
             .collect(),
@@ -126,7 +141,53 @@ pub fn extract(
         duty_factor: duty,
         speed_cm_s: 100.0 * moved / (span.len() as f64 * dt),
         run_s: n as f64 * dt,
+        repeat_share,
     }))
+}
+
+/// The shortest period `p` (at most a quarter of the run) with which at least
+/// `min_share` of the second half of `actions` repeats (`tail[i] == tail[i - p]`), and
+/// that share.
+///
+/// ```
+/// use gait_runs::cycle::dominant_period;
+/// let mut a = vec![0, 5];
+/// a.extend([1, 2].repeat(19));
+/// assert_eq!(dominant_period(&a, 1.0), Some((2, 1.0)));
+/// a[31] = 7; // one heading correction
+/// assert_eq!(dominant_period(&a, 1.0), None);
+/// let (p, share) = dominant_period(&a, 0.8).unwrap();
+/// assert_eq!(p, 2);
+/// assert!(share > 0.8 && share < 1.0);
+/// ```
+pub fn dominant_period(actions: &[usize], min_share: f64) -> Option<(usize, f64)> {
+    let n = actions.len();
+    let tail = &actions[n / 2..];
+    (1..=n / 4).find_map(|p| {
+        if tail.len() <= p {
+            return None;
+        }
+        let same = (p..tail.len()).filter(|&i| tail[i] == tail[i - p]).count();
+        let share = same as f64 / (tail.len() - p) as f64;
+        (share >= min_share - 1e-12).then_some((p, share))
+    })
+}
+
+/// The most frequent action at each phase of `period` over `span` (ties: the
+/// smallest action), phases counted from the span's start.
+fn modal_cycle(span: &[usize], period: usize) -> Vec<usize> {
+    (0..period)
+        .map(|phase| {
+            let mut counts: std::collections::BTreeMap<usize, usize> = Default::default();
+            for &a in span.iter().skip(phase).step_by(period) {
+                *counts.entry(a).or_default() += 1;
+            }
+            counts
+                .into_iter()
+                .max_by(|(a, x), (b, y)| x.cmp(y).then(b.cmp(a)))
+                .map_or(0, |(a, _)| a)
+        })
+        .collect()
 }
 
 /// The shortest period `p` with which the second half of `actions` repeats, if one of
@@ -184,4 +245,59 @@ impl Cycle {
     pub fn ids(&self) -> Vec<u8> {
         self.poses.iter().map(|p| p.id).collect()
     }
+}
+
+/// One walker's cycle in a reproduction, and how it walks open-loop.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CycleRow {
+    /// The walker's action time, seconds.
+    pub action_time_s: f64,
+    /// Its cycle, if its actions repeat.
+    pub cycle: Option<Cycle>,
+    /// The cycle open-loop over the walker's trials from the exact standing state.
+    pub trials: Option<crate::eval::EvalSummary>,
+    /// The cycle open-loop over the walker's harder trials (perturbed start, noise).
+    pub robust: Option<crate::eval::EvalSummary>,
+}
+
+/// The cycles file of a reproduction's `walk/`.
+pub const CYCLES_FILE: &str = "cycles.json";
+
+/// Extracts the cycle of every walker of a walk run in `walk_dir` (writing each
+/// walker's `cycle.json`), and runs each cycle open-loop over `trials` and `robust`.
+pub fn cycles_of_run(
+    walk_dir: &Path,
+    robot: &RobotModel,
+    sim: &SimConfig,
+    trials: &crate::eval::TrialConfig,
+    robust: &crate::eval::TrialConfig,
+) -> Result<Vec<CycleRow>> {
+    use rayon::prelude::*;
+    let dirs = crate::walk_run::walker_dirs(walk_dir)?;
+    dirs.par_iter()
+        .map(|dir| {
+            let walker = WalkerGait::load(dir, robot)?;
+            let action_time_s = walker.action_time_s();
+            let Some(cycle) = extract(dir, robot, sim, trials.seconds.max(1.0))? else {
+                return Ok(CycleRow {
+                    action_time_s,
+                    cycle: None,
+                    trials: None,
+                    robust: None,
+                });
+            };
+            crate::rundir::write_json(&dir.join(CYCLE_FILE), &cycle)?;
+            let name = format!("cycle:{}", dir.join(CYCLE_FILE).display());
+            let run = |config: &crate::eval::TrialConfig| -> Result<_> {
+                let mut gait = cycle.gait(&name, robot)?;
+                Ok(crate::eval::evaluate(gait.as_mut(), robot, sim, config, &mut |_| {})?.summary)
+            };
+            Ok(CycleRow {
+                action_time_s,
+                trials: Some(run(trials)?),
+                robust: Some(run(robust)?),
+                cycle: Some(cycle),
+            })
+        })
+        .collect()
 }

@@ -81,7 +81,7 @@ pub enum RunError {
     },
     /// A preset named by name or path does not exist.
     #[error(
-        "preset {name:?} not found (looked for {}); shipped presets: paper, tuned",
+        "preset {name:?} not found (looked for {}); shipped presets: paper, tuned, gait",
         path.display()
     )]
     PresetNotFound {
@@ -106,6 +106,17 @@ pub enum RunError {
         dir: PathBuf,
         /// What differs (`[dqn] differs: total_steps`, `seed differs`).
         why: String,
+    },
+    /// Another process holds the run directory.
+    #[error(
+        "run directory {} is in use by another gaitlab process (pid {holder}); wait for it to end or give another --out",
+        dir.display()
+    )]
+    Locked {
+        /// The run directory.
+        dir: PathBuf,
+        /// The holder's process id, as its lock file says.
+        holder: String,
     },
     /// A level run was stopped (Ctrl-C) while learning; its learner checkpointed.
     #[error(

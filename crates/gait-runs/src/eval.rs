@@ -65,6 +65,10 @@ pub struct TrialConfig {
     /// Default 0: the model as written.
     #[serde(default)]
     pub stiffness_spread_pct: f64,
+    /// A trial ends once the centre of mass has covered the goal distance (a course
+    /// that ends there), instead of running all `seconds`. Default false.
+    #[serde(default)]
+    pub stop_at_goal: bool,
 }
 
 /// How long the perturbed start posture is held before the gait starts, seconds.
@@ -81,6 +85,7 @@ impl Default for TrialConfig {
             start_perturbation_deg: 0.0,
             noise: SensorNoise::default(),
             stiffness_spread_pct: 0.0,
+            stop_at_goal: false,
         }
     }
 }
@@ -421,6 +426,9 @@ fn run_trial(
         max_yaw = max_yaw.max(yaw);
         if time_to_goal.is_none() && truth.com[0] - start.com[0] >= config.goal_distance_m {
             time_to_goal = Some(t);
+            if config.stop_at_goal {
+                break;
+            }
         }
         if truth.fell {
             fall_time = Some(t);

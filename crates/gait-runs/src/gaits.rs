@@ -50,11 +50,13 @@ pub fn set_up_gait(
 ) -> Result<GaitSetup> {
     let spec = GaitSpec::parse(text)?;
     let action_time = options.action_time_s;
-    if !(action_time.is_finite() && action_time > 0.0) {
+    // A trial runs whole ticks of a gait; a tick longer than the trial would run on
+    // past `--seconds` (an action time of 1e9 s would never end).
+    if !(action_time.is_finite() && action_time > 0.0 && action_time <= 2.0) {
         return Err(RunError::argument(
             "--action-time",
             action_time,
-            "must be a positive number of seconds",
+            "must be a number of seconds in (0, 2]",
         ));
     }
     if matches!(spec, GaitSpec::Poses { .. }) {

@@ -25,6 +25,7 @@
 //! * [`error`]: the one error type, [`RunError`], with the offending values in its
 //!   fields.
 
+pub mod ablation;
 pub mod baseline;
 pub mod curves;
 pub mod cycle;

@@ -9,7 +9,7 @@ use gait_env::Env;
 use gait_learn::{Policy, derive_seed_indexed};
 use gait_robot::{Joints, RobotModel};
 use gait_sim::World;
-use gait_tasks::{LibraryPose, PoseEnv, PoseLibrary, PoseTarget};
+use gait_tasks::{LibraryPose, PoseEnv, PoseLibrary, PoseReading, PoseTarget};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -93,8 +93,34 @@ impl<'a> PoseLevel<'a> {
         }
     }
 
-    /// Whether the pose a greedy episode ended in passes the direct-command check.
-    fn verified(&mut self, targets: &Joints<f64>) -> Result<bool> {
+    /// Whether the pose a greedy episode ended in passes the direct-command check and,
+    /// with `pose_learning.robust_trials`, holds in every randomised trial.
+    /// `seed` is the greedy check's, so that a resumed run draws the same trials.
+    fn verified(&mut self, targets: &Joints<f64>, seed: u64) -> Result<bool> {
+        if !self.verified_ramped(targets)? {
+            return Ok(false);
+        }
+        let trials = self.preset.pose_learning.robust_trials;
+        if trials == 0 {
+            return Ok(true);
+        }
+        let check = crate::robust_poses::RobustCheck::new(
+            trials,
+            gait_env::derive_seed(seed, "robust check"),
+        );
+        let row = crate::robust_poses::robust_row(
+            self.robot,
+            self.preset,
+            std::slice::from_ref(targets),
+            0,
+            self.target,
+            &check,
+        )?;
+        Ok(row.held == trials)
+    }
+
+    /// Whether the pose passes `poses verify`'s ramped check.
+    fn verified_ramped(&mut self, targets: &Joints<f64>) -> Result<bool> {
         let world = match &mut self.check_world {
             Some(w) => w,
             none => none.insert(World::new(self.robot, self.preset.sim.clone())?),
@@ -133,7 +159,7 @@ impl Level for PoseLevel<'_> {
     }
 
     fn make_env(&self, purpose: Purpose) -> Result<PoseEnv> {
-        let mut task = self.preset.pose.clone();
+        let mut task = self.preset.pose_task(&self.target).clone();
         if purpose == Purpose::Check
             && let Some(n) = self.preset.pose_learning.greedy_max_steps
         {
@@ -173,7 +199,7 @@ impl Level for PoseLevel<'_> {
             obs = step.observation;
         };
         let rejected =
-            goal && self.preset.pose_learning.verify_found && !self.verified(&targets)?;
+            goal && self.preset.pose_learning.verify_found && !self.verified(&targets, seed)?;
         Ok(Check {
             success: goal && !rejected,
             rejected,
@@ -201,11 +227,14 @@ impl Level for PoseLevel<'_> {
     fn gait(dir: &Path, robot: &RobotModel) -> Result<Box<dyn crate::eval::Gait>> {
         let file = dir.join(RESULT_FILE);
         let result: PoseResult = crate::report::read_summary(&file)?;
-        if PoseTarget::paper(result.id).is_none() {
+        if PoseTarget::by_id(result.id).is_none() {
             return Err(RunError::Parse {
                 what: "invalid pose result",
                 path: file,
-                message: format!("id = {}: the paper's poses are 1-12", result.id),
+                message: format!(
+                    "id = {}: poses are 1-12 (the paper's) and 13-20 (stepping)",
+                    result.id
+                ),
             });
         }
         let pose = library(robot, "", std::slice::from_ref(&result))
@@ -325,10 +354,17 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         fall_module,
         stop,
     } = job;
+    // Every setting is checked before anything is written.
+    for t in targets {
+        preset
+            .pose_task(t)
+            .validate(robot, &preset.sim)
+            .with_context(|| format!("pose {}", t.id))?;
+    }
     std::fs::create_dir_all(out).map_err(io("creating", out))?;
     // A run directory belongs to one configuration: refuse to resume another.
     let header = run_header("poses", robot, preset_name, seed, &[]);
-    claim_run_dir(out, &header, preset, POSE_TABLES)?;
+    let _lock = claim_run_dir(out, &header, preset, POSE_TABLES)?;
     let fall = fall_choice(out, robot, preset, fall_module, seed, progress)?;
     progress.stage(
         "poses",
@@ -396,15 +432,23 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
     })
 }
 
-/// The pose targets of a list of ids (all 12 when empty), refused by id.
-pub fn targets(ids: &[u8]) -> Result<Vec<PoseTarget>> {
-    if ids.is_empty() {
-        return Ok(PoseTarget::all_paper());
-    }
+/// The pose targets of a list of ids (the preset's `pose_learning.poses` when empty),
+/// refused by id.
+pub fn targets(ids: &[u8], preset: &Preset) -> Result<Vec<PoseTarget>> {
+    let (ids, what) = if ids.is_empty() {
+        (&preset.pose_learning.poses[..], "pose_learning.poses")
+    } else {
+        (ids, "--pose")
+    };
     ids.iter()
         .map(|&id| {
-            PoseTarget::paper(id)
-                .ok_or_else(|| RunError::argument("--pose", id, "the paper's poses are 1-12"))
+            PoseTarget::by_id(id).ok_or_else(|| {
+                RunError::argument(
+                    what,
+                    id,
+                    "poses are 1-12 (the paper's) and 13-20 (stepping)",
+                )
+            })
         })
         .collect()
 }
@@ -414,11 +458,12 @@ pub fn library(robot: &RobotModel, preset_name: &str, results: &[PoseResult]) ->
     let pose = results
         .iter()
         .map(|r| {
-            let t = PoseTarget::paper(r.id).expect("paper pose ids");
+            let t = PoseTarget::by_id(r.id).expect("pose ids are checked when read");
             LibraryPose {
                 id: r.id,
                 foot: t.foot,
                 region: t.region,
+                step: t.step,
                 found: r.found,
                 iterations: r.iterations,
                 zmp_cm: r.zmp_cm,
@@ -440,7 +485,8 @@ pub struct VerifyRow {
     pub id: u8,
     /// The ZMP of the target foot after settling, cm.
     pub zmp_cm: Option<[f64; 2]>,
-    /// Inside the region after settling.
+    /// The target met after settling: the ZMP inside the region and, for a stepping
+    /// pose, the swing foot inside its ranges.
     pub in_region: bool,
     /// Stood the whole hold time.
     pub stood: bool,
@@ -486,19 +532,16 @@ pub fn verify(
         .iter()
         .map(|p| {
             let goal = p.targets(robot)?;
-            let target = PoseTarget {
-                id: p.id,
-                foot: p.foot,
-                region: p.region,
-            };
+            let target = p.target();
             verify_pose(&mut world, preset, &goal, target, ramp_s, hold_s)
         })
         .collect()
 }
 
 /// The check of one pose: from StandInit the servo targets ramp to `goal` over
-/// `ramp_s` and hold for `hold_s`; the robot must stand throughout and the target
-/// foot's ZMP must end inside the region.
+/// `ramp_s` and hold for `hold_s`; the robot must stand throughout and the target must
+/// be met at the end (the target foot's ZMP inside the region, a stepping pose's swing
+/// foot inside its ranges).
 pub fn verify_pose(
     world: &mut World,
     preset: &Preset,
@@ -522,12 +565,11 @@ pub fn verify_pose(
         stood &= !world.ground_truth().fell;
     }
     let s = world.sense();
-    let zmp_cm = s.zmp[target.foot.index()].map(|[x, y]| [x * 100.0, y * 100.0]);
-    let in_region = zmp_cm.is_some_and(|z| target.region.contains(z));
+    let reading = PoseReading::sense(world, &s);
     Ok(VerifyRow {
         id: target.id,
-        zmp_cm,
-        in_region,
+        zmp_cm: reading.zmp_cm[target.foot.index()],
+        in_region: target.met_by(&reading, 0.0),
         stood,
     })
 }

@@ -40,6 +40,15 @@ pub struct PoseLearning {
     /// then rarely does later, and checks cost more simulation than training). None
     /// (the default): the training episodes' limit.
     pub greedy_max_steps: Option<u32>,
+    /// The poses `poses learn` learns when no `--pose` is given: ids 1-12 (the
+    /// paper's) and 13-20 (stepping poses, [`gait_tasks::PoseTarget::stepping`]).
+    /// Default the paper's 12.
+    pub poses: Vec<u8>,
+    /// If above 0, a greedy success counts only if its pose also holds in this many
+    /// randomised trials of `poses verify --trials` from StandInit (a step command, a
+    /// 5 s hold, servo stiffness within ±10 %, the robust trials' sensor noise): every
+    /// one of them (beyond the paper; `gait`: 8). 0 (the default): no such check.
+    pub robust_trials: usize,
 }
 
 impl Default for PoseLearning {
@@ -50,6 +59,8 @@ impl Default for PoseLearning {
             verify_found: true,
             restart_every_steps: 0,
             greedy_max_steps: None,
+            poses: (1..=12).collect(),
+            robust_trials: 0,
         }
     }
 }
@@ -226,6 +237,10 @@ pub struct Preset {
     /// The level-1 pose task.
     #[serde(default)]
     pub pose: PoseTaskConfig,
+    /// The level-1 task of the stepping poses (13-20), if it differs from `pose`:
+    /// the file's `[stepping_pose]` laid over `[pose]` field by field. None: `pose`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stepping_pose: Option<PoseTaskConfig>,
     /// When a pose counts as learned.
     #[serde(default)]
     pub pose_learning: PoseLearning,
@@ -253,6 +268,8 @@ struct RawPreset {
     sim: SimConfig,
     #[serde(default)]
     pose: PoseTaskConfig,
+    #[serde(default)]
+    stepping_pose: Option<toml::Table>,
     #[serde(default)]
     pose_learning: PoseLearning,
     #[serde(default)]
@@ -282,6 +299,47 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
     }
 }
 
+/// How deep `extends` may chain (a preset extending one that extends another ...).
+const MAX_EXTENDS: usize = 4;
+
+/// The preset file at `path` as a table, with what it `extends` merged under it.
+fn preset_table(path: &Path, name: &str, depth: usize) -> Result<toml::Table> {
+    if !path.exists() {
+        return Err(RunError::PresetNotFound {
+            name: name.to_owned(),
+            path: path.to_owned(),
+        });
+    }
+    let text = std::fs::read_to_string(path).map_err(io("reading preset", path))?;
+    let mut table: toml::Table = toml::from_str(&text)
+        .map_err(RunError::from)
+        .with_context(|| format!("invalid preset {}", path.display()))?;
+    let Some(base) = table.remove("extends") else {
+        return Ok(table);
+    };
+    let invalid = |value: String, why: &str| {
+        RunError::invalid("extends", value, why.to_owned())
+            .context(format!("invalid preset {}", path.display()))
+    };
+    let toml::Value::String(base) = base else {
+        return Err(invalid(base.to_string(), "must be a preset's name or path"));
+    };
+    if depth >= MAX_EXTENDS {
+        return Err(invalid(
+            format!("{base:?}"),
+            "extends too deep (a cycle?): at most 4 presets in a chain",
+        ));
+    }
+    let base_path = if Path::new(&base).extension().is_some() {
+        path.parent().unwrap_or(Path::new(".")).join(&base)
+    } else {
+        resolve(&base)
+    };
+    let mut merged = preset_table(&base_path, &base, depth + 1)?;
+    merge(&mut merged, table);
+    Ok(merged)
+}
+
 /// The folder of the shipped presets.
 pub fn presets_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../presets")
@@ -298,18 +356,14 @@ pub fn resolve(name_or_path: &str) -> PathBuf {
 }
 
 impl Preset {
-    /// Reads and validates a preset by name or path.
+    /// Reads and validates a preset by name or path. A preset that says
+    /// `extends = "NAME"` (a shipped preset, or a path relative to its own folder) is
+    /// that preset with its own tables laid over it, field by field.
     pub fn load(name_or_path: &str) -> Result<(String, Preset)> {
         let path = resolve(name_or_path);
-        if !path.exists() {
-            return Err(RunError::PresetNotFound {
-                name: name_or_path.to_owned(),
-                path,
-            });
-        }
-        let text = std::fs::read_to_string(&path).map_err(io("reading preset", &path))?;
-        let preset =
-            Preset::parse(&text).with_context(|| format!("invalid preset {}", path.display()))?;
+        let table = preset_table(&path, name_or_path, 0)?;
+        let preset = Preset::from_table(table)
+            .with_context(|| format!("invalid preset {}", path.display()))?;
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
@@ -318,18 +372,34 @@ impl Preset {
         Ok((name, preset))
     }
 
-    /// Parses and validates preset text.
+    /// Parses and validates preset text (without `extends`).
     pub fn parse(text: &str) -> Result<Preset> {
-        let raw: RawPreset = toml::from_str(text)?;
+        Preset::from_table(toml::from_str(text)?)
+    }
+
+    fn from_table(table: toml::Table) -> Result<Preset> {
+        let raw: RawPreset = toml::Value::Table(table).try_into()?;
         let mut walk_dqn = toml::Table::try_from(paper_walk_dqn())?;
         merge(&mut walk_dqn, raw.walk_dqn);
         let walk_dqn: DqnConfig = toml::Value::Table(walk_dqn)
             .try_into()
             .context("[walk_dqn]")?;
         walk_dqn.validate()?;
+        let stepping_pose = match raw.stepping_pose {
+            Some(over) => {
+                let mut table = toml::Table::try_from(&raw.pose)?;
+                merge(&mut table, over);
+                let task: PoseTaskConfig = toml::Value::Table(table)
+                    .try_into()
+                    .context("[stepping_pose]")?;
+                Some(task)
+            }
+            None => None,
+        };
         let preset = Preset {
             sim: raw.sim,
             pose: raw.pose,
+            stepping_pose,
             pose_learning: raw.pose_learning,
             fall: raw.fall,
             dqn: raw.dqn,
@@ -399,6 +469,15 @@ impl Preset {
         Ok(preset)
     }
 
+    /// The level-1 task settings of `target`: `stepping_pose` for a stepping pose
+    /// where the preset has one, `pose` otherwise.
+    pub fn pose_task(&self, target: &gait_tasks::PoseTarget) -> &PoseTaskConfig {
+        match (&self.stepping_pose, target.step) {
+            (Some(stepping), Some(_)) => stepping,
+            _ => &self.pose,
+        }
+    }
+
     /// The merged configuration as TOML, for run directories.
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("a preset always serialises")
@@ -408,10 +487,11 @@ impl Preset {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use gait_tasks::DistanceFrom;
 
     #[test]
     fn shipped_presets_load() {
-        for name in ["paper", "tuned"] {
+        for name in ["paper", "tuned", "gait"] {
             let (n, p) = Preset::load(name).unwrap();
             assert_eq!(n, name);
             assert!(p.dqn.total_steps > 0);
@@ -425,6 +505,65 @@ mod tests {
             paper.walk_learning.action_times_s,
             vec![0.10, 0.15, 0.20, 0.25]
         );
+    }
+
+    #[test]
+    fn gait_extends_tuned_field_by_field() {
+        let (_, tuned) = Preset::load("tuned").unwrap();
+        let (_, gait) = Preset::load("gait").unwrap();
+        // Its own fields,
+        let stepping = gait.stepping_pose.as_ref().unwrap();
+        assert_eq!(stepping.step_deg, 2.0);
+        assert_eq!(stepping.progress_per_cm, tuned.pose.progress_per_cm);
+        assert_eq!(gait.pose, tuned.pose);
+        let one_foot = gait_tasks::PoseTarget::stepping(13).unwrap();
+        assert_eq!(gait.pose_task(&one_foot), stepping);
+        assert_eq!(
+            gait.pose_task(&gait_tasks::PoseTarget::paper(1).unwrap()),
+            &gait.pose
+        );
+        assert_eq!(gait.pose_learning.poses, (1..=20).collect::<Vec<u8>>());
+        assert_eq!(gait.walk.distance_from, DistanceFrom::Odometry);
+        // and tuned's where it says nothing, inside a table it also writes.
+        assert_eq!(gait.walk.goal_hold_s, tuned.walk.goal_hold_s);
+        assert_eq!(gait.dqn.optimizer, tuned.dqn.optimizer);
+        assert_ne!(gait.dqn.total_steps, tuned.dqn.total_steps);
+    }
+
+    #[test]
+    fn extends_is_checked() {
+        let dir = std::env::temp_dir().join(format!("gaitlab-extends-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let write = |name: &str, text: &str| {
+            let f = dir.join(name);
+            std::fs::write(&f, text).unwrap();
+            f.to_str().unwrap().to_owned()
+        };
+        let a = write("a.toml", "extends = \"b.toml\"\n");
+        write("b.toml", "extends = \"a.toml\"\n");
+        let err = Preset::load(&a).unwrap_err().chain().to_string();
+        assert!(err.contains("extends") && err.contains("cycle"), "{err}");
+        let bad = write("c.toml", "extends = 3\n");
+        let err = Preset::load(&bad).unwrap_err().chain().to_string();
+        assert!(
+            err.contains("extends = 3") && err.contains("c.toml"),
+            "{err}"
+        );
+        let missing = write("d.toml", "extends = \"nowhere.toml\"\n");
+        let err = Preset::load(&missing).unwrap_err().chain().to_string();
+        assert!(err.contains("nowhere.toml"), "{err}");
+        // A file beside it, with the extender's fields on top.
+        write("base.toml", "[pose]\nstep_deg = 3.0\nsettle_s = 1.0\n");
+        let top = write(
+            "top.toml",
+            "extends = \"base.toml\"\n[pose]\nsettle_s = 2.0\n",
+        );
+        let (name, p) = Preset::load(&top).unwrap();
+        assert_eq!(
+            (name.as_str(), p.pose.step_deg, p.pose.settle_s),
+            ("top", 3.0, 2.0)
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
@@ -466,7 +605,7 @@ mod tests {
     fn a_missing_preset_says_where_it_looked() {
         let err = Preset::load("papr").unwrap_err().to_string();
         assert!(
-            err.contains("papr") && err.contains("paper, tuned"),
+            err.contains("papr") && err.contains("paper, tuned, gait"),
             "{err}"
         );
     }

@@ -8,11 +8,14 @@ use std::path::Path;
 use gait_tasks::DistanceFrom;
 use serde::de::DeserializeOwned;
 
+use crate::ablation::AblationRun;
 use crate::baseline::ModeSummary;
+use crate::cycle::CycleRow;
 use crate::error::{Result, io, parse};
 use crate::fall::FallReport;
 use crate::paper::{self, TABLE_2, TABLE_3_ITERATIONS};
 use crate::poses::PosesSummary;
+use crate::robust_poses::RobustVerify;
 use crate::walk_run::WalkSummary;
 
 /// Words for what a walk run measured its distance from, as its tables say it.
@@ -20,6 +23,7 @@ pub fn measured_from(from: DistanceFrom) -> &'static str {
     match from {
         DistanceFrom::Chest => "from the chest",
         DistanceFrom::Feet => "from the feet",
+        DistanceFrom::Odometry => "by odometry of the feet",
     }
 }
 
@@ -54,15 +58,40 @@ pub fn render(dir: &Path) -> Result<String> {
         Ok(r) => md.push_str(&fall_table(&r)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
-    writeln!(md, "## Level 1: the 12 poses (section 4.3)\n")?;
+    writeln!(md, "## Level 1: the poses (section 4.3)\n")?;
     match read_summary(&dir.join("poses/summary.json")) {
         Ok(s) => md.push_str(&pose_tables(&s)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
-    writeln!(md, "## Level 2: Table 3, learning to walk (section 4.4)\n")?;
-    match read_summary(&dir.join("walk/summary.json")) {
-        Ok(s) => md.push_str(&table_3(&s)),
+    let robust = dir
+        .join("poses")
+        .join(crate::robust_poses::ROBUST_VERIFY_FILE);
+    if robust.is_file() {
+        writeln!(md, "### The poses under randomised servos and noise\n")?;
+        md.push_str(&robust_table(&read_summary(&robust)?));
+    }
+    let walk: Result<WalkSummary> = read_summary(&dir.join("walk/summary.json"));
+    let course = walk
+        .as_ref()
+        .is_ok_and(|s| s.distance_from == Some(DistanceFrom::Odometry));
+    if course {
+        writeln!(md, "## Level 2: a course by odometry (beyond the paper)\n")?;
+    } else {
+        writeln!(md, "## Level 2: Table 3, learning to walk (section 4.4)\n")?;
+    }
+    let cycles = dir.join("walk").join(crate::cycle::CYCLES_FILE);
+    let cycles: Option<Vec<CycleRow>> = if cycles.is_file() {
+        Some(read_summary(&cycles)?)
+    } else {
+        None
+    };
+    match walk {
+        Ok(s) => md.push_str(&table_3(&s, &crate::ablation::read_ablations(dir))),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
+    }
+    if let Some(rows) = cycles {
+        writeln!(md, "### The walkers' gait cycles, open-loop\n")?;
+        md.push_str(&cycle_table(&rows));
     }
     writeln!(
         md,
@@ -93,9 +122,104 @@ pub fn pose_tables(s: &PosesSummary) -> String {
     rendered(|md| pose_md(md, s))
 }
 
-/// Table 3 of a walk run, Markdown.
-pub fn table_3(s: &WalkSummary) -> String {
-    rendered(|md| table_3_md(md, s))
+/// The walkers' cycles and how they walk open-loop, Markdown.
+pub fn cycle_table(rows: &[CycleRow]) -> String {
+    rendered(|md| {
+        writeln!(
+            md,
+            "| action time | cycle (pose ids) | period | stride | duty factor (left, right) | speed | open-loop trials: reached, falls, speed, max yaw, cost of transport | harder trials: reached, falls |\n|---|---|---|---|---|---|---|---|"
+        )?;
+        for r in rows {
+            let Some(c) = &r.cycle else {
+                writeln!(
+                    md,
+                    "| {:.2} s | none: its actions do not repeat, or it fell | - | - | - | - | - | - |",
+                    r.action_time_s
+                )?;
+                continue;
+            };
+            let ids: Vec<String> = c.ids().iter().map(u8::to_string).collect();
+            let trials = |s: &Option<crate::eval::EvalSummary>, speed: bool| {
+                s.as_ref().map_or("-".to_owned(), |s| {
+                    let mut t =
+                        format!("{}/{}, {}/{}", s.reached_goal, s.trials, s.falls, s.trials);
+                    if speed {
+                        t.push_str(&format!(
+                            ", {}, {:.1}°, {}",
+                            with_unit(s.goal_speed_cm_s, 2, "cm/s"),
+                            s.max_yaw_deg,
+                            opt(s.cost_of_transport, 3)
+                        ));
+                    }
+                    t
+                })
+            };
+            writeln!(
+                md,
+                "| {:.2} s | {} | {:.2} s | {:.1} cm | {:.0} %, {:.0} % | {:.2} cm/s | {} | {} |",
+                r.action_time_s,
+                ids.join(", "),
+                c.period_s,
+                100.0 * c.stride_m,
+                100.0 * c.duty_factor[0],
+                100.0 * c.duty_factor[1],
+                c.speed_cm_s,
+                trials(&r.trials, true),
+                trials(&r.robust, false),
+            )?;
+        }
+        writeln!(
+            md,
+            "\nA walker's cycle is the pose sequence its greedy policy repeats in the second half of a run as long as the course's trials (`gaitlab walk cycle`); open-loop, the cycle's poses are sent in turn from the standing state, without reading a sensor (`cycle:FILE`).\n"
+        )?;
+        Ok(())
+    })
+}
+
+/// The randomised verify of a library: per pose, the trials that held.
+pub fn robust_table(v: &RobustVerify) -> String {
+    rendered(|md| {
+        let c = &v.check;
+        writeln!(
+            md,
+            "Each pose commanded as a step (no ramp) and held {} s, {} trials: even ones from StandInit, odd ones from the library's other found poses in turn; each trial's servo stiffness drawn within ±{} %, the robust trials' sensor noise. A trial holds if the robot stands throughout and the target is met by the readings averaged over the last {} s.\n",
+            c.hold_s, c.trials, c.stiffness_pct, c.judge_s
+        )?;
+        writeln!(
+            md,
+            "| pose | found by level 1 | held | from StandInit | falls |\n|---|---|---|---|---|"
+        )?;
+        let found = |id: u8| v.library.pose.iter().any(|p| p.id == id && p.found);
+        for r in &v.rows {
+            writeln!(
+                md,
+                "| {} | {} | {}/{} | {}/{} | {} |",
+                r.id,
+                if found(r.id) { "yes" } else { "no" },
+                r.held,
+                r.trials,
+                r.held_from_stand,
+                r.from_stand,
+                r.falls
+            )?;
+        }
+        let holds = |r: &crate::robust_poses::RobustRow| 10 * r.held >= 9 * r.trials;
+        let of_found: Vec<_> = v.rows.iter().filter(|r| found(r.id)).collect();
+        writeln!(
+            md,
+            "\n{} of the {} poses level 1 found hold in at least 90 % of their trials ({} of all {}; a pose not found is the configuration its run ended in, which level 2 does not use).\n",
+            of_found.iter().filter(|r| holds(r)).count(),
+            of_found.len(),
+            v.rows.iter().filter(|r| holds(r)).count(),
+            v.rows.len()
+        )?;
+        Ok(())
+    })
+}
+
+/// Table 3 of a walk run with its ablation rows (if any), Markdown.
+pub fn table_3(s: &WalkSummary, ablations: &[AblationRun]) -> String {
+    rendered(|md| table_3_md(md, s, ablations))
 }
 
 /// Table 4 of a baseline run, Markdown.
@@ -131,7 +255,7 @@ fn pose_md(md: &mut String, s: &PosesSummary) -> Result<()> {
         let zmp = p.zmp_cm.map_or("no contact".to_owned(), |[x, y]| {
             format!("x {x:.2}, y {y:.2}")
         });
-        let (foot, rx, ry) = gait_tasks::PoseTarget::paper(p.id).map_or_else(
+        let (foot, rx, ry) = gait_tasks::PoseTarget::by_id(p.id).map_or_else(
             || ("-".to_owned(), "-".to_owned(), "-".to_owned()),
             |t| {
                 let r = |[a, b]: [f64; 2]| format!("[{a:+.2}, {b:+.2}]");
@@ -182,7 +306,10 @@ fn pose_md(md: &mut String, s: &PosesSummary) -> Result<()> {
     Ok(())
 }
 
-fn table_3_md(md: &mut String, s: &WalkSummary) -> Result<()> {
+fn table_3_md(md: &mut String, s: &WalkSummary, ablations: &[AblationRun]) -> Result<()> {
+    if s.distance_from == Some(DistanceFrom::Odometry) {
+        return course_md(md, s);
+    }
     let from = s
         .distance_from
         .map_or(String::new(), |f| format!(" {}", measured_from(f)));
@@ -192,8 +319,22 @@ fn table_3_md(md: &mut String, s: &WalkSummary) -> Result<()> {
         "| action time | number of poses | list of poses | time to {cm:.0} cm (sonars{from}) | speed | body moved by then (ground truth) | iterations to converge | 10 trials of 5 s: reached {cm:.0} cm | falls | robust trials: falls |"
     )?;
     writeln!(md, "|---|---|---|---|---|---|---|---|---|---|")?;
-    for w in &s.walkers {
-        let paper = paper::table_3(w.action_time_s);
+    let rows = s
+        .walkers
+        .iter()
+        .map(|w| (w, String::new()))
+        .chain(ablations.iter().flat_map(|a| {
+            a.summary
+                .walkers
+                .iter()
+                .map(|w| (w, format!(" {}", a.ablation.label())))
+        }));
+    for (w, added) in rows {
+        let paper = if added.is_empty() {
+            paper::table_3(w.action_time_s)
+        } else {
+            None
+        };
         let (pl, pt, ps) = paper.map_or(("-".into(), "-".into(), "-".into()), |r| {
             (
                 r.poses.to_owned(),
@@ -202,27 +343,41 @@ fn table_3_md(md: &mut String, s: &WalkSummary) -> Result<()> {
             )
         });
         let list: Vec<String> = w.poses_used.iter().map(u8::to_string).collect();
+        // The paper's values in brackets; an ablation row has none of its own.
+        let br = |paper: String| {
+            if added.is_empty() {
+                format!(" [{paper}]")
+            } else {
+                String::new()
+            }
+        };
+        let paper_count = if pl == "-" { 0 } else { pl.split(',').count() };
         writeln!(
             md,
-            "| {:.2} s | {} [{}] | {} [{pl}] | {} [{pt} s] | {} [{ps} cm/s] | {} | {} [{TABLE_3_ITERATIONS}] | {}/{} | {}/{} [0/10] | {}/{} |",
+            "| {:.2} s{added} | {}{} | {}{} | {}{} | {}{} | {} | {}{} | {}/{} | {}/{}{} | {}/{} |",
             w.action_time_s,
             list.len(),
-            pl.split(',').count(),
+            br(paper_count.to_string()),
             if list.is_empty() {
                 "not reached".to_owned()
             } else {
                 list.join(", ")
             },
+            br(pl.clone()),
             with_unit(w.time_to_goal_s, 3, "s"),
+            br(format!("{pt} s")),
             with_unit(w.speed_cm_s, 2, "cm/s"),
+            br(format!("{ps} cm/s")),
             w.truth_distance_m
                 .map_or("-".to_owned(), |d| format!("{:.1} cm", 100.0 * d)),
             w.iterations_to_converge
                 .map_or("-".to_owned(), |n| n.to_string()),
+            br(TABLE_3_ITERATIONS.to_owned()),
             w.trials_reached,
             w.trials,
             w.falls,
             w.trials,
+            br("0/10".to_owned()),
             w.robust_falls,
             w.robust_trials,
         )?;
@@ -232,18 +387,74 @@ fn table_3_md(md: &mut String, s: &WalkSummary) -> Result<()> {
         "\nThe time to {cm:.0} cm is the fastest greedy episode of training, by the sonars{from} (the paper reads them from the chest); the body's move by then (the torso's, ground truth) and the 10 trials of 5 s (the centre of mass's, ground truth) are not, so a lean toward the wall shows as a short move and no trial reaching {cm:.0} cm.\n\n{} environment steps in {:.1} s of walker runs (summed over the runs, which share the cores).\n",
         s.env_steps, s.walker_run_seconds
     )?;
+    if !ablations.is_empty() {
+        writeln!(
+            md,
+            "The rows marked `+` are ablations: the preset's level 2 at {:.2} s with one element added (the same library, seed and budget): the upright hold pays the goal only if the robot stays up 1 s with its torso within 5° of upright; the distance from the feet adds how far the sonars are ahead of the feet (forward kinematics), so that a lean covers nothing. Their time to the goal is measured as the row says; \"from the chest\" in the header is this preset's own.\n",
+            crate::ablation::ACTION_TIME_S,
+        )?;
+    }
+    Ok(())
+}
+
+/// Level 2 on a course: what the kept greedy episode walked by odometry, and the
+/// trials over the course by ground truth.
+fn course_md(md: &mut String, s: &WalkSummary) -> Result<()> {
+    let m = s.goal_distance_m;
+    writeln!(
+        md,
+        "| action time | poses used | kept greedy episode (odometry) | its time to {m} m | iterations to walk on | trials: reached {m} m | speed over {m} m | mean distance | falls | max yaw | cost of transport | robust trials: reached, falls, mean distance |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+    )?;
+    for w in &s.walkers {
+        let mut ids = w.poses_used.clone();
+        ids.sort_unstable();
+        ids.dedup();
+        let ids: Vec<String> = ids.iter().map(u8::to_string).collect();
+        writeln!(
+            md,
+            "| {:.2} s | {} | {} | {} | {} | {}/{} | {} | {:.2} m | {}/{} | {:.1}° | {} | {}/{}, {}/{}, {:.2} m |",
+            w.action_time_s,
+            if ids.is_empty() {
+                "-".to_owned()
+            } else {
+                ids.join(", ")
+            },
+            with_unit(w.kept_distance_m, 2, "m"),
+            with_unit(w.time_to_goal_s, 2, "s"),
+            w.iterations_to_converge
+                .map_or("-".to_owned(), |n| n.to_string()),
+            w.trials_reached,
+            w.trials,
+            with_unit(w.trial_goal_speed_cm_s, 2, "cm/s"),
+            w.trial_distance_m,
+            w.falls,
+            w.trials,
+            w.trial_max_yaw_deg,
+            opt(w.trial_cost_of_transport, 3),
+            w.robust_reached,
+            w.robust_trials,
+            w.robust_falls,
+            w.robust_trials,
+            w.robust_distance_m,
+        )?;
+    }
+    writeln!(
+        md,
+        "\nThe kept greedy episode is the training check that went furthest by odometry without a fall or a deviation (the fastest, once one finished the course); a walker is kept once it walks a quarter of the course. The trials (10 from the exact standing state, the robust ones with the start perturbed by up to 2° a joint and sensor noise) run the course's time limit and are measured by ground truth.\n\n{} environment steps in {:.1} s of walker runs (summed over the runs, which share the cores).\n",
+        s.env_steps, s.walker_run_seconds
+    )?;
     Ok(())
 }
 
 fn table_4_md(md: &mut String, modes: &[ModeSummary]) -> Result<()> {
     writeln!(
         md,
-        "| mode | distance | time to it | speed | falls in the trials | sustained speed | planned speed | paper |\n|---|---|---|---|---|---|---|---|"
+        "| mode | distance | time to it | speed | falls in the trials | sustained speed | planned speed | cost of transport | paper |\n|---|---|---|---|---|---|---|---|---|"
     )?;
     for m in modes {
         writeln!(
             md,
-            "| {} | {:.0} cm | {} s | {} cm/s | {}/{} of {} s | {:.2} cm/s | {:.2} cm/s | {} |",
+            "| {} | {:.0} cm | {} s | {} cm/s | {}/{} of {} s | {:.2} cm/s | {:.2} cm/s | {} | {} |",
             m.mode,
             100.0 * m.goal_distance_m,
             opt(m.time_to_goal_s, 3),
@@ -253,6 +464,7 @@ fn table_4_md(md: &mut String, modes: &[ModeSummary]) -> Result<()> {
             m.trial_seconds,
             m.sustained_speed_cm_s,
             m.planned_speed_cm_s,
+            opt(m.cost_of_transport, 3),
             m.paper.describe()
         )?;
     }

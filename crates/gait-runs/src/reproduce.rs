@@ -10,13 +10,17 @@ use std::time::Instant;
 use gait_robot::RobotModel;
 use gait_tasks::PoseLibrary;
 
+use crate::ablation::{AblationJob, AblationRun, ablations_of, run_ablations};
 use crate::baseline::{BaselineJob, BaselineRun, MODES, run_baseline};
+use crate::cycle::CycleRow;
 use crate::error::{Result, ResultExt, RunError, io};
 use crate::eval::TrialConfig;
 use crate::fall::{self, FallModule, FallReport};
 use crate::poses::{PosesJob, PosesRun, run_poses, targets};
 use crate::preset::Preset;
 use crate::progress::Progress;
+pub use crate::robust_poses::REPRODUCE_TRIALS;
+use crate::robust_poses::{ROBUST_VERIFY_FILE, RobustCheck, RobustVerify, verify_robust_into};
 use crate::rundir::write_atomic;
 use crate::walk_run::{WalkJob, WalkRun, run_walk, walk_library};
 
@@ -36,6 +40,9 @@ pub struct ReproduceJob<'a> {
     pub robust_trials: usize,
     /// Trials of the baseline per mode.
     pub baseline_trials: usize,
+    /// Trials a pose of the randomised verify, for a preset whose poses are learned
+    /// against it (`pose_learning.robust_trials`); [`REPRODUCE_TRIALS`] by default.
+    pub verify_trials: usize,
     /// Set by Ctrl-C.
     pub stop: Option<&'a AtomicBool>,
 }
@@ -46,8 +53,14 @@ pub struct ReproduceRun {
     pub fall: (FallReport, bool),
     /// Level 1.
     pub poses: PosesRun,
+    /// The randomised verify of its library, for a preset that learns against it.
+    pub robust: Option<RobustVerify>,
     /// Level 2.
     pub walk: WalkRun,
+    /// Table 3's ablation rows (none for a course).
+    pub ablations: Vec<AblationRun>,
+    /// A course's walkers' cycles (none for the paper's 8 cm).
+    pub cycles: Vec<CycleRow>,
     /// The baseline.
     pub baseline: BaselineRun,
     /// The report's Markdown.
@@ -60,6 +73,11 @@ pub struct ReproduceRun {
     pub wall_s: f64,
 }
 
+/// The most harder trials a cycle gets in a reproduction (fewer if the walkers get
+/// fewer; a course's trials are long, and the gait-cycle target's 100 are `gaitlab
+/// eval cycle:FILE --trials 100`).
+pub const CYCLE_ROBUST_TRIALS: usize = 20;
+
 /// The report file of a reproduction.
 pub const REPORT_FILE: &str = "report.md";
 
@@ -71,8 +89,14 @@ pub enum Event<'a> {
     Fall(&'a FallReport, bool),
     /// Level 1 is done.
     Poses(&'a PosesRun),
+    /// The randomised verify of the library is done.
+    RobustVerify(&'a RobustVerify),
     /// Level 2 is done.
     Walk(&'a WalkRun),
+    /// The ablation rows are done.
+    Ablations(&'a [AblationRun]),
+    /// The walkers' cycles are extracted and tried.
+    Cycles(&'a [CycleRow]),
     /// The baseline is done.
     Baseline(&'a BaselineRun),
 }
@@ -86,7 +110,8 @@ pub fn reproduce(
 ) -> Result<ReproduceRun> {
     let start = Instant::now();
     let (robot, preset, out) = (job.robot, job.preset, job.out);
-    std::fs::create_dir_all(out).map_err(io("creating", out))?;
+    // One reproduction a directory at a time; each step also locks its own folder.
+    let _lock = crate::rundir::lock_run_dir(out)?;
     let stopped = || -> Result<()> {
         if job
             .stop
@@ -104,13 +129,13 @@ pub fn reproduce(
     let module_file = out.join("fall").join(fall::MODULE_FILE);
     let module = FallModule::load(&module_file, robot)?;
 
-    on(Event::Begin("level 1: 12 poses"));
+    on(Event::Begin("level 1: poses"));
     let poses = run_poses(
         PosesJob {
             robot,
             preset,
             preset_name: job.preset_name,
-            targets: targets(&[])?,
+            targets: targets(&[], preset)?,
             seed: job.seed,
             out: &out.join("poses"),
             fall_module: Some(module.clone()),
@@ -122,9 +147,23 @@ pub fn reproduce(
     on(Event::Poses(&poses));
     stopped()?;
 
-    on(Event::Begin("level 2: walking, action-time sweep"));
     let library_path = out.join("poses").join(crate::poses::LIBRARY_FILE);
     let full = PoseLibrary::load(&library_path, robot)?;
+    // A preset that asks its poses to hold under randomised servos is checked so.
+    let robust = if preset.pose_learning.robust_trials > 0 {
+        on(Event::Begin("level 1: randomised verify"));
+        let check = RobustCheck::new(job.verify_trials, job.seed);
+        let file = out.join("poses").join(ROBUST_VERIFY_FILE);
+        let (verify, _) = verify_robust_into(robot, preset, &full, &check, &file)
+            .with_context(|| again("the randomised verify"))?;
+        on(Event::RobustVerify(&verify));
+        stopped()?;
+        Some(verify)
+    } else {
+        None
+    };
+
+    on(Event::Begin("level 2: walking, action-time sweep"));
     let (library, unfound) = walk_library(full, preset, &library_path)?;
     if !unfound.is_empty() {
         progress.note(&format!(
@@ -142,7 +181,7 @@ pub fn reproduce(
             action_times_s: &preset.walk_learning.action_times_s,
             seed: job.seed,
             out: &out.join("walk"),
-            fall_module: Some(module),
+            fall_module: Some(module.clone()),
             robust_trials: job.robust_trials,
             stop: job.stop,
         },
@@ -152,9 +191,63 @@ pub fn reproduce(
     on(Event::Walk(&walk));
     stopped()?;
 
+    // A course's walkers repeat: their cycles, open-loop.
+    let cycles = if crate::walk_run::is_course(&preset.walk) {
+        on(Event::Begin("level 2: gait cycles"));
+        let task = &preset.walk;
+        let rows = crate::cycle::cycles_of_run(
+            &out.join("walk"),
+            robot,
+            &preset.sim,
+            &crate::walk_run::paper_trials(task, job.seed),
+            &crate::walk_run::robust_trials(
+                task,
+                job.robust_trials.min(CYCLE_ROBUST_TRIALS),
+                job.seed,
+            ),
+        )
+        .with_context(|| again("the gait cycles"))?;
+        crate::rundir::write_json(&out.join("walk").join(crate::cycle::CYCLES_FILE), &rows)?;
+        on(Event::Cycles(&rows));
+        stopped()?;
+        rows
+    } else {
+        Vec::new()
+    };
+
+    let ablations = if ablations_of(&preset.walk).is_empty() {
+        Vec::new()
+    } else {
+        on(Event::Begin("level 2: ablation rows"));
+        let rows = run_ablations(
+            &AblationJob {
+                robot,
+                preset,
+                preset_name: job.preset_name,
+                library: &library,
+                library_path: &library_path,
+                seed: job.seed,
+                out,
+                fall_module: &module,
+                robust_trials: job.robust_trials,
+                stop: job.stop,
+            },
+            progress,
+        )
+        .with_context(|| again("the ablation rows"))?;
+        on(Event::Ablations(&rows));
+        stopped()?;
+        rows
+    };
+
     on(Event::Begin("baseline: ZMP walking engine"));
+    // The baseline's wall as `eval` places it, or the preset's beyond a course.
     let sim = gait_sim::SimConfig {
-        wall_distance_m: crate::gaits::DEFAULT_WALL_DISTANCE_M,
+        wall_distance_m: if crate::walk_run::is_course(&preset.walk) {
+            preset.sim.wall_distance_m
+        } else {
+            crate::gaits::DEFAULT_WALL_DISTANCE_M
+        },
         ..preset.sim.clone()
     };
     let baseline = run_baseline(
@@ -183,7 +276,10 @@ pub fn reproduce(
     Ok(ReproduceRun {
         fall,
         poses,
+        robust,
         walk,
+        ablations,
+        cycles,
         baseline,
         report,
         report_file,
@@ -193,11 +289,20 @@ pub fn reproduce(
 }
 
 /// The baseline's trials in a reproduction: `trials` of 5 s, the start perturbed by
-/// up to 2° a joint, the preset's sensor noise.
+/// up to 2° a joint, the preset's sensor noise; for a course, as long as the walkers'
+/// trials and over the course's distance, so that the two compare.
 pub fn baseline_trials(trials: usize, seed: u64, preset: &Preset) -> TrialConfig {
+    let walkers = crate::walk_run::paper_trials(&preset.walk, seed);
+    let course = crate::walk_run::is_course(&preset.walk);
     TrialConfig {
         trials,
-        seconds: 5.0,
+        seconds: if course { walkers.seconds } else { 5.0 },
+        goal_distance_m: if course {
+            walkers.goal_distance_m
+        } else {
+            TrialConfig::default().goal_distance_m
+        },
+        stop_at_goal: course,
         seed,
         start_perturbation_deg: 2.0,
         noise: preset.sim.noise,

@@ -1,13 +1,13 @@
 //! `poses verify --trials N`: whether each pose of a library holds when it is
 //! commanded as a step (no ramp) and held 5 s, from StandInit and from the library's
-//! other poses, with each trial's servo stiffness drawn within ±10 % and the walkers'
-//! robust sensor noise. A pose a gait can build on lands there however it is reached
+//! other found poses, with each trial's servo stiffness drawn within ±10 % and the
+//! walkers' robust sensor noise. A pose a gait can build on lands there however it is reached
 //! and whatever the servos are like today.
 
 use gait_env::derive_seed_indexed;
 use gait_robot::{Joints, RobotModel};
 use gait_sim::{SimConfig, World};
-use gait_tasks::{PoseLibrary, PoseTarget};
+use gait_tasks::{PoseLibrary, PoseReading, PoseTarget};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -20,8 +20,15 @@ use crate::walk_run::ROBUST_NOISE;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RobustCheck {
     /// Trials per pose: even ones start from StandInit, odd ones from another pose of
-    /// the library (in turn).
+    /// the library (in turn): another found pose, the ones a walker acts with
+    /// (`from_found_only`), or any other.
     pub trials: usize,
+    /// The odd trials start only from poses level 1 found (`found = true`), as a
+    /// walker's poses follow each other; from any pose of the library if none is
+    /// found. Absent (false) in checks written before it was an option, which started
+    /// from any pose, an unfound one included. Default true.
+    #[serde(default)]
+    pub from_found_only: bool,
     /// Seconds the pose is held after its step command. Default 5.
     pub hold_s: f64,
     /// Each trial's servo stiffness drawn within this many percent. Default 10.
@@ -41,6 +48,7 @@ impl RobustCheck {
     pub fn new(trials: usize, seed: u64) -> RobustCheck {
         RobustCheck {
             trials,
+            from_found_only: true,
             hold_s: 5.0,
             stiffness_pct: 10.0,
             before_s: 1.0,
@@ -57,8 +65,9 @@ pub struct RobustRow {
     pub id: u8,
     /// Trials run.
     pub trials: usize,
-    /// Trials in which it held: the robot stood throughout and the target foot's
-    /// averaged ZMP ended inside the region.
+    /// Trials in which it held: the robot stood throughout and the target was met by
+    /// the readings averaged over the last `judge_s` (the target foot's ZMP inside the
+    /// region, a stepping pose's swing foot inside its ranges).
     pub held: usize,
     /// Of those, the trials that started from StandInit.
     pub held_from_stand: usize,
@@ -87,53 +96,70 @@ pub fn verify_robust(
         .iter()
         .map(|p| p.targets(robot))
         .collect::<std::result::Result<_, _>>()?;
+    let found: Vec<bool> = lib.pose.iter().map(|p| p.found).collect();
+    let any_found = found.iter().any(|&f| f);
     lib.pose
         .par_iter()
         .enumerate()
         .map(|(i, p)| {
-            let target = PoseTarget {
-                id: p.id,
-                foot: p.foot,
-                region: p.region,
-            };
-            let mut row = RobustRow {
-                id: p.id,
-                trials: check.trials,
-                held: 0,
-                held_from_stand: 0,
-                from_stand: 0,
-                falls: 0,
-            };
-            for k in 0..check.trials {
-                let seed =
-                    derive_seed_indexed(check.seed, &format!("robust-pose-{}", p.id), k as u64);
-                // Even trials from StandInit, odd ones from the other poses in turn.
-                let before = (k % 2 == 1 && poses.len() > 1)
-                    .then(|| (i + 1 + (k / 2) % (poses.len() - 1)) % poses.len());
-                let (stood, inside) = trial(
-                    robot,
-                    preset,
-                    check,
-                    seed,
-                    before.map(|b| &poses[b]),
-                    &poses[i],
-                    target,
-                )?;
-                row.from_stand += usize::from(before.is_none());
-                row.falls += usize::from(!stood);
-                if stood && inside {
-                    row.held += 1;
-                    row.held_from_stand += usize::from(before.is_none());
-                }
-            }
-            Ok(row)
+            // The pose itself first, then the poses it may follow, from the next one on.
+            let n = poses.len();
+            let mut order = vec![i];
+            order.extend(
+                (1..n)
+                    .map(|d| (i + d) % n)
+                    .filter(|&k| !check.from_found_only || !any_found || found[k]),
+            );
+            let from: Vec<Joints<f64>> = order.iter().map(|&k| poses[k]).collect();
+            robust_row(robot, preset, &from, 0, p.target(), check)
         })
         .collect()
 }
 
+/// Checks pose `i` of `poses` against `target`: even trials start from StandInit, odd
+/// ones from the other poses in turn (every trial from StandInit when there are none).
+pub fn robust_row(
+    robot: &RobotModel,
+    preset: &Preset,
+    poses: &[Joints<f64>],
+    i: usize,
+    target: PoseTarget,
+    check: &RobustCheck,
+) -> Result<RobustRow> {
+    let mut row = RobustRow {
+        id: target.id,
+        trials: check.trials,
+        held: 0,
+        held_from_stand: 0,
+        from_stand: 0,
+        falls: 0,
+    };
+    for k in 0..check.trials {
+        let seed = derive_seed_indexed(check.seed, &format!("robust-pose-{}", target.id), k as u64);
+        let before = (k % 2 == 1 && poses.len() > 1)
+            .then(|| (i + 1 + (k / 2) % (poses.len() - 1)) % poses.len());
+        let (stood, met) = trial(
+            robot,
+            preset,
+            check,
+            seed,
+            before.map(|b| &poses[b]),
+            &poses[i],
+            target,
+        )?;
+        row.from_stand += usize::from(before.is_none());
+        row.falls += usize::from(!stood);
+        if stood && met {
+            row.held += 1;
+            row.held_from_stand += usize::from(before.is_none());
+        }
+    }
+    Ok(row)
+}
+
 /// One trial: a world of this trial's servos and noise, the preceding pose (if any)
-/// held, then a step to `goal` held `hold_s`; whether the robot stood and the ZMP ended
-/// inside the region.
+/// held, then a step to `goal` held `hold_s`; whether the robot stood and the target
+/// was met by the readings averaged over the last `judge_s`.
 fn trial(
     robot: &RobotModel,
     preset: &Preset,
@@ -162,20 +188,59 @@ fn trial(
     let chunk = world.config().steps_near(gait_tasks::CHECK_EVERY_S);
     let checks = ((check.hold_s / gait_tasks::CHECK_EVERY_S).round() as usize).max(1);
     let judged = ((check.judge_s / gait_tasks::CHECK_EVERY_S).round() as usize).clamp(1, checks);
-    let (mut stood, mut sum, mut n) = (true, [0.0; 2], 0);
+    let mut stood = true;
+    let mut readings = Vec::with_capacity(judged);
     for c in 0..checks {
         world.step_n(chunk)?;
         stood &= !world.ground_truth().fell;
-        if c + judged >= checks
-            && let Some([x, y]) = world.sense().zmp[target.foot.index()]
-        {
-            sum = [sum[0] + x, sum[1] + y];
-            n += 1;
+        if c + judged >= checks {
+            let s = world.sense();
+            readings.push(PoseReading::sense(&mut world, &s));
         }
     }
-    let inside = n == judged
-        && target
-            .region
-            .contains([100.0 * sum[0] / n as f64, 100.0 * sum[1] / n as f64]);
-    Ok((stood, inside))
+    Ok((stood, target.met_by(&PoseReading::mean(&readings), 0.0)))
+}
+
+/// What a reproduction keeps of the randomised verify of its library
+/// (`poses/robust_verify.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustVerify {
+    /// How the trials ran.
+    pub check: RobustCheck,
+    /// The library checked (a rerun over another library checks again).
+    pub library: PoseLibrary,
+    /// One row per pose.
+    pub rows: Vec<RobustRow>,
+}
+
+/// The file of a [`RobustVerify`] inside a reproduction's `poses/`.
+pub const ROBUST_VERIFY_FILE: &str = "robust_verify.json";
+
+/// The trials a pose gets in a reproduction's randomised verify (the gait-cycle
+/// target: every pose holds in at least 90 of 100).
+pub const REPRODUCE_TRIALS: usize = 100;
+
+/// Runs the randomised verify of `lib` into `file`, or reads it back when the file
+/// holds one of the same library and check.
+pub fn verify_robust_into(
+    robot: &RobotModel,
+    preset: &Preset,
+    lib: &PoseLibrary,
+    check: &RobustCheck,
+    file: &std::path::Path,
+) -> Result<(RobustVerify, bool)> {
+    if let Ok(old) = crate::report::read_summary::<RobustVerify>(file)
+        && old.library == *lib
+        && old.check == *check
+    {
+        return Ok((old, true));
+    }
+    let rows = verify_robust(robot, preset, lib, check)?;
+    let out = RobustVerify {
+        check: check.clone(),
+        library: lib.clone(),
+        rows,
+    };
+    crate::rundir::write_json(file, &out)?;
+    Ok((out, false))
 }

@@ -7,21 +7,73 @@ use gait_robot::RobotModel;
 use crate::error::{Result, RunError, io};
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, then a rename,
-/// so that a reader (or an interrupted run) never sees half a file.
+/// so that a reader (or an interrupted run) never sees half a file. The temporary
+/// file's name holds the process id (two processes never write the same one), and it
+/// is removed if the write fails.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io("creating", dir))?;
     }
     let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("")
+        "{}.{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or(""),
+        std::process::id()
     ));
-    std::fs::write(&tmp, bytes).map_err(io("writing", &tmp))?;
-    std::fs::rename(&tmp, path).map_err(|source| RunError::Rename {
-        from: tmp,
-        to: path.to_owned(),
-        source,
+    if let Err(e) = std::fs::write(&tmp, bytes) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(io("writing", &tmp)(e));
+    }
+    std::fs::rename(&tmp, path).map_err(|source| {
+        let _ = std::fs::remove_file(&tmp);
+        RunError::Rename {
+            from: tmp,
+            to: path.to_owned(),
+            source,
+        }
     })
+}
+
+/// The lock file of a run directory.
+pub const LOCK_FILE: &str = ".gaitlab.lock";
+
+/// An exclusive hold on a run directory, released when dropped and by the operating
+/// system when the process ends in any way (`kill -9` included).
+#[derive(Debug)]
+pub struct RunLock {
+    _file: std::fs::File,
+}
+
+/// Takes the run directory `dir` for this process (creating it): a second process
+/// that asks for it while the first runs is refused, naming the holder's process id.
+pub fn lock_run_dir(dir: &Path) -> Result<RunLock> {
+    use std::io::{Read, Seek, Write};
+    std::fs::create_dir_all(dir).map_err(io("creating", dir))?;
+    let path = dir.join(LOCK_FILE);
+    let mut file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(&path)
+        .map_err(io("opening", &path))?;
+    match file.try_lock() {
+        Ok(()) => {}
+        Err(std::fs::TryLockError::WouldBlock) => {
+            let mut holder = String::new();
+            let _ = file.read_to_string(&mut holder);
+            return Err(RunError::Locked {
+                dir: dir.to_owned(),
+                holder: holder.trim().to_owned(),
+            });
+        }
+        Err(std::fs::TryLockError::Error(e)) => return Err(io("locking", &path)(e)),
+    }
+    let pid = std::process::id().to_string();
+    file.set_len(0)
+        .and_then(|()| file.rewind())
+        .and_then(|()| file.write_all(pid.as_bytes()))
+        .map_err(io("writing", &path))?;
+    Ok(RunLock { _file: file })
 }
 
 /// Writes a value as pretty JSON, atomically.
@@ -39,7 +91,14 @@ pub fn default_dir(kind: &str, preset: &str, seed: u64) -> PathBuf {
 }
 
 /// The preset tables a level-1 run reads.
-pub const POSE_TABLES: &[&str] = &["sim", "pose", "pose_learning", "fall", "dqn"];
+pub const POSE_TABLES: &[&str] = &[
+    "sim",
+    "pose",
+    "stepping_pose",
+    "pose_learning",
+    "fall",
+    "dqn",
+];
 /// The preset tables a level-2 run reads.
 pub const WALK_TABLES: &[&str] = &["sim", "fall", "walk", "walk_learning", "walk_dqn"];
 
@@ -49,14 +108,35 @@ pub const WALK_TABLES: &[&str] = &["sim", "fall", "walk", "walk_learning", "walk
 /// (the ones this step reads) are the same, the old preset read with today's defaults:
 /// a field added to gaitlab since, or a table this step does not read, does not block
 /// a resume; a changed value does, and is refused without touching anything.
+///
+/// The directory is locked for the run ([`lock_run_dir`]; the lock is returned, keep
+/// it while the run writes), and a non-empty directory without a `config.toml` (one
+/// gaitlab did not create) is refused.
 pub fn claim_run_dir(
     out: &Path,
     header: &str,
     preset: &crate::preset::Preset,
     relevant: &[&str],
-) -> Result<()> {
+) -> Result<RunLock> {
+    let lock = lock_run_dir(out)?;
     let config_file = out.join("config.toml");
     let text = format!("{header}\n{}", preset.to_toml());
+    if !config_file.exists() {
+        let listing = std::fs::read_dir(out).map_err(io("listing", out))?;
+        let foreign = listing
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name())
+            .find(|name| name != LOCK_FILE);
+        if let Some(name) = foreign {
+            return Err(RunError::RunDir {
+                dir: out.to_owned(),
+                why: format!(
+                    "it is not empty ({:?} and maybe more) and has no config.toml: not a gaitlab run directory",
+                    name
+                ),
+            });
+        }
+    }
     if config_file.exists() {
         let old = std::fs::read_to_string(&config_file).map_err(io("reading", &config_file))?;
         if let Some(why) = config_difference(&old, header, preset, relevant) {
@@ -66,7 +146,8 @@ pub fn claim_run_dir(
             });
         }
     }
-    write_atomic(&config_file, text.as_bytes())
+    write_atomic(&config_file, text.as_bytes())?;
+    Ok(lock)
 }
 
 /// Whether a stored configuration (a preset's TOML, without a header) holds the same

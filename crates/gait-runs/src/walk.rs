@@ -10,7 +10,7 @@ use gait_learn::dqn::GreedyPolicy;
 use gait_learn::nn::Network;
 use gait_robot::{Joints, RobotModel};
 use gait_sim::{Sensors, SimConfig, World};
-use gait_tasks::{PoseLibrary, WalkEnv, WalkTaskConfig, walk_observation, walk_state_joints};
+use gait_tasks::{DistanceFrom, PoseLibrary, WalkEnv, WalkObserver, WalkTaskConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, RunError, io, parse};
@@ -29,8 +29,13 @@ pub struct WalkerResult {
     /// Whether a greedy episode ever covered the distance.
     pub reached: bool,
     /// Environment steps until a greedy episode first covered it (the paper's
-    /// iterations to converge), if it did.
+    /// iterations to converge), if it did; on a course, until one first walked on
+    /// ([`COURSE_KEEP_SHARE`] of it).
     pub iterations_to_converge: Option<u64>,
+    /// The kept greedy episode's distance by the robot's own account, metres (absent
+    /// when none was kept, and in runs written before it was recorded).
+    #[serde(default)]
+    pub kept_distance_m: Option<f64>,
     /// Environment steps of the run.
     pub steps: u64,
     /// The fastest greedy episode: pose ids in order.
@@ -63,7 +68,24 @@ pub struct WalkEpisode {
     pub time_s: f64,
     /// The ground-truth distance then, metres.
     pub truth_distance_m: f64,
+    /// Whether it covered the goal distance (absent in runs written before a course
+    /// could keep an episode that did not: those kept only episodes that did).
+    #[serde(default = "covered")]
+    pub reached: bool,
+    /// The distance it covered by the robot's own account (the task's measure),
+    /// metres (0 in runs written before it was recorded).
+    #[serde(default)]
+    pub distance_m: f64,
 }
+
+fn covered() -> bool {
+    true
+}
+
+/// A course's greedy episode is kept if it walked at least this share of the course
+/// upright, without a fall or a deviation, even if it did not finish: the furthest
+/// such episode until one finishes, then the fastest finisher.
+pub const COURSE_KEEP_SHARE: f64 = 0.25;
 
 /// The walker's files inside its run directory.
 pub const WALKER_NET: &str = "walker.safetensors";
@@ -86,7 +108,9 @@ pub struct WalkerFile {
 }
 
 /// Walking at one action time as a [`Level`]: cover the goal distance by the sonars
-/// (`WalkEnv`), the fastest greedy episode kept.
+/// (`WalkEnv`), the fastest greedy episode kept. On a course (a distance by odometry)
+/// an episode that walked [`COURSE_KEEP_SHARE`] of it is kept too, the furthest first,
+/// so that a walker that walks on but not yet to the end is not lost.
 pub struct WalkLevel<'a> {
     robot: &'a RobotModel,
     sim: &'a SimConfig,
@@ -183,14 +207,24 @@ impl Level for WalkLevel<'_> {
             let step = env.step(a)?;
             if step.done() {
                 let time_s = step.info.covered_at_s.unwrap_or(step.info.sim_time_s);
+                let reached = step.reward.term("goal").is_some_and(|g| g > 0.0);
+                let (goal, walked) = (self.task.goal_distance_m, step.info.distance_m);
+                let walked_on = self.task.distance_from == DistanceFrom::Odometry
+                    && !step.info.truth_fell
+                    && step.reward.term("fall").unwrap_or(0.0) == 0.0
+                    && step.reward.term("deviation").unwrap_or(0.0) == 0.0
+                    && walked >= COURSE_KEEP_SHARE * goal;
                 return Ok(Check {
-                    success: step.reward.term("goal").is_some_and(|g| g > 0.0),
+                    success: reached || walked_on,
                     rejected: false,
-                    score: time_s,
+                    // A finisher's time (under the course's limit) beats any distance.
+                    score: if reached { time_s } else { 1e6 + goal - walked },
                     outcome: WalkEpisode {
                         actions,
                         time_s,
                         truth_distance_m: step.info.truth_distance_m,
+                        reached,
+                        distance_m: walked,
                     },
                 });
             }
@@ -200,15 +234,17 @@ impl Level for WalkLevel<'_> {
 
     fn result(&self, learned: Learned<WalkEpisode>) -> WalkerFile {
         let kept = learned.kept.as_ref().map(|k| &k.outcome);
+        let reached = kept.is_some_and(|k| k.reached);
         let result = WalkerResult {
             action_time_s: self.task.action_time_s,
-            reached: kept.is_some(),
+            reached,
             iterations_to_converge: learned.steps_to_first_success,
+            kept_distance_m: kept.map(|k| k.distance_m),
             steps: learned.steps,
             poses_used: kept.map_or_else(Vec::new, |g| {
                 g.actions.iter().map(|&a| self.library.pose[a].id).collect()
             }),
-            time_to_goal_s: kept.map(|g| g.time_s),
+            time_to_goal_s: kept.filter(|g| g.reached).map(|g| g.time_s),
             truth_distance_m: kept.map(|g| g.truth_distance_m),
             wall_s: learned.wall_s,
             physics: learned.physics,
@@ -230,7 +266,8 @@ impl Level for WalkLevel<'_> {
 /// greedily and sends it to the servos.
 pub struct WalkerGait {
     name: String,
-    state_joints: [gait_robot::JointId; 8],
+    /// Made at the trial's start, when the robot's weight is known.
+    observer: Option<WalkObserver>,
     policy: GreedyPolicy,
     poses: Vec<Joints<f64>>,
     library: PoseLibrary,
@@ -263,7 +300,7 @@ impl WalkerGait {
         }
         Ok(WalkerGait {
             name: format!("walker:{}", dir.display()),
-            state_joints: walk_state_joints(robot),
+            observer: None,
             policy,
             poses,
             library: w.library,
@@ -300,12 +337,21 @@ impl Gait for WalkerGait {
         self.task.action_time_s
     }
 
-    fn start(&mut self, _world: &mut World) -> Result<()> {
+    fn start(&mut self, world: &mut World) -> Result<()> {
+        let weight = 9.81 * world.robot_mass_kg();
+        self.observer = Some(WalkObserver::new(world.robot(), &self.task, weight));
         Ok(())
     }
 
     fn tick(&mut self, world: &mut World, sensors: &Sensors) -> Result<()> {
-        let obs = walk_observation(&self.state_joints, sensors, self.task.deviation_limit_deg);
+        let observer = match &self.observer {
+            Some(o) => o,
+            None => {
+                self.start(world)?;
+                self.observer.as_ref().expect("made by start")
+            }
+        };
+        let obs = observer.observe(sensors);
         let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
         world.set_targets_clamped(&self.poses[a]);
         self.last_action = Some(a);

@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use gait_learn::derive_seed_indexed;
 use gait_robot::RobotModel;
 use gait_sim::SensorNoise;
-use gait_tasks::{DistanceFrom, PoseLibrary};
+use gait_tasks::{DistanceFrom, PoseLibrary, WalkTaskConfig};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -94,6 +94,22 @@ pub struct WalkerRow {
     pub robust_deviations: usize,
     /// Those that covered the goal distance.
     pub robust_reached: usize,
+    /// The kept greedy episode's distance by the robot's own account, metres.
+    #[serde(default)]
+    pub kept_distance_m: Option<f64>,
+    /// The speed over the goal distance in the paper's trials that covered it (ground
+    /// truth), cm/s.
+    #[serde(default)]
+    pub trial_goal_speed_cm_s: Option<f64>,
+    /// The largest yaw of the paper's trials, degrees.
+    #[serde(default)]
+    pub trial_max_yaw_deg: f64,
+    /// The cost of transport over the paper's trials.
+    #[serde(default)]
+    pub trial_cost_of_transport: Option<f64>,
+    /// The harder trials' mean distance (ground truth), metres.
+    #[serde(default)]
+    pub robust_distance_m: f64,
 }
 
 /// What `walk learn` writes to `summary.json`.
@@ -194,13 +210,33 @@ pub fn check_action_times(preset: &Preset, times: &[f64], name: &'static str) ->
     Ok(())
 }
 
-/// The paper's stability trials of a walker: 10 of 5 s from the exact standing state.
-pub fn paper_trials(seed: u64) -> TrialConfig {
+/// The paper's stability trials of a walker of `task`: 10 of 5 s from the exact
+/// standing state, over the paper's 8 cm; for a course (a task whose distance is
+/// odometry's) 10 of the course's time limit over its distance, each ending at the
+/// course's end.
+pub fn paper_trials(task: &WalkTaskConfig, seed: u64) -> TrialConfig {
+    let (seconds, goal_distance_m) = trial_length(task);
     TrialConfig {
         trials: 10,
-        seconds: 5.0,
+        seconds,
+        goal_distance_m,
+        stop_at_goal: is_course(task),
         seed,
         ..TrialConfig::default()
+    }
+}
+
+/// Whether `task` is a course (its distance by odometry): its trials end at its end.
+pub fn is_course(task: &WalkTaskConfig) -> bool {
+    task.distance_from == DistanceFrom::Odometry
+}
+
+/// How long a walker's trials run and the distance they time, seconds and metres: 5 s
+/// and the paper's 8 cm, or a course's time limit (30 s if it has none) and distance.
+fn trial_length(task: &WalkTaskConfig) -> (f64, f64) {
+    match task.distance_from {
+        DistanceFrom::Odometry => (task.max_episode_s.unwrap_or(30.0), task.goal_distance_m),
+        DistanceFrom::Chest | DistanceFrom::Feet => (5.0, TrialConfig::default().goal_distance_m),
     }
 }
 
@@ -213,12 +249,15 @@ pub const ROBUST_NOISE: SensorNoise = SensorNoise {
     sonar_m: 0.005,
 };
 
-/// The harder test of a walker: `trials` of 5 s, the start perturbed by up to 2° a
-/// joint, with [`ROBUST_NOISE`].
-pub fn robust_trials(trials: usize, seed: u64) -> TrialConfig {
+/// The harder test of a walker of `task`: `trials` as long as [`paper_trials`], the
+/// start perturbed by up to 2° a joint, with [`ROBUST_NOISE`].
+pub fn robust_trials(task: &WalkTaskConfig, trials: usize, seed: u64) -> TrialConfig {
+    let (seconds, goal_distance_m) = trial_length(task);
     TrialConfig {
         trials: trials.max(1),
-        seconds: 5.0,
+        seconds,
+        goal_distance_m,
+        stop_at_goal: is_course(task),
         seed: derive_seed_indexed(seed, "robust", 0),
         start_perturbation_deg: 2.0,
         noise: ROBUST_NOISE,
@@ -239,13 +278,22 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
             "at most 10000",
         ));
     }
+    // Every setting is checked before anything is written.
+    for &t in times {
+        WalkTaskConfig {
+            action_time_s: t,
+            ..preset.walk.clone()
+        }
+        .validate(&preset.sim)
+        .with_context(|| format!("action time {t} s"))?;
+    }
     std::fs::create_dir_all(out).map_err(io("creating", out))?;
     let extra = [
         format!("action_times_s = {times:?}"),
         format!("poses = {:?}", job.library_path.display().to_string()),
     ];
     let header = run_header("walk", robot, job.preset_name, job.seed, &extra);
-    claim_run_dir(out, &header, preset, WALK_TABLES)?;
+    let _lock = claim_run_dir(out, &header, preset, WALK_TABLES)?;
     job.library.save(&out.join("poses.toml"))?;
     let fall = fall_choice(
         out,
@@ -340,18 +388,19 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
 fn walker_trials(job: &WalkJob<'_>, dir: &Path, progress: &dyn Progress) -> Result<WalkerEvals> {
     let mut gait = WalkerGait::load(dir, job.robot)?;
     let sim = &job.preset.sim;
+    let task = &job.preset.walk;
     let (paper, replay) = evaluate_recorded(
         &mut gait,
         job.robot,
         sim,
-        &paper_trials(job.seed),
+        &paper_trials(task, job.seed),
         &mut |_| progress.inc(1),
     )?;
     let robust = crate::eval::evaluate(
         &mut gait,
         job.robot,
         sim,
-        &robust_trials(job.robust_trials, job.seed),
+        &robust_trials(task, job.robust_trials, job.seed),
         &mut |_| progress.inc(1),
     )?;
     write_json(&dir.join("trials.json"), &paper)?;
@@ -381,6 +430,11 @@ fn table_3_row(r: &WalkerResult, e: &WalkerEvals, goal: f64) -> WalkerRow {
         robust_falls: h.falls,
         robust_deviations: h.deviations,
         robust_reached: h.reached_goal,
+        kept_distance_m: r.kept_distance_m,
+        trial_goal_speed_cm_s: p.goal_speed_cm_s,
+        trial_max_yaw_deg: p.max_yaw_deg,
+        trial_cost_of_transport: p.cost_of_transport,
+        robust_distance_m: h.mean_distance_m,
     }
 }
 

@@ -13,9 +13,10 @@ fn nao() -> RobotModel {
 }
 
 /// Walks `mode` for `seconds`, updating odometry at every control tick; returns the
-/// odometry's and the ground truth's forward torso displacement, and the steps
-/// odometry counted.
-fn walk(mode: &str, seconds: f64) -> (f64, f64, u32) {
+/// odometry's and the ground truth's forward torso displacement, the steps odometry
+/// counted, and the feet midpoint's forward displacement by odometry and by ground
+/// truth.
+fn walk(mode: &str, seconds: f64) -> (f64, f64, u32, [f64; 2]) {
     let robot = nao();
     // The sonars' wall out of the way: 2 m of walking would run into the default one.
     let sim = SimConfig {
@@ -26,6 +27,11 @@ fn walk(mode: &str, seconds: f64) -> (f64, f64, u32) {
     let mut gait = BaselineGait::preset(mode, &robot, seconds).unwrap();
     let steps = world.config().steps_per(gait.control_dt_s(), "dt").unwrap();
     let start = world.ground_truth().torso_pos;
+    let feet_x = |w: &World| {
+        let t = w.ground_truth();
+        (t.foot_pos[0][0] + t.foot_pos[1][0]) / 2.0
+    };
+    let feet_start = feet_x(&world);
     gait.start(&mut world).unwrap();
     let mut odometry = Odometry::new();
     let ticks = (seconds / gait.control_dt_s()).round() as usize;
@@ -43,13 +49,14 @@ fn walk(mode: &str, seconds: f64) -> (f64, f64, u32) {
         odometry.forward_m(),
         truth.torso_pos[0] - start[0],
         odometry.steps(),
+        [odometry.feet_forward_m(), feet_x(&world) - feet_start],
     )
 }
 
 #[test]
 fn odometry_follows_two_metres_of_the_zmp_walk_within_5_percent() {
     for (mode, seconds) in [("fast", 20.0), ("normal", 27.0)] {
-        let (odo, truth, steps) = walk(mode, seconds);
+        let (odo, truth, steps, [feet_odo, feet_truth]) = walk(mode, seconds);
         eprintln!("{mode}: odometry {odo:.4} m, ground truth {truth:.4} m, {steps} stance changes");
         assert!(truth > 2.0, "{mode} walked only {truth:.3} m");
         assert!(
@@ -57,6 +64,11 @@ fn odometry_follows_two_metres_of_the_zmp_walk_within_5_percent() {
             "{mode}: odometry {odo:.4} m against {truth:.4} m"
         );
         assert!(steps > 20, "{mode}: {steps} stance changes");
+        eprintln!("{mode}: feet by odometry {feet_odo:.4} m, by ground truth {feet_truth:.4} m");
+        assert!(
+            (feet_odo - feet_truth).abs() < 0.05 * feet_truth,
+            "{mode}: the feet by odometry {feet_odo:.4} m against {feet_truth:.4} m"
+        );
     }
 }
 

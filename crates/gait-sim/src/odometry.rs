@@ -24,6 +24,9 @@ const HANDOVER_RATIO: f64 = 1.5;
 pub struct Odometry {
     state: Option<Anchor>,
     torso: [f64; 3],
+    feet: [[f64; 3]; 2],
+    /// The feet midpoint's forward position at the first update.
+    first_feet_x: f64,
     steps: u32,
 }
 
@@ -71,6 +74,10 @@ impl Odometry {
             }
         };
         self.torso = sub(anchor.position, feet[anchor.stance.index()]);
+        self.feet = feet.map(|f| add(self.torso, f));
+        if self.state.is_none() {
+            self.first_feet_x = (self.feet[0][0] + self.feet[1][0]) / 2.0;
+        }
         self.state = Some(anchor);
     }
 
@@ -83,6 +90,18 @@ impl Odometry {
     /// How far the torso has moved forward (along the start's x), metres.
     pub fn forward_m(&self) -> f64 {
         self.torso[0]
+    }
+
+    /// The two feet's positions (ankle frames, left then right), in the same frame.
+    pub fn feet_position(&self) -> [[f64; 3]; 2] {
+        self.feet
+    }
+
+    /// How far the midpoint of the two feet has moved forward since the first update,
+    /// metres: what only steps change (leaning or bowing the torso moves the torso's
+    /// estimate, not the feet).
+    pub fn feet_forward_m(&self) -> f64 {
+        (self.feet[0][0] + self.feet[1][0]) / 2.0 - self.first_feet_x
     }
 
     /// How often the stance has passed from one foot to the other.

@@ -83,7 +83,7 @@ fn main() {
                     let step = env
                         .step(rng.random_range(0..env.n_actions()))
                         .expect("step");
-                    best = best.max(step.info.sonar_distance_m);
+                    best = best.max(step.info.distance_m);
                     if step.reward.term("goal").is_some_and(|g| g > 0.0) {
                         goals += 1;
                     }
@@ -103,6 +103,7 @@ fn main() {
             let from = match distance_from {
                 DistanceFrom::Chest => "chest",
                 DistanceFrom::Feet => "feet",
+                DistanceFrom::Odometry => "odometry",
             };
             println!(
                 "{action_time_s:9.2} s  {from:>13}  {goals:5}  {falls:5}  {deviations:10}  {:19.1}  {:5.1}  {:4.1}",

@@ -7,12 +7,15 @@
 //!   and an extension of each controlled joint by a fixed step per call, masked at the
 //!   joint's Table 1 limit;
 //! - **level 1** ([`PoseEnv`], section 3.3): learn a pose, a joint configuration that
-//!   puts the ZMP of one foot into one of 12 regions of its sole ([`PoseTarget`]);
+//!   puts the ZMP of one foot into one of 12 regions of its sole ([`PoseTarget`]), and
+//!   beyond the paper 8 stepping poses with the other foot unloaded, lifted, ahead
+//!   or behind ([`StepGoal`]);
 //! - fall detection ([`FallDetection`], section 4.2.2): ground truth or a learned
 //!   classifier of the 8 FSRs and the torso angles;
 //! - [`PoseLibrary`]: the poses learned at level 1, the actions of level 2;
 //! - **level 2** ([`WalkEnv`], section 3.4): cover 8 cm as a sequence of poses,
-//!   without falling and without turning more than 10 degrees.
+//!   without falling and without turning more than 10 degrees; beyond the paper, a
+//!   course of metres by odometry with an observation that holds no distance.
 //!
 //! The simulator knows nothing of rewards; the environments here own time (the
 //! module time, the settle time) and the reward terms (`goal`, `fall`).
@@ -22,6 +25,7 @@ mod error;
 mod fall;
 mod library;
 mod pose;
+mod stepping;
 mod walk;
 
 /// A simulator failure as the contract's error, naming the environment.
@@ -43,7 +47,8 @@ pub use fall::{FallClassifier, FallDetection, fall_features};
 pub use gait_robot::Side;
 pub use library::{LibraryError, LibraryPose, PoseLibrary};
 pub use pose::{ExtraJoint, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};
+pub use stepping::{PoseReading, StepGoal};
 pub use walk::{
-    DistanceFrom, START_SETTLE_S, WalkEnv, WalkInfo, WalkTaskConfig, walk_observation,
-    walk_state_joints,
+    DistanceFrom, START_SETTLE_S, Shaping, WalkEnv, WalkInfo, WalkObservation, WalkObserver,
+    WalkTaskConfig, walk_observation, walk_state_joints,
 };

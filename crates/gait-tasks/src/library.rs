@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use gait_robot::{Joints, RobotModel};
 use serde::{Deserialize, Serialize};
 
-use crate::{PoseRegion, Side, TaskError};
+use crate::{PoseRegion, PoseTarget, Side, StepGoal, TaskError};
 
 /// One learned pose.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -18,6 +18,9 @@ pub struct LibraryPose {
     pub foot: Side,
     /// The target region, cm.
     pub region: PoseRegion,
+    /// What the other foot must read, for a stepping pose.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<StepGoal>,
     /// Whether learning reached the region with a greedy policy.
     pub found: bool,
     /// Environment steps the learner took until its greedy policy reached the region
@@ -30,6 +33,16 @@ pub struct LibraryPose {
 }
 
 impl LibraryPose {
+    /// The target the pose was learned for.
+    pub fn target(&self) -> PoseTarget {
+        PoseTarget {
+            id: self.id,
+            foot: self.foot,
+            region: self.region,
+            step: self.step,
+        }
+    }
+
     /// The joint targets in radians; errors name the missing or unknown joint.
     pub fn targets(&self, robot: &RobotModel) -> Result<Joints<f64>, TaskError> {
         let mut t = robot.joints.splat(f64::NAN);
@@ -164,9 +177,13 @@ impl PoseLibrary {
             path: path.to_owned(),
             message: e.to_string(),
         })?;
-        let tmp = path.with_extension("toml.tmp");
-        std::fs::write(&tmp, text).map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
+        // A name of this process's own, removed if the write fails.
+        let tmp = path.with_extension(format!("toml.{}.tmp", std::process::id()));
+        let written = std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path));
+        if written.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        written.map_err(io)
     }
 
     /// The pose of an id.

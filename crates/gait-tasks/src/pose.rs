@@ -2,11 +2,12 @@
 //! (paper section 3.3, figures 5-6).
 
 use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
-use gait_robot::{ControlledJoint, Joints, Side};
-use gait_sim::{Sensors, World};
+use gait_robot::{ControlledJoint, Joints, RobotModel, Side};
+use gait_sim::{Sensors, SimConfig, World};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{TaskError, invalid};
+use crate::stepping::{PoseReading, StepGoal};
 use crate::{BaseModules, FallDetection, backend};
 
 /// A rectangle of a sole in the paper's ZMP frame: x across the foot (robot's right
@@ -36,15 +37,20 @@ impl PoseRegion {
     }
 }
 
-/// One of the paper's 12 pose targets: a foot and a region of its sole.
+/// A pose target: a foot and a region of its sole for its ZMP (the paper's 12), and
+/// for a stepping pose what the other foot must read ([`StepGoal`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PoseTarget {
-    /// The paper's number, 1-12 (1-6 right sole, 7-12 the same on the left).
+    /// The paper's number, 1-12 (1-6 right sole, 7-12 the same on the left), or a
+    /// stepping pose's, 13-20 ([`PoseTarget::stepping`]).
     pub id: u8,
-    /// The foot whose ZMP is measured.
+    /// The foot whose ZMP is measured (a stepping pose's stance foot).
     pub foot: Side,
     /// Where its ZMP must be.
     pub region: PoseRegion,
+    /// What the other foot must read (stepping poses; none for the paper's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<StepGoal>,
 }
 
 impl PoseTarget {
@@ -77,6 +83,7 @@ impl PoseTarget {
             id,
             foot,
             region: r,
+            step: None,
         })
     }
 
@@ -84,13 +91,10 @@ impl PoseTarget {
     pub fn all_paper() -> Vec<PoseTarget> {
         (1..=12).filter_map(PoseTarget::paper).collect()
     }
-
-    fn foot_index(&self) -> usize {
-        self.foot.index()
-    }
 }
 
-/// An extra joint for the base modules beyond Table 1 (preset `tuned`).
+/// An extra joint for the base modules beyond Table 1, or new limits for one of
+/// Table 1's joints (preset `gait`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExtraJoint {
@@ -123,7 +127,8 @@ pub struct PoseTaskConfig {
     pub reward_goal: f32,
     /// Reward of a fall (terminal). Paper: -10.
     pub reward_fall: f32,
-    /// Joints added to Table 1's ten.
+    /// Joints added to Table 1's ten; an entry that names one of Table 1's joints
+    /// gives it these limits instead.
     pub extra_joints: Vec<ExtraJoint>,
     /// Adds the lateral-lean synergy (both AnkleRolls +, both HipRolls -) within this
     /// many degrees of zero (beyond the paper; `tuned`: 10). None: not added.
@@ -160,52 +165,30 @@ impl Default for PoseTaskConfig {
     }
 }
 
-/// What a pose step tells beside the observation.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PoseInfo {
-    /// ZMP of the left and right foot, cm (`None` without load).
-    pub zmp_cm: [Option<[f64; 2]>; 2],
-    /// Whether the target foot's ZMP is inside the target region now.
-    pub in_region: bool,
-    /// Simulated time of the episode, seconds.
-    pub sim_time_s: f64,
-    /// The ground truth's fall rule (for evaluation; the task uses its detector).
-    pub truth_fell: bool,
-}
+impl PoseTaskConfig {
+    /// Checks every setting against `robot` and the physics of `sim`, without building
+    /// a world: the error names the field and the value. A run calls it before it
+    /// writes anything.
+    pub fn validate(&self, robot: &RobotModel, sim: &SimConfig) -> Result<(), TaskError> {
+        self.modules(robot, sim).map(|_| ())
+    }
 
-/// The level-1 environment: the 20 (or more) base modules as actions, the ZMP of
-/// both feet in cm as the observation (4 values), `goal` and `fall` reward terms.
-///
-/// Version history: v1, the paper's task with a settle time on the goal.
-pub struct PoseEnv {
-    id: EnvId,
-    world: World,
-    target: PoseTarget,
-    config: PoseTaskConfig,
-    modules: BaseModules,
-    fall: FallDetection,
-    space: BoxSpace,
-    targets: Joints<f64>,
-    module_steps: usize,
-    settle_checks: usize,
-    settle_chunk: usize,
-    running: bool,
-    steps: u32,
-    next_seed: u64,
-    last_zmp_cm: [Option<[f64; 2]>; 2],
-}
-
-impl PoseEnv {
-    /// A pose task for `target` on `world`. Fails on impossible settings (a module time
-    /// that is no whole number of physics steps, an unknown extra joint, ...).
-    pub fn new(
-        world: World,
-        target: PoseTarget,
-        config: PoseTaskConfig,
-        fall: FallDetection,
-    ) -> Result<PoseEnv, TaskError> {
-        let sim = world.config().clone();
+    /// The base modules these settings give on `robot`, and the physics steps of one
+    /// module call.
+    fn modules(
+        &self,
+        robot: &RobotModel,
+        sim: &SimConfig,
+    ) -> Result<(BaseModules, usize), TaskError> {
+        let config = self;
         let module_steps = sim.steps_per(config.module_time_s, "pose.module_time_s")?;
+        if config.module_time_s > 10.0 {
+            return Err(invalid(
+                "pose.module_time_s",
+                config.module_time_s,
+                "must be at most 10 s",
+            ));
+        }
         if !(config.step_deg > 0.0 && config.step_deg <= 10.0) {
             return Err(invalid(
                 "pose.step_deg",
@@ -227,19 +210,32 @@ impl PoseEnv {
                 "must be in [0, 5] s",
             ));
         }
-        if config.max_episode_steps == 0 {
-            return Err(invalid("pose.max_episode_steps", 0, "must be at least 1"));
+        if !(1..=100_000).contains(&config.max_episode_steps) {
+            return Err(invalid(
+                "pose.max_episode_steps",
+                config.max_episode_steps,
+                "must be 1 to 100000",
+            ));
         }
-        let mut joints: Vec<ControlledJoint> = world.robot().controlled.clone();
+        for (field, v) in [
+            ("pose.reward_goal", config.reward_goal),
+            ("pose.reward_fall", config.reward_fall),
+            ("pose.progress_per_cm", config.progress_per_cm),
+        ] {
+            if !(v.is_finite() && v.abs() <= 1000.0) {
+                return Err(invalid(field, v, "must be finite, within ±1000"));
+            }
+        }
+        let mut joints: Vec<ControlledJoint> = robot.controlled.clone();
         for (i, e) in config.extra_joints.iter().enumerate() {
-            let joint = world.robot().joint(&e.joint).ok_or_else(|| {
+            let joint = robot.joint(&e.joint).ok_or_else(|| {
                 invalid(
                     format!("pose.extra_joints[{i}].joint"),
                     format!("{:?}", e.joint),
                     "is not a joint",
                 )
             })?;
-            let [lo, hi] = world.robot().joint_range[joint];
+            let [lo, hi] = robot.joint_range[joint];
             let (min, max) = (e.min_deg.to_radians(), e.max_deg.to_radians());
             if !(min < max && min >= lo - 1e-9 && max <= hi + 1e-9) {
                 return Err(invalid(
@@ -252,24 +248,78 @@ impl PoseEnv {
                     ),
                 ));
             }
-            joints.push(ControlledJoint { joint, min, max });
+            let c = ControlledJoint { joint, min, max };
+            match joints.iter_mut().find(|j| j.joint == joint) {
+                Some(table_1) => *table_1 = c,
+                None => joints.push(c),
+            }
         }
-        let mut modules =
-            BaseModules::new(&world.robot().joints, &joints, config.step_deg.to_radians());
+        let mut modules = BaseModules::new(&robot.joints, &joints, config.step_deg.to_radians());
         if let Some(lean) = config.lean_max_deg {
-            if !(lean > 0.0 && lean <= 20.0) {
+            if !(lean > 0.0 && lean <= 30.0) {
                 return Err(invalid(
                     "pose.lean_max_deg",
                     lean,
-                    "must be in (0, 20] degrees",
+                    "must be in (0, 30] degrees",
                 ));
             }
-            modules = modules.with_lean(
-                &world.robot().legs,
-                lean.to_radians(),
-                config.step_deg.to_radians(),
-            );
+            modules =
+                modules.with_lean(&robot.legs, lean.to_radians(), config.step_deg.to_radians());
         }
+        Ok((modules, module_steps))
+    }
+}
+
+/// What a pose step tells beside the observation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseInfo {
+    /// ZMP of the left and right foot, cm (`None` without load).
+    pub zmp_cm: [Option<[f64; 2]>; 2],
+    /// Whether the target is met now (the target foot's ZMP inside the region and,
+    /// for a stepping pose, the swing foot inside its ranges).
+    pub in_region: bool,
+    /// What the robot reads of its feet now.
+    pub reading: PoseReading,
+    /// Simulated time of the episode, seconds.
+    pub sim_time_s: f64,
+    /// The ground truth's fall rule (for evaluation; the task uses its detector).
+    pub truth_fell: bool,
+}
+
+/// The level-1 environment: the 20 (or more) base modules as actions, the ZMP of
+/// both feet in cm as the observation (4 values; a stepping pose adds both feet's load
+/// shares and the swing foot's place, 4 more), `goal` and `fall` reward terms.
+///
+/// Version history: v1, the paper's task with a settle time on the goal.
+pub struct PoseEnv {
+    id: EnvId,
+    world: World,
+    target: PoseTarget,
+    config: PoseTaskConfig,
+    modules: BaseModules,
+    fall: FallDetection,
+    space: BoxSpace,
+    targets: Joints<f64>,
+    module_steps: usize,
+    settle_checks: usize,
+    settle_chunk: usize,
+    running: bool,
+    steps: u32,
+    next_seed: u64,
+    last: PoseReading,
+}
+
+impl PoseEnv {
+    /// A pose task for `target` on `world`. Fails on impossible settings (a module time
+    /// that is no whole number of physics steps, an unknown extra joint, ...).
+    pub fn new(
+        world: World,
+        target: PoseTarget,
+        config: PoseTaskConfig,
+        fall: FallDetection,
+    ) -> Result<PoseEnv, TaskError> {
+        let sim = world.config().clone();
+        let (modules, module_steps) = config.modules(world.robot(), &sim)?;
         // The settle time is checked every 20 ms (10 physics steps at 2 ms).
         let settle_chunk = sim.steps_per(sim.timestep_s * 10.0, "settle check")?;
         let settle_checks =
@@ -282,6 +332,11 @@ impl PoseEnv {
             let hy = 100.0 * layout.row_spacing() / 2.0 + 0.01;
             low.extend([-hx as f32, -hy as f32]);
             high.extend([hx as f32, hy as f32]);
+        }
+        if target.step.is_some() {
+            // Both feet's load shares, the swing foot's ahead and lift, cm.
+            low.extend([0.0, 0.0, -30.0, -30.0]);
+            high.extend([2.0, 2.0, 30.0, 30.0]);
         }
         if config.observe_targets {
             let n = modules.lead_joints().len();
@@ -304,7 +359,7 @@ impl PoseEnv {
             running: false,
             steps: 0,
             next_seed: 0,
-            last_zmp_cm: [None, None],
+            last: PoseReading::default(),
         })
     }
 
@@ -333,9 +388,24 @@ impl PoseEnv {
         &mut self.world
     }
 
-    /// The observation: the ZMPs, and with `observe_targets` the scaled targets.
-    fn observation(&self, s: &Sensors) -> Vec<f32> {
-        let mut obs = Self::observe(s).1;
+    /// The observation: the ZMPs; for a stepping pose both feet's load shares and the
+    /// swing foot's place (ahead, lift) relative to the stance foot; with
+    /// `observe_targets` the scaled targets.
+    fn observation(&self, r: &PoseReading) -> Vec<f32> {
+        let mut obs = Vec::with_capacity(8);
+        for z in r.zmp_cm {
+            let [x, y] = z.unwrap_or([0.0, 0.0]);
+            obs.extend([x as f32, y as f32]);
+        }
+        if self.target.step.is_some() {
+            let stance = self.target.foot;
+            obs.extend([
+                r.load[0] as f32,
+                r.load[1] as f32,
+                r.swing_ahead_cm(stance).clamp(-30.0, 30.0) as f32,
+                r.swing_lift_cm(stance).clamp(-30.0, 30.0) as f32,
+            ]);
+        }
         if self.config.observe_targets {
             for (j, min, max) in self.modules.lead_joints() {
                 let t = self.targets[j];
@@ -345,52 +415,23 @@ impl PoseEnv {
         obs
     }
 
-    fn observe(s: &Sensors) -> ([Option<[f64; 2]>; 2], Vec<f32>) {
-        let zmp_cm = s.zmp.map(|z| z.map(|[x, y]| [x * 100.0, y * 100.0]));
-        let mut obs = Vec::with_capacity(4);
-        for z in zmp_cm {
-            let [x, y] = z.unwrap_or([0.0, 0.0]);
-            obs.extend([x as f32, y as f32]);
-        }
-        (zmp_cm, obs)
-    }
-
-    /// Distance of the target foot's ZMP from its region, cm (0 inside; the largest
-    /// possible distance when the foot carries no load).
-    fn distance_cm(&self, zmp_cm: &[Option<[f64; 2]>; 2]) -> f64 {
-        let r = &self.target.region;
-        zmp_cm[self.target.foot_index()].map_or(12.0, |[x, y]| {
-            let dx = (r.x_cm[0] - x).max(0.0).max(x - r.x_cm[1]);
-            let dy = (r.y_cm[0] - y).max(0.0).max(y - r.y_cm[1]);
-            dx.hypot(dy)
-        })
-    }
-
-    /// Whether the target ZMP lies inside the region shrunk by `margin` cm on each side.
-    fn inside_by(&self, zmp_cm: &[Option<[f64; 2]>; 2], margin: f64) -> bool {
-        let r = &self.target.region;
-        zmp_cm[self.target.foot_index()].is_some_and(|[x, y]| {
-            x >= r.x_cm[0] + margin
-                && x <= r.x_cm[1] - margin
-                && y >= r.y_cm[0] + margin
-                && y <= r.y_cm[1] - margin
-        })
-    }
-
-    fn in_region(&self, zmp_cm: &[Option<[f64; 2]>; 2]) -> bool {
-        zmp_cm[self.target.foot_index()].is_some_and(|z| self.target.region.contains(z))
+    /// What the robot reads of its feet now.
+    fn read(&mut self) -> (Sensors, PoseReading) {
+        let s = self.world.sense();
+        let r = PoseReading::sense(&mut self.world, &s);
+        (s, r)
     }
 
     fn finish(
         &mut self,
-        s: &Sensors,
+        r: PoseReading,
         reward: Reward,
         terminated: bool,
         before_cm: f64,
     ) -> Step<PoseInfo> {
-        let zmp_cm = Self::observe(s).0;
-        self.last_zmp_cm = zmp_cm;
-        let progress = self.config.progress_per_cm * (before_cm - self.distance_cm(&zmp_cm)) as f32;
+        self.last = r;
+        let progress =
+            self.config.progress_per_cm * (before_cm - self.target.distance_cm(&r)) as f32;
         let reward = reward.with(
             "progress",
             if self.config.progress_per_cm > 0.0 {
@@ -399,12 +440,13 @@ impl PoseEnv {
                 0.0
             },
         );
-        let observation = self.observation(s);
+        let observation = self.observation(&r);
         let truncated = !terminated && self.steps >= self.config.max_episode_steps;
         self.running = !(terminated || truncated);
         let info = PoseInfo {
-            in_region: self.in_region(&zmp_cm),
-            zmp_cm,
+            in_region: self.target.met_by(&r, 0.0),
+            zmp_cm: r.zmp_cm,
+            reading: r,
             sim_time_s: self.world.time(),
             truth_fell: self.world.ground_truth().fell,
         };
@@ -450,9 +492,9 @@ impl Env for PoseEnv {
         self.world.set_targets_clamped(&self.targets);
         self.running = true;
         self.steps = 0;
-        let s = self.world.sense();
-        self.last_zmp_cm = Self::observe(&s).0;
-        Ok(self.observation(&s))
+        let (_, r) = self.read();
+        self.last = r;
+        Ok(self.observation(&r))
     }
 
     fn step(&mut self, action: usize) -> Result<Step<PoseInfo>, EnvError> {
@@ -471,13 +513,13 @@ impl Env for PoseEnv {
             return Err(EnvError::MaskedAction { action });
         }
         self.steps += 1;
-        let before = self.distance_cm(&self.last_zmp_cm);
+        let before = self.target.distance_cm(&self.last);
         self.modules.apply(action, &mut self.targets);
         self.world.set_targets_clamped(&self.targets);
         self.world
             .step_n(self.module_steps)
             .map_err(|e| backend(&self.id, e))?;
-        let mut s = self.world.sense();
+        let (mut s, mut r) = self.read();
         let goal = Reward::new()
             .with("goal", self.config.reward_goal)
             .with("fall", 0.0);
@@ -486,9 +528,9 @@ impl Env for PoseEnv {
             .with("fall", self.config.reward_fall);
         let none = Reward::new().with("goal", 0.0).with("fall", 0.0);
         if self.fall.fallen(&s, self.world.ground_truth().fell) {
-            return Ok(self.finish(&s, fall, true, before));
+            return Ok(self.finish(r, fall, true, before));
         }
-        if self.in_region(&Self::observe(&s).0) {
+        if self.target.met_by(&r, 0.0) {
             // A pose is a posture that holds: keep the targets for the settle time; the
             // goal is paid if the ZMP is still in the region once the servos have settled.
             for _ in 0..self.settle_checks {
@@ -497,13 +539,15 @@ impl Env for PoseEnv {
                     .map_err(|e| backend(&self.id, e))?;
                 s = self.world.sense();
                 if self.fall.fallen(&s, self.world.ground_truth().fell) {
-                    return Ok(self.finish(&s, fall, true, before));
+                    let r = PoseReading::sense(&mut self.world, &s);
+                    return Ok(self.finish(r, fall, true, before));
                 }
             }
-            if self.inside_by(&Self::observe(&s).0, self.config.goal_margin_cm) {
-                return Ok(self.finish(&s, goal, true, before));
+            r = PoseReading::sense(&mut self.world, &s);
+            if self.target.met_by(&r, self.config.goal_margin_cm) {
+                return Ok(self.finish(r, goal, true, before));
             }
         }
-        Ok(self.finish(&s, none, false, before))
+        Ok(self.finish(r, none, false, before))
     }
 }

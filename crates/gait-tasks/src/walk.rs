@@ -1,8 +1,10 @@
-//! Level 2: walk 8 cm as fast as possible as a sequence of poses (paper section 3.4).
+//! Level 2: walk 8 cm as fast as possible as a sequence of poses (paper section 3.4),
+//! and beyond the paper a course of metres measured by odometry, with an observation
+//! that holds no distance, so that what is learned is a policy that repeats.
 
 use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
 use gait_robot::{JointId, Joints, RobotModel};
-use gait_sim::{Sensors, World};
+use gait_sim::{Odometry, Sensors, SimConfig, World};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{TaskError, invalid};
@@ -15,7 +17,8 @@ pub struct WalkTaskConfig {
     /// Time the world runs after a pose is sent to the servos, seconds (a multiple of
     /// the physics step). The paper's sweep: 0.10, 0.15, 0.20, 0.25. Default 0.15.
     pub action_time_s: f64,
-    /// Distance the sonars must see covered for the goal, metres. Paper: 0.08.
+    /// Distance the robot must see covered for the goal (by the sonars or, with
+    /// `distance_from = "odometry"`, by odometry), metres. Paper: 0.08.
     pub goal_distance_m: f64,
     /// What the sonars' distance is measured from: the chest that carries them (the
     /// paper's reading, the default) or the feet ([`DistanceFrom`]).
@@ -24,6 +27,22 @@ pub struct WalkTaskConfig {
     pub deviation_limit_deg: f64,
     /// Pose calls before the episode is truncated. Default 60.
     pub max_episode_steps: u32,
+    /// If set, the episode is truncated after this much simulated time instead (the
+    /// pose calls it takes at the action time), seconds: a course's time limit that
+    /// does not depend on the action time. None (the paper, the default).
+    pub max_episode_s: Option<f64>,
+    /// What the walker observes ([`WalkObservation`]). Default the paper's 11 values.
+    pub observation: WalkObservation,
+    /// How the `progress` term pays ([`Shaping`]). Default potential-based.
+    pub shaping: Shaping,
+    /// Reward per second of episode time, paid every step (negative: a cost of time,
+    /// so that a faster walk earns more). 0 (the paper, the default).
+    pub reward_per_s: f32,
+    /// Cost of turning away from the start's heading, a `heading` reward term: each
+    /// step costs this many reward units per degree of the inertial unit's yaw and per
+    /// second, so that a walker learns to stay straight before the deviation limit
+    /// ends its episode. 0 (the paper, the default).
+    pub yaw_cost_per_deg_s: f32,
     /// Reward of covering the distance (terminal). Paper: +10.
     pub reward_goal: f32,
     /// Reward of a fall (terminal). Paper: -10.
@@ -40,12 +59,14 @@ pub struct WalkTaskConfig {
     /// covered, so that leaning the chest toward the wall does not count as walking.
     /// The paper has no such check (none, the default).
     pub goal_upright_deg: Option<f64>,
-    /// Weight of a `progress` reward term, potential-based shaping (Ng, Harada and
-    /// Russell 1999): `w * (discount * Φ(s') - Φ(s))` with the potential Φ the sonars'
-    /// distance covered in centimetres (counted between 0 and the goal distance) and 0
-    /// in every terminal state, so that the term cannot change which policy is best: a
-    /// lean toward the wall that ends in a fall gives back what it was paid. The paper
-    /// has none (0, the default).
+    /// Weight of a `progress` reward term, per centimetre covered. With
+    /// [`Shaping::Potential`] it is potential-based shaping (Ng, Harada and Russell
+    /// 1999): `w * (discount * Φ(s') - Φ(s))` with the potential Φ the distance covered
+    /// in centimetres (counted between 0 and the goal distance) and 0 in every terminal
+    /// state, so that the term cannot change which policy is best: a lean toward the
+    /// wall that ends in a fall gives back what it was paid. With [`Shaping::Distance`]
+    /// each step pays `w` times the centimetres it covered. The paper has none (0, the
+    /// default).
     pub progress_per_cm: f32,
     /// The discount γ of the shaping. With the learner's discount the term is
     /// potential-based and changes no optimal policy; with 1 (the default) its sum over
@@ -64,8 +85,7 @@ pub struct WalkTaskConfig {
     pub start_perturbation_deg: f64,
 }
 
-/// What the walk's distance to the wall is measured from. Both read the sonars; neither
-/// reads ground truth.
+/// What the walk's distance is measured from. None of them reads ground truth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DistanceFrom {
@@ -79,6 +99,41 @@ pub enum DistanceFrom {
     /// ([`World::sonar_lead_over_feet_m`]): the distance from the feet to the wall, which
     /// only steps change.
     Feet,
+    /// Odometry ([`Odometry::feet_forward_m`]): the midpoint of the two feet, placed by
+    /// forward kinematics from the stance foot that the force sensors name, chained
+    /// from step to step; read every 20 ms. No sonar, so no range limit: the distance
+    /// of a course of metres.
+    Odometry,
+}
+
+/// What a walker observes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WalkObservation {
+    /// The paper's 11 values (section 3.4.4): 8 leg angles, the two sonar distances,
+    /// the deviation flag ([`walk_observation`]).
+    #[default]
+    Paper,
+    /// 17 values that hold no distance, for a course: the 8 leg angles of the paper and
+    /// the two HipRolls (radians), the inertial unit's TorsoAngleX, TorsoAngleY and yaw
+    /// (radians), its gyroscope's roll and pitch rates (rad/s; a stepping gait sways),
+    /// and each foot's load on its force sensors as a share of m·g. Where the robot is
+    /// on the course is not in it, so the policy is one that repeats.
+    Gait,
+}
+
+/// How the `progress` term pays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Shaping {
+    /// Potential-based, given back in any terminal state (see
+    /// [`WalkTaskConfig::progress_per_cm`]): for a distance a lean can fake.
+    #[default]
+    Potential,
+    /// Each step pays the distance it covered, and nothing is given back: for
+    /// odometry's feet, which a lean does not move. With `goal_upright_deg` set a step
+    /// pays only if it ends with the torso upright within that many degrees.
+    Distance,
 }
 
 /// How long a perturbed start posture (`start_perturbation_deg`) is held before the
@@ -93,6 +148,11 @@ impl Default for WalkTaskConfig {
             distance_from: DistanceFrom::Chest,
             deviation_limit_deg: 10.0,
             max_episode_steps: 60,
+            max_episode_s: None,
+            observation: WalkObservation::Paper,
+            shaping: Shaping::Potential,
+            reward_per_s: 0.0,
+            yaw_cost_per_deg_s: 0.0,
             reward_goal: 10.0,
             reward_fall: -10.0,
             reward_deviation: -10.0,
@@ -105,12 +165,132 @@ impl Default for WalkTaskConfig {
     }
 }
 
+impl WalkTaskConfig {
+    /// Checks every setting against the physics of `sim`, without building a world:
+    /// the error names the field and the value. A run calls it before it writes
+    /// anything.
+    pub fn validate(&self, sim: &SimConfig) -> Result<(), TaskError> {
+        self.checked(sim).map(|_| ())
+    }
+
+    /// The physics steps of one action and the pose calls an episode may make.
+    fn checked(&self, sim: &SimConfig) -> Result<(usize, u32), TaskError> {
+        let config = self;
+        let action_steps = sim.steps_per(config.action_time_s, "walk.action_time_s")?;
+        if config.action_time_s > 2.0 {
+            return Err(invalid(
+                "walk.action_time_s",
+                config.action_time_s,
+                "must be at most 2 s",
+            ));
+        }
+        // The sonars range to 2.55 m; a distance they measure must end well inside.
+        let (longest, why) = match config.distance_from {
+            DistanceFrom::Odometry => (20.0, "must be in (0, 20] m"),
+            DistanceFrom::Chest | DistanceFrom::Feet => {
+                (0.5, "must be in (0, 0.5] m by the sonars")
+            }
+        };
+        if !(config.goal_distance_m > 0.0 && config.goal_distance_m <= longest) {
+            return Err(invalid("walk.goal_distance_m", config.goal_distance_m, why));
+        }
+        let max_steps = match config.max_episode_s {
+            Some(s) if s.is_finite() && s > 0.0 && s <= 600.0 => {
+                (s / config.action_time_s).ceil() as u32
+            }
+            Some(s) => {
+                return Err(invalid(
+                    "walk.max_episode_s",
+                    s,
+                    "must be in (0, 600] seconds",
+                ));
+            }
+            None => config.max_episode_steps,
+        };
+        if !(config.reward_per_s.is_finite() && config.reward_per_s.abs() <= 100.0) {
+            return Err(invalid(
+                "walk.reward_per_s",
+                config.reward_per_s,
+                "must be in [-100, 100]",
+            ));
+        }
+        if !(config.yaw_cost_per_deg_s >= 0.0 && config.yaw_cost_per_deg_s <= 10.0) {
+            return Err(invalid(
+                "walk.yaw_cost_per_deg_s",
+                config.yaw_cost_per_deg_s,
+                "must be in [0, 10]",
+            ));
+        }
+        if !(config.deviation_limit_deg > 0.0 && config.deviation_limit_deg < 180.0) {
+            return Err(invalid(
+                "walk.deviation_limit_deg",
+                config.deviation_limit_deg,
+                "must be in (0, 180)",
+            ));
+        }
+        if !(1..=100_000).contains(&config.max_episode_steps) {
+            return Err(invalid(
+                "walk.max_episode_steps",
+                config.max_episode_steps,
+                "must be 1 to 100000",
+            ));
+        }
+        for (field, v) in [
+            ("walk.reward_goal", config.reward_goal),
+            ("walk.reward_fall", config.reward_fall),
+            ("walk.reward_deviation", config.reward_deviation),
+        ] {
+            if !(v.is_finite() && v.abs() <= 1000.0) {
+                return Err(invalid(field, v, "must be finite, within ±1000"));
+            }
+        }
+        if let Some(d) = config.goal_upright_deg
+            && !(d > 0.0 && d <= 90.0)
+        {
+            return Err(invalid(
+                "walk.goal_upright_deg",
+                d,
+                "must be in (0, 90] degrees",
+            ));
+        }
+        if !(config.goal_hold_s >= 0.0 && config.goal_hold_s <= 10.0) {
+            return Err(invalid(
+                "walk.goal_hold_s",
+                config.goal_hold_s,
+                "must be in [0, 10] s",
+            ));
+        }
+        if !(config.progress_per_cm >= 0.0 && config.progress_per_cm <= 100.0) {
+            return Err(invalid(
+                "walk.progress_per_cm",
+                config.progress_per_cm,
+                "must be in [0, 100]",
+            ));
+        }
+        if !(config.progress_discount > 0.0 && config.progress_discount <= 1.0) {
+            return Err(invalid(
+                "walk.progress_discount",
+                config.progress_discount,
+                "must be in (0, 1]",
+            ));
+        }
+        if !(config.start_perturbation_deg >= 0.0 && config.start_perturbation_deg <= 20.0) {
+            return Err(invalid(
+                "walk.start_perturbation_deg",
+                config.start_perturbation_deg,
+                "must be in [0, 20]",
+            ));
+        }
+        Ok((action_steps, max_steps))
+    }
+}
+
 /// What a walk step tells beside the observation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WalkInfo {
-    /// Distance covered by the sonars' account (mean of the two), measured from
-    /// [`WalkTaskConfig::distance_from`], metres.
-    pub sonar_distance_m: f64,
+    /// Distance covered by the robot's own account: the sonars' (mean of the two) or
+    /// odometry, as [`WalkTaskConfig::distance_from`] says, metres.
+    pub distance_m: f64,
     /// Distance covered by ground truth (torso forward displacement), metres.
     pub truth_distance_m: f64,
     /// Torso yaw from the inertial unit, degrees.
@@ -154,6 +334,88 @@ pub fn walk_observation(state: &[JointId; 8], s: &Sensors, deviation_limit_deg: 
     obs
 }
 
+/// A walker's observation of a sensor reading, as its task says
+/// ([`WalkObservation`]); the environment and a learned walker's gait share it.
+#[derive(Debug, Clone)]
+pub struct WalkObserver {
+    kind: WalkObservation,
+    state: [JointId; 8],
+    hip_roll: [JointId; 2],
+    deviation_limit_deg: f64,
+    weight_n: f64,
+}
+
+impl WalkObserver {
+    /// The observer of `config` on `robot`, whose weight is `weight_n` newtons.
+    pub fn new(robot: &RobotModel, config: &WalkTaskConfig, weight_n: f64) -> WalkObserver {
+        WalkObserver {
+            kind: config.observation,
+            state: walk_state_joints(robot),
+            hip_roll: robot.legs.each_ref().map(|l| l.hip_roll),
+            deviation_limit_deg: config.deviation_limit_deg,
+            weight_n,
+        }
+    }
+
+    /// The observation of `s`.
+    pub fn observe(&self, s: &Sensors) -> Vec<f32> {
+        match self.kind {
+            WalkObservation::Paper => walk_observation(&self.state, s, self.deviation_limit_deg),
+            WalkObservation::Gait => {
+                let joints = self.state.iter().chain(&self.hip_roll);
+                let mut obs: Vec<f32> = joints.map(|&j| s.joints[j] as f32).collect();
+                obs.extend([
+                    s.imu.angle_x as f32,
+                    s.imu.angle_y as f32,
+                    s.imu.yaw as f32,
+                    s.imu.gyro[0] as f32,
+                    s.imu.gyro[1] as f32,
+                    (s.fsr[0].total() / self.weight_n) as f32,
+                    (s.fsr[1].total() / self.weight_n) as f32,
+                ]);
+                obs
+            }
+        }
+    }
+
+    /// The observation's bounds for `robot`.
+    pub fn space(&self, robot: &RobotModel) -> BoxSpace {
+        let joint = |j: JointId, k: usize| robot.joint_range[j][k] as f32 + [-0.05, 0.05][k];
+        let (mut low, mut high): (Vec<f32>, Vec<f32>) = match self.kind {
+            WalkObservation::Paper => self
+                .state
+                .iter()
+                .map(|&j| (joint(j, 0), joint(j, 1)))
+                .unzip(),
+            WalkObservation::Gait => self
+                .state
+                .iter()
+                .chain(&self.hip_roll)
+                .map(|&j| (joint(j, 0), joint(j, 1)))
+                .unzip(),
+        };
+        match self.kind {
+            WalkObservation::Paper => {
+                low.extend([
+                    robot.sonar.min_range_m as f32,
+                    robot.sonar.min_range_m as f32,
+                    -1.0,
+                ]);
+                let far = robot.sonar.no_echo_m.max(robot.sonar.max_range_m) as f32;
+                high.extend([far, far, 1.0]);
+            }
+            WalkObservation::Gait => {
+                let pi = std::f32::consts::PI;
+                // Angles wrap at pi; rates and load shares are bounded by the physics of
+                // a walk, not by a sensor: the bounds say what a step can read.
+                low.extend([-pi, -pi, -pi, -20.0, -20.0, 0.0, 0.0]);
+                high.extend([pi, pi, pi, 20.0, 20.0, 4.0, 4.0]);
+            }
+        }
+        BoxSpace::new(low, high)
+    }
+}
+
 /// The level-2 environment: one action per pose of a library, the 11 values of the
 /// paper's state (8 leg angles in radians, 2 sonar distances in metres, the deviation
 /// flag), reward terms `goal`, `fall`, `deviation`.
@@ -164,7 +426,9 @@ pub struct WalkEnv {
     world: World,
     config: WalkTaskConfig,
     poses: Vec<Joints<f64>>,
-    state_joints: [JointId; 8],
+    observer: WalkObserver,
+    odometry: Odometry,
+    max_steps: u32,
     fall: FallDetection,
     space: BoxSpace,
     action_steps: usize,
@@ -173,6 +437,8 @@ pub struct WalkEnv {
     next_seed: u64,
     sonar_start: f64,
     torso_start_x: f64,
+    /// The distance covered after the last step, metres.
+    distance_m: f64,
     /// The shaping potential after the last step: sonar distance covered, clamped to
     /// [0, goal], metres.
     potential_m: f64,
@@ -186,54 +452,7 @@ impl WalkEnv {
         config: WalkTaskConfig,
         fall: FallDetection,
     ) -> Result<WalkEnv, TaskError> {
-        let action_steps = world
-            .config()
-            .steps_per(config.action_time_s, "walk.action_time_s")?;
-        if !(config.goal_distance_m > 0.0 && config.goal_distance_m < 0.5) {
-            return Err(invalid(
-                "walk.goal_distance_m",
-                config.goal_distance_m,
-                "must be in (0, 0.5) m",
-            ));
-        }
-        if !(config.deviation_limit_deg > 0.0 && config.deviation_limit_deg < 180.0) {
-            return Err(invalid(
-                "walk.deviation_limit_deg",
-                config.deviation_limit_deg,
-                "must be in (0, 180)",
-            ));
-        }
-        if config.max_episode_steps == 0 {
-            return Err(invalid("walk.max_episode_steps", 0, "must be at least 1"));
-        }
-        if !(config.goal_hold_s >= 0.0 && config.goal_hold_s <= 10.0) {
-            return Err(invalid(
-                "walk.goal_hold_s",
-                config.goal_hold_s,
-                "must be in [0, 10] s",
-            ));
-        }
-        if !(config.progress_per_cm >= 0.0 && config.progress_per_cm <= 100.0) {
-            return Err(invalid(
-                "walk.progress_per_cm",
-                config.progress_per_cm,
-                "must be in [0, 100]",
-            ));
-        }
-        if !(config.progress_discount > 0.0 && config.progress_discount <= 1.0) {
-            return Err(invalid(
-                "walk.progress_discount",
-                config.progress_discount,
-                "must be in (0, 1]",
-            ));
-        }
-        if !(config.start_perturbation_deg >= 0.0 && config.start_perturbation_deg <= 20.0) {
-            return Err(invalid(
-                "walk.start_perturbation_deg",
-                config.start_perturbation_deg,
-                "must be in [0, 20]",
-            ));
-        }
+        let (action_steps, max_steps) = config.checked(world.config())?;
         let poses = library
             .pose
             .iter()
@@ -242,37 +461,29 @@ impl WalkEnv {
         if poses.is_empty() {
             return Err(TaskError::EmptyLibrary);
         }
-        let robot = world.robot();
-        let state_joints = walk_state_joints(robot);
-        let mut low: Vec<f32> = state_joints
-            .iter()
-            .map(|&j| robot.joint_range[j][0] as f32 - 0.05)
-            .collect();
-        let mut high: Vec<f32> = state_joints
-            .iter()
-            .map(|&j| robot.joint_range[j][1] as f32 + 0.05)
-            .collect();
-        low.extend([
-            robot.sonar.min_range_m as f32,
-            robot.sonar.min_range_m as f32,
-            -1.0,
-        ]);
-        let far = robot.sonar.no_echo_m.max(robot.sonar.max_range_m) as f32;
-        high.extend([far, far, 1.0]);
+        let observer = WalkObserver::new(world.robot(), &config, 9.81 * world.robot_mass_kg());
+        let space = observer.space(world.robot());
+        let id = match config.observation {
+            WalkObservation::Paper => EnvId::new("NaoWalk", 1),
+            WalkObservation::Gait => EnvId::new("NaoWalkCourse", 1),
+        };
         Ok(WalkEnv {
-            id: EnvId::new("NaoWalk", 1),
+            id,
             world,
             config,
             poses,
-            state_joints,
+            observer,
+            odometry: Odometry::new(),
+            max_steps,
             fall,
-            space: BoxSpace::new(low, high),
+            space,
             action_steps,
             running: false,
             steps: 0,
             next_seed: 0,
             sonar_start: 0.0,
             torso_start_x: 0.0,
+            distance_m: 0.0,
             potential_m: 0.0,
         })
     }
@@ -292,7 +503,27 @@ impl WalkEnv {
     }
 
     fn observe(&self, s: &Sensors) -> Vec<f32> {
-        walk_observation(&self.state_joints, s, self.config.deviation_limit_deg)
+        self.observer.observe(s)
+    }
+
+    /// Runs `steps` physics steps; with odometry, reads the sensors and updates it
+    /// every 20 ms on the way (the stance may pass from foot to foot within an action).
+    fn run(&mut self, steps: usize) -> Result<(), EnvError> {
+        if self.config.distance_from != DistanceFrom::Odometry {
+            return self.world.step_n(steps).map_err(|e| backend(&self.id, e));
+        }
+        let chunk = self.world.config().steps_near(CHECK_EVERY_S);
+        let mut done = 0;
+        while done < steps {
+            let n = chunk.min(steps - done);
+            self.world.step_n(n).map_err(|e| backend(&self.id, e))?;
+            done += n;
+            if done < steps {
+                let s = self.world.sense();
+                self.odometry.update(&mut self.world, &s);
+            }
+        }
+        Ok(())
     }
 
     /// The pose targets of each action.
@@ -300,20 +531,26 @@ impl WalkEnv {
         &self.poses
     }
 
-    /// The distance to the wall by the sonars, measured from `config.distance_from`.
-    fn wall_distance(&mut self, s: &Sensors) -> f64 {
+    /// Where the robot is by its own account, as `config.distance_from` says: the
+    /// distance to the wall by the sonars (less is further), or minus the feet's
+    /// odometry. Odometry takes in `s`.
+    fn position(&mut self, s: &Sensors) -> f64 {
         let chest = (s.sonar[0] + s.sonar[1]) / 2.0;
         match self.config.distance_from {
             DistanceFrom::Chest => chest,
             DistanceFrom::Feet => chest + self.world.sonar_lead_over_feet_m(s),
+            DistanceFrom::Odometry => {
+                self.odometry.update(&mut self.world, s);
+                -self.odometry.feet_forward_m()
+            }
         }
     }
 
     fn info(&mut self, s: &Sensors) -> WalkInfo {
-        let sonar_distance_m = self.sonar_start - self.wall_distance(s);
+        let distance_m = self.sonar_start - self.position(s);
         let truth = self.world.ground_truth();
         WalkInfo {
-            sonar_distance_m,
+            distance_m,
             truth_distance_m: truth.torso_pos[0] - self.torso_start_x,
             yaw_deg: s.imu.yaw.to_degrees(),
             sim_time_s: self.world.time(),
@@ -355,10 +592,12 @@ impl Env for WalkEnv {
         }
         self.running = true;
         self.steps = 0;
+        self.odometry = Odometry::new();
         let s = self.world.sense();
-        self.sonar_start = self.wall_distance(&s);
+        self.sonar_start = self.position(&s);
         self.torso_start_x = self.world.ground_truth().torso_pos[0];
         self.potential_m = 0.0;
+        self.distance_m = 0.0;
         Ok(self.observe(&s))
     }
 
@@ -376,15 +615,18 @@ impl Env for WalkEnv {
         }
         self.steps += 1;
         self.world.set_targets_clamped(&self.poses[action]);
-        self.world
-            .step_n(self.action_steps)
-            .map_err(|e| backend(&self.id, e))?;
+        self.run(self.action_steps)?;
         let mut s = self.world.sense();
         let mut info = self.info(&s);
         let mut fell = self.fall.fallen(&s, info.truth_fell);
         let deviated = self.deviated(&s);
-        let mut goal =
-            !fell && !deviated && info.sonar_distance_m >= self.config.goal_distance_m - 1e-9;
+        let step_distance_m = info.distance_m - self.distance_m;
+        self.distance_m = info.distance_m;
+        let upright = |s: &Sensors, limit: f64| {
+            s.imu.angle_x.abs().to_degrees() <= limit && s.imu.angle_y.abs().to_degrees() <= limit
+        };
+        let step_upright = self.config.goal_upright_deg.is_none_or(|l| upright(&s, l));
+        let mut goal = !fell && !deviated && info.distance_m >= self.config.goal_distance_m - 1e-9;
         let covered_at = goal.then_some(info.sim_time_s);
         if goal && self.config.goal_hold_s > 0.0 {
             // Covered: hold the pose and check that the robot stays up (every 20 ms).
@@ -392,7 +634,7 @@ impl Env for WalkEnv {
             let checks = (self.config.goal_hold_s / (chunk as f64 * self.world.config().timestep_s))
                 .round() as usize;
             for _ in 0..checks.max(1) {
-                self.world.step_n(chunk).map_err(|e| backend(&self.id, e))?;
+                self.run(chunk)?;
                 s = self.world.sense();
                 info = self.info(&s);
                 if self.fall.fallen(&s, info.truth_fell) {
@@ -403,24 +645,28 @@ impl Env for WalkEnv {
             }
         }
         if goal && let Some(limit) = self.config.goal_upright_deg {
-            let upright = s.imu.angle_x.abs().to_degrees() <= limit
-                && s.imu.angle_y.abs().to_degrees() <= limit;
-            goal = upright && info.sonar_distance_m >= self.config.goal_distance_m - 1e-9;
+            goal = upright(&s, limit) && info.distance_m >= self.config.goal_distance_m - 1e-9;
         }
         info.covered_at_s = covered_at;
         let terminated = goal || fell || deviated;
         // A terminal state has potential 0, so the discounted shaping of an episode
         // that ends sums to minus the start's potential (0) and cannot change which
         // policy is best: a lunge that ends in a fall gives back what it was paid.
-        let potential = if terminated {
-            0.0
-        } else {
-            info.sonar_distance_m
-                .clamp(0.0, self.config.goal_distance_m)
+        let progress_cm = match self.config.shaping {
+            Shaping::Potential => {
+                let potential = if terminated {
+                    0.0
+                } else {
+                    info.distance_m.clamp(0.0, self.config.goal_distance_m)
+                };
+                let discount = f64::from(self.config.progress_discount);
+                let cm = (discount * potential - self.potential_m) * 100.0;
+                self.potential_m = potential;
+                cm
+            }
+            Shaping::Distance if step_upright => 100.0 * step_distance_m,
+            Shaping::Distance => 0.0,
         };
-        let discount = f64::from(self.config.progress_discount);
-        let progress_cm = (discount * potential - self.potential_m) * 100.0;
-        self.potential_m = potential;
         let c = &self.config;
         let mut reward = Reward::new()
             .with("goal", if goal { c.reward_goal } else { 0.0 })
@@ -436,7 +682,14 @@ impl Env for WalkEnv {
         if c.progress_per_cm > 0.0 {
             reward = reward.with("progress", c.progress_per_cm * progress_cm as f32);
         }
-        let truncated = !terminated && self.steps >= c.max_episode_steps;
+        if c.reward_per_s != 0.0 {
+            reward = reward.with("time", c.reward_per_s * c.action_time_s as f32);
+        }
+        if c.yaw_cost_per_deg_s > 0.0 {
+            let cost = c.yaw_cost_per_deg_s * info.yaw_deg.abs() as f32 * c.action_time_s as f32;
+            reward = reward.with("heading", -cost);
+        }
+        let truncated = !terminated && self.steps >= self.max_steps;
         self.running = !(terminated || truncated);
         Ok(Step {
             observation: self.observe(&s),

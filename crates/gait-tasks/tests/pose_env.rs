@@ -50,9 +50,10 @@ fn leaning_forward_with_the_ankles_reaches_a_front_region_and_pays_the_goal() {
         y_cm: [2.0, 4.0],
     };
     let target = PoseTarget {
-        id: 13,
+        id: 1,
         foot: Side::Right,
         region,
+        step: None,
     };
     // Scripted: decrease both AnklePitch (actions 9 and 19: joints 5 and 10 of
     // Table 1, "decrease") in turn until the episode ends.
@@ -78,8 +79,9 @@ fn leaning_forward_with_the_ankles_reaches_a_front_region_and_pays_the_goal() {
 
 #[test]
 fn leaning_too_far_forward_is_a_fall_with_the_fall_reward() {
-    // Lean forward with ankles and hips beyond the paper's limits: widen the joint set
-    // with a user limit so that the robot can topple.
+    // Lean forward with ankles and hips beyond the paper's limits: widen Table 1's
+    // LAnklePitch limits (an extra joint that names one of Table 1's gives it new
+    // limits, no new module) so that the robot can topple.
     let config = PoseTaskConfig {
         extra_joints: vec![gait_tasks::ExtraJoint {
             joint: "LAnklePitch".into(),
@@ -90,11 +92,12 @@ fn leaning_too_far_forward_is_a_fall_with_the_fall_reward() {
         ..PoseTaskConfig::default()
     };
     let mut e = env_for(PoseTarget::paper(4).unwrap(), config);
+    assert_eq!(e.n_actions(), 20);
     e.reset(Some(0)).unwrap();
-    // Actions 20/21 are the extra LAnklePitch module; push hips forward too (6/7 = LHipPitch).
+    // Actions 8/9 are LAnklePitch's modules (the fifth joint of Table 1), 9 past -45°.
     let mut last = None;
     for k in 0..60 {
-        let a = [21, 7, 17][k % 3];
+        let a = [9, 7, 17][k % 3];
         if !e.action_mask().is_allowed(a) {
             continue;
         }
@@ -200,4 +203,71 @@ fn the_lean_synergy_moves_the_centre_of_pressure_sideways_over_flat_feet() {
         obs[2] < start[2] - 0.2 && obs[0] < start[0] - 0.2,
         "{start:?} -> {obs:?}"
     );
+}
+
+/// The `gait` preset's stepping-pose settings: the lean to 21°, wider leg limits, 2°.
+fn stepping_config() -> PoseTaskConfig {
+    let widen = |joint: &str, min_deg, max_deg| gait_tasks::ExtraJoint {
+        joint: joint.into(),
+        min_deg,
+        max_deg,
+    };
+    PoseTaskConfig {
+        step_deg: 2.0,
+        lean_max_deg: Some(21.0),
+        max_episode_steps: 150,
+        extra_joints: vec![
+            widen("RHipPitch", -55.0, 0.0),
+            widen("RKneePitch", 20.0, 90.0),
+            widen("RAnklePitch", -60.0, 0.0),
+        ],
+        ..PoseTaskConfig::default()
+    }
+}
+
+#[test]
+fn a_stepping_pose_observes_both_loads_and_the_swing_foot() {
+    let mut e = env_for(PoseTarget::stepping(17).unwrap(), stepping_config());
+    assert_eq!(e.observation_space().dim(), 8);
+    assert_eq!(e.n_actions(), 22);
+    let obs = e.reset(Some(0)).unwrap();
+    // StandInit: the weight split about evenly, the feet side by side on the floor.
+    assert!(
+        (obs[4] - 0.5).abs() < 0.1 && (obs[5] - 0.5).abs() < 0.1,
+        "{obs:?}"
+    );
+    assert!(obs[6].abs() < 0.2 && obs[7].abs() < 0.2, "{obs:?}");
+    check_env(&mut e, 3, 40).unwrap();
+}
+
+#[test]
+fn leaning_over_the_left_foot_and_lifting_the_right_pays_one_foot() {
+    // Pose 17: stand on the left foot. Lean the pelvis over it (action 20: Lean +2°)
+    // to 20°, then bend the right leg with its sole level (16: RKneePitch +22°, 15:
+    // RHipPitch -10°, 19: RAnklePitch -12°): the right foot leaves the floor.
+    let mut e = env_for(PoseTarget::stepping(17).unwrap(), stepping_config());
+    e.reset(Some(0)).unwrap();
+    let script = [[20; 10].as_slice(), &[16; 11], &[15; 5], &[19; 6]].concat();
+    let mut last = None;
+    for a in script {
+        let s = e.step(a).unwrap();
+        if s.done() {
+            last = Some(s);
+            break;
+        }
+    }
+    let s = last.expect("the episode ended on the goal");
+    assert!(
+        s.terminated && s.reward.term("goal") == Some(10.0),
+        "{:?} {:?}",
+        s.reward,
+        s.info
+    );
+    let r = s.info.reading;
+    assert!(
+        r.load[1] < 0.05 && r.swing_lift_cm(Side::Left) >= 1.0,
+        "{r:?}"
+    );
+    // The same posture is no stride: pose 20 asks for both feet down, the right ahead.
+    assert!(!PoseTarget::stepping(20).unwrap().met_by(&r, 0.0));
 }

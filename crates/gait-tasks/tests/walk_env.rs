@@ -6,8 +6,8 @@ use gait_env::{Env, check_env};
 use gait_robot::{JointId, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::{
-    DistanceFrom, FallDetection, LibraryPose, PoseLibrary, PoseRegion, Side, WalkEnv, WalkInfo,
-    WalkTaskConfig,
+    DistanceFrom, FallDetection, LibraryPose, PoseLibrary, PoseRegion, Shaping, Side, WalkEnv,
+    WalkInfo, WalkObservation, WalkTaskConfig,
 };
 
 /// The shipped NAO's joint named `name`.
@@ -36,6 +36,7 @@ fn library(robot: &RobotModel, lean_deg: f64) -> PoseLibrary {
                     x_cm: [-1.0, 1.0],
                     y_cm: [-1.0, 1.0],
                 },
+                step: None,
                 found: true,
                 iterations: 0,
                 zmp_cm: None,
@@ -224,8 +225,97 @@ fn measured_from_the_feet_a_lean_covers_no_distance() {
     let chest = distance_after_a_lean(DistanceFrom::Chest);
     let feet = distance_after_a_lean(DistanceFrom::Feet);
     assert_eq!(chest.truth_distance_m, feet.truth_distance_m);
-    assert!(chest.sonar_distance_m >= 0.02, "{chest:?}");
-    assert!(feet.sonar_distance_m.abs() <= 0.011, "{feet:?}");
+    assert!(chest.distance_m >= 0.02, "{chest:?}");
+    assert!(feet.distance_m.abs() <= 0.011, "{feet:?}");
+}
+
+#[test]
+fn by_odometry_a_lean_covers_no_distance_either() {
+    let chest = distance_after_a_lean(DistanceFrom::Chest);
+    let odometry = distance_after_a_lean(DistanceFrom::Odometry);
+    assert!(odometry.distance_m.abs() <= 0.005, "{odometry:?}");
+    assert!(chest.distance_m - odometry.distance_m >= 0.015);
+}
+
+/// The course of the `gait` preset, shortened: 2 m by odometry, 2 s at most.
+fn course() -> WalkTaskConfig {
+    WalkTaskConfig {
+        action_time_s: 0.2,
+        distance_from: DistanceFrom::Odometry,
+        goal_distance_m: 2.0,
+        observation: WalkObservation::Gait,
+        shaping: Shaping::Distance,
+        progress_per_cm: 1.0,
+        reward_per_s: -1.0,
+        goal_upright_deg: Some(10.0),
+        max_episode_s: Some(2.0),
+        ..WalkTaskConfig::default()
+    }
+}
+
+#[test]
+fn a_course_observes_no_distance_and_passes_check_env() {
+    let mut e = env(5.0, course());
+    assert_eq!(e.id().to_string(), "NaoWalkCourse-v1");
+    assert_eq!(e.observation_space().dim(), 17);
+    let obs = e.reset(Some(0)).unwrap();
+    // StandInit: upright, both feet loaded about half each, no sonar value anywhere.
+    assert!(obs[10].abs() < 0.02 && obs[11].abs() < 0.02, "{obs:?}");
+    assert!((obs[15] + obs[16] - 1.0).abs() < 0.1, "{obs:?}");
+    check_env(&mut e, 2, 30).unwrap();
+    // Where the wall stands changes nothing in it: no sonar reading is observed.
+    let r = robot();
+    let far = SimConfig {
+        wall_distance_m: 1.5,
+        ..SimConfig::default()
+    };
+    let mut far = WalkEnv::new(
+        World::new(&r, far).unwrap(),
+        &library(&r, 5.0),
+        course(),
+        FallDetection::GroundTruth,
+    )
+    .unwrap();
+    assert_eq!(far.reset(Some(0)).unwrap(), obs);
+}
+
+#[test]
+fn a_course_is_timed_in_seconds_and_costs_time() {
+    // Standing still for the 2 s limit: 10 steps at 0.2 s, each costing 0.2 and paying
+    // (about) no progress.
+    let mut e = env(5.0, course());
+    e.reset(Some(0)).unwrap();
+    let mut steps = 0;
+    loop {
+        let s = e.step(0).unwrap();
+        steps += 1;
+        assert!((s.reward.term("time").unwrap() + 0.2).abs() < 1e-6);
+        assert!(
+            s.reward.term("progress").unwrap().abs() < 0.2,
+            "{:?}",
+            s.reward
+        );
+        if s.done() {
+            assert!(s.truncated && !s.terminated, "{:?}", s.info);
+            break;
+        }
+    }
+    assert_eq!(steps, 10);
+    // Longer than the sonars can measure is refused by the sonars alone.
+    let r = robot();
+    let sonar = WalkTaskConfig {
+        distance_from: DistanceFrom::Feet,
+        ..course()
+    };
+    let err = WalkEnv::new(
+        World::new(&r, SimConfig::default()).unwrap(),
+        &library(&r, 5.0),
+        sonar,
+        FallDetection::GroundTruth,
+    )
+    .err()
+    .unwrap();
+    assert!(err.to_string().contains("walk.goal_distance_m"), "{err}");
 }
 
 #[test]

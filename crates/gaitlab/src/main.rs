@@ -1,6 +1,8 @@
 //! The `gaitlab` command: parses the command line once into a validated config, runs
 //! it, and maps errors to a message and a non-zero exit code.
 
+#[macro_use]
+mod out;
 mod cmd;
 mod progress;
 

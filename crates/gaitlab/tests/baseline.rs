@@ -252,6 +252,7 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
             x_cm: [-0.25, 0.25],
             y_cm: [-0.25, 0.25],
         },
+        step: None,
         found: true,
         iterations: 0,
         zmp_cm: None,

@@ -1,5 +1,7 @@
 //! `gaitlab poses` and `gaitlab fall` end to end on a tiny budget.
 
+use std::path::Path;
+
 use gait_tasks::PoseLibrary;
 
 mod common;
@@ -145,11 +147,12 @@ fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
 #[test]
 fn bad_pose_numbers_and_presets_are_refused() {
     let out = gaitlab()
-        .args(["poses", "learn", "--pose", "13", "--out", "/tmp/never"])
+        .args(["poses", "learn", "--pose", "21", "--out", "/tmp/never"])
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--pose 13"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--pose 21"));
+    assert!(!Path::new("/tmp/never").exists());
     let out = gaitlab()
         .args(["poses", "learn", "--preset", "papr"])
         .output()
@@ -316,6 +319,7 @@ fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_o
         id: 1,
         foot: Side::Right,
         region: PoseRegion { x_cm: x, y_cm: y },
+        step: None,
     };
     let check = |world: &mut gait_sim::World, t| {
         gait_runs::poses::verify_pose(world, &preset, &stand, t, 0.5, 2.0).unwrap()
@@ -375,4 +379,188 @@ fn greedy_checks_stop_at_their_own_limit() {
         !out.join("other").exists(),
         "nothing written for a bad preset"
     );
+}
+
+/// `gaitlab poses learn` of the smoke preset's pose 1 into `out`.
+fn learn_pose_1(out: &Path) -> std::process::Command {
+    let mut learn = gaitlab();
+    learn
+        .args([
+            "poses",
+            "learn",
+            "--preset",
+            &smoke_preset(),
+            "--pose",
+            "1",
+            "--out",
+        ])
+        .arg(out);
+    learn
+}
+
+#[test]
+fn a_run_directory_in_use_is_refused_and_kept() {
+    let out = absent_dir("locked");
+    // A run holds the directory from its start (it builds its fall module first) ...
+    let mut first = learn_pose_1(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let lock = out.join(".gaitlab.lock");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while std::fs::read_to_string(&lock).map_or(true, |s| s.trim() != first.id().to_string()) {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the first run never locked {}",
+            out.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // ... so a second one, even of the same configuration, is refused by name.
+    let second = learn_pose_1(&out).output().unwrap();
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(!second.status.success());
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert!(
+        err.contains("in use by another gaitlab process") && err.contains(&first.id().to_string()),
+        "{err}"
+    );
+    // Once the holder is gone (killed, here), the directory resumes.
+    assert_ran(&learn_pose_1(&out).output().unwrap());
+}
+
+#[test]
+fn a_directory_gaitlab_did_not_create_is_refused_untouched() {
+    let out = empty_dir("foreign");
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let run = learn_pose_1(&out).output().unwrap();
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("not a gaitlab run directory") && err.contains("notes.txt"),
+        "{err}"
+    );
+    let mut left: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != ".gaitlab.lock")
+        .collect();
+    left.sort();
+    assert_eq!(left, ["notes.txt"]);
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}
+
+#[test]
+fn settings_that_would_hang_or_exhaust_memory_are_refused_before_anything_is_written() {
+    let dir = empty_dir("bounds");
+    let cases: [(&str, (&str, &str), &str); 5] = [
+        (
+            "module-time",
+            (
+                "max_episode_steps = 30",
+                "max_episode_steps = 30\nmodule_time_s = 1e9",
+            ),
+            "pose.module_time_s",
+        ),
+        (
+            "settle",
+            (
+                "max_episode_steps = 30",
+                "max_episode_steps = 30\nsettle_s = -1.0",
+            ),
+            "pose.settle_s",
+        ),
+        (
+            "step",
+            (
+                "max_episode_steps = 30",
+                "max_episode_steps = 30\nstep_deg = 0.0",
+            ),
+            "pose.step_deg",
+        ),
+        (
+            "buffer",
+            (
+                "total_steps = 120",
+                "total_steps = 120\nbuffer_capacity = 100000000000",
+            ),
+            "buffer_capacity",
+        ),
+        (
+            "units",
+            (
+                "[dqn]\n",
+                "[dqn.q_network]\nhidden_units = [100000000]\nhidden_activation = \"tanh\"\noutput_activation = \"linear\"\ninit = \"torch_default\"\n\n[dqn]\n",
+            ),
+            "hidden_units",
+        ),
+    ];
+    for (name, edit, field) in cases {
+        let preset = edited_smoke_preset(&dir.join(format!("{name}.toml")), &[edit]);
+        let out = dir.join(name);
+        let started = std::time::Instant::now();
+        let run = gaitlab()
+            .args(["poses", "learn", "--pose", "1", "--preset"])
+            .arg(&preset)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            !run.status.success() && err.contains(field),
+            "{name}: {err}"
+        );
+        assert!(
+            started.elapsed().as_secs() < 30,
+            "{name} took {:?}",
+            started.elapsed()
+        );
+        assert!(!out.exists(), "{name}: {} was written", out.display());
+    }
+}
+
+#[test]
+fn an_action_time_longer_than_a_trial_is_refused() {
+    let dir = empty_dir("long-action");
+    let library = dir.join("poses.toml");
+    let robot = nao();
+    let stand = gait_tasks::LibraryPose {
+        id: 1,
+        foot: gait_tasks::Side::Right,
+        region: gait_tasks::PoseRegion {
+            x_cm: [-1.0, 1.0],
+            y_cm: [-1.0, 1.0],
+        },
+        step: None,
+        found: true,
+        iterations: 0,
+        zmp_cm: None,
+        joint_deg: gait_tasks::LibraryPose::joint_deg_from(&robot, &robot.stand_init),
+    };
+    PoseLibrary {
+        robot: robot.name.clone(),
+        preset: "test".into(),
+        pose: vec![stand],
+    }
+    .save(&library)
+    .unwrap();
+    let started = std::time::Instant::now();
+    let run = gaitlab()
+        .arg("eval")
+        .arg(format!("poses:{}:1", library.display()))
+        .args(["--action-time", "1e9", "--seconds", "1"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        !run.status.success() && err.contains("--action-time"),
+        "{err}"
+    );
+    assert!(started.elapsed().as_secs() < 30);
 }

@@ -66,6 +66,23 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
         report.contains("time to 8 cm (sonars from the chest)"),
         "{report}"
     );
+    // The paper's level 2 with one element added at a time: Table 3's ablation rows.
+    for (dir, label) in [
+        ("ablation-upright-hold", "0.10 s + upright hold"),
+        ("ablation-from-feet", "0.10 s + distance from the feet"),
+        ("ablation-both", "0.10 s + both"),
+    ] {
+        assert!(out.join(dir).join("summary.json").is_file(), "{dir}");
+        assert!(
+            report.contains(&format!("| {label} |")),
+            "{label} in\n{report}"
+        );
+    }
+    let feet: Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("ablation-from-feet/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(feet["distance_from"], "feet");
     for w in walkers {
         for key in [
             "poses_used",
@@ -229,4 +246,65 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
     })
+}
+
+#[test]
+fn a_gait_style_reproduction_learns_stepping_poses_and_walks_a_course() {
+    let out = std::env::temp_dir().join(format!(
+        "gaitlab-test-{}-reproduce-gait",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&out);
+    let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke_gait.toml");
+    let run = gaitlab()
+        .args([
+            "reproduce",
+            "--robust-trials",
+            "2",
+            "--baseline-trials",
+            "1",
+        ])
+        .args(["--verify-trials", "2", "--preset"])
+        .arg(&preset)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_ran(&run);
+    let read = |file: &str| -> Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(file)).unwrap()).unwrap()
+    };
+    // Level 1: a paper pose and a stepping pose, the stepping one with its goal on the
+    // swing foot in the library, and both under the randomised verify.
+    let library = std::fs::read_to_string(out.join("poses/poses.toml")).unwrap();
+    assert!(
+        library.contains("id = 13") && library.contains("[pose.step]"),
+        "{library}"
+    );
+    let verify = read("poses/robust_verify.json");
+    let rows = verify["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert!(rows.iter().all(|r| r["trials"] == 2), "{verify}");
+    // Level 2: a course by odometry, its trials by ground truth, and the walkers' cycles.
+    let walk = read("walk/summary.json");
+    assert_eq!(walk["distance_from"], "odometry");
+    assert_eq!(walk["goal_distance_m"], 0.5);
+    let cycles = read("walk/cycles.json");
+    assert_eq!(cycles.as_array().unwrap().len(), 2, "{cycles}");
+    let trials = read("walk/at-0.15/trials.json");
+    assert_eq!(trials["config"]["goal_distance_m"], 0.5);
+    assert_eq!(trials["config"]["stop_at_goal"], true);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for heading in [
+        "The poses under randomised servos and noise",
+        "Level 2: a course by odometry",
+        "gait cycles, open-loop",
+        "Table 4",
+    ] {
+        assert!(report.contains(heading), "{heading} missing in\n{report}");
+    }
+    // A course reads no sonar: no ablation rows.
+    assert!(!out.join("ablation-from-feet").exists());
+    assert!(!report.contains("missing:"), "{report}");
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -76,3 +76,27 @@ fn impossible_durations_are_refused() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("wall_distance_m"));
 }
+
+#[test]
+fn output_into_a_closed_pipe_ends_quietly() {
+    // `gaitlab stand | head -0`: the reader is gone before the first line is written.
+    for args in [
+        &["stand", "--seconds", "0.2"][..],
+        &["stand", "--seconds", "0.2", "--json"],
+    ] {
+        let mut child = gaitlab()
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{args:?}: {:?} {err}", out.status);
+        assert!(
+            !err.contains("panicked") && !err.contains("Broken pipe"),
+            "{err}"
+        );
+    }
+}

@@ -23,6 +23,7 @@ fn library(found: [bool; 3]) -> PoseLibrary {
                     x_cm: [-1.0, 1.0],
                     y_cm: [-1.0, 1.0],
                 },
+                step: None,
                 found,
                 iterations: 10,
                 zmp_cm: None,

@@ -151,6 +151,15 @@ impl Default for DqnConfig {
     }
 }
 
+/// The largest replay a preset may ask for, transitions.
+pub const MAX_BUFFER_CAPACITY: usize = 10_000_000;
+/// The most environment steps a preset may ask for.
+pub const MAX_TOTAL_STEPS: u64 = 1_000_000_000;
+/// The most hidden layers of a Q-network.
+pub const MAX_HIDDEN_LAYERS: usize = 16;
+/// The most units of a hidden layer.
+pub const MAX_LAYER_UNITS: usize = 4096;
+
 impl DqnConfig {
     /// The paper's figure 15, with the pose network 4-165(tanh)-120(tanh)-20.
     ///
@@ -258,6 +267,22 @@ impl DqnConfig {
         if !unit(self.gamma) {
             return bad("gamma", self.gamma.to_string(), "must be in [0, 1]");
         }
+        // Sizes are bounded so that no preset can allocate without limit: a replay of
+        // 10 million transitions of a few dozen floats is gigabytes already.
+        if self.buffer_capacity > MAX_BUFFER_CAPACITY {
+            return bad(
+                "buffer_capacity",
+                self.buffer_capacity.to_string(),
+                "must be at most 10000000 transitions",
+            );
+        }
+        if self.total_steps > MAX_TOTAL_STEPS {
+            return bad(
+                "total_steps",
+                self.total_steps.to_string(),
+                "must be at most 1000000000",
+            );
+        }
         if self.batch_size == 0 {
             return bad("batch_size", "0".into(), "must be > 0");
         }
@@ -309,6 +334,14 @@ impl DqnConfig {
                 "epsilon",
                 format!("start {} end {}", e.start, e.end),
                 "must be in [0, 1]",
+            );
+        }
+        let units = &self.q_network.hidden_units;
+        if units.len() > MAX_HIDDEN_LAYERS || units.iter().any(|&u| u > MAX_LAYER_UNITS) {
+            return bad(
+                "q_network.hidden_units",
+                format!("{units:?}"),
+                "at most 16 layers of at most 4096 units",
             );
         }
         if self.q_network.hidden_units.contains(&0) {

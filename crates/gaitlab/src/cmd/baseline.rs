@@ -83,7 +83,7 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
     let run = run_baseline(&job, &Bars::new(args.json))?;
     if args.json {
         let summary: Vec<&ModeSummary> = run.rows.iter().map(|r| &r.summary).collect();
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_summary(&run, &out);
     }
@@ -93,11 +93,11 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
 /// Prints Table 4 and where the files went.
 pub fn print_summary(run: &BaselineRun, out: &Path) {
     let modes: Vec<ModeSummary> = run.rows.iter().map(|r| r.summary.clone()).collect();
-    println!(
+    outln!(
         "Table 4: the ZMP preview-control baseline in simulation, beside NAOqi's walk (the paper)\n"
     );
-    print!("{}", gait_runs::report::table_4(&modes));
-    println!(
+    out!("{}", gait_runs::report::table_4(&modes));
+    outln!(
         "wrote {}/summary.json (Table 4), {}/trials.json (every trial), {}/config.json (settings) and {} replays (replay-MODE.html)",
         out.display(),
         out.display(),

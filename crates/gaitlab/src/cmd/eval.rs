@@ -46,6 +46,10 @@ pub struct GaitArgs {
     /// (a robustness test: 10 gives 0.9 to 1.1 times the stiffness).
     #[arg(long, default_value_t = 0.0)]
     pub stiffness_pct: f64,
+    /// End a trial once the centre of mass has covered the goal distance (a course
+    /// that ends there) instead of running all `--seconds`.
+    #[arg(long)]
+    pub stop_at_goal: bool,
 }
 
 /// What trials of a gait run on, from [`GaitArgs`].
@@ -87,6 +91,7 @@ impl GaitArgs {
             start_perturbation_deg: self.perturb_deg,
             noise,
             stiffness_spread_pct: self.stiffness_pct,
+            stop_at_goal: self.stop_at_goal,
             ..TrialConfig::default()
         }
     }
@@ -126,7 +131,7 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
     let report = evaluate(gait.as_mut(), &robot, &sim, &config, &mut |_| bar.inc(1))?;
     bar.finish_and_clear();
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_report(&report);
     }
@@ -138,11 +143,13 @@ fn print_report(r: &EvalReport) {
     let wall = r
         .wall_distance_m
         .map_or(String::new(), |d| format!(", the wall {d:.2} m ahead"));
-    println!(
+    outln!(
         "{}: {} trials of {} s (ground truth; sonar beside it{wall})",
-        r.gait, r.config.trials, r.config.seconds
+        r.gait,
+        r.config.trials,
+        r.config.seconds
     );
-    println!(
+    outln!(
         "  trial  time to {:.0} cm  distance  odometry  speed cm/s  fell    max yaw  sonar     CoT",
         100.0 * r.config.goal_distance_m
     );
@@ -150,7 +157,7 @@ fn print_report(r: &EvalReport) {
         let fell = t
             .fall_time_s
             .map_or("no".to_owned(), |s| format!("{s:.2} s"));
-        println!(
+        outln!(
             "  {:5}  {:>12}  {:6.3} m  {:6.3} m  {:10.2}  {:6}  {:5.1} deg{}  {:>7}  {}",
             t.trial,
             opt(t.time_to_goal_s, "s"),
@@ -166,7 +173,7 @@ fn print_report(r: &EvalReport) {
         );
     }
     let s = &r.summary;
-    println!(
+    outln!(
         "  reached {:.0} cm in {}/{} trials: mean {} median {} speed {}; mean speed {:.2} cm/s over {:.3} m; falls {}, deviations {}; cost of transport {}",
         100.0 * r.config.goal_distance_m,
         s.reached_goal,

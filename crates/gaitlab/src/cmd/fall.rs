@@ -65,14 +65,14 @@ pub fn run(robot_path: &std::path::Path, args: &FallArgs) -> Result<()> {
             fall::write_csv(&all_file, &all)?;
             fall::write_csv(&samples, &balanced)?;
             let fallen = balanced.iter().filter(|s| s.fallen).count();
-            println!(
+            outln!(
                 "collected {} samples ({} balanced: {fallen} fallen, {} standing) from {} episodes",
                 all.len(),
                 balanced.len(),
                 balanced.len() - fallen,
                 cfg.episodes
             );
-            println!("wrote {} and {}", samples.display(), all_file.display());
+            outln!("wrote {} and {}", samples.display(), all_file.display());
         }
         FallStep::Train(_) => {
             if !samples.exists() {
@@ -84,7 +84,7 @@ pub fn run(robot_path: &std::path::Path, args: &FallArgs) -> Result<()> {
             let balanced = fall::read_csv(&samples)?;
             let module = fall::train(&balanced, &robot, cfg, c.seed)?;
             module.save(&module_file)?;
-            println!(
+            outln!(
                 "trained on {} samples; wrote {}",
                 balanced.len(),
                 module_file.display()
@@ -106,7 +106,7 @@ pub fn run(robot_path: &std::path::Path, args: &FallArgs) -> Result<()> {
             write_atomic(&dir.join("config.toml"), preset.to_toml().as_bytes())?;
             print_report(&report, c.json)?;
             if !c.json {
-                println!("wrote {} (samples, module, report)", dir.display());
+                outln!("wrote {} (samples, module, report)", dir.display());
             }
         }
     }
@@ -115,27 +115,29 @@ pub fn run(robot_path: &std::path::Path, args: &FallArgs) -> Result<()> {
 
 pub fn print_report(r: &fall::FallReport, json: bool) -> Result<()> {
     if json {
-        println!("{}", serde_json::to_string_pretty(r)?);
+        outln!("{}", serde_json::to_string_pretty(r)?);
         return Ok(());
     }
-    println!("fall module, held-out episodes:");
-    println!(
+    outln!("fall module, held-out episodes:");
+    outln!(
         "  samples        {} ({} train, {} test)",
-        r.samples, r.train_samples, r.test_samples
+        r.samples,
+        r.train_samples,
+        r.test_samples
     );
-    println!("  accuracy       {:.2} %", 100.0 * r.accuracy);
-    println!(
+    outln!("  accuracy       {:.2} %", 100.0 * r.accuracy);
+    outln!(
         "  precision      {:.2} %  (of \"fallen\")",
         100.0 * r.precision
     );
-    println!("  recall         {:.2} %", 100.0 * r.recall);
+    outln!("  recall         {:.2} %", 100.0 * r.recall);
     match (r.mean_lead_s, r.lead_range_s) {
-        (Some(m), Some([lo, hi])) => println!(
+        (Some(m), Some([lo, hi])) => outln!(
             "  warning time   {m:+.3} s before the ground truth on average over {} falls (from {lo:+.3} to {hi:+.3} s)",
             r.falls
         ),
-        _ => println!("  warning time   no held-out falls"),
+        _ => outln!("  warning time   no held-out falls"),
     }
-    println!("  inference      {:.2} us", r.inference_us);
+    outln!("  inference      {:.2} us", r.inference_us);
     Ok(())
 }

@@ -32,7 +32,8 @@ struct LearnArgs {
     /// Preset (name in presets/ or a path).
     #[arg(long, default_value = "paper")]
     preset: String,
-    /// Learn only this pose (1-12); repeat for several.
+    /// Learn only this pose (1-12: the paper's; 13-20: stepping poses); repeat for
+    /// several. Default: the preset's `pose_learning.poses`.
     #[arg(long = "pose")]
     poses: Vec<u8>,
     /// Root seed.
@@ -64,7 +65,7 @@ struct VerifyArgs {
     #[arg(long)]
     hold: Option<f64>,
     /// Randomised trials a pose instead of the one direct check: each pose commanded
-    /// as a step (no ramp) and held 5 s, from StandInit and from the other poses, with
+    /// as a step (no ramp) and held 5 s, from StandInit and from the other found poses, with
     /// the servos' stiffness drawn within ±10 % and sensor noise.
     #[arg(long)]
     trials: Option<usize>,
@@ -91,7 +92,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let robot = super::load_robot(robot_path)?;
     let (name, preset) =
         super::preset_with_steps(&a.preset, a.steps, "--steps", |p| &mut p.dqn.total_steps)?;
-    let targets = poses::targets(&a.poses)?;
+    let targets = poses::targets(&a.poses, &preset)?;
     let out = a
         .out
         .clone()
@@ -112,7 +113,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         &Bars::new(a.json),
     )?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&run.summary)?);
+        outln!("{}", serde_json::to_string_pretty(&run.summary)?);
         return Ok(());
     }
     print_summary(&run, &out);
@@ -122,12 +123,12 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
 /// Prints what `poses learn` found: each pose, Table 2, where the files went.
 pub fn print_summary(run: &PosesRun, out: &Path) {
     let s = &run.summary;
-    println!("Level 1: the poses, ours [the paper's]\n");
-    print!("{}", gait_runs::report::pose_tables(s));
+    outln!("Level 1: the poses, ours [the paper's]\n");
+    out!("{}", gait_runs::report::pose_tables(s));
     let found = s.poses.iter().filter(|r| r.found).count();
     let earlier = super::read_back_note(s.poses_read_back);
     let per_core = |n: u64| n as f64 / s.pose_run_seconds.max(1e-9);
-    println!(
+    outln!(
         "\n{found} of {} poses found in {:.1} s of wall time ({:.1} s of pose runs, {} environment steps, {:.0} steps/s a core; {} physics steps, {:.0}/s a core, {:.0} % of them in greedy checks{earlier})",
         s.poses.len(),
         s.wall_seconds,
@@ -138,7 +139,7 @@ pub fn print_summary(run: &PosesRun, out: &Path) {
         per_core(s.physics_steps),
         100.0 * s.physics.checks as f64 / s.physics.total().max(1) as f64,
     );
-    println!(
+    outln!(
         "wrote {} (pose library), {}/summary.json, {}/pose-NN.png (pictures), {}/{} (learning curves), {}/pose-NN/ (networks, metrics)",
         run.library_file.display(),
         out.display(),
@@ -171,21 +172,21 @@ fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
     let rows = poses::verify(&robot, &preset, &lib, poses::VERIFY_RAMP_S, hold)?;
     let failed = rows.iter().filter(|r| !r.passes()).count();
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        println!("pose  ZMP after {hold:.1} s (cm)     in region  stood");
+        outln!("pose  ZMP after {hold:.1} s (cm)     in region  stood");
         for r in &rows {
             let zmp = r.zmp_cm.map_or("no contact".to_owned(), |[x, y]| {
                 format!("x {x:+.2}, y {y:+.2}")
             });
-            println!(
+            outln!(
                 "{:>4}  {zmp:<24} {:9}  {}",
                 r.id,
                 if r.in_region { "yes" } else { "NO" },
                 if r.stood { "yes" } else { "NO" }
             );
         }
-        println!("{} of {} poses pass", rows.len() - failed, rows.len());
+        outln!("{} of {} poses pass", rows.len() - failed, rows.len());
     }
     if failed > 0 {
         bail!(
@@ -214,15 +215,16 @@ fn verify_robust(
     let need = (a.min_held_pct / 100.0 * trials as f64).ceil() as usize;
     let short = rows.iter().filter(|r| r.held < need).count();
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
-        println!(
+        outln!(
             "{trials} trials a pose: a step command, a {} s hold, servos within +-{} %, sensor noise",
-            check.hold_s, check.stiffness_pct
+            check.hold_s,
+            check.stiffness_pct
         );
-        println!("pose  held  from StandInit  falls");
+        outln!("pose  held  from StandInit  falls");
         for r in &rows {
-            println!(
+            outln!(
                 "{:>4}  {:>4}  {:>6}/{:<6}  {:>5}{}",
                 r.id,
                 r.held,
@@ -232,7 +234,7 @@ fn verify_robust(
                 if r.held < need { "  too few" } else { "" }
             );
         }
-        println!(
+        outln!(
             "{} of {} poses hold in at least {need} of {trials} trials",
             rows.len() - short,
             rows.len()

@@ -39,6 +39,10 @@ pub struct ReproduceArgs {
     /// Trials of the baseline per mode.
     #[arg(long, default_value_t = 10)]
     baseline_trials: usize,
+    /// Trials a pose of the randomised verify (step command, 5 s hold, servos within
+    /// ±10 %, noise), run for a preset whose poses are learned against it.
+    #[arg(long, default_value_t = gait_runs::reproduce::REPRODUCE_TRIALS)]
+    verify_trials: usize,
 }
 
 /// Options of `gaitlab report`.
@@ -83,6 +87,7 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
         out: &out,
         robust_trials: a.robust_trials,
         baseline_trials: a.baseline_trials,
+        verify_trials: a.verify_trials,
         stop: Some(&stop),
     };
     let bars = Bars::new(false);
@@ -91,17 +96,45 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
         Event::Begin(what) => eprintln!("== {what}"),
         Event::Fall(report, read_back) => {
             if read_back {
-                println!("fall module read back from {}", out.join("fall").display());
+                outln!("fall module read back from {}", out.join("fall").display());
             }
             // Printing to standard output does not fail here but on a closed pipe.
             let _ = super::fall::print_report(report, false);
         }
         Event::Poses(run) => super::poses::print_summary(run, &out.join("poses")),
+        Event::RobustVerify(v) => {
+            outln!("Level 1: the poses under randomised servos and noise\n");
+            out!("{}", gait_runs::report::robust_table(v));
+        }
         Event::Walk(run) => super::walk::print_summary(run, &out.join("walk")),
+        Event::Cycles(rows) => {
+            outln!("The walkers' gait cycles, open-loop\n");
+            out!("{}", gait_runs::report::cycle_table(rows));
+        }
+        Event::Ablations(rows) => {
+            for row in rows {
+                for w in &row.summary.walkers {
+                    outln!(
+                        "ablation {:.2} s {}: goal {} in training ({}), {}/{} trials reached it, {} falls; robust trials {} falls of {} ({})",
+                        w.action_time_s,
+                        row.ablation.label(),
+                        if w.reached { "reached" } else { "not reached" },
+                        w.time_to_goal_s
+                            .map_or("-".to_owned(), |t| format!("{t:.3} s")),
+                        w.trials_reached,
+                        w.trials,
+                        w.falls,
+                        w.robust_falls,
+                        w.robust_trials,
+                        row.ablation.dir(&out).display(),
+                    );
+                }
+            }
+        }
         Event::Baseline(run) => super::baseline::print_summary(run, &out.join("baseline")),
     })?;
-    println!("{}", run.report);
-    println!(
+    outln!("{}", run.report);
+    outln!(
         "reproduced in {:.1} s; wrote {} (the tables), {}/{{fall,poses,walk,baseline}}/ and {} 3D replays (replay*.html)",
         run.wall_s,
         run.report_file.display(),
@@ -119,7 +152,7 @@ pub fn report(a: &ReportArgs) -> Result<()> {
     let md = report::render(&a.dir)?;
     let file = a.dir.join("report.md");
     write_atomic(&file, md.as_bytes())?;
-    println!("{md}");
-    println!("wrote {}", file.display());
+    outln!("{md}");
+    outln!("wrote {}", file.display());
     Ok(())
 }

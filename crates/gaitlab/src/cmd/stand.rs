@@ -100,7 +100,7 @@ pub fn run(robot_path: &Path, args: &StandArgs) -> Result<()> {
         realtime_factor: world.time() / wall_seconds.max(1e-9),
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_table(&report);
     }
@@ -113,16 +113,18 @@ fn print_table(r: &StandReport) {
             format!("x {x:+6.2}  y {y:+6.2}")
         })
     };
-    println!(
+    outln!(
         "{} standing in StandInit for {:.2} s ({})",
-        r.robot, r.sim_seconds, r.engine
+        r.robot,
+        r.sim_seconds,
+        r.engine
     );
-    println!(
+    outln!(
         "  mass                 {:8.3} kg  (m g = {:.2} N)",
         r.mass_kg,
         r.mass_kg * 9.81
     );
-    println!(
+    outln!(
         "  FSR total            {:8.2} N   {}",
         r.fsr_total_n,
         if r.fell { "FELL" } else { "standing" }
@@ -132,26 +134,33 @@ fn print_table(r: &StandReport) {
         let v: Vec<String> = (0..4)
             .map(|k| format!("{} {:5.2}", names[k], r.fsr_n[off + k]))
             .collect();
-        println!("  FSR {foot} (N)        {}", v.join("  "));
+        outln!("  FSR {foot} (N)        {}", v.join("  "));
     }
-    println!("  ZMP left  (cm)       {}", opt(r.zmp_left_cm));
-    println!("  ZMP right (cm)       {}", opt(r.zmp_right_cm));
-    println!("  CoP world (cm)       {}", opt(r.cop_world_cm));
-    println!(
+    outln!("  ZMP left  (cm)       {}", opt(r.zmp_left_cm));
+    outln!("  ZMP right (cm)       {}", opt(r.zmp_right_cm));
+    outln!("  CoP world (cm)       {}", opt(r.cop_world_cm));
+    outln!(
         "  TorsoAngleX/Y (deg)  {:+6.2} {:+6.2}   yaw {:+6.2}",
-        r.torso_angle_deg[0], r.torso_angle_deg[1], r.torso_yaw_deg
+        r.torso_angle_deg[0],
+        r.torso_angle_deg[1],
+        r.torso_yaw_deg
     );
-    println!(
+    outln!(
         "  accelerometer (m/s2) {:+6.2} {:+6.2} {:+6.2}",
-        r.accelerometer_m_s2[0], r.accelerometer_m_s2[1], r.accelerometer_m_s2[2]
+        r.accelerometer_m_s2[0],
+        r.accelerometer_m_s2[1],
+        r.accelerometer_m_s2[2]
     );
-    println!(
+    outln!(
         "  sonar L/R (m)        {:6.2} {:6.2}   (wall {:.3} m from the torso)",
-        r.sonar_m[0], r.sonar_m[1], r.wall_distance_m
+        r.sonar_m[0],
+        r.sonar_m[1],
+        r.wall_distance_m
     );
-    println!("  torso height (m)     {:6.3}", r.torso_height_m);
-    println!(
+    outln!("  torso height (m)     {:6.3}", r.torso_height_m);
+    outln!(
         "  speed                {:.0}x real time ({:.3} s of wall time)",
-        r.realtime_factor, r.wall_seconds
+        r.realtime_factor,
+        r.wall_seconds
     );
 }

@@ -37,7 +37,7 @@ pub fn run(robot_path: &Path, args: &ViewArgs) -> Result<()> {
     config.validate().context("--seconds/--perturb-deg")?;
     let (_, replay) = record_trial(gait.as_mut(), &robot, &sim, &config)?;
     gait_runs::rundir::write_atomic(&args.out, replay.to_html().as_bytes())?;
-    println!(
+    outln!(
         "{}: {}; wrote {} ({} frames; open it in a browser)",
         replay.gait,
         replay.summary,

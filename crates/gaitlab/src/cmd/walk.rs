@@ -128,7 +128,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         &Bars::new(a.json),
     )?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&run.summary)?);
+        outln!("{}", serde_json::to_string_pretty(&run.summary)?);
         return Ok(());
     }
     print_summary(&run, &out);
@@ -138,10 +138,17 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
 /// Prints Table 3 of a `walk learn` run and where its files went.
 pub fn print_summary(run: &WalkRun, out: &Path) {
     let s = &run.summary;
-    println!("Table 3: learning to walk, ours [the paper's]\n");
-    print!("{}", gait_runs::report::table_3(s));
+    if s.distance_from == Some(gait_tasks::DistanceFrom::Odometry) {
+        outln!(
+            "Level 2: a {} m course by odometry (beyond the paper)\n",
+            s.goal_distance_m
+        );
+    } else {
+        outln!("Table 3: learning to walk, ours [the paper's]\n");
+    }
+    out!("{}", gait_runs::report::table_3(s, &[]));
     let earlier = super::read_back_note(s.walkers_read_back);
-    println!(
+    outln!(
         "\ntrained {} walkers in {:.1} s of wall time ({:.1} s of walker runs, {} environment steps, {:.0} steps/s a core; {} physics steps, {:.0}/s a core, {:.0} % of them in greedy checks{earlier}); trials took {:.1} s",
         s.walkers.len(),
         s.train_wall_seconds,
@@ -153,7 +160,7 @@ pub fn print_summary(run: &WalkRun, out: &Path) {
         100.0 * s.physics.checks as f64 / s.physics.total().max(1) as f64,
         s.wall_seconds - s.train_wall_seconds
     );
-    println!(
+    outln!(
         "wrote {}/summary.json, {}/{} (learning curves) and {}/at-T/ (walker, metrics, trials, replay.html)",
         out.display(),
         out.display(),
@@ -176,16 +183,16 @@ fn cycle(robot_path: &Path, a: &CycleArgs) -> Result<()> {
     let out = a.out.clone().unwrap_or_else(|| a.walker.join(CYCLE_FILE));
     gait_runs::rundir::write_json(&out, &cycle)?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&cycle)?);
+        outln!("{}", serde_json::to_string_pretty(&cycle)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "cycle of {}: poses {:?} at {} s each",
         cycle.walker,
         cycle.ids(),
         cycle.action_time_s
     );
-    println!(
+    outln!(
         "  period {:.2} s, stride {:.1} cm, duty factor left {:.0} % right {:.0} %, speed {:.2} cm/s",
         cycle.period_s,
         100.0 * cycle.stride_m,
@@ -193,7 +200,7 @@ fn cycle(robot_path: &Path, a: &CycleArgs) -> Result<()> {
         100.0 * cycle.duty_factor[1],
         cycle.speed_cm_s
     );
-    println!(
+    outln!(
         "wrote {} (run it with `gaitlab eval cycle:{}`)",
         out.display(),
         out.display()

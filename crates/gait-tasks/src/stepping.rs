@@ -1,0 +1,317 @@
+//! Stepping poses (beyond the paper's 12): postures a stepping gait is made of, each
+//! stated in what the robot senses.
+//!
+//! The paper's poses ([`PoseTarget::paper`]) put one foot's ZMP into a 0.5 cm square
+//! with both feet on the floor. A gait that steps also needs the other foot off the
+//! floor and placed ahead or behind, and both feet down a stride apart. A stepping pose
+//! adds a [`StepGoal`] on the other foot (the swing foot) to the stance foot's ZMP
+//! region; a [`PoseReading`] is what the robot reads of both: each foot's load on its
+//! force sensors and, by forward kinematics of the joint encoders and the inertial unit
+//! ([`World::feet_from_torso`]), where the swing foot is relative to the stance foot.
+//! No ground truth enters a reading.
+
+use gait_robot::Side;
+use gait_sim::{Sensors, World};
+use serde::{Deserialize, Serialize};
+
+use crate::{PoseRegion, PoseTarget};
+
+/// What a stepping pose asks of the swing foot (the one that is not
+/// [`PoseTarget::foot`]). Every range is `[min, max]`, edges included.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StepGoal {
+    /// The swing foot's load on its force sensors, as a share of the robot's weight
+    /// m·g.
+    pub swing_load: [f64; 2],
+    /// How far the swing foot's ankle frame is ahead of the stance foot's along the
+    /// torso's heading, cm (negative: behind).
+    pub swing_ahead_cm: [f64; 2],
+    /// How far the swing foot's ankle frame is above the stance foot's, cm.
+    pub swing_lift_cm: [f64; 2],
+}
+
+/// The stance foot's ZMP region of the single-support poses, cm: 3 cm across and 3 cm
+/// along the sole around the point a balanced stance reaches (0, 1) (measured with
+/// `cargo run --example stepping`), wide enough that the torso may sway a little.
+const STANCE_REGION: PoseRegion = PoseRegion {
+    x_cm: [-1.5, 1.5],
+    y_cm: [-0.5, 2.5],
+};
+
+/// The stance foot's ZMP region of the stride pose, cm: the rear foot of a stride
+/// carries its share with its ZMP anywhere in the middle of the sole.
+const STRIDE_REGION: PoseRegion = PoseRegion {
+    x_cm: [-2.0, 2.0],
+    y_cm: [-2.0, 3.0],
+};
+
+/// The swing foot counts as unloaded below 5 % of m·g (the gait-cycle issue's
+/// definition of single support).
+const UNLOADED: [f64; 2] = [0.0, 0.05];
+/// A lifted swing foot is 1-4 cm above the stance foot: clear of the floor (the NAO's
+/// sole is 1.5 cm thick at the edge) without a high knee.
+const LIFTED_CM: [f64; 2] = [1.0, 4.0];
+/// A stride: the front foot 3-6 cm ahead of the rear one (the ZMP engine's `normal`
+/// steps are 4 cm).
+const STRIDE_CM: [f64; 2] = [3.0, 6.0];
+
+impl PoseTarget {
+    /// The first stepping pose's id; they are 13-20 (13-16 standing on the right foot,
+    /// 17-20 the same on the left, as the paper numbers its right sole first).
+    pub const FIRST_STEPPING: u8 = 13;
+
+    /// Stepping pose `id` (13-20), each with the stance foot's ZMP region and what the
+    /// swing foot must read:
+    ///
+    /// | id (right / left stance) | name | swing load | swing ahead | swing lift |
+    /// |---|---|---|---|---|
+    /// | 13 / 17 | one foot | < 5 % m·g | -1.5 to 1.5 cm | 1-4 cm |
+    /// | 14 / 18 | swing ahead | < 5 % m·g | 3-6 cm | 1-4 cm |
+    /// | 15 / 19 | swing behind | < 5 % m·g | -6 to -3 cm | 1-4 cm |
+    /// | 16 / 20 | stride | 25-75 % m·g | 3-6 cm | -0.5 to 0.5 cm |
+    ///
+    /// ```
+    /// use gait_tasks::{PoseTarget, Side};
+    /// let t = PoseTarget::stepping(14).unwrap();
+    /// assert_eq!(t.foot, Side::Right);
+    /// assert_eq!(t.step.unwrap().swing_ahead_cm, [3.0, 6.0]);
+    /// assert_eq!(PoseTarget::stepping(18).unwrap().step, t.step);
+    /// assert!(PoseTarget::stepping(12).is_none() && PoseTarget::stepping(21).is_none());
+    /// ```
+    pub fn stepping(id: u8) -> Option<PoseTarget> {
+        if !(Self::FIRST_STEPPING..Self::FIRST_STEPPING + 8).contains(&id) {
+            return None;
+        }
+        let k = (id - Self::FIRST_STEPPING) % 4;
+        let lifted = |ahead| StepGoal {
+            swing_load: UNLOADED,
+            swing_ahead_cm: ahead,
+            swing_lift_cm: LIFTED_CM,
+        };
+        let (region, step) = match k {
+            0 => (STANCE_REGION, lifted([-1.5, 1.5])),
+            1 => (STANCE_REGION, lifted(STRIDE_CM)),
+            2 => (STANCE_REGION, lifted([-STRIDE_CM[1], -STRIDE_CM[0]])),
+            _ => (
+                STRIDE_REGION,
+                StepGoal {
+                    swing_load: [0.25, 0.75],
+                    swing_ahead_cm: STRIDE_CM,
+                    swing_lift_cm: [-0.5, 0.5],
+                },
+            ),
+        };
+        let foot = if id < Self::FIRST_STEPPING + 4 {
+            Side::Right
+        } else {
+            Side::Left
+        };
+        Some(PoseTarget {
+            id,
+            foot,
+            region,
+            step: Some(step),
+        })
+    }
+
+    /// The paper's pose or the stepping pose of `id` (1-20).
+    pub fn by_id(id: u8) -> Option<PoseTarget> {
+        PoseTarget::paper(id).or_else(|| PoseTarget::stepping(id))
+    }
+
+    /// All 8 stepping targets.
+    pub fn all_stepping() -> Vec<PoseTarget> {
+        (Self::FIRST_STEPPING..Self::FIRST_STEPPING + 8)
+            .filter_map(PoseTarget::stepping)
+            .collect()
+    }
+
+    /// Whether `reading` meets the target: the stance foot's ZMP inside the region and,
+    /// for a stepping pose, the swing foot inside its ranges; the ZMP region and the
+    /// swing foot's distances shrunk by `margin_cm` on every side.
+    pub fn met_by(&self, reading: &PoseReading, margin_cm: f64) -> bool {
+        let inside = |[lo, hi]: [f64; 2], v: f64, m: f64| v >= lo + m && v <= hi - m;
+        let r = &self.region;
+        let zmp = reading.zmp_cm[self.foot.index()]
+            .is_some_and(|[x, y]| inside(r.x_cm, x, margin_cm) && inside(r.y_cm, y, margin_cm));
+        zmp && self.step.is_none_or(|g| {
+            let swing = self.foot.other().index();
+            inside(g.swing_load, reading.load[swing], 0.0)
+                && inside(
+                    g.swing_ahead_cm,
+                    reading.swing_ahead_cm(self.foot),
+                    margin_cm,
+                )
+                && inside(g.swing_lift_cm, reading.swing_lift_cm(self.foot), margin_cm)
+        })
+    }
+
+    /// How far `reading` is from meeting the target, in centimetres: the stance
+    /// foot's ZMP distance from its region (12 cm, more than any sole, when the foot
+    /// carries no load), plus for a stepping pose how far the swing foot's place is
+    /// outside its ranges and 20 cm per unit of load share outside its range (5 % of
+    /// m·g counts as 1 cm). 0 when the target is met.
+    pub fn distance_cm(&self, reading: &PoseReading) -> f64 {
+        let outside = |[lo, hi]: [f64; 2], v: f64| (lo - v).max(0.0).max(v - hi);
+        let r = &self.region;
+        let zmp = reading.zmp_cm[self.foot.index()]
+            .map_or(12.0, |[x, y]| outside(r.x_cm, x).hypot(outside(r.y_cm, y)));
+        zmp + self.step.map_or(0.0, |g| {
+            let swing = self.foot.other().index();
+            20.0 * outside(g.swing_load, reading.load[swing])
+                + outside(g.swing_ahead_cm, reading.swing_ahead_cm(self.foot))
+                + outside(g.swing_lift_cm, reading.swing_lift_cm(self.foot))
+        })
+    }
+}
+
+/// What the robot reads of its feet: what pose targets are judged on.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PoseReading {
+    /// Each foot's ZMP, cm (left, right; `None` without load).
+    pub zmp_cm: [Option<[f64; 2]>; 2],
+    /// Each foot's load on its force sensors as a share of m·g (left, right).
+    pub load: [f64; 2],
+    /// Each foot's ankle frame relative to the torso, by forward kinematics of the
+    /// encoders and the inertial unit, rotated into the torso's heading (x forward,
+    /// y left, z up), cm.
+    pub foot_cm: [[f64; 3]; 2],
+}
+
+impl PoseReading {
+    /// Reads `s` of `world` (the kinematics run on the world's scratch model).
+    pub fn sense(world: &mut World, s: &Sensors) -> PoseReading {
+        let weight = world.robot_mass_kg() * 9.81;
+        let feet = world.feet_from_torso(s);
+        let (sin, cos) = s.imu.yaw.sin_cos();
+        let heading = |[x, y, z]: [f64; 3]| {
+            [
+                100.0 * (cos * x + sin * y),
+                100.0 * (-sin * x + cos * y),
+                100.0 * z,
+            ]
+        };
+        PoseReading {
+            zmp_cm: s.zmp.map(|z| z.map(|[x, y]| [100.0 * x, 100.0 * y])),
+            load: s.fsr.map(|f| f.total() / weight),
+            foot_cm: feet.map(heading),
+        }
+    }
+
+    /// How far the foot other than `stance` is ahead of `stance`, cm.
+    pub fn swing_ahead_cm(&self, stance: Side) -> f64 {
+        self.foot_cm[stance.other().index()][0] - self.foot_cm[stance.index()][0]
+    }
+
+    /// How far the foot other than `stance` is above `stance`, cm.
+    pub fn swing_lift_cm(&self, stance: Side) -> f64 {
+        self.foot_cm[stance.other().index()][2] - self.foot_cm[stance.index()][2]
+    }
+
+    /// The mean of several readings (a ZMP only where every reading has one); the
+    /// default reading when there are none.
+    pub fn mean(readings: &[PoseReading]) -> PoseReading {
+        let Some(first) = readings.first() else {
+            return PoseReading::default();
+        };
+        let n = readings.len() as f64;
+        let mut out = PoseReading {
+            zmp_cm: first.zmp_cm,
+            load: [0.0; 2],
+            foot_cm: [[0.0; 3]; 2],
+        };
+        for side in 0..2 {
+            out.zmp_cm[side] = readings
+                .iter()
+                .map(|r| r.zmp_cm[side])
+                .try_fold([0.0; 2], |acc, z| z.map(|[x, y]| [acc[0] + x, acc[1] + y]))
+                .map(|[x, y]| [x / n, y / n]);
+            out.load[side] = readings.iter().map(|r| r.load[side]).sum::<f64>() / n;
+            for k in 0..3 {
+                out.foot_cm[side][k] = readings.iter().map(|r| r.foot_cm[side][k]).sum::<f64>() / n;
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A reading with the right foot as stance at the origin and the left foot at
+    /// `ahead`/`lift` cm, loads `[left, right]`.
+    fn reading(zmp_right: Option<[f64; 2]>, load: [f64; 2], ahead: f64, lift: f64) -> PoseReading {
+        PoseReading {
+            zmp_cm: [Some([0.0, 0.0]), zmp_right],
+            load,
+            foot_cm: [[ahead, 10.0, lift - 30.0], [0.0, 0.0, -30.0]],
+        }
+    }
+
+    #[test]
+    fn a_stepping_pose_needs_every_condition() {
+        let swing_ahead = PoseTarget::stepping(14).unwrap();
+        let good = reading(Some([0.0, 1.0]), [0.01, 0.99], 4.0, 2.0);
+        assert!(swing_ahead.met_by(&good, 0.0));
+        assert_eq!(swing_ahead.distance_cm(&good), 0.0);
+        // Each condition alone breaks it, and says by how much.
+        let loaded = reading(Some([0.0, 1.0]), [0.10, 0.90], 4.0, 2.0);
+        assert!(!swing_ahead.met_by(&loaded, 0.0));
+        assert!((swing_ahead.distance_cm(&loaded) - 1.0).abs() < 1e-9);
+        let short = reading(Some([0.0, 1.0]), [0.01, 0.99], 2.0, 2.0);
+        assert!(!swing_ahead.met_by(&short, 0.0));
+        assert!((swing_ahead.distance_cm(&short) - 1.0).abs() < 1e-9);
+        let low = reading(Some([0.0, 1.0]), [0.01, 0.99], 4.0, 0.5);
+        assert!(!swing_ahead.met_by(&low, 0.0));
+        let off_region = reading(Some([2.5, 1.0]), [0.01, 0.99], 4.0, 2.0);
+        assert!(!swing_ahead.met_by(&off_region, 0.0));
+        assert!((swing_ahead.distance_cm(&off_region) - 1.0).abs() < 1e-9);
+        let no_load = reading(None, [0.01, 0.99], 4.0, 2.0);
+        assert_eq!(swing_ahead.distance_cm(&no_load), 12.0);
+        // A margin shrinks the distances' ranges too: 3.2 cm is inside [3, 6], not by 0.3.
+        let edge = reading(Some([0.0, 1.0]), [0.01, 0.99], 3.2, 2.0);
+        assert!(swing_ahead.met_by(&edge, 0.0) && !swing_ahead.met_by(&edge, 0.3));
+    }
+
+    #[test]
+    fn the_paper_poses_judge_the_zmp_alone() {
+        let p1 = PoseTarget::paper(1).unwrap();
+        let r = reading(Some([0.1, -0.1]), [0.9, 0.1], 40.0, 20.0);
+        assert!(p1.met_by(&r, 0.0));
+        assert_eq!(PoseTarget::by_id(1), Some(p1));
+        assert_eq!(PoseTarget::by_id(20).unwrap().foot, Side::Left);
+        assert!(PoseTarget::by_id(0).is_none() && PoseTarget::by_id(21).is_none());
+        assert_eq!(PoseTarget::all_stepping().len(), 8);
+    }
+
+    #[test]
+    fn left_stance_measures_the_right_foot() {
+        let stride = PoseTarget::stepping(20).unwrap();
+        // Left stance at the origin, the right foot 4 cm ahead, both loaded.
+        let r = PoseReading {
+            zmp_cm: [Some([0.0, 0.5]), Some([0.0, 0.5])],
+            load: [0.5, 0.5],
+            foot_cm: [[0.0, 5.0, -30.0], [4.0, -5.0, -30.0]],
+        };
+        assert!(stride.met_by(&r, 0.0));
+        assert!(
+            !PoseTarget::stepping(16).unwrap().met_by(&r, 0.0),
+            "right stance: the left foot is behind"
+        );
+    }
+
+    #[test]
+    fn a_mean_keeps_a_zmp_only_if_every_reading_has_one() {
+        let a = reading(Some([1.0, 1.0]), [0.2, 0.8], 4.0, 2.0);
+        let b = reading(Some([3.0, 2.0]), [0.4, 0.6], 2.0, 1.0);
+        let m = PoseReading::mean(&[a, b]);
+        assert_eq!(m.zmp_cm[1], Some([2.0, 1.5]));
+        assert!((m.load[0] - 0.3).abs() < 1e-12);
+        assert!((m.swing_ahead_cm(Side::Right) - 3.0).abs() < 1e-12);
+        let c = reading(None, [0.0, 1.0], 0.0, 0.0);
+        assert_eq!(PoseReading::mean(&[a, c]).zmp_cm[1], None);
+        assert_eq!(PoseReading::mean(&[]), PoseReading::default());
+    }
+}
