@@ -2,8 +2,16 @@
 //!
 //! Used for network weights and for DQN checkpoints. Values are stored as
 //! raw little-endian bytes, so that a reload is bit-exact.
+//!
+//! The metadata goes into the header as one key, [`METADATA_KEY`], whose value is a
+//! JSON object in key order: safetensors writes its metadata map in the order a hash
+//! map iterates, which differs from process to process, so that identical runs would
+//! write files that differ in bytes. The object carries a CRC-32 ([`CHECKSUM_KEY`]) of
+//! every tensor (name, type, shape, bytes) and of the other metadata: a file with a
+//! flipped byte anywhere in its data is refused. Files written before carry their
+//! keys one by one and no checksum; they are read as they are.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -15,7 +23,40 @@ use safetensors::{Dtype, SafeTensors};
 #[derive(Default)]
 pub(crate) struct TensorWriter {
     tensors: Vec<(String, Dtype, Vec<usize>, Vec<u8>)>,
-    metadata: HashMap<String, String>,
+    metadata: BTreeMap<String, String>,
+}
+
+/// The one header metadata key whose value holds all of a file's metadata.
+pub(crate) const METADATA_KEY: &str = "gaitlab";
+/// The checksum's key inside it.
+pub(crate) const CHECKSUM_KEY: &str = "crc32";
+
+/// The CRC-32 of a file's metadata (without the checksum) and its tensors, in name
+/// order, as hex.
+fn checksum<'t>(
+    metadata: &BTreeMap<String, String>,
+    tensors: impl Iterator<Item = (&'t str, Dtype, &'t [usize], &'t [u8])>,
+) -> String {
+    let mut hasher = crc32fast::Hasher::new();
+    for (k, v) in metadata.iter().filter(|(k, _)| *k != CHECKSUM_KEY) {
+        hasher.update(&(k.len() as u64).to_le_bytes());
+        hasher.update(k.as_bytes());
+        hasher.update(&(v.len() as u64).to_le_bytes());
+        hasher.update(v.as_bytes());
+    }
+    let mut tensors: Vec<_> = tensors.collect();
+    tensors.sort_by(|a, b| a.0.cmp(b.0));
+    for (name, dtype, shape, data) in tensors {
+        hasher.update(&(name.len() as u64).to_le_bytes());
+        hasher.update(name.as_bytes());
+        hasher.update(format!("{dtype:?}").as_bytes());
+        for d in shape {
+            hasher.update(&(*d as u64).to_le_bytes());
+        }
+        hasher.update(&(data.len() as u64).to_le_bytes());
+        hasher.update(data);
+    }
+    format!("{:08x}", hasher.finalize())
 }
 
 impl TensorWriter {
@@ -60,7 +101,17 @@ impl TensorWriter {
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| e.to_string())?;
-        safetensors::serialize(views, Some(self.metadata.clone())).map_err(|e| e.to_string())
+        let mut metadata = self.metadata.clone();
+        let sum = checksum(
+            &metadata,
+            self.tensors
+                .iter()
+                .map(|(n, d, s, b)| (n.as_str(), *d, s.as_slice(), b.as_slice())),
+        );
+        metadata.insert(CHECKSUM_KEY.into(), sum);
+        let json = serde_json::to_string(&metadata).map_err(|e| e.to_string())?;
+        let header = HashMap::from([(METADATA_KEY.to_owned(), json)]);
+        safetensors::serialize(views, Some(header)).map_err(|e| e.to_string())
     }
 }
 
@@ -95,9 +146,29 @@ impl<'a> TensorReader<'a> {
     pub fn parse(bytes: &'a [u8]) -> Result<Self, String> {
         let (_, meta) = SafeTensors::read_metadata(bytes)
             .map_err(|e| format!("not a safetensors file ({e})"))?;
-        let metadata = meta.metadata().clone().unwrap_or_default();
+        let mut metadata = meta.metadata().clone().unwrap_or_default();
         let file =
             SafeTensors::deserialize(bytes).map_err(|e| format!("not a safetensors file ({e})"))?;
+        if let Some(json) = metadata.remove(METADATA_KEY) {
+            let inner: BTreeMap<String, String> = serde_json::from_str(&json)
+                .map_err(|e| format!("metadata `{METADATA_KEY}` unreadable ({e})"))?;
+            let stored = inner
+                .get(CHECKSUM_KEY)
+                .ok_or_else(|| format!("metadata `{CHECKSUM_KEY}` is missing"))?;
+            let tensors = file.tensors();
+            let computed = checksum(
+                &inner,
+                tensors
+                    .iter()
+                    .map(|(n, v)| (n.as_str(), v.dtype(), v.shape(), v.data())),
+            );
+            if *stored != computed {
+                return Err(format!(
+                    "corrupt: its checksum is {stored} but its contents sum to {computed}"
+                ));
+            }
+            metadata.extend(inner);
+        }
         Ok(Self { file, metadata })
     }
 

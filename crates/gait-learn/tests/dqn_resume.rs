@@ -42,6 +42,14 @@ fn bits(dqn: &Dqn) -> Vec<u32> {
         .collect()
 }
 
+/// A checkpoint's metadata: the one header key `gaitlab`, a JSON object in key order.
+fn checkpoint_metadata(bytes: &[u8]) -> std::collections::BTreeMap<String, String> {
+    let header = SafeTensors::read_metadata(bytes).unwrap().1;
+    let outer = header.metadata().clone().unwrap();
+    assert_eq!(outer.len(), 1, "{outer:?}");
+    serde_json::from_str(&outer["gaitlab"]).unwrap()
+}
+
 /// The metrics file without the wall-clock field.
 fn metrics_without_speed(dir: &Path) -> Vec<serde_json::Value> {
     let text = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
@@ -119,14 +127,9 @@ fn a_run_stopped_and_resumed_equals_the_run_that_never_stopped() {
     // Every metadata key but the metrics file's length, which depends on the
     // wall-clock `steps_per_second` values written.
     let meta = |dir: &Path| {
-        let bytes = std::fs::read(dir.join(CHECKPOINT_FILE)).unwrap();
-        let mut m = SafeTensors::read_metadata(&bytes)
-            .unwrap()
-            .1
-            .metadata()
-            .clone()
-            .unwrap();
+        let mut m = checkpoint_metadata(&std::fs::read(dir.join(CHECKPOINT_FILE)).unwrap());
         m.remove("metrics_bytes").unwrap();
+        m.remove("crc32").unwrap();
         m
     };
     let (ma, mb) = (meta(&straight), meta(&stopped));
@@ -233,4 +236,61 @@ fn a_finished_run_can_be_extended_and_a_lost_metrics_file_is_not_padded() {
     assert!(!text.contains('\0'), "metrics file padded with NUL bytes");
     let first: serde_json::Value = serde_json::from_str(text.lines().next().unwrap()).unwrap();
     assert!(first["step"].as_u64().unwrap() > 300, "{first}");
+}
+
+#[test]
+fn identical_runs_write_identical_checkpoints_and_a_flipped_byte_is_refused() {
+    let short = DqnConfig {
+        total_steps: 300,
+        ..config()
+    };
+    let (a, b) = (temp_dir("same-a"), temp_dir("same-b"));
+    for dir in [&a, &b] {
+        dqn::run(&mut cartpole_v1(), short.clone(), 3, dir, None).unwrap();
+    }
+    let good = std::fs::read(a.join(CHECKPOINT_FILE)).unwrap();
+    let other = std::fs::read(b.join(CHECKPOINT_FILE)).unwrap();
+    let header = u64::from_le_bytes(good[..8].try_into().unwrap()) as usize;
+    // The same tensors byte for byte, and the same metadata in the same order but for
+    // the metrics file's length (its lines hold wall-clock speeds) and so the checksum.
+    assert_eq!(good[8 + header..], other[8 + header..]);
+    let without_clock = |bytes: &[u8]| {
+        let mut m = checkpoint_metadata(bytes);
+        m.remove("metrics_bytes");
+        m.remove("crc32");
+        serde_json::to_string(&m).unwrap()
+    };
+    assert_eq!(without_clock(&good), without_clock(&other));
+    let path = a.join(CHECKPOINT_FILE);
+    let resume = || {
+        dqn::run(&mut cartpole_v1(), short.clone(), 3, &a, None)
+            .unwrap_err()
+            .to_string()
+    };
+    // 400 bytes of the tensors flipped: the file still parses, its checksum does not.
+    let mut flipped = good.clone();
+    for byte in &mut flipped[8 + header + 100..8 + header + 500] {
+        *byte ^= 0x5a;
+    }
+    std::fs::write(&path, &flipped).unwrap();
+    let message = resume();
+    assert!(
+        message.contains("corrupt") && message.contains(CHECKPOINT_FILE),
+        "{message}"
+    );
+    // The metadata edited in place (the steps made 999 of 300): refused the same way.
+    let text = String::from_utf8_lossy(&good[8..8 + header]).into_owned();
+    assert!(text.contains(r#"\"steps\":\"300\""#), "{text}");
+    let edited = text.replace(r#"\"steps\":\"300\""#, r#"\"steps\":\"999\""#);
+    let mut forged = good[..8].to_vec();
+    forged.extend(edited.as_bytes());
+    forged.extend(&good[8 + header..]);
+    std::fs::write(&path, &forged).unwrap();
+    let message = resume();
+    assert!(message.contains("corrupt"), "{message}");
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        forged,
+        "nothing was overwritten"
+    );
 }

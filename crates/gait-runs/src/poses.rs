@@ -354,8 +354,16 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         fall_module,
         stop,
     } = job;
-    // Every setting is checked before anything is written.
-    for t in targets {
+    // Every setting is checked before anything is written; each pose has a folder of
+    // its own.
+    for (k, t) in targets.iter().enumerate() {
+        if targets[..k].iter().any(|o| o.id == t.id) {
+            return Err(RunError::argument(
+                "--pose",
+                t.id,
+                "is given twice: each pose is learned once, in one folder",
+            ));
+        }
         preset
             .pose_task(t)
             .validate(robot, &preset.sim)
@@ -388,7 +396,17 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
     let (read_back, physics) = tally(&runs, |r| r.physics);
     let results: Vec<PoseResult> = runs.into_iter().map(LevelRun::into_result).collect();
     let physics_steps = gait_sim::physics_steps() - physics_before;
-    let lib = library(robot, preset_name, &results);
+    // The library holds every pose the directory has learned: an earlier run's poses
+    // stay beside this run's (ordered by id).
+    let mut all = results.clone();
+    for id in 1..=PoseTarget::FIRST_STEPPING + 7 {
+        let file = pose_dir(out, id).join(RESULT_FILE);
+        if !all.iter().any(|r| r.id == id) && file.is_file() {
+            all.push(crate::report::read_summary(&file)?);
+        }
+    }
+    all.sort_by_key(|r| r.id);
+    let lib = library(robot, preset_name, &all);
     let library_file = out.join(LIBRARY_FILE);
     lib.save(&library_file)?;
     let summary = PosesSummary {

@@ -68,10 +68,16 @@ impl Replay {
     /// The replay as a self-contained HTML page.
     pub fn to_html(&self) -> String {
         let data = serde_json::to_string(self).expect("a replay serialises");
-        // `</` cannot appear inside the script element.
-        let data = data.replace("</", "<\\/");
+        // Inside the script element neither `</` nor `<!--` may appear: JSON has `<`
+        // only inside strings, where `\u003c` reads the same.
+        let data = data.replace('<', "\\u003c");
         let title = html_escape(&self.gait);
-        PAGE.replace("{{TITLE}}", &title).replace("{{DATA}}", &data)
+        // The data goes in once, after the title: a gait's name that holds `{{DATA}}`
+        // stays a name.
+        let (head, tail) = PAGE
+            .split_once("{{DATA}}")
+            .expect("the page has a place for its data");
+        format!("{}{data}{tail}", head.replace("{{TITLE}}", &title))
     }
 }
 
@@ -253,5 +259,27 @@ mod tests {
             "the data cannot end a script"
         );
         assert!(!page.contains("{{"));
+    }
+
+    #[test]
+    fn a_path_with_page_syntax_in_it_stays_a_path() {
+        let replay = Replay {
+            gait: "walker:runs/<!--x/{{DATA}}/{{TITLE}}".into(),
+            wall_x_mm: 500,
+            frames: Vec::new(),
+            summary: "<!-- not a comment".into(),
+        };
+        let page = replay.to_html();
+        // The data holds no `<`: no comment or end tag can open inside the script.
+        let start = page.find(r#"type="application/json">"#).unwrap();
+        let end = start + page[start..].find("</script>").unwrap();
+        let data = &page[start + r#"type="application/json">"#.len()..end];
+        assert!(!data.contains('<'), "{data}");
+        let back: serde_json::Value = serde_json::from_str(data).unwrap();
+        assert_eq!(back["gait"], "walker:runs/<!--x/{{DATA}}/{{TITLE}}");
+        // The title is the escaped name, the data went in once.
+        let title = &page[page.find("<title>").unwrap()..page.find("</title>").unwrap()];
+        assert!(title.contains("&lt;!--x/{{DATA}}/{{TITLE}}"), "{title}");
+        assert_eq!(page.matches(r#""wall_x_mm":500"#).count(), 1);
     }
 }

@@ -363,7 +363,23 @@ impl Gait for WalkerGait {
     }
 }
 
-/// Where a `walk learn` run keeps one action time.
+/// Where a `walk learn` run keeps one action time: `at-0.15`, with two decimals when
+/// they say the value exactly and all the digits it needs otherwise (`at-0.102`), so
+/// that two action times never share a folder.
+///
+/// ```
+/// use std::path::Path;
+/// use gait_runs::walk::walker_dir;
+/// assert_eq!(walker_dir(Path::new("w"), 0.15), Path::new("w/at-0.15"));
+/// assert_eq!(walker_dir(Path::new("w"), 0.1), Path::new("w/at-0.10"));
+/// assert_eq!(walker_dir(Path::new("w"), 0.102), Path::new("w/at-0.102"));
+/// ```
 pub fn walker_dir(out: &Path, action_time_s: f64) -> PathBuf {
-    out.join(format!("at-{:.2}", action_time_s))
+    let two = format!("{action_time_s:.2}");
+    let label = if two.parse::<f64>() == Ok(action_time_s) {
+        two
+    } else {
+        action_time_s.to_string()
+    };
+    out.join(format!("at-{label}"))
 }

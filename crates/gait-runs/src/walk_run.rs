@@ -278,8 +278,16 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
             "at most 10000",
         ));
     }
-    // Every setting is checked before anything is written.
-    for &t in times {
+    // Every setting is checked before anything is written; each walker has a folder
+    // of its own.
+    for (k, &t) in times.iter().enumerate() {
+        if times[..k].contains(&t) {
+            return Err(RunError::argument(
+                "action time",
+                t,
+                "is given twice: each action time trains one walker in one folder",
+            ));
+        }
         WalkTaskConfig {
             action_time_s: t,
             ..preset.walk.clone()

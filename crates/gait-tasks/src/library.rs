@@ -154,12 +154,19 @@ impl PoseLibrary {
             for (j, v) in t.iter() {
                 let [lo, hi] = robot.joint_range[j];
                 if v < lo - 1e-6 || v > hi + 1e-6 {
+                    // A normalised joint (a hand's opening) is written as it is, an
+                    // angle in degrees.
+                    let (shown, unit) = if robot.joints.is_normalised(j) {
+                        ([v, lo, hi], "(an opening from 0 to 1)")
+                    } else {
+                        ([v, lo, hi].map(f64::to_degrees), "deg")
+                    };
                     return Err(invalid(format!(
-                        "pose[{i}].joint_deg.{} = {:.3} is outside [{:.3}, {:.3}] deg",
+                        "pose[{i}].joint_deg.{} = {:.3} is outside [{:.3}, {:.3}] {unit}",
                         robot.joint_name(j),
-                        v.to_degrees(),
-                        lo.to_degrees(),
-                        hi.to_degrees()
+                        shown[0],
+                        shown[1],
+                        shown[2]
                     )));
                 }
             }

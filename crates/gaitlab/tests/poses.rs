@@ -5,7 +5,9 @@ use std::path::Path;
 use gait_tasks::PoseLibrary;
 
 mod common;
-use common::{absent_dir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, nao, smoke_preset};
+use common::{
+    absent_dir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, nao, smoke_preset, stand_pose,
+};
 
 #[test]
 fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
@@ -529,24 +531,10 @@ fn settings_that_would_hang_or_exhaust_memory_are_refused_before_anything_is_wri
 fn an_action_time_longer_than_a_trial_is_refused() {
     let dir = empty_dir("long-action");
     let library = dir.join("poses.toml");
-    let robot = nao();
-    let stand = gait_tasks::LibraryPose {
-        id: 1,
-        foot: gait_tasks::Side::Right,
-        region: gait_tasks::PoseRegion {
-            x_cm: [-1.0, 1.0],
-            y_cm: [-1.0, 1.0],
-        },
-        step: None,
-        found: true,
-        iterations: 0,
-        zmp_cm: None,
-        joint_deg: gait_tasks::LibraryPose::joint_deg_from(&robot, &robot.stand_init),
-    };
     PoseLibrary {
-        robot: robot.name.clone(),
+        robot: nao().name,
         preset: "test".into(),
-        pose: vec![stand],
+        pose: vec![stand_pose(1)],
     }
     .save(&library)
     .unwrap();
@@ -563,4 +551,64 @@ fn an_action_time_longer_than_a_trial_is_refused() {
         "{err}"
     );
     assert!(started.elapsed().as_secs() < 30);
+}
+
+#[test]
+fn a_pose_given_twice_is_refused_and_a_later_pose_joins_the_library() {
+    let out = absent_dir("twice");
+    let twice = gaitlab()
+        .args(["poses", "learn", "--preset", &smoke_preset()])
+        .args(["--pose", "1", "--pose", "1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!twice.status.success());
+    let err = String::from_utf8_lossy(&twice.stderr);
+    assert!(err.contains("--pose 1") && err.contains("twice"), "{err}");
+    assert!(!out.exists());
+    // Pose 1, then pose 2 into the same directory: the library holds both.
+    assert_ran(&learn_pose_1(&out).output().unwrap());
+    let second = gaitlab()
+        .args([
+            "poses",
+            "learn",
+            "--preset",
+            &smoke_preset(),
+            "--pose",
+            "2",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_ran(&second);
+    let lib = PoseLibrary::load(&out.join("poses.toml"), &nao()).unwrap();
+    let ids: Vec<u8> = lib.pose.iter().map(|p| p.id).collect();
+    assert_eq!(ids, [1, 2]);
+}
+
+#[test]
+fn a_hand_out_of_range_is_named_as_an_opening_not_an_angle() {
+    let dir = empty_dir("hand");
+    let mut pose = stand_pose(1);
+    pose.joint_deg.insert("LHand".into(), 5.0);
+    let lib = dir.join("poses.toml");
+    PoseLibrary {
+        robot: nao().name,
+        preset: "test".into(),
+        pose: vec![pose],
+    }
+    .save(&lib)
+    .unwrap();
+    let out = gaitlab()
+        .args(["poses", "verify"])
+        .arg(&lib)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("LHand = 5.000 is outside [0.000, 1.000] (an opening from 0 to 1)"),
+        "{err}"
+    );
 }

@@ -148,3 +148,41 @@ fn eval_tries_a_walker_before_the_wall_it_was_trained_with() {
     let moved = eval_one_trial(&dir, &walker, &preset, Some("0.7"));
     assert_eq!(moved["wall_distance_m"], 0.7, "{moved}");
 }
+
+#[test]
+fn action_times_that_would_share_a_folder_are_refused_or_kept_apart() {
+    let (dir, lib) = with_library("walk-twice", [true; 3]);
+    let out = dir.join("run");
+    let run = gaitlab()
+        .args(["walk", "learn", "--action-time", "0.15,0.15", "--poses"])
+        .arg(&lib)
+        .args(["--preset", &common::smoke_preset(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("0.15") && err.contains("twice"), "{err}");
+    assert!(!out.exists());
+    // Two values that round alike keep their own folders, named by the exact value.
+    let run = gaitlab()
+        .args([
+            "walk",
+            "learn",
+            "--action-time",
+            "0.102,0.104",
+            "--robust-trials",
+            "1",
+        ])
+        .arg("--poses")
+        .arg(&lib)
+        .args(["--preset", &common::smoke_preset(), "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_ran(&run);
+    for t in ["0.102", "0.104"] {
+        let walker: serde_json::Value = read_json(&out.join(format!("at-{t}/walker_run.json")));
+        assert_eq!(walker["result"]["action_time_s"].to_string(), t);
+    }
+}

@@ -170,6 +170,15 @@ impl Dqn {
             )));
         }
         dqn.restore(&r).map_err(refuse)?;
+        // A checkpoint cannot be past the budget it was written under, nor past this
+        // run's (which may be longer: a run can be extended).
+        let steps = dqn.counters.steps;
+        let budget = saved.total_steps.max(dqn.config.total_steps);
+        if steps > budget {
+            return Err(refuse(format!(
+                "metadata says steps = {steps}, beyond the budget of {budget} steps it was run with"
+            )));
+        }
         Ok(dqn)
     }
 

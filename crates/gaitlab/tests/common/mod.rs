@@ -69,3 +69,21 @@ pub fn joint(name: &str) -> JointId {
         .joint(name)
         .unwrap_or_else(|| panic!("the NAO has no joint {name}"))
 }
+
+/// A pose of the shipped NAO's library: StandInit, found, judged on the right foot.
+pub fn stand_pose(id: u8) -> gait_tasks::LibraryPose {
+    let robot = nao();
+    gait_tasks::LibraryPose {
+        id,
+        foot: gait_tasks::Side::Right,
+        region: gait_tasks::PoseRegion {
+            x_cm: [-1.0, 1.0],
+            y_cm: [-1.0, 1.0],
+        },
+        step: None,
+        found: true,
+        iterations: 0,
+        zmp_cm: None,
+        joint_deg: gait_tasks::LibraryPose::joint_deg_from(&robot, &robot.stand_init),
+    }
+}
