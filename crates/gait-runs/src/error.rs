@@ -107,6 +107,17 @@ pub enum RunError {
         /// What differs (`[dqn] differs: total_steps`, `seed differs`).
         why: String,
     },
+    /// A non-empty directory that gaitlab did not create; nothing was touched.
+    #[error(
+        "{} is not a gaitlab run directory: it holds {first:?} (and maybe more) but no config.toml; give another --out, or an empty one",
+        dir.display()
+    )]
+    ForeignDir {
+        /// The directory.
+        dir: PathBuf,
+        /// One of the entries found in it.
+        first: String,
+    },
     /// Another process holds the run directory.
     #[error(
         "run directory {} is in use by another gaitlab process (pid {holder}); wait for it to end or give another --out",

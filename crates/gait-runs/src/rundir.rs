@@ -128,12 +128,9 @@ pub fn claim_run_dir(
             .map(|e| e.file_name())
             .find(|name| name != LOCK_FILE);
         if let Some(name) = foreign {
-            return Err(RunError::RunDir {
+            return Err(RunError::ForeignDir {
                 dir: out.to_owned(),
-                why: format!(
-                    "it is not empty ({:?} and maybe more) and has no config.toml: not a gaitlab run directory",
-                    name
-                ),
+                first: name.to_string_lossy().into_owned(),
             });
         }
     }

@@ -186,3 +186,42 @@ fn action_times_that_would_share_a_folder_are_refused_or_kept_apart() {
         assert_eq!(walker["result"]["action_time_s"].to_string(), t);
     }
 }
+
+#[test]
+fn a_bad_action_time_is_named_by_where_it_came_from() {
+    let (dir, lib) = with_library("walk-source", [true; 3]);
+    let preset = edited_smoke_preset(
+        &dir.join("slow.toml"),
+        &[(
+            "action_times_s = [0.15, 0.25]",
+            "action_times_s = [0.15, 5.0]",
+        )],
+    );
+    let from_preset = gaitlab()
+        .args(["walk", "learn", "--poses"])
+        .arg(&lib)
+        .arg("--preset")
+        .arg(&preset)
+        .arg("--out")
+        .arg(dir.join("a"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&from_preset.stderr);
+    assert!(
+        !from_preset.status.success() && err.contains("walk_learning.action_times_s"),
+        "{err}"
+    );
+    assert!(!err.contains("--action-time"), "{err}");
+    let from_flag = gaitlab()
+        .args(["walk", "learn", "--action-time", "5", "--poses"])
+        .arg(&lib)
+        .arg("--out")
+        .arg(dir.join("b"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&from_flag.stderr);
+    assert!(
+        !from_flag.status.success() && err.contains("--action-time"),
+        "{err}"
+    );
+}

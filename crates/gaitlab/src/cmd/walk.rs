@@ -91,12 +91,16 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let (name, preset) = super::preset_with_steps(&a.preset, a.steps, "--steps", |p| {
         &mut p.walk_dqn.total_steps
     })?;
-    let times = if a.action_time.is_empty() {
-        preset.walk_learning.action_times_s.clone()
+    // An error names where the bad value came from: the flag or the preset's field.
+    let (times, source) = if a.action_time.is_empty() {
+        (
+            preset.walk_learning.action_times_s.clone(),
+            "walk_learning.action_times_s",
+        )
     } else {
-        a.action_time.clone()
+        (a.action_time.clone(), "--action-time")
     };
-    walk::check_action_times(&preset, &times, "--action-time")?;
+    walk::check_action_times(&preset, &times, source)?;
     let full = PoseLibrary::load(&a.poses, &robot)?;
     let (library, unfound) = walk::walk_library(full, &preset, &a.poses)?;
     if !unfound.is_empty() && !a.json {
