@@ -94,7 +94,7 @@ pub fn extract(
     let steps = world
         .config()
         .steps_per(gait.control_dt_s(), "action time")?;
-    let weight_n = world.robot_mass_kg() * 9.81;
+    let weight_n = world.robot_weight_n();
     gait.start(&mut world)?;
     let n = (seconds / gait.control_dt_s()).round() as usize;
     let mut ticks = Vec::with_capacity(n);
@@ -188,21 +188,6 @@ fn modal_cycle(span: &[usize], period: usize) -> Vec<usize> {
                 .map_or(0, |(a, _)| a)
         })
         .collect()
-}
-
-/// The shortest period `p` with which the second half of `actions` repeats, if one of
-/// at most a quarter of the run does.
-///
-/// ```
-/// use gait_runs::cycle::period;
-/// assert_eq!(period(&[0, 5, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2, 1, 2]), Some(2));
-/// assert_eq!(period(&[3; 12]), Some(1));
-/// assert_eq!(period(&[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11]), None);
-/// ```
-pub fn period(actions: &[usize]) -> Option<usize> {
-    let n = actions.len();
-    let tail = &actions[n / 2..];
-    (1..=n / 4).find(|&p| tail.len() > p && (p..tail.len()).all(|i| tail[i] == tail[i - p]))
 }
 
 impl Cycle {

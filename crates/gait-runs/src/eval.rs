@@ -440,7 +440,7 @@ fn run_trial(
     let last = world.sense();
     odometry.update(world, &last);
     let work_j = world.positive_work_j() - work0;
-    let m_g = world.robot_mass_kg() * GRAVITY_M_S2;
+    let m_g = world.robot_weight_n();
     Ok(TrialResult {
         trial,
         seed,
@@ -460,9 +460,6 @@ fn run_trial(
         servo_stiffness_scale: world.config().servo_stiffness_scale,
     })
 }
-
-/// Standard gravity, m/s² (the cost of transport's m·g).
-const GRAVITY_M_S2: f64 = 9.81;
 
 /// The least forward distance a cost of transport is given for, metres: below it the
 /// ratio measures standing, not walking.

@@ -112,7 +112,6 @@ impl<'a> PoseLevel<'a> {
             self.robot,
             self.preset,
             std::slice::from_ref(targets),
-            0,
             self.target,
             &check,
         )?;

@@ -111,18 +111,17 @@ pub fn verify_robust(
                     .filter(|&k| !check.from_found_only || !any_found || found[k]),
             );
             let from: Vec<Joints<f64>> = order.iter().map(|&k| poses[k]).collect();
-            robust_row(robot, preset, &from, 0, p.target(), check)
+            robust_row(robot, preset, &from, p.target(), check)
         })
         .collect()
 }
 
-/// Checks pose `i` of `poses` against `target`: even trials start from StandInit, odd
-/// ones from the other poses in turn (every trial from StandInit when there are none).
+/// Checks the first of `poses` against `target`: even trials start from StandInit, odd
+/// ones from the others in turn (every trial from StandInit when there are none).
 pub fn robust_row(
     robot: &RobotModel,
     preset: &Preset,
     poses: &[Joints<f64>],
-    i: usize,
     target: PoseTarget,
     check: &RobustCheck,
 ) -> Result<RobustRow> {
@@ -136,15 +135,14 @@ pub fn robust_row(
     };
     for k in 0..check.trials {
         let seed = derive_seed_indexed(check.seed, &format!("robust-pose-{}", target.id), k as u64);
-        let before = (k % 2 == 1 && poses.len() > 1)
-            .then(|| (i + 1 + (k / 2) % (poses.len() - 1)) % poses.len());
+        let before = (k % 2 == 1 && poses.len() > 1).then(|| 1 + (k / 2) % (poses.len() - 1));
         let (stood, met) = trial(
             robot,
             preset,
             check,
             seed,
             before.map(|b| &poses[b]),
-            &poses[i],
+            &poses[0],
             target,
         )?;
         row.from_stand += usize::from(before.is_none());

@@ -338,7 +338,7 @@ impl Gait for WalkerGait {
     }
 
     fn start(&mut self, world: &mut World) -> Result<()> {
-        let weight = 9.81 * world.robot_mass_kg();
+        let weight = world.robot_weight_n();
         self.observer = Some(WalkObserver::new(world.robot(), &self.task, weight));
         Ok(())
     }

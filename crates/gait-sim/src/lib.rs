@@ -44,4 +44,4 @@ pub use config::{SensorNoise, SimConfig};
 pub use error::SimError;
 pub use odometry::Odometry;
 pub use sensors::{GroundTruth, Imu, Sensors};
-pub use world::{Snapshot, World, physics_steps, thread_physics_steps};
+pub use world::{STANDARD_GRAVITY_M_S2, Snapshot, World, physics_steps, thread_physics_steps};

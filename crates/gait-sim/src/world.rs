@@ -30,6 +30,9 @@ thread_local! {
     static THREAD_PHYSICS_STEPS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
+/// Standard gravity, m/s²: MuJoCo's default, which the robot models keep.
+pub const STANDARD_GRAVITY_M_S2: f64 = 9.81;
+
 /// Physics steps taken so far by every [`World`] of this process: what a run's
 /// simulation cost is measured in (greedy checks, holds and verification included).
 pub fn physics_steps() -> u64 {
@@ -478,6 +481,11 @@ impl World {
     /// Total mass of the robot (the wall is a static body), kilograms.
     pub fn robot_mass_kg(&self) -> f64 {
         self.data.model().body_subtreemass()[self.idx.torso_body]
+    }
+
+    /// The robot's weight m·g, newtons (standard gravity, MuJoCo's default).
+    pub fn robot_weight_n(&self) -> f64 {
+        self.robot_mass_kg() * STANDARD_GRAVITY_M_S2
     }
 
     /// The physics engine's version string, for run records.

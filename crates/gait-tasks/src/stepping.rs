@@ -182,7 +182,7 @@ pub struct PoseReading {
 impl PoseReading {
     /// Reads `s` of `world` (the kinematics run on the world's scratch model).
     pub fn sense(world: &mut World, s: &Sensors) -> PoseReading {
-        let weight = world.robot_mass_kg() * 9.81;
+        let weight = world.robot_weight_n();
         let feet = world.feet_from_torso(s);
         let (sin, cos) = s.imu.yaw.sin_cos();
         let heading = |[x, y, z]: [f64; 3]| {

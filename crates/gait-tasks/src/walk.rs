@@ -362,8 +362,7 @@ impl WalkObserver {
         match self.kind {
             WalkObservation::Paper => walk_observation(&self.state, s, self.deviation_limit_deg),
             WalkObservation::Gait => {
-                let joints = self.state.iter().chain(&self.hip_roll);
-                let mut obs: Vec<f32> = joints.map(|&j| s.joints[j] as f32).collect();
+                let mut obs: Vec<f32> = self.joints().map(|&j| s.joints[j] as f32).collect();
                 obs.extend([
                     s.imu.angle_x as f32,
                     s.imu.angle_y as f32,
@@ -378,22 +377,20 @@ impl WalkObserver {
         }
     }
 
+    /// The joints the observation reads: the paper's 8, and the HipRolls for a course.
+    fn joints(&self) -> impl Iterator<Item = &JointId> {
+        let hip_rolls = match self.kind {
+            WalkObservation::Paper => &self.hip_roll[..0],
+            WalkObservation::Gait => &self.hip_roll[..],
+        };
+        self.state.iter().chain(hip_rolls)
+    }
+
     /// The observation's bounds for `robot`.
     pub fn space(&self, robot: &RobotModel) -> BoxSpace {
         let joint = |j: JointId, k: usize| robot.joint_range[j][k] as f32 + [-0.05, 0.05][k];
-        let (mut low, mut high): (Vec<f32>, Vec<f32>) = match self.kind {
-            WalkObservation::Paper => self
-                .state
-                .iter()
-                .map(|&j| (joint(j, 0), joint(j, 1)))
-                .unzip(),
-            WalkObservation::Gait => self
-                .state
-                .iter()
-                .chain(&self.hip_roll)
-                .map(|&j| (joint(j, 0), joint(j, 1)))
-                .unzip(),
-        };
+        let (mut low, mut high): (Vec<f32>, Vec<f32>) =
+            self.joints().map(|&j| (joint(j, 0), joint(j, 1))).unzip();
         match self.kind {
             WalkObservation::Paper => {
                 low.extend([
@@ -461,7 +458,7 @@ impl WalkEnv {
         if poses.is_empty() {
             return Err(TaskError::EmptyLibrary);
         }
-        let observer = WalkObserver::new(world.robot(), &config, 9.81 * world.robot_mass_kg());
+        let observer = WalkObserver::new(world.robot(), &config, world.robot_weight_n());
         let space = observer.space(world.robot());
         let id = match config.observation {
             WalkObservation::Paper => EnvId::new("NaoWalk", 1),
