@@ -2,8 +2,10 @@
 # `make test` (set up, then every test). `make setup` alone fetches MuJoCo.
 
 CARGO ?= cargo
+# Where `make install` puts bin/gaitlab, lib/libmujoco.so.3.17.0 and share/gaitlab.
+PREFIX ?= $(HOME)/.local
 
-.PHONY: setup run test lint bench
+.PHONY: setup run test lint bench install
 
 setup:
 	bash scripts/setup.sh
@@ -18,6 +20,10 @@ lint: setup
 	$(CARGO) fmt --check
 	$(CARGO) clippy --all-targets -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --workspace
+
+install: setup
+	$(CARGO) build --release -p gaitlab
+	bash scripts/install.sh "$(PREFIX)"
 
 bench: setup
 	$(CARGO) bench --workspace

@@ -1,12 +1,13 @@
 //! Hot paths of the DQN on the paper's two Q-networks, single-threaded:
 //! `dqn_step/*` is one training step (batch 30: forward on the 30 next
 //! states, forward and backward on the 30 states, one Adam step), `act/*` one
-//! single-state greedy action.
+//! single-state greedy action. `*_portable/*` are the same on the portable
+//! matrix kernel (`gaitlab --deterministic`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
 use gait_learn::dqn::{Dqn, DqnConfig, TrainControl, train};
-use gait_learn::nn::{Activation, OptimizerConfig};
+use gait_learn::nn::{Activation, Kernel, OptimizerConfig};
 
 /// An environment of the given sizes with pseudo-random observations, to
 /// fill the replay memory.
@@ -81,15 +82,19 @@ fn bench_net(
     config.q_network.output_activation = output;
     config.total_steps = 100;
     let mut env = Sized::new(obs, actions);
+    let suffix = match Kernel::current() {
+        Kernel::Fast => "",
+        Kernel::Portable => "_portable",
+    };
     let mut dqn = Dqn::new(config, 0, &env).unwrap();
     train(&mut dqn, &mut env, &TrainControl::default()).unwrap();
-    c.bench_function(&format!("dqn_step/{name}"), |b| {
+    c.bench_function(&format!("dqn_step{suffix}/{name}"), |b| {
         b.iter(|| dqn.update().unwrap())
     });
     let mut policy = dqn.policy();
     let state = env.observation();
     let mask = ActionMask::all(actions);
-    c.bench_function(&format!("act/{name}"), |b| {
+    c.bench_function(&format!("act{suffix}/{name}"), |b| {
         b.iter(|| policy.act(std::hint::black_box(&state), &mask))
     });
 }
@@ -98,6 +103,10 @@ fn dqn(c: &mut Criterion) {
     // The paper's level-1 and level-2 Q-networks.
     bench_net(c, "pose_net", 4, [165, 120], 20, Activation::Linear);
     bench_net(c, "walk_net", 11, [150, 120], 12, Activation::Relu);
+    Kernel::Portable.select();
+    bench_net(c, "pose_net", 4, [165, 120], 20, Activation::Linear);
+    bench_net(c, "walk_net", 11, [150, 120], 12, Activation::Relu);
+    Kernel::Fast.select();
 }
 
 criterion_group!(benches, dqn);

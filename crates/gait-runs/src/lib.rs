@@ -29,6 +29,7 @@ pub mod ablation;
 pub mod baseline;
 pub mod curves;
 pub mod cycle;
+pub mod data;
 pub mod error;
 pub mod eval;
 pub mod fall;

@@ -340,10 +340,7 @@ fn preset_table(path: &Path, name: &str, depth: usize) -> Result<toml::Table> {
     Ok(merged)
 }
 
-/// The folder of the shipped presets.
-pub fn presets_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../presets")
-}
+pub use crate::data::presets_dir;
 
 /// A preset by name (`paper`, `tuned`: files in `presets/`) or by path.
 pub fn resolve(name_or_path: &str) -> PathBuf {

@@ -142,6 +142,10 @@ pub fn claim_run_dir(
                 why,
             });
         }
+        if old == text {
+            // Nothing to write: a resumed run leaves its file (and its time) alone.
+            return Ok(lock);
+        }
     }
     write_atomic(&config_file, text.as_bytes())?;
     Ok(lock)
@@ -253,7 +257,15 @@ mod tests {
         let (_, paper) = Preset::load("paper").unwrap();
         claim_run_dir(&dir, HEADER, &paper, POSE_TABLES).unwrap();
         let stored = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+        // The same configuration again leaves the file as it is (not even
+        // replaced by an equal one: a finished run's directory may be read-only).
+        let inode = || {
+            use std::os::unix::fs::MetadataExt;
+            std::fs::metadata(dir.join("config.toml")).unwrap().ino()
+        };
+        let before = inode();
         claim_run_dir(&dir, HEADER, &paper, POSE_TABLES).unwrap();
+        assert_eq!(inode(), before, "config.toml was rewritten");
 
         // A table a level-1 run does not read may change.
         let mut other_walk = paper.clone();

@@ -44,4 +44,10 @@ pub use config::{SensorNoise, SimConfig};
 pub use error::SimError;
 pub use odometry::Odometry;
 pub use sensors::{GroundTruth, Imu, Sensors};
+/// The version of the MuJoCo library loaded at run time (`3.17.0`), where
+/// [`World::engine_version`] is the one the bindings were built against.
+pub fn mujoco_version() -> &'static str {
+    mujoco_rs::mujoco_version()
+}
+
 pub use world::{STANDARD_GRAVITY_M_S2, Snapshot, World, physics_steps, thread_physics_steps};

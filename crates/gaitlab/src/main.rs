@@ -15,9 +15,14 @@ use clap::{Parser, Subcommand};
 #[derive(Parser, Debug)]
 #[command(name = "gaitlab", version, about)]
 struct Cli {
-    /// Robot description (TOML; it names its MJCF model).
-    #[arg(long, global = true, default_value = default_robot())]
-    robot: PathBuf,
+    /// Robot: a name in the data folder's robots/ (`nao`), or the path of a
+    /// robot description (TOML; it names its MJCF model). See `gaitlab info`.
+    #[arg(long, global = true, default_value = gait_runs::data::DEFAULT_ROBOT)]
+    robot: String,
+    /// Use the portable matrix kernel: results identical on every x86-64 CPU
+    /// (the default kernel is faster, and identical only on the same kind of CPU).
+    #[arg(long, global = true)]
+    deterministic: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -42,24 +47,69 @@ enum Command {
     Baseline(cmd::baseline::BaselineArgs),
     /// A 3D replay of one trial of any gait, written as an HTML page for a browser.
     View(cmd::view::ViewArgs),
+    /// Where this gaitlab finds its robots, presets and MuJoCo, and its kernel.
+    Info(cmd::info::InfoArgs),
 }
 
-fn default_robot() -> &'static str {
-    concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/nao.toml")
+/// What `--deterministic` hides from glibc's choice of routines.
+const LIBM_MASK: &str = "glibc.cpu.hwcaps=-AVX,-AVX2,-FMA,-FMA4";
+
+/// glibc picks its libm routines (sin, exp, atan2, ... used by MuJoCo and by
+/// gaitlab) by the CPU when a program starts: variants with fused
+/// multiply-adds where the CPU has FMA, and those round differently. On this
+/// project's machine a `--deterministic` pose run came out different with the
+/// FMA variants hidden. The choice can only be steered by `GLIBC_TUNABLES` at
+/// start-up, so a `--deterministic` process starts itself again, once, in
+/// place (exec, no child), with the vector variants hidden: every x86-64 CPU
+/// then runs the same baseline routines. MuJoCo itself has no such dispatch
+/// (its library is built for AVX without FMA).
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+fn pin_libm() -> std::io::Result<()> {
+    use std::os::unix::process::CommandExt;
+    let current = std::env::var("GLIBC_TUNABLES").unwrap_or_default();
+    if current.split(':').any(|t| t == LIBM_MASK) {
+        return Ok(());
+    }
+    let tunables = if current.is_empty() {
+        LIBM_MASK.to_owned()
+    } else {
+        format!("{current}:{LIBM_MASK}")
+    };
+    let mut args = std::env::args_os();
+    let arg0 = args.next().unwrap_or_else(|| "gaitlab".into());
+    Err(std::process::Command::new(std::env::current_exe()?)
+        .arg0(arg0)
+        .args(args)
+        .env("GLIBC_TUNABLES", tunables)
+        .exec())
+}
+
+#[cfg(not(all(target_os = "linux", target_arch = "x86_64")))]
+fn pin_libm() -> std::io::Result<()> {
+    Ok(())
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if cli.deterministic {
+        if let Err(err) = pin_libm() {
+            eprintln!("gaitlab: error: --deterministic: cannot restart with a fixed libm: {err}");
+            return ExitCode::FAILURE;
+        }
+        gait_learn::nn::Kernel::Portable.select();
+    }
+    let robot: PathBuf = gait_runs::data::resolve_robot(&cli.robot);
     let result = match &cli.command {
-        Command::Stand(args) => cmd::stand::run(&cli.robot, args),
-        Command::Poses(args) => cmd::poses::run(&cli.robot, args),
-        Command::Fall(args) => cmd::fall::run(&cli.robot, args),
-        Command::Walk(args) => cmd::walk::run(&cli.robot, args),
-        Command::Reproduce(args) => cmd::reproduce::run(&cli.robot, args),
+        Command::Stand(args) => cmd::stand::run(&robot, args),
+        Command::Poses(args) => cmd::poses::run(&robot, args),
+        Command::Fall(args) => cmd::fall::run(&robot, args),
+        Command::Walk(args) => cmd::walk::run(&robot, args),
+        Command::Reproduce(args) => cmd::reproduce::run(&robot, args),
         Command::Report(args) => cmd::reproduce::report(args),
-        Command::Eval(args) => cmd::eval::run(&cli.robot, args),
-        Command::Baseline(args) => cmd::baseline::run(&cli.robot, args),
-        Command::View(args) => cmd::view::run(&cli.robot, args),
+        Command::Eval(args) => cmd::eval::run(&robot, args),
+        Command::Baseline(args) => cmd::baseline::run(&robot, args),
+        Command::View(args) => cmd::view::run(&robot, args),
+        Command::Info(args) => cmd::info::run(&robot, args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

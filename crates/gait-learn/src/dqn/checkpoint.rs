@@ -13,6 +13,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::agent::{Counters, Dqn, Episode, Window};
 use super::{DqnConfig, DqnError};
+use crate::nn::Kernel;
 use crate::nn::io::{read_mlp, write_mlp};
 use crate::store::{TensorReader, TensorWriter, write_atomic};
 
@@ -61,7 +62,8 @@ impl Dqn {
             .meta("updates", c.updates.to_string());
         w.meta("episodes", c.episodes.to_string())
             .meta("target_syncs", c.target_syncs.to_string());
-        w.meta("metrics_bytes", self.metrics_bytes.to_string());
+        w.meta("metrics_bytes", self.metrics_bytes.to_string())
+            .meta("kernel", Kernel::current().label());
         write_mlp(&mut w, "q_network.", &self.q_network);
         if let Some(target) = &self.target_network {
             write_mlp(&mut w, "target_network.", target);
@@ -167,6 +169,23 @@ impl Dqn {
             return Err(refuse(format!(
                 "written for environment {env_id}, this run has {}",
                 dqn.env_id
+            )));
+        }
+        // The two kernels round differently: a run continued on the other
+        // one would not be the run it started as. (Checkpoints from before
+        // the portable kernel have no `kernel` and were written by the fast one.)
+        let saved_kernel = r.meta("kernel").unwrap_or("fast");
+        let kernel = Kernel::current();
+        if Kernel::mode(saved_kernel) != Kernel::mode(&kernel.label()) {
+            let flag = if kernel == Kernel::Portable {
+                "without"
+            } else {
+                "with"
+            };
+            return Err(refuse(format!(
+                "written with the {saved_kernel} matrix kernel, this process runs the {} one: \
+                 resume {flag} --deterministic",
+                kernel.label()
             )));
         }
         dqn.restore(&r).map_err(refuse)?;

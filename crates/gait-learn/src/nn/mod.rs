@@ -4,6 +4,7 @@
 mod activation;
 mod config;
 mod gemm;
+pub use gemm::Kernel;
 pub(crate) mod io;
 mod mlp;
 mod optim;

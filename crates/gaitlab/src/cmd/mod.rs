@@ -4,6 +4,7 @@
 pub mod baseline;
 pub mod eval;
 pub mod fall;
+pub mod info;
 pub mod poses;
 pub mod reproduce;
 pub mod stand;

@@ -1,0 +1,143 @@
+//! Where gaitlab's data lives: the robot descriptions (`robots/`) and the
+//! shipped presets (`presets/`).
+//!
+//! In this order:
+//! 1. the folder named by the `GAITLAB_DATA` environment variable, when set;
+//! 2. when it holds a `robots/` or a `presets/` folder, `share/gaitlab` beside the program's own folder, as `make install
+//!    PREFIX=DIR` lays it out (`DIR/bin/gaitlab`, `DIR/share/gaitlab`);
+//! 3. the source tree the program was built from.
+//!
+//! So a program built in the tree works from the tree, and an installed one
+//! works from any directory after the tree is gone.
+
+use std::path::{Path, PathBuf};
+
+/// The environment variable that names a data folder ahead of the others.
+pub const DATA_ENV: &str = "GAITLAB_DATA";
+
+/// The robot a command uses when `--robot` is not given.
+pub const DEFAULT_ROBOT: &str = "nao";
+
+/// Where a data folder was found, for `gaitlab info`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum DataSource {
+    /// Named by `GAITLAB_DATA`.
+    Env,
+    /// `share/gaitlab` beside the installed program.
+    Installed,
+    /// The source tree of the build.
+    SourceTree,
+}
+
+impl DataSource {
+    /// A few words for `gaitlab info`.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            Self::Env => "named by GAITLAB_DATA",
+            Self::Installed => "installed beside the program",
+            Self::SourceTree => "the source tree of this build",
+        }
+    }
+}
+
+fn holds_data(dir: &Path) -> bool {
+    dir.join("robots").is_dir() || dir.join("presets").is_dir()
+}
+
+/// The data folder and where it came from. When no candidate holds data
+/// the source tree is returned anyway, so that a missing file is reported
+/// with a full path.
+pub fn data_dir() -> (PathBuf, DataSource) {
+    if let Some(dir) = std::env::var_os(DATA_ENV).filter(|v| !v.is_empty()) {
+        return (PathBuf::from(dir), DataSource::Env);
+    }
+    if let Some(installed) = installed_dir()
+        && holds_data(&installed)
+    {
+        return (installed, DataSource::Installed);
+    }
+    (source_tree(), DataSource::SourceTree)
+}
+
+/// `share/gaitlab` beside the folder of the running program (`bin/`).
+fn installed_dir() -> Option<PathBuf> {
+    let exe = std::env::current_exe().ok()?.canonicalize().ok()?;
+    Some(exe.parent()?.parent()?.join("share/gaitlab"))
+}
+
+fn source_tree() -> PathBuf {
+    let tree = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    tree.canonicalize().unwrap_or(tree)
+}
+
+/// The folder of the shipped presets.
+pub fn presets_dir() -> PathBuf {
+    data_dir().0.join("presets")
+}
+
+/// The folder of the robot descriptions.
+pub fn robots_dir() -> PathBuf {
+    data_dir().0.join("robots")
+}
+
+/// A robot by name (`nao`: `robots/nao/nao.toml` of the data folder) or by
+/// path (anything with a folder or an extension in it, or that exists).
+pub fn resolve_robot(name_or_path: &str) -> PathBuf {
+    let p = Path::new(name_or_path);
+    if p.extension().is_some() || p.components().count() > 1 || p.exists() {
+        p.to_owned()
+    } else {
+        robots_dir()
+            .join(name_or_path)
+            .join(format!("{name_or_path}.toml"))
+    }
+}
+
+/// The names of the robots and presets the data folder holds, sorted.
+pub fn shipped() -> (Vec<String>, Vec<String>) {
+    let names = |dir: PathBuf, want_dir: bool| -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter_map(|e| {
+                let path = e.path();
+                if want_dir {
+                    let name = e.file_name().to_str()?.to_owned();
+                    path.join(format!("{name}.toml")).is_file().then_some(name)
+                } else {
+                    (path.extension()? == "toml")
+                        .then(|| path.file_stem()?.to_str().map(str::to_owned))?
+                }
+            })
+            .collect();
+        names.sort();
+        names
+    };
+    (names(robots_dir(), true), names(presets_dir(), false))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_robot_is_named_or_given_by_path() {
+        assert!(resolve_robot("nao").ends_with("robots/nao/nao.toml"));
+        assert_eq!(resolve_robot("my/robot.toml"), Path::new("my/robot.toml"));
+        assert_eq!(resolve_robot("robot.toml"), Path::new("robot.toml"));
+    }
+
+    #[test]
+    fn the_source_tree_holds_the_shipped_robot_and_presets() {
+        // Test binaries live in target/, not beside share/gaitlab.
+        if std::env::var_os(DATA_ENV).is_none() {
+            assert_eq!(data_dir().1, DataSource::SourceTree);
+        }
+        let (robots, presets) = shipped();
+        assert!(robots.contains(&"nao".to_owned()), "{robots:?}");
+        for p in ["paper", "tuned", "gait"] {
+            assert!(presets.contains(&p.to_owned()), "{presets:?}");
+        }
+    }
+}
