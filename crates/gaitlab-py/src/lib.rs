@@ -1,0 +1,594 @@
+//! `gaitlab._native`: gaitlab's environments for Python.
+//!
+//! The environments run here, in Rust; this layer only converts. Each step
+//! runs with the GIL released, observations go to numpy without a copy (a
+//! `Vec` handed over as the array's buffer), and `VecEnv` steps N
+//! environments in parallel on rayon's threads. The Gymnasium classes that
+//! wrap these are in `python/gaitlab/envs.py`.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use gait_env::{BoxSpace, Env};
+use gait_robot::RobotModel;
+use gait_runs::fall::{FallChoice, given_fall_module};
+use gait_runs::preset::Preset;
+use gait_runs::walk_run::walk_library;
+use gait_sim::World;
+use gait_tasks::{PoseEnv, PoseInfo, PoseLibrary, PoseTarget, WalkEnv, WalkInfo};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use rayon::prelude::*;
+
+/// A configuration error (bad preset, robot, pose, library): `ValueError`.
+fn bad(what: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(what.to_string())
+}
+
+/// One of gaitlab's environments.
+///
+/// Python objects must be `Sync`; a learned fall detector is `Send` only, so
+/// each environment sits in a mutex. Python's borrow rules already give a
+/// step exclusive access (`get_mut`, no locking); only the read-only
+/// getters lock.
+enum Task {
+    Pose(Box<PoseEnv>),
+    Walk(Box<WalkEnv>),
+}
+
+/// The typed information of a step.
+enum Info {
+    Pose(PoseInfo),
+    Walk(WalkInfo),
+}
+
+/// A step's results, gathered without the GIL.
+struct Stepped {
+    observation: Vec<f32>,
+    reward: f32,
+    terms: Vec<(&'static str, f32)>,
+    terminated: bool,
+    truncated: bool,
+    info: Option<Info>,
+    mask: Vec<bool>,
+}
+
+fn stepped<E: Env>(
+    env: &mut E,
+    action: usize,
+    info: fn(E::Info) -> Info,
+) -> Result<Stepped, String> {
+    let step = env.step(action).map_err(|e| e.to_string())?;
+    Ok(Stepped {
+        observation: step.observation,
+        reward: step.reward.total(),
+        terms: step
+            .reward
+            .terms()
+            .iter()
+            .map(|t| (t.name, t.value))
+            .collect(),
+        terminated: step.terminated,
+        truncated: step.truncated,
+        info: Some(info(step.info)),
+        mask: env.action_mask().as_slice().to_vec(),
+    })
+}
+
+impl Task {
+    fn env(&self) -> &dyn EnvView {
+        match self {
+            Task::Pose(e) => e.as_ref(),
+            Task::Walk(e) => e.as_ref(),
+        }
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, String> {
+        match self {
+            Task::Pose(e) => e.reset(seed),
+            Task::Walk(e) => e.reset(seed),
+        }
+        .map_err(|e| e.to_string())
+    }
+
+    fn step(&mut self, action: usize) -> Result<Stepped, String> {
+        match self {
+            Task::Pose(e) => stepped(e.as_mut(), action, Info::Pose),
+            Task::Walk(e) => stepped(e.as_mut(), action, Info::Walk),
+        }
+    }
+}
+
+/// What the bindings read of any environment, object-safe.
+trait EnvView {
+    fn id(&self) -> String;
+    fn space(&self) -> &BoxSpace;
+    fn actions(&self) -> usize;
+    fn mask(&self) -> Vec<bool>;
+}
+
+impl<E: Env> EnvView for E {
+    fn id(&self) -> String {
+        Env::id(self).to_string()
+    }
+    fn space(&self) -> &BoxSpace {
+        self.observation_space()
+    }
+    fn actions(&self) -> usize {
+        self.n_actions()
+    }
+    fn mask(&self) -> Vec<bool> {
+        self.action_mask().as_slice().to_vec()
+    }
+}
+
+/// The preset, the robot, and the fall detection: ground truth unless a
+/// built fall module is named and the preset asks for a learned detector.
+fn setting(
+    preset: &str,
+    robot: &str,
+    fall_module: Option<&Path>,
+) -> PyResult<(Preset, RobotModel, FallChoice)> {
+    let (_, preset) = Preset::load(preset).map_err(|e| bad(e.chain()))?;
+    let path = gait_runs::data::resolve_robot(robot);
+    let robot =
+        RobotModel::load(&path).map_err(|e| bad(format!("robot {}: {e}", path.display())))?;
+    let module = given_fall_module(fall_module, &robot).map_err(|e| bad(e.chain()))?;
+    let fall = match module {
+        Some(m) => FallChoice::Learned(m, preset.fall.threshold),
+        None => FallChoice::GroundTruth,
+    };
+    Ok((preset, robot, fall))
+}
+
+fn pose_task(pose: u8, preset: &str, robot: &str, fall_module: Option<&Path>) -> PyResult<Task> {
+    let (preset, robot, fall) = setting(preset, robot, fall_module)?;
+    let target = PoseTarget::by_id(pose).ok_or_else(|| {
+        bad(format!(
+            "pose {pose}: there are poses 1-12 (the paper's) and 13-20 (stepping)"
+        ))
+    })?;
+    let task = preset.pose_task(&target).clone();
+    task.validate(&robot, &preset.sim).map_err(bad)?;
+    let world = World::new(&robot, preset.sim.clone()).map_err(bad)?;
+    let env = PoseEnv::new(world, target, task, fall.detection()).map_err(bad)?;
+    Ok(Task::Pose(Box::new(env)))
+}
+
+/// The walk task; with `training`, the one gaitlab's level 2 trains on (the
+/// preset's `walk_learning.train_noise` and `train_start_perturbation_deg`),
+/// else the nominal one of its greedy checks.
+fn walk_task(
+    poses: &Path,
+    action_time: Option<f64>,
+    training: bool,
+    preset: &str,
+    robot: &str,
+    fall_module: Option<&Path>,
+) -> PyResult<Task> {
+    let (preset, robot, fall) = setting(preset, robot, fall_module)?;
+    let library = PoseLibrary::load(poses, &robot).map_err(bad)?;
+    let (library, _) = walk_library(library, &preset, poses).map_err(|e| bad(e.chain()))?;
+    let mut task = preset.walk.clone();
+    if let Some(t) = action_time {
+        if !(t > 0.0 && t <= 2.0) {
+            return Err(bad(format!(
+                "action_time {t}: an action time is in (0, 2] s"
+            )));
+        }
+        task.action_time_s = t;
+    }
+    let mut sim = preset.sim.clone();
+    if training {
+        sim.noise = preset.walk_learning.train_noise.unwrap_or(sim.noise);
+        task.start_perturbation_deg = preset.walk_learning.train_start_perturbation_deg;
+    }
+    task.validate(&sim).map_err(bad)?;
+    let world = World::new(&robot, sim).map_err(bad)?;
+    let env = WalkEnv::new(world, &library, task, fall.detection()).map_err(bad)?;
+    Ok(Task::Walk(Box::new(env)))
+}
+
+/// The step's information as Gymnasium's `info` dict: the environment's
+/// readings, the reward terms and the action mask.
+fn info_dict<'py>(py: Python<'py>, s: &Stepped) -> PyResult<Bound<'py, PyDict>> {
+    let d = mask_dict(py, &s.mask)?;
+    let terms = PyDict::new(py);
+    for (name, value) in &s.terms {
+        terms.set_item(*name, *value)?;
+    }
+    d.set_item("reward_terms", terms)?;
+    match &s.info {
+        Some(Info::Pose(i)) => {
+            d.set_item("zmp_left_cm", i.zmp_cm[0])?;
+            d.set_item("zmp_right_cm", i.zmp_cm[1])?;
+            d.set_item("in_region", i.in_region)?;
+            d.set_item("load_share", i.reading.load)?;
+            d.set_item("foot_cm", i.reading.foot_cm)?;
+            d.set_item("sim_time_s", i.sim_time_s)?;
+            d.set_item("truth_fell", i.truth_fell)?;
+        }
+        Some(Info::Walk(i)) => {
+            d.set_item("distance_m", i.distance_m)?;
+            d.set_item("truth_distance_m", i.truth_distance_m)?;
+            d.set_item("yaw_deg", i.yaw_deg)?;
+            d.set_item("sim_time_s", i.sim_time_s)?;
+            d.set_item("truth_fell", i.truth_fell)?;
+            d.set_item("covered_at_s", i.covered_at_s)?;
+        }
+        None => {}
+    }
+    Ok(d)
+}
+
+fn mask_dict<'py>(py: Python<'py>, mask: &[bool]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("action_mask", PyArray1::from_slice(py, mask))?;
+    Ok(d)
+}
+
+/// One environment: `Env.pose(...)` or `Env.walk(...)`.
+#[pyclass(name = "Env", module = "gaitlab._native")]
+struct PyEnv {
+    task: Mutex<Task>,
+}
+
+impl PyEnv {
+    fn new(task: Task) -> Self {
+        Self {
+            task: Mutex::new(task),
+        }
+    }
+
+    fn with<T>(&self, f: impl FnOnce(&Task) -> T) -> T {
+        f(&self.task.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+
+    fn task(&mut self) -> &mut Task {
+        self.task.get_mut().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+#[pymethods]
+impl PyEnv {
+    /// Level 1: learn pose `pose` (1-20) of the preset's task.
+    #[staticmethod]
+    #[pyo3(signature = (pose, preset = "paper", robot = "nao", fall_module = None))]
+    fn pose(pose: u8, preset: &str, robot: &str, fall_module: Option<PathBuf>) -> PyResult<Self> {
+        pose_task(pose, preset, robot, fall_module.as_deref()).map(Self::new)
+    }
+
+    /// Level 2: walk with the poses of the library `poses` (a `poses.toml`).
+    #[staticmethod]
+    #[pyo3(signature = (poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None))]
+    fn walk(
+        poses: PathBuf,
+        action_time: Option<f64>,
+        training: bool,
+        preset: &str,
+        robot: &str,
+        fall_module: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        walk_task(
+            &poses,
+            action_time,
+            training,
+            preset,
+            robot,
+            fall_module.as_deref(),
+        )
+        .map(Self::new)
+    }
+
+    /// The versioned id of the Rust environment (`NaoPose1-v1`, `NaoWalk-v1`).
+    #[getter]
+    fn id(&self) -> String {
+        self.with(|t| t.env().id())
+    }
+
+    /// The observation's lower bounds.
+    #[getter]
+    fn low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        self.with(|t| PyArray1::from_slice(py, &t.env().space().low))
+    }
+
+    /// The observation's upper bounds.
+    #[getter]
+    fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        self.with(|t| PyArray1::from_slice(py, &t.env().space().high))
+    }
+
+    /// The number of discrete actions.
+    #[getter]
+    fn n_actions(&self) -> usize {
+        self.with(|t| t.env().actions())
+    }
+
+    /// The actions allowed now.
+    fn action_mask<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        PyArray1::from_vec(py, self.with(|t| t.env().mask()))
+    }
+
+    /// Starts an episode; a seed re-seeds the environment's random stream.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
+        let task = self.task();
+        let obs = py
+            .detach(|| task.reset(seed))
+            .map_err(PyRuntimeError::new_err)?;
+        let info = mask_dict(py, &task.env().mask())?;
+        Ok((PyArray1::from_vec(py, obs), info))
+    }
+
+    /// One control step: `(observation, reward, terminated, truncated, info)`.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        action: i64,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        f64,
+        bool,
+        bool,
+        Bound<'py, PyDict>,
+    )> {
+        let task = self.task();
+        let n = task.env().actions();
+        let action = usize::try_from(action)
+            .ok()
+            .filter(|a| *a < n)
+            .ok_or_else(|| bad(format!("action {action}: the actions are 0 to {}", n - 1)))?;
+        let mut s = py
+            .detach(|| task.step(action))
+            .map_err(PyRuntimeError::new_err)?;
+        let info = info_dict(py, &s)?;
+        let obs = std::mem::take(&mut s.observation);
+        Ok((
+            PyArray1::from_vec(py, obs),
+            f64::from(s.reward),
+            s.terminated,
+            s.truncated,
+            info,
+        ))
+    }
+
+    /// Steps `actions` in turn inside Rust, without returning to Python
+    /// between them, until they run out or the episode ends; returns the
+    /// summed reward and the steps taken. An open-loop rollout, and the
+    /// measure of what a step costs without the Python layer
+    /// (`python/bench/step_overhead.py`).
+    fn rollout(&mut self, py: Python<'_>, actions: Vec<i64>) -> PyResult<(f64, usize)> {
+        let task = self.task();
+        let n = task.env().actions() as i64;
+        if let Some(a) = actions.iter().find(|a| !(0..n).contains(a)) {
+            return Err(bad(format!("action {a}: the actions are 0 to {}", n - 1)));
+        }
+        py.detach(|| -> Result<(f64, usize), String> {
+            let mut total = 0.0f64;
+            for (i, &a) in actions.iter().enumerate() {
+                let s = task.step(a as usize)?;
+                total += f64::from(s.reward);
+                if s.terminated || s.truncated {
+                    return Ok((total, i + 1));
+                }
+            }
+            Ok((total, actions.len()))
+        })
+        .map_err(PyRuntimeError::new_err)
+    }
+}
+
+/// N environments of one kind stepped in parallel, with Gymnasium's
+/// next-step autoreset: an environment that ended on one step is reset on
+/// the next, whose action it ignores (reward 0, neither flag set).
+#[pyclass(name = "VecEnv", module = "gaitlab._native")]
+struct PyVecEnv {
+    tasks: Mutex<Vec<Task>>,
+    ended: Vec<bool>,
+}
+
+impl PyVecEnv {
+    fn first<T>(&self, f: impl FnOnce(&Task) -> T) -> T {
+        f(&self.tasks.lock().unwrap_or_else(|e| e.into_inner())[0])
+    }
+}
+
+fn many(n: usize, make: impl Fn() -> PyResult<Task>) -> PyResult<PyVecEnv> {
+    if n == 0 || n > 1024 {
+        return Err(bad(format!("num_envs {n}: from 1 to 1024")));
+    }
+    let tasks = (0..n).map(|_| make()).collect::<PyResult<Vec<_>>>()?;
+    Ok(PyVecEnv {
+        tasks: Mutex::new(tasks),
+        ended: vec![false; n],
+    })
+}
+
+#[pymethods]
+impl PyVecEnv {
+    /// `num_envs` pose environments (see `Env.pose`).
+    #[staticmethod]
+    #[pyo3(signature = (num_envs, pose, preset = "paper", robot = "nao", fall_module = None))]
+    fn pose(
+        num_envs: usize,
+        pose: u8,
+        preset: &str,
+        robot: &str,
+        fall_module: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        many(num_envs, || {
+            pose_task(pose, preset, robot, fall_module.as_deref())
+        })
+    }
+
+    /// `num_envs` walk environments (see `Env.walk`).
+    #[staticmethod]
+    #[pyo3(signature = (num_envs, poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None))]
+    fn walk(
+        num_envs: usize,
+        poses: PathBuf,
+        action_time: Option<f64>,
+        training: bool,
+        preset: &str,
+        robot: &str,
+        fall_module: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        many(num_envs, || {
+            walk_task(
+                &poses,
+                action_time,
+                training,
+                preset,
+                robot,
+                fall_module.as_deref(),
+            )
+        })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.ended.len()
+    }
+
+    #[getter]
+    fn id(&self) -> String {
+        self.first(|t| t.env().id())
+    }
+
+    #[getter]
+    fn low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        self.first(|t| PyArray1::from_slice(py, &t.env().space().low))
+    }
+
+    #[getter]
+    fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        self.first(|t| PyArray1::from_slice(py, &t.env().space().high))
+    }
+
+    #[getter]
+    fn n_actions(&self) -> usize {
+        self.first(|t| t.env().actions())
+    }
+
+    /// Resets every environment, the i-th with `seed + i` when a seed is given.
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyDict>)> {
+        let tasks = self.tasks.get_mut().unwrap_or_else(|e| e.into_inner());
+        let obs = py
+            .detach(|| {
+                tasks
+                    .par_iter_mut()
+                    .enumerate()
+                    .map(|(i, t)| t.reset(seed.map(|s| s.wrapping_add(i as u64))))
+                    .collect::<Result<Vec<_>, _>>()
+            })
+            .map_err(PyRuntimeError::new_err)?;
+        let masks: Vec<Vec<bool>> = tasks.iter().map(|t| t.env().mask()).collect();
+        self.ended.fill(false);
+        let info = PyDict::new(py);
+        info.set_item("action_mask", PyArray2::from_vec2(py, &masks).map_err(bad)?)?;
+        Ok((PyArray2::from_vec2(py, &obs).map_err(bad)?, info))
+    }
+
+    /// Steps every environment with its action: `(observations, rewards,
+    /// terminations, truncations, info)`, arrays of `num_envs` rows.
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray1<'py, i64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyDict>,
+    )> {
+        let actions = actions.as_slice()?;
+        let tasks = self.tasks.get_mut().unwrap_or_else(|e| e.into_inner());
+        let n_actions = tasks[0].env().actions();
+        if actions.len() != tasks.len() {
+            return Err(bad(format!(
+                "{} actions for {} environments",
+                actions.len(),
+                tasks.len()
+            )));
+        }
+        if let Some(a) = actions.iter().find(|a| !(0..n_actions as i64).contains(a)) {
+            return Err(bad(format!(
+                "action {a}: the actions are 0 to {}",
+                n_actions - 1
+            )));
+        }
+        let ended = &self.ended;
+        let results = py
+            .detach(|| {
+                tasks
+                    .par_iter_mut()
+                    .zip(ended.par_iter())
+                    .zip(actions.par_iter())
+                    .map(|((t, &ended), &a)| {
+                        if ended {
+                            let observation = t.reset(None)?;
+                            Ok(Stepped {
+                                observation,
+                                reward: 0.0,
+                                terms: Vec::new(),
+                                terminated: false,
+                                truncated: false,
+                                info: None,
+                                mask: t.env().mask(),
+                            })
+                        } else {
+                            t.step(a as usize)
+                        }
+                    })
+                    .collect::<Result<Vec<_>, String>>()
+            })
+            .map_err(PyRuntimeError::new_err)?;
+        let obs: Vec<Vec<f32>> = results.iter().map(|s| s.observation.clone()).collect();
+        let rewards: Vec<f64> = results.iter().map(|s| f64::from(s.reward)).collect();
+        let terminated: Vec<bool> = results.iter().map(|s| s.terminated).collect();
+        let truncated: Vec<bool> = results.iter().map(|s| s.truncated).collect();
+        let masks: Vec<Vec<bool>> = results.iter().map(|s| s.mask.clone()).collect();
+        for (e, s) in self.ended.iter_mut().zip(&results) {
+            *e = s.terminated || s.truncated;
+        }
+        let info = PyDict::new(py);
+        info.set_item("action_mask", PyArray2::from_vec2(py, &masks).map_err(bad)?)?;
+        Ok((
+            PyArray2::from_vec2(py, &obs).map_err(bad)?,
+            PyArray1::from_vec(py, rewards),
+            PyArray1::from_vec(py, terminated),
+            PyArray1::from_vec(py, truncated),
+            info,
+        ))
+    }
+}
+
+/// The version of gaitlab and the data folder the bindings read.
+#[pyfunction]
+fn data_dir() -> PathBuf {
+    gait_runs::data::data_dir().0
+}
+
+/// The extension module.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyEnv>()?;
+    m.add_class::<PyVecEnv>()?;
+    m.add_function(wrap_pyfunction!(data_dir, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

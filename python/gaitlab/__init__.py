@@ -1,0 +1,47 @@
+"""gaitlab's environments for Python: a simulated NAO H25 in MuJoCo that learns
+poses (level 1) and walks (level 2), stepped in Rust.
+
+The Gymnasium environments are registered on import::
+
+    import gymnasium
+    import gaitlab
+
+    env = gymnasium.make("gaitlab/NaoPose-v1", pose=3)
+    env = gymnasium.make("gaitlab/NaoWalk-v1", poses="runs/x/poses/poses.toml", action_time=0.15)
+    envs = gaitlab.make_vec("pose", num_envs=8, pose=3)
+
+See docs/python.md in the source tree.
+"""
+
+import ctypes
+import os
+from pathlib import Path
+
+_here = Path(__file__).resolve().parent
+
+# The wheel carries MuJoCo beside this file; load it before the extension so
+# that the extension's own reference to it is already satisfied.
+_mujoco = _here / "lib" / "libmujoco.so.3.17.0"
+if _mujoco.exists():
+    ctypes.CDLL(str(_mujoco), mode=ctypes.RTLD_GLOBAL)
+# ... and the robots and presets, unless GAITLAB_DATA names others.
+if (_here / "data").is_dir() and not os.environ.get("GAITLAB_DATA"):
+    os.environ["GAITLAB_DATA"] = str(_here / "data")
+
+from gaitlab import _native  # noqa: E402
+from gaitlab.envs import NaoPoseEnv, NaoVecEnv, NaoWalkEnv, make_vec  # noqa: E402
+
+import gymnasium  # noqa: E402
+
+__version__ = _native.__version__
+__all__ = ["NaoPoseEnv", "NaoWalkEnv", "NaoVecEnv", "make_vec", "data_dir"]
+
+
+def data_dir() -> Path:
+    """The folder whose robots/ and presets/ the environments read."""
+    return Path(_native.data_dir())
+
+
+for _id, _entry in [("gaitlab/NaoPose-v1", "NaoPoseEnv"), ("gaitlab/NaoWalk-v1", "NaoWalkEnv")]:
+    if _id not in gymnasium.registry:
+        gymnasium.register(id=_id, entry_point=f"gaitlab.envs:{_entry}")

@@ -1,0 +1,131 @@
+"""The Gymnasium classes over the Rust environments of ``gaitlab._native``.
+
+Everything is computed in Rust; these classes hold the spaces and pass the
+arrays through.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from gaitlab import _native
+
+
+class _NaoEnv(gymnasium.Env):
+    """What the pose and walk environments share."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, native: Any, render_mode: str | None = None):
+        if render_mode is not None:
+            raise ValueError(
+                f"render_mode {render_mode!r}: gaitlab's environments do not render; "
+                "`gaitlab view` writes a 3D replay of any gait"
+            )
+        self._env = native
+        self.render_mode = None
+        self.observation_space = spaces.Box(native.low, native.high, dtype=np.float32)
+        self.action_space = spaces.Discrete(native.n_actions)
+        self.rust_id = native.id
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if seed is not None and not 0 <= seed < 2**64:
+            raise ValueError(f"seed {seed}: from 0 to 2**64 - 1")
+        return self._env.reset(seed)
+
+    def step(self, action):
+        return self._env.step(int(action))
+
+    def action_masks(self) -> np.ndarray:
+        """The actions allowed now (also in ``info["action_mask"]``)."""
+        return self._env.action_mask()
+
+
+class NaoPoseEnv(_NaoEnv):
+    """Level 1: reach pose ``pose`` (1-12 the paper's, 13-20 stepping) by the
+    20 base modules, observing both feet's ZMP (and, for a stepping pose, the
+    feet's loads and the swing foot's place).
+
+    ``preset`` names a shipped preset (``paper``, ``tuned``, ``gait``) or a
+    file; ``robot`` a robot of the data folder or a robot TOML;
+    ``fall_module`` a fall module built by ``gaitlab fall build`` (ground
+    truth when not given).
+    """
+
+    def __init__(
+        self,
+        pose: int = 1,
+        preset: str = "paper",
+        robot: str = "nao",
+        fall_module: str | None = None,
+        render_mode: str | None = None,
+    ):
+        super().__init__(_native.Env.pose(pose, preset, robot, fall_module), render_mode)
+
+
+class NaoWalkEnv(_NaoEnv):
+    """Level 2: walk by choosing poses of the library ``poses`` (a
+    ``poses.toml`` written by ``gaitlab poses learn``) every ``action_time``
+    seconds (the preset's when not given). With ``training`` (the default) the
+    episodes are randomised as gaitlab's own level 2 trains (the preset's
+    ``walk_learning.train_noise`` and ``train_start_perturbation_deg``);
+    ``training=False`` gives the nominal task of its greedy checks."""
+
+    def __init__(
+        self,
+        poses: str,
+        action_time: float | None = None,
+        training: bool = True,
+        preset: str = "tuned",
+        robot: str = "nao",
+        fall_module: str | None = None,
+        render_mode: str | None = None,
+    ):
+        native = _native.Env.walk(str(poses), action_time, training, preset, robot, fall_module)
+        super().__init__(native, render_mode)
+
+
+class NaoVecEnv(VectorEnv):
+    """``num_envs`` environments stepped in parallel in Rust (next-step
+    autoreset: the step after an episode ends resets that environment and
+    ignores its action)."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, native: Any):
+        self._env = native
+        self.num_envs = native.num_envs
+        self.single_observation_space = spaces.Box(native.low, native.high, dtype=np.float32)
+        self.single_action_space = spaces.Discrete(native.n_actions)
+        self.observation_space = gymnasium.vector.utils.batch_space(
+            self.single_observation_space, self.num_envs
+        )
+        self.action_space = gymnasium.vector.utils.batch_space(
+            self.single_action_space, self.num_envs
+        )
+        self.rust_id = native.id
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None:
+            self._np_random, self._np_random_seed = gymnasium.utils.seeding.np_random(seed)
+        return self._env.reset(seed)
+
+    def step(self, actions):
+        return self._env.step(np.asarray(actions, dtype=np.int64))
+
+
+def make_vec(kind: str, num_envs: int, **kwargs) -> NaoVecEnv:
+    """``num_envs`` environments of ``kind`` ``"pose"`` or ``"walk"``, with the
+    arguments of :class:`NaoPoseEnv` or :class:`NaoWalkEnv`."""
+    if kind == "pose":
+        return NaoVecEnv(_native.VecEnv.pose(num_envs, **kwargs))
+    if kind == "walk":
+        kwargs["poses"] = str(kwargs["poses"])
+        return NaoVecEnv(_native.VecEnv.walk(num_envs, **kwargs))
+    raise ValueError(f"kind {kind!r}: 'pose' or 'walk'")

@@ -1,0 +1,172 @@
+"""gaitlab's environments through Gymnasium, as a Python user reaches them."""
+
+from pathlib import Path
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import gaitlab
+
+LIBRARY = Path(__file__).parent / "data" / "poses.toml"
+
+
+def make_pose(**kwargs):
+    return gymnasium.make("gaitlab/NaoPose-v1", **kwargs)
+
+
+def make_walk(**kwargs):
+    return gymnasium.make("gaitlab/NaoWalk-v1", poses=str(LIBRARY), **kwargs)
+
+
+def short_preset(tmp_path, table, steps):
+    """A preset file: a shipped one with a short episode limit."""
+    path = tmp_path / "short.toml"
+    path.write_text(f'extends = "tuned"\n[{table}]\nmax_episode_steps = {steps}\n')
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: make_pose(pose=1),
+        lambda: make_pose(pose=13, preset="gait"),
+        lambda: make_walk(action_time=0.15),
+        lambda: make_walk(preset="gait", action_time=0.2),
+    ],
+    ids=["pose-1-paper", "pose-13-gait", "walk-tuned", "walk-course-gait"],
+)
+def test_every_environment_passes_gymnasiums_checker(make):
+    env = make()
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+def test_spaces_are_the_rust_environments_own():
+    pose = make_pose(pose=3).unwrapped
+    assert pose.rust_id == "NaoPose3-v1"
+    assert pose.action_space == gymnasium.spaces.Discrete(20)
+    assert pose.observation_space.shape == (4,)
+    # Eq. 1-2 cannot leave the sole's sensor rectangle: finite, symmetric bounds.
+    assert np.all(np.isfinite(pose.observation_space.low))
+    assert np.allclose(pose.observation_space.low, -pose.observation_space.high)
+    # A stepping pose adds both feet's loads and the swing foot's place ...
+    assert make_pose(pose=13).unwrapped.observation_space.shape == (8,)
+    # ... and the gait preset the joint targets of the lead joints.
+    assert make_pose(pose=13, preset="gait").unwrapped.observation_space.shape[0] > 8
+    walk = make_walk().unwrapped
+    assert walk.rust_id == "NaoWalk-v1"
+    assert walk.action_space == gymnasium.spaces.Discrete(4)
+    course = make_walk(preset="gait").unwrapped
+    assert course.rust_id == "NaoWalkCourse-v1"
+    assert course.observation_space.shape == (17,)
+
+
+def test_a_step_reports_terminated_and_truncated_apart_with_its_reward_terms(tmp_path):
+    env = make_pose(pose=3, preset=short_preset(tmp_path, "pose", 3))
+    obs, info = env.reset(seed=0)
+    n = env.action_space.n  # tuned's 20 base modules and 2 extra joints
+    assert info["action_mask"].dtype == bool and info["action_mask"].shape == (n,)
+    ends = []
+    for _ in range(3):
+        obs, reward, terminated, truncated, info = env.step(0)
+        assert obs.dtype == np.float32 and env.observation_space.contains(obs)
+        assert set(info["reward_terms"]) == {"goal", "fall", "progress"}
+        assert reward == pytest.approx(sum(info["reward_terms"].values()), abs=1e-6)
+        assert isinstance(info["zmp_left_cm"], list) and not info["truth_fell"]
+        ends.append((terminated, truncated))
+    # Standing still for three steps: the time limit, not the task, ends it.
+    assert ends == [(False, False), (False, False), (False, True)]
+
+
+def run(env, seed, actions):
+    obs, _ = env.reset(seed=seed)
+    trace = [obs]
+    for a in actions:
+        obs, reward, terminated, truncated, _ = env.step(a)
+        trace.append(np.append(obs, reward))
+        if terminated or truncated:
+            break
+    return np.concatenate(trace)
+
+
+def test_a_seed_gives_the_same_episode_and_another_seed_another():
+    # The gait preset trains walks from a randomised posture with sensor noise.
+    actions = [0, 1, 2, 3, 2, 1] * 3
+    a = run(make_walk(preset="gait"), 7, actions)
+    b = run(make_walk(preset="gait"), 7, actions)
+    c = run(make_walk(preset="gait"), 8, actions)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+    # Its nominal task has neither.
+    d = run(make_walk(preset="gait", training=False), 8, actions)
+    e = run(make_walk(preset="gait", training=False), 9, actions)
+    assert np.array_equal(d, e)
+
+
+def test_a_vector_of_environments_is_each_environment_with_its_seed(tmp_path):
+    preset = short_preset(tmp_path, "walk", 4)
+    envs = gaitlab.make_vec("walk", num_envs=3, poses=LIBRARY, preset=preset, action_time=0.15)
+    assert envs.num_envs == 3 and envs.rust_id == "NaoWalk-v1"
+    obs, info = envs.reset(seed=10)
+    assert obs.shape == (3, 11) and info["action_mask"].shape == (3, 4)
+    actions = np.array([0, 1, 2])
+    rows = [obs]
+    for _ in range(4):
+        obs, rewards, terminated, truncated, _ = envs.step(actions)
+        rows.append(obs)
+    assert truncated.all() and not terminated.any()
+    # Each row is the single environment seeded seed + i.
+    for i in range(3):
+        single = make_walk(preset=preset, action_time=0.15)
+        o, _ = single.reset(seed=10 + i)
+        assert np.array_equal(o, rows[0][i])
+        for t in range(4):
+            o, *_ = single.step(int(actions[i]))
+            assert np.array_equal(o, rows[t + 1][i])
+    # Next-step autoreset: the step after the end starts new episodes.
+    obs, rewards, terminated, truncated, _ = envs.step(actions)
+    assert not terminated.any() and not truncated.any() and (rewards == 0).all()
+
+
+def test_a_short_q_learning_loop_runs_on_the_gymnasium_api():
+    """A linear Q-learner with epsilon-greedy over the allowed actions, 150 steps
+    on the walk (whose progress term pays from the first step): the API a Python
+    learner uses, end to end."""
+    env = make_walk(action_time=0.15)
+    rng = np.random.default_rng(0)
+    n_obs, n_act = env.observation_space.shape[0], env.action_space.n
+    w = np.zeros((n_act, n_obs + 1))
+    obs, info = env.reset(seed=0)
+    returns, total = [], 0.0
+    for step in range(150):
+        x = np.append(obs, 1.0)
+        allowed = np.flatnonzero(info["action_mask"])
+        q = w @ x
+        a = rng.choice(allowed) if rng.random() < 0.3 else allowed[np.argmax(q[allowed])]
+        obs, reward, terminated, truncated, info = env.step(a)
+        target = reward + (0.0 if terminated else 0.9 * np.max(w @ np.append(obs, 1.0)))
+        w[a] += 0.05 * (target - q[a]) * x
+        total += reward
+        if terminated or truncated:
+            returns.append(total)
+            total = 0.0
+            obs, info = env.reset()
+    assert np.all(np.isfinite(w)) and np.any(w != 0)
+    assert all(np.isfinite(returns))
+
+
+def test_bad_arguments_are_refused_with_what_was_wrong(tmp_path):
+    with pytest.raises(ValueError, match="pose 99"):
+        make_pose(pose=99)
+    with pytest.raises(ValueError, match="nowhere.toml"):
+        make_pose(pose=1, preset=str(tmp_path / "nowhere.toml"))
+    with pytest.raises(ValueError, match="action_time 5"):
+        make_walk(action_time=5.0)
+    env = make_pose(pose=1)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action 20: the actions are 0 to 19"):
+        env.step(20)
+    with pytest.raises(ValueError, match="render_mode"):
+        gaitlab.NaoPoseEnv(pose=1, render_mode="human")

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The Python side of gaitlab: `scripts/python.sh setup` creates the project's own
+# virtual environment (.venv, ignored by git) with python/requirements.txt, copies
+# MuJoCo, the robots and the presets into the package, builds the extension with
+# maturin into a wheel and installs it; `scripts/python.sh test` does that, then runs
+# pytest on python/tests. PROFILE=release builds the extension optimised (the
+# benchmarks); the tests use the debug build, which shares cargo test's.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+venv="${root}/.venv"
+py="${venv}/bin/python"
+action="${1:-test}"
+
+if [ ! -x "${py}" ]; then
+    echo "python: creating ${venv}" >&2
+    python3 -m venv "${venv}"
+fi
+stamp="${venv}/.requirements.sha256"
+want="$(sha256sum "${root}/python/requirements.txt" | cut -d' ' -f1)"
+if [ "$(cat "${stamp}" 2>/dev/null || true)" != "${want}" ]; then
+    echo "python: installing python/requirements.txt into ${venv}" >&2
+    "${py}" -m pip install --quiet --disable-pip-version-check -r "${root}/python/requirements.txt"
+    echo "${want}" > "${stamp}"
+fi
+
+# What the wheel carries beside the extension (python/pyproject.toml: include).
+pkg="${root}/python/gaitlab"
+rm -rf "${pkg}/lib" "${pkg}/data"
+mkdir -p "${pkg}/lib" "${pkg}/data"
+cp "${root}/.deps/mujoco/lib/libmujoco.so.3.17.0" "${pkg}/lib/"
+cp -R "${root}/robots" "${root}/presets" "${pkg}/data/"
+
+profile=()
+[ "${PROFILE:-debug}" = release ] && profile=(--release)
+wheels="${root}/target/wheels"
+rm -f "${wheels}"/gaitlab-*.whl
+(cd "${root}/python" && PYO3_PYTHON="${py}" "${venv}/bin/maturin" build --quiet "${profile[@]}" \
+    --interpreter "${py}" --compatibility linux --auditwheel skip --out "${wheels}")
+"${py}" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps "${wheels}"/gaitlab-*.whl
+echo "python: gaitlab installed into ${venv} from $(ls "${wheels}"/gaitlab-*.whl)" >&2
+
+case "${action}" in
+    setup) ;;
+    test) cd "${root}" && "${py}" -m pytest -q python/tests ;;
+    *) echo "usage: scripts/python.sh [setup|test]" >&2; exit 2 ;;
+esac
