@@ -30,11 +30,12 @@ if (_here / "data").is_dir() and not os.environ.get("GAITLAB_DATA"):
 
 from gaitlab import _native  # noqa: E402
 from gaitlab.envs import NaoPoseEnv, NaoVecEnv, NaoWalkEnv, make_vec  # noqa: E402
+from gaitlab._native import Network  # noqa: E402
 
 import gymnasium  # noqa: E402
 
 __version__ = _native.__version__
-__all__ = ["NaoPoseEnv", "NaoWalkEnv", "NaoVecEnv", "make_vec", "data_dir"]
+__all__ = ["NaoPoseEnv", "NaoWalkEnv", "NaoVecEnv", "Network", "make_vec", "data_dir"]
 
 
 def data_dir() -> Path:

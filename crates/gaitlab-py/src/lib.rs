@@ -10,13 +10,14 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use gait_env::{BoxSpace, Env};
+use gait_learn::nn::{Mlp, Network, Tape, load_mlp};
 use gait_robot::RobotModel;
 use gait_runs::fall::{FallChoice, given_fall_module};
 use gait_runs::preset::Preset;
 use gait_runs::walk_run::walk_library;
 use gait_sim::World;
 use gait_tasks::{PoseEnv, PoseInfo, PoseLibrary, PoseTarget, WalkEnv, WalkInfo};
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -577,6 +578,54 @@ impl PyVecEnv {
     }
 }
 
+/// A network gaitlab learned (a pose's or a walker's Q-network, the fall
+/// module), evaluated by gaitlab's own code: what an exported ONNX model is
+/// checked against.
+#[pyclass(name = "Network", module = "gaitlab._native")]
+struct PyNetwork {
+    mlp: Mutex<Mlp>,
+    inputs: usize,
+}
+
+#[pymethods]
+impl PyNetwork {
+    /// Loads `path` (`.safetensors` with its `.json` config beside it).
+    #[new]
+    fn new(path: PathBuf) -> PyResult<Self> {
+        let mlp = load_mlp(&path, None).map_err(bad)?;
+        Ok(Self {
+            inputs: mlp.n_inputs(),
+            mlp: Mutex::new(mlp),
+        })
+    }
+
+    /// The outputs of a batch of inputs (`[N, inputs]`, float32).
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        states: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let shape = states.shape();
+        if shape.len() != 2 || shape[1] != self.inputs {
+            return Err(bad(format!(
+                "states of shape {shape:?}: [N, {}] expected",
+                self.inputs
+            )));
+        }
+        let batch = shape[0];
+        let x = states
+            .as_slice()
+            .map_err(|_| bad("states must be a contiguous array"))?
+            .to_vec();
+        let mlp = self.mlp.lock().unwrap_or_else(|e| e.into_inner());
+        let mut tape = Tape::new();
+        let y = mlp.forward(&x, batch, &mut tape).to_vec();
+        let outputs = mlp.n_outputs();
+        let rows: Vec<Vec<f32>> = y.chunks(outputs).map(<[f32]>::to_vec).collect();
+        PyArray2::from_vec2(py, &rows).map_err(bad)
+    }
+}
+
 /// The version of gaitlab and the data folder the bindings read.
 #[pyfunction]
 fn data_dir() -> PathBuf {
@@ -588,6 +637,7 @@ fn data_dir() -> PathBuf {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyEnv>()?;
     m.add_class::<PyVecEnv>()?;
+    m.add_class::<PyNetwork>()?;
     m.add_function(wrap_pyfunction!(data_dir, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

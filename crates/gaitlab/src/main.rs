@@ -47,6 +47,8 @@ enum Command {
     Baseline(cmd::baseline::BaselineArgs),
     /// A 3D replay of one trial of any gait, written as an HTML page for a browser.
     View(cmd::view::ViewArgs),
+    /// A learned network (pose, walker, fall module) as ONNX, or poses as NAOqi keyframes.
+    Export(cmd::export::ExportArgs),
     /// Where this gaitlab finds its robots, presets and MuJoCo, and its kernel.
     Info(cmd::info::InfoArgs),
 }
@@ -109,6 +111,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => cmd::eval::run(&robot, args),
         Command::Baseline(args) => cmd::baseline::run(&robot, args),
         Command::View(args) => cmd::view::run(&robot, args),
+        Command::Export(args) => cmd::export::run(&robot, args),
         Command::Info(args) => cmd::info::run(&robot, args),
     };
     match result {

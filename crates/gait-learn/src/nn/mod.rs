@@ -7,12 +7,14 @@ mod gemm;
 pub use gemm::Kernel;
 pub(crate) mod io;
 mod mlp;
+mod onnx;
 mod optim;
 
 pub use activation::{Activation, fast_sigmoid, fast_tanh};
 pub use config::{Init, LayerConfig, MlpConfig};
 pub use io::{load_mlp, save_mlp, sidecar_path};
 pub use mlp::{Mlp, Tape};
+pub use onnx::{save_onnx, to_onnx};
 pub use optim::{Optimizer, OptimizerConfig, clip_grad_norm};
 
 /// What the learning code needs from a differentiable function approximator.

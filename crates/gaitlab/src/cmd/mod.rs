@@ -3,6 +3,7 @@
 
 pub mod baseline;
 pub mod eval;
+pub mod export;
 pub mod fall;
 pub mod info;
 pub mod poses;
