@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The Python side of gaitlab: `scripts/python.sh setup` creates the project's own
 # virtual environment (.venv, ignored by git) with python/requirements.txt, copies
-# MuJoCo, the robots and the presets into the package, builds the extension with
+# MuJoCo, the gaitlab program, the robots and the presets into the package, builds the extension with
 # maturin into a wheel and installs it; `scripts/python.sh test` does that, then runs
 # pytest on python/tests. PROFILE=release builds the extension optimised (the
 # benchmarks); the tests use the debug build, which shares cargo test's.
@@ -24,15 +24,22 @@ if [ "$(cat "${stamp}" 2>/dev/null || true)" != "${want}" ]; then
     echo "${want}" > "${stamp}"
 fi
 
+profile=()
+bin_dir=debug
+if [ "${PROFILE:-debug}" = release ]; then
+    profile=(--release)
+    bin_dir=release
+fi
+# The gaitlab program, which sweeps run (cargo test has built the debug one).
+(cd "${root}" && cargo build --quiet "${profile[@]}" -p gaitlab)
+
 # What the wheel carries beside the extension (python/pyproject.toml: include).
 pkg="${root}/python/gaitlab"
-rm -rf "${pkg}/lib" "${pkg}/data"
-mkdir -p "${pkg}/lib" "${pkg}/data"
+rm -rf "${pkg}/lib" "${pkg}/data" "${pkg}/bin"
+mkdir -p "${pkg}/lib" "${pkg}/data" "${pkg}/bin"
 cp "${root}/.deps/mujoco/lib/libmujoco.so.3.17.0" "${pkg}/lib/"
 cp -R "${root}/robots" "${root}/presets" "${pkg}/data/"
-
-profile=()
-[ "${PROFILE:-debug}" = release ] && profile=(--release)
+cp "${root}/target/${bin_dir}/gaitlab" "${pkg}/bin/"
 wheels="${root}/target/wheels"
 rm -f "${wheels}"/gaitlab-*.whl
 (cd "${root}/python" && PYO3_PYTHON="${py}" "${venv}/bin/maturin" build --quiet "${profile[@]}" \

@@ -35,12 +35,28 @@ from gaitlab._native import Network  # noqa: E402
 import gymnasium  # noqa: E402
 
 __version__ = _native.__version__
-__all__ = ["NaoPoseEnv", "NaoWalkEnv", "NaoVecEnv", "Network", "make_vec", "data_dir"]
+__all__ = ["NaoPoseEnv", "NaoWalkEnv", "NaoVecEnv", "Network", "make_vec", "data_dir", "cli_path"]
 
 
 def data_dir() -> Path:
     """The folder whose robots/ and presets/ the environments read."""
     return Path(_native.data_dir())
+
+
+def cli_path() -> Path:
+    """The ``gaitlab`` program: ``GAITLAB_BIN``, else the one the wheel carries
+    (beside its MuJoCo, which its rpath finds), else one on ``PATH``."""
+    import shutil
+
+    if os.environ.get("GAITLAB_BIN"):
+        return Path(os.environ["GAITLAB_BIN"])
+    shipped = _here / "bin" / "gaitlab"
+    if shipped.is_file():
+        return shipped
+    found = shutil.which("gaitlab")
+    if found is None:
+        raise FileNotFoundError("no gaitlab program: set GAITLAB_BIN, or install a gaitlab wheel")
+    return Path(found)
 
 
 for _id, _entry in [("gaitlab/NaoPose-v1", "NaoPoseEnv"), ("gaitlab/NaoWalk-v1", "NaoWalkEnv")]:
