@@ -7,7 +7,7 @@ CARGO ?= cargo
 # Where `make install` puts bin/gaitlab, lib/libmujoco.so.3.17.0 and share/gaitlab.
 PREFIX ?= $(HOME)/.local
 
-.PHONY: setup run test lint bench install python
+.PHONY: setup run test lint bench bench-python install python
 
 setup:
 	bash scripts/setup.sh
@@ -33,3 +33,13 @@ python: setup
 
 bench: setup
 	$(CARGO) bench --workspace
+
+# Python against Rust, and Stable-Baselines3's DQN against gaitlab's, in their own
+# .venv-bench (PyTorch is large; it stays out of `make test`).
+bench-python: setup
+	PROFILE=release bash scripts/python.sh setup
+	test -x .venv-bench/bin/python || python3 -m venv .venv-bench
+	.venv-bench/bin/python -m pip install --quiet --disable-pip-version-check -r python/requirements-bench.txt
+	.venv-bench/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps target/wheels/gaitlab-*.whl
+	.venv-bench/bin/python python/bench/step_overhead.py
+	.venv-bench/bin/python python/bench/sb3_vs_gaitlab.py
