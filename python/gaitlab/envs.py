@@ -6,6 +6,7 @@ arrays through.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import gymnasium
@@ -17,21 +18,40 @@ from gaitlab import _native
 
 
 class _NaoEnv(gymnasium.Env):
-    """What the pose and walk environments share."""
+    """What the pose and walk environments share.
 
-    metadata = {"render_modes": []}
+    ``render_mode="html"`` records each episode (a frame per step) and
+    ``render()`` returns it as gaitlab's 3D replay page, one self-contained
+    HTML file, also written to ``html_path`` when that is given.
+    """
 
-    def __init__(self, native: Any, render_mode: str | None = None):
-        if render_mode is not None:
+    metadata = {"render_modes": ["html"], "render_fps": 50}  # the page plays in real time
+
+    def __init__(self, native: Any, render_mode: str | None = None, html_path: str | None = None):
+        if render_mode not in (None, "html"):
             raise ValueError(
-                f"render_mode {render_mode!r}: gaitlab's environments do not render; "
-                "`gaitlab view` writes a 3D replay of any gait"
+                f"render_mode {render_mode!r}: gaitlab's environments render 'html' "
+                "(a 3D replay page) or nothing"
             )
         self._env = native
-        self.render_mode = None
+        self.render_mode = render_mode
+        self.html_path = html_path
+        if render_mode == "html":
+            native.record_replay()
         self.observation_space = spaces.Box(native.low, native.high, dtype=np.float32)
         self.action_space = spaces.Discrete(native.n_actions)
         self.rust_id = native.id
+
+    def render(self):
+        if self.render_mode != "html":
+            return None
+        page = self._env.html()
+        if self.html_path is not None:
+            path = Path(self.html_path)
+            part = path.with_name(f".{path.name}.part")
+            part.write_text(page)
+            part.replace(path)
+        return page
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -65,8 +85,9 @@ class NaoPoseEnv(_NaoEnv):
         robot: str = "nao",
         fall_module: str | None = None,
         render_mode: str | None = None,
+        html_path: str | None = None,
     ):
-        super().__init__(_native.Env.pose(pose, preset, robot, fall_module), render_mode)
+        super().__init__(_native.Env.pose(pose, preset, robot, fall_module), render_mode, html_path)
 
 
 class NaoWalkEnv(_NaoEnv):
@@ -86,9 +107,10 @@ class NaoWalkEnv(_NaoEnv):
         robot: str = "nao",
         fall_module: str | None = None,
         render_mode: str | None = None,
+        html_path: str | None = None,
     ):
         native = _native.Env.walk(str(poses), action_time, training, preset, robot, fall_module)
-        super().__init__(native, render_mode)
+        super().__init__(native, render_mode, html_path)
 
 
 class NaoVecEnv(VectorEnv):

@@ -168,5 +168,22 @@ def test_bad_arguments_are_refused_with_what_was_wrong(tmp_path):
     env.reset(seed=0)
     with pytest.raises(ValueError, match="action 20: the actions are 0 to 19"):
         env.step(20)
-    with pytest.raises(ValueError, match="render_mode"):
+    with pytest.raises(ValueError, match="render_mode 'human'"):
         gaitlab.NaoPoseEnv(pose=1, render_mode="human")
+
+
+def test_the_html_render_mode_writes_the_episode_as_a_replay_page(tmp_path):
+    page = tmp_path / "walk.html"
+    env = make_walk(action_time=0.15, render_mode="html", html_path=str(page))
+    env.reset(seed=0)
+    for a in [0, 1, 2, 3] * 5:
+        env.step(a)
+    html = env.render()
+    assert html.startswith("<!DOCTYPE html>") and "gymnasium NaoWalk-v1" in html
+    assert page.read_text() == html
+    # A frame at the reset and one after each step of 0.15 s (the page keeps
+    # frames at least 20 ms apart).
+    assert env.unwrapped._env.replay_frames == 21
+    env.reset(seed=1)
+    assert env.unwrapped._env.replay_frames == 1
+    assert gaitlab.NaoPoseEnv(pose=1).render() is None

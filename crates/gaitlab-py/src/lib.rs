@@ -14,6 +14,7 @@ use gait_learn::nn::{Mlp, Network, Tape, load_mlp};
 use gait_robot::RobotModel;
 use gait_runs::fall::{FallChoice, given_fall_module};
 use gait_runs::preset::Preset;
+use gait_runs::replay::Replay;
 use gait_runs::walk_run::walk_library;
 use gait_sim::World;
 use gait_tasks::{PoseEnv, PoseInfo, PoseLibrary, PoseTarget, WalkEnv, WalkInfo};
@@ -83,6 +84,13 @@ impl Task {
         match self {
             Task::Pose(e) => e.as_ref(),
             Task::Walk(e) => e.as_ref(),
+        }
+    }
+
+    fn world(&self) -> &World {
+        match self {
+            Task::Pose(e) => e.world(),
+            Task::Walk(e) => e.world(),
         }
     }
 
@@ -234,12 +242,28 @@ fn mask_dict<'py>(py: Python<'py>, mask: &[bool]) -> PyResult<Bound<'py, PyDict>
 #[pyclass(name = "Env", module = "gaitlab._native")]
 struct PyEnv {
     task: Mutex<Task>,
+    /// The episode so far, recorded after each step when a replay is asked for.
+    replay: Option<Replay>,
+    /// Simulated seconds since the episode's reset.
+    episode_s: f64,
 }
 
 impl PyEnv {
     fn new(task: Task) -> Self {
         Self {
             task: Mutex::new(task),
+            replay: None,
+            episode_s: 0.0,
+        }
+    }
+
+    /// Starts a recording of the current episode (after a reset).
+    fn restart_replay(&mut self) {
+        if self.replay.is_some() {
+            let task = self.task.get_mut().unwrap_or_else(|e| e.into_inner());
+            let mut r = Replay::new(&format!("gymnasium {}", task.env().id()), task.world());
+            r.record(task.world(), 0.0);
+            self.replay = Some(r);
         }
     }
 
@@ -324,6 +348,8 @@ impl PyEnv {
             .detach(|| task.reset(seed))
             .map_err(PyRuntimeError::new_err)?;
         let info = mask_dict(py, &task.env().mask())?;
+        self.episode_s = 0.0;
+        self.restart_replay();
         Ok((PyArray1::from_vec(py, obs), info))
     }
 
@@ -350,6 +376,15 @@ impl PyEnv {
             .detach(|| task.step(action))
             .map_err(PyRuntimeError::new_err)?;
         let info = info_dict(py, &s)?;
+        if let Some(r) = &mut self.replay {
+            let task = self.task.get_mut().unwrap_or_else(|e| e.into_inner());
+            self.episode_s = match &s.info {
+                Some(Info::Pose(i)) => i.sim_time_s,
+                Some(Info::Walk(i)) => i.sim_time_s,
+                None => self.episode_s,
+            };
+            r.record(task.world(), self.episode_s);
+        }
         let obs = std::mem::take(&mut s.observation);
         Ok((
             PyArray1::from_vec(py, obs),
@@ -358,6 +393,29 @@ impl PyEnv {
             s.truncated,
             info,
         ))
+    }
+
+    /// Records each episode from its next reset, for [`html`](Self::html).
+    fn record_replay(&mut self) {
+        if self.replay.is_none() {
+            let task = self.task.get_mut().unwrap_or_else(|e| e.into_inner());
+            self.replay = Some(Replay::new(
+                &format!("gymnasium {}", task.env().id()),
+                task.world(),
+            ));
+        }
+    }
+
+    /// The episode recorded so far as gaitlab's 3D replay page (one
+    /// self-contained HTML file); `None` unless recording.
+    fn html(&self) -> Option<String> {
+        self.replay.as_ref().map(Replay::to_html)
+    }
+
+    /// Frames recorded in the current episode.
+    #[getter]
+    fn replay_frames(&self) -> usize {
+        self.replay.as_ref().map_or(0, |r| r.frames.len())
     }
 
     /// Steps `actions` in turn inside Rust, without returning to Python
