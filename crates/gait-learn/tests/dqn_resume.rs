@@ -124,16 +124,11 @@ fn a_run_stopped_and_resumed_equals_the_run_that_never_stopped() {
             "tensor {name} differs"
         );
     }
-    // Every metadata key but the metrics file's length, which depends on the
-    // wall-clock `steps_per_second` values written.
-    let meta = |dir: &Path| {
-        let mut m = checkpoint_metadata(&std::fs::read(dir.join(CHECKPOINT_FILE)).unwrap());
-        m.remove("metrics_bytes").unwrap();
-        m.remove("crc32").unwrap();
-        m
-    };
+    // Every metadata key, the metrics file's line count and the checksum too.
+    let meta = |dir: &Path| checkpoint_metadata(&std::fs::read(dir.join(CHECKPOINT_FILE)).unwrap());
     let (ma, mb) = (meta(&straight), meta(&stopped));
     assert!(ma.len() > 15, "{} metadata keys", ma.len());
+    assert!(ma.contains_key("metrics_lines") && !ma.contains_key("metrics_bytes"));
     for (key, value) in &ma {
         assert!(
             mb.get(key) == Some(value),
@@ -250,17 +245,14 @@ fn identical_runs_write_identical_checkpoints_and_a_flipped_byte_is_refused() {
     }
     let good = std::fs::read(a.join(CHECKPOINT_FILE)).unwrap();
     let other = std::fs::read(b.join(CHECKPOINT_FILE)).unwrap();
+    // Byte for byte: the tensors, and the metadata in one order (the metrics
+    // file is recorded by its line count, which wall-clock speeds in its lines
+    // do not change).
+    assert!(
+        good == other,
+        "the checkpoints of two identical runs differ"
+    );
     let header = u64::from_le_bytes(good[..8].try_into().unwrap()) as usize;
-    // The same tensors byte for byte, and the same metadata in the same order but for
-    // the metrics file's length (its lines hold wall-clock speeds) and so the checksum.
-    assert_eq!(good[8 + header..], other[8 + header..]);
-    let without_clock = |bytes: &[u8]| {
-        let mut m = checkpoint_metadata(bytes);
-        m.remove("metrics_bytes");
-        m.remove("crc32");
-        serde_json::to_string(&m).unwrap()
-    };
-    assert_eq!(without_clock(&good), without_clock(&other));
     let path = a.join(CHECKPOINT_FILE);
     let resume = || {
         dqn::run(&mut cartpole_v1(), short.clone(), 3, &a, None)

@@ -5,6 +5,7 @@ use gait_env::{ActionMask, Env};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
+use super::metrics::MetricsSeen;
 use super::replay::{Batch, ReplayBuffer};
 use super::update::masked_argmax;
 use super::{DqnConfig, DqnError};
@@ -87,8 +88,8 @@ pub struct Dqn {
     /// Whether the environment is known to be in `episode`'s state (false
     /// after a resume until the episode is replayed).
     pub(crate) env_in_sync: bool,
-    /// Length of `metrics.jsonl` at the last checkpoint (bytes).
-    pub(crate) metrics_bytes: u64,
+    /// How much of `metrics.jsonl` the last checkpoint had seen.
+    pub(crate) metrics_seen: MetricsSeen,
     pub(crate) scratch: Scratch,
 }
 
@@ -120,7 +121,7 @@ impl Dqn {
             episode: Episode::default(),
             window: Window::default(),
             env_in_sync: false,
-            metrics_bytes: 0,
+            metrics_seen: MetricsSeen::Lines(0),
             scratch: Scratch::default(),
             config,
         })

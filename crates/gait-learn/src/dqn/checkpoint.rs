@@ -12,6 +12,7 @@ use gait_env::Env;
 use rand_chacha::ChaCha8Rng;
 
 use super::agent::{Counters, Dqn, Episode, Window};
+use super::metrics::MetricsSeen;
 use super::{DqnConfig, DqnError};
 use crate::nn::Kernel;
 use crate::nn::io::{read_mlp, write_mlp};
@@ -62,7 +63,10 @@ impl Dqn {
             .meta("updates", c.updates.to_string());
         w.meta("episodes", c.episodes.to_string())
             .meta("target_syncs", c.target_syncs.to_string());
-        w.meta("metrics_bytes", self.metrics_bytes.to_string())
+        let MetricsSeen::Lines(lines) = self.metrics_seen else {
+            unreachable!("a checkpoint is saved after the metrics file is flushed")
+        };
+        w.meta("metrics_lines", lines.to_string())
             .meta("kernel", Kernel::current().label());
         write_mlp(&mut w, "q_network.", &self.q_network);
         if let Some(target) = &self.target_network {
@@ -208,7 +212,11 @@ impl Dqn {
             episodes: parse(r, "episodes")?,
             target_syncs: parse(r, "target_syncs")?,
         };
-        self.metrics_bytes = parse(r, "metrics_bytes")?;
+        self.metrics_seen = if r.meta("metrics_lines").is_ok() {
+            MetricsSeen::Lines(parse(r, "metrics_lines")?)
+        } else {
+            MetricsSeen::Bytes(parse(r, "metrics_bytes")?)
+        };
         let net = self.q_network.config().clone();
         self.q_network = read_mlp(r, "q_network.", &net)?;
         if self.target_network.is_some() {

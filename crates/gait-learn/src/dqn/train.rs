@@ -9,7 +9,7 @@ use serde_json::json;
 
 use super::agent::{Dqn, Episode};
 use super::checkpoint::CHECKPOINT_FILE;
-use super::metrics::{Metrics, episode_line};
+use super::metrics::{Metrics, MetricsSeen, episode_line};
 use super::replay::Transition;
 use super::{DqnError, ResumeMismatch};
 use crate::derive_seed_indexed;
@@ -59,7 +59,7 @@ pub fn train<E: Env>(
 ) -> Result<Outcome, DqnError> {
     let until = control.until_step.unwrap_or(dqn.config.total_steps);
     let mut metrics = match control.run_dir {
-        Some(dir) => Some(Metrics::open(dir, dqn.metrics_bytes)?),
+        Some(dir) => Some(Metrics::open(dir, dqn.metrics_seen)?),
         None => None,
     };
     sync_env(dqn, env)?;
@@ -237,7 +237,7 @@ fn save(
     let (Some(dir), Some(metrics)) = (run_dir, metrics) else {
         return Ok(None);
     };
-    dqn.metrics_bytes = metrics.flush()?;
+    dqn.metrics_seen = MetricsSeen::Lines(metrics.flush()?);
     let path = dir.join(CHECKPOINT_FILE);
     dqn.save_checkpoint(&path)?;
     Ok(Some(path))
