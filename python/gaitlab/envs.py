@@ -38,9 +38,9 @@ class _NaoEnv(gymnasium.Env):
         self.html_path = html_path
         if render_mode == "html":
             native.record_replay()
-        self.observation_space = spaces.Box(native.low, native.high, dtype=np.float32)
-        self.action_space = spaces.Discrete(native.n_actions)
-        self.rust_id = native.id
+        self.rust_id, low, high, n_actions = native.spec
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.action_space = spaces.Discrete(n_actions)
 
     def render(self):
         if self.render_mode != "html":
@@ -123,15 +123,15 @@ class NaoVecEnv(VectorEnv):
     def __init__(self, native: Any):
         self._env = native
         self.num_envs = native.num_envs
-        self.single_observation_space = spaces.Box(native.low, native.high, dtype=np.float32)
-        self.single_action_space = spaces.Discrete(native.n_actions)
+        self.rust_id, low, high, n_actions = native.spec
+        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.single_action_space = spaces.Discrete(n_actions)
         self.observation_space = gymnasium.vector.utils.batch_space(
             self.single_observation_space, self.num_envs
         )
         self.action_space = gymnasium.vector.utils.batch_space(
             self.single_action_space, self.num_envs
         )
-        self.rust_id = native.id
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None:

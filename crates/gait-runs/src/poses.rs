@@ -20,7 +20,7 @@ use crate::level::{
 };
 use crate::preset::Preset;
 use crate::progress::Progress;
-use crate::rundir::{POSE_TABLES, claim_run_dir, run_header, write_json};
+use crate::rundir::{POSE_TABLES, claim_run_dir, run_header, write_atomic, write_json};
 
 /// What one pose run found.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -407,7 +407,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
     all.sort_by_key(|r| r.id);
     let lib = library(robot, preset_name, &all);
     let library_file = out.join(LIBRARY_FILE);
-    lib.save(&library_file)?;
+    write_atomic(&library_file, lib.to_toml(&library_file)?.as_bytes())?;
     let summary = PosesSummary {
         preset: preset_name.to_owned(),
         seed,

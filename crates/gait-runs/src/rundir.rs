@@ -1,6 +1,7 @@
 //! Run directories: atomic writes and the files every run leaves.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use gait_robot::RobotModel;
 
@@ -10,6 +11,10 @@ use crate::error::{Result, RunError, io};
 /// so that a reader (or an interrupted run) never sees half a file. The temporary
 /// file's name holds the process id (two processes never write the same one), and it
 /// is removed if the write fails.
+///
+/// On a read-only file system a file that exists is kept as it is (a finished run
+/// read back there writes nothing new; [`kept_read_only`] says it happened); a file
+/// that does not exist yet is an error.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir).map_err(io("creating", dir))?;
@@ -21,6 +26,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     ));
     if let Err(e) = std::fs::write(&tmp, bytes) {
         let _ = std::fs::remove_file(&tmp);
+        if e.kind() == std::io::ErrorKind::ReadOnlyFilesystem && path.is_file() {
+            KEPT_READ_ONLY.store(true, Ordering::Relaxed);
+            return Ok(());
+        }
         return Err(io("writing", &tmp)(e));
     }
     std::fs::rename(&tmp, path).map_err(|source| {
@@ -33,14 +42,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     })
 }
 
+static KEPT_READ_ONLY: AtomicBool = AtomicBool::new(false);
+
+/// Whether [`write_atomic`] kept an existing file because its file system is
+/// read-only (so a command can say that it wrote nothing).
+pub fn kept_read_only() -> bool {
+    KEPT_READ_ONLY.load(Ordering::Relaxed)
+}
+
 /// The lock file of a run directory.
 pub const LOCK_FILE: &str = ".gaitlab.lock";
 
 /// An exclusive hold on a run directory, released when dropped and by the operating
-/// system when the process ends in any way (`kill -9` included).
+/// system when the process ends in any way (`kill -9` included). On a read-only
+/// file system there is nothing to hold: no process can write there.
 #[derive(Debug)]
 pub struct RunLock {
-    _file: std::fs::File,
+    _file: Option<std::fs::File>,
 }
 
 /// Takes the run directory `dir` for this process (creating it): a second process
@@ -49,13 +67,18 @@ pub fn lock_run_dir(dir: &Path) -> Result<RunLock> {
     use std::io::{Read, Seek, Write};
     std::fs::create_dir_all(dir).map_err(io("creating", dir))?;
     let path = dir.join(LOCK_FILE);
-    let mut file = std::fs::OpenOptions::new()
+    let opened = std::fs::OpenOptions::new()
         .read(true)
         .write(true)
         .create(true)
         .truncate(false)
-        .open(&path)
-        .map_err(io("opening", &path))?;
+        .open(&path);
+    let mut file = match opened {
+        Err(e) if e.kind() == std::io::ErrorKind::ReadOnlyFilesystem => {
+            return Ok(RunLock { _file: None });
+        }
+        other => other.map_err(io("opening", &path))?,
+    };
     match file.try_lock() {
         Ok(()) => {}
         Err(std::fs::TryLockError::WouldBlock) => {
@@ -73,7 +96,7 @@ pub fn lock_run_dir(dir: &Path) -> Result<RunLock> {
         .and_then(|()| file.rewind())
         .and_then(|()| file.write_all(pid.as_bytes()))
         .map_err(io("writing", &path))?;
-    Ok(RunLock { _file: file })
+    Ok(RunLock { _file: Some(file) })
 }
 
 /// Writes a value as pretty JSON, atomically.

@@ -302,7 +302,8 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
     ];
     let header = run_header("walk", robot, job.preset_name, job.seed, &extra);
     let _lock = claim_run_dir(out, &header, preset, WALK_TABLES)?;
-    job.library.save(&out.join("poses.toml"))?;
+    let file = out.join("poses.toml");
+    crate::rundir::write_atomic(&file, job.library.to_toml(&file)?.as_bytes())?;
     let fall = fall_choice(
         out,
         robot,

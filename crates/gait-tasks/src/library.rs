@@ -180,10 +180,7 @@ impl PoseLibrary {
             path: path.to_owned(),
             source,
         };
-        let text = toml::to_string(self).map_err(|e| LibraryError::Invalid {
-            path: path.to_owned(),
-            message: e.to_string(),
-        })?;
+        let text = self.to_toml(path)?;
         // A name of this process's own, removed if the write fails.
         let tmp = path.with_extension(format!("toml.{}.tmp", std::process::id()));
         let written = std::fs::write(&tmp, text).and_then(|()| std::fs::rename(&tmp, path));
@@ -191,6 +188,15 @@ impl PoseLibrary {
             let _ = std::fs::remove_file(&tmp);
         }
         written.map_err(io)
+    }
+
+    /// The library as the TOML [`save`](Self::save) writes (`path` names the
+    /// file in the error).
+    pub fn to_toml(&self, path: &Path) -> Result<String, LibraryError> {
+        toml::to_string(self).map_err(|e| LibraryError::Invalid {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })
     }
 
     /// The pose of an id.

@@ -238,6 +238,25 @@ fn mask_dict<'py>(py: Python<'py>, mask: &[bool]) -> PyResult<Bound<'py, PyDict>
     Ok(d)
 }
 
+/// An environment's id, observation bounds and number of actions.
+type Spec<'py> = (
+    String,
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<f32>>,
+    usize,
+);
+
+fn spec<'py>(py: Python<'py>, task: &Task) -> Spec<'py> {
+    let env = task.env();
+    let space = env.space();
+    (
+        env.id(),
+        PyArray1::from_slice(py, &space.low),
+        PyArray1::from_slice(py, &space.high),
+        env.actions(),
+    )
+}
+
 /// One environment: `Env.pose(...)` or `Env.walk(...)`.
 #[pyclass(name = "Env", module = "gaitlab._native")]
 struct PyEnv {
@@ -307,28 +326,12 @@ impl PyEnv {
         .map(Self::new)
     }
 
-    /// The versioned id of the Rust environment (`NaoPose1-v1`, `NaoWalk-v1`).
+    /// What the Gymnasium spaces are built from: `(id, low, high,
+    /// n_actions)`, the Rust environment's versioned id (`NaoPose1-v1`), its
+    /// observation bounds and its number of actions.
     #[getter]
-    fn id(&self) -> String {
-        self.with(|t| t.env().id())
-    }
-
-    /// The observation's lower bounds.
-    #[getter]
-    fn low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        self.with(|t| PyArray1::from_slice(py, &t.env().space().low))
-    }
-
-    /// The observation's upper bounds.
-    #[getter]
-    fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        self.with(|t| PyArray1::from_slice(py, &t.env().space().high))
-    }
-
-    /// The number of discrete actions.
-    #[getter]
-    fn n_actions(&self) -> usize {
-        self.with(|t| t.env().actions())
+    fn spec<'py>(&self, py: Python<'py>) -> Spec<'py> {
+        self.with(|t| spec(py, t))
     }
 
     /// The actions allowed now.
@@ -516,24 +519,10 @@ impl PyVecEnv {
         self.ended.len()
     }
 
+    /// `(id, low, high, n_actions)` of each environment (see `Env.spec`).
     #[getter]
-    fn id(&self) -> String {
-        self.first(|t| t.env().id())
-    }
-
-    #[getter]
-    fn low<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        self.first(|t| PyArray1::from_slice(py, &t.env().space().low))
-    }
-
-    #[getter]
-    fn high<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
-        self.first(|t| PyArray1::from_slice(py, &t.env().space().high))
-    }
-
-    #[getter]
-    fn n_actions(&self) -> usize {
-        self.first(|t| t.env().actions())
+    fn spec<'py>(&self, py: Python<'py>) -> Spec<'py> {
+        self.first(|t| spec(py, t))
     }
 
     /// Resets every environment, the i-th with `seed + i` when a seed is given.

@@ -114,6 +114,12 @@ fn main() -> ExitCode {
         Command::Export(args) => cmd::export::run(&robot, args),
         Command::Info(args) => cmd::info::run(&robot, args),
     };
+    if result.is_ok() && gait_runs::rundir::kept_read_only() {
+        eprintln!(
+            "gaitlab: note: the run directory is on a read-only file system: \
+             its files were read and kept as they were, nothing was written"
+        );
+    }
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {

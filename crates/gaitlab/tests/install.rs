@@ -26,16 +26,21 @@ fn installed(prefix: &Path, cwd: &Path) -> Command {
     cmd
 }
 
+/// `scripts/install.sh PREFIX` with the program under test.
+fn install_into(prefix: &Path) -> std::process::Output {
+    Command::new("bash")
+        .arg(source_root().join("scripts/install.sh"))
+        .arg(prefix)
+        .arg(env!("CARGO_BIN_EXE_gaitlab"))
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn an_installed_gaitlab_runs_from_anywhere_on_its_own_files() {
     let prefix = absent_dir("prefix");
     let elsewhere = empty_dir("elsewhere");
-    let install = Command::new("bash")
-        .arg(source_root().join("scripts/install.sh"))
-        .arg(&prefix)
-        .arg(env!("CARGO_BIN_EXE_gaitlab"))
-        .output()
-        .unwrap();
+    let install = install_into(&prefix);
     assert_ran(&install);
     let said = String::from_utf8_lossy(&install.stdout);
     assert!(said.contains("installed gaitlab into"), "{said}");
@@ -101,13 +106,7 @@ fn an_installed_gaitlab_runs_from_anywhere_on_its_own_files() {
     assert!(config.contains("preset = \"smoke\""), "{config}");
 
     // Installing again over it replaces the files in place.
-    let again = Command::new("bash")
-        .arg(source_root().join("scripts/install.sh"))
-        .arg(&prefix)
-        .arg(env!("CARGO_BIN_EXE_gaitlab"))
-        .output()
-        .unwrap();
-    assert_ran(&again);
+    assert_ran(&install_into(&prefix));
     let left: Vec<_> = walk(&prefix)
         .into_iter()
         .filter(|p| p.to_string_lossy().contains(".gaitlab-install"))
