@@ -95,7 +95,8 @@ class NaoWalkEnv(_NaoEnv):
     ``poses.toml`` written by ``gaitlab poses learn``) every ``action_time``
     seconds (the preset's when not given). With ``training`` (the default) the
     episodes are randomised as gaitlab's own level 2 trains (the preset's
-    ``walk_learning.train_noise`` and ``train_start_perturbation_deg``);
+    ``walk_learning.train_noise``, ``train_start_perturbation_deg`` and
+    ``train_stiffness_spread_pct``);
     ``training=False`` gives the nominal task of its greedy checks."""
 
     def __init__(

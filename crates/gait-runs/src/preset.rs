@@ -197,6 +197,10 @@ pub struct WalkLearning {
     /// plus a random offset of up to this many degrees on every joint (domain
     /// randomisation, beyond the paper). Default 0.
     pub train_start_perturbation_deg: f64,
+    /// Training episodes draw their servos' stiffness within ±this many percent of
+    /// `[sim] servo_stiffness_scale` (domain randomisation, beyond the paper; the
+    /// robust trials' `--stiffness-pct`). Default 0.
+    pub train_stiffness_spread_pct: f64,
     /// Sensor noise of the training episodes, in place of `[sim] noise` (not of the
     /// greedy checks or the trials; beyond the paper). None (the default): the
     /// simulation's, off in both presets.
@@ -212,6 +216,7 @@ impl Default for WalkLearning {
             use_unfound_poses: false,
             progress_discount: None,
             train_start_perturbation_deg: 0.0,
+            train_stiffness_spread_pct: 0.0,
             train_noise: None,
         }
     }
@@ -435,6 +440,14 @@ impl Preset {
                 "must be in [0, 20] degrees",
             ));
         }
+        let d = preset.walk_learning.train_stiffness_spread_pct;
+        if !(0.0..=50.0).contains(&d) {
+            return Err(RunError::invalid(
+                "walk_learning.train_stiffness_spread_pct",
+                d,
+                "must be in [0, 50] %",
+            ));
+        }
         if let Some((field, v)) = preset
             .walk_learning
             .train_noise
@@ -587,6 +600,13 @@ mod tests {
             err.chain()
                 .to_string()
                 .contains("train_start_perturbation_deg = 45")
+        );
+        let err =
+            Preset::parse("[walk_learning]\ntrain_stiffness_spread_pct = 80.0\n").unwrap_err();
+        assert!(
+            err.chain()
+                .to_string()
+                .contains("train_stiffness_spread_pct = 80")
         );
         let err = Preset::parse("[walk_learning.train_noise]\nsonar_m = -0.1\n").unwrap_err();
         assert!(

@@ -179,6 +179,7 @@ impl Level for WalkLevel<'_> {
                 },
                 WalkTaskConfig {
                     start_perturbation_deg: self.learning.train_start_perturbation_deg,
+                    stiffness_spread_pct: self.learning.train_stiffness_spread_pct,
                     ..self.task.clone()
                 },
             ),

@@ -5,6 +5,7 @@
 use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
 use gait_robot::{JointId, Joints, RobotModel};
 use gait_sim::{Odometry, Sensors, SimConfig, World};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{TaskError, invalid};
@@ -83,6 +84,13 @@ pub struct WalkTaskConfig {
     /// from `walk_learning.train_start_perturbation_deg`; not read from preset files.
     #[serde(skip)]
     pub start_perturbation_deg: f64,
+    /// Each episode's servos are as stiff as the simulation's, times a factor drawn
+    /// from the reset's seed within ±this many percent (the world is rebuilt for it):
+    /// a walker learns against servos that differ from the model. 0, the default:
+    /// the simulation's stiffness. Set like `start_perturbation_deg`, from
+    /// `walk_learning.train_stiffness_spread_pct`; not read from preset files.
+    #[serde(skip)]
+    pub stiffness_spread_pct: f64,
 }
 
 /// What the walk's distance is measured from. None of them reads ground truth.
@@ -161,6 +169,7 @@ impl Default for WalkTaskConfig {
             progress_per_cm: 0.0,
             progress_discount: 1.0,
             start_perturbation_deg: 0.0,
+            stiffness_spread_pct: 0.0,
         }
     }
 }
@@ -279,6 +288,13 @@ impl WalkTaskConfig {
                 "walk.start_perturbation_deg",
                 config.start_perturbation_deg,
                 "must be in [0, 20]",
+            ));
+        }
+        if !(0.0..=50.0).contains(&config.stiffness_spread_pct) {
+            return Err(invalid(
+                "walk.stiffness_spread_pct",
+                config.stiffness_spread_pct,
+                "must be in [0, 50] %",
             ));
         }
         Ok((action_steps, max_steps))
@@ -421,6 +437,8 @@ impl WalkObserver {
 pub struct WalkEnv {
     id: EnvId,
     world: World,
+    /// The simulation's servo stiffness, about which episodes may draw theirs.
+    base_stiffness: f64,
     config: WalkTaskConfig,
     poses: Vec<Joints<f64>>,
     observer: WalkObserver,
@@ -466,6 +484,7 @@ impl WalkEnv {
         };
         Ok(WalkEnv {
             id,
+            base_stiffness: world.config().servo_stiffness_scale,
             world,
             config,
             poses,
@@ -579,6 +598,18 @@ impl Env for WalkEnv {
     fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
         let seed = seed.unwrap_or(self.next_seed);
         self.next_seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        if self.config.stiffness_spread_pct > 0.0 {
+            // A stream of its own; the servos' stiffness is compiled into the model, so
+            // the episode gets a world of its own.
+            let p = self.config.stiffness_spread_pct / 100.0;
+            let draw = gait_env::derive_rng(seed, "episode stiffness").random_range(-p..=p);
+            let sim = SimConfig {
+                servo_stiffness_scale: self.base_stiffness * (1.0 + draw),
+                ..self.world.config().clone()
+            };
+            let robot = self.world.robot().clone();
+            self.world = World::new(&robot, sim).map_err(|e| backend(&self.id, e))?;
+        }
         self.world.reset_with_seed(seed);
         if self.config.start_perturbation_deg > 0.0 {
             // A stream apart from the sensor noise, which the reset seed drives.

@@ -386,3 +386,50 @@ fn a_perturbed_start_depends_on_the_seed_alone_and_passes_check_env() {
         .to_string();
     assert!(err.contains("start_perturbation_deg = 30"), "{err}");
 }
+
+#[test]
+fn each_episode_may_draw_its_servos_stiffness_from_its_seed() {
+    let config = WalkTaskConfig {
+        stiffness_spread_pct: 10.0,
+        ..WalkTaskConfig::default()
+    };
+    let mut e = env(0.0, config.clone());
+    let mut stiffness = |seed| {
+        e.reset(Some(seed)).unwrap();
+        e.world().config().servo_stiffness_scale
+    };
+    let (a, b, a_again) = (stiffness(1), stiffness(2), stiffness(1));
+    assert_eq!(a, a_again, "one seed, one stiffness");
+    assert_ne!(a, b);
+    let drawn: Vec<f64> = (0..40).map(&mut stiffness).collect();
+    assert!(drawn.iter().all(|k| (0.9..=1.1).contains(k)), "{drawn:?}");
+    assert!(
+        drawn.iter().any(|k| *k < 0.95) && drawn.iter().any(|k| *k > 1.05),
+        "{drawn:?}"
+    );
+    // An episode of the same seed is the same episode, whatever came before.
+    let mut run = |seed| {
+        let mut obs = e.reset(Some(seed)).unwrap();
+        for a in [1, 2, 1, 2] {
+            obs = e.step(a).unwrap().observation;
+        }
+        obs
+    };
+    let first = run(7);
+    run(8);
+    assert_eq!(first, run(7));
+    // Without a spread the simulation's stiffness stays.
+    let mut plain = env(0.0, WalkTaskConfig::default());
+    plain.reset(Some(1)).unwrap();
+    assert_eq!(plain.world().config().servo_stiffness_scale, 1.0);
+    // And a spread past 50 % is refused, naming the field.
+    let wild = WalkTaskConfig {
+        stiffness_spread_pct: 60.0,
+        ..WalkTaskConfig::default()
+    };
+    let err = wild
+        .validate(&SimConfig::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("walk.stiffness_spread_pct"), "{err}");
+}

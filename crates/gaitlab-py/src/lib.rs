@@ -167,7 +167,8 @@ fn pose_task(pose: u8, preset: &str, robot: &str, fall_module: Option<&Path>) ->
 }
 
 /// The walk task; with `training`, the one gaitlab's level 2 trains on (the
-/// preset's `walk_learning.train_noise` and `train_start_perturbation_deg`),
+/// preset's `walk_learning.train_noise`, `train_start_perturbation_deg` and
+/// `train_stiffness_spread_pct`),
 /// else the nominal one of its greedy checks.
 fn walk_task(
     poses: &Path,
@@ -193,6 +194,7 @@ fn walk_task(
     if training {
         sim.noise = preset.walk_learning.train_noise.unwrap_or(sim.noise);
         task.start_perturbation_deg = preset.walk_learning.train_start_perturbation_deg;
+        task.stiffness_spread_pct = preset.walk_learning.train_stiffness_spread_pct;
     }
     task.validate(&sim).map_err(bad)?;
     let world = World::new(&robot, sim).map_err(bad)?;
