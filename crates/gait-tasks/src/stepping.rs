@@ -46,7 +46,7 @@ const STRIDE_REGION: PoseRegion = PoseRegion {
     y_cm: [-2.0, 3.0],
 };
 
-/// The swing foot counts as unloaded below 5 % of m·g (the gait-cycle issue's
+/// The swing foot counts as unloaded below 5 % of m·g (the gait cycle's
 /// definition of single support).
 const UNLOADED: [f64; 2] = [0.0, 0.05];
 /// A lifted swing foot is 1-4 cm above the stance foot: clear of the floor (the NAO's
