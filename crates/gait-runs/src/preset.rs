@@ -207,6 +207,25 @@ pub struct WalkLearning {
     pub train_noise: Option<SensorNoise>,
 }
 
+impl WalkLearning {
+    /// The simulation and walk task that training episodes run: `sim` and `task`
+    /// with this table's randomisation (noise, start perturbation, servo spread).
+    /// The greedy checks and the trials run `sim` and `task` as they are.
+    pub fn training(&self, sim: &SimConfig, task: &WalkTaskConfig) -> (SimConfig, WalkTaskConfig) {
+        (
+            SimConfig {
+                noise: self.train_noise.unwrap_or(sim.noise),
+                ..sim.clone()
+            },
+            WalkTaskConfig {
+                start_perturbation_deg: self.train_start_perturbation_deg,
+                stiffness_spread_pct: self.train_stiffness_spread_pct,
+                ..task.clone()
+            },
+        )
+    }
+}
+
 impl Default for WalkLearning {
     fn default() -> Self {
         WalkLearning {

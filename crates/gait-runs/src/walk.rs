@@ -172,17 +172,7 @@ impl Level for WalkLevel<'_> {
     fn make_env(&self, purpose: Purpose) -> Result<WalkEnv> {
         // Training episodes may be randomised; the greedy checks run the nominal task.
         let (sim, task) = match purpose {
-            Purpose::Train => (
-                SimConfig {
-                    noise: self.learning.train_noise.unwrap_or(self.sim.noise),
-                    ..self.sim.clone()
-                },
-                WalkTaskConfig {
-                    start_perturbation_deg: self.learning.train_start_perturbation_deg,
-                    stiffness_spread_pct: self.learning.train_stiffness_spread_pct,
-                    ..self.task.clone()
-                },
-            ),
+            Purpose::Train => self.learning.training(self.sim, &self.task),
             Purpose::Check => (self.sim.clone(), self.task.clone()),
         };
         let world = World::new(self.robot, sim)?;

@@ -46,6 +46,16 @@ enum Info {
     Walk(WalkInfo),
 }
 
+impl Info {
+    /// Simulated seconds since the episode's reset.
+    fn sim_time_s(&self) -> f64 {
+        match self {
+            Info::Pose(i) => i.sim_time_s,
+            Info::Walk(i) => i.sim_time_s,
+        }
+    }
+}
+
 /// A step's results, gathered without the GIL.
 struct Stepped {
     observation: Vec<f32>,
@@ -190,12 +200,11 @@ fn walk_task(
         }
         task.action_time_s = t;
     }
-    let mut sim = preset.sim.clone();
-    if training {
-        sim.noise = preset.walk_learning.train_noise.unwrap_or(sim.noise);
-        task.start_perturbation_deg = preset.walk_learning.train_start_perturbation_deg;
-        task.stiffness_spread_pct = preset.walk_learning.train_stiffness_spread_pct;
-    }
+    let (sim, task) = if training {
+        preset.walk_learning.training(&preset.sim, &task)
+    } else {
+        (preset.sim.clone(), task)
+    };
     task.validate(&sim).map_err(bad)?;
     let world = World::new(&robot, sim).map_err(bad)?;
     let env = WalkEnv::new(world, &library, task, fall.detection()).map_err(bad)?;
@@ -265,8 +274,6 @@ struct PyEnv {
     task: Mutex<Task>,
     /// The episode so far, recorded after each step when a replay is asked for.
     replay: Option<Replay>,
-    /// Simulated seconds since the episode's reset.
-    episode_s: f64,
 }
 
 impl PyEnv {
@@ -274,16 +281,21 @@ impl PyEnv {
         Self {
             task: Mutex::new(task),
             replay: None,
-            episode_s: 0.0,
         }
     }
 
-    /// Starts a recording of the current episode (after a reset).
+    /// An empty recording of the environment's world as it is now.
+    fn fresh_replay(&mut self) -> Replay {
+        let task = self.task();
+        Replay::new(&format!("gymnasium {}", task.env().id()), task.world())
+    }
+
+    /// Starts a recording of the current episode (after a reset), from its
+    /// first frame.
     fn restart_replay(&mut self) {
         if self.replay.is_some() {
-            let task = self.task.get_mut().unwrap_or_else(|e| e.into_inner());
-            let mut r = Replay::new(&format!("gymnasium {}", task.env().id()), task.world());
-            r.record(task.world(), 0.0);
+            let mut r = self.fresh_replay();
+            r.record(self.task().world(), 0.0);
             self.replay = Some(r);
         }
     }
@@ -353,7 +365,6 @@ impl PyEnv {
             .detach(|| task.reset(seed))
             .map_err(PyRuntimeError::new_err)?;
         let info = mask_dict(py, &task.env().mask())?;
-        self.episode_s = 0.0;
         self.restart_replay();
         Ok((PyArray1::from_vec(py, obs), info))
     }
@@ -381,14 +392,9 @@ impl PyEnv {
             .detach(|| task.step(action))
             .map_err(PyRuntimeError::new_err)?;
         let info = info_dict(py, &s)?;
-        if let Some(r) = &mut self.replay {
+        if let (Some(r), Some(i)) = (&mut self.replay, &s.info) {
             let task = self.task.get_mut().unwrap_or_else(|e| e.into_inner());
-            self.episode_s = match &s.info {
-                Some(Info::Pose(i)) => i.sim_time_s,
-                Some(Info::Walk(i)) => i.sim_time_s,
-                None => self.episode_s,
-            };
-            r.record(task.world(), self.episode_s);
+            r.record(task.world(), i.sim_time_s());
         }
         let obs = std::mem::take(&mut s.observation);
         Ok((
@@ -403,11 +409,7 @@ impl PyEnv {
     /// Records each episode from its next reset, for [`html`](Self::html).
     fn record_replay(&mut self) {
         if self.replay.is_none() {
-            let task = self.task.get_mut().unwrap_or_else(|e| e.into_inner());
-            self.replay = Some(Replay::new(
-                &format!("gymnasium {}", task.env().id()),
-                task.world(),
-            ));
+            self.replay = Some(self.fresh_replay());
         }
     }
 
