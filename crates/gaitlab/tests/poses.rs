@@ -6,7 +6,8 @@ use gait_tasks::PoseLibrary;
 
 mod common;
 use common::{
-    absent_dir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, nao, smoke_preset, stand_pose,
+    absent_dir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, learn_pose_1, nao,
+    smoke_preset, stand_pose,
 };
 
 #[test]
@@ -381,23 +382,6 @@ fn greedy_checks_stop_at_their_own_limit() {
         !out.join("other").exists(),
         "nothing written for a bad preset"
     );
-}
-
-/// `gaitlab poses learn` of the smoke preset's pose 1 into `out`.
-fn learn_pose_1(out: &Path) -> std::process::Command {
-    let mut learn = gaitlab();
-    learn
-        .args([
-            "poses",
-            "learn",
-            "--preset",
-            &smoke_preset(),
-            "--pose",
-            "1",
-            "--out",
-        ])
-        .arg(out);
-    learn
 }
 
 #[test]

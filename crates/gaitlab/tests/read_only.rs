@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::{absent_dir, assert_ran, empty_dir, smoke_preset};
+use common::{absent_dir, assert_ran, empty_dir, learn_pose_1, smoke_preset};
 
 /// Every file below `dir` with its bytes.
 fn contents(dir: &Path) -> BTreeMap<String, Vec<u8>> {
@@ -42,20 +42,7 @@ fn learn_read_only(out: &Path) -> Output {
 #[test]
 fn a_finished_run_reads_back_on_a_read_only_file_system_and_writes_nothing() {
     let out = absent_dir("read-only");
-    let first = common::gaitlab()
-        .args([
-            "poses",
-            "learn",
-            "--preset",
-            &smoke_preset(),
-            "--pose",
-            "1",
-            "--out",
-        ])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_ran(&first);
+    assert_ran(&learn_pose_1(&out).output().unwrap());
     let before = contents(&out);
     let again = learn_read_only(&out);
     assert_ran(&again);

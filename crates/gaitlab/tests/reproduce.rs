@@ -6,7 +6,7 @@ use std::path::Path;
 use serde_json::{Value, json};
 
 mod common;
-use common::{assert_ran, gaitlab};
+use common::{absent_dir, assert_ran, gaitlab};
 
 #[test]
 fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
@@ -250,11 +250,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 
 #[test]
 fn a_gait_style_reproduction_learns_stepping_poses_and_walks_a_course() {
-    let out = std::env::temp_dir().join(format!(
-        "gaitlab-test-{}-reproduce-gait",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = absent_dir("reproduce-gait");
     let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke_gait.toml");
     let run = gaitlab()
         .args([

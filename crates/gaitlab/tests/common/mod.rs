@@ -87,3 +87,20 @@ pub fn stand_pose(id: u8) -> gait_tasks::LibraryPose {
         joint_deg: gait_tasks::LibraryPose::joint_deg_from(&robot, &robot.stand_init),
     }
 }
+
+/// `gaitlab poses learn` of the smoke preset's pose 1 into `out`, to run.
+pub fn learn_pose_1(out: &Path) -> Command {
+    let mut learn = gaitlab();
+    learn
+        .args([
+            "poses",
+            "learn",
+            "--preset",
+            &smoke_preset(),
+            "--pose",
+            "1",
+            "--out",
+        ])
+        .arg(out);
+    learn
+}
