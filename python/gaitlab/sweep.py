@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import io
 import itertools
 import json
 import os
@@ -228,11 +229,11 @@ def main(argv: list[str] | None = None) -> int:
               f"{status}, {got[0].get('wall_s', 0):.1f} s", file=sys.stderr)
     ray.shutdown()
     rows.sort(key=lambda r: (r["trial"], r.get("action_time_s") or 0))
-    with open(out / ".sweep.csv.part", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
-    (out / ".sweep.csv.part").replace(out / "sweep.csv")
+    table = io.StringIO(newline="")
+    w = csv.DictWriter(table, fieldnames=COLUMNS, extrasaction="ignore")
+    w.writeheader()
+    w.writerows(rows)
+    write_atomic(out / "sweep.csv", table.getvalue())
     write_atomic(out / "sweep.md", markdown(spec["name"], rows))
     write_atomic(out / "sweep.json", json.dumps(rows, indent=2))
     failed = [r for r in rows if r["status"] != "ok"]
