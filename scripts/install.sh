@@ -4,7 +4,7 @@
 #
 #   PREFIX/bin/gaitlab                   the program
 #   PREFIX/lib/libmujoco.so.3.17.0       MuJoCo (the program's rpath holds $ORIGIN/../lib)
-#   PREFIX/share/gaitlab/robots, presets the data it finds beside itself
+#   PREFIX/share/gaitlab/{robots,presets,terrains}  the data it finds beside itself
 #
 # Each file is copied beside its place and renamed into it, so an
 # interrupted install leaves the previous one whole. Nothing outside PREFIX
@@ -41,7 +41,7 @@ put_file() { # put_file SOURCE DEST_DIR NAME
 put_file "${binary}" "${prefix}/bin" gaitlab
 put_file "${lib}" "${prefix}/lib" "${lib_name}"
 ln -sfn "${lib_name}" "${prefix}/lib/libmujoco.so"
-for data in robots presets; do
+for data in robots presets terrains; do
     cp -R "${root}/${data}" "${prefix}/share/gaitlab/${part}.${data}"
     rm -rf "${prefix}/share/gaitlab/${data}"
     mv "${prefix}/share/gaitlab/${part}.${data}" "${prefix}/share/gaitlab/${data}"
@@ -55,7 +55,7 @@ env -u GAITLAB_DATA -u LD_LIBRARY_PATH "${prefix}/bin/gaitlab" info >/dev/null |
 echo "installed gaitlab into ${prefix}:"
 echo "  ${prefix}/bin/gaitlab"
 echo "  ${prefix}/lib/${lib_name} (and libmujoco.so)"
-echo "  ${prefix}/share/gaitlab/robots, ${prefix}/share/gaitlab/presets"
+echo "  ${prefix}/share/gaitlab/robots, ${prefix}/share/gaitlab/presets, ${prefix}/share/gaitlab/terrains"
 case ":${PATH}:" in
     *":${prefix}/bin:"*) ;;
     *) echo "add ${prefix}/bin to PATH to run it as \`gaitlab\`" ;;

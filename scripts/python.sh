@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The Python side of gaitlab: `scripts/python.sh setup` creates the project's own
 # virtual environment (.venv, ignored by git) with python/requirements.txt, copies
-# MuJoCo, the gaitlab program, the robots and the presets into the package, builds the extension with
+# MuJoCo, the gaitlab program, the robots, presets and terrains into the package, builds the extension with
 # maturin into a wheel and installs it; `scripts/python.sh test` does that, then runs
 # pytest on python/tests. PROFILE=release builds the extension optimised (the
 # benchmarks); the tests use the debug build, which shares cargo test's.
@@ -38,7 +38,7 @@ pkg="${root}/python/gaitlab"
 rm -rf "${pkg}/lib" "${pkg}/data" "${pkg}/bin"
 mkdir -p "${pkg}/lib" "${pkg}/data" "${pkg}/bin"
 cp "${root}/.deps/mujoco/lib/libmujoco.so.3.17.0" "${pkg}/lib/"
-cp -R "${root}/robots" "${root}/presets" "${pkg}/data/"
+cp -R "${root}/robots" "${root}/presets" "${root}/terrains" "${pkg}/data/"
 cp "${root}/target/${bin_dir}/gaitlab" "${pkg}/bin/"
 wheels="${root}/target/wheels"
 rm -f "${wheels}"/gaitlab-*.whl

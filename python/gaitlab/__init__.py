@@ -24,7 +24,7 @@ _here = Path(__file__).resolve().parent
 _mujoco = _here / "lib" / "libmujoco.so.3.17.0"
 if _mujoco.exists():
     ctypes.CDLL(str(_mujoco), mode=ctypes.RTLD_GLOBAL)
-# ... and the robots and presets, unless GAITLAB_DATA names others.
+# ... and the robots, presets and terrains, unless GAITLAB_DATA names others.
 if (_here / "data").is_dir() and not os.environ.get("GAITLAB_DATA"):
     os.environ["GAITLAB_DATA"] = str(_here / "data")
 
@@ -39,7 +39,7 @@ __all__ = ["NaoPoseEnv", "NaoWalkEnv", "NaoVecEnv", "Network", "make_vec", "data
 
 
 def data_dir() -> Path:
-    """The folder whose robots/ and presets/ the environments read."""
+    """The folder whose robots/, presets/ and terrains/ the environments read."""
     return Path(_native.data_dir())
 
 

@@ -1,5 +1,5 @@
-//! Where gaitlab's data lives: the robot descriptions (`robots/`) and the
-//! shipped presets (`presets/`).
+//! Where gaitlab's data lives: the robot descriptions (`robots/`), the shipped
+//! presets (`presets/`) and terrains (`terrains/`).
 //!
 //! In this order:
 //! 1. the folder named by the `GAITLAB_DATA` environment variable, when set;
@@ -41,7 +41,7 @@ impl DataSource {
 }
 
 fn holds_data(dir: &Path) -> bool {
-    dir.join("robots").is_dir() || dir.join("presets").is_dir()
+    dir.join("robots").is_dir() || dir.join("presets").is_dir() || dir.join("terrains").is_dir()
 }
 
 /// The data folder and where it came from. When no candidate holds data
@@ -93,6 +93,63 @@ pub fn resolve_robot(name_or_path: &str) -> PathBuf {
     }
 }
 
+/// The folder of the shipped terrains.
+pub fn terrains_dir() -> PathBuf {
+    data_dir().0.join("terrains")
+}
+
+/// A terrain by name (`ramp-up-4`, `friction-0.3`: `terrains/NAME.toml` of the data
+/// folder) or by path (a `.toml` file, anything with a folder in it, or that exists),
+/// read and validated; the error names the file and the field.
+pub fn load_terrain(name_or_path: &str) -> crate::Result<gait_sim::Terrain> {
+    let p = Path::new(name_or_path);
+    let toml = p.extension().is_some_and(|e| e == "toml");
+    let path = if toml || p.components().count() > 1 || p.exists() {
+        p.to_owned()
+    } else {
+        terrains_dir().join(format!("{name_or_path}.toml"))
+    };
+    if !path.is_file() {
+        let shipped = shipped_terrains().join(", ");
+        return Err(crate::RunError::Argument {
+            arg: "--terrain".into(),
+            value: name_or_path.to_owned(),
+            rule: format!(
+                "no terrain file {}; the shipped terrains are {shipped}",
+                path.display()
+            ),
+        });
+    }
+    let text =
+        std::fs::read_to_string(&path).map_err(crate::error::io("reading terrain", &path))?;
+    let terrain: gait_sim::Terrain = toml::from_str(&text).map_err(|e| crate::RunError::Parse {
+        what: "invalid terrain file",
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    terrain.validate().map_err(|e| crate::RunError::Parse {
+        what: "invalid terrain file",
+        path: path.clone(),
+        message: e.to_string(),
+    })?;
+    Ok(terrain)
+}
+
+/// The names of the terrains the data folder holds, sorted.
+pub fn shipped_terrains() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(terrains_dir())
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let path = e.path();
+            (path.extension()? == "toml").then(|| path.file_stem()?.to_str().map(str::to_owned))?
+        })
+        .collect();
+    names.sort();
+    names
+}
+
 /// The names of the robots and presets the data folder holds, sorted.
 pub fn shipped() -> (Vec<String>, Vec<String>) {
     let names = |dir: PathBuf, want_dir: bool| -> Vec<String> {
@@ -139,5 +196,44 @@ mod tests {
         for p in ["paper", "tuned", "gait"] {
             assert!(presets.contains(&p.to_owned()), "{presets:?}");
         }
+    }
+
+    #[test]
+    fn every_shipped_terrain_loads_by_name() {
+        let names = shipped_terrains();
+        assert!(names.len() >= 13, "{names:?}");
+        for name in &names {
+            assert_eq!(&load_terrain(name).unwrap().name, name);
+        }
+    }
+
+    #[test]
+    fn a_missing_or_bad_terrain_is_named() {
+        let e = load_terrain("moon").unwrap_err().to_string();
+        assert!(
+            e.contains("--terrain moon") && e.contains("ramp-up-4"),
+            "{e}"
+        );
+        let dir = std::env::temp_dir().join(format!("gaitlab-terrain-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("steep.toml");
+        std::fs::write(
+            &file,
+            "[surface]\nkind = \"ramp\"\nslope_deg = 45.0\nstart_m = 0.3\n",
+        )
+        .unwrap();
+        let e = load_terrain(file.to_str().unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("steep.toml") && e.contains("slope_deg = 45"),
+            "{e}"
+        );
+        std::fs::write(&file, "[surface]\nkind = \"ramp\"\nslope = 4.0\n").unwrap();
+        let e = load_terrain(file.to_str().unwrap())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("steep.toml") && e.contains("slope"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

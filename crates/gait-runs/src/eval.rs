@@ -69,10 +69,31 @@ pub struct TrialConfig {
     /// that ends there), instead of running all `seconds`. Default false.
     #[serde(default)]
     pub stop_at_goal: bool,
+    /// If above 0, each trial pushes the torso once with this impulse, newton-seconds
+    /// (over [`PUSH_DURATION_S`]), at a time drawn uniformly from [`PUSH_EARLIEST_S`]
+    /// to a second before the trial's end, forward, backward, left or right (drawn),
+    /// all from the trial's seed. Default 0: no push.
+    #[serde(default)]
+    pub push_n_s: f64,
 }
 
 /// How long the perturbed start posture is held before the gait starts, seconds.
 pub const PERTURB_SETTLE_S: f64 = 0.3;
+
+/// How long a trial's push lasts, seconds: a shove, not a steady wind.
+pub const PUSH_DURATION_S: f64 = 0.1;
+
+/// The earliest a trial's push comes after the gait starts, seconds.
+pub const PUSH_EARLIEST_S: f64 = 1.0;
+
+/// The directions a trial's push is drawn from, with their names: forward, backward,
+/// left, right of the start's heading (the world's x and y).
+pub const PUSH_DIRECTIONS: [(&str, [f64; 2]); 4] = [
+    ("forward", [1.0, 0.0]),
+    ("backward", [-1.0, 0.0]),
+    ("left", [0.0, 1.0]),
+    ("right", [0.0, -1.0]),
+];
 
 impl Default for TrialConfig {
     fn default() -> Self {
@@ -86,6 +107,7 @@ impl Default for TrialConfig {
             noise: SensorNoise::default(),
             stiffness_spread_pct: 0.0,
             stop_at_goal: false,
+            push_n_s: 0.0,
         }
     }
 }
@@ -127,6 +149,13 @@ impl TrialConfig {
                 "stiffness_spread_pct",
                 p,
                 "must be in [0, 50] percent",
+            ));
+        }
+        if !(self.push_n_s.is_finite() && (0.0..=50.0).contains(&self.push_n_s)) {
+            return Err(RunError::invalid(
+                "push_n_s",
+                self.push_n_s,
+                "must be in [0, 50] N·s",
             ));
         }
         if !(self.start_perturbation_deg >= 0.0 && self.start_perturbation_deg <= 20.0) {
@@ -184,6 +213,20 @@ pub struct TrialResult {
     /// The factor on the servos' stiffness in this trial (1: the model's).
     #[serde(default = "one")]
     pub servo_stiffness_scale: f64,
+    /// The trial's push, if it had one.
+    #[serde(default)]
+    pub push: Option<PushRecord>,
+}
+
+/// When and where a trial pushed the torso.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PushRecord {
+    /// When, seconds from the gait's start.
+    pub at_s: f64,
+    /// Which way: `forward`, `backward`, `left` or `right`.
+    pub direction: String,
+    /// The impulse, newton-seconds.
+    pub impulse_n_s: f64,
 }
 
 fn one() -> f64 {
@@ -229,6 +272,9 @@ pub struct EvalReport {
     /// in reports written before it was recorded).
     #[serde(default)]
     pub wall_distance_m: Option<f64>,
+    /// The terrain the trials walked on (absent in reports written before terrains).
+    #[serde(default)]
+    pub terrain: Option<gait_sim::Terrain>,
     /// One row per trial.
     pub rows: Vec<TrialResult>,
     /// The summary.
@@ -302,13 +348,8 @@ fn run_trials(
     for k in 0..config.trials {
         let seed = derive_seed_indexed(config.seed, "trial", k as u64);
         let mut own;
-        let world = if config.stiffness_spread_pct > 0.0 {
-            let scale =
-                drawn_stiffness(sim.servo_stiffness_scale, config.stiffness_spread_pct, seed);
-            own = build(SimConfig {
-                servo_stiffness_scale: scale,
-                ..sim.clone()
-            })?;
+        let world = if let Some(sim) = trial_sim(&sim, config, seed) {
+            own = build(sim)?;
             &mut own
         } else {
             match &mut shared {
@@ -338,10 +379,33 @@ fn run_trials(
         gait: gait.name(),
         config: config.clone(),
         wall_distance_m: Some(sim.wall_distance_m),
+        terrain: Some(sim.terrain.clone()),
         rows,
         summary,
     };
     Ok((report, replay))
+}
+
+/// The simulation of a trial that needs a world of its own, from its `seed`: servos of
+/// its own stiffness (`stiffness_spread_pct`), bumps of their own
+/// ([`reseeded_terrain`]). None when every trial can share one world.
+fn trial_sim(sim: &SimConfig, config: &TrialConfig, seed: u64) -> Option<SimConfig> {
+    let own_bumps = matches!(sim.terrain.surface, gait_sim::Surface::Bumps { .. });
+    (config.stiffness_spread_pct > 0.0 || own_bumps).then(|| SimConfig {
+        servo_stiffness_scale: if config.stiffness_spread_pct > 0.0 {
+            drawn_stiffness(sim.servo_stiffness_scale, config.stiffness_spread_pct, seed)
+        } else {
+            sim.servo_stiffness_scale
+        },
+        terrain: reseeded_terrain(&sim.terrain, seed),
+        ..sim.clone()
+    })
+}
+
+/// `terrain` with its bumps drawn from a stream of `seed` of their own (each trial and
+/// each training episode walks its own uneven floor); any other terrain as it is.
+pub fn reseeded_terrain(terrain: &gait_sim::Terrain, seed: u64) -> gait_sim::Terrain {
+    terrain.with_bump_seed(derive_seed(seed, "bumps"))
 }
 
 /// A trial's servo stiffness: `base` times a factor drawn uniformly within
@@ -392,6 +456,28 @@ fn run_trial(
     let mut odometry = Odometry::new();
     odometry.update(world, &first);
     let work0 = world.positive_work_j();
+    let push = (config.push_n_s > 0.0).then(|| {
+        let mut rng = gait_env::derive_rng(seed, "push");
+        let latest = (config.seconds - 1.0).max(PUSH_EARLIEST_S);
+        let at_s = rng.random_range(PUSH_EARLIEST_S..=latest);
+        let (direction, d) = PUSH_DIRECTIONS[rng.random_range(0..PUSH_DIRECTIONS.len())];
+        let j = config.push_n_s;
+        (
+            gait_sim::Push {
+                start_s: world.time() + at_s,
+                duration_s: PUSH_DURATION_S,
+                impulse_n_s: [j * d[0], j * d[1], 0.0],
+            },
+            PushRecord {
+                at_s,
+                direction: direction.to_owned(),
+                impulse_n_s: j,
+            },
+        )
+    });
+    if let Some((p, _)) = &push {
+        world.schedule_push(*p)?;
+    }
     gait.start(world)?;
     let dt = steps as f64 * world.config().timestep_s;
     let ticks = (config.seconds / dt).round().max(1.0) as usize;
@@ -458,6 +544,7 @@ fn run_trial(
         work_j,
         cost_of_transport: (distance_m >= MIN_TRANSPORT_M).then(|| work_j / (m_g * distance_m)),
         servo_stiffness_scale: world.config().servo_stiffness_scale,
+        push: push.map(|(_, r)| r),
     })
 }
 

@@ -44,6 +44,7 @@ pub mod replay;
 pub mod report;
 pub mod reproduce;
 pub mod robust_poses;
+pub mod robustness;
 pub mod rundir;
 pub mod walk;
 pub mod walk_run;

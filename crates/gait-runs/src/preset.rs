@@ -205,14 +205,26 @@ pub struct WalkLearning {
     /// greedy checks or the trials; beyond the paper). None (the default): the
     /// simulation's, off in both presets.
     pub train_noise: Option<SensorNoise>,
+    /// Training episodes walk on one of these terrains (names of `terrains/` or
+    /// files), drawn per episode, bumps drawn anew (domain randomisation, beyond the
+    /// paper). Empty (the default): `[sim] terrain`.
+    pub train_terrains: Vec<String>,
 }
 
 impl WalkLearning {
     /// The simulation and walk task that training episodes run: `sim` and `task`
-    /// with this table's randomisation (noise, start perturbation, servo spread).
+    /// with this table's randomisation (noise, start perturbation, servo spread,
+    /// terrains, read here: the error names a terrain that cannot be read).
     /// The greedy checks and the trials run `sim` and `task` as they are.
-    pub fn training(&self, sim: &SimConfig, task: &WalkTaskConfig) -> (SimConfig, WalkTaskConfig) {
-        (
+    pub fn training(
+        &self,
+        sim: &SimConfig,
+        task: &WalkTaskConfig,
+    ) -> Result<(SimConfig, WalkTaskConfig)> {
+        let terrains = (self.train_terrains.iter())
+            .map(|t| crate::data::load_terrain(t).context("walk_learning.train_terrains"))
+            .collect::<Result<Vec<_>>>()?;
+        Ok((
             SimConfig {
                 noise: self.train_noise.unwrap_or(sim.noise),
                 ..sim.clone()
@@ -220,9 +232,10 @@ impl WalkLearning {
             WalkTaskConfig {
                 start_perturbation_deg: self.train_start_perturbation_deg,
                 stiffness_spread_pct: self.train_stiffness_spread_pct,
+                terrains,
                 ..task.clone()
             },
-        )
+        ))
     }
 }
 
@@ -237,6 +250,7 @@ impl Default for WalkLearning {
             train_start_perturbation_deg: 0.0,
             train_stiffness_spread_pct: 0.0,
             train_noise: None,
+            train_terrains: Vec::new(),
         }
     }
 }

@@ -1,5 +1,6 @@
 //! 3D replays of a trial, viewed in a browser: the robot's skeleton (each body's
-//! origin joined to its parent's, and the soles), the floor and the sonars' wall,
+//! origin joined to its parent's, and the soles), the ground (its terrain as a grid of
+//! heights) and the sonars' wall,
 //! recorded every [`FRAME_S`] of simulated time and written as one self-contained
 //! HTML file (the frames as JSON, a small canvas renderer, no network access).
 
@@ -27,19 +28,81 @@ pub struct Replay {
     pub gait: String,
     /// Where the wall's face stands along x, millimetres.
     pub wall_x_mm: i32,
+    /// The terrain's name (`flat`, `ramp-up-4`).
+    pub terrain: String,
+    /// The terrain's heights where the robot walks; None for a flat floor.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground: Option<GroundGrid>,
     /// The frames, in time order.
     pub frames: Vec<Frame>,
     /// One line on how the trial went (time to goal, fall, distance).
     pub summary: String,
 }
 
+/// Terrain heights on a grid, millimetres: `z_mm[r * cols + c]` is the height at
+/// `x = x0_mm + c dx_mm`, `y = y0_mm + r dy_mm`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroundGrid {
+    /// The first column's x, millimetres.
+    pub x0_mm: i32,
+    /// The first row's y, millimetres.
+    pub y0_mm: i32,
+    /// Column spacing along x, millimetres.
+    pub dx_mm: i32,
+    /// Row spacing along y, millimetres.
+    pub dy_mm: i32,
+    /// Number of columns.
+    pub cols: usize,
+    /// Number of rows.
+    pub rows: usize,
+    /// The heights, row-major, millimetres.
+    pub z_mm: Vec<i32>,
+}
+
+/// Where a replay's ground grid reaches: behind the start, beyond the wall and to each
+/// side, millimetres; its spacing along x (a step reads as a 25 mm slope) and y.
+const GROUND_BEHIND_MM: i32 = 400;
+const GROUND_BEYOND_MM: i32 = 300;
+const GROUND_SIDE_MM: i32 = 400;
+const GROUND_DX_MM: i32 = 25;
+const GROUND_DY_MM: i32 = 50;
+
+fn ground_grid(world: &World, wall_x_mm: i32) -> Option<GroundGrid> {
+    if matches!(world.config().terrain.surface, gait_sim::Surface::Flat) {
+        return None;
+    }
+    let x0 = -GROUND_BEHIND_MM;
+    let cols = ((wall_x_mm + GROUND_BEYOND_MM - x0) / GROUND_DX_MM).max(1) as usize + 1;
+    let rows = (2 * GROUND_SIDE_MM / GROUND_DY_MM) as usize + 1;
+    let mut z_mm = Vec::with_capacity(rows * cols);
+    for r in 0..rows {
+        for c in 0..cols {
+            let x = (x0 + c as i32 * GROUND_DX_MM) as f64 / 1000.0;
+            let y = (-GROUND_SIDE_MM + r as i32 * GROUND_DY_MM) as f64 / 1000.0;
+            z_mm.push(mm(world.terrain_height(x, y)));
+        }
+    }
+    Some(GroundGrid {
+        x0_mm: x0,
+        y0_mm: -GROUND_SIDE_MM,
+        dx_mm: GROUND_DX_MM,
+        dy_mm: GROUND_DY_MM,
+        cols,
+        rows,
+        z_mm,
+    })
+}
+
 impl Replay {
     /// An empty replay of `gait` in `world` (its wall taken from the current state).
     pub fn new(gait: &str, world: &World) -> Replay {
         let truth = world.ground_truth();
+        let wall_x_mm = mm(truth.torso_pos[0] + truth.wall_distance_m);
         Replay {
             gait: gait.to_owned(),
-            wall_x_mm: mm(truth.torso_pos[0] + truth.wall_distance_m),
+            wall_x_mm,
+            terrain: world.config().terrain.name.clone(),
+            ground: ground_grid(world, wall_x_mm),
             frames: Vec::new(),
             summary: String::new(),
         }
@@ -130,7 +193,29 @@ const slider = document.getElementById("time");
 const clock = document.getElementById("clock");
 const playButton = document.getElementById("play");
 document.getElementById("info").textContent =
-  replay.gait + " - " + replay.summary + " - drag to turn, wheel to zoom, space to pause";
+  replay.gait + " on " + replay.terrain + " - " + replay.summary +
+  " - drag to turn, wheel to zoom, space to pause";
+const ground = replay.ground || null;
+// The terrain's height under (x, y), millimetres: bilinear between grid points.
+function hz(x, y) {
+  if (!ground) return 0;
+  const g = ground;
+  const u = Math.max(0, Math.min(g.cols - 1.001, (x - g.x0_mm) / g.dx_mm));
+  const v = Math.max(0, Math.min(g.rows - 1.001, (y - g.y0_mm) / g.dy_mm));
+  const c = Math.floor(u), r = Math.floor(v), s = u - c, t = v - r;
+  const z = (rr, cc) => g.z_mm[rr * g.cols + cc];
+  return (1 - t) * ((1 - s) * z(r, c) + s * z(r, c + 1)) +
+         t * ((1 - s) * z(r + 1, c) + s * z(r + 1, c + 1));
+}
+// A line on the ground from (x0, y0) to (x1, y1), following the terrain every 25 mm.
+function groundLine(x0, y0, x1, y1, c, w, h) {
+  const n = ground ? Math.max(1, Math.ceil(Math.hypot(x1 - x0, y1 - y0) / 25)) : 1;
+  let p = [x0, y0, hz(x0, y0)];
+  for (let k = 1; k <= n; k++) {
+    const x = x0 + (x1 - x0) * k / n, y = y0 + (y1 - y0) * k / n, q = [x, y, hz(x, y)];
+    line(p, q, c, w, h); p = q;
+  }
+}
 slider.max = Math.max(frames.length - 1, 0);
 let azimuth = -0.9, elevation = 0.35, distance = 900, index = 0, playing = true;
 let last = null, speed = 1, clockT = 0;
@@ -140,7 +225,7 @@ function centre(f) {
   // Follow the robot: the mean of its segment ends, on the floor.
   let x = 0, y = 0, n = 0;
   for (const s of f.segments) for (const p of s) { x += p[0]; y += p[1]; n++; }
-  return n ? [x / n, y / n, 150] : [0, 0, 150];
+  return n ? [x / n, y / n, hz(x / n, y / n) + 150] : [0, 0, 150];
 }
 function project(p, c, w, h) {
   const dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
@@ -167,17 +252,17 @@ function draw() {
   ctx.beginPath(); ctx.strokeStyle = "#d3d3cf"; ctx.lineWidth = 1;
   const gx = Math.round(c[0] / 50) * 50, gy = Math.round(c[1] / 50) * 50;
   for (let k = -8; k <= 8; k++) {
-    line([gx + 50 * k, gy - 400, 0], [gx + 50 * k, gy + 400, 0], c, w, h);
-    line([gx - 400, gy + 50 * k, 0], [gx + 400, gy + 50 * k, 0], c, w, h);
+    groundLine(gx + 50 * k, gy - 400, gx + 50 * k, gy + 400, c, w, h);
+    groundLine(gx - 400, gy + 50 * k, gx + 400, gy + 50 * k, c, w, h);
   }
   ctx.stroke();
-  // The start line (x = 0) and the wall face.
+  // The start line (x = 0) and the wall face, standing on the ground.
   ctx.beginPath(); ctx.strokeStyle = "#7aa37a"; ctx.lineWidth = 2 * devicePixelRatio;
-  line([0, gy - 400, 0], [0, gy + 400, 0], c, w, h); ctx.stroke();
+  groundLine(0, gy - 400, 0, gy + 400, c, w, h); ctx.stroke();
   ctx.beginPath(); ctx.strokeStyle = "#b0a090";
-  const wx = replay.wall_x_mm;
-  for (const z of [0, 300, 600]) line([wx, gy - 400, z], [wx, gy + 400, z], c, w, h);
-  for (const y of [-400, 0, 400]) line([wx, gy + y, 0], [wx, gy + y, 600], c, w, h);
+  const wx = replay.wall_x_mm, wz = hz(wx, 0);
+  for (const z of [0, 300, 600]) line([wx, gy - 400, wz + z], [wx, gy + 400, wz + z], c, w, h);
+  for (const y of [-400, 0, 400]) line([wx, gy + y, wz], [wx, gy + y, wz + 600], c, w, h);
   ctx.stroke();
   // The robot.
   ctx.beginPath(); ctx.strokeStyle = "#23233a"; ctx.lineWidth = 3 * devicePixelRatio;
@@ -243,6 +328,8 @@ mod tests {
         let replay = Replay {
             gait: "walker:<dir>".into(),
             wall_x_mm: 500,
+            terrain: "flat".into(),
+            ground: None,
             frames: vec![Frame {
                 t: 0.02,
                 segments: vec![[[0, 0, 0], [0, 0, 100]]],
@@ -266,6 +353,8 @@ mod tests {
         let replay = Replay {
             gait: "walker:runs/<!--x/{{DATA}}/{{TITLE}}".into(),
             wall_x_mm: 500,
+            terrain: "flat".into(),
+            ground: None,
             frames: Vec::new(),
             summary: "<!-- not a comment".into(),
         };

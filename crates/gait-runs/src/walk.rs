@@ -172,7 +172,7 @@ impl Level for WalkLevel<'_> {
     fn make_env(&self, purpose: Purpose) -> Result<WalkEnv> {
         // Training episodes may be randomised; the greedy checks run the nominal task.
         let (sim, task) = match purpose {
-            Purpose::Train => self.learning.training(self.sim, &self.task),
+            Purpose::Train => self.learning.training(self.sim, &self.task)?,
             Purpose::Check => (self.sim.clone(), self.task.clone()),
         };
         let world = World::new(self.robot, sim)?;

@@ -1,4 +1,5 @@
-//! Physics speed of the full NAO: steps per second at 2 ms, reset time, and one sensor read.
+//! Physics speed of the full NAO: steps per second at 2 ms (on the flat floor, by a
+//! ramp, on a height field of bumps), reset time, and one sensor read.
 //!
 //! Run with `cargo bench -p gait-sim --bench physics`.
 
@@ -7,12 +8,26 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gait_robot::RobotModel;
-use gait_sim::{SimConfig, World};
+use gait_sim::{SimConfig, Terrain, World};
 
 fn world() -> World {
+    on(Terrain::default())
+}
+
+fn on(terrain: Terrain) -> World {
     let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
     let robot = RobotModel::load(toml).expect("robots/nao/nao.toml loads");
-    World::new(&robot, SimConfig::default()).expect("the NAO world builds")
+    let sim = SimConfig {
+        terrain,
+        ..SimConfig::default()
+    };
+    World::new(&robot, sim).expect("the NAO world builds")
+}
+
+/// A shipped terrain of `terrains/`.
+fn shipped(name: &str) -> Terrain {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../terrains/{name}.toml"));
+    toml::from_str(&std::fs::read_to_string(file).expect("the terrain file")).expect("a terrain")
 }
 
 fn physics(c: &mut Criterion) {
@@ -26,6 +41,17 @@ fn physics(c: &mut Criterion) {
             w.step_n(100).unwrap();
         })
     });
+    // The same standing on other ground: the feet on the flat start beside a ramp's
+    // boxes, and on the height field of bumps (its level first lattice cell).
+    for name in ["ramp-up-4", "bumps-1cm"] {
+        let mut t = on(shipped(name));
+        group.bench_function(format!("step_x100_standing_{name}"), |b| {
+            b.iter(|| {
+                t.reset();
+                t.step_n(100).unwrap();
+            })
+        });
+    }
     group.finish();
     c.bench_function("reset", |b| b.iter(|| w.reset()));
     w.reset();

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
+use crate::{SimError, Terrain};
 
 /// Gaussian sensor noise, standard deviations. All zero by default (noise off).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -50,6 +50,8 @@ pub struct SimConfig {
     /// Factor on every servo's stiffness (the position gain kp of the MJCF), for
     /// robustness tests: 1.1 is 10 % stiffer. Default 1.0, the model as written.
     pub servo_stiffness_scale: f64,
+    /// What the robot walks on. Default the robot file's flat floor.
+    pub terrain: Terrain,
 }
 
 impl Default for SimConfig {
@@ -61,6 +63,7 @@ impl Default for SimConfig {
             noise: SensorNoise::default(),
             seed: 0,
             servo_stiffness_scale: 1.0,
+            terrain: Terrain::default(),
         }
     }
 }
@@ -106,7 +109,7 @@ impl SimConfig {
             };
             return bad(field, v, "must be a non-negative standard deviation");
         }
-        Ok(())
+        self.terrain.validate()
     }
 
     /// The whole number of physics steps nearest to `seconds`, at least one: for

@@ -11,6 +11,9 @@
 //! - two sonars measuring the distance to a wall placed ahead of the robot,
 //! - and, from those readings alone, [`Odometry`]: how far the robot has walked.
 //!
+//! The ground is a [`Terrain`] (the file's flat floor, ramps, steps, seeded bumps, a
+//! friction of its own), and the torso can be pushed ([`Push`]).
+//!
 //! Ground truth (torso pose and velocity, centre of mass, the engine's own centres of
 //! pressure, the fall rule) is a separate type, [`GroundTruth`], so that a learner
 //! cannot read it by accident.
@@ -38,16 +41,20 @@ mod config;
 mod error;
 mod odometry;
 mod sensors;
+mod terrain;
 mod world;
 
 pub use config::{SensorNoise, SimConfig};
 pub use error::SimError;
 pub use odometry::Odometry;
 pub use sensors::{GroundTruth, Imu, Sensors};
+pub use terrain::{Ground, MIN_START_M, Surface, Terrain};
 /// The version of the MuJoCo library loaded at run time (`3.17.0`), where
 /// [`World::engine_version`] is the one the bindings were built against.
 pub fn mujoco_version() -> &'static str {
     mujoco_rs::mujoco_version()
 }
 
-pub use world::{STANDARD_GRAVITY_M_S2, Snapshot, World, physics_steps, thread_physics_steps};
+pub use world::{
+    Push, STANDARD_GRAVITY_M_S2, Snapshot, World, physics_steps, thread_physics_steps,
+};

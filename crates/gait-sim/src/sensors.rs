@@ -70,7 +70,11 @@ pub struct GroundTruth {
     pub cop: Option<[f64; 2]>,
     /// Distance from the torso origin to the wall face along x, metres.
     pub wall_distance_m: f64,
-    /// The fall rule of the robot description holds (torso too low or too tilted).
+    /// Height of the torso origin above the terrain under it, metres (on the flat
+    /// floor, its height).
+    pub torso_height_m: f64,
+    /// The fall rule of the robot description holds: the torso too low above the
+    /// terrain under it, or too tilted.
     pub fell: bool,
 }
 
@@ -280,6 +284,24 @@ impl World {
         (clipped / spec.resolution_m).round() * spec.resolution_m
     }
 
+    /// The ground's height under `(x, y)` as the engine's collision geometry has it: a
+    /// ray cast straight down onto the floor's geom group (2), metres; None where it
+    /// hits nothing. Ground truth, to check a terrain against its description.
+    pub fn ground_height_by_ray(&mut self, x: f64, y: f64) -> Option<f64> {
+        let mut groups = [0u8; 6];
+        groups[2] = 1;
+        let top = 2.0;
+        let (hit, dist) = self.data.ray(
+            &[x, y, top],
+            &[0.0, 0.0, -1.0],
+            Some(&groups),
+            true,
+            None,
+            None,
+        );
+        (hit.is_some() && dist >= 0.0).then_some(top - dist)
+    }
+
     /// The truth about the robot's state, for evaluation only.
     pub fn ground_truth(&self) -> GroundTruth {
         let b = self.idx.torso_body;
@@ -308,7 +330,8 @@ impl World {
         let cop = (sum > 0.0).then(|| [acc[0] / sum, acc[1] / sum]);
         let wall_face =
             self.data.mocap_pos()[self.idx.wall_mocap][0] - self.idx.wall_half_thickness;
-        let fell = torso_pos[2] < self.robot.fall_torso_height_m || tilt > self.robot.fall_tilt;
+        let torso_height_m = torso_pos[2] - self.ground.height_at(torso_pos[0], torso_pos[1]);
+        let fell = torso_height_m < self.robot.fall_torso_height_m || tilt > self.robot.fall_tilt;
         GroundTruth {
             torso_pos,
             torso_quat,
@@ -320,6 +343,7 @@ impl World {
             foot_pos,
             cop,
             wall_distance_m: wall_face - torso_pos[0],
+            torso_height_m,
             fell,
         }
     }

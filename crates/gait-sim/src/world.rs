@@ -1,4 +1,4 @@
-//! The world: one robot, a floor and a wall, stepped by MuJoCo.
+//! The world: one robot, its terrain and a wall, stepped by MuJoCo.
 
 use std::sync::Arc;
 
@@ -10,7 +10,7 @@ use mujoco_rs::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{SimConfig, SimError};
+use crate::{Ground, SimConfig, SimError};
 
 /// Everything needed to put the world back exactly where it was: the engine's full
 /// integration state (positions, velocities, servo filter states, controls, warm
@@ -79,6 +79,32 @@ pub struct World {
     standing: Snapshot,
     /// Positive mechanical work of the actuators since the world was built, joules.
     work_j: f64,
+    /// The terrain made concrete: its height under any point.
+    pub(crate) ground: Ground,
+    /// The push under way or to come, if any.
+    push: Option<Scheduled>,
+    /// A push's last step was taken: its force comes off before the next.
+    push_ending: bool,
+}
+
+/// A push on the torso: an impulse spread evenly over a short interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Push {
+    /// When it starts, seconds of the world's time (since the last reset).
+    pub start_s: f64,
+    /// How long it lasts, seconds (rounded to whole physics steps, at least one).
+    pub duration_s: f64,
+    /// The impulse, newton-seconds, in the world frame: the torso's momentum changes
+    /// by this much (the force is the impulse over the duration).
+    pub impulse_n_s: [f64; 3],
+}
+
+/// A push the world is applying: its force and the physics steps it has left.
+#[derive(Debug, Clone, Copy)]
+struct Scheduled {
+    start_s: f64,
+    steps_left: usize,
+    force_n: [f64; 3],
 }
 
 const STATE_SPEC: u32 = mjtState::mjSTATE_INTEGRATION as u32;
@@ -174,17 +200,21 @@ impl World {
             path: robot.mjcf_path.clone(),
             message: e.to_string(),
         };
-        let mut model = if config.servo_stiffness_scale == 1.0 {
+        let ground = Ground::new(&config.terrain);
+        let mut model = if config.servo_stiffness_scale == 1.0 && config.terrain.is_plain() {
             MjModel::from_xml(&robot.mjcf_path).map_err(|e| load(&e))?
         } else {
             // Through the model-editing API: every position actuator's kp (its gain and
-            // the matching bias term) scaled, then compiled.
+            // the matching bias term) scaled, the terrain added, then compiled.
             let mut spec = MjSpec::from_xml(&robot.mjcf_path).map_err(|e| load(&e))?;
             let k = config.servo_stiffness_scale;
             for actuator in spec.actuator_iter_mut() {
                 actuator.gainprm_mut()[0] *= k;
                 actuator.biasprm_mut()[1] *= k;
             }
+            ground
+                .build(&config.terrain, &mut spec)
+                .map_err(|e| load(&format!("terrain {}: {e}", config.terrain.name)))?;
             spec.compile().map_err(|e| load(&e))?
         };
         model.opt_mut().timestep = config.timestep_s;
@@ -206,6 +236,9 @@ impl World {
             kin,
             standing: placeholder,
             work_j: 0.0,
+            ground,
+            push: None,
+            push_ending: false,
         };
         world.place_standing()?;
         world.standing = world.snapshot();
@@ -238,7 +271,7 @@ impl World {
             }
         }
         self.data.forward();
-        // Lower the robot until its lowest sole corner touches the floor.
+        // Lower the robot until its lowest sole corner touches the ground.
         let lowest = self.lowest_sole_z();
         self.data.qpos_mut()[idx.free_qpos + 2] -= lowest;
         self.place_wall(self.config.wall_distance_m);
@@ -258,19 +291,73 @@ impl World {
             for corner in 0..8 {
                 let s = |bit: usize| if corner & bit == 0 { -1.0 } else { 1.0 };
                 let local = [s(1) * size[0], s(2) * size[1], s(4) * size[2]];
-                let z = pos[2] + mat[6] * local[0] + mat[7] * local[1] + mat[8] * local[2];
-                lowest = lowest.min(z);
+                let at = |row: usize| {
+                    pos[row]
+                        + mat[3 * row] * local[0]
+                        + mat[3 * row + 1] * local[1]
+                        + mat[3 * row + 2] * local[2]
+                };
+                lowest = lowest.min(at(2) - self.ground.height_at(at(0), at(1)));
             }
         }
         lowest
     }
 
     /// Moves the wall so that its face is `distance_m` ahead of the world origin (the
-    /// robot's starting torso position), perpendicular to x.
+    /// robot's starting torso position), perpendicular to x, standing on the terrain.
     pub fn place_wall(&mut self, distance_m: f64) {
         let half = self.idx.wall_half_thickness;
         let m = self.idx.wall_mocap;
-        self.data.mocap_pos_mut()[m] = [distance_m + half, 0.0, 0.3];
+        let base = self.ground.height_at(distance_m, 0.0);
+        self.data.mocap_pos_mut()[m] = [distance_m + half, 0.0, base + 0.3];
+    }
+
+    /// The terrain's height under the point `(x, y)` of the world, metres (0 on the
+    /// start's floor): ground truth, for the fall rule, pictures and tests.
+    pub fn terrain_height(&self, x: f64, y: f64) -> f64 {
+        self.ground.height_at(x, y)
+    }
+
+    /// The terrain along the walking line from `from_m` to `to_m`, as `(x, z)` points
+    /// joined by straight lines, metres: for pictures.
+    pub fn terrain_profile(&self, from_m: f64, to_m: f64) -> Vec<[f64; 2]> {
+        self.ground.profile(from_m, to_m)
+    }
+
+    /// Schedules `push` on the torso's centre of mass, in place of any push to come; a
+    /// reset removes it. The force is the impulse over the push's whole physics steps,
+    /// so the torso receives the impulse exactly.
+    pub fn schedule_push(&mut self, push: Push) -> Result<(), SimError> {
+        let dt = self.config.timestep_s;
+        if !(push.start_s.is_finite() && push.start_s >= 0.0) {
+            return Err(SimError::Config {
+                field: "push.start_s",
+                value: push.start_s.to_string(),
+                reason: "must be a non-negative time".into(),
+            });
+        }
+        if !(push.duration_s.is_finite() && push.duration_s > 0.0 && push.duration_s <= 5.0) {
+            return Err(SimError::Config {
+                field: "push.duration_s",
+                value: push.duration_s.to_string(),
+                reason: "must be in (0, 5] s".into(),
+            });
+        }
+        if push.impulse_n_s.iter().any(|v| !v.is_finite()) {
+            return Err(SimError::Config {
+                field: "push.impulse_n_s",
+                value: format!("{:?}", push.impulse_n_s),
+                reason: "must be finite".into(),
+            });
+        }
+        let steps = self.config.steps_near(push.duration_s);
+        let per_s = 1.0 / (steps as f64 * dt);
+        self.push = Some(Scheduled {
+            start_s: push.start_s,
+            steps_left: steps,
+            force_n: push.impulse_n_s.map(|j| j * per_s),
+        });
+        Ok(())
     }
 
     /// The robot description this world was built from.
@@ -288,9 +375,13 @@ impl World {
         self.data.time()
     }
 
-    /// Puts the world back into the saved standing state (exact, microseconds).
+    /// Puts the world back into the saved standing state (exact, microseconds), with
+    /// no push to come.
     pub fn reset(&mut self) {
         let standing = self.standing.clone();
+        self.push = None;
+        self.push_ending = false;
+        self.push_torso([0.0; 3]);
         self.restore(&standing);
     }
 
@@ -415,6 +506,21 @@ impl World {
     pub fn step_n(&mut self, n: usize) -> Result<(), SimError> {
         let dt = self.config.timestep_s;
         for _ in 0..n {
+            if let Some(p) = self.push.as_mut()
+                // Half a step early: a push that starts on a step's time includes it.
+                && self.data.time() >= p.start_s - 0.5 * dt
+            {
+                let force = p.force_n;
+                p.steps_left -= 1;
+                if p.steps_left == 0 {
+                    self.push = None;
+                    self.push_ending = true;
+                }
+                self.push_torso(force);
+            } else if self.push_ending {
+                self.push_torso([0.0; 3]);
+                self.push_ending = false;
+            }
             self.data.step();
             // The positive part of each joint's actuator torque times its speed: the
             // work the motors do (what they absorb braking is not given back).

@@ -91,6 +91,12 @@ pub struct WalkTaskConfig {
     /// `walk_learning.train_stiffness_spread_pct`; not read from preset files.
     #[serde(skip)]
     pub stiffness_spread_pct: f64,
+    /// Each episode walks on one of these terrains, drawn uniformly from the reset's
+    /// seed (bumps of its own drawn too; the world is rebuilt when it changes): a
+    /// walker learns on more than one ground. Empty, the default: the simulation's
+    /// terrain. Set from `walk_learning.train_terrains`; not read from preset files.
+    #[serde(skip)]
+    pub terrains: Vec<gait_sim::Terrain>,
 }
 
 /// What the walk's distance is measured from. None of them reads ground truth.
@@ -170,6 +176,7 @@ impl Default for WalkTaskConfig {
             progress_discount: 1.0,
             start_perturbation_deg: 0.0,
             stiffness_spread_pct: 0.0,
+            terrains: Vec::new(),
         }
     }
 }
@@ -598,17 +605,25 @@ impl Env for WalkEnv {
     fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
         let seed = seed.unwrap_or(self.next_seed);
         self.next_seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        if self.config.stiffness_spread_pct > 0.0 {
-            // A stream of its own; the servos' stiffness is compiled into the model, so
-            // the episode gets a world of its own.
-            let p = self.config.stiffness_spread_pct / 100.0;
-            let draw = gait_env::derive_rng(seed, "episode stiffness").random_range(-p..=p);
-            let sim = SimConfig {
-                servo_stiffness_scale: self.base_stiffness * (1.0 + draw),
-                ..self.world.config().clone()
-            };
-            let robot = self.world.robot().clone();
-            self.world = World::new(&robot, sim).map_err(|e| backend(&self.id, e))?;
+        if self.config.stiffness_spread_pct > 0.0 || !self.config.terrains.is_empty() {
+            // Streams of their own; the servos' stiffness and the terrain are compiled
+            // into the model, so an episode that changes them gets a world of its own.
+            let mut sim = self.world.config().clone();
+            if self.config.stiffness_spread_pct > 0.0 {
+                let p = self.config.stiffness_spread_pct / 100.0;
+                let draw = gait_env::derive_rng(seed, "episode stiffness").random_range(-p..=p);
+                sim.servo_stiffness_scale = self.base_stiffness * (1.0 + draw);
+            }
+            if !self.config.terrains.is_empty() {
+                let terrains = &self.config.terrains;
+                let k =
+                    gait_env::derive_rng(seed, "episode terrain").random_range(0..terrains.len());
+                sim.terrain = terrains[k].with_bump_seed(gait_env::derive_seed(seed, "bumps"));
+            }
+            if &sim != self.world.config() {
+                let robot = self.world.robot().clone();
+                self.world = World::new(&robot, sim).map_err(|e| backend(&self.id, e))?;
+            }
         }
         self.world.reset_with_seed(seed);
         if self.config.start_perturbation_deg > 0.0 {

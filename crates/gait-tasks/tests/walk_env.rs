@@ -433,3 +433,61 @@ fn each_episode_may_draw_its_servos_stiffness_from_its_seed() {
         .to_string();
     assert!(err.contains("walk.stiffness_spread_pct"), "{err}");
 }
+
+#[test]
+fn each_episode_may_draw_its_terrain_from_its_seed() {
+    use gait_sim::{Surface, Terrain};
+    let ramp = Terrain {
+        name: "ramp".into(),
+        surface: Surface::Ramp {
+            slope_deg: 4.0,
+            start_m: 0.3,
+            length_m: 4.0,
+        },
+        ..Terrain::default()
+    };
+    let bumps = Terrain {
+        name: "bumps".into(),
+        surface: Surface::Bumps {
+            max_height_m: 0.01,
+            start_m: 0.2,
+            spacing_m: 0.05,
+            seed: 0,
+        },
+        ..Terrain::default()
+    };
+    let config = WalkTaskConfig {
+        terrains: vec![Terrain::default(), ramp, bumps],
+        ..WalkTaskConfig::default()
+    };
+    let mut e = env(0.0, config);
+    let mut drawn = |seed| {
+        e.reset(Some(seed)).unwrap();
+        e.world().config().terrain.clone()
+    };
+    assert_eq!(drawn(3), drawn(3), "one seed, one terrain");
+    let all: Vec<Terrain> = (0..30).map(&mut drawn).collect();
+    for name in ["flat", "ramp", "bumps"] {
+        assert!(all.iter().any(|t| t.name == name), "{name} never drawn");
+    }
+    // Bumps of their own each episode.
+    let seeds: std::collections::BTreeSet<u64> = all
+        .iter()
+        .filter_map(|t| match t.surface {
+            Surface::Bumps { seed, .. } => Some(seed),
+            _ => None,
+        })
+        .collect();
+    assert!(seeds.len() > 1, "{seeds:?}");
+    // An episode of the same seed is the same episode, whatever came before.
+    let mut run = |seed| {
+        let mut obs = e.reset(Some(seed)).unwrap();
+        for a in [1, 2, 1, 2] {
+            obs = e.step(a).unwrap().observation;
+        }
+        obs
+    };
+    let first = run(7);
+    run(8);
+    assert_eq!(first, run(7));
+}

@@ -201,7 +201,10 @@ fn walk_task(
         task.action_time_s = t;
     }
     let (sim, task) = if training {
-        preset.walk_learning.training(&preset.sim, &task)
+        preset
+            .walk_learning
+            .training(&preset.sim, &task)
+            .map_err(bad)?
     } else {
         (preset.sim.clone(), task)
     };

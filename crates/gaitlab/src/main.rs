@@ -43,13 +43,15 @@ enum Command {
     Report(cmd::reproduce::ReportArgs),
     /// Trials of any gait: time to 8 cm, speed, falls, yaw deviation.
     Eval(cmd::eval::EvalArgs),
+    /// Every gait on every terrain and push level: falls, courses, speed, heading drift.
+    Robustness(cmd::robustness::RobustnessArgs),
     /// The ZMP walking engine's Table 4 beside the paper's.
     Baseline(cmd::baseline::BaselineArgs),
     /// A 3D replay of one trial of any gait, written as an HTML page for a browser.
     View(cmd::view::ViewArgs),
     /// A learned network (pose, walker, fall module) as ONNX, or poses as NAOqi keyframes.
     Export(cmd::export::ExportArgs),
-    /// Where this gaitlab finds its robots, presets and MuJoCo, and its kernel.
+    /// Where this gaitlab finds its robots, presets, terrains and MuJoCo, and its kernel.
     Info(cmd::info::InfoArgs),
 }
 
@@ -109,6 +111,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => cmd::reproduce::run(&robot, args),
         Command::Report(args) => cmd::reproduce::report(args),
         Command::Eval(args) => cmd::eval::run(&robot, args),
+        Command::Robustness(args) => cmd::robustness::run(&robot, args),
         Command::Baseline(args) => cmd::baseline::run(&robot, args),
         Command::View(args) => cmd::view::run(&robot, args),
         Command::Export(args) => cmd::export::run(&robot, args),

@@ -71,12 +71,25 @@ fn an_installed_gaitlab_runs_from_anywhere_on_its_own_files() {
             "{info}"
         );
     }
+    for t in ["flat", "ramp-up-4", "bumps-1cm", "friction-0.3"] {
+        assert!(
+            info["terrains"].as_array().unwrap().iter().any(|v| v == t),
+            "{info}"
+        );
+    }
 
-    // It stands, and learns a pose with a preset of this directory that
-    // extends a shipped one by name.
+    // It stands, walks the baseline on a shipped terrain by name, and learns a
+    // pose with a preset of this directory that extends a shipped one by name.
     assert_ran(
         &installed(&prefix, &elsewhere)
             .args(["stand", "--seconds", "0.5"])
+            .output()
+            .unwrap(),
+    );
+    assert_ran(
+        &installed(&prefix, &elsewhere)
+            .args(["eval", "baseline:normal", "--trials", "1", "--seconds", "1"])
+            .args(["--terrain", "ramp-up-4"])
             .output()
             .unwrap(),
     );

@@ -50,6 +50,15 @@ pub struct GaitArgs {
     /// that ends there) instead of running all `--seconds`.
     #[arg(long)]
     pub stop_at_goal: bool,
+    /// What the robot walks on: a shipped terrain by name (flat, ramp-up-4,
+    /// bumps-1cm, friction-0.3, step-down-1cm, ...; `gaitlab info` lists them) or a
+    /// terrain file.
+    #[arg(long, default_value = "flat")]
+    pub terrain: String,
+    /// Push the torso once a trial with this impulse, newton-seconds (over 0.1 s, at a
+    /// random time, forward, backward or sideways).
+    #[arg(long, default_value_t = 0.0)]
+    pub push: f64,
 }
 
 /// What trials of a gait run on, from [`GaitArgs`].
@@ -74,9 +83,13 @@ impl GaitArgs {
             wall_distance_m: self.wall_distance,
         };
         let setup = set_up_gait(&self.gait, &robot, &preset, &options)?;
+        let sim = gait_sim::SimConfig {
+            terrain: gait_runs::data::load_terrain(&self.terrain)?,
+            ..setup.sim
+        };
         Ok(GaitSetup {
             robot,
-            sim: setup.sim,
+            sim,
             gait: setup.gait,
         })
     }
@@ -92,6 +105,7 @@ impl GaitArgs {
             noise,
             stiffness_spread_pct: self.stiffness_pct,
             stop_at_goal: self.stop_at_goal,
+            push_n_s: self.push,
             ..TrialConfig::default()
         }
     }
@@ -119,7 +133,7 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
     args.gait
         .trials(args.trials, args.goal, SensorNoise::default())
         .validate()
-        .context("--trials/--seconds/--goal/--perturb-deg/--stiffness-pct")?;
+        .context("--trials/--seconds/--goal/--perturb-deg/--stiffness-pct/--push")?;
     let GaitSetup {
         robot,
         sim,
@@ -143,8 +157,20 @@ fn print_report(r: &EvalReport) {
     let wall = r
         .wall_distance_m
         .map_or(String::new(), |d| format!(", the wall {d:.2} m ahead"));
+    let terrain = r
+        .terrain
+        .as_ref()
+        .filter(|t| !t.is_plain())
+        .map_or(String::new(), |t| {
+            format!(" on {} ({})", t.name, t.description)
+        });
+    let push = if r.config.push_n_s > 0.0 {
+        format!(", a push of {} N·s each", r.config.push_n_s)
+    } else {
+        String::new()
+    };
     outln!(
-        "{}: {} trials of {} s (ground truth; sonar beside it{wall})",
+        "{}: {} trials of {} s{terrain}{push} (ground truth; sonar beside it{wall})",
         r.gait,
         r.config.trials,
         r.config.seconds

@@ -1,4 +1,4 @@
-//! `gaitlab info`: where this program finds its robots, presets and MuJoCo
+//! `gaitlab info`: where this program finds its robots, presets, terrains and MuJoCo
 //! library, and which matrix kernel it runs.
 
 use std::path::{Path, PathBuf};
@@ -26,6 +26,7 @@ struct Info {
     robot_exists: bool,
     robots: Vec<String>,
     presets: Vec<String>,
+    terrains: Vec<String>,
     mujoco_version: &'static str,
     mujoco_library: Option<PathBuf>,
     kernel: String,
@@ -59,6 +60,7 @@ pub fn run(robot: &Path, args: &InfoArgs) -> Result<()> {
         robot_exists: robot.is_file(),
         robots,
         presets,
+        terrains: data::shipped_terrains(),
         mujoco_version: gait_sim::mujoco_version(),
         mujoco_library: mujoco_library(),
         kernel: Kernel::current().label(),
@@ -82,6 +84,7 @@ pub fn run(robot: &Path, args: &InfoArgs) -> Result<()> {
     outln!("          (set {DATA_ENV} to use another folder)");
     outln!("robots:   {}", info.robots.join(", "));
     outln!("presets:  {}", info.presets.join(", "));
+    outln!("terrains: {}", info.terrains.join(", "));
     let missing = if info.robot_exists { "" } else { " (missing)" };
     outln!("robot:    {}{missing}", info.robot.display());
     outln!(

@@ -8,6 +8,7 @@ pub mod fall;
 pub mod info;
 pub mod poses;
 pub mod reproduce;
+pub mod robustness;
 pub mod stand;
 pub mod view;
 pub mod walk;

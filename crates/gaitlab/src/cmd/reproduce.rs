@@ -43,6 +43,12 @@ pub struct ReproduceArgs {
     /// ±10 %, noise), run for a preset whose poses are learned against it.
     #[arg(long, default_value_t = gait_runs::reproduce::REPRODUCE_TRIALS)]
     verify_trials: usize,
+    /// What the robot walks on, in training, checks and trials: a shipped terrain
+    /// by name (`gaitlab info` lists them) or a terrain file; default the preset's
+    /// `[sim] terrain`, the flat floor. `walk_learning.train_terrains` draws
+    /// training episodes' terrains instead.
+    #[arg(long)]
+    terrain: Option<String>,
 }
 
 /// Options of `gaitlab report`.
@@ -59,6 +65,9 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
         super::preset_with_steps(&a.preset, a.pose_steps, "--pose-steps", |p| {
             &mut p.dqn.total_steps
         })?;
+    if let Some(t) = &a.terrain {
+        preset.sim.terrain = gait_runs::data::load_terrain(t)?;
+    }
     if let Some(n) = a.walk_steps {
         if n == 0 {
             bail!("--walk-steps 0: give at least one environment step");

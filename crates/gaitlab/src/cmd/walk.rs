@@ -73,6 +73,12 @@ struct LearnArgs {
     /// `fall_module.safetensors`, or the `fall` directory of a run.
     #[arg(long)]
     fall_module: Option<PathBuf>,
+    /// What the robot walks on, in training, checks and trials: a shipped terrain
+    /// by name (`gaitlab info` lists them) or a terrain file; default the preset's
+    /// `[sim] terrain`, the flat floor. `walk_learning.train_terrains` draws
+    /// training episodes' terrains instead.
+    #[arg(long)]
+    terrain: Option<String>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -88,9 +94,12 @@ pub fn run(robot_path: &Path, args: &WalkArgs) -> Result<()> {
 
 fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let robot = super::load_robot(robot_path)?;
-    let (name, preset) = super::preset_with_steps(&a.preset, a.steps, "--steps", |p| {
+    let (name, mut preset) = super::preset_with_steps(&a.preset, a.steps, "--steps", |p| {
         &mut p.walk_dqn.total_steps
     })?;
+    if let Some(t) = &a.terrain {
+        preset.sim.terrain = gait_runs::data::load_terrain(t)?;
+    }
     // An error names where the bad value came from: the flag or the preset's field.
     let (times, source) = if a.action_time.is_empty() {
         (

@@ -1,0 +1,230 @@
+//! The robustness table: every gait on every terrain and push level, measured alike.
+//!
+//! A *condition* is a terrain without pushes, or the flat floor with one push a trial
+//! of a given impulse. Each (gait, condition) cell runs the same trials ([`evaluate`]
+//! with the cell's terrain and push) and keeps what a user comparing gaits asks: how
+//! many of the trials fell, how many covered the course, how fast, how far the heading
+//! drifted. Cells run in parallel (rayon), each with a gait built for it.
+
+use gait_robot::RobotModel;
+use gait_sim::{SimConfig, Terrain};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, ResultExt};
+use crate::eval::{EvalReport, TrialConfig, evaluate};
+use crate::gaits::{GaitOptions, set_up_gait};
+use crate::preset::Preset;
+
+/// What a robustness table runs.
+#[derive(Debug, Clone)]
+pub struct RobustnessPlan {
+    /// The gaits, by name (`baseline:normal`, `walker:DIR`, `cycle:FILE`, ...).
+    pub gaits: Vec<String>,
+    /// The terrains, each a condition without pushes.
+    pub terrains: Vec<Terrain>,
+    /// Push impulses, newton-seconds: each a condition on the flat floor.
+    pub pushes_n_s: Vec<f64>,
+    /// The trials of every cell (its `push_n_s` is the condition's).
+    pub trials: TrialConfig,
+    /// The wall, metres ahead of the start; None: each gait's own, else the default.
+    pub wall_distance_m: Option<f64>,
+    /// Seconds each pose of a `poses:` gait is held.
+    pub action_time_s: f64,
+}
+
+/// One condition: a terrain, and a push a trial or none.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Condition {
+    /// A short label: the terrain's name, or `push 1 N·s`.
+    pub label: String,
+    /// The terrain.
+    pub terrain: Terrain,
+    /// The push of each trial, newton-seconds (0: none).
+    pub push_n_s: f64,
+}
+
+/// One gait under one condition.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    /// The gait's name.
+    pub gait: String,
+    /// The condition's label.
+    pub condition: String,
+    /// Trials run.
+    pub trials: usize,
+    /// Trials that ended in a fall.
+    pub falls: usize,
+    /// Trials that covered the goal distance.
+    pub reached_goal: usize,
+    /// Mean of the trials' mean speeds, cm/s.
+    pub mean_speed_cm_s: f64,
+    /// Mean over the trials of the largest heading deviation, degrees.
+    pub mean_max_yaw_deg: f64,
+    /// The largest heading deviation of any trial, degrees.
+    pub max_yaw_deg: f64,
+    /// Mean cost of transport over the trials that have one.
+    pub cost_of_transport: Option<f64>,
+}
+
+/// The table: conditions down, gaits across.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustnessTable {
+    /// The gaits, in the order given.
+    pub gaits: Vec<String>,
+    /// The conditions, terrains first, then pushes.
+    pub conditions: Vec<Condition>,
+    /// The trials of every cell.
+    pub trials: TrialConfig,
+    /// One cell per gait and condition, gait-major.
+    pub cells: Vec<Cell>,
+}
+
+impl RobustnessTable {
+    /// The cell of `gait` under the condition labelled `condition`.
+    pub fn cell(&self, gait: &str, condition: &str) -> Option<&Cell> {
+        self.cells
+            .iter()
+            .find(|c| c.gait == gait && c.condition == condition)
+    }
+
+    /// The table as markdown: one row per condition, falls, courses and speed per gait.
+    pub fn markdown(&self) -> String {
+        let mut out = String::new();
+        out.push_str("| condition |");
+        for g in &self.gaits {
+            out.push_str(&format!(" {g}: falls / courses / cm/s / yaw° |"));
+        }
+        out.push_str("\n| --- |");
+        for _ in &self.gaits {
+            out.push_str(" --- |");
+        }
+        out.push('\n');
+        for c in &self.conditions {
+            out.push_str(&format!("| {} |", c.label));
+            for g in &self.gaits {
+                match self.cell(g, &c.label) {
+                    Some(cell) => out.push_str(&format!(
+                        " {} / {} of {} / {:.1} / {:.1} |",
+                        cell.falls,
+                        cell.reached_goal,
+                        cell.trials,
+                        cell.mean_speed_cm_s,
+                        cell.mean_max_yaw_deg
+                    )),
+                    None => out.push_str(" - |"),
+                }
+            }
+            out.push('\n');
+        }
+        out
+    }
+}
+
+impl RobustnessPlan {
+    /// The conditions: every terrain, then every push on the first flat terrain (or
+    /// the robot file's floor when the plan has none).
+    pub fn conditions(&self) -> Vec<Condition> {
+        let flat = self
+            .terrains
+            .iter()
+            .find(|t| t.is_plain())
+            .cloned()
+            .unwrap_or_default();
+        let mut all: Vec<Condition> = self
+            .terrains
+            .iter()
+            .map(|t| Condition {
+                label: t.name.clone(),
+                terrain: t.clone(),
+                push_n_s: 0.0,
+            })
+            .collect();
+        all.extend(self.pushes_n_s.iter().map(|&j| Condition {
+            label: format!("push {j} N·s"),
+            terrain: flat.clone(),
+            push_n_s: j,
+        }));
+        all
+    }
+}
+
+/// Runs every gait of `plan` under every condition. `progress` is called after each
+/// cell (from the worker threads).
+pub fn run_robustness(
+    robot: &RobotModel,
+    preset: &Preset,
+    plan: &RobustnessPlan,
+    progress: &(dyn Fn(&Cell) + Sync),
+) -> Result<RobustnessTable> {
+    plan.trials.validate()?;
+    let conditions = plan.conditions();
+    let options = GaitOptions {
+        seconds: plan.trials.seconds,
+        action_time_s: plan.action_time_s,
+        wall_distance_m: plan.wall_distance_m,
+    };
+    // Every gait is built once up front, so that a bad name fails before any trial.
+    for g in &plan.gaits {
+        set_up_gait(g, robot, preset, &options)?;
+    }
+    let jobs: Vec<(&String, &Condition)> = plan
+        .gaits
+        .iter()
+        .flat_map(|g| conditions.iter().map(move |c| (g, c)))
+        .collect();
+    let cells: Vec<Cell> = jobs
+        .par_iter()
+        .map(|&(g, c)| {
+            let cell = run_cell(g, c, robot, preset, plan, &options)
+                .with_context(|| format!("{g} on {}", c.label))?;
+            progress(&cell);
+            Ok(cell)
+        })
+        .collect::<Result<_>>()?;
+    Ok(RobustnessTable {
+        gaits: plan.gaits.clone(),
+        conditions,
+        trials: plan.trials.clone(),
+        cells,
+    })
+}
+
+fn run_cell(
+    gait: &str,
+    condition: &Condition,
+    robot: &RobotModel,
+    preset: &Preset,
+    plan: &RobustnessPlan,
+    options: &GaitOptions,
+) -> Result<Cell> {
+    let mut setup = set_up_gait(gait, robot, preset, options)?;
+    let sim = SimConfig {
+        terrain: condition.terrain.clone(),
+        ..setup.sim
+    };
+    let trials = TrialConfig {
+        push_n_s: condition.push_n_s,
+        noise: sim.noise,
+        ..plan.trials.clone()
+    };
+    let report = evaluate(setup.gait.as_mut(), robot, &sim, &trials, &mut |_| {})?;
+    Ok(cell_of(gait, &condition.label, &report))
+}
+
+/// A cell's measures from an evaluation report.
+pub fn cell_of(gait: &str, condition: &str, report: &EvalReport) -> Cell {
+    let s = &report.summary;
+    let n = report.rows.len().max(1) as f64;
+    Cell {
+        gait: gait.to_owned(),
+        condition: condition.to_owned(),
+        trials: s.trials,
+        falls: s.falls,
+        reached_goal: s.reached_goal,
+        mean_speed_cm_s: s.mean_speed_cm_s,
+        mean_max_yaw_deg: report.rows.iter().map(|r| r.max_yaw_deg).sum::<f64>() / n,
+        max_yaw_deg: s.max_yaw_deg,
+        cost_of_transport: s.cost_of_transport,
+    }
+}
