@@ -266,6 +266,40 @@ pub fn paper_walk_dqn() -> DqnConfig {
     c
 }
 
+/// The robustness table a reproduction adds to its report
+/// ([`crate::robustness`]): the baseline's modes, every walker and every cycle on
+/// every terrain and push level.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobustnessSettings {
+    /// Trials per gait and condition. Default 0: no table.
+    pub trials: usize,
+    /// Simulated seconds per trial. Default 30.
+    pub seconds: f64,
+    /// The course whose covering counts, metres. Default 2.
+    pub goal_distance_m: f64,
+    /// The terrains (names of `terrains/` or files). Default empty: every shipped one.
+    pub terrains: Vec<String>,
+    /// Push impulses, newton-seconds, each a condition on the flat floor. Default [1].
+    pub pushes_n_s: Vec<f64>,
+    /// Largest random offset of each joint's target at a trial's start, degrees.
+    /// Default 2.
+    pub start_perturbation_deg: f64,
+}
+
+impl Default for RobustnessSettings {
+    fn default() -> Self {
+        RobustnessSettings {
+            trials: 0,
+            seconds: 30.0,
+            goal_distance_m: 2.0,
+            terrains: Vec::new(),
+            pushes_n_s: vec![1.0],
+            start_perturbation_deg: 2.0,
+        }
+    }
+}
+
 /// Every setting of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Preset {
@@ -295,6 +329,9 @@ pub struct Preset {
     /// The level-2 Q-learning: fields not given take the values of
     /// [`paper_walk_dqn`] (the 11-150-120-12 ReLU-output network).
     pub walk_dqn: DqnConfig,
+    /// The robustness table of a reproduction (off unless `trials` is set).
+    #[serde(default)]
+    pub robustness: RobustnessSettings,
 }
 
 /// The file as written: `walk_dqn` is merged onto its own defaults, not the
@@ -320,6 +357,8 @@ struct RawPreset {
     walk_learning: WalkLearning,
     #[serde(default)]
     walk_dqn: toml::Table,
+    #[serde(default)]
+    robustness: RobustnessSettings,
 }
 
 /// Overlays `over` onto `base`, table by table. A table with a `kind` tag (the
@@ -441,7 +480,25 @@ impl Preset {
             walk: raw.walk,
             walk_learning: raw.walk_learning,
             walk_dqn,
+            robustness: raw.robustness,
         };
+        let r = &preset.robustness;
+        if r.trials > 10_000 {
+            return Err(RunError::invalid(
+                "robustness.trials",
+                r.trials,
+                "give 0 to 10000 trials",
+            ));
+        }
+        if let Some(j) =
+            (r.pushes_n_s.iter()).find(|j| !(j.is_finite() && (0.0..=50.0).contains(*j)))
+        {
+            return Err(RunError::invalid(
+                "robustness.pushes_n_s",
+                j,
+                "each impulse in [0, 50] N·s",
+            ));
+        }
         if preset.walk_learning.action_times_s.is_empty() {
             return Err(RunError::invalid(
                 "walk_learning.action_times_s",

@@ -101,8 +101,34 @@ pub fn render(dir: &Path) -> Result<String> {
         Ok(modes) => md.push_str(&table_4(&modes)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
+    let robustness = dir
+        .join(crate::robustness::ROBUSTNESS_DIR)
+        .join(crate::robustness::ROBUSTNESS_FILE);
+    if robustness.is_file() {
+        writeln!(
+            md,
+            "## Robustness: terrains and pushes (beyond the paper)\n"
+        )?;
+        md.push_str(&robustness_md(&read_summary(&robustness)?));
+    }
     curves_and_replays(&mut md, dir)?;
     Ok(md)
+}
+
+/// The robustness table with its protocol, Markdown.
+pub fn robustness_md(t: &crate::robustness::RobustnessTable) -> String {
+    let c = &t.trials;
+    let mut md = format!(
+        "{} trials a cell of {} s, a {} m course, the start perturbed by up to {}° a joint; \
+         a push condition pushes the torso once a trial on the flat floor (0.1 s, at a random \
+         time, forward, backward or sideways). Each cell: falls, trials that covered the \
+         course, of the trials; mean speed, cm/s; mean largest heading deviation, degrees. \
+         `gaitlab robustness GAIT... --trials N` measures any gait so.\n\n",
+        c.trials, c.seconds, c.goal_distance_m, c.start_perturbation_deg
+    );
+    md.push_str(&t.markdown());
+    md.push('\n');
+    md
 }
 
 /// Renders one table with a writer into a string (writing to a `String` cannot fail).

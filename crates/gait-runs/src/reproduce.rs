@@ -1,5 +1,6 @@
 //! `reproduce`: the whole paper in one process (the fall module, the 12 poses, the
-//! action-time sweep, the baseline), then the report. Each step is a library call
+//! action-time sweep, the baseline, and for a preset that asks, the robustness table
+//! on terrains and pushes), then the report. Each step is a library call
 //! into its own subfolder and resumes what an interrupted run left there, so the same
 //! call after Ctrl-C goes on where it stopped.
 
@@ -21,6 +22,7 @@ use crate::preset::Preset;
 use crate::progress::Progress;
 pub use crate::robust_poses::REPRODUCE_TRIALS;
 use crate::robust_poses::{ROBUST_VERIFY_FILE, RobustCheck, RobustVerify, verify_robust_into};
+use crate::robustness::{RobustnessTable, robustness_of_run};
 use crate::rundir::write_atomic;
 use crate::walk_run::{WalkJob, WalkRun, run_walk, walk_library};
 
@@ -63,6 +65,9 @@ pub struct ReproduceRun {
     pub cycles: Vec<CycleRow>,
     /// The baseline.
     pub baseline: BaselineRun,
+    /// The robustness table (for a preset that asks for one), and whether it was
+    /// read back.
+    pub robustness: Option<(RobustnessTable, bool)>,
     /// The report's Markdown.
     pub report: String,
     /// Where it was written.
@@ -99,6 +104,8 @@ pub enum Event<'a> {
     Cycles(&'a [CycleRow]),
     /// The baseline is done.
     Baseline(&'a BaselineRun),
+    /// The robustness table is done (and whether it was read back).
+    Robustness(&'a RobustnessTable, bool),
 }
 
 /// Runs every step of the paper into `job.out`, then writes the report. `on` hears
@@ -265,6 +272,17 @@ pub fn reproduce(
     on(Event::Baseline(&baseline));
     stopped()?;
 
+    let robustness = if preset.robustness.trials > 0 {
+        on(Event::Begin("robustness: terrains and pushes"));
+        let (table, read_back) = robustness_of_run(out, robot, preset, job.seed, progress)
+            .with_context(|| again("the robustness table"))?;
+        on(Event::Robustness(&table, read_back));
+        stopped()?;
+        Some((table, read_back))
+    } else {
+        None
+    };
+
     let report = crate::report::render(out)?;
     let report_file = out.join(REPORT_FILE);
     write_atomic(&report_file, report.as_bytes())?;
@@ -281,6 +299,7 @@ pub fn reproduce(
         ablations,
         cycles,
         baseline,
+        robustness,
         report,
         report_file,
         replays,

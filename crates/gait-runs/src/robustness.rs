@@ -228,3 +228,83 @@ pub fn cell_of(gait: &str, condition: &str, report: &EvalReport) -> Cell {
         cost_of_transport: s.cost_of_transport,
     }
 }
+
+/// The folder and file of a reproduction's robustness table.
+pub const ROBUSTNESS_DIR: &str = "robustness";
+/// The table, as JSON.
+pub const ROBUSTNESS_FILE: &str = "robustness.json";
+
+/// The gaits a reproduction's table runs: the baseline's modes, every walker of
+/// `walk_dir` and every cycle extracted from one.
+pub fn gaits_of_run(walk_dir: &std::path::Path) -> Result<Vec<String>> {
+    let mut gaits: Vec<String> = crate::baseline::MODES
+        .iter()
+        .map(|m| format!("baseline:{m}"))
+        .collect();
+    let walkers = crate::walk_run::walker_dirs(walk_dir)?;
+    gaits.extend(walkers.iter().map(|d| format!("walker:{}", d.display())));
+    gaits.extend(
+        walkers
+            .iter()
+            .map(|d| d.join(crate::cycle::CYCLE_FILE))
+            .filter(|f| f.is_file())
+            .map(|f| format!("cycle:{}", f.display())),
+    );
+    Ok(gaits)
+}
+
+/// A reproduction's robustness table of `preset.robustness` into `out/robustness/`,
+/// or read back when the file there holds the same gaits, conditions and trials.
+/// Returns the table and whether it was read back.
+pub fn robustness_of_run(
+    out: &std::path::Path,
+    robot: &RobotModel,
+    preset: &Preset,
+    seed: u64,
+    progress: &dyn crate::progress::Progress,
+) -> Result<(RobustnessTable, bool)> {
+    let r = &preset.robustness;
+    let terrains = if r.terrains.is_empty() {
+        let mut all = crate::data::shipped_terrains();
+        all.sort_by_key(|n| n != "flat");
+        all
+    } else {
+        r.terrains.clone()
+    };
+    let plan = RobustnessPlan {
+        gaits: gaits_of_run(&out.join("walk"))?,
+        terrains: (terrains.iter())
+            .map(|t| crate::data::load_terrain(t).context("robustness.terrains"))
+            .collect::<Result<_>>()?,
+        pushes_n_s: r.pushes_n_s.iter().copied().filter(|&j| j > 0.0).collect(),
+        trials: TrialConfig {
+            trials: r.trials,
+            seconds: r.seconds,
+            goal_distance_m: r.goal_distance_m,
+            seed,
+            start_perturbation_deg: r.start_perturbation_deg,
+            noise: preset.sim.noise,
+            ..TrialConfig::default()
+        },
+        // Every gait before the preset's wall: the walkers' own for a course.
+        wall_distance_m: Some(preset.sim.wall_distance_m),
+        // No `poses:` gait runs here; the `eval` default.
+        action_time_s: 0.15,
+    };
+    let file = out.join(ROBUSTNESS_DIR).join(ROBUSTNESS_FILE);
+    if let Ok(old) = crate::report::read_summary::<RobustnessTable>(&file)
+        && old.gaits == plan.gaits
+        && old.trials == plan.trials
+        && old.conditions == plan.conditions()
+    {
+        return Ok((old, true));
+    }
+    let cells = plan.gaits.len() * plan.conditions().len();
+    progress.stage("robustness", cells as u64, "cells");
+    let table = run_robustness(robot, preset, &plan, &|_| progress.inc(1))?;
+    progress.finish();
+    std::fs::create_dir_all(file.parent().expect("a folder"))
+        .map_err(crate::error::io("creating", &out.join(ROBUSTNESS_DIR)))?;
+    crate::rundir::write_json(&file, &table)?;
+    Ok((table, false))
+}

@@ -296,11 +296,52 @@ fn a_gait_style_reproduction_learns_stepping_poses_and_walks_a_course() {
         "Level 2: a course by odometry",
         "gait cycles, open-loop",
         "Table 4",
+        "Robustness: terrains and pushes",
     ] {
         assert!(report.contains(heading), "{heading} missing in\n{report}");
     }
+    // The robustness table: both baseline modes and every walker, on the preset's
+    // terrains and push.
+    let table = read("robustness/robustness.json");
+    let gaits: Vec<&str> = (table["gaits"].as_array().unwrap().iter())
+        .map(|g| g.as_str().unwrap())
+        .collect();
+    assert!(
+        gaits.starts_with(&["baseline:normal", "baseline:fast"]),
+        "{gaits:?}"
+    );
+    assert!(gaits.iter().any(|g| g.starts_with("walker:")), "{gaits:?}");
+    let conditions = table["conditions"].as_array().unwrap().len();
+    assert_eq!(conditions, 3, "{table}");
+    assert_eq!(
+        table["cells"].as_array().unwrap().len(),
+        gaits.len() * conditions
+    );
+    assert!(report.contains("| push 1 N·s |"), "{report}");
     // A course reads no sonar: no ablation rows.
     assert!(!out.join("ablation-from-feet").exists());
     assert!(!report.contains("missing:"), "{report}");
+    // Run again: every step, the table included, is read back.
+    let again = gaitlab()
+        .args([
+            "reproduce",
+            "--robust-trials",
+            "2",
+            "--baseline-trials",
+            "1",
+        ])
+        .args(["--verify-trials", "2", "--preset"])
+        .arg(&preset)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_ran(&again);
+    let text = String::from_utf8_lossy(&again.stdout);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("robustness:"))
+        .unwrap_or_default();
+    assert!(line.contains("(read back)"), "{text}");
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -141,10 +141,21 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
             }
         }
         Event::Baseline(run) => super::baseline::print_summary(run, &out.join("baseline")),
+        Event::Robustness(table, read_back) => {
+            let falls: usize = table.cells.iter().map(|c| c.falls).sum();
+            let trials: usize = table.cells.iter().map(|c| c.trials).sum();
+            outln!(
+                "robustness: {} gaits on {} conditions, {falls} falls in {trials} trials{}; wrote {}",
+                table.gaits.len(),
+                table.conditions.len(),
+                if read_back { " (read back)" } else { "" },
+                out.join(gait_runs::robustness::ROBUSTNESS_DIR).display()
+            );
+        }
     })?;
     outln!("{}", run.report);
     outln!(
-        "reproduced in {:.1} s; wrote {} (the tables), {}/{{fall,poses,walk,baseline}}/ and {} 3D replays (replay*.html)",
+        "reproduced in {:.1} s; wrote {} (the tables), {}/{{fall,poses,walk,baseline,robustness}}/ and {} 3D replays (replay*.html)",
         run.wall_s,
         run.report_file.display(),
         out.display(),
