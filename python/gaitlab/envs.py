@@ -95,9 +95,11 @@ class NaoWalkEnv(_NaoEnv):
     ``poses.toml`` written by ``gaitlab poses learn``) every ``action_time``
     seconds (the preset's when not given). With ``training`` (the default) the
     episodes are randomised as gaitlab's own level 2 trains (the preset's
-    ``walk_learning.train_noise``, ``train_start_perturbation_deg`` and
-    ``train_stiffness_spread_pct``);
-    ``training=False`` gives the nominal task of its greedy checks."""
+    ``walk_learning.train_noise``, ``train_start_perturbation_deg``,
+    ``train_stiffness_spread_pct`` and ``train_terrains``);
+    ``training=False`` gives the nominal task of its greedy checks. ``terrain``
+    names a shipped terrain (``"ramp-up-4"``, ``"bumps-1cm"``, ``"friction-0.3"``,
+    ...) or a terrain file, in place of the preset's flat floor."""
 
     def __init__(
         self,
@@ -109,8 +111,11 @@ class NaoWalkEnv(_NaoEnv):
         fall_module: str | None = None,
         render_mode: str | None = None,
         html_path: str | None = None,
+        terrain: str | None = None,
     ):
-        native = _native.Env.walk(str(poses), action_time, training, preset, robot, fall_module)
+        native = _native.Env.walk(
+            str(poses), action_time, training, preset, robot, fall_module, terrain
+        )
         super().__init__(native, render_mode, html_path)
 
 

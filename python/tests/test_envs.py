@@ -187,3 +187,21 @@ def test_the_html_render_mode_writes_the_episode_as_a_replay_page(tmp_path):
     env.reset(seed=1)
     assert env.unwrapped._env.replay_frames == 1
     assert gaitlab.NaoPoseEnv(pose=1).render() is None
+
+
+def test_a_walk_runs_on_a_named_terrain_and_a_bad_one_is_refused():
+    env = make_walk(action_time=0.15, terrain="bumps-1cm", training=False, render_mode="html")
+    env.reset(seed=0)
+    for a in [0, 1, 2, 3] * 3:
+        env.step(a)
+    html = env.render()
+    # The replay names its terrain and carries the ground's heights.
+    assert '"terrain":"bumps-1cm"' in html and '"ground":{' in html
+    flat = make_walk(action_time=0.15, training=False, render_mode="html")
+    flat.reset(seed=0)
+    assert '"terrain":"flat"' in flat.render() and '"ground":' not in flat.render()
+    with pytest.raises(ValueError, match="--terrain moon"):
+        make_walk(terrain="moon")
+    envs = gaitlab.make_vec("walk", num_envs=2, poses=LIBRARY, terrain="ramp-up-4")
+    envs.reset(seed=0)
+    envs.step(np.array([0, 1]))

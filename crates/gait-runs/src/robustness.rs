@@ -229,6 +229,19 @@ pub fn cell_of(gait: &str, condition: &str, report: &EvalReport) -> Cell {
     }
 }
 
+/// The terrains of `names` (shipped names or files), read in order; for none, every
+/// shipped terrain, the flat floor first (the row every other is read against).
+pub fn load_terrains(names: &[String]) -> Result<Vec<Terrain>> {
+    let names = if names.is_empty() {
+        let mut all = crate::data::shipped_terrains();
+        all.sort_by_key(|n| n != "flat");
+        all
+    } else {
+        names.to_vec()
+    };
+    names.iter().map(|n| crate::data::load_terrain(n)).collect()
+}
+
 /// The folder and file of a reproduction's robustness table.
 pub const ROBUSTNESS_DIR: &str = "robustness";
 /// The table, as JSON.
@@ -264,18 +277,9 @@ pub fn robustness_of_run(
     progress: &dyn crate::progress::Progress,
 ) -> Result<(RobustnessTable, bool)> {
     let r = &preset.robustness;
-    let terrains = if r.terrains.is_empty() {
-        let mut all = crate::data::shipped_terrains();
-        all.sort_by_key(|n| n != "flat");
-        all
-    } else {
-        r.terrains.clone()
-    };
     let plan = RobustnessPlan {
         gaits: gaits_of_run(&out.join("walk"))?,
-        terrains: (terrains.iter())
-            .map(|t| crate::data::load_terrain(t).context("robustness.terrains"))
-            .collect::<Result<_>>()?,
+        terrains: load_terrains(&r.terrains).context("robustness.terrains")?,
         pushes_n_s: r.pushes_n_s.iter().copied().filter(|&j| j > 0.0).collect(),
         trials: TrialConfig {
             trials: r.trials,

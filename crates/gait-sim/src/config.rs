@@ -71,13 +71,7 @@ impl Default for SimConfig {
 impl SimConfig {
     /// Checks every value once; the world refuses a config that fails this.
     pub fn validate(&self) -> Result<(), SimError> {
-        let bad = |field, value: f64, reason: &str| {
-            Err(SimError::Config {
-                field,
-                value: value.to_string(),
-                reason: reason.to_owned(),
-            })
-        };
+        let bad = SimError::config;
         if !(self.timestep_s > 0.0 && self.timestep_s <= 0.01) {
             return bad("timestep_s", self.timestep_s, "must be in (0, 0.01] s");
         }

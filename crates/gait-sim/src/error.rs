@@ -56,3 +56,14 @@ pub enum SimError {
         reason: String,
     },
 }
+
+impl SimError {
+    /// A refused [`SimError::Config`] as an `Err`: `field = value` and why.
+    pub(crate) fn config<T>(field: &'static str, value: f64, reason: &str) -> Result<T, SimError> {
+        Err(SimError::Config {
+            field,
+            value: value.to_string(),
+            reason: reason.to_owned(),
+        })
+    }
+}

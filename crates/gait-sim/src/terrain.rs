@@ -149,13 +149,7 @@ impl Terrain {
 
     /// Checks every value once; the error names the field and the value.
     pub fn validate(&self) -> Result<(), SimError> {
-        let bad = |field, value: f64, reason: &str| {
-            Err(SimError::Config {
-                field,
-                value: value.to_string(),
-                reason: reason.to_owned(),
-            })
-        };
+        let bad = SimError::config;
         if let Some(f) = self.friction
             && !(f.is_finite() && (0.01..=5.0).contains(&f))
         {

@@ -407,17 +407,7 @@ fn each_episode_may_draw_its_servos_stiffness_from_its_seed() {
         drawn.iter().any(|k| *k < 0.95) && drawn.iter().any(|k| *k > 1.05),
         "{drawn:?}"
     );
-    // An episode of the same seed is the same episode, whatever came before.
-    let mut run = |seed| {
-        let mut obs = e.reset(Some(seed)).unwrap();
-        for a in [1, 2, 1, 2] {
-            obs = e.step(a).unwrap().observation;
-        }
-        obs
-    };
-    let first = run(7);
-    run(8);
-    assert_eq!(first, run(7));
+    assert_episodes_repeat_by_seed(&mut e);
     // Without a spread the simulation's stiffness stays.
     let mut plain = env(0.0, WalkTaskConfig::default());
     plain.reset(Some(1)).unwrap();
@@ -479,7 +469,12 @@ fn each_episode_may_draw_its_terrain_from_its_seed() {
         })
         .collect();
     assert!(seeds.len() > 1, "{seeds:?}");
-    // An episode of the same seed is the same episode, whatever came before.
+    assert_episodes_repeat_by_seed(&mut e);
+}
+
+/// An episode of the same seed is the same episode, whatever ran before it (for an
+/// environment that rebuilds its world between episodes).
+fn assert_episodes_repeat_by_seed(e: &mut WalkEnv) {
     let mut run = |seed| {
         let mut obs = e.reset(Some(seed)).unwrap();
         for a in [1, 2, 1, 2] {

@@ -177,9 +177,11 @@ fn pose_task(pose: u8, preset: &str, robot: &str, fall_module: Option<&Path>) ->
 }
 
 /// The walk task; with `training`, the one gaitlab's level 2 trains on (the
-/// preset's `walk_learning.train_noise`, `train_start_perturbation_deg` and
-/// `train_stiffness_spread_pct`),
-/// else the nominal one of its greedy checks.
+/// preset's `walk_learning.train_noise`, `train_start_perturbation_deg`,
+/// `train_stiffness_spread_pct` and `train_terrains`),
+/// else the nominal one of its greedy checks; on `terrain` (a shipped terrain's name
+/// or a file) in place of the preset's `[sim] terrain`.
+#[allow(clippy::too_many_arguments)]
 fn walk_task(
     poses: &Path,
     action_time: Option<f64>,
@@ -187,8 +189,12 @@ fn walk_task(
     preset: &str,
     robot: &str,
     fall_module: Option<&Path>,
+    terrain: Option<&str>,
 ) -> PyResult<Task> {
-    let (preset, robot, fall) = setting(preset, robot, fall_module)?;
+    let (mut preset, robot, fall) = setting(preset, robot, fall_module)?;
+    if let Some(t) = terrain {
+        preset.sim.terrain = gait_runs::data::load_terrain(t).map_err(|e| bad(e.chain()))?;
+    }
     let library = PoseLibrary::load(poses, &robot).map_err(bad)?;
     let (library, _) = walk_library(library, &preset, poses).map_err(|e| bad(e.chain()))?;
     let mut task = preset.walk.clone();
@@ -323,7 +329,7 @@ impl PyEnv {
 
     /// Level 2: walk with the poses of the library `poses` (a `poses.toml`).
     #[staticmethod]
-    #[pyo3(signature = (poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None))]
+    #[pyo3(signature = (poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None, terrain = None))]
     fn walk(
         poses: PathBuf,
         action_time: Option<f64>,
@@ -331,6 +337,7 @@ impl PyEnv {
         preset: &str,
         robot: &str,
         fall_module: Option<PathBuf>,
+        terrain: Option<&str>,
     ) -> PyResult<Self> {
         walk_task(
             &poses,
@@ -339,6 +346,7 @@ impl PyEnv {
             preset,
             robot,
             fall_module.as_deref(),
+            terrain,
         )
         .map(Self::new)
     }
@@ -499,7 +507,8 @@ impl PyVecEnv {
 
     /// `num_envs` walk environments (see `Env.walk`).
     #[staticmethod]
-    #[pyo3(signature = (num_envs, poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None))]
+    #[pyo3(signature = (num_envs, poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None, terrain = None))]
+    #[allow(clippy::too_many_arguments)]
     fn walk(
         num_envs: usize,
         poses: PathBuf,
@@ -508,6 +517,7 @@ impl PyVecEnv {
         preset: &str,
         robot: &str,
         fall_module: Option<PathBuf>,
+        terrain: Option<&str>,
     ) -> PyResult<Self> {
         many(num_envs, || {
             walk_task(
@@ -517,6 +527,7 @@ impl PyVecEnv {
                 preset,
                 robot,
                 fall_module.as_deref(),
+                terrain,
             )
         })
     }

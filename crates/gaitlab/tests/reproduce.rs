@@ -252,21 +252,23 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 fn a_gait_style_reproduction_learns_stepping_poses_and_walks_a_course() {
     let out = absent_dir("reproduce-gait");
     let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke_gait.toml");
-    let run = gaitlab()
-        .args([
-            "reproduce",
-            "--robust-trials",
-            "2",
-            "--baseline-trials",
-            "1",
-        ])
-        .args(["--verify-trials", "2", "--preset"])
-        .arg(&preset)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_ran(&run);
+    let reproduce = || {
+        gaitlab()
+            .args([
+                "reproduce",
+                "--robust-trials",
+                "2",
+                "--baseline-trials",
+                "1",
+            ])
+            .args(["--verify-trials", "2", "--preset"])
+            .arg(&preset)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    assert_ran(&reproduce());
     let read = |file: &str| -> Value {
         serde_json::from_str(&std::fs::read_to_string(out.join(file)).unwrap()).unwrap()
     };
@@ -322,20 +324,7 @@ fn a_gait_style_reproduction_learns_stepping_poses_and_walks_a_course() {
     assert!(!out.join("ablation-from-feet").exists());
     assert!(!report.contains("missing:"), "{report}");
     // Run again: every step, the table included, is read back.
-    let again = gaitlab()
-        .args([
-            "reproduce",
-            "--robust-trials",
-            "2",
-            "--baseline-trials",
-            "1",
-        ])
-        .args(["--verify-trials", "2", "--preset"])
-        .arg(&preset)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let again = reproduce();
     assert_ran(&again);
     let text = String::from_utf8_lossy(&again.stdout);
     let line = text

@@ -5,7 +5,7 @@ use std::path::Path;
 use anyhow::{Context, Result, bail};
 use gait_runs::eval::TrialConfig;
 use gait_runs::preset::Preset;
-use gait_runs::robustness::{RobustnessPlan, RobustnessTable, run_robustness};
+use gait_runs::robustness::{RobustnessPlan, RobustnessTable, load_terrains, run_robustness};
 use gait_sim::SensorNoise;
 
 use crate::progress::bar;
@@ -74,21 +74,9 @@ pub fn run(robot_path: &Path, args: &RobustnessArgs) -> Result<()> {
     }
     let robot = super::load_robot(robot_path)?;
     let (_, preset) = Preset::load(&args.preset)?;
-    let names = if args.terrains.is_empty() {
-        // The flat floor first: the row every other is read against.
-        let mut all = gait_runs::data::shipped_terrains();
-        all.sort_by_key(|n| n != "flat");
-        all
-    } else {
-        args.terrains.clone()
-    };
-    let terrains = names
-        .iter()
-        .map(|n| gait_runs::data::load_terrain(n))
-        .collect::<Result<Vec<_>, _>>()?;
     let plan = RobustnessPlan {
         gaits: args.gaits.clone(),
-        terrains,
+        terrains: load_terrains(&args.terrains)?,
         pushes_n_s: args.pushes.iter().copied().filter(|&j| j > 0.0).collect(),
         trials,
         wall_distance_m: args.wall_distance,
