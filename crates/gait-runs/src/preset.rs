@@ -280,7 +280,7 @@ pub struct RobustnessSettings {
     pub goal_distance_m: f64,
     /// The terrains (names of `terrains/` or files). Default empty: every shipped one.
     pub terrains: Vec<String>,
-    /// Push impulses, newton-seconds, each a condition on the flat floor. Default [1].
+    /// Push impulses, newton-seconds, each a condition on the flat floor. Default: `[1]`.
     pub pushes_n_s: Vec<f64>,
     /// Largest random offset of each joint's target at a trial's start, degrees.
     /// Default 2.
