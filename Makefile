@@ -1,7 +1,8 @@
 # The two commands of a fresh clone: `make run` (set up, then the main job) and
-# `make test` (set up, then every test: Rust, then Python in the project's own
-# .venv). `make setup` alone fetches MuJoCo; `make python` sets up .venv and
-# installs the Python package into it.
+# `make test` (set up, then every test: Rust, the pages in headless Chromium, then
+# Python in the project's own .venv). `make setup` alone fetches MuJoCo and bundles
+# the replay viewer from the npm registry; `make python` sets up .venv and installs
+# the Python package into it.
 
 CARGO ?= cargo
 # Where `make install` puts bin/gaitlab, lib/libmujoco.so.3.17.0 and share/gaitlab.
@@ -11,12 +12,14 @@ PREFIX ?= $(HOME)/.local
 
 setup:
 	bash scripts/setup.sh
+	bash scripts/web.sh setup
 
 run: setup
 	$(CARGO) run --release -p gaitlab -- reproduce
 
 test: setup
 	$(CARGO) test --workspace
+	bash scripts/web.sh test
 	bash scripts/python.sh test
 
 lint: setup

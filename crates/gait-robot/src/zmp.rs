@@ -55,6 +55,22 @@ impl FsrLayout {
         let y = ((p[0][1] + p[2][1]) / 2.0 + (p[1][1] + p[3][1]) / 2.0) / 2.0;
         [x, y]
     }
+
+    /// A point of the paper's ZMP frame (`[x across, right positive; y along, front
+    /// positive]` from the sensor rectangle's centre, as [`zmp_from_fsr`] gives it) in
+    /// the foot's frame (`[x forward, y left]`, from the ankle), metres.
+    ///
+    /// ```
+    /// use gait_robot::FsrLayout;
+    /// let layout = FsrLayout { positions: [[0.07, 0.03], [0.07, -0.02], [-0.03, 0.03], [-0.03, -0.02]] };
+    /// // The centre is (0.02, 0.005); 1 cm to the right and 2 cm ahead of it:
+    /// let p = layout.paper_to_foot([0.01, 0.02]);
+    /// assert!((p[0] - 0.04).abs() < 1e-12 && (p[1] - (-0.005)).abs() < 1e-12);
+    /// ```
+    pub fn paper_to_foot(&self, paper: [f64; 2]) -> [f64; 2] {
+        let c = self.centre();
+        [c[0] + paper[1], c[1] - paper[0]]
+    }
 }
 
 /// The paper's eq. 1 and 2: the ZMP of one foot from its four FSR forces.

@@ -38,6 +38,10 @@ pub trait Gait {
     fn wall_distance_m(&self) -> Option<f64> {
         None
     }
+    /// The pose this gait holds, if it holds one: its replay draws the target region.
+    fn pose_target(&self) -> Option<gait_tasks::PoseTarget> {
+        None
+    }
 }
 
 /// How the trials are run.
@@ -359,6 +363,9 @@ fn run_trials(
         };
         let row = if record && k == 0 {
             let mut r = Replay::new(&gait.name(), world);
+            if let Some(target) = gait.pose_target() {
+                r.set_target(world, &target);
+            }
             let row = run_trial(gait, world, config, steps, k, seed, &mut |w, t| {
                 r.record(w, t)
             });

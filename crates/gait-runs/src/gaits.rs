@@ -152,6 +152,7 @@ pub struct PoseSequence {
     poses: Vec<Joints<f64>>,
     dt_s: f64,
     next: usize,
+    target: Option<gait_tasks::PoseTarget>,
 }
 
 impl PoseSequence {
@@ -163,6 +164,15 @@ impl PoseSequence {
             poses,
             dt_s,
             next: 0,
+            target: None,
+        }
+    }
+
+    /// The same gait, holding a pose whose target is `target` (drawn in replays).
+    pub fn with_target(self, target: gait_tasks::PoseTarget) -> PoseSequence {
+        PoseSequence {
+            target: Some(target),
+            ..self
         }
     }
 }
@@ -182,6 +192,9 @@ impl Gait for PoseSequence {
         world.set_targets_clamped(&self.poses[self.next % self.poses.len()]);
         self.next += 1;
         Ok(())
+    }
+    fn pose_target(&self) -> Option<gait_tasks::PoseTarget> {
+        self.target
     }
 }
 
@@ -228,12 +241,11 @@ pub fn build(
                     Ok(pose.targets(robot)?)
                 })
                 .collect::<Result<Vec<_>>>()?;
-            Ok(Box::new(PoseSequence {
-                name: text.to_owned(),
+            Ok(Box::new(PoseSequence::new(
+                text.to_owned(),
                 poses,
-                dt_s: action_time,
-                next: 0,
-            }))
+                action_time,
+            )))
         }
     }
 }

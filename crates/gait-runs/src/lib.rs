@@ -42,6 +42,7 @@ pub mod preset;
 pub mod progress;
 pub mod replay;
 pub mod report;
+pub mod report_html;
 pub mod reproduce;
 pub mod robust_poses;
 pub mod robustness;

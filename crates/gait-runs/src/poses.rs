@@ -226,7 +226,7 @@ impl Level for PoseLevel<'_> {
     fn gait(dir: &Path, robot: &RobotModel) -> Result<Box<dyn crate::eval::Gait>> {
         let file = dir.join(RESULT_FILE);
         let result: PoseResult = crate::report::read_summary(&file)?;
-        if PoseTarget::by_id(result.id).is_none() {
+        let Some(target) = PoseTarget::by_id(result.id) else {
             return Err(RunError::Parse {
                 what: "invalid pose result",
                 path: file,
@@ -235,18 +235,21 @@ impl Level for PoseLevel<'_> {
                     result.id
                 ),
             });
-        }
+        };
         let pose = library(robot, "", std::slice::from_ref(&result))
             .pose
             .remove(0);
         let targets = pose
             .targets(robot)
             .with_context(|| format!("pose {}", file.display()))?;
-        Ok(Box::new(crate::gaits::PoseSequence::new(
-            format!("pose:{}", dir.display()),
-            vec![targets],
-            HOLD_TICK_S,
-        )))
+        Ok(Box::new(
+            crate::gaits::PoseSequence::new(
+                format!("pose:{}", dir.display()),
+                vec![targets],
+                HOLD_TICK_S,
+            )
+            .with_target(target),
+        ))
     }
 }
 

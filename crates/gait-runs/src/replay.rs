@@ -1,24 +1,82 @@
-//! 3D replays of a trial, viewed in a browser: the robot's skeleton (each body's
-//! origin joined to its parent's, and the soles), the ground (its terrain as a grid of
-//! heights) and the sonars' wall,
-//! recorded every [`FRAME_S`] of simulated time and written as one self-contained
-//! HTML file (the frames as JSON, a small canvas renderer, no network access).
+//! 3D replays of a trial, viewed in a browser: the robot's own MJCF geoms (boxes,
+//! capsules, cylinders, spheres) shaded, each foot's force sensors, its ZMP and the
+//! support polygon, the pose target when the gait holds a pose, the ground (its
+//! terrain as a grid of heights), the sonars' wall, the path, and plots of distance,
+//! tilt and yaw that follow the time slider. Recorded every [`FRAME_S`] of simulated
+//! time and written as one self-contained HTML file: the frames as JSON and the viewer
+//! (`web/src/viewer.js` with three.js, bundled by `scripts/web.sh` at set-up), so the
+//! page opens with no network.
 
+use gait_robot::{FsrLayout, Side};
 use gait_sim::World;
+use gait_tasks::PoseTarget;
 use serde::Serialize;
 
 /// Simulated time between two frames, seconds (50 frames a second).
 pub const FRAME_S: f64 = 0.02;
 
-/// One recorded instant.
+/// The viewer script: three.js and `web/src/viewer.js`, bundled by `scripts/web.sh`
+/// (build.rs finds it; `make setup` writes it).
+const VIEWER_JS: &str = include_str!(env!("GAITLAB_VIEWER_JS"));
+
+/// One recorded instant. Lengths are millimetres, angles tenths of a degree,
+/// quaternions `[w, x, y, z]` times 10 000, all rounded: a 5 s replay stays small.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Frame {
     /// Simulated time since the trial started, seconds.
     pub t: f64,
-    /// The skeleton's segments in the world frame, millimetres (rounded).
-    pub segments: Vec<[[i32; 3]; 2]>,
+    /// Each of [`Replay::shapes`]' pose: x, y, z, then the quaternion, in turn.
+    pub geoms: Vec<i32>,
+    /// The two feet's frames (left, right), as `geoms`.
+    pub feet: [[i32; 7]; 2],
+    /// The force sensors' loads without noise, tenths of a newton (each foot's four
+    /// in [`FootInfo::fsr_mm`]'s order).
+    pub fsr: [[i32; 4]; 2],
+    /// Each foot's ZMP from its force sensors, in its foot's frame (`[x forward, y
+    /// left]`, tenths of a millimetre); None on a foot that carries too little.
+    pub zmp: [Option<[i32; 2]>; 2],
+    /// The centre of mass on the ground, `[x, y]`, and the torso's tilt and yaw:
+    /// `[x mm, y mm, tilt, yaw]`, angles in tenths of a degree.
+    pub body: [i32; 4],
     /// Normal force under each sole (left, right), newtons (ground truth).
     pub load_n: [f32; 2],
+}
+
+/// A geom of the robot as the page draws it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ShapeMm {
+    /// MuJoCo's name of its type (`box`, `capsule`, `sphere`, ...).
+    pub kind: &'static str,
+    /// MuJoCo's size parameters, tenths of a millimetre.
+    pub size: [i32; 3],
+    /// Red, green, blue, alpha in `[0, 1]`, two decimals.
+    pub rgba: [f32; 4],
+}
+
+/// What the page needs of a foot, in its foot's frame (`[x forward, y left]`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FootInfo {
+    /// The force sensors' positions, millimetres.
+    pub fsr_mm: [[f32; 2]; 4],
+    /// The sole's centre, `[x, y]`, millimetres.
+    pub sole_xy_mm: [f32; 2],
+    /// Height of the sole's bottom face, millimetres.
+    pub sole_z_mm: f32,
+    /// The sole among [`Replay::shapes`].
+    pub sole: usize,
+}
+
+/// The ZMP region a pose asks for, in its foot's frame, millimetres.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TargetRegion {
+    /// The pose's number.
+    pub id: u8,
+    /// 0 for the left foot, 1 for the right.
+    pub foot: usize,
+    /// `[min, max]` along x (forward), millimetres.
+    pub x_mm: [f32; 2],
+    /// `[min, max]` along y (left), millimetres.
+    pub y_mm: [f32; 2],
 }
 
 /// A recorded trial.
@@ -33,10 +91,20 @@ pub struct Replay {
     /// The terrain's heights where the robot walks; None for a flat floor.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ground: Option<GroundGrid>,
+    /// The robot's geoms.
+    pub shapes: Vec<ShapeMm>,
+    /// The left and the right foot.
+    pub feet: [FootInfo; 2],
+    /// The target of a held pose.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target: Option<TargetRegion>,
     /// The frames, in time order.
     pub frames: Vec<Frame>,
     /// One line on how the trial went (time to goal, fall, distance).
     pub summary: String,
+    /// The robot's geoms, by MuJoCo id (not written).
+    #[serde(skip)]
+    geom_ids: Vec<usize>,
 }
 
 /// Terrain heights on a grid, millimetres: `z_mm[r * cols + c]` is the height at
@@ -93,19 +161,91 @@ fn ground_grid(world: &World, wall_x_mm: i32) -> Option<GroundGrid> {
     })
 }
 
+/// A pose as the frames carry it: millimetres, the quaternion times 10 000.
+fn pose_ints((p, q): gait_sim::Pose) -> [i32; 7] {
+    let [x, y, z] = p.map(mm);
+    let [w, qx, qy, qz] = q.map(|c| (c * 1e4).round() as i32);
+    [x, y, z, w, qx, qy, qz]
+}
+
+/// Rounded to two decimals.
+fn round2(v: f32) -> f32 {
+    (v * 100.0).round() / 100.0
+}
+
+/// Rounded to a tenth.
+fn round1(v: f64) -> f32 {
+    ((v * 10.0).round() / 10.0) as f32
+}
+
+/// A point of the paper's ZMP frame (metres) in the foot's frame, millimetres.
+fn foot_mm(layout: &FsrLayout, paper_m: [f64; 2]) -> [f64; 2] {
+    layout.paper_to_foot(paper_m).map(|v| v * 1000.0)
+}
+
 impl Replay {
     /// An empty replay of `gait` in `world` (its wall taken from the current state).
     pub fn new(gait: &str, world: &World) -> Replay {
         let truth = world.ground_truth();
         let wall_x_mm = mm(truth.torso_pos[0] + truth.wall_distance_m);
+        let geom_ids = world.robot_geoms();
+        let shapes = world
+            .shapes(&geom_ids)
+            .into_iter()
+            .map(|s| ShapeMm {
+                kind: s.kind,
+                size: s.size.map(|v| (v * 1e4).round() as i32),
+                rgba: s.rgba.map(round2),
+            })
+            .collect();
+        let robot = world.robot();
+        let offsets = world.sole_offsets();
+        let soles = world.sole_geoms();
+        let feet = [0, 1].map(|k| FootInfo {
+            fsr_mm: robot.fsr[k]
+                .positions
+                .map(|p| p.map(|v| round1(v * 1000.0))),
+            sole_xy_mm: [0, 1].map(|i| round1(offsets[k][i] * 1000.0)),
+            // The sole's half-thickness is its box's third size.
+            sole_z_mm: round1((offsets[k][2] - world.shapes(&[soles[k]])[0].size[2]) * 1000.0),
+            sole: geom_ids
+                .iter()
+                .position(|&g| g == soles[k])
+                .expect("a sole is a geom of the robot"),
+        });
         Replay {
             gait: gait.to_owned(),
             wall_x_mm,
             terrain: world.config().terrain.name.clone(),
             ground: ground_grid(world, wall_x_mm),
+            shapes,
+            feet,
+            target: None,
             frames: Vec::new(),
             summary: String::new(),
+            geom_ids,
         }
+    }
+
+    /// Draws `target`'s region on its foot.
+    pub fn set_target(&mut self, world: &World, target: &PoseTarget) {
+        let foot = match target.foot {
+            Side::Left => 0,
+            Side::Right => 1,
+        };
+        let layout = &world.robot().fsr[foot];
+        let r = &target.region;
+        // The paper's frame (x across to the right, y forward, cm) turned into the
+        // foot's: two opposite corners, sorted.
+        let a = foot_mm(layout, [r.x_cm[0] / 100.0, r.y_cm[0] / 100.0]);
+        let b = foot_mm(layout, [r.x_cm[1] / 100.0, r.y_cm[1] / 100.0]);
+        let span = |u: f64, v: f64| [round1(u.min(v)), round1(u.max(v))];
+        self.target = Some(TargetRegion {
+            id: target.id,
+            foot,
+            x_mm: span(a[0], b[0]),
+            y_mm: span(a[1], b[1]),
+        });
     }
 
     /// Records the world as it is now, at `t` seconds of the trial (skipped when the
@@ -115,16 +255,29 @@ impl Replay {
             return;
         }
         let truth = world.ground_truth();
-        let segments = world
-            .skeleton()
-            .iter()
-            .map(|s| s.map(|p| p.map(mm)))
+        let geoms = world
+            .geom_poses(&self.geom_ids)
+            .into_iter()
+            .flat_map(pose_ints)
             .collect();
-        let load_n = truth.foot_cop.map(|c| c.map_or(0.0, |(_, n)| n as f32));
+        let (fsr, zmp) = world.fsr_truth();
+        let layouts = &world.robot().fsr;
+        let zmp = [0, 1]
+            .map(|k| zmp[k].map(|z| foot_mm(&layouts[k], z).map(|v| (v * 10.0).round() as i32)));
+        let deci = |rad: f64| (rad.to_degrees() * 10.0).round() as i32;
         self.frames.push(Frame {
             t: (t * 1e6).round() / 1e6,
-            segments,
-            load_n,
+            geoms,
+            feet: world.foot_poses().map(pose_ints),
+            fsr: fsr.map(|r| r.0.map(|n| (n * 10.0).round() as i32)),
+            zmp,
+            body: [
+                mm(truth.com[0]),
+                mm(truth.com[1]),
+                deci(truth.tilt),
+                deci(truth.yaw),
+            ],
+            load_n: truth.foot_cop.map(|c| c.map_or(0.0, |(_, n)| n as f32)),
         });
     }
 
@@ -135,12 +288,19 @@ impl Replay {
         // only inside strings, where `\u003c` reads the same.
         let data = data.replace('<', "\\u003c");
         let title = html_escape(&self.gait);
-        // The data goes in once, after the title: a gait's name that holds `{{DATA}}`
-        // stays a name.
+        // The data goes in once, after the title, and the viewer after it: a gait's
+        // name that holds `{{DATA}}` stays a name.
         let (head, tail) = PAGE
             .split_once("{{DATA}}")
             .expect("the page has a place for its data");
-        format!("{}{data}{tail}", head.replace("{{TITLE}}", &title))
+        let (middle, end) = tail
+            .split_once("{{VIEWER}}")
+            .expect("the page has a place for its viewer");
+        format!(
+            "{}{data}{middle}{}{end}",
+            head.replace("{{TITLE}}", &title),
+            script_safe(VIEWER_JS)
+        )
     }
 }
 
@@ -155,19 +315,33 @@ fn html_escape(text: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// The viewer: a perspective projection of line segments on a canvas, written for
-/// this page (drag to turn the camera, wheel to zoom, space to play or pause).
+/// A script that cannot end its element early: `</script` inside a string of the
+/// bundle is written `<\/script`, which JavaScript reads the same.
+fn script_safe(js: &str) -> String {
+    js.replace("</script", "<\\/script")
+}
+
+/// The page: a bar of controls, the 3D view, the plots, then the data and the viewer.
 const PAGE: &str = r###"<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">
 <title>gaitlab replay: {{TITLE}}</title>
 <style>
-  body { margin: 0; font: 14px sans-serif; background: #f4f4f2; color: #222; }
+  html, body { margin: 0; height: 100%; font: 14px system-ui, sans-serif; background: #f4f4f2; color: #222; }
+  body { display: flex; flex-direction: column; }
   #bar { padding: 8px 12px; display: flex; gap: 12px; align-items: center; flex-wrap: wrap; }
   #bar input[type=range] { flex: 1; min-width: 200px; }
-  canvas { display: block; width: 100vw; height: calc(100vh - 80px); cursor: grab; }
   #info { padding: 0 12px 6px; color: #555; }
+  #view { flex: 1; min-height: 240px; position: relative; }
+  #view canvas { display: block; cursor: grab; }
+  #readout { position: absolute; left: 10px; top: 8px; background: rgba(255,255,255,0.8);
+    padding: 4px 8px; border-radius: 4px; font: 12px ui-monospace, monospace; white-space: pre; }
+  #legend { position: absolute; right: 10px; top: 8px; background: rgba(255,255,255,0.8);
+    padding: 4px 8px; border-radius: 4px; font-size: 12px; }
+  #legend span { display: inline-block; width: 10px; height: 10px; margin: 0 4px 0 8px; vertical-align: middle; }
+  #plots { display: flex; height: 150px; gap: 4px; padding: 4px 8px 8px; }
+  #plots canvas { flex: 1; min-width: 0; background: #fff; border: 1px solid #ddd; cursor: pointer; }
 </style>
 </head>
 <body>
@@ -179,142 +353,13 @@ const PAGE: &str = r###"<!DOCTYPE html>
     <option value="0.25">1/4</option><option value="0.5">1/2</option>
     <option value="1" selected>1</option><option value="2">2</option>
   </select></label>
+  <label><input id="follow" type="checkbox" checked> follow</label>
 </div>
 <div id="info"></div>
-<canvas id="view"></canvas>
+<div id="view"><div id="readout"></div><div id="legend"></div></div>
+<div id="plots"><canvas id="plot-distance"></canvas><canvas id="plot-tilt"></canvas><canvas id="plot-yaw"></canvas><canvas id="plot-soles"></canvas></div>
 <script id="replay" type="application/json">{{DATA}}</script>
-<script>
-"use strict";
-const replay = JSON.parse(document.getElementById("replay").textContent);
-const frames = replay.frames;
-const canvas = document.getElementById("view");
-const ctx = canvas.getContext("2d");
-const slider = document.getElementById("time");
-const clock = document.getElementById("clock");
-const playButton = document.getElementById("play");
-document.getElementById("info").textContent =
-  replay.gait + " on " + replay.terrain + " - " + replay.summary +
-  " - drag to turn, wheel to zoom, space to pause";
-const ground = replay.ground || null;
-// The terrain's height under (x, y), millimetres: bilinear between grid points.
-function hz(x, y) {
-  if (!ground) return 0;
-  const g = ground;
-  const u = Math.max(0, Math.min(g.cols - 1.001, (x - g.x0_mm) / g.dx_mm));
-  const v = Math.max(0, Math.min(g.rows - 1.001, (y - g.y0_mm) / g.dy_mm));
-  const c = Math.floor(u), r = Math.floor(v), s = u - c, t = v - r;
-  const z = (rr, cc) => g.z_mm[rr * g.cols + cc];
-  return (1 - t) * ((1 - s) * z(r, c) + s * z(r, c + 1)) +
-         t * ((1 - s) * z(r + 1, c) + s * z(r + 1, c + 1));
-}
-// A line on the ground from (x0, y0) to (x1, y1), following the terrain every 25 mm.
-function groundLine(x0, y0, x1, y1, c, w, h) {
-  const n = ground ? Math.max(1, Math.ceil(Math.hypot(x1 - x0, y1 - y0) / 25)) : 1;
-  let p = [x0, y0, hz(x0, y0)];
-  for (let k = 1; k <= n; k++) {
-    const x = x0 + (x1 - x0) * k / n, y = y0 + (y1 - y0) * k / n, q = [x, y, hz(x, y)];
-    line(p, q, c, w, h); p = q;
-  }
-}
-slider.max = Math.max(frames.length - 1, 0);
-let azimuth = -0.9, elevation = 0.35, distance = 900, index = 0, playing = true;
-let last = null, speed = 1, clockT = 0;
-const endT = frames.length ? frames[frames.length - 1].t : 0;
-
-function centre(f) {
-  // Follow the robot: the mean of its segment ends, on the floor.
-  let x = 0, y = 0, n = 0;
-  for (const s of f.segments) for (const p of s) { x += p[0]; y += p[1]; n++; }
-  return n ? [x / n, y / n, hz(x / n, y / n) + 150] : [0, 0, 150];
-}
-function project(p, c, w, h) {
-  const dx = p[0] - c[0], dy = p[1] - c[1], dz = p[2] - c[2];
-  const ca = Math.cos(azimuth), sa = Math.sin(azimuth);
-  const ce = Math.cos(elevation), se = Math.sin(elevation);
-  const x1 = ca * dx + sa * dy, y1 = -sa * dx + ca * dy;
-  const depth = ce * x1 - se * dz + distance, up = se * x1 + ce * dz;
-  const f = Math.min(w, h) * 1.2 / depth;
-  return [w / 2 - f * y1, h / 2 - f * up, depth];
-}
-function line(a, b, c, w, h) {
-  const p = project(a, c, w, h), q = project(b, c, w, h);
-  // Segments that reach behind the camera's near plane (5 cm) are left out.
-  if (p[2] < 50 || q[2] < 50) return;
-  ctx.moveTo(p[0], p[1]); ctx.lineTo(q[0], q[1]);
-}
-function draw() {
-  const w = canvas.width = canvas.clientWidth * devicePixelRatio;
-  const h = canvas.height = canvas.clientHeight * devicePixelRatio;
-  ctx.clearRect(0, 0, w, h);
-  if (!frames.length) return;
-  const f = frames[index], c = centre(f);
-  // Floor grid, 5 cm squares, around the robot.
-  ctx.beginPath(); ctx.strokeStyle = "#d3d3cf"; ctx.lineWidth = 1;
-  const gx = Math.round(c[0] / 50) * 50, gy = Math.round(c[1] / 50) * 50;
-  for (let k = -8; k <= 8; k++) {
-    groundLine(gx + 50 * k, gy - 400, gx + 50 * k, gy + 400, c, w, h);
-    groundLine(gx - 400, gy + 50 * k, gx + 400, gy + 50 * k, c, w, h);
-  }
-  ctx.stroke();
-  // The start line (x = 0) and the wall face, standing on the ground.
-  ctx.beginPath(); ctx.strokeStyle = "#7aa37a"; ctx.lineWidth = 2 * devicePixelRatio;
-  groundLine(0, gy - 400, 0, gy + 400, c, w, h); ctx.stroke();
-  ctx.beginPath(); ctx.strokeStyle = "#b0a090";
-  const wx = replay.wall_x_mm, wz = hz(wx, 0);
-  for (const z of [0, 300, 600]) line([wx, gy - 400, wz + z], [wx, gy + 400, wz + z], c, w, h);
-  for (const y of [-400, 0, 400]) line([wx, gy + y, wz], [wx, gy + y, wz + 600], c, w, h);
-  ctx.stroke();
-  // The robot.
-  ctx.beginPath(); ctx.strokeStyle = "#23233a"; ctx.lineWidth = 3 * devicePixelRatio;
-  ctx.lineCap = "round";
-  for (const s of f.segments) line(s[0], s[1], c, w, h);
-  ctx.stroke();
-  clock.textContent = f.t.toFixed(2) + " s   load L " + f.load_n[0].toFixed(0) +
-    " N, R " + f.load_n[1].toFixed(0) + " N";
-  slider.value = index;
-}
-function tick(now) {
-  if (playing && frames.length > 1) {
-    if (last !== null) {
-      // A clock of its own: frame times are only where the clock is read.
-      clockT += speed * (now - last) / 1000;
-      if (clockT > endT + 0.5) { clockT = 0; index = 0; }  // hold the last frame 0.5 s
-      while (index < frames.length - 1 && frames[index + 1].t <= clockT) index++;
-    }
-    last = now;
-    draw();
-  } else {
-    last = null;
-  }
-  requestAnimationFrame(tick);
-}
-function setPlaying(on) { playing = on; playButton.textContent = on ? "pause" : "play"; }
-playButton.onclick = () => { setPlaying(!playing); playButton.blur(); };
-slider.oninput = () => {
-  index = +slider.value; clockT = frames[index].t; setPlaying(false); draw();
-};
-document.getElementById("speed").onchange = e => { speed = +e.target.value; };
-document.addEventListener("keydown", e => {
-  if (e.key === " ") { setPlaying(!playing); e.preventDefault(); }
-});
-let drag = null;
-canvas.onmousedown = e => { drag = [e.clientX, e.clientY]; };
-window.onmouseup = () => { drag = null; };
-window.onmousemove = e => {
-  if (!drag) return;
-  azimuth += (e.clientX - drag[0]) * 0.01;
-  elevation = Math.max(-0.2, Math.min(1.5, elevation + (e.clientY - drag[1]) * 0.01));
-  drag = [e.clientX, e.clientY];
-  draw();
-};
-canvas.onwheel = e => {
-  distance = Math.max(300, Math.min(4000, distance * (e.deltaY > 0 ? 1.1 : 0.9)));
-  e.preventDefault(); draw();
-};
-window.onresize = draw;
-draw();
-requestAnimationFrame(tick);
-</script>
+<script>{{VIEWER}}</script>
 </body>
 </html>
 "###;
@@ -323,52 +368,88 @@ requestAnimationFrame(tick);
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_page_carries_the_frames_and_escapes_the_name() {
-        let replay = Replay {
-            gait: "walker:<dir>".into(),
+    fn replay(gait: &str, summary: &str) -> Replay {
+        let foot = |sole| FootInfo {
+            fsr_mm: [[70.0, 23.0], [70.0, -23.0], [-30.0, 23.0], [-30.0, -23.0]],
+            sole_xy_mm: [27.5, 6.0],
+            sole_z_mm: -45.0,
+            sole,
+        };
+        Replay {
+            gait: gait.into(),
             wall_x_mm: 500,
             terrain: "flat".into(),
             ground: None,
+            shapes: vec![ShapeMm {
+                kind: "box",
+                size: [775, 440, 100],
+                rgba: [0.3, 0.3, 0.35, 1.0],
+            }],
+            feet: [foot(0), foot(0)],
+            target: None,
             frames: vec![Frame {
                 t: 0.02,
-                segments: vec![[[0, 0, 0], [0, 0, 100]]],
+                geoms: vec![0, 0, 10, 10000, 0, 0, 0],
+                feet: [[0, 50, 45, 10000, 0, 0, 0], [0, -50, 45, 10000, 0, 0, 0]],
+                fsr: [[65, 65, 65, 65], [65, 65, 65, 65]],
+                zmp: [Some([200, 0]), None],
+                body: [7, 0, 12, -3],
                 load_n: [26.0, 26.0],
             }],
-            summary: "a </script> in a summary".into(),
-        };
-        let page = replay.to_html();
+            summary: summary.into(),
+            geom_ids: vec![0],
+        }
+    }
+
+    #[test]
+    fn the_page_carries_the_frames_and_escapes_the_name() {
+        let page = replay("walker:<dir>", "a </script> in a summary").to_html();
         assert!(page.contains("walker:&lt;dir&gt;"));
-        assert!(page.contains(r#""segments":[[[0,0,0],[0,0,100]]]"#));
+        assert!(page.contains(r#""geoms":[0,0,10,10000,0,0,0]"#));
+        assert!(page.contains(r#""zmp":[[200,0],null]"#));
+        // The data element and the viewer's script end once each.
         assert_eq!(
             page.matches("</script>").count(),
             2,
-            "the data cannot end a script"
+            "neither the data nor the viewer ends a script early"
         );
         assert!(!page.contains("{{"));
+        assert!(
+            page.contains("three.js") || page.contains("WebGL"),
+            "the viewer is in"
+        );
     }
 
     #[test]
     fn a_path_with_page_syntax_in_it_stays_a_path() {
-        let replay = Replay {
-            gait: "walker:runs/<!--x/{{DATA}}/{{TITLE}}".into(),
-            wall_x_mm: 500,
-            terrain: "flat".into(),
-            ground: None,
-            frames: Vec::new(),
-            summary: "<!-- not a comment".into(),
-        };
-        let page = replay.to_html();
+        let mut r = replay(
+            "walker:runs/<!--x/{{DATA}}/{{VIEWER}}/{{TITLE}}",
+            "<!-- not a comment",
+        );
+        r.frames.clear();
+        let page = r.to_html();
         // The data holds no `<`: no comment or end tag can open inside the script.
         let start = page.find(r#"type="application/json">"#).unwrap();
         let end = start + page[start..].find("</script>").unwrap();
         let data = &page[start + r#"type="application/json">"#.len()..end];
         assert!(!data.contains('<'), "{data}");
         let back: serde_json::Value = serde_json::from_str(data).unwrap();
-        assert_eq!(back["gait"], "walker:runs/<!--x/{{DATA}}/{{TITLE}}");
+        assert_eq!(
+            back["gait"],
+            "walker:runs/<!--x/{{DATA}}/{{VIEWER}}/{{TITLE}}"
+        );
+        assert!(back.get("geom_ids").is_none(), "ids stay out of the page");
         // The title is the escaped name, the data went in once.
         let title = &page[page.find("<title>").unwrap()..page.find("</title>").unwrap()];
-        assert!(title.contains("&lt;!--x/{{DATA}}/{{TITLE}}"), "{title}");
+        assert!(
+            title.contains("&lt;!--x/{{DATA}}/{{VIEWER}}/{{TITLE}}"),
+            "{title}"
+        );
         assert_eq!(page.matches(r#""wall_x_mm":500"#).count(), 1);
+    }
+
+    #[test]
+    fn a_script_end_inside_the_viewer_is_escaped() {
+        assert_eq!(script_safe(r#"a="</script>""#), r#"a="<\/script>""#);
     }
 }

@@ -283,9 +283,8 @@ pub fn reproduce(
         None
     };
 
-    let report = crate::report::render(out)?;
+    let report = crate::report_html::write_reports(out)?;
     let report_file = out.join(REPORT_FILE);
-    write_atomic(&report_file, report.as_bytes())?;
     let mut replays: Vec<PathBuf> = crate::walk_run::walker_dirs(&out.join("walk"))?
         .into_iter()
         .map(|d| d.join(crate::walk_run::REPLAY_FILE))

@@ -40,6 +40,7 @@
 mod config;
 mod error;
 mod odometry;
+mod scene;
 mod sensors;
 mod terrain;
 mod world;
@@ -47,6 +48,7 @@ mod world;
 pub use config::{SensorNoise, SimConfig};
 pub use error::SimError;
 pub use odometry::Odometry;
+pub use scene::{Pose, Shape};
 pub use sensors::{GroundTruth, Imu, Sensors};
 pub use terrain::{Ground, MIN_START_M, Surface, Terrain};
 /// The version of the MuJoCo library loaded at run time (`3.17.0`), where

@@ -175,6 +175,29 @@ impl World {
         (sum > 0.0).then(|| (acc.map(|a| a / sum), sum))
     }
 
+    /// The force sensors as the contact forces split over them, before noise.
+    pub(crate) fn fsr_noiseless(&self) -> [FsrReading; 2] {
+        let mut fsr = [FsrReading::default(); 2];
+        for (foot, reading) in fsr.iter_mut().enumerate() {
+            if let Some((cop, total)) = self.foot_cop_local(foot) {
+                *reading = distribute_to_fsr(cop, total, &self.robot.fsr[foot]);
+            }
+        }
+        fsr
+    }
+
+    /// Whether `body` belongs to the robot (the torso's subtree).
+    pub(crate) fn in_robot(&self, mut body: usize) -> bool {
+        let parent = self.data.model().body_parentid();
+        while body != 0 {
+            if body == self.idx.torso_body {
+                return true;
+            }
+            body = parent[body] as usize;
+        }
+        false
+    }
+
     fn foot_cop_local(&self, foot: usize) -> Option<([f64; 2], f64)> {
         let (p, f) = self.contact_cop(self.idx.sole_geom[foot])?;
         let b = self.idx.foot_body[foot];
@@ -188,11 +211,8 @@ impl World {
     pub fn sense(&mut self) -> Sensors {
         let noise = self.config.noise;
         let max_n = self.robot.fsr_max_n;
-        let mut fsr = [FsrReading::default(); 2];
-        for (foot, reading) in fsr.iter_mut().enumerate() {
-            if let Some((cop, total)) = self.foot_cop_local(foot) {
-                *reading = distribute_to_fsr(cop, total, &self.robot.fsr[foot]);
-            }
+        let mut fsr = self.fsr_noiseless();
+        for reading in &mut fsr {
             for f in &mut reading.0 {
                 *f = (*f + gauss(&mut self.noise_rng, noise.fsr_n)).clamp(0.0, max_n);
             }
@@ -355,17 +375,8 @@ impl World {
         let xpos = self.data.xpos();
         let parent = model.body_parentid();
         let root = self.idx.torso_body;
-        let in_robot = |mut b: usize| {
-            while b != 0 {
-                if b == root {
-                    return true;
-                }
-                b = parent[b] as usize;
-            }
-            false
-        };
         let mut segments: Vec<[[f64; 3]; 2]> = (0..xpos.len())
-            .filter(|&b| b != root && in_robot(b))
+            .filter(|&b| b != root && self.in_robot(b))
             .map(|b| [xpos[parent[b] as usize], xpos[b]])
             .collect();
         for &g in &self.idx.sole_geom {
@@ -438,6 +449,26 @@ mod tests {
             let back = roll_pitch_yaw(&matrix(q));
             for (a, b) in back.iter().zip([roll, pitch, yaw]) {
                 prop_assert!((a - b).abs() < 1e-9, "{back:?} vs {:?}", [roll, pitch, yaw]);
+            }
+        }
+    }
+
+    #[test]
+    fn a_matrix_gives_back_its_quaternion_on_every_branch() {
+        // Rotations near 0 and 180 degrees about each axis exercise all four branches.
+        for q in [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.1, 0.99, 0.0, 0.0],
+            [0.1, 0.0, 0.99, 0.0],
+            [0.1, 0.0, 0.0, 0.99],
+            [0.5, 0.5, -0.5, 0.5],
+            [0.3, -0.2, 0.6, -0.4],
+        ] {
+            let n = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+            let q = q.map(|c| c / n);
+            let back = crate::scene::quat_of(&matrix(q));
+            for k in 0..4 {
+                assert!((back[k] - q[k]).abs() < 1e-12, "{q:?} -> {back:?}");
             }
         }
     }

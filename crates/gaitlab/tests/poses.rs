@@ -115,6 +115,38 @@ fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
         held["gait"].as_str().unwrap().starts_with("pose:"),
         "{held}"
     );
+    // Its replay draws the pose's target on its foot: pose 8 is the left sole's
+    // region 1.25-1.75 cm ahead of the sensors' centre, 0.5 cm wide each way.
+    let page = out.join("pose-08.html");
+    let view = gaitlab()
+        .arg("view")
+        .arg(format!("pose:{}", out.join("pose-08").display()))
+        .args(["--seconds", "0.2", "--out"])
+        .arg(&page)
+        .output()
+        .unwrap();
+    assert_ran(&view);
+    let page = std::fs::read_to_string(&page).unwrap();
+    let open = r#"<script id="replay" type="application/json">"#;
+    let data = &page[page.find(open).unwrap() + open.len()..];
+    let replay: serde_json::Value =
+        serde_json::from_str(&data[..data.find("</script>").unwrap()]).unwrap();
+    let target = &replay["target"];
+    let centre = nao().fsr[0].centre().map(|v| v * 1000.0);
+    let span = |k: &str| [0, 1].map(|i| target[k][i].as_f64().unwrap());
+    let (x, y) = (span("x_mm"), span("y_mm"));
+    assert_eq!(
+        (target["id"].as_u64(), target["foot"].as_u64()),
+        (Some(8), Some(0))
+    );
+    assert!(
+        (x[0] - (centre[0] + 12.5)).abs() < 0.06 && (x[1] - (centre[0] + 17.5)).abs() < 0.06,
+        "{target}"
+    );
+    assert!(
+        (y[0] - (centre[1] - 2.5)).abs() < 0.06 && (y[1] - (centre[1] + 2.5)).abs() < 0.06,
+        "{target}"
+    );
 
     // The same command again resumes: the finished poses are read back, same summary.
     let again = learn();

@@ -45,6 +45,31 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
             "{curves} not shown"
         );
     }
+    // The same report as one page, the learning curves inline, with the figures of
+    // the soles' regions and of Tables 3 and 4, and the replays linked.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for part in [
+        "<h2>Fall module (section 4.2.2)</h2>",
+        "<h2>Figures</h2>",
+        "the paper's figures 5-6",
+        "Table 3 as bars",
+        "Table 4 as bars",
+        "Every pose (the paper's figure 16)",
+        "<b>Pose 1</b>",
+        "strips of poses (the paper's figure 17)",
+        "<b>Walker at 0.15 s</b>",
+        "A walk's ZMP trace",
+        "url(data:image/png;base64,",
+        "<td>",
+        "href=\"walk/at-0.15/replay.html\"",
+    ] {
+        assert!(html.contains(part), "{part} missing in report.html");
+    }
+    assert!(!html.contains("<img"), "every figure is inline: {html}");
+    assert!(
+        html.matches("<svg").count() >= 5,
+        "two curves and three figures"
+    );
     // A 3D replay of each walker and each baseline mode, linked from the report.
     for page in [
         "walk/at-0.15/replay.html",
@@ -207,7 +232,8 @@ fn assert_pinned(out: &Path) {
             r["rows"].as_array().unwrap().iter().map(|t| json!([t["distance_m"], t["max_yaw_deg"]])).collect::<Vec<_>>()
         }).collect::<Vec<_>>(),
     });
-    // The replay pages, byte for byte but for the run directory's path in them.
+    // The replay pages' data, byte for byte but for the run directory's path in it
+    // (the viewer around it is the bundle's, checked in a browser by `scripts/web.sh`).
     let replays: Vec<Value> = [
         "walk/at-0.15/replay.html",
         "walk/at-0.25/replay.html",
@@ -216,8 +242,11 @@ fn assert_pinned(out: &Path) {
     ]
     .iter()
     .map(|page| {
-        let text = std::fs::read_to_string(out.join(page)).unwrap();
-        let text = text.replace(&out.display().to_string(), "OUT");
+        let page_text = std::fs::read_to_string(out.join(page)).unwrap();
+        let open = r#"<script id="replay" type="application/json">"#;
+        let data = &page_text[page_text.find(open).unwrap() + open.len()..];
+        let data = &data[..data.find("</script>").unwrap()];
+        let text = data.replace(&out.display().to_string(), "OUT");
         json!([page, text.len(), format!("{:016x}", fnv1a(text.as_bytes()))])
     })
     .collect();

@@ -27,23 +27,37 @@ fn view_writes_a_page_with_the_trial_frame_by_frame() {
     // One frame at the start and one every 20 ms of the second.
     assert_eq!(frames.len(), 51);
     assert_eq!(frames[50]["t"].as_f64(), Some(1.0));
-    let segments = |f: &serde_json::Value| f["segments"].as_array().unwrap().clone();
-    assert!(segments(&frames[0]).len() > 20, "a whole skeleton");
-    assert_eq!(segments(&frames[0]).len(), segments(&frames[50]).len());
-    // The robot walked: the mean x of its segment ends moved forward.
-    let mean_x = |f: &serde_json::Value| {
-        let s = segments(f);
-        let xs: Vec<f64> = s
-            .iter()
-            .flat_map(|seg| seg.as_array().unwrap().clone())
-            .map(|p| p[0].as_f64().unwrap())
-            .collect();
-        xs.iter().sum::<f64>() / xs.len() as f64
-    };
-    assert!(
-        mean_x(&frames[50]) > mean_x(&frames[0]) + 10.0,
-        "moved forward (mm)"
-    );
+    // The robot is its own geoms (12 in the NAO's model), each posed in every frame.
+    let shapes = replay["shapes"].as_array().unwrap();
+    assert_eq!(shapes.len(), 12, "{shapes:?}");
+    let kinds: Vec<&str> = shapes.iter().map(|s| s["kind"].as_str().unwrap()).collect();
+    for kind in ["box", "sphere", "capsule"] {
+        assert!(kinds.contains(&kind), "{kinds:?}");
+    }
+    for f in frames {
+        assert_eq!(f["geoms"].as_array().unwrap().len(), 7 * shapes.len());
+    }
+    // The robot walked: its centre of mass and its torso geom moved forward (mm).
+    let com_x = |f: &serde_json::Value| f["body"][0].as_f64().unwrap();
+    assert!(com_x(&frames[50]) > com_x(&frames[0]) + 10.0);
+    let torso = kinds.iter().position(|k| *k == "box").unwrap();
+    let geom_x = |f: &serde_json::Value| f["geoms"][7 * torso].as_f64().unwrap();
+    assert!(geom_x(&frames[50]) > geom_x(&frames[0]) + 10.0);
+    // Standing at the start, each foot's four force sensors carry about half of m g
+    // (tenths of a newton) and each foot has a ZMP.
+    let first = &frames[0];
+    for foot in 0..2 {
+        let sum: f64 = (0..4)
+            .map(|j| first["fsr"][foot][j].as_f64().unwrap())
+            .sum();
+        let load = first["load_n"][foot].as_f64().unwrap();
+        assert!(
+            (sum / 10.0 - load).abs() < 0.5,
+            "foot {foot}: {sum} against {load} N"
+        );
+        assert!(first["zmp"][foot].is_array(), "foot {foot} has a ZMP");
+    }
+    assert!(replay.get("target").is_none(), "a walk has no pose target");
     assert!(replay["wall_x_mm"].as_i64().unwrap() > 700);
 }
 

@@ -9,9 +9,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
 use clap::Args;
-use gait_runs::report;
 use gait_runs::reproduce::{Event, ReproduceJob, reproduce};
-use gait_runs::rundir::{default_dir, write_atomic};
+use gait_runs::rundir::default_dir;
 
 use crate::progress::Bars;
 
@@ -155,9 +154,12 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
     })?;
     outln!("{}", run.report);
     outln!(
-        "reproduced in {:.1} s; wrote {} (the tables), {}/{{fall,poses,walk,baseline,robustness}}/ and {} 3D replays (replay*.html)",
+        "reproduced in {:.1} s; wrote {} (the tables), {} (the tables and figures, one page), {}/{{fall,poses,walk,baseline,robustness}}/ and {} 3D replays (replay*.html)",
         run.wall_s,
         run.report_file.display(),
+        run.report_file
+            .with_file_name(gait_runs::report_html::REPORT_HTML_FILE)
+            .display(),
         out.display(),
         run.replays.len()
     );
@@ -169,10 +171,14 @@ pub fn report(a: &ReportArgs) -> Result<()> {
     if !a.dir.is_dir() {
         bail!("{} is not a run directory", a.dir.display());
     }
-    let md = report::render(&a.dir)?;
-    let file = a.dir.join("report.md");
-    write_atomic(&file, md.as_bytes())?;
+    let md = gait_runs::report_html::write_reports(&a.dir)?;
     outln!("{md}");
-    outln!("wrote {}", file.display());
+    outln!(
+        "wrote {} and {}",
+        a.dir.join(gait_runs::reproduce::REPORT_FILE).display(),
+        a.dir
+            .join(gait_runs::report_html::REPORT_HTML_FILE)
+            .display()
+    );
     Ok(())
 }

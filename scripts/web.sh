@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# The web side of gaitlab. `scripts/web.sh setup` installs web/package.json's pinned
+# packages from the npm registry into web/node_modules (three.js, esbuild,
+# playwright-core; `npm ci`, so web/package-lock.json decides) and bundles the replay
+# viewer (web/src/viewer.js with three.js) into .deps/web/viewer.js, which every
+# replay page embeds (crates/gait-runs/build.rs). Running it again is a no-op unless
+# the lock file or the viewer changed.
+#
+# `scripts/web.sh test [GAITLAB]` installs Debian's chromium when it is missing, writes
+# replay pages and a report with the gaitlab program (default: the debug build) into
+# target/page-test/, and loads each one in headless Chromium (web/test/pages.mjs).
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+web="${root}/web"
+out="${root}/.deps/web/viewer.js"
+action="${1:-setup}"
+
+need() {
+    command -v "$1" >/dev/null || {
+        echo "web: $1 is needed (apt-get install nodejs npm)" >&2
+        exit 1
+    }
+}
+
+setup() {
+    need node
+    need npm
+    local stamp="${web}/node_modules/.lock.sha256"
+    local want
+    want="$(sha256sum "${web}/package-lock.json" | cut -d' ' -f1)"
+    if [ "$(cat "${stamp}" 2>/dev/null || true)" != "${want}" ]; then
+        echo "web: installing web/package-lock.json's packages from the npm registry" >&2
+        # No install scripts: esbuild's binary comes as its own package.
+        (cd "${web}" && npm ci --ignore-scripts --no-audit --no-fund --loglevel=error)
+        echo "${want}" > "${stamp}"
+    fi
+    if [ ! -f "${out}" ] || [ "${web}/src/viewer.js" -nt "${out}" ] ||
+        [ "${stamp}" -nt "${out}" ]; then
+        mkdir -p "$(dirname "${out}")"
+        # Bundle beside, then rename: a build never sees half a viewer.
+        (cd "${web}" && ./node_modules/.bin/esbuild src/viewer.js --bundle --minify \
+            --format=iife --target=es2020 --log-level=warning --outfile="${out}.part.js")
+        mv -f "${out}.part.js" "${out}"
+        echo "web: replay viewer bundled into ${out}" >&2
+    fi
+}
+
+browser() {
+    if ! command -v chromium >/dev/null; then
+        echo "web: installing Debian's chromium for the page tests" >&2
+        local sudo=()
+        [ "$(id -u)" -eq 0 ] || sudo=(sudo)
+        "${sudo[@]}" apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq chromium >/dev/null
+    fi
+}
+
+case "${action}" in
+    setup) setup ;;
+    test)
+        setup
+        browser
+        gaitlab="${2:-}"
+        if [ -z "${gaitlab}" ]; then
+            # The debug build, brought up to date with the viewer just bundled.
+            (cd "${root}" && cargo build --quiet -p gaitlab)
+            gaitlab="${root}/target/debug/gaitlab"
+        fi
+        pages="${root}/target/page-test"
+        rm -rf "${pages}"
+        mkdir -p "${pages}"
+        "${gaitlab}" view baseline:normal --seconds 5 --out "${pages}/baseline-normal.html" >/dev/null
+        "${gaitlab}" view baseline:normal --seconds 2 --terrain bumps-1cm \
+            --out "${pages}/baseline-bumps.html" >/dev/null
+        # A report of a run directory that holds only the baseline: Table 4 and its bars.
+        "${gaitlab}" baseline --trials 2 --seconds 2 --out "${pages}/run/baseline" >/dev/null
+        "${gaitlab}" report "${pages}/run" >/dev/null
+        node "${web}/test/pages.mjs" "${pages}"/*.html "${pages}/run/report.html"
+        ;;
+    *) echo "usage: scripts/web.sh [setup|test [GAITLAB]]" >&2; exit 2 ;;
+esac
