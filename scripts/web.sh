@@ -7,8 +7,9 @@
 # the lock file or the viewer changed.
 #
 # `scripts/web.sh test [GAITLAB]` installs Debian's chromium when it is missing, writes
-# replay pages and a report with the gaitlab program (default: the debug build) into
-# target/page-test/, and loads each one in headless Chromium (web/test/pages.mjs).
+# two replays and a smoke reproduction (its report.html and every replay) with the
+# gaitlab program (default: the debug build) into target/page-test/, and loads each
+# page in headless Chromium (web/test/pages.mjs).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -73,10 +74,13 @@ case "${action}" in
         "${gaitlab}" view baseline:normal --seconds 5 --out "${pages}/baseline-normal.html" >/dev/null
         "${gaitlab}" view baseline:normal --seconds 2 --terrain bumps-1cm \
             --out "${pages}/baseline-bumps.html" >/dev/null
-        # A report of a run directory that holds only the baseline: Table 4 and its bars.
-        "${gaitlab}" baseline --trials 2 --seconds 2 --out "${pages}/run/baseline" >/dev/null
-        "${gaitlab}" report "${pages}/run" >/dev/null
-        node "${web}/test/pages.mjs" "${pages}"/*.html "${pages}/run/report.html"
+        # A whole reproduction on the smoke tests' tiny preset: its report and every
+        # replay it wrote.
+        "${gaitlab}" reproduce --preset "${root}/crates/gaitlab/tests/data/smoke.toml" \
+            --robust-trials 2 --baseline-trials 1 --out "${pages}/run" \
+            >/dev/null 2>"${pages}/reproduce.log" || { cat "${pages}/reproduce.log" >&2; exit 1; }
+        node "${web}/test/pages.mjs" "${pages}"/*.html "${pages}/run/report.html" \
+            "${pages}"/run/walk/*/replay.html "${pages}"/run/baseline/replay-*.html
         ;;
     *) echo "usage: scripts/web.sh [setup|test [GAITLAB]]" >&2; exit 2 ;;
 esac

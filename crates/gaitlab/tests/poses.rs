@@ -6,7 +6,7 @@ use gait_tasks::PoseLibrary;
 
 mod common;
 use common::{
-    absent_dir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, learn_pose_1, nao,
+    absent_dir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, learn_pose_1, nao, replay_of,
     smoke_preset, stand_pose,
 };
 
@@ -127,10 +127,7 @@ fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
         .unwrap();
     assert_ran(&view);
     let page = std::fs::read_to_string(&page).unwrap();
-    let open = r#"<script id="replay" type="application/json">"#;
-    let data = &page[page.find(open).unwrap() + open.len()..];
-    let replay: serde_json::Value =
-        serde_json::from_str(&data[..data.find("</script>").unwrap()]).unwrap();
+    let replay = replay_of(&page);
     let target = &replay["target"];
     let centre = nao().fsr[0].centre().map(|v| v * 1000.0);
     let span = |k: &str| [0, 1].map(|i| target[k][i].as_f64().unwrap());

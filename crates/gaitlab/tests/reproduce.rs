@@ -243,10 +243,7 @@ fn assert_pinned(out: &Path) {
     .iter()
     .map(|page| {
         let page_text = std::fs::read_to_string(out.join(page)).unwrap();
-        let open = r#"<script id="replay" type="application/json">"#;
-        let data = &page_text[page_text.find(open).unwrap() + open.len()..];
-        let data = &data[..data.find("</script>").unwrap()];
-        let text = data.replace(&out.display().to_string(), "OUT");
+        let text = common::replay_text(&page_text).replace(&out.display().to_string(), "OUT");
         json!([page, text.len(), format!("{:016x}", fnv1a(text.as_bytes()))])
     })
     .collect();

@@ -1,15 +1,7 @@
 //! `gaitlab view`: the 3D replay page of a trial.
 
 mod common;
-use common::{assert_ran, empty_dir, gaitlab};
-
-/// The replay data a page carries.
-fn replay_of(page: &str) -> serde_json::Value {
-    let open = r#"<script id="replay" type="application/json">"#;
-    let start = page.find(open).expect("the data element") + open.len();
-    let end = start + page[start..].find("</script>").unwrap();
-    serde_json::from_str(&page[start..end]).unwrap()
-}
+use common::{assert_ran, empty_dir, gaitlab, replay_of};
 
 #[test]
 fn view_writes_a_page_with_the_trial_frame_by_frame() {

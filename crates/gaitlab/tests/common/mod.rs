@@ -104,3 +104,16 @@ pub fn learn_pose_1(out: &Path) -> Command {
         .arg(out);
     learn
 }
+
+/// The replay data a page carries (the text of its `#replay` element).
+pub fn replay_text(page: &str) -> &str {
+    let open = r#"<script id="replay" type="application/json">"#;
+    let start = page.find(open).expect("the data element") + open.len();
+    let end = start + page[start..].find("</script>").unwrap();
+    &page[start..end]
+}
+
+/// The replay data a page carries, parsed.
+pub fn replay_of(page: &str) -> serde_json::Value {
+    serde_json::from_str(replay_text(page)).unwrap()
+}
