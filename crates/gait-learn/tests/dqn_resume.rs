@@ -50,13 +50,21 @@ fn checkpoint_metadata(bytes: &[u8]) -> std::collections::BTreeMap<String, Strin
     serde_json::from_str(&outer["gaitlab"]).unwrap()
 }
 
-/// The metrics file without the wall-clock field.
+/// The metrics file without the wall-clock fields (steps a second, an update's time).
 fn metrics_without_speed(dir: &Path) -> Vec<serde_json::Value> {
     let text = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
     text.lines()
         .map(|line| {
             let mut v: serde_json::Value = serde_json::from_str(line).unwrap();
-            v.as_object_mut().unwrap().remove("steps_per_second");
+            let fields = v.as_object_mut().unwrap();
+            if fields.get("kind").is_some_and(|k| k == "train") {
+                // An update's time is measured where updates ran.
+                let us = fields
+                    .remove("update_us")
+                    .expect("train lines time updates");
+                assert!(us.is_null() || us.as_f64().is_some_and(|t| t > 0.0), "{us}");
+            }
+            fields.remove("steps_per_second");
             v
         })
         .collect()

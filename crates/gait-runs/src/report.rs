@@ -111,8 +111,75 @@ pub fn render(dir: &Path) -> Result<String> {
         )?;
         md.push_str(&robustness_md(&read_summary(&robustness)?));
     }
+    update_cost_md(&mut md, dir)?;
     curves_and_replays(&mut md, dir)?;
     Ok(md)
+}
+
+/// The mean wall time of one network update in the level's runs under `dir/sub`
+/// (each run's `metrics.jsonl`, its archived attempts included), microseconds, and
+/// how many updates it covers; None when no line timed an update.
+pub fn update_cost(dir: &Path) -> Option<(f64, u64)> {
+    let runs = std::fs::read_dir(dir).ok()?;
+    let (mut sum, mut count) = (0.0, 0u64);
+    for run in runs
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+    {
+        for (file, _) in crate::level::metrics_files(&run) {
+            let Ok(text) = std::fs::read_to_string(&file) else {
+                continue;
+            };
+            let mut before = 0u64;
+            for line in text.lines() {
+                let Ok(v) = serde_json::from_str::<serde_json::Value>(line) else {
+                    continue;
+                };
+                if v["kind"] != "train" {
+                    continue;
+                }
+                let updates = v["updates"].as_u64().unwrap_or(before);
+                let n = updates.saturating_sub(before);
+                before = updates;
+                if let Some(us) = v["update_us"].as_f64() {
+                    sum += us * n as f64;
+                    count += n;
+                }
+            }
+        }
+    }
+    (count > 0).then(|| (sum / count as f64, count))
+}
+
+/// What one network update cost in this run, beside the paper's figures 10-11 (section 4.2.1:
+/// "approximately 2 seconds" on an Intel Core i5, "around 0.002 seconds" on a GTX 580).
+fn update_cost_md(md: &mut String, dir: &Path) -> Result<()> {
+    let levels: Vec<(&str, (f64, u64))> =
+        [("level 1 (poses)", "poses"), ("level 2 (walk)", "walk")]
+            .into_iter()
+            .filter_map(|(name, sub)| update_cost(&dir.join(sub)).map(|c| (name, c)))
+            .collect();
+    if levels.is_empty() {
+        return Ok(());
+    }
+    writeln!(md, "## The cost of a network update (figures 10-11)\n")?;
+    writeln!(
+        md,
+        "| level | mean wall time of one update | updates timed | paper |\n|---|---|---|---|"
+    )?;
+    for (name, (us, n)) in levels {
+        writeln!(
+            md,
+            "| {name} | {us:.1} µs | {n} | about 2 s on a CPU (Core i5), 0.002 s on a GPU (GTX 580) |"
+        )?;
+    }
+    writeln!(
+        md,
+        "\nOne update is a batch's forward and backward pass and an Adam step, timed in the \
+         training loop on this machine, one core a run (`update_us` in each run's \
+         `metrics.jsonl`).\n"
+    )?;
+    Ok(())
 }
 
 /// The robustness table with its protocol, Markdown.

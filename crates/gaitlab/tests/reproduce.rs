@@ -32,6 +32,14 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
     for heading in ["Fall module", "Table 2", "Table 3", "Table 4"] {
         assert!(report.contains(heading), "{heading} missing in\n{report}");
     }
+    // The cost of one network update, timed in both levels' training loops.
+    let cost = report
+        .split("| level 1 (poses) | ")
+        .nth(1)
+        .expect("the update cost of level 1");
+    let us: f64 = cost.split(" µs").next().unwrap().parse().unwrap();
+    assert!(us > 0.0 && us < 1e6, "{us} µs an update");
+    assert!(report.contains("| level 2 (walk) | "), "{report}");
     assert!(!report.contains("missing:"), "{report}");
     // Learning curves of both levels, shown in the report.
     for curves in ["poses/learning_curves.svg", "walk/learning_curves.svg"] {

@@ -49,6 +49,11 @@ pub(crate) struct Window {
     pub loss_sum: f64,
     pub q_sum: f64,
     pub updates: u64,
+    /// Wall time of the updates timed since the last line, seconds (a measurement,
+    /// not state: not checkpointed, so a resumed window times only its own updates).
+    pub update_seconds: f64,
+    /// How many updates `update_seconds` covers.
+    pub timed_updates: u64,
 }
 
 /// Buffers reused by every update; never saved.

@@ -271,6 +271,7 @@ impl Dqn {
             loss_sum: sums[1],
             q_sum: sums[2],
             updates: parse(r, "window.updates")?,
+            ..Window::default()
         };
         self.env_in_sync = false;
         Ok(())

@@ -135,7 +135,10 @@ pub fn train<E: Env>(
         //    a step once the 60-slot buffer is full).
         if steps >= dqn.config.learning_starts && steps.is_multiple_of(dqn.config.train_frequency) {
             for _ in 0..dqn.config.gradient_steps {
+                let started = Instant::now();
                 let (loss, mean_q) = dqn.update()?;
+                dqn.window.update_seconds += started.elapsed().as_secs_f64();
+                dqn.window.timed_updates += 1;
                 dqn.window.loss_sum += f64::from(loss);
                 dqn.window.q_sum += f64::from(mean_q);
                 dqn.window.updates += 1;
@@ -166,6 +169,9 @@ pub fn train<E: Env>(
                 "mean_q": per_update(w.q_sum),
                 "epsilon": dqn.epsilon(),
                 "steps_per_second": (steps - clock_step) as f64 / seconds,
+                // Wall time of one network update (the paper's figures 10-11), microseconds.
+                "update_us": (w.timed_updates > 0)
+                    .then(|| 1e6 * w.update_seconds / w.timed_updates as f64),
             }))?;
             (clock, clock_step) = (Instant::now(), steps);
         }
