@@ -91,7 +91,21 @@ fn figures(dir: &Path) -> Result<(String, String)> {
         return Ok((html, css));
     }
     html.push_str("<h2>Figures</h2>\n");
+    let spread: Option<crate::robust_poses::RobustVerify> = read_summary(
+        &dir.join("poses")
+            .join(crate::robust_poses::ROBUST_VERIFY_FILE),
+    )
+    .ok();
     if let Some(p) = &poses {
+        let spread_text = spread.as_ref().map_or(String::new(), |v| {
+            let c = &v.check;
+            format!(
+                " Small dots: the ZMP of each randomised verify trial that stood (a step \
+                 command held {} s, servo stiffness drawn within ±{} %, sensor noise), averaged \
+                 over its last {} s.",
+                c.hold_s, c.stiffness_pct, c.judge_s
+            )
+        });
         let _ = writeln!(
             html,
             "<h3>The target regions on the soles and the ZMP each pose reached (the paper's figures 5-6)</h3>\n\
@@ -99,9 +113,9 @@ fn figures(dir: &Path) -> Result<(String, String)> {
              positive), y along it (front positive), centimetres from the centre of the force \
              sensors' rectangle. A rectangle is a pose's target region (its number beside it; \
              the stepping poses' larger regions dashed), a dot the ZMP its pose reached at the \
-             end of the kept greedy episode: filled if level 1 found the pose, hollow if not.</p>\n\
-             <figure>{}</figure>\n{}",
-            soles_svg(p)?,
+             end of the kept greedy episode: filled if level 1 found the pose, hollow if not.\
+             {spread_text}</p>\n<figure>{}</figure>\n{}",
+            soles_svg(p, spread.as_ref())?,
             outside_frame(p)
         );
         css = pose_picture_css(dir, p);
@@ -214,8 +228,12 @@ fn outside_frame(s: &PosesSummary) -> String {
     }
 }
 
-/// The two soles with the regions and reached ZMPs.
-fn soles_svg(s: &PosesSummary) -> Result<String> {
+/// The two soles with the regions and reached ZMPs, and the randomised verify's
+/// spread where the run has one.
+fn soles_svg(
+    s: &PosesSummary,
+    spread: Option<&crate::robust_poses::RobustVerify>,
+) -> Result<String> {
     let err = draw_error("the soles figure");
     let mut svg = String::new();
     {
@@ -273,6 +291,17 @@ fn soles_svg(s: &PosesSummary) -> Result<String> {
                         (r.x_cm[1] + 0.05, r.y_cm[1]),
                         ("sans-serif", 12).into_font().color(&colour),
                     )))
+                    .map_err(&err)?;
+                let trials = spread
+                    .and_then(|v| v.rows.iter().find(|r| r.id == row.id))
+                    .map_or(&[][..], |r| r.zmp_cm.as_slice());
+                chart
+                    .draw_series(
+                        trials
+                            .iter()
+                            .filter(|&&[x, y]| in_frame(x, y))
+                            .map(|&[x, y]| Circle::new((x, y), 1, colour.mix(0.7).filled())),
+                    )
                     .map_err(&err)?;
                 if let Some([x, y]) = row.zmp_cm.filter(|&[x, y]| in_frame(x, y)) {
                     let style = if row.found {

@@ -75,6 +75,10 @@ pub struct RobustRow {
     pub from_stand: usize,
     /// Trials that fell.
     pub falls: usize,
+    /// The target foot's ZMP of each trial that stood and loaded that foot, averaged
+    /// over the last `judge_s`, cm (the spread the report draws on the soles).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub zmp_cm: Vec<[f64; 2]>,
 }
 
 /// Checks every pose of `lib`, in parallel over the poses.
@@ -132,11 +136,12 @@ pub fn robust_row(
         held_from_stand: 0,
         from_stand: 0,
         falls: 0,
+        zmp_cm: Vec::new(),
     };
     for k in 0..check.trials {
         let seed = derive_seed_indexed(check.seed, &format!("robust-pose-{}", target.id), k as u64);
         let before = (k % 2 == 1 && poses.len() > 1).then(|| 1 + (k / 2) % (poses.len() - 1));
-        let (stood, met) = trial(
+        let (stood, met, zmp) = trial(
             robot,
             preset,
             check,
@@ -147,6 +152,7 @@ pub fn robust_row(
         )?;
         row.from_stand += usize::from(before.is_none());
         row.falls += usize::from(!stood);
+        row.zmp_cm.extend(zmp.filter(|_| stood));
         if stood && met {
             row.held += 1;
             row.held_from_stand += usize::from(before.is_none());
@@ -157,7 +163,8 @@ pub fn robust_row(
 
 /// One trial: a world of this trial's servos and noise, the preceding pose (if any)
 /// held, then a step to `goal` held `hold_s`; whether the robot stood and the target
-/// was met by the readings averaged over the last `judge_s`.
+/// was met by the readings averaged over the last `judge_s`, and the target foot's
+/// ZMP in those readings.
 fn trial(
     robot: &RobotModel,
     preset: &Preset,
@@ -166,7 +173,7 @@ fn trial(
     before: Option<&Joints<f64>>,
     goal: &Joints<f64>,
     target: PoseTarget,
-) -> Result<(bool, bool)> {
+) -> Result<(bool, bool, Option<[f64; 2]>)> {
     let sim = SimConfig {
         servo_stiffness_scale: drawn_stiffness(
             preset.sim.servo_stiffness_scale,
@@ -196,7 +203,9 @@ fn trial(
             readings.push(PoseReading::sense(&mut world, &s));
         }
     }
-    Ok((stood, target.met_by(&PoseReading::mean(&readings), 0.0)))
+    let mean = PoseReading::mean(&readings);
+    let zmp = mean.zmp_cm[target.foot.index()];
+    Ok((stood, target.met_by(&mean, 0.0), zmp))
 }
 
 /// What a reproduction keeps of the randomised verify of its library

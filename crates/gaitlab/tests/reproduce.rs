@@ -317,6 +317,19 @@ fn a_gait_style_reproduction_learns_stepping_poses_and_walks_a_course() {
     let rows = verify["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 2);
     assert!(rows.iter().all(|r| r["trials"] == 2), "{verify}");
+    // Each trial that stood left its ZMP for the report's spread, one a trial at most.
+    for r in rows {
+        let zmps = r["zmp_cm"].as_array().map_or(0, Vec::len) as u64;
+        let stood = r["trials"].as_u64().unwrap() - r["falls"].as_u64().unwrap();
+        assert!(zmps <= stood, "{r}");
+    }
+    assert!(
+        rows.iter()
+            .any(|r| r["zmp_cm"].as_array().is_some_and(|z| !z.is_empty())),
+        "{verify}"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("Small dots: the ZMP of each randomised verify trial"));
     // Level 2: a course by odometry, its trials by ground truth, and the walkers' cycles.
     let walk = read("walk/summary.json");
     assert_eq!(walk["distance_from"], "odometry");
