@@ -595,7 +595,7 @@ pub fn verify_pose(
 }
 
 /// Draws each pose of `lib` into `out/pose-NN.png`: commanded from StandInit, held
-/// 1.5 s, side and front stick figures with the robot's centre of pressure in red.
+/// 1.5 s, seen from the side and the front with the robot's centre of pressure in red.
 pub fn pictures(
     robot: &RobotModel,
     preset: &Preset,
@@ -603,6 +603,8 @@ pub fn pictures(
     out: &Path,
 ) -> Result<Vec<PathBuf>> {
     let mut world = World::new(robot, preset.sim.clone())?;
+    let geoms = world.robot_geoms();
+    let shapes = world.shapes(&geoms);
     let mut files = Vec::new();
     for p in &lib.pose {
         world.reset();
@@ -610,7 +612,12 @@ pub fn pictures(
         world.run_for(1.5)?;
         let mark = world.ground_truth().cop.map(|c| [c[0], c[1], 0.0]);
         let file = out.join(format!("pose-{:02}.png", p.id));
-        crate::picture::write_png(&file, &world.skeleton(), mark)?;
+        let placed: Vec<crate::picture::PlacedShape> = shapes
+            .iter()
+            .cloned()
+            .zip(world.geom_poses(&geoms))
+            .collect();
+        crate::picture::write_png(&file, &placed, mark)?;
         files.push(file);
     }
     Ok(files)

@@ -368,39 +368,6 @@ impl World {
         }
     }
 
-    /// The robot as line segments in the world frame, for pictures: each body's origin
-    /// joined to its parent's, and the outline of each sole's bottom face.
-    pub fn skeleton(&self) -> Vec<[[f64; 3]; 2]> {
-        let model = self.data.model();
-        let xpos = self.data.xpos();
-        let parent = model.body_parentid();
-        let root = self.idx.torso_body;
-        let mut segments: Vec<[[f64; 3]; 2]> = (0..xpos.len())
-            .filter(|&b| b != root && self.in_robot(b))
-            .map(|b| [xpos[parent[b] as usize], xpos[b]])
-            .collect();
-        for &g in &self.idx.sole_geom {
-            let size = model.geom_size()[g];
-            let pos = self.data.geom_xpos()[g];
-            let m = self.data.geom_xmat()[g];
-            let corner = |sx: f64, sy: f64| {
-                let l = [sx * size[0], sy * size[1], -size[2]];
-                [0, 1, 2]
-                    .map(|r| pos[r] + m[3 * r] * l[0] + m[3 * r + 1] * l[1] + m[3 * r + 2] * l[2])
-            };
-            let c = [
-                corner(1.0, 1.0),
-                corner(1.0, -1.0),
-                corner(-1.0, -1.0),
-                corner(-1.0, 1.0),
-            ];
-            for k in 0..4 {
-                segments.push([c[k], c[(k + 1) % 4]]);
-            }
-        }
-        segments
-    }
-
     /// World position of the given foot's sole centre and its yaw, for evaluation and plots.
     pub fn foot_position(&self, foot: Side) -> [f64; 3] {
         self.data.xpos()[self.idx.foot_body[foot.index()]]
