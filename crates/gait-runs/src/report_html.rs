@@ -133,7 +133,7 @@ fn figures(dir: &Path) -> Result<(String, String)> {
             let _ = writeln!(
                 html,
                 "<h3>The walkers as strips of poses (the paper's figure 17)</h3>\n{}",
-                walker_strips(w, &cycles, &css)
+                walker_strips(&dir.join("walk"), w, &cycles, &css)
             );
         }
     }
@@ -536,9 +536,28 @@ fn pose_cards(s: &PosesSummary) -> String {
     html
 }
 
-/// The paper's figure 17 for every walker: the poses it repeats (its cycle) or uses,
-/// as a strip of pictures, with the action time.
-fn walker_strips(w: &WalkSummary, cycles: &[crate::cycle::CycleRow], pictures: &str) -> String {
+/// The most poses a walker's strip shows of its kept greedy episode.
+const STRIP_POSES: usize = 16;
+
+/// The poses of a walker's kept greedy episode, in order (its `walker_run.json`).
+fn kept_sequence(walk_dir: &Path, action_time_s: f64) -> Option<Vec<u8>> {
+    let file = crate::walk::walker_dir(walk_dir, action_time_s).join(crate::walk::WALKER_FILE);
+    let run: serde_json::Value = read_summary(&file).ok()?;
+    run["result"]["poses_used"]
+        .as_array()?
+        .iter()
+        .map(|v| v.as_u64().and_then(|id| u8::try_from(id).ok()))
+        .collect()
+}
+
+/// The paper's figure 17 for every walker: the poses it repeats (its cycle), else its
+/// kept greedy episode's poses in order, as a strip of pictures with the action time.
+fn walker_strips(
+    walk_dir: &Path,
+    w: &WalkSummary,
+    cycles: &[crate::cycle::CycleRow],
+    pictures: &str,
+) -> String {
     let mut html = String::new();
     for walker in &w.walkers {
         let cycle = cycles
@@ -555,10 +574,20 @@ fn walker_strips(w: &WalkSummary, cycles: &[crate::cycle::CycleRow], pictures: &
                     c.speed_cm_s
                 ),
             ),
-            None => (
-                walker.poses_used.clone(),
-                "the poses it uses (no cycle repeats)".to_owned(),
-            ),
+            None => match kept_sequence(walk_dir, walker.action_time_s) {
+                Some(seq) if seq.len() > STRIP_POSES => (
+                    seq[..STRIP_POSES].to_vec(),
+                    format!(
+                        "the first {STRIP_POSES} of the {} poses of its kept greedy episode",
+                        seq.len()
+                    ),
+                ),
+                Some(seq) => (seq, "the poses of its kept greedy episode".to_owned()),
+                None => (
+                    walker.poses_used.clone(),
+                    "the poses it uses (no cycle repeats)".to_owned(),
+                ),
+            },
         };
         let _ = writeln!(
             html,

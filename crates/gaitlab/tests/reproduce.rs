@@ -74,6 +74,13 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
         assert!(html.contains(part), "{part} missing in report.html");
     }
     assert!(!html.contains("<img"), "every figure is inline: {html}");
+    // Each walker's strip shows its cycle or its kept greedy episode in order.
+    let strips = html.matches("<p><b>Walker at").count();
+    assert_eq!(strips, 2, "a strip a walker");
+    assert_eq!(
+        html.matches("its cycle:").count() + html.matches("of its kept greedy episode").count(),
+        strips
+    );
     assert!(
         html.matches("<svg").count() >= 5,
         "two curves and three figures"
