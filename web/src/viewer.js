@@ -48,6 +48,7 @@ const status = {
   index: 0,
   ready: false,
   openMs: null,
+  viewerMs: null,
   error: null,
 };
 window.gaitlabReplay = status;
@@ -512,7 +513,9 @@ status.showAll = () => {
 try {
   resize();
   status.ready = true;
-  status.openMs = performance.now() - startedAt;
+  // From the navigation's start: reading the page, the viewer and the first frame.
+  status.openMs = performance.now();
+  status.viewerMs = performance.now() - startedAt;
   requestAnimationFrame(tick);
 } catch (e) {
   status.error = String(e);
