@@ -153,14 +153,20 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
         }
     })?;
     outln!("{}", run.report);
+    // The steps' folders this run has (the robustness table only where the preset asks).
+    let parts: Vec<&str> = ["fall", "poses", "walk", "baseline", "robustness"]
+        .into_iter()
+        .filter(|d| out.join(d).is_dir())
+        .collect();
     outln!(
-        "reproduced in {:.1} s; wrote {} (the tables), {} (the tables and figures, one page), {}/{{fall,poses,walk,baseline,robustness}}/ and {} 3D replays (replay*.html)",
+        "reproduced in {:.1} s; wrote {} (the tables), {} (the tables and figures, one page), {}/{{{}}}/ and {} 3D replays (replay*.html)",
         run.wall_s,
         run.report_file.display(),
         run.report_file
             .with_file_name(gait_runs::report_html::REPORT_HTML_FILE)
             .display(),
         out.display(),
+        parts.join(","),
         run.replays.len()
     );
     Ok(())
