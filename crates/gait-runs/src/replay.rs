@@ -189,9 +189,9 @@ impl Replay {
         let truth = world.ground_truth();
         let wall_x_mm = mm(truth.torso_pos[0] + truth.wall_distance_m);
         let geom_ids = world.robot_geoms();
-        let shapes = world
-            .shapes(&geom_ids)
-            .into_iter()
+        let raw = world.shapes(&geom_ids);
+        let shapes = raw
+            .iter()
             .map(|s| ShapeMm {
                 kind: s.kind,
                 size: s.size.map(|v| (v * 1e4).round() as i32),
@@ -201,17 +201,20 @@ impl Replay {
         let robot = world.robot();
         let offsets = world.sole_offsets();
         let soles = world.sole_geoms();
-        let feet = [0, 1].map(|k| FootInfo {
-            fsr_mm: robot.fsr[k]
-                .positions
-                .map(|p| p.map(|v| round1(v * 1000.0))),
-            sole_xy_mm: [0, 1].map(|i| round1(offsets[k][i] * 1000.0)),
-            // The sole's half-thickness is its box's third size.
-            sole_z_mm: round1((offsets[k][2] - world.shapes(&[soles[k]])[0].size[2]) * 1000.0),
-            sole: geom_ids
+        let feet = [0, 1].map(|k| {
+            let sole = geom_ids
                 .iter()
                 .position(|&g| g == soles[k])
-                .expect("a sole is a geom of the robot"),
+                .expect("a sole is a geom of the robot");
+            FootInfo {
+                fsr_mm: robot.fsr[k]
+                    .positions
+                    .map(|p| p.map(|v| round1(v * 1000.0))),
+                sole_xy_mm: [0, 1].map(|i| round1(offsets[k][i] * 1000.0)),
+                // The sole's half-thickness is its box's third size.
+                sole_z_mm: round1((offsets[k][2] - raw[sole].size[2]) * 1000.0),
+                sole,
+            }
         });
         Replay {
             gait: gait.to_owned(),
@@ -308,7 +311,19 @@ fn mm(metres: f64) -> i32 {
     (metres * 1000.0).round() as i32
 }
 
-fn html_escape(text: &str) -> String {
+/// The element of a replay page that holds its data, as [`Replay::to_html`] opens it.
+const DATA_OPEN: &str = r#"<script id="replay" type="application/json">"#;
+
+/// The JSON text of a replay page's data, if `page` is one ([`Replay::to_html`]'s
+/// inverse; the JSON writes `<` as `\u003c`, so the element's end is the first
+/// `</script>` after its start).
+pub fn page_data(page: &str) -> Option<&str> {
+    let data = &page[page.find(DATA_OPEN)? + DATA_OPEN.len()..];
+    Some(&data[..data.find("</script>")?])
+}
+
+/// Text for HTML: `&`, `<`, `>` and `"` escaped.
+pub(crate) fn html_escape(text: &str) -> String {
     text.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -429,9 +444,7 @@ mod tests {
         r.frames.clear();
         let page = r.to_html();
         // The data holds no `<`: no comment or end tag can open inside the script.
-        let start = page.find(r#"type="application/json">"#).unwrap();
-        let end = start + page[start..].find("</script>").unwrap();
-        let data = &page[start + r#"type="application/json">"#.len()..end];
+        let data = page_data(&page).expect("the page's data element");
         assert!(!data.contains('<'), "{data}");
         let back: serde_json::Value = serde_json::from_str(data).unwrap();
         assert_eq!(

@@ -149,7 +149,7 @@ fn figures(dir: &Path) -> Result<(String, String)> {
              replayed trial <a href=\"{page}\">{page}</a> ({}), along and across its sole; the \
              dashed lines are the sole's edges, so a ZMP between them is inside that foot's \
              support polygon. A gap is a foot in the air.</p>\n<figure>{}</figure>",
-            html_text(data["gait"].as_str().unwrap_or("")),
+            crate::replay::html_escape(data["gait"].as_str().unwrap_or("")),
             zmp_trace_svg(&data)?
         );
     }
@@ -181,13 +181,6 @@ fn figures(dir: &Path) -> Result<(String, String)> {
         );
     }
     Ok((html, css))
-}
-
-/// Text for HTML.
-fn html_text(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }
 
 fn draw_error(what: &str) -> impl Fn(DrawingAreaErrorKind<std::io::Error>) -> RunError + '_ {
@@ -615,9 +608,7 @@ fn walker_strips(
 /// The data of a replay page, if `path` is one.
 fn replay_data(path: &Path) -> Option<serde_json::Value> {
     let page = std::fs::read_to_string(path).ok()?;
-    let open = r#"<script id="replay" type="application/json">"#;
-    let data = &page[page.find(open)? + open.len()..];
-    serde_json::from_str(&data[..data.find("</script>")?]).ok()
+    serde_json::from_str(crate::replay::page_data(&page)?).ok()
 }
 
 /// Each foot's ZMP over a replayed walk, along and across its sole (millimetres from

@@ -107,10 +107,7 @@ pub fn learn_pose_1(out: &Path) -> Command {
 
 /// The replay data a page carries (the text of its `#replay` element).
 pub fn replay_text(page: &str) -> &str {
-    let open = r#"<script id="replay" type="application/json">"#;
-    let start = page.find(open).expect("the data element") + open.len();
-    let end = start + page[start..].find("</script>").unwrap();
-    &page[start..end]
+    gait_runs::replay::page_data(page).expect("the data element")
 }
 
 /// The replay data a page carries, parsed.
