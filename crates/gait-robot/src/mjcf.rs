@@ -17,6 +17,9 @@ pub struct MjcfJoint {
     pub kind: String,
     /// The `range` attribute in radians, if given.
     pub range: Option<[f64; 2]>,
+    /// The `axis` attribute, if given (MJCF's default is `0 0 1`; a class default is
+    /// not followed by this light reading).
+    pub axis: Option<[f64; 3]>,
 }
 
 /// What a light reading of an MJCF file found (see `RobotModel::load`).
@@ -128,7 +131,19 @@ pub fn parse_mjcf(text: &str, path: &Path) -> Result<MjcfSummary, RobotError> {
                         message: format!("<joint name=\"{name}\"> has range=\"{r}\", expected two numbers, lower <= upper"),
                     })?),
                 };
-                out.joints.push(MjcfJoint { name, kind, range });
+                let axis = match attr(&e, "axis", path)? {
+                    None => None,
+                    Some(a) => Some(parse_axis(&a).ok_or_else(|| RobotError::Mjcf {
+                        path: path.to_owned(),
+                        message: format!("<joint name=\"{name}\"> has axis=\"{a}\", expected three numbers, not all zero"),
+                    })?),
+                };
+                out.joints.push(MjcfJoint {
+                    name,
+                    kind,
+                    range,
+                    axis,
+                });
             }
             "site" => {
                 if let Some(name) = attr(&e, "name", path)? {
@@ -152,6 +167,20 @@ pub fn parse_mjcf(text: &str, path: &Path) -> Result<MjcfSummary, RobotError> {
         });
     }
     Ok(out)
+}
+
+/// Three numbers, normalised to unit length (MJCF normalises a joint's axis too).
+fn parse_axis(text: &str) -> Option<[f64; 3]> {
+    let v: Vec<f64> = text
+        .split_whitespace()
+        .map(str::parse)
+        .collect::<Result<_, _>>()
+        .ok()?;
+    let [x, y, z] = v.as_slice() else {
+        return None;
+    };
+    let n = (x * x + y * y + z * z).sqrt();
+    (n > 1e-9 && n.is_finite()).then(|| [x / n, y / n, z / n])
 }
 
 fn parse_range(text: &str, degrees: bool) -> Option<[f64; 2]> {
@@ -187,6 +216,17 @@ mod tests {
         assert!((r[1] - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         assert_eq!(s.sites, vec!["s"]);
         assert_eq!(s.actuators, vec![("pa".to_owned(), "a".to_owned())]);
+    }
+
+    #[test]
+    fn reads_a_joint_axis_normalised() {
+        let text = r#"<mujoco><worldbody><body><joint name="a" axis="0 2 0"/><joint name="b"/></body></worldbody></mujoco>"#;
+        let s = parse_mjcf(text, Path::new("t.xml")).unwrap();
+        assert_eq!(s.joint("a").unwrap().axis, Some([0.0, 1.0, 0.0]));
+        assert_eq!(s.joint("b").unwrap().axis, None);
+        let bad = r#"<mujoco><worldbody><body><joint name="c" axis="0 0 0"/></body></worldbody></mujoco>"#;
+        let err = parse_mjcf(bad, Path::new("t.xml")).unwrap_err().to_string();
+        assert!(err.contains("\"c\"") && err.contains("0 0 0"), "{err}");
     }
 
     #[test]

@@ -69,6 +69,25 @@ pub struct LegGeometry {
     pub hip_yaw_axis: HipYawAxis,
 }
 
+/// How the robot's body stands while a walking engine walks it: what the engine's
+/// `normal` and `fast` walks take from the robot file (`[walk]`), everything else
+/// being the walk's own settings.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WalkBody {
+    /// Lateral distance between the two ankles while walking, metres.
+    pub foot_separation_m: f64,
+    /// Height of the torso frame origin above the floor while walking, metres.
+    pub torso_height_m: f64,
+    /// Whole-body centre of mass ahead of the torso origin, metres (taken as constant).
+    pub com_offset_x_m: f64,
+    /// Whole-body centre of mass above the torso origin (negative: below), metres.
+    pub com_offset_z_m: f64,
+    /// Planned ZMP under a foot, ahead of its ankle, metres (the centre of its force
+    /// sensors).
+    pub zmp_offset_x_m: f64,
+}
+
 /// A joint the learner may move, with the limits of the paper's Table 1.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ControlledJoint {
@@ -136,14 +155,19 @@ pub struct RobotModel {
     pub fall_data_moved: Vec<JointId>,
     /// FSR layout of the left and the right foot (ankle frame).
     pub fsr: [FsrLayout; 2],
-    /// MJCF geoms of the left and the right sole.
-    pub sole_geoms: [String; 2],
+    /// MJCF geoms of the left and the right sole (one or more boxes each: their union
+    /// is the sole; the force sensors share the contact force of all of them).
+    pub sole_geoms: [Vec<String>; 2],
     /// MJCF bodies of the left and the right foot (the AnkleRoll link).
     pub foot_bodies: [String; 2],
     /// Saturation of one FSR, newtons (data sheet: 25 N).
     pub fsr_max_n: f64,
     /// A foot carrying less than this has no ZMP, newtons.
     pub fsr_min_contact_n: f64,
+    /// Factors `[across, along]` on the pose targets' ZMP regions: the paper's regions
+    /// are drawn on the NAO's sole, and a robot with another sole scales them to its
+    /// own (`[fsr] pose_region_scale`; `[1, 1]`, the NAO's, when absent).
+    pub pose_region_scale: [f64; 2],
     /// The sonars.
     pub sonar: SonarSpec,
     /// The inertial unit.
@@ -152,6 +176,9 @@ pub struct RobotModel {
     pub fall_torso_height_m: f64,
     /// Ground-truth fall rule: torso tilt (from vertical) above this, radians.
     pub fall_tilt: f64,
+    /// How a walking engine stands the body (`[walk]`); `None` when the file has no
+    /// such section (the engine's `normal` and `fast` walks then refuse the robot).
+    pub walk: Option<WalkBody>,
 }
 
 #[derive(Deserialize)]
@@ -169,6 +196,8 @@ struct RobotFile {
     sonar: SonarSection,
     imu: ImuSection,
     ground_truth: GroundTruthSection,
+    #[serde(default)]
+    walk: Option<WalkBody>,
 }
 
 #[derive(Deserialize)]
@@ -243,10 +272,33 @@ struct ControlledEntry {
 struct FsrSection {
     max_n: f64,
     min_contact_n: f64,
-    sole_geoms: [String; 2],
+    sole_geoms: [SoleGeoms; 2],
     foot_bodies: [String; 2],
     left_mm: [[f64; 2]; 4],
     right_mm: [[f64; 2]; 4],
+    #[serde(default = "unscaled")]
+    pose_region_scale: [f64; 2],
+}
+
+fn unscaled() -> [f64; 2] {
+    [1.0, 1.0]
+}
+
+/// A sole in the TOML: one geom's name, or a list of the boxes whose union it is.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum SoleGeoms {
+    One(String),
+    Many(Vec<String>),
+}
+
+impl SoleGeoms {
+    fn into_vec(self) -> Vec<String> {
+        match self {
+            SoleGeoms::One(name) => vec![name],
+            SoleGeoms::Many(names) => names,
+        }
+    }
 }
 
 #[derive(Deserialize)]
@@ -318,6 +370,70 @@ impl RobotModel {
         let mjcf = read_mjcf(&mjcf_path)?;
         build(file, toml_path, mjcf_path, &mjcf)
     }
+}
+
+/// The axis a leg joint of `role` turns about, in the torso frame at the zero pose,
+/// for a positive angle: every code path that moves a leg by role (the walking
+/// engine's kinematics, the lateral-lean synergy, the fall data's leans) assumes it.
+fn role_axis(role: &str, side: Side, hip_yaw: HipYawAxis) -> [f64; 3] {
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    match (role, hip_yaw) {
+        ("hip_yaw", HipYawAxis::Tilted45) => match side {
+            Side::Left => [0.0, h, -h],
+            Side::Right => [0.0, h, h],
+        },
+        ("hip_yaw", HipYawAxis::Vertical) => [0.0, 0.0, 1.0],
+        ("hip_roll" | "ankle_roll", _) => [1.0, 0.0, 0.0],
+        _ => [0.0, 1.0, 0.0],
+    }
+}
+
+/// Each leg joint's MJCF axis must be its role's ([`role_axis`]); the message says
+/// which joint and how to fix the file.
+fn check_leg_axes(
+    legs: &[LegJoints; 2],
+    hip_yaw: HipYawAxis,
+    joints: &JointTable,
+    mjcf: &MjcfSummary,
+    mjcf_path: &Path,
+) -> Result<(), RobotError> {
+    const ROLES: [&str; 6] = [
+        "hip_yaw",
+        "hip_roll",
+        "hip_pitch",
+        "knee_pitch",
+        "ankle_pitch",
+        "ankle_roll",
+    ];
+    for side in Side::BOTH {
+        for (role, j) in ROLES.iter().zip(legs[side.index()].chain()) {
+            let name = joints.name(j);
+            // MJCF's default axis is z.
+            let axis = mjcf
+                .joint(name)
+                .and_then(|m| m.axis)
+                .unwrap_or([0.0, 0.0, 1.0]);
+            let want = role_axis(role, side, hip_yaw);
+            if axis.iter().zip(want).any(|(a, w)| (a - w).abs() > 1e-6) {
+                let fmt = |v: [f64; 3]| format!("{:.4} {:.4} {:.4}", v[0], v[1], v[2]);
+                return Err(RobotError::Invalid {
+                    path: mjcf_path.to_owned(),
+                    element: format!("<joint name=\"{name}\"> axis"),
+                    value: fmt(axis),
+                    reason: format!(
+                        "the {} leg's {role} must turn about {} (a positive angle moves both \
+                         legs alike); turn the axis round and negate its range",
+                        match side {
+                            Side::Left => "left",
+                            Side::Right => "right",
+                        },
+                        fmt(want)
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 fn deg(x: f64) -> f64 {
@@ -518,6 +634,8 @@ fn build(
     };
     positive("fsr.max_n", file.fsr.max_n)?;
     positive("fsr.min_contact_n", file.fsr.min_contact_n)?;
+    positive("fsr.pose_region_scale[0]", file.fsr.pose_region_scale[0])?;
+    positive("fsr.pose_region_scale[1]", file.fsr.pose_region_scale[1])?;
     positive("sonar.min_range_m", file.sonar.min_range_m)?;
     positive("sonar.cone_deg", file.sonar.cone_deg)?;
     positive("sonar.resolution_m", file.sonar.resolution_m)?;
@@ -537,6 +655,43 @@ fn build(
             reason: format!("must exceed sonar.min_range_m = {}", file.sonar.min_range_m),
         });
     }
+    let sole_geoms = file.fsr.sole_geoms.map(SoleGeoms::into_vec);
+    for (k, names) in sole_geoms.iter().enumerate() {
+        if names.is_empty() {
+            return Err(RobotError::Invalid {
+                path: tp(),
+                element: format!("fsr.sole_geoms[{k}]"),
+                value: "[]".to_owned(),
+                reason: "a sole needs at least one geom".to_owned(),
+            });
+        }
+    }
+    check_leg_axes(&legs, g.hip_yaw_axis, &joints, mjcf, &mjcf_path)?;
+    let walk = file.walk;
+    if let Some(w) = &walk {
+        let lengths = [
+            ("walk.foot_separation_m", w.foot_separation_m),
+            ("walk.torso_height_m", w.torso_height_m),
+        ];
+        for (element, v) in lengths {
+            positive(element, v)?;
+        }
+        let offsets = [
+            ("walk.com_offset_x_m", w.com_offset_x_m),
+            ("walk.com_offset_z_m", w.com_offset_z_m),
+            ("walk.zmp_offset_x_m", w.zmp_offset_x_m),
+        ];
+        for (element, v) in offsets {
+            if !(v.is_finite() && v.abs() < w.torso_height_m) {
+                return Err(RobotError::Invalid {
+                    path: tp(),
+                    element: element.to_owned(),
+                    value: v.to_string(),
+                    reason: "must be an offset smaller than walk.torso_height_m".to_owned(),
+                });
+            }
+        }
+    }
     let layout = |mm: [[f64; 2]; 4]| FsrLayout {
         positions: mm.map(|p| [p[0] / 1000.0, p[1] / 1000.0]),
     };
@@ -554,10 +709,11 @@ fn build(
         stand_init: stand,
         controlled,
         fsr: [layout(file.fsr.left_mm), layout(file.fsr.right_mm)],
-        sole_geoms: file.fsr.sole_geoms,
+        sole_geoms,
         foot_bodies: file.fsr.foot_bodies,
         fsr_max_n: file.fsr.max_n,
         fsr_min_contact_n: file.fsr.min_contact_n,
+        pose_region_scale: file.fsr.pose_region_scale,
         sonar: SonarSpec {
             sites: file.sonar.sites,
             min_range_m: file.sonar.min_range_m,
@@ -573,5 +729,6 @@ fn build(
         },
         fall_torso_height_m: file.ground_truth.fall_torso_height_m,
         fall_tilt: deg(file.ground_truth.fall_tilt_deg),
+        walk,
     })
 }

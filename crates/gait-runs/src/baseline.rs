@@ -51,12 +51,14 @@ impl BaselineGait {
         })
     }
 
-    /// The preset mode (`normal`, `fast`), walking far enough for `seconds` of trial:
-    /// the plan never ends before the trial does.
+    /// The preset mode (`normal`, `fast`) on the robot's walking body (its file's
+    /// `[walk]`), walking far enough for `seconds` of trial: the plan never ends before
+    /// the trial does.
     pub fn preset(mode: &str, robot: &RobotModel, seconds: f64) -> Result<BaselineGait> {
         let settings = WalkSettings::preset(mode).ok_or_else(|| RunError::UnknownMode {
             mode: mode.to_owned(),
         })?;
+        let settings = settings.with_body(walk_body(robot)?);
         let distance = (seconds * settings.expected_speed()).max(settings.step_length_m);
         BaselineGait::new(mode, settings, robot, distance)
     }
@@ -65,6 +67,36 @@ impl BaselineGait {
     pub fn settings(&self) -> &WalkSettings {
         &self.settings
     }
+}
+
+/// The robot file's `[walk]` section, which the engine's walks need.
+pub fn walk_body(robot: &RobotModel) -> Result<&gait_robot::WalkBody> {
+    robot.walk.as_ref().ok_or_else(|| {
+        RunError::invalid(
+            format!("{}: walk", robot.toml_path.display()),
+            "(missing)",
+            "the walking engine needs the robot's [walk] section (foot_separation_m, \
+             torso_height_m, com_offset_x_m, com_offset_z_m, zmp_offset_x_m)",
+        )
+    })
+}
+
+/// Walk settings from a TOML file on the robot's walking body: the file's fields
+/// over [`WalkSettings::normal`] with the robot's `[walk]` (a field the file leaves
+/// out takes the robot's `normal` value).
+pub fn settings_from_toml(text: &str, robot: &RobotModel) -> Result<WalkSettings, String> {
+    // First as written, for the parser's own message (line, field, value).
+    toml::from_str::<WalkSettings>(text).map_err(|e| e.to_string())?;
+    let file: toml::Table = toml::from_str(text).map_err(|e| e.to_string())?;
+    let mut base = WalkSettings::normal();
+    if let Some(body) = &robot.walk {
+        base = base.with_body(body);
+    }
+    let mut merged = toml::Table::try_from(&base).map_err(|e| e.to_string())?;
+    for (key, value) in file {
+        merged.insert(key, value);
+    }
+    merged.try_into().map_err(|e: toml::de::Error| e.to_string())
 }
 
 /// The stabiliser's inputs from the robot's sensors, in the engine's frames: the

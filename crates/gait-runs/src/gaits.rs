@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 use gait_robot::{Joints, RobotModel};
 use gait_sim::{Sensors, SimConfig, World};
 use gait_tasks::PoseLibrary;
-use gait_walk::WalkSettings;
 
 use crate::baseline::BaselineGait;
 use crate::error::{Result, ResultExt, RunError, io, parse};
@@ -211,8 +210,8 @@ pub fn build(
         GaitSpec::Baseline(mode) if mode.ends_with(".toml") => {
             let path = Path::new(mode);
             let body = std::fs::read_to_string(path).map_err(io("reading walk settings", path))?;
-            let settings: WalkSettings =
-                toml::from_str(&body).map_err(parse("invalid walk settings", path))?;
+            let settings = crate::baseline::settings_from_toml(&body, robot)
+                .map_err(parse("invalid walk settings", path))?;
             let distance = seconds * settings.expected_speed();
             Ok(Box::new(BaselineGait::new(
                 mode, settings, robot, distance,

@@ -226,7 +226,7 @@ impl Level for PoseLevel<'_> {
     fn gait(dir: &Path, robot: &RobotModel) -> Result<Box<dyn crate::eval::Gait>> {
         let file = dir.join(RESULT_FILE);
         let result: PoseResult = crate::report::read_summary(&file)?;
-        let Some(target) = PoseTarget::by_id(result.id) else {
+        let Some(target) = PoseTarget::for_robot(result.id, robot) else {
             return Err(RunError::Parse {
                 what: "invalid pose result",
                 path: file,
@@ -325,8 +325,28 @@ pub struct PosesSummary {
     /// The pose runs' physics steps, by what for (runs read back count zero).
     #[serde(default)]
     pub physics: PhysicsSteps,
+    /// The robot's factors `[across, along]` on the pose regions (its
+    /// `pose_region_scale`); left out for the NAO's `[1, 1]`.
+    #[serde(default = "unscaled", skip_serializing_if = "is_unscaled")]
+    pub region_scale: [f64; 2],
     /// One row per pose, in the order learned.
     pub poses: Vec<PoseRow>,
+}
+
+fn unscaled() -> [f64; 2] {
+    [1.0, 1.0]
+}
+
+fn is_unscaled(scale: &[f64; 2]) -> bool {
+    *scale == unscaled()
+}
+
+impl PosesSummary {
+    /// The target of pose `id` as this run learned it (its region scaled to the
+    /// robot's sole).
+    pub fn target(&self, id: u8) -> Option<PoseTarget> {
+        PoseTarget::by_id(id).map(|t| t.scaled(self.region_scale))
+    }
 }
 
 /// What a `poses learn` run produced.
@@ -420,6 +440,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         env_steps: results.iter().map(|r| r.iterations).sum(),
         physics_steps,
         physics,
+        region_scale: robot.pose_region_scale,
         poses: results
             .iter()
             .map(|r| PoseRow {
@@ -452,9 +473,9 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
     })
 }
 
-/// The pose targets of a list of ids (the preset's `pose_learning.poses` when empty),
-/// refused by id.
-pub fn targets(ids: &[u8], preset: &Preset) -> Result<Vec<PoseTarget>> {
+/// The pose targets of a list of ids (the preset's `pose_learning.poses` when empty)
+/// on the robot's sole, refused by id.
+pub fn targets(ids: &[u8], preset: &Preset, robot: &RobotModel) -> Result<Vec<PoseTarget>> {
     let (ids, what) = if ids.is_empty() {
         (&preset.pose_learning.poses[..], "pose_learning.poses")
     } else {
@@ -462,7 +483,7 @@ pub fn targets(ids: &[u8], preset: &Preset) -> Result<Vec<PoseTarget>> {
     };
     ids.iter()
         .map(|&id| {
-            PoseTarget::by_id(id).ok_or_else(|| {
+            PoseTarget::for_robot(id, robot).ok_or_else(|| {
                 RunError::argument(
                     what,
                     id,
@@ -478,7 +499,7 @@ pub fn library(robot: &RobotModel, preset_name: &str, results: &[PoseResult]) ->
     let pose = results
         .iter()
         .map(|r| {
-            let t = PoseTarget::by_id(r.id).expect("pose ids are checked when read");
+            let t = PoseTarget::for_robot(r.id, robot).expect("pose ids are checked when read");
             LibraryPose {
                 id: r.id,
                 foot: t.foot,

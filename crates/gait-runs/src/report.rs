@@ -348,7 +348,7 @@ fn pose_md(md: &mut String, s: &PosesSummary) -> Result<()> {
         let zmp = p.zmp_cm.map_or("no contact".to_owned(), |[x, y]| {
             format!("x {x:.2}, y {y:.2}")
         });
-        let (foot, rx, ry) = gait_tasks::PoseTarget::by_id(p.id).map_or_else(
+        let (foot, rx, ry) = s.target(p.id).map_or_else(
             || ("-".to_owned(), "-".to_owned(), "-".to_owned()),
             |t| {
                 let r = |[a, b]: [f64; 2]| format!("[{a:+.2}, {b:+.2}]");

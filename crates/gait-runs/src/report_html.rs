@@ -9,7 +9,6 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use gait_robot::Side;
-use gait_tasks::PoseTarget;
 use plotters::prelude::*;
 use pulldown_cmark::{Event, Options, Parser, Tag, TagEnd};
 
@@ -252,7 +251,7 @@ fn soles_svg(
                 .draw()
                 .map_err(&err)?;
             for row in &s.poses {
-                let Some(target) = PoseTarget::by_id(row.id).filter(|t| t.foot == side) else {
+                let Some(target) = s.target(row.id).filter(|t| t.foot == side) else {
                     continue;
                 };
                 let r = target.region;
@@ -498,7 +497,7 @@ fn leg_joints(row: &crate::poses::PoseRow) -> String {
 fn pose_cards(s: &PosesSummary) -> String {
     let mut html = String::from("<div class=\"cards\">\n");
     for row in &s.poses {
-        let target = PoseTarget::by_id(row.id);
+        let target = s.target(row.id);
         let foot = target.map_or("-", |t| match t.foot {
             Side::Left => "left foot",
             Side::Right => "right foot",

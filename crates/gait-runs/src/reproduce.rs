@@ -142,7 +142,7 @@ pub fn reproduce(
             robot,
             preset,
             preset_name: job.preset_name,
-            targets: targets(&[], preset)?,
+            targets: targets(&[], preset, robot)?,
             seed: job.seed,
             out: &out.join("poses"),
             fall_module: Some(module.clone()),

@@ -1,5 +1,6 @@
 //! Physics speed of the full NAO: steps per second at 2 ms (on the flat floor, by a
-//! ramp, on a height field of bumps), reset time, and one sensor read.
+//! ramp, on a height field of bumps), reset time, and one sensor read; and of every
+//! other robot of `robots/` standing on the flat floor (`step_x100_standing_ROBOT`).
 //!
 //! Run with `cargo bench -p gait-sim --bench physics`.
 
@@ -15,13 +16,32 @@ fn world() -> World {
 }
 
 fn on(terrain: Terrain) -> World {
-    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
-    let robot = RobotModel::load(toml).expect("robots/nao/nao.toml loads");
+    robot_on("nao", terrain)
+}
+
+fn robot_on(name: &str, terrain: Terrain) -> World {
+    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../robots/{name}/{name}.toml"));
+    let robot = RobotModel::load(&toml).expect("the robot file loads");
     let sim = SimConfig {
         terrain,
         ..SimConfig::default()
     };
-    World::new(&robot, sim).expect("the NAO world builds")
+    World::new(&robot, sim).expect("the robot's world builds")
+}
+
+/// The robots of `robots/` other than the NAO.
+fn other_robots() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+    let mut names: Vec<String> = std::fs::read_dir(root)
+        .expect("robots/")
+        .filter_map(|e| {
+            let path = e.ok()?.path();
+            path.is_dir().then(|| path.file_name()?.to_str().map(str::to_owned))?
+        })
+        .filter(|n| n != "nao")
+        .collect();
+    names.sort();
+    names
 }
 
 /// A shipped terrain of `terrains/`.
@@ -49,6 +69,15 @@ fn physics(c: &mut Criterion) {
             b.iter(|| {
                 t.reset();
                 t.step_n(100).unwrap();
+            })
+        });
+    }
+    for name in other_robots() {
+        let mut r = robot_on(&name, Terrain::default());
+        group.bench_function(format!("step_x100_standing_{name}"), |b| {
+            b.iter(|| {
+                r.reset();
+                r.step_n(100).unwrap();
             })
         });
     }

@@ -121,15 +121,17 @@ impl World {
             .map(|b| (self.data.xpos()[b], quat_of(&self.data.xmat()[b])))
     }
 
-    /// The soles' geoms (left, right), by MuJoCo id, as [`World::robot_geoms`] lists them.
+    /// Each sole's first geom (left, right), by MuJoCo id, as [`World::robot_geoms`]
+    /// lists them: the box the robot file names first for the sole (a sole made of
+    /// several boxes draws its first in the replay's soles panel).
     pub fn sole_geoms(&self) -> [usize; 2] {
-        self.idx.sole_geom
+        self.idx.sole_geom.each_ref().map(|g| g[0])
     }
 
-    /// Where each sole's geom sits in its foot's frame (`geom_pos`), metres.
+    /// Where each sole's first geom sits in its foot's frame (`geom_pos`), metres.
     pub fn sole_offsets(&self) -> [[f64; 3]; 2] {
         let model = self.data.model();
-        self.idx.sole_geom.map(|g| model.geom_pos()[g])
+        self.sole_geoms().map(|g| model.geom_pos()[g])
     }
 
     /// The force sensors as they would read without noise, and each foot's ZMP from

@@ -155,12 +155,14 @@ impl World {
         self.kin.kinematics();
     }
 
-    /// Normal-force-weighted centre of the contacts of `geom` with anything, world frame.
-    fn contact_cop(&self, geom: usize) -> Option<([f64; 3], f64)> {
+    /// Normal-force-weighted centre of the contacts of `geoms` (one sole) with
+    /// anything, world frame.
+    fn contact_cop(&self, geoms: &[usize]) -> Option<([f64; 3], f64)> {
         let mut sum = 0.0;
         let mut acc = [0.0; 3];
         for (i, c) in self.data.contact().iter().enumerate() {
-            if c.geom[0] as usize != geom && c.geom[1] as usize != geom {
+            let [a, b] = [c.geom[0] as usize, c.geom[1] as usize];
+            if !geoms.contains(&a) && !geoms.contains(&b) {
                 continue;
             }
             let f = self.data.contact_force(i)[0]; // normal component, contact frame
@@ -199,7 +201,7 @@ impl World {
     }
 
     fn foot_cop_local(&self, foot: usize) -> Option<([f64; 2], f64)> {
-        let (p, f) = self.contact_cop(self.idx.sole_geom[foot])?;
+        let (p, f) = self.contact_cop(&self.idx.sole_geom[foot])?;
         let b = self.idx.foot_body[foot];
         let x = self.data.xpos()[b];
         let m = self.data.xmat()[b];
@@ -340,8 +342,8 @@ impl World {
         let foot_pos = self.idx.foot_body.map(|body| self.data.xpos()[body]);
         let mut sum = 0.0;
         let mut acc = [0.0; 2];
-        for g in self.idx.sole_geom {
-            if let Some((p, f)) = self.contact_cop(g) {
+        for geoms in &self.idx.sole_geom {
+            if let Some((p, f)) = self.contact_cop(geoms) {
                 sum += f;
                 acc[0] += f * p[0];
                 acc[1] += f * p[1];

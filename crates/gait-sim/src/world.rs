@@ -54,7 +54,8 @@ pub(crate) struct Indices {
     pub free_dof: usize,
     pub torso_body: usize,
     pub foot_body: [usize; 2],
-    pub sole_geom: [usize; 2],
+    /// Each foot's sole geoms (one or more boxes).
+    pub sole_geom: [Vec<usize>; 2],
     pub sonar_site: [usize; 2],
     pub imu_site: usize,
     pub gyro_adr: usize,
@@ -162,6 +163,12 @@ fn indices(model: &MjModel, robot: &RobotModel) -> Result<Indices, SimError> {
             name: "wall (as a mocap body)".into(),
         });
     }
+    let sole = |names: &[String]| -> Result<Vec<usize>, SimError> {
+        names
+            .iter()
+            .map(|n| find("geom", MjtObjBase::mjOBJ_GEOM, n))
+            .collect()
+    };
     let gyro = find("sensor", MjtObjBase::mjOBJ_SENSOR, &robot.imu.gyro)?;
     let accel = find("sensor", MjtObjBase::mjOBJ_SENSOR, &robot.imu.accelerometer)?;
     Ok(Indices {
@@ -175,8 +182,8 @@ fn indices(model: &MjModel, robot: &RobotModel) -> Result<Indices, SimError> {
             find("body", MjtObjBase::mjOBJ_BODY, &robot.foot_bodies[1])?,
         ],
         sole_geom: [
-            find("geom", MjtObjBase::mjOBJ_GEOM, &robot.sole_geoms[0])?,
-            find("geom", MjtObjBase::mjOBJ_GEOM, &robot.sole_geoms[1])?,
+            sole(&robot.sole_geoms[0])?,
+            sole(&robot.sole_geoms[1])?,
         ],
         sonar_site: [
             find("site", MjtObjBase::mjOBJ_SITE, &robot.sonar.sites[0])?,
@@ -284,7 +291,7 @@ impl World {
 
     fn lowest_sole_z(&self) -> f64 {
         let mut lowest = f64::INFINITY;
-        for &g in &self.idx.sole_geom {
+        for &g in self.idx.sole_geom.iter().flatten() {
             let size = self.data.model().geom_size()[g];
             let pos = self.data.geom_xpos()[g];
             let mat = self.data.geom_xmat()[g];

@@ -120,6 +120,32 @@ impl PoseTarget {
         PoseTarget::paper(id).or_else(|| PoseTarget::stepping(id))
     }
 
+    /// The target of `id` (1-20) on `robot`'s sole: its ZMP region scaled by the
+    /// robot's `pose_region_scale` (the NAO's is 1, which leaves it as printed).
+    pub fn for_robot(id: u8, robot: &gait_robot::RobotModel) -> Option<PoseTarget> {
+        PoseTarget::by_id(id).map(|t| t.scaled(robot.pose_region_scale))
+    }
+
+    /// This target with its ZMP region's edges multiplied by `[across, along]`
+    /// (the swing foot's distances of a stepping pose stay as they are).
+    ///
+    /// ```
+    /// use gait_tasks::PoseTarget;
+    /// let p4 = PoseTarget::paper(4).unwrap();
+    /// assert_eq!(p4.scaled([1.0, 1.0]), p4);
+    /// assert_eq!(p4.scaled([0.5, 2.0]).region.y_cm, [8.5, 9.5]);
+    /// ```
+    pub fn scaled(self, [across, along]: [f64; 2]) -> PoseTarget {
+        let r = self.region;
+        PoseTarget {
+            region: PoseRegion {
+                x_cm: r.x_cm.map(|v| v * across),
+                y_cm: r.y_cm.map(|v| v * along),
+            },
+            ..self
+        }
+    }
+
     /// All 8 stepping targets.
     pub fn all_stepping() -> Vec<PoseTarget> {
         (Self::FIRST_STEPPING..Self::FIRST_STEPPING + 8)

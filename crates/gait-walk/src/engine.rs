@@ -11,7 +11,7 @@
 //! the torso, kept upright, at the fixed walking height; the CoM is the torso origin
 //! plus a constant offset (a simplification: the real CoM moves with the legs).
 
-use gait_robot::{HipYawAxis, JointId, Joints, LegJoints, RobotModel, Side};
+use gait_robot::{JointId, Joints, LegJoints, RobotModel, Side};
 
 use crate::error::WalkError;
 use crate::footstep::{FootPlace, FootState, FootstepPlan};
@@ -82,6 +82,8 @@ pub struct WalkEngine {
     legs: [LegJoints; 2],
     /// Joints that follow another's motor, with their leader.
     couplings: Vec<(JointId, JointId)>,
+    /// Whether one leg's hip yaw follows the other's motor (the NAO's HipYawPitch).
+    shared_hip_yaw: bool,
     stand_init: Joints<f64>,
     ranges: Joints<[f64; 2]>,
     model: CartTable,
@@ -104,13 +106,9 @@ impl WalkEngine {
     pub fn new(settings: WalkSettings, robot: &RobotModel) -> Result<WalkEngine, WalkError> {
         settings.validate()?;
         let geom = robot.leg_geometry;
-        if geom.hip_yaw_axis != HipYawAxis::Tilted45 {
-            return Err(WalkError::UnsupportedLegs {
-                robot: robot.name.clone(),
-                axis: format!("{:?}", geom.hip_yaw_axis),
-            });
-        }
         let (stand_init, ranges, legs) = (robot.stand_init, robot.joint_range, robot.legs);
+        let [l, r] = legs.map(|leg| leg.hip_yaw);
+        let shared_hip_yaw = robot.joints.follows(r) == Some(l) || robot.joints.follows(l) == Some(r);
         let couplings = robot
             .joints
             .ids()
@@ -150,6 +148,7 @@ impl WalkEngine {
             geom,
             legs,
             couplings,
+            shared_hip_yaw,
             stand_init,
             ranges,
             model,
@@ -379,7 +378,7 @@ impl WalkEngine {
     fn solve(&self, torso: &Pose, soles: &[Pose; 2]) -> (Joints<f64>, bool) {
         let inv = torso.inverse();
         let [l, r] = soles.map(|s| inv.compose(&s));
-        let sol = solve_legs(&self.geom, &l, &r);
+        let sol = solve_legs(&self.geom, self.shared_hip_yaw, &l, &r);
         let mut joints = self.stand_init;
         sol.left.angles.write_to(&mut joints, &self.legs[0]);
         sol.right.angles.write_to(&mut joints, &self.legs[1]);

@@ -43,16 +43,6 @@ pub enum WalkError {
         /// Control tick, seconds.
         dt: f64,
     },
-    /// The robot's legs are of a kind whose inverse kinematics the engine lacks.
-    #[error(
-        "robot {robot}: the walking engine's leg kinematics handle a hip yaw axis tilted 45 degrees (the NAO's HipYawPitch); this robot's is {axis}"
-    )]
-    UnsupportedLegs {
-        /// The robot's name.
-        robot: String,
-        /// Its hip yaw axis.
-        axis: String,
-    },
     /// A command the engine cannot carry out now or at all.
     #[error("walk command refused: {reason} (value {value})")]
     BadCommand {

@@ -1,24 +1,26 @@
-//! Forward and analytic inverse kinematics of the NAO legs, HipYawPitch included.
+//! Forward and analytic inverse kinematics of a biped's six-joint legs: the NAO's, with
+//! its tilted HipYawPitch, or a leg with a vertical hip yaw (the ROBOTIS OP3's).
 //!
-//! Chain per leg, in the Torso frame (x forward, y left, z up; data sheet §1.1-1.2):
-//! hip at `(0, ±HipOffsetY, -HipOffsetZ)`, then HipYawPitch about `(0, √½, ∓√½)`
-//! (left / right), HipRoll (x), HipPitch (y), ThighLength down to KneePitch (y),
-//! TibiaLength down to AnklePitch (y), AnkleRoll (x), FootHeight down to the sole.
-//! The tilted HipYawPitch axis is `Rx(±π/4) · Rz(∓q) · Rx(∓π/4)`, so turning the hip
-//! frame by `Rx(∓π/4)` makes it a plain yaw; the rest is the closed-form solution of a
-//! roll-pitch hip, a knee and a pitch-roll ankle (the approach of Graf, Härtl, Röfer and
-//! Laue 2009, "A robust closed-loop gait for the Standard Platform League humanoid",
-//! derived again here from the chain above).
+//! Chain per leg, in the Torso frame (x forward, y left, z up; NAO data sheet §1.1-1.2):
+//! hip at `(0, ±HipOffsetY, -HipOffsetZ)`, then the hip yaw, HipRoll (x), HipPitch (y),
+//! ThighLength down to KneePitch (y), TibiaLength down to AnklePitch (y), AnkleRoll
+//! (x), FootHeight down to the sole. The NAO's HipYawPitch turns about `(0, √½, ∓√½)`
+//! (left / right): `Rx(±π/4) · Rz(∓q) · Rx(∓π/4)`, so turning the hip frame by
+//! `Rx(∓π/4)` makes it a plain yaw; a vertical hip yaw is `Rz(q)` and needs no turn.
+//! The rest is the closed-form solution of a roll-pitch hip, a knee and a pitch-roll
+//! ankle (the approach of Graf, Härtl, Röfer and Laue 2009, "A robust closed-loop gait
+//! for the Standard Platform League humanoid", derived again here from the chain above).
 //!
-//! Both HipYawPitch joints are one motor. [`solve_legs`] gives both legs the same
-//! value: the mean of what each foot's full 6-D solution asks for. With the torso yaw
-//! halfway between the feet (what the engine does) the two agree; any remaining
-//! difference shows up as a foot-yaw error that [`LegsSolution`] reports. Positions
+//! The NAO's two HipYawPitch joints are one motor. [`solve_legs`] with `shared_hip_yaw`
+//! gives both legs the same value: the mean of what each foot's full 6-D solution asks
+//! for. With the torso yaw halfway between the feet (what the engine does) the two
+//! agree; any remaining difference shows up as a foot-yaw error that [`LegsSolution`]
+//! reports. A robot with a hip yaw motor per leg solves each leg in full. Positions
 //! and the sole plane (foot roll and pitch) are always met exactly when reachable.
 
 use std::f64::consts::FRAC_PI_4;
 
-use gait_robot::{Joints, LegJoints, Side};
+use gait_robot::{HipYawAxis, Joints, LegJoints, Side};
 
 use crate::frame::{Mat3, Pose, Vec3, mat_mul, mat_vec, norm, rot_x, rot_y, rot_z, transpose};
 
@@ -86,18 +88,34 @@ fn sign(side: Side) -> f64 {
     }
 }
 
-/// `Rx(±π/4)`: turns the hip frame so that HipYawPitch becomes a rotation about z.
-fn hip_tilt(side: Side) -> Mat3 {
-    rot_x(sign(side) * FRAC_PI_4)
+/// Turns the hip frame so that the hip yaw becomes a rotation about z: `Rx(±π/4)`
+/// for the NAO's tilted HipYawPitch, nothing for a vertical hip yaw.
+fn hip_tilt(geom: &LegGeometry, side: Side) -> Mat3 {
+    match geom.hip_yaw_axis {
+        HipYawAxis::Tilted45 => rot_x(sign(side) * FRAC_PI_4),
+        HipYawAxis::Vertical => rot_z(0.0),
+    }
 }
 
-/// The HipYawPitch rotation of one side: `Rx(±π/4) Rz(∓q) Rx(∓π/4)`.
-fn hyp_rotation(side: Side, q: f64) -> Mat3 {
+/// The hip yaw rotation of one side: `Rx(±π/4) Rz(∓q) Rx(∓π/4)` for the NAO's
+/// HipYawPitch, `Rz(q)` for a vertical hip yaw.
+fn hyp_rotation(geom: &LegGeometry, side: Side, q: f64) -> Mat3 {
     let s = sign(side);
-    mat_mul(
-        &mat_mul(&hip_tilt(side), &rot_z(-s * q)),
-        &rot_x(-s * FRAC_PI_4),
-    )
+    match geom.hip_yaw_axis {
+        HipYawAxis::Tilted45 => mat_mul(
+            &mat_mul(&hip_tilt(geom, side), &rot_z(-s * q)),
+            &rot_x(-s * FRAC_PI_4),
+        ),
+        HipYawAxis::Vertical => rot_z(q),
+    }
+}
+
+/// The hip yaw angle from the yaw `a` about z of the turned hip frame ([`hip_tilt`]).
+fn hip_yaw_from_turn(geom: &LegGeometry, side: Side, a: f64) -> f64 {
+    match geom.hip_yaw_axis {
+        HipYawAxis::Tilted45 => -sign(side) * a,
+        HipYawAxis::Vertical => a,
+    }
 }
 
 /// The sole pose in the Torso frame for the given leg angles.
@@ -116,7 +134,7 @@ fn hyp_rotation(side: Side, q: f64) -> Mat3 {
 pub fn forward(geom: &LegGeometry, side: Side, q: &LegAngles) -> Pose {
     let mut pose = Pose {
         position: hip(geom, side),
-        rotation: hyp_rotation(side, q.hip_yaw_pitch),
+        rotation: hyp_rotation(geom, side, q.hip_yaw_pitch),
     };
     let turn = |p: &Pose, r: Mat3| Pose {
         position: p.position,
@@ -165,7 +183,7 @@ pub fn inverse_with_hyp(
     let ankle = sole.translated_local([0.0, 0.0, geom.foot_height]);
     let hip = Pose {
         position: hip(geom, side),
-        rotation: hyp_rotation(side, hip_yaw_pitch),
+        rotation: hyp_rotation(geom, side, hip_yaw_pitch),
     };
     // The ankle in the frame after HipYawPitch: Rx(roll) Ry(pitch) ... from here on.
     let m = hip.inverse().compose(&ankle);
@@ -204,7 +222,7 @@ pub fn hip_yaw_pitch_for(geom: &LegGeometry, side: Side, sole: &Pose) -> f64 {
     let ankle = sole.translated_local([0.0, 0.0, geom.foot_height]);
     let tilted = Pose {
         position: hip(geom, side),
-        rotation: hip_tilt(side),
+        rotation: hip_tilt(geom, side),
     };
     // m = Rz(∓q0) Rx(·) Ry(·) T Ry(·) T Ry(·) Rx(·): the hip seen from the ankle only
     // depends on the knee and the ankle joints.
@@ -219,9 +237,9 @@ pub fn hip_yaw_pitch_for(geom: &LegGeometry, side: Side, sole: &Pose) -> f64 {
     let ankle_pitch = v[0].atan2(v[1]) - h[0].atan2((h[1] * h[1] + h[2] * h[2]).sqrt());
     let lower = mat_mul(&rot_y(knee + ankle_pitch), &rot_x(ankle_roll));
     let n = mat_mul(&m.rotation, &transpose(&lower));
-    // n = Rz(a) Rx(b) Ry(c) with a = ∓q0.
+    // n = Rz(a) Rx(b) Ry(c) with a = ∓q0 (tilted) or q0 (vertical).
     let a = (-n[0][1]).atan2(n[1][1]);
-    -sign(side) * a
+    hip_yaw_from_turn(geom, side, a)
 }
 
 /// Full 6-D inverse kinematics of one leg, HipYawPitch free.
@@ -241,20 +259,21 @@ pub fn inverse(geom: &LegGeometry, side: Side, sole: &Pose) -> LegSolution {
     inverse_with_hyp(geom, side, hip_yaw_pitch_for(geom, side, sole), sole)
 }
 
-/// Both legs with one shared HipYawPitch.
+/// Both legs' inverse kinematics.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LegsSolution {
     /// Left leg.
     pub left: LegSolution,
-    /// Right leg (its `hip_yaw_pitch` equals the left one).
+    /// Right leg (with a shared hip yaw its `hip_yaw_pitch` equals the left one).
     pub right: LegSolution,
     /// Orientation error of the left and the right sole against the targets, radians
-    /// (zero unless the two feet asked for different HipYawPitch values).
+    /// (zero unless a shared hip yaw met two feet that asked for different values).
     pub yaw_error: [f64; 2],
 }
 
-/// Both legs: HipYawPitch is the mean of what each sole pose needs on its own, then
-/// each leg meets its position and sole plane with that shared value.
+/// Both legs. With `shared_hip_yaw` (the NAO's one HipYawPitch motor) the hip yaw is
+/// the mean of what each sole pose needs on its own, then each leg meets its position
+/// and sole plane with that shared value; without, each leg takes its own.
 ///
 /// ```
 /// use gait_walk::frame::Pose;
@@ -265,16 +284,29 @@ pub struct LegsSolution {
 /// // The NAO leg (data sheet section 1.1), as robots/nao/nao.toml holds it.
 /// let nao = LegGeometry { hip_offset_z: 0.085, hip_offset_y: 0.050, thigh: 0.100,
 ///     tibia: 0.1029, foot_height: 0.04519, hip_yaw_axis: gait_robot::HipYawAxis::Tilted45 };
-/// let s = solve_legs(&nao, &l, &r);
+/// let s = solve_legs(&nao, true, &l, &r);
 /// assert_eq!(s.left.angles.hip_yaw_pitch, s.right.angles.hip_yaw_pitch);
 /// assert!(s.left.angles.hip_yaw_pitch < 0.0); // turning out is negative
 /// assert!(s.yaw_error[0] < 1e-6 && s.yaw_error[1] < 1e-6); // mirror images: exact
 /// ```
-pub fn solve_legs(geom: &LegGeometry, left: &Pose, right: &Pose) -> LegsSolution {
-    let hyp = 0.5
-        * (hip_yaw_pitch_for(geom, Side::Left, left) + hip_yaw_pitch_for(geom, Side::Right, right));
-    let l = inverse_with_hyp(geom, Side::Left, hyp, left);
-    let r = inverse_with_hyp(geom, Side::Right, hyp, right);
+pub fn solve_legs(
+    geom: &LegGeometry,
+    shared_hip_yaw: bool,
+    left: &Pose,
+    right: &Pose,
+) -> LegsSolution {
+    let own = [
+        hip_yaw_pitch_for(geom, Side::Left, left),
+        hip_yaw_pitch_for(geom, Side::Right, right),
+    ];
+    let yaw = if shared_hip_yaw {
+        let mean = 0.5 * (own[0] + own[1]);
+        [mean, mean]
+    } else {
+        own
+    };
+    let l = inverse_with_hyp(geom, Side::Left, yaw[0], left);
+    let r = inverse_with_hyp(geom, Side::Right, yaw[1], right);
     let err = |side, s: &LegSolution, target: &Pose| {
         crate::frame::angle_between(&forward(geom, side, &s.angles).rotation, &target.rotation)
     };

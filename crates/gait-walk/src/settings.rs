@@ -143,6 +143,30 @@ impl WalkSettings {
         }
     }
 
+    /// These settings with the robot file's walking body (`[walk]`): its foot
+    /// separation, walking height, CoM offsets and planned ZMP. The NAO's file holds
+    /// the values [`normal`](Self::normal) documents, so that for the NAO this changes
+    /// nothing.
+    ///
+    /// ```
+    /// use gait_robot::WalkBody;
+    /// use gait_walk::WalkSettings;
+    /// let body = WalkBody { foot_separation_m: 0.07, torso_height_m: 0.25,
+    ///     com_offset_x_m: -0.01, com_offset_z_m: 0.03, zmp_offset_x_m: 0.0 };
+    /// let s = WalkSettings::fast().with_body(&body);
+    /// assert_eq!((s.foot_separation_m, s.step_length_m), (0.07, 0.06));
+    /// ```
+    pub fn with_body(self, body: &gait_robot::WalkBody) -> WalkSettings {
+        WalkSettings {
+            foot_separation_m: body.foot_separation_m,
+            torso_height_m: body.torso_height_m,
+            com_offset_x_m: body.com_offset_x_m,
+            com_offset_z_m: body.com_offset_z_m,
+            zmp_offset_x_m: body.zmp_offset_x_m,
+            ..self
+        }
+    }
+
     /// The preset of that name (`normal`, `fast`).
     pub fn preset(name: &str) -> Option<WalkSettings> {
         match name {
@@ -185,13 +209,15 @@ impl WalkSettings {
             });
         }
         let dt = self.dt_s;
-        // Ranges: NAOqi's min/max where it has one (data sheet §7.1), else what the
-        // leg geometry and the sampling allow.
+        // Ranges: NAOqi's min/max where it has one (data sheet §7.1) and it holds for
+        // any robot, else what the sampling allows; the feet's separation and the
+        // torso's height are checked against the robot's legs by the engine, which
+        // reports an unreachable posture.
         let checks: [(&'static str, f64, f64, f64); 16] = [
             ("step_length_m", self.step_length_m, 0.001, 0.08),
             ("step_height_m", self.step_height_m, 0.005, 0.04),
-            ("foot_separation_m", self.foot_separation_m, 0.088, 0.16),
-            ("torso_height_m", self.torso_height_m, 0.22, 0.33),
+            ("foot_separation_m", self.foot_separation_m, 0.02, 0.5),
+            ("torso_height_m", self.torso_height_m, 0.05, 2.0),
             ("step_period_s", self.step_period_s, 4.0 * dt, 5.0),
             (
                 "double_support_ratio",

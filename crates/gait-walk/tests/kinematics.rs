@@ -124,7 +124,7 @@ proptest! {
         // MaxStepTheta (0.349 rad) between the feet.
         let l = Pose { position: [x, 0.05 + dy, z], rotation: rot_z(yaw) };
         let r = Pose { position: [x + dx, -0.05 + dy, z + lift], rotation: rot_z(-yaw) };
-        let s = solve_legs(&G, &l, &r);
+        let s = solve_legs(&G, true, &l, &r);
         prop_assert_eq!(s.left.angles.hip_yaw_pitch, s.right.angles.hip_yaw_pitch);
         // Positions are met exactly.
         for (side, sol, target) in [(Side::Left, s.left, l), (Side::Right, s.right, r)] {
@@ -146,7 +146,7 @@ proptest! {
     ) {
         let l = Pose { position: [x, 0.05 + dy, z], rotation: rot_z(0.0) };
         let r = Pose { position: [x + dx, -0.05 + dy, z + lift], rotation: rot_z(0.0) };
-        let s = solve_legs(&G, &l, &r);
+        let s = solve_legs(&G, true, &l, &r);
         prop_assert!(s.left.angles.hip_yaw_pitch.abs() < 1e-9);
         // 1e-6: `angle_between` goes through acos, good to about 1e-8 near zero.
         prop_assert!(s.yaw_error[0] < 1e-6 && s.yaw_error[1] < 1e-6, "{:?}", s.yaw_error);

@@ -164,7 +164,7 @@ fn setting(
 
 fn pose_task(pose: u8, preset: &str, robot: &str, fall_module: Option<&Path>) -> PyResult<Task> {
     let (preset, robot, fall) = setting(preset, robot, fall_module)?;
-    let target = PoseTarget::by_id(pose).ok_or_else(|| {
+    let target = PoseTarget::for_robot(pose, &robot).ok_or_else(|| {
         bad(format!(
             "pose {pose}: there are poses 1-12 (the paper's) and 13-20 (stepping)"
         ))

@@ -1,7 +1,8 @@
-//! A second robot from its files alone: the 12-joint test biped of
-//! `tests/data/biped12` (its own joint names, no arms, no coupled joints, a vertical
-//! hip yaw) stands, learns a smoke pose and a smoke walk, and is refused by the
-//! walking engine, whose leg kinematics are the NAO's kind only, with a clear message.
+//! Robots from their files alone: the 12-joint test biped of `tests/data/biped12`
+//! (its own joint names, no arms, no coupled joints, a vertical hip yaw) stands,
+//! learns a smoke pose and a smoke walk, and is refused by the walking engine, whose
+//! walks need the robot file's `[walk]` section, with a clear message; every robot of
+//! `robots/` runs a smoke level 1 and the walking engine's walk.
 
 use std::path::{Path, PathBuf};
 
@@ -110,7 +111,7 @@ fn the_test_biped_runs_a_smoke_level_1_and_level_2() {
 }
 
 #[test]
-fn the_walking_engine_refuses_legs_it_has_no_kinematics_for() {
+fn the_walking_engine_refuses_a_robot_without_a_walking_body() {
     let out = gaitlab()
         .arg("--robot")
         .arg(biped12())
@@ -122,7 +123,61 @@ fn the_walking_engine_refuses_legs_it_has_no_kinematics_for() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("hip yaw axis") && err.contains("biped12"),
+        err.contains("[walk]") && err.contains("biped12.toml"),
         "{err}"
     );
+}
+
+/// Every `robots/NAME/NAME.toml` of the project.
+fn shipped_robots() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(root)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|dir| dir.is_dir())
+        .map(|dir| {
+            let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+            dir.join(format!("{name}.toml"))
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn every_shipped_robot_learns_a_smoke_pose_and_walks_with_the_engine() {
+    for robot in shipped_robots() {
+        let name = robot.file_stem().unwrap().to_string_lossy().into_owned();
+        let dir = empty_dir(&format!("every-robot-{name}"));
+        let poses = json(
+            &gaitlab()
+                .arg("--robot")
+                .arg(&robot)
+                .args(["poses", "learn", "--pose", "1", "--json"])
+                .args(["--preset", &smoke_preset(), "--out"])
+                .arg(dir.join("poses"))
+                .output()
+                .unwrap(),
+        );
+        assert_eq!(poses["env_steps"], 120, "{name}: {poses}");
+        let joints = poses["poses"][0]["joint_deg"].as_object().unwrap().len();
+        assert_eq!(joints, robot_joints(&robot), "{name}");
+        // The engine's normal walk: 1 m in 15 s, upright.
+        let eval = json(
+            &gaitlab()
+                .arg("--robot")
+                .arg(&robot)
+                .args(["eval", "baseline:normal", "--trials", "1", "--seconds", "15"])
+                .args(["--goal", "1.0", "--wall-distance", "3", "--json"])
+                .output()
+                .unwrap(),
+        );
+        let s = &eval["summary"];
+        assert_eq!(s["falls"], 0, "{name}: {s}");
+        assert_eq!(s["reached_goal"], 1, "{name}: {s}");
+    }
+}
+
+fn robot_joints(toml: &Path) -> usize {
+    gait_robot::RobotModel::load(toml).unwrap().joints.len()
 }

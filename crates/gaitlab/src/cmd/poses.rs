@@ -92,7 +92,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let robot = super::load_robot(robot_path)?;
     let (name, preset) =
         super::preset_with_steps(&a.preset, a.steps, "--steps", |p| &mut p.dqn.total_steps)?;
-    let targets = poses::targets(&a.poses, &preset)?;
+    let targets = poses::targets(&a.poses, &preset, &robot)?;
     let out = a
         .out
         .clone()
