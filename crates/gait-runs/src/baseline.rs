@@ -96,7 +96,9 @@ pub fn settings_from_toml(text: &str, robot: &RobotModel) -> Result<WalkSettings
     for (key, value) in file {
         merged.insert(key, value);
     }
-    merged.try_into().map_err(|e: toml::de::Error| e.to_string())
+    merged
+        .try_into()
+        .map_err(|e: toml::de::Error| e.to_string())
 }
 
 /// The stabiliser's inputs from the robot's sensors, in the engine's frames: the

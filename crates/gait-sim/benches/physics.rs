@@ -20,7 +20,8 @@ fn on(terrain: Terrain) -> World {
 }
 
 fn robot_on(name: &str, terrain: Terrain) -> World {
-    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../robots/{name}/{name}.toml"));
+    let toml =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../robots/{name}/{name}.toml"));
     let robot = RobotModel::load(&toml).expect("the robot file loads");
     let sim = SimConfig {
         terrain,
@@ -36,7 +37,8 @@ fn other_robots() -> Vec<String> {
         .expect("robots/")
         .filter_map(|e| {
             let path = e.ok()?.path();
-            path.is_dir().then(|| path.file_name()?.to_str().map(str::to_owned))?
+            path.is_dir()
+                .then(|| path.file_name()?.to_str().map(str::to_owned))?
         })
         .filter(|n| n != "nao")
         .collect();

@@ -181,10 +181,7 @@ fn indices(model: &MjModel, robot: &RobotModel) -> Result<Indices, SimError> {
             find("body", MjtObjBase::mjOBJ_BODY, &robot.foot_bodies[0])?,
             find("body", MjtObjBase::mjOBJ_BODY, &robot.foot_bodies[1])?,
         ],
-        sole_geom: [
-            sole(&robot.sole_geoms[0])?,
-            sole(&robot.sole_geoms[1])?,
-        ],
+        sole_geom: [sole(&robot.sole_geoms[0])?, sole(&robot.sole_geoms[1])?],
         sonar_site: [
             find("site", MjtObjBase::mjOBJ_SITE, &robot.sonar.sites[0])?,
             find("site", MjtObjBase::mjOBJ_SITE, &robot.sonar.sites[1])?,

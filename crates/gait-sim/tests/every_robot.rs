@@ -75,7 +75,11 @@ fn every_robots_force_sensors_carry_its_weight_and_mirror() {
         // Both feet carry about half, and their ZMPs mirror: x (across) flips, y
         // (along) stays.
         let [l, r] = [0, 1].map(|k| s.fsr[k].total());
-        assert!((l - r).abs() < 0.05 * weight, "{}: {l:.2} N / {r:.2} N", robot.name);
+        assert!(
+            (l - r).abs() < 0.05 * weight,
+            "{}: {l:.2} N / {r:.2} N",
+            robot.name
+        );
         let [zl, zr] = [s.zmp[0].unwrap(), s.zmp[1].unwrap()];
         assert!(
             (zl[0] + zr[0]).abs() < 1e-3 && (zl[1] - zr[1]).abs() < 1e-3,
@@ -112,7 +116,8 @@ fn every_robots_leg_servos_answer_a_step() {
                     }
                 }
                 let name = robot.joint_name(joint);
-                let t63 = t63.unwrap_or_else(|| panic!("{}: {name} never reached 63 %", robot.name));
+                let t63 =
+                    t63.unwrap_or_else(|| panic!("{}: {name} never reached 63 %", robot.name));
                 let end = (w.sense().joints[joint] - q0) / step;
                 assert!(
                     (0.01..=0.2).contains(&t63),

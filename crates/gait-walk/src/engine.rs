@@ -108,7 +108,8 @@ impl WalkEngine {
         let geom = robot.leg_geometry;
         let (stand_init, ranges, legs) = (robot.stand_init, robot.joint_range, robot.legs);
         let [l, r] = legs.map(|leg| leg.hip_yaw);
-        let shared_hip_yaw = robot.joints.follows(r) == Some(l) || robot.joints.follows(l) == Some(r);
+        let shared_hip_yaw =
+            robot.joints.follows(r) == Some(l) || robot.joints.follows(l) == Some(r);
         let couplings = robot
             .joints
             .ids()

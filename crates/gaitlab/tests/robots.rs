@@ -167,7 +167,14 @@ fn every_shipped_robot_learns_a_smoke_pose_and_walks_with_the_engine() {
             &gaitlab()
                 .arg("--robot")
                 .arg(&robot)
-                .args(["eval", "baseline:normal", "--trials", "1", "--seconds", "15"])
+                .args([
+                    "eval",
+                    "baseline:normal",
+                    "--trials",
+                    "1",
+                    "--seconds",
+                    "15",
+                ])
                 .args(["--goal", "1.0", "--wall-distance", "3", "--json"])
                 .output()
                 .unwrap(),
