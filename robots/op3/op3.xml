@@ -23,9 +23,10 @@
     shapes        boxes, capsules and a sphere placed over each body's centre of mass,
                   sized to the robot's published height (0.51 m): they carry no mass
                   (the masses are the inertials) and serve contact and drawing.
-    force sensors four sites under each sole, 10.6 cm x 5.3 cm apart (the OP3 has none:
-                  a stand-in for the NAO's FSRs); a force sensor's load is the sole's
-                  contact force split over them, as on the NAO.
+    force sensors four sites under each sole, 10.6 cm x 5.3 cm apart, centred 3 mm
+                  outward of the ankle (the OP3 has none: a stand-in for the NAO's
+                  FSRs); a force sensor's load is the sole's contact force split over
+                  them, as on the NAO.
     sonars, IMU   two chest sites with the NAO's sonar beams (the OP3 has no sonar: a
                   stand-in, so that the paper's level-2 state exists) and the IMU at the
                   torso's centre, axes along the torso frame.
@@ -146,10 +147,10 @@
                   <inertial pos="-0.00037 0.01037 -0.0276" mass="0.06934" diaginertia="1.16e-4 7.9e-5 4.0e-5"/>
                   <geom name="l_sole" class="sole" pos="-0.0001 0.013 -0.0265" size="0.0635 0.028 0.004"/>
                   <geom name="l_sole_wide" class="sole" pos="-0.0001 0.0125 -0.0265" size="0.057 0.039 0.004"/>
-                  <site name="l_fsr_fl" class="fsr" pos="0.0529 0.039 -0.0303"/>
-                  <site name="l_fsr_fr" class="fsr" pos="0.0529 -0.014 -0.0303"/>
-                  <site name="l_fsr_rl" class="fsr" pos="-0.0531 0.039 -0.0303"/>
-                  <site name="l_fsr_rr" class="fsr" pos="-0.0531 -0.014 -0.0303"/>
+                  <site name="l_fsr_fl" class="fsr" pos="0.0529 0.0295 -0.0303"/>
+                  <site name="l_fsr_fr" class="fsr" pos="0.0529 -0.0235 -0.0303"/>
+                  <site name="l_fsr_rl" class="fsr" pos="-0.0531 0.0295 -0.0303"/>
+                  <site name="l_fsr_rr" class="fsr" pos="-0.0531 -0.0235 -0.0303"/>
                 </body>
               </body>
             </body>
@@ -181,10 +182,10 @@
                   <inertial pos="-0.00037 -0.01037 -0.0276" mass="0.06934" diaginertia="1.16e-4 7.9e-5 4.0e-5"/>
                   <geom name="r_sole" class="sole" pos="-0.0001 -0.013 -0.0265" size="0.0635 0.028 0.004"/>
                   <geom name="r_sole_wide" class="sole" pos="-0.0001 -0.0125 -0.0265" size="0.057 0.039 0.004"/>
-                  <site name="r_fsr_fl" class="fsr" pos="0.0529 0.014 -0.0303"/>
-                  <site name="r_fsr_fr" class="fsr" pos="0.0529 -0.039 -0.0303"/>
-                  <site name="r_fsr_rl" class="fsr" pos="-0.0531 0.014 -0.0303"/>
-                  <site name="r_fsr_rr" class="fsr" pos="-0.0531 -0.039 -0.0303"/>
+                  <site name="r_fsr_fl" class="fsr" pos="0.0529 0.0235 -0.0303"/>
+                  <site name="r_fsr_fr" class="fsr" pos="0.0529 -0.0295 -0.0303"/>
+                  <site name="r_fsr_rl" class="fsr" pos="-0.0531 0.0235 -0.0303"/>
+                  <site name="r_fsr_rr" class="fsr" pos="-0.0531 -0.0295 -0.0303"/>
                 </body>
               </body>
             </body>

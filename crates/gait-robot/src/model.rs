@@ -333,6 +333,37 @@ impl RobotModel {
         self.joints.find(name)
     }
 
+    /// The joint named `name`, or the leg joint of a role written `SIDE.ROLE`
+    /// (`left.hip_pitch`, `right.knee_pitch`; roles as in `[legs.left]`), so that a
+    /// preset can name leg joints on any robot.
+    ///
+    /// ```
+    /// # let robot = gait_robot::RobotModel::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/nao.toml")).unwrap();
+    /// assert_eq!(robot.joint_or_role("right.knee_pitch"), robot.joint("RKneePitch"));
+    /// assert_eq!(robot.joint_or_role("LHipRoll"), robot.joint("LHipRoll"));
+    /// assert_eq!(robot.joint_or_role("left.elbow"), None);
+    /// ```
+    pub fn joint_or_role(&self, name: &str) -> Option<JointId> {
+        if let Some(j) = self.joint(name) {
+            return Some(j);
+        }
+        let (side, role) = name.split_once('.')?;
+        let leg = match side {
+            "left" => &self.legs[0],
+            "right" => &self.legs[1],
+            _ => return None,
+        };
+        match role {
+            "hip_yaw" => Some(leg.hip_yaw),
+            "hip_roll" => Some(leg.hip_roll),
+            "hip_pitch" => Some(leg.hip_pitch),
+            "knee_pitch" => Some(leg.knee_pitch),
+            "ankle_pitch" => Some(leg.ankle_pitch),
+            "ankle_roll" => Some(leg.ankle_roll),
+            _ => None,
+        }
+    }
+
     /// The joint's name in the robot's files.
     pub fn joint_name(&self, joint: JointId) -> &str {
         self.joints.name(joint)

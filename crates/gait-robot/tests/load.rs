@@ -150,3 +150,59 @@ fn a_coupling_chain_is_refused() {
         "{err}"
     );
 }
+
+#[test]
+fn a_leg_joint_turning_against_its_role_is_refused_by_name() {
+    // The ROBOTIS data sheet's right hip pitch turns about -y; the model must turn it
+    // round (and negate its range) so that a positive angle bends both legs alike.
+    let p = variant(
+        "axis",
+        |t| t,
+        |x| {
+            x.replace(
+                "<joint name=\"RHipPitch\" axis=\"0 1 0\"",
+                "<joint name=\"RHipPitch\" axis=\"0 -1 0\"",
+            )
+        },
+    );
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("nao.xml")
+            && err.contains("RHipPitch")
+            && err.contains("0.0000 -1.0000 0.0000"),
+        "{err}"
+    );
+    assert!(
+        err.contains("hip_pitch") && err.contains("0.0000 1.0000 0.0000"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_sole_of_several_boxes_and_the_pose_regions_scale_are_read() {
+    let robot = RobotModel::load(nao_toml()).unwrap();
+    assert_eq!(
+        robot.sole_geoms,
+        [vec!["LSole".to_owned()], vec!["RSole".to_owned()]]
+    );
+    assert_eq!(robot.pose_region_scale, [1.0, 1.0]);
+    let op3 = RobotModel::load(nao_toml().with_file_name("../op3/op3.toml")).unwrap();
+    assert_eq!(op3.sole_geoms[1], ["r_sole", "r_sole_wide"]);
+    assert_eq!(op3.pose_region_scale, [0.886, 0.819]);
+    assert!(op3.walk.is_some() && op3.joints.len() == 20);
+    let p = variant(
+        "scale",
+        |t| {
+            t.replace(
+                "max_n = 25.0",
+                "max_n = 25.0\npose_region_scale = [1.0, -2.0]",
+            )
+        },
+        |x| x,
+    );
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("fsr.pose_region_scale[1]") && err.contains("-2"),
+        "{err}"
+    );
+}

@@ -98,7 +98,8 @@ impl PoseTarget {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExtraJoint {
-    /// NAOqi joint name.
+    /// A joint's name in the robot's file, or a leg role written `SIDE.ROLE`
+    /// (`left.hip_pitch`: the same preset on any robot).
     pub joint: String,
     /// Lowest target, degrees.
     pub min_deg: f64,
@@ -228,11 +229,11 @@ impl PoseTaskConfig {
         }
         let mut joints: Vec<ControlledJoint> = robot.controlled.clone();
         for (i, e) in config.extra_joints.iter().enumerate() {
-            let joint = robot.joint(&e.joint).ok_or_else(|| {
+            let joint = robot.joint_or_role(&e.joint).ok_or_else(|| {
                 invalid(
                     format!("pose.extra_joints[{i}].joint"),
                     format!("{:?}", e.joint),
-                    "is not a joint",
+                    "is not a joint of the robot or a leg role (left.hip_pitch, right.knee_pitch, ...)",
                 )
             })?;
             let [lo, hi] = robot.joint_range[joint];

@@ -152,3 +152,74 @@ proptest! {
         prop_assert!(s.yaw_error[0] < 1e-6 && s.yaw_error[1] < 1e-6, "{:?}", s.yaw_error);
     }
 }
+
+/// The ROBOTIS OP3 leg (as `robots/op3/op3.toml` holds it): a vertical hip yaw.
+const OP3: LegGeometry = LegGeometry {
+    hip_offset_z: 0.0285,
+    hip_offset_y: 0.035,
+    thigh: 0.11015,
+    tibia: 0.11,
+    foot_height: 0.0305,
+    hip_yaw_axis: HipYawAxis::Vertical,
+};
+
+#[test]
+fn a_vertical_hip_yaw_turns_the_foot_about_z_alone() {
+    let q = LegAngles {
+        hip_yaw_pitch: 0.3,
+        ..Default::default()
+    };
+    for side in [Side::Left, Side::Right] {
+        let straight = forward(&OP3, side, &LegAngles::default());
+        let turned = forward(&OP3, side, &q);
+        // Straight down from the hip, the turn moves nothing but the foot's yaw.
+        assert!(norm(&sub(&turned.position, &straight.position)) < 1e-12);
+        assert!(angle_between(&turned.rotation, &rot_z(0.3)) < 1e-9);
+        let want = [
+            0.0,
+            if side == Side::Left { 0.035 } else { -0.035 },
+            -0.27915,
+        ];
+        assert!(
+            norm(&sub(&straight.position, &want)) < 1e-12,
+            "{:?}",
+            straight.position
+        );
+    }
+}
+
+proptest! {
+    #[test]
+    fn a_vertical_hip_yaw_leg_round_trips(q in leg_angles(), left in any::<bool>()) {
+        let side = if left { Side::Left } else { Side::Right };
+        let target = forward(&OP3, side, &q);
+        let sol = inverse(&OP3, side, &target);
+        prop_assert!(sol.reachable);
+        assert_same_pose(&forward(&OP3, side, &sol.angles), &target)?;
+    }
+
+    #[test]
+    fn legs_with_their_own_hip_yaws_meet_both_feet_exactly(
+        x in -0.05..0.05f64, dx in -0.05..0.05f64, z in -0.24..-0.2f64,
+        lift in 0.0..0.03f64, yl in -0.3..0.3f64, yr in -0.3..0.3f64,
+    ) {
+        // Feet turned independently: no shared motor, so each leg meets its foot in full.
+        let l = Pose { position: [x, 0.035, z], rotation: rot_z(yl) };
+        let r = Pose { position: [x + dx, -0.035, z + lift], rotation: rot_z(yr) };
+        let s = solve_legs(&OP3, false, &l, &r);
+        for (side, sol, target) in [(Side::Left, s.left, l), (Side::Right, s.right, r)] {
+            assert_same_pose(&forward(&OP3, side, &sol.angles), &target)?;
+            prop_assert!(sol.reachable);
+        }
+        prop_assert!(s.yaw_error[0] < 1e-6 && s.yaw_error[1] < 1e-6, "{:?}", s.yaw_error);
+    }
+}
+
+#[test]
+fn the_op3_file_holds_the_data_sheet_leg() {
+    let op3 = gait_robot::RobotModel::load(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/op3/op3.toml"),
+    )
+    .unwrap();
+    assert_eq!(op3.leg_geometry, OP3);
+}

@@ -159,7 +159,10 @@ fn every_shipped_robot_learns_a_smoke_pose_and_walks_with_the_engine() {
                 .output()
                 .unwrap(),
         );
-        assert_eq!(poses["env_steps"], 120, "{name}: {poses}");
+        // The smoke budget, or less when the pose is found before it ends.
+        let steps = poses["env_steps"].as_u64().unwrap();
+        assert!((1..=120).contains(&steps), "{name}: {poses}");
+        assert_eq!(poses["poses"][0]["id"], 1, "{name}: {poses}");
         let joints = poses["poses"][0]["joint_deg"].as_object().unwrap().len();
         assert_eq!(joints, robot_joints(&robot), "{name}");
         // The engine's normal walk: 1 m in 15 s, upright.
