@@ -284,16 +284,24 @@ function hull(points) {
   return lower.slice(0, -1).concat(upper.slice(0, -1));
 }
 const corner = new Vector3(), soleQuat = new Quaternion();
+// A foot's sole boxes: the first (`sole`) and any more (`more`), each with its
+// shape and its centre in the foot's frame, millimetres.
+function soleBoxes(info) {
+  return [{ shape: info.sole, xy_mm: info.sole_xy_mm }].concat(info.more || []);
+}
 function supportPolygon(f) {
   const points = [];
   replay.feet.forEach((info, k) => {
     if (f.load_n[k] < LOADED_N) return;
-    const s = replay.shapes[info.sole], g = f.geoms, b = 7 * info.sole;
-    const [hx, hy, hzs] = s.size.map((v) => v * 1e-4);
-    soleQuat.set(g[b + 4], g[b + 5], g[b + 6], g[b + 3]).normalize();
-    for (const [sx, sy] of [[1, 1], [1, -1], [-1, -1], [-1, 1]]) {
-      corner.set(sx * hx, sy * hy, -hzs).applyQuaternion(soleQuat);
-      points.push([corner.x + g[b] * MM, corner.y + g[b + 1] * MM]);
+    // Every box of the sole (a sole may be the union of several).
+    for (const shape of soleBoxes(info).map((b) => b.shape)) {
+      const s = replay.shapes[shape], g = f.geoms, b = 7 * shape;
+      const [hx, hy, hzs] = s.size.map((v) => v * 1e-4);
+      soleQuat.set(g[b + 4], g[b + 5], g[b + 6], g[b + 3]).normalize();
+      for (const [sx, sy] of [[1, 1], [1, -1], [-1, -1], [-1, 1]]) {
+        corner.set(sx * hx, sy * hy, -hzs).applyQuaternion(soleQuat);
+        points.push([corner.x + g[b] * MM, corner.y + g[b + 1] * MM]);
+      }
     }
   });
   const h = hull(points);
@@ -375,19 +383,23 @@ function drawSoles(f) {
   ctx.font = "11px system-ui, sans-serif";
   ctx.fillStyle = "#444";
   ctx.fillText("soles from above: sensors, ZMP" + (replay.target ? ", target" : ""), 6, 11);
-  const sizes = replay.feet.map((info) => replay.shapes[info.sole].size.map((v) => v * 1e-1));
-  const long = Math.max(...sizes.map((s) => 2 * s[0])), wide = Math.max(...sizes.map((s) => 2 * s[1]));
+  // Each sole's boxes as [x, y, half length, half width], millimetres.
+  const boxes = replay.feet.map((info) =>
+    soleBoxes(info).map((b) => {
+      const size = replay.shapes[b.shape].size.map((v) => v * 1e-1);
+      return [b.xy_mm[0], b.xy_mm[1], size[0], size[1]];
+    }));
+  const extent = (k, i) => Math.max(...boxes[k].map((b) => Math.abs(b[i] - boxes[k][0][i]) + b[2 + i]));
+  const long = Math.max(2 * extent(0, 0), 2 * extent(1, 0)), wide = Math.max(2 * extent(0, 1), 2 * extent(1, 1));
   const scale = Math.min((H - 34) / long, (W / 2 - 16) / wide); // pixels a millimetre
   replay.feet.forEach((info, k) => {
     // Left foot in the left half: its centre, x forward is up the canvas.
     const cx = W * (k === 0 ? 0.27 : 0.73), cy = 16 + (H - 34) / 2;
     const P = (x, y) => [cx - (y - info.sole_xy_mm[1]) * scale, cy - (x - info.sole_xy_mm[0]) * scale];
-    const [hx, hy] = sizes[k];
-    const [ax, ay] = P(info.sole_xy_mm[0] + hx, info.sole_xy_mm[1] + hy);
     ctx.fillStyle = f.load_n[k] >= LOADED_N ? "#e6e6ea" : "#f7f7f7";
     ctx.strokeStyle = "#555";
-    ctx.fillRect(ax, ay, 2 * hy * scale, 2 * hx * scale);
-    ctx.strokeRect(ax, ay, 2 * hy * scale, 2 * hx * scale);
+    for (const [bx, by, hx, hy] of boxes[k]) ctx.fillRect(...P(bx + hx, by + hy), 2 * hy * scale, 2 * hx * scale);
+    for (const [bx, by, hx, hy] of boxes[k]) ctx.strokeRect(...P(bx + hx, by + hy), 2 * hy * scale, 2 * hx * scale);
     const t = replay.target;
     if (t && t.foot === k) {
       // The regions are 5 mm wide: drawn at least 6 pixels so they can be seen.

@@ -62,8 +62,21 @@ pub struct FootInfo {
     pub sole_xy_mm: [f32; 2],
     /// Height of the sole's bottom face, millimetres.
     pub sole_z_mm: f32,
-    /// The sole among [`Replay::shapes`].
+    /// The sole among [`Replay::shapes`] (its first box).
     pub sole: usize,
+    /// The sole's other boxes, for a sole that is the union of several (the OP3's);
+    /// empty, and left out of the file, for a sole of one box.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub more: Vec<SoleBox>,
+}
+
+/// One more box of a sole made of several.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SoleBox {
+    /// The box among [`Replay::shapes`].
+    pub shape: usize,
+    /// Its centre in the foot's frame, `[x, y]`, millimetres.
+    pub xy_mm: [f32; 2],
 }
 
 /// The ZMP region a pose asks for, in its foot's frame, millimetres.
@@ -201,11 +214,23 @@ impl Replay {
         let robot = world.robot();
         let offsets = world.sole_offsets();
         let soles = world.sole_geoms();
-        let feet = [0, 1].map(|k| {
-            let sole = geom_ids
+        let all_soles = world.sole_boxes();
+        let shape_of = |geom: usize| {
+            geom_ids
                 .iter()
-                .position(|&g| g == soles[k])
-                .expect("a sole is a geom of the robot");
+                .position(|&g| g == geom)
+                .expect("a sole is a geom of the robot")
+        };
+        let feet = [0, 1].map(|k| {
+            let sole = shape_of(soles[k]);
+            let more = all_soles[k]
+                .iter()
+                .skip(1)
+                .map(|&(geom, pos)| SoleBox {
+                    shape: shape_of(geom),
+                    xy_mm: [0, 1].map(|i| round1(pos[i] * 1000.0)),
+                })
+                .collect();
             FootInfo {
                 fsr_mm: robot.fsr[k]
                     .positions
@@ -214,6 +239,7 @@ impl Replay {
                 // The sole's half-thickness is its box's third size.
                 sole_z_mm: round1((offsets[k][2] - raw[sole].size[2]) * 1000.0),
                 sole,
+                more,
             }
         });
         Replay {
@@ -389,6 +415,7 @@ mod tests {
             sole_xy_mm: [27.5, 6.0],
             sole_z_mm: -45.0,
             sole,
+            more: Vec::new(),
         };
         Replay {
             gait: gait.into(),

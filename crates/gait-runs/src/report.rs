@@ -210,7 +210,8 @@ pub fn fall_table(r: &FallReport) -> String {
     rendered(|md| fall_md(md, r))
 }
 
-/// The pose results and, for a robot with the NAO's joints, Table 2, Markdown.
+/// The pose results and, for a robot with the NAO's joints, Table 2 (for another
+/// robot, pose 1's angles by its own joints), Markdown.
 pub fn pose_tables(s: &PosesSummary) -> String {
     rendered(|md| pose_md(md, s))
 }
@@ -372,7 +373,34 @@ fn pose_md(md: &mut String, s: &PosesSummary) -> Result<()> {
         "\n{} environment steps in {:.1} s of pose runs (summed over the runs, which share the cores).\n",
         s.env_steps, s.pose_run_seconds
     )?;
-    if let Some(p1) = s.poses.iter().find(|p| p.id == 1) {
+    let Some(p1) = s.poses.iter().find(|p| p.id == 1) else {
+        return Ok(());
+    };
+    let nao_joints = TABLE_2
+        .iter()
+        .all(|r| p1.joint_deg.contains_key(r.left) && p1.joint_deg.contains_key(r.right));
+    if !nao_joints {
+        // Another robot: its own joints, without the paper's (the NAO's) values.
+        writeln!(
+            md,
+            "### Angles of pose 1 (degrees)\n\nThe paper's Table 2 is the NAO's; this robot's joints, by its own names.\n"
+        )?;
+        writeln!(
+            md,
+            "| joint | degrees | joint | degrees |\n|---|---|---|---|"
+        )?;
+        let joints: Vec<(&String, &f64)> = p1.joint_deg.iter().collect();
+        for pair in joints.chunks(2) {
+            let cell = |k: usize| {
+                pair.get(k)
+                    .map_or("| | ".to_owned(), |(n, v)| format!("| {n} | {v:.2} "))
+            };
+            writeln!(md, "{}{}|", cell(0), cell(1))?;
+        }
+        writeln!(md)?;
+        return Ok(());
+    }
+    {
         writeln!(
             md,
             "### Table 2: angles of pose 1 (degrees), ours [paper]\n"

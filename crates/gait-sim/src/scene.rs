@@ -128,6 +128,16 @@ impl World {
         self.idx.sole_geom.each_ref().map(|g| g[0])
     }
 
+    /// Every box of each sole (left, right), in the robot file's order: its MuJoCo id
+    /// and where it sits in its foot's frame (`geom_pos`), metres.
+    pub fn sole_boxes(&self) -> [Vec<(usize, [f64; 3])>; 2] {
+        let model = self.data.model();
+        self.idx
+            .sole_geom
+            .each_ref()
+            .map(|geoms| geoms.iter().map(|&g| (g, model.geom_pos()[g])).collect())
+    }
+
     /// Where each sole's first geom sits in its foot's frame (`geom_pos`), metres.
     pub fn sole_offsets(&self) -> [[f64; 3]; 2] {
         let model = self.data.model();
