@@ -74,6 +74,13 @@ case "${action}" in
         "${gaitlab}" view baseline:normal --seconds 5 --out "${pages}/baseline-normal.html" >/dev/null
         "${gaitlab}" view baseline:normal --seconds 2 --terrain bumps-1cm \
             --out "${pages}/baseline-bumps.html" >/dev/null
+        # Every other robot's walk: a sole of several boxes, another body.
+        for robot in "${root}"/robots/*/; do
+            name="$(basename "${robot}")"
+            [ "${name}" = nao ] && continue
+            "${gaitlab}" --robot "${name}" view baseline:normal --seconds 2 \
+                --out "${pages}/baseline-${name}.html" >/dev/null
+        done
         # A whole reproduction on the smoke tests' tiny preset: its report and every
         # replay it wrote.
         "${gaitlab}" reproduce --preset "${root}/crates/gaitlab/tests/data/smoke.toml" \

@@ -128,20 +128,14 @@ fn the_walking_engine_refuses_a_robot_without_a_walking_body() {
     );
 }
 
-/// Every `robots/NAME/NAME.toml` of the project.
+/// Every robot of the data folder (`robots/NAME/NAME.toml`), as `gaitlab info` lists them.
 fn shipped_robots() -> Vec<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(root)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|dir| dir.is_dir())
-        .map(|dir| {
-            let name = dir.file_name().unwrap().to_string_lossy().into_owned();
-            dir.join(format!("{name}.toml"))
-        })
-        .collect();
-    files.sort();
-    files
+    let (robots, _) = gait_runs::data::shipped();
+    assert!(robots.len() >= 2, "{robots:?}");
+    robots
+        .iter()
+        .map(|name| gait_runs::data::resolve_robot(name))
+        .collect()
 }
 
 #[test]
