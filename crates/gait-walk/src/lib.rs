@@ -1,4 +1,4 @@
-//! # gait-walk: a LIPM + ZMP preview-control walk for the NAO
+//! # gait-walk: a LIPM + ZMP preview-control walk for the NAO (and any biped with six-joint legs)
 //!
 //! The classic walking engine gaitlab compares its learned walk with, standing in for
 //! NAOqi's built-in walk (which is itself a linear-inverted-pendulum walk solved by
@@ -12,7 +12,8 @@
 //! 2. the [`preview`] controller drives the CoM of the [`pendulum`] (cart-table)
 //!    model one tick so that its ZMP tracks the reference;
 //! 3. the torso is placed at the CoM minus a constant offset, at the walking height;
-//! 4. the [`kinematics`] solve both legs (one shared HipYawPitch), the optional
+//! 4. the [`kinematics`] solve both legs (the NAO: one shared HipYawPitch; a robot
+//!    with a hip yaw motor per leg: each its own), the optional
 //!    [`stabilizer`] corrects from measured values, targets are clamped to the ranges.
 //!
 //! ```
