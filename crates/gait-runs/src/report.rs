@@ -389,13 +389,13 @@ fn pose_md(md: &mut String, s: &PosesSummary) -> Result<()> {
             md,
             "| joint | degrees | joint | degrees |\n|---|---|---|---|"
         )?;
-        let joints: Vec<(&String, &f64)> = p1.joint_deg.iter().collect();
-        for pair in joints.chunks(2) {
-            let cell = |k: usize| {
-                pair.get(k)
-                    .map_or("| | ".to_owned(), |(n, v)| format!("| {n} | {v:.2} "))
+        for [a, b] in mirrored_pairs(p1.joint_deg.keys()) {
+            let cell = |n: Option<&String>| {
+                n.map_or("| | ".to_owned(), |n| {
+                    format!("| {n} | {:.2} ", p1.joint_deg[n])
+                })
             };
-            writeln!(md, "{}{}|", cell(0), cell(1))?;
+            writeln!(md, "{}{}|", cell(a), cell(b))?;
         }
         writeln!(md)?;
         return Ok(());
@@ -425,6 +425,36 @@ fn pose_md(md: &mut String, s: &PosesSummary) -> Result<()> {
         writeln!(md)?;
     }
     Ok(())
+}
+
+/// Joint names in rows of two: each left joint (`l_...`, `L...`) beside its right
+/// mirror (`r_...`, `R...`), the joints without a side two to a row first.
+fn mirrored_pairs<'a>(names: impl Iterator<Item = &'a String>) -> Vec<[Option<&'a String>; 2]> {
+    let names: Vec<&String> = names.collect();
+    let mirror = |n: &str| {
+        if let Some(rest) = n.strip_prefix("l_") {
+            Some(format!("r_{rest}"))
+        } else {
+            n.strip_prefix('L')
+                .filter(|rest| rest.starts_with(|c: char| c.is_ascii_uppercase()))
+                .map(|rest| format!("R{rest}"))
+        }
+    };
+    let mut paired: Vec<&String> = Vec::new();
+    let mut rows = Vec::new();
+    for &n in &names {
+        if let Some(&m) = mirror(n).and_then(|m| names.iter().find(|x| ***x == m)) {
+            rows.push([Some(n), Some(m)]);
+            paired.extend([n, m]);
+        }
+    }
+    let single: Vec<&String> = names.into_iter().filter(|n| !paired.contains(n)).collect();
+    let mut out: Vec<[Option<&String>; 2]> = single
+        .chunks(2)
+        .map(|c| [c.first().copied(), c.get(1).copied()])
+        .collect();
+    out.extend(rows);
+    out
 }
 
 fn table_3_md(md: &mut String, s: &WalkSummary, ablations: &[AblationRun]) -> Result<()> {
@@ -627,4 +657,32 @@ fn curves_and_replays(md: &mut String, dir: &Path) -> Result<()> {
         writeln!(md)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn joints_pair_with_their_mirror_and_the_rest_come_first() {
+        let names: Vec<String> = [
+            "head_pan", "l_knee", "LHand", "neck", "r_knee", "RHand", "l_el",
+        ]
+        .map(str::to_owned)
+        .to_vec();
+        let rows = mirrored_pairs(names.iter());
+        let text: Vec<[&str; 2]> = rows
+            .iter()
+            .map(|r| r.map(|n| n.map_or("-", String::as_str)))
+            .collect();
+        assert_eq!(
+            text,
+            [
+                ["head_pan", "neck"],
+                ["l_el", "-"],
+                ["l_knee", "r_knee"],
+                ["LHand", "RHand"]
+            ]
+        );
+    }
 }
