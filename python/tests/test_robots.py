@@ -56,3 +56,18 @@ def test_the_robot_opens_in_mujoco_and_matches_gaitlab(folder):
     for _ in range(500):
         mujoco.mj_step(model, data)
     assert np.all(np.isfinite(data.qpos))
+
+
+@pytest.mark.parametrize("folder", ROBOTS, ids=[p.name for p in ROBOTS])
+def test_every_robot_is_a_gymnasium_pose_environment(folder):
+    import gymnasium
+
+    env = gymnasium.make("gaitlab/NaoPose-v1", pose=1, robot=folder.name)
+    obs, _ = env.reset(seed=0)
+    assert obs.shape == (4,)
+    # Standing, both feet carry load: neither foot's ZMP reads the no-load (0, 0).
+    assert np.any(obs[:2] != 0) and np.any(obs[2:] != 0), obs
+    for _ in range(3):
+        obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+        assert np.all(np.isfinite(obs))
+    env.close()
