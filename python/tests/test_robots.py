@@ -63,11 +63,14 @@ def test_every_robot_is_a_gymnasium_pose_environment(folder):
     import gymnasium
 
     env = gymnasium.make("gaitlab/NaoPose-v1", pose=1, robot=folder.name)
-    obs, _ = env.reset(seed=0)
+    obs, info = env.reset(seed=0)
     assert obs.shape == (4,)
     # Standing, both feet carry load: neither foot's ZMP reads the no-load (0, 0).
     assert np.any(obs[:2] != 0) and np.any(obs[2:] != 0), obs
     for _ in range(3):
-        obs, reward, terminated, truncated, _ = env.step(env.action_space.sample())
+        action = np.flatnonzero(info["action_mask"])[0]  # the first module allowed
+        obs, reward, terminated, truncated, info = env.step(action)
         assert np.all(np.isfinite(obs))
+        if terminated or truncated:  # the OP3 stands inside pose 1's region
+            break
     env.close()
