@@ -27,6 +27,14 @@ impl Side {
         }
     }
 
+    /// Its name as files write it: `left` or `right`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+
     /// The other side.
     pub fn other(self) -> Side {
         match self {

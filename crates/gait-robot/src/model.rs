@@ -26,6 +26,22 @@ pub struct LegJoints {
 }
 
 impl LegJoints {
+    /// The roles' names as files write them (`[legs.left]`), in chain order.
+    pub const ROLES: [&'static str; 6] = [
+        "hip_yaw",
+        "hip_roll",
+        "hip_pitch",
+        "knee_pitch",
+        "ankle_pitch",
+        "ankle_roll",
+    ];
+
+    /// The joint of the role named `role` ([`LegJoints::ROLES`]).
+    pub fn by_role(&self, role: &str) -> Option<JointId> {
+        let i = Self::ROLES.iter().position(|r| *r == role)?;
+        Some(self.chain()[i])
+    }
+
     /// The six joints in chain order, hip to ankle.
     pub fn chain(&self) -> [JointId; 6] {
         [
@@ -348,20 +364,8 @@ impl RobotModel {
             return Some(j);
         }
         let (side, role) = name.split_once('.')?;
-        let leg = match side {
-            "left" => &self.legs[0],
-            "right" => &self.legs[1],
-            _ => return None,
-        };
-        match role {
-            "hip_yaw" => Some(leg.hip_yaw),
-            "hip_roll" => Some(leg.hip_roll),
-            "hip_pitch" => Some(leg.hip_pitch),
-            "knee_pitch" => Some(leg.knee_pitch),
-            "ankle_pitch" => Some(leg.ankle_pitch),
-            "ankle_roll" => Some(leg.ankle_roll),
-            _ => None,
-        }
+        let side = Side::BOTH.into_iter().find(|s| s.name() == side)?;
+        self.leg(side).by_role(role)
     }
 
     /// The joint's name in the robot's files.
@@ -428,16 +432,8 @@ fn check_leg_axes(
     mjcf: &MjcfSummary,
     mjcf_path: &Path,
 ) -> Result<(), RobotError> {
-    const ROLES: [&str; 6] = [
-        "hip_yaw",
-        "hip_roll",
-        "hip_pitch",
-        "knee_pitch",
-        "ankle_pitch",
-        "ankle_roll",
-    ];
     for side in Side::BOTH {
-        for (role, j) in ROLES.iter().zip(legs[side.index()].chain()) {
+        for (role, j) in LegJoints::ROLES.iter().zip(legs[side.index()].chain()) {
             let name = joints.name(j);
             // MJCF's default axis is z.
             let axis = mjcf
@@ -454,10 +450,7 @@ fn check_leg_axes(
                     reason: format!(
                         "the {} leg's {role} must turn about {} (a positive angle moves both \
                          legs alike); turn the axis round and negate its range",
-                        match side {
-                            Side::Left => "left",
-                            Side::Right => "right",
-                        },
+                        side.name(),
                         fmt(want)
                     ),
                 });

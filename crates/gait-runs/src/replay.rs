@@ -212,9 +212,7 @@ impl Replay {
             })
             .collect();
         let robot = world.robot();
-        let offsets = world.sole_offsets();
-        let soles = world.sole_geoms();
-        let all_soles = world.sole_boxes();
+        let soles = world.sole_boxes();
         let shape_of = |geom: usize| {
             geom_ids
                 .iter()
@@ -222,8 +220,9 @@ impl Replay {
                 .expect("a sole is a geom of the robot")
         };
         let feet = [0, 1].map(|k| {
-            let sole = shape_of(soles[k]);
-            let more = all_soles[k]
+            let (first, offset) = soles[k][0];
+            let sole = shape_of(first);
+            let more = soles[k]
                 .iter()
                 .skip(1)
                 .map(|&(geom, pos)| SoleBox {
@@ -235,9 +234,9 @@ impl Replay {
                 fsr_mm: robot.fsr[k]
                     .positions
                     .map(|p| p.map(|v| round1(v * 1000.0))),
-                sole_xy_mm: [0, 1].map(|i| round1(offsets[k][i] * 1000.0)),
+                sole_xy_mm: [0, 1].map(|i| round1(offset[i] * 1000.0)),
                 // The sole's half-thickness is its box's third size.
-                sole_z_mm: round1((offsets[k][2] - raw[sole].size[2]) * 1000.0),
+                sole_z_mm: round1((offset[2] - raw[sole].size[2]) * 1000.0),
                 sole,
                 more,
             }

@@ -121,27 +121,15 @@ impl World {
             .map(|b| (self.data.xpos()[b], quat_of(&self.data.xmat()[b])))
     }
 
-    /// Each sole's first geom (left, right), by MuJoCo id, as [`World::robot_geoms`]
-    /// lists them: the box the robot file names first for the sole (a sole made of
-    /// several boxes draws its first in the replay's soles panel).
-    pub fn sole_geoms(&self) -> [usize; 2] {
-        self.idx.sole_geom.each_ref().map(|g| g[0])
-    }
-
     /// Every box of each sole (left, right), in the robot file's order: its MuJoCo id
-    /// and where it sits in its foot's frame (`geom_pos`), metres.
+    /// (as [`World::robot_geoms`] lists them) and where it sits in its foot's frame
+    /// (`geom_pos`), metres. A sole has at least one box.
     pub fn sole_boxes(&self) -> [Vec<(usize, [f64; 3])>; 2] {
         let model = self.data.model();
         self.idx
             .sole_geom
             .each_ref()
             .map(|geoms| geoms.iter().map(|&g| (g, model.geom_pos()[g])).collect())
-    }
-
-    /// Where each sole's first geom sits in its foot's frame (`geom_pos`), metres.
-    pub fn sole_offsets(&self) -> [[f64; 3]; 2] {
-        let model = self.data.model();
-        self.sole_geoms().map(|g| model.geom_pos()[g])
     }
 
     /// The force sensors as they would read without noise, and each foot's ZMP from

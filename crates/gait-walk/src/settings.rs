@@ -211,8 +211,8 @@ impl WalkSettings {
         let dt = self.dt_s;
         // Ranges: NAOqi's min/max where it has one (data sheet §7.1) and it holds for
         // any robot, else what the sampling allows; the feet's separation and the
-        // torso's height are checked against the robot's legs by the engine, which
-        // reports an unreachable posture.
+        // torso's height depend on the robot's legs, so the engine reports each tick
+        // whether both ankles were in reach (`reachable`).
         let checks: [(&'static str, f64, f64, f64); 16] = [
             ("step_length_m", self.step_length_m, 0.001, 0.08),
             ("step_height_m", self.step_height_m, 0.005, 0.04),
