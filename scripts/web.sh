@@ -81,6 +81,19 @@ case "${action}" in
             "${gaitlab}" --robot "${name}" view baseline:normal --seconds 2 \
                 --out "${pages}/baseline-${name}.html" >/dev/null
         done
+        # A level-3 task on two smoke activities: its replay draws the marker.
+        task="${pages}/task"
+        mkdir -p "${task}"
+        printf 'extends = "%s"\n[activity.turn_left]\nmax_episode_s = 1.0\n[activity.walk_backward]\ngoal_distance_m = 0.3\nmax_episode_s = 1.0\n[goto]\nactivities = ["turn_left", "walk_backward"]\ntotal_steps = 6\neval_every_steps = 6\ncheck_markers = 1\nmax_episode_s = 3.0\n' \
+            "${root}/crates/gaitlab/tests/data/smoke_gait.toml" > "${task}/preset.toml"
+        "${gaitlab}" poses learn --preset "${task}/preset.toml" --pose 1 --out "${task}/poses" >/dev/null 2>&1
+        for a in turn_left walk_backward; do
+            "${gaitlab}" activity learn "${a}" --poses "${task}/poses/poses.toml" --preset "${task}/preset.toml" \
+                --steps 20 --robust-trials 1 --fall-module "${task}/poses/fall" --out "${task}/activities/${a}" >/dev/null
+        done
+        "${gaitlab}" task learn goto --activities "${task}/activities" --preset "${task}/preset.toml" \
+            --trials 1 --fall-module "${task}/poses/fall" --out "${task}/goto" >/dev/null
+        "${gaitlab}" view "task:${task}/goto" --preset "${task}/preset.toml" --out "${pages}/task-goto.html" >/dev/null
         # A whole reproduction on the smoke tests' tiny preset: its report and every
         # replay it wrote.
         "${gaitlab}" reproduce --preset "${root}/crates/gaitlab/tests/data/smoke.toml" \

@@ -5,8 +5,9 @@
 // force sensors (bars as tall as their load), its ZMP from them (a dot) and the
 // support polygon (the outline of the loaded soles); the pose target when the gait
 // holds a pose; the ground (flat, or the terrain's heights), the start line, the
-// sonars' wall and the path of the centre of mass. Three plots under the view
-// (distance, torso tilt, yaw) follow the time slider and seek on a click.
+// sonars' wall and the path of the centre of mass; a level-3 task's marker and the
+// heading to face there. Three plots under the view (distance, torso tilt, yaw), the
+// soles and the path from above follow the time slider and seek on a click.
 //
 // `window.gaitlabReplay` tells a test what the page holds and shows.
 
@@ -50,6 +51,7 @@ const status = {
   openMs: null,
   viewerMs: null,
   error: null,
+  marker: false,
 };
 window.gaitlabReplay = status;
 
@@ -71,6 +73,7 @@ document.getElementById("legend").innerHTML =
   '<span style="background:#333"></span>support polygon' +
   " (bars: force sensors, 2 mm a newton; dots: each foot's ZMP)" +
   (replay.target ? '<span style="background:#f2b705"></span>target of pose ' + replay.target.id : "") +
+  (replay.marker ? '<span style="background:#e0218a"></span>marker and heading to face' : "") +
   '<span style="background:#7a4fb8"></span>path';
 
 // --- the scene, z up, metres ------------------------------------------------
@@ -317,6 +320,33 @@ const pathGeometry = new BufferGeometry();
 pathGeometry.setAttribute("position", new Float32BufferAttribute(pathPoints, 3));
 scene.add(new Line(pathGeometry, new LineBasicMaterial({ color: 0x7a4fb8 })));
 
+// A level-3 task's marker: a disc on the floor as wide as the reach it asks for,
+// with an arrow along the heading to face there.
+const MARKER_COLOUR = 0xe0218a;
+if (replay.marker) {
+  const m = replay.marker;
+  const [mx, my] = m.xy_mm;
+  const disc = new Mesh(
+    new CylinderGeometry(0.1, 0.1, 0.002, 40),
+    new MeshStandardMaterial({ color: MARKER_COLOUR, transparent: true, opacity: 0.55 }),
+  );
+  disc.rotation.x = Math.PI / 2;
+  disc.position.set(mx * MM, my * MM, (hz(mx, my) + 1) * MM);
+  scene.add(disc);
+  const a = (m.heading_deg * Math.PI) / 180;
+  const arrow = new BufferGeometry();
+  const z = (hz(mx, my) + 3) * MM, L = 0.18;
+  const tip = [mx * MM + L * Math.cos(a), my * MM + L * Math.sin(a)];
+  const side = (s) => [tip[0] - 0.05 * Math.cos(a + s), tip[1] - 0.05 * Math.sin(a + s)];
+  arrow.setAttribute("position", new Float32BufferAttribute([
+    mx * MM, my * MM, z, ...tip, z,
+    ...tip, z, ...side(0.5), z,
+    ...tip, z, ...side(-0.5), z,
+  ], 3));
+  scene.add(new LineSegments(arrow, new LineBasicMaterial({ color: MARKER_COLOUR })));
+  status.marker = true;
+}
+
 // --- plots -------------------------------------------------------------------
 const series = [
   { id: "plot-distance", label: "distance (m)", value: (f) => f.body[0] * MM, colour: "#7a4fb8" },
@@ -434,6 +464,58 @@ function drawSoles(f) {
   });
 }
 
+// The path from above (x forward up the canvas, y left to the left): where the
+// trial started, the path of the centre of mass so far, the body's heading now and a
+// task's marker with the heading to face there.
+const aboveCanvas = document.getElementById("plot-above");
+function drawAbove(k) {
+  const c = aboveCanvas;
+  if (!c) return;
+  const dpr = window.devicePixelRatio;
+  const w = c.width = Math.max(1, c.clientWidth * dpr), h = c.height = Math.max(1, c.clientHeight * dpr);
+  const ctx = c.getContext("2d");
+  ctx.clearRect(0, 0, w, h);
+  ctx.scale(dpr, dpr);
+  const W = w / dpr, H = h / dpr;
+  ctx.font = "11px system-ui, sans-serif";
+  ctx.fillStyle = "#444";
+  ctx.fillText("from above: path" + (replay.marker ? ", marker" : ""), 6, 11);
+  const xs = frames.map((f) => f.body[0]), ys = frames.map((f) => f.body[1]);
+  if (replay.marker) { xs.push(replay.marker.xy_mm[0]); ys.push(replay.marker.xy_mm[1]); }
+  const pad = 150; // millimetres around what is drawn
+  const x0 = Math.min(...xs) - pad, x1 = Math.max(...xs) + pad;
+  const y0 = Math.min(...ys) - pad, y1 = Math.max(...ys) + pad;
+  const scale = Math.min((H - 20) / (x1 - x0), (W - 8) / (y1 - y0)); // pixels a millimetre
+  const cx = W / 2, cy = 14 + (H - 20) / 2, mx = (x0 + x1) / 2, my = (y0 + y1) / 2;
+  const P = (x, y) => [cx - (y - my) * scale, cy - (x - mx) * scale];
+  const arrowAt = (x, y, deg, len, colour) => {
+    const a = (deg * Math.PI) / 180, [px, py] = P(x, y);
+    const [qx, qy] = P(x + len * Math.cos(a), y + len * Math.sin(a));
+    ctx.strokeStyle = colour;
+    ctx.beginPath(); ctx.moveTo(px, py); ctx.lineTo(qx, qy); ctx.stroke();
+    ctx.beginPath(); ctx.arc(qx, qy, 2, 0, 2 * Math.PI); ctx.stroke();
+  };
+  if (replay.marker) {
+    const m = replay.marker, [px, py] = P(m.xy_mm[0], m.xy_mm[1]);
+    ctx.fillStyle = "rgba(224,33,138,0.35)";
+    ctx.beginPath(); ctx.arc(px, py, Math.max(3, 100 * scale), 0, 2 * Math.PI); ctx.fill();
+    arrowAt(m.xy_mm[0], m.xy_mm[1], m.heading_deg, 120, "#e0218a");
+  }
+  if (!frames.length) return;
+  ctx.strokeStyle = "#7a4fb8";
+  ctx.beginPath();
+  frames.slice(0, k + 1).forEach((f, i) => {
+    const [px, py] = P(f.body[0], f.body[1]);
+    if (i === 0) ctx.moveTo(px, py); else ctx.lineTo(px, py);
+  });
+  ctx.stroke();
+  const [sx, sy] = P(frames[0].body[0], frames[0].body[1]);
+  ctx.fillStyle = "#444";
+  ctx.fillRect(sx - 2, sy - 2, 4, 4);
+  const f = frames[k];
+  arrowAt(f.body[0], f.body[1], f.body[3] / 10, 100, "#222");
+}
+
 // --- showing a frame ---------------------------------------------------------
 const seen = new Uint8Array(frames.length);
 const followOffset = new Vector3();
@@ -472,6 +554,7 @@ function show(k) {
     "load L " + f.load_n[0].toFixed(1) + " N   R " + f.load_n[1].toFixed(1) + " N";
   for (const s of series) drawPlot(s);
   drawSoles(f);
+  drawAbove(k);
   render();
 }
 function render() {

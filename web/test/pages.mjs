@@ -6,6 +6,7 @@
 // - a replay shows every frame its file holds (the data element is counted here, not
 //   taken from the page), and opens in under a second;
 // - a 5 s replay (250 frames at 50 a second) is at most 1 MB;
+// - a task's replay (one with a marker) draws the marker;
 // - a report (a page without replay data) shows at least one figure.
 //
 // A screenshot of each page is saved beside it (NAME.png).
@@ -18,12 +19,12 @@ import { chromium } from "playwright-core";
 const MAX_5S_BYTES = 1 << 20;
 const MAX_OPEN_MS = 1000;
 
-function framesInFile(html) {
+function replayInFile(html) {
   const open = '<script id="replay" type="application/json">';
   const start = html.indexOf(open);
   if (start < 0) return null;
   const end = html.indexOf("</script>", start);
-  return JSON.parse(html.slice(start + open.length, end)).frames.length;
+  return JSON.parse(html.slice(start + open.length, end));
 }
 
 const pages = process.argv.slice(2);
@@ -53,13 +54,15 @@ for (const path of pages) {
   page.on("requestfailed", (r) => problems.push("request failed (the page must open offline): " + r.url()));
   await page.goto("file://" + path, { waitUntil: "load" });
   const html = readFileSync(path, "utf8");
-  const written = framesInFile(html);
+  const data = replayInFile(html);
+  const written = data === null ? null : data.frames.length;
   const report = [];
   if (written !== null) {
     await page.waitForFunction(() => window.gaitlabReplay && (window.gaitlabReplay.ready || window.gaitlabReplay.error), null, { timeout: 10000 });
     const st = await page.evaluate(() => ({ ...window.gaitlabReplay }));
     if (st.error) problems.push("viewer error: " + st.error);
     if (st.frames !== written) problems.push(`the page holds ${st.frames} frames, the file ${written}`);
+    if (st.marker !== Boolean(data.marker)) problems.push(`the file's marker ${JSON.stringify(data.marker)}, the page drew it: ${st.marker}`);
     const shown = await page.evaluate(() => window.gaitlabReplay.showAll());
     if (shown !== written) problems.push(`${shown} frames shown of ${written} written`);
     if (!(st.openMs < MAX_OPEN_MS)) problems.push(`opened in ${st.openMs} ms (at most ${MAX_OPEN_MS})`);

@@ -14,6 +14,7 @@
 use gait_learn::{derive_seed, derive_seed_indexed};
 use gait_robot::RobotModel;
 use gait_sim::{Odometry, SensorNoise, Sensors, SimConfig, World};
+use gait_tasks::Activity;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -41,6 +42,53 @@ pub trait Gait {
     /// The pose this gait holds, if it holds one: its replay draws the target region.
     fn pose_target(&self) -> Option<gait_tasks::PoseTarget> {
         None
+    }
+    /// The activity this gait was learned for, if not walking forward: its trials
+    /// measure that activity's goal ([`ActivityGoal::apply`]). None (the default).
+    fn activity(&self) -> Option<ActivityGoal> {
+        None
+    }
+}
+
+/// What an activity's trials measure: its kind, the distance of a walk, the angle and
+/// the drift limit of a turn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActivityGoal {
+    /// The activity.
+    pub activity: Activity,
+    /// A walk's distance, metres.
+    pub goal_distance_m: f64,
+    /// A turn's angle, degrees.
+    pub goal_turn_deg: f64,
+    /// A turn's drift limit, metres.
+    pub drift_limit_m: f64,
+}
+
+impl ActivityGoal {
+    /// The goal of a level-2 task.
+    pub fn of(task: &gait_tasks::WalkTaskConfig) -> ActivityGoal {
+        ActivityGoal {
+            activity: task.activity,
+            goal_distance_m: task.goal_distance_m,
+            goal_turn_deg: task.goal_turn_deg,
+            drift_limit_m: task.drift_limit_m,
+        }
+    }
+
+    /// `config` measuring this goal: its activity, distance, angle and drift limit
+    /// (`keep_distance`: the distance `config` has, as one given on the command line).
+    pub fn apply(&self, config: TrialConfig, keep_distance: bool) -> TrialConfig {
+        TrialConfig {
+            activity: self.activity,
+            goal_distance_m: if keep_distance {
+                config.goal_distance_m
+            } else {
+                self.goal_distance_m
+            },
+            goal_turn_deg: self.goal_turn_deg,
+            drift_limit_m: self.drift_limit_m,
+            ..config
+        }
     }
 }
 
@@ -79,6 +127,26 @@ pub struct TrialConfig {
     /// all from the trial's seed. Default 0: no push.
     #[serde(default)]
     pub push_n_s: f64,
+    /// What a trial asks of the gait (ground truth measures it): a walk covers
+    /// `goal_distance_m` in its direction, a turn in place turns `goal_turn_deg` its
+    /// way with neither foot moving more than `drift_limit_m` over the floor before
+    /// (beyond it, the trial has left its limit). Default walking forward.
+    #[serde(default)]
+    pub activity: Activity,
+    /// The angle a turn's trial must turn, degrees. Default 90.
+    #[serde(default = "ninety")]
+    pub goal_turn_deg: f64,
+    /// How far a foot may move over the floor in a turn's trial, metres. Default 0.10.
+    #[serde(default = "ten_cm")]
+    pub drift_limit_m: f64,
+}
+
+fn ninety() -> f64 {
+    90.0
+}
+
+fn ten_cm() -> f64 {
+    0.10
 }
 
 /// How long the perturbed start posture is held before the gait starts, seconds.
@@ -112,6 +180,9 @@ impl Default for TrialConfig {
             stiffness_spread_pct: 0.0,
             stop_at_goal: false,
             push_n_s: 0.0,
+            activity: Activity::WalkForward,
+            goal_turn_deg: ninety(),
+            drift_limit_m: ten_cm(),
         }
     }
 }
@@ -137,6 +208,23 @@ impl TrialConfig {
             return Err(RunError::invalid(
                 "goal_distance_m",
                 self.goal_distance_m,
+                "must be a positive distance",
+            ));
+        }
+        if !(self.goal_turn_deg.is_finite()
+            && self.goal_turn_deg > 0.0
+            && self.goal_turn_deg <= 180.0)
+        {
+            return Err(RunError::invalid(
+                "goal_turn_deg",
+                self.goal_turn_deg,
+                "must be in (0, 180] degrees",
+            ));
+        }
+        if !(self.drift_limit_m.is_finite() && self.drift_limit_m > 0.0) {
+            return Err(RunError::invalid(
+                "drift_limit_m",
+                self.drift_limit_m,
                 "must be a positive distance",
             ));
         }
@@ -180,10 +268,12 @@ pub struct TrialResult {
     pub trial: usize,
     /// Seed of the trial (noise and perturbation).
     pub seed: u64,
-    /// Time from the gait's start until the CoM had moved `goal_distance_m` forward,
-    /// seconds; `None` if it never did.
+    /// Time from the gait's start until the CoM had moved `goal_distance_m` in the
+    /// activity's direction (forward), or a turn had turned its angle within its
+    /// drift, seconds; `None` if it never did.
     pub time_to_goal_s: Option<f64>,
-    /// Forward CoM displacement at the end of the trial, metres.
+    /// CoM displacement at the end of the trial in the activity's direction (forward,
+    /// and forward for a turn), metres.
     pub distance_m: f64,
     /// `distance_m` over the trial's simulated duration, cm/s.
     pub mean_speed_cm_s: f64,
@@ -195,8 +285,17 @@ pub struct TrialResult {
     pub fall_time_s: Option<f64>,
     /// Largest absolute torso yaw from the start heading, degrees.
     pub max_yaw_deg: f64,
-    /// Whether that yaw went past `deviation_limit_deg`.
+    /// Whether that yaw went past `deviation_limit_deg` (a walk), or a foot moved
+    /// past `drift_limit_m` before the turn was done (a turn).
     pub left_deviation_limit: bool,
+    /// The torso's yaw at the end from the start heading, degrees in (-180, 180],
+    /// left positive.
+    #[serde(default)]
+    pub turned_deg: f64,
+    /// The farthest either foot moved over the floor from where it stood, until the
+    /// goal or the end, metres.
+    #[serde(default)]
+    pub max_drift_m: f64,
     /// Sideways CoM displacement at the end, metres (left positive).
     pub lateral_m: f64,
     /// Decrease of the sonar distance (mean of both) from start to end, metres;
@@ -263,6 +362,16 @@ pub struct EvalSummary {
     /// Mean cost of transport over the trials that have one (dimensionless).
     #[serde(default)]
     pub cost_of_transport: Option<f64>,
+    /// Mean of the trials' final yaw from the start heading, degrees (left positive):
+    /// a turn's angle turned.
+    #[serde(default)]
+    pub mean_turned_deg: f64,
+    /// The largest foot drift over the trials, metres (a turn's drift).
+    #[serde(default)]
+    pub max_drift_m: f64,
+    /// A turn's angle over the mean time to it, degrees a second (None for a walk).
+    #[serde(default)]
+    pub turn_rate_deg_s: Option<f64>,
 }
 
 /// A whole evaluation: what was run, each trial, the summary.
@@ -376,12 +485,12 @@ fn run_trials(
         }
         .with_context(|| format!("trial {k} of {}", gait.name()))?;
         if let Some(r) = replay.as_mut().filter(|_| k == 0) {
-            r.summary = replay_summary(&row, config.goal_distance_m);
+            r.summary = replay_summary(&row, config);
         }
         progress(&row);
         rows.push(row);
     }
-    let summary = summarise(&rows, config.goal_distance_m);
+    let summary = summarise_activity(&rows, config);
     let report = EvalReport {
         gait: gait.name(),
         config: config.clone(),
@@ -423,9 +532,20 @@ pub fn drawn_stiffness(base: f64, spread_pct: f64, seed: u64) -> f64 {
 }
 
 /// The line a replay page shows of its trial.
-fn replay_summary(row: &TrialResult, goal_distance_m: f64) -> String {
+fn replay_summary(row: &TrialResult, config: &TrialConfig) -> String {
+    let goal_distance_m = config.goal_distance_m;
     match (row.time_to_goal_s, row.fall_time_s) {
         (_, Some(t)) => format!("fell at {t:.2} s"),
+        (reached, None) if config.activity.is_turn() => format!(
+            "{}turned {:.0}° in {:.1} s, the feet within {:.1} cm, no fall",
+            reached.map_or(String::new(), |t| format!(
+                "{:.0}° in {t:.2} s; ",
+                config.goal_turn_deg
+            )),
+            row.turned_deg,
+            row.duration_s,
+            100.0 * row.max_drift_m
+        ),
         (Some(t), None) => format!(
             "{:.0} cm in {t:.2} s, {:.1} cm in {:.1} s, no fall",
             100.0 * goal_distance_m,
@@ -490,6 +610,20 @@ fn run_trial(
     let ticks = (config.seconds / dt).round().max(1.0) as usize;
     let limit = config.deviation_limit_deg;
     let (mut time_to_goal, mut fall_time, mut max_yaw) = (None, None, 0.0_f64);
+    let mut max_drift = 0.0_f64;
+    let drift = |t: &gait_sim::GroundTruth| {
+        (0..2)
+            .map(|f| {
+                let (now, then) = (t.foot_pos[f], start.foot_pos[f]);
+                (now[0] - then[0]).hypot(now[1] - then[1])
+            })
+            .fold(0.0, f64::max)
+    };
+    let moved = |t: &gait_sim::GroundTruth| {
+        config
+            .activity
+            .along([t.com[0] - start.com[0], t.com[1] - start.com[1]])
+    };
     let mut truth = start;
     // Time counted in ticks and rounded to the nanosecond: a sum of float steps would
     // print 1.2560000000000011 s.
@@ -517,7 +651,17 @@ fn run_trial(
         let t = at(k);
         let yaw = wrap(truth.yaw - start.yaw).to_degrees().abs();
         max_yaw = max_yaw.max(yaw);
-        if time_to_goal.is_none() && truth.com[0] - start.com[0] >= config.goal_distance_m {
+        if time_to_goal.is_none() {
+            max_drift = max_drift.max(drift(&truth));
+        }
+        let reached = match config.activity.turn_sign() {
+            Some(sign) => {
+                sign * wrap(truth.yaw - start.yaw).to_degrees() >= config.goal_turn_deg
+                    && max_drift <= config.drift_limit_m
+            }
+            None => moved(&truth) >= config.goal_distance_m,
+        };
+        if time_to_goal.is_none() && reached {
             time_to_goal = Some(t);
             if config.stop_at_goal {
                 break;
@@ -529,7 +673,12 @@ fn run_trial(
         }
     }
     let duration_s = at(done);
-    let distance_m = truth.com[0] - start.com[0];
+    let distance_m = moved(&truth);
+    let left_deviation_limit = if config.activity.is_turn() {
+        max_drift > config.drift_limit_m
+    } else {
+        max_yaw > limit
+    };
     let last = world.sense();
     odometry.update(world, &last);
     let work_j = world.positive_work_j() - work0;
@@ -544,7 +693,9 @@ fn run_trial(
         fell: fall_time.is_some(),
         fall_time_s: fall_time,
         max_yaw_deg: max_yaw,
-        left_deviation_limit: max_yaw > limit,
+        left_deviation_limit,
+        turned_deg: wrap(truth.yaw - start.yaw).to_degrees(),
+        max_drift_m: max_drift,
         lateral_m: truth.com[1] - start.com[1],
         sonar_distance_m: sonar_covered(world.robot(), sonar0, last.sonar),
         odometry_distance_m: odometry.forward_m(),
@@ -571,20 +722,25 @@ fn sonar_covered(robot: &RobotModel, before: [f64; 2], after: [f64; 2]) -> Optio
         .then(|| 0.5 * ((before[0] - after[0]) + (before[1] - after[1])))
 }
 
-/// An angle wrapped into (-π, π], radians.
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(std::f64::consts::TAU);
-    if w > std::f64::consts::PI {
-        w - std::f64::consts::TAU
-    } else {
-        w
-    }
-}
+use gait_tasks::wrap_rad as wrap;
 
 /// The mean of some values, `None` for none.
 fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
     (n > 0).then(|| sum / n as f64)
+}
+
+/// [`summarise`] for the trials of `config`'s activity: a turn's speed is its rate of
+/// turning, not of walking.
+pub fn summarise_activity(rows: &[TrialResult], config: &TrialConfig) -> EvalSummary {
+    let mut summary = summarise(rows, config.goal_distance_m);
+    if config.activity.is_turn() {
+        summary.turn_rate_deg_s = summary
+            .mean_time_to_goal_s
+            .map(|t| config.goal_turn_deg / t);
+        summary.goal_speed_cm_s = None;
+    }
+    summary
 }
 
 /// Means, median and counts over the rows.
@@ -613,5 +769,8 @@ pub fn summarise(rows: &[TrialResult], goal_distance_m: f64) -> EvalSummary {
         deviations: rows.iter().filter(|r| r.left_deviation_limit).count(),
         max_yaw_deg: rows.iter().map(|r| r.max_yaw_deg).fold(0.0, f64::max),
         cost_of_transport: mean(rows.iter().filter_map(|r| r.cost_of_transport)),
+        mean_turned_deg: rows.iter().map(|r| r.turned_deg).sum::<f64>() / n,
+        max_drift_m: rows.iter().map(|r| r.max_drift_m).fold(0.0, f64::max),
+        turn_rate_deg_s: None,
     }
 }

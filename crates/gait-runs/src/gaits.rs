@@ -1,7 +1,8 @@
 //! The gaits `eval` and `view` run, by name: `baseline:normal`, `baseline:fast`,
 //! `baseline:FILE.toml` (walk settings from a file), `poses:FILE:1,3,4,7` (a cyclic
 //! sequence of poses from a pose library), `walker:DIR` (a learned walker), `pose:DIR`
-//! (a learned pose, held), `cycle:FILE` (a walker's extracted cycle, open-loop).
+//! (a learned pose, held), `cycle:FILE` (a walker's extracted cycle, open-loop),
+//! `activity:DIR` (a learned activity: a walk backward, a side step, a turn).
 
 use std::path::{Path, PathBuf};
 
@@ -94,12 +95,14 @@ pub enum GaitSpec {
     Pose(PathBuf),
     /// A walker's extracted cycle, open-loop (a `cycle.json` of `gaitlab walk cycle`).
     Cycle(PathBuf),
+    /// A learned activity (a directory `gaitlab activity learn` wrote).
+    Activity(PathBuf),
 }
 
 impl GaitSpec {
     /// Parses `kind:rest`; errors list the forms that exist.
     pub fn parse(text: &str) -> Result<GaitSpec> {
-        const FORMS: &str = "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7, walker:DIR, pose:DIR, cycle:FILE";
+        const FORMS: &str = "baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7, walker:DIR, pose:DIR, cycle:FILE, activity:DIR";
         // The refusals name the argument and quote it: `gait "walk:x": ...`.
         let refused = |rule: String| RunError::argument("gait", format!("{text:?}"), rule);
         let (kind, rest) = text
@@ -135,6 +138,7 @@ impl GaitSpec {
             "walker" if !rest.is_empty() => Ok(GaitSpec::Walker(PathBuf::from(rest))),
             "pose" if !rest.is_empty() => Ok(GaitSpec::Pose(PathBuf::from(rest))),
             "cycle" if !rest.is_empty() => Ok(GaitSpec::Cycle(PathBuf::from(rest))),
+            "activity" if !rest.is_empty() => Ok(GaitSpec::Activity(PathBuf::from(rest))),
             "walker" => Err(refused(
                 "give the walker's directory, walker:DIR".to_owned(),
             )),
@@ -221,6 +225,7 @@ pub fn build(
         GaitSpec::Walker(dir) => <crate::walk::WalkLevel as Level>::gait(dir, robot),
         GaitSpec::Pose(dir) => <crate::poses::PoseLevel as Level>::gait(dir, robot),
         GaitSpec::Cycle(file) => crate::cycle::Cycle::load(file)?.gait(text, robot),
+        GaitSpec::Activity(dir) => Ok(Box::new(crate::activity::load_activity(dir, robot)?)),
         GaitSpec::Poses { library, ids } => {
             let lib = PoseLibrary::load(library, robot)?;
             let poses = ids

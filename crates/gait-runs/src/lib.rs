@@ -26,6 +26,7 @@
 //!   fields.
 
 pub mod ablation;
+pub mod activity;
 pub mod baseline;
 pub mod curves;
 pub mod cycle;
@@ -34,6 +35,7 @@ pub mod error;
 pub mod eval;
 pub mod fall;
 pub mod gaits;
+pub mod goto;
 pub mod level;
 pub mod paper;
 pub mod picture;

@@ -5,11 +5,12 @@
 //! flags. Unknown tables and fields are errors that name the file, the field and
 //! the line.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use gait_learn::dqn::DqnConfig;
 use gait_sim::SimConfig;
-use gait_tasks::{PoseTaskConfig, WalkTaskConfig};
+use gait_tasks::{Activity, PoseTaskConfig, WalkTaskConfig};
 use serde::{Deserialize, Serialize};
 
 use gait_sim::SensorNoise;
@@ -332,6 +333,14 @@ pub struct Preset {
     /// The robustness table of a reproduction (off unless `trials` is set).
     #[serde(default)]
     pub robustness: RobustnessSettings,
+    /// The level-2 activities beyond walking forward, by name (`turn_left`): each the
+    /// file's `[activity.NAME]` laid over `[walk]` field by field, its `activity` the
+    /// name. `gaitlab activity learn NAME` learns one.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub activity: BTreeMap<String, WalkTaskConfig>,
+    /// The level-3 task `goto` (`gaitlab task learn goto`).
+    #[serde(default)]
+    pub goto: crate::goto::GotoConfig,
 }
 
 /// The file as written: `walk_dqn` is merged onto its own defaults, not the
@@ -359,6 +368,10 @@ struct RawPreset {
     walk_dqn: toml::Table,
     #[serde(default)]
     robustness: RobustnessSettings,
+    #[serde(default)]
+    activity: BTreeMap<String, toml::Table>,
+    #[serde(default)]
+    goto: crate::goto::GotoConfig,
 }
 
 /// Overlays `over` onto `base`, table by table. A table with a `kind` tag (the
@@ -430,6 +443,22 @@ pub fn resolve(name_or_path: &str) -> PathBuf {
 }
 
 impl Preset {
+    /// The task of `activity`: the preset's `[activity.NAME]`, or an error that names
+    /// the table and the activities the preset has.
+    pub fn activity_task(&self, activity: Activity) -> Result<WalkTaskConfig> {
+        self.activity.get(activity.name()).cloned().ok_or_else(|| {
+            let have: Vec<&str> = self.activity.keys().map(String::as_str).collect();
+            RunError::invalid(
+                "activity",
+                activity.name(),
+                format!(
+                    "has no [activity.{}] table in this preset (it has {have:?}; presets/gait.toml has them all)",
+                    activity.name()
+                ),
+            )
+        })
+    }
+
     /// Reads and validates a preset by name or path. A preset that says
     /// `extends = "NAME"` (a shipped preset, or a path relative to its own folder) is
     /// that preset with its own tables laid over it, field by field.
@@ -470,6 +499,28 @@ impl Preset {
             }
             None => None,
         };
+        let mut activity = BTreeMap::new();
+        for (name, over) in raw.activity {
+            let field = format!("activity.{name}");
+            let Some(kind) = Activity::parse(&name) else {
+                return Err(RunError::invalid(
+                    field,
+                    format!("{name:?}"),
+                    format!("is not an activity; they are {}", Activity::names()),
+                ));
+            };
+            let mut table = toml::Table::try_from(&raw.walk)?;
+            merge(&mut table, over);
+            table.insert("activity".to_owned(), toml::Value::String(name.clone()));
+            let task: WalkTaskConfig = toml::Value::Table(table)
+                .try_into()
+                .with_context(|| format!("[{field}]"))?;
+            task.validate(&raw.sim)
+                .map_err(RunError::from)
+                .with_context(|| format!("[{field}]"))?;
+            debug_assert_eq!(task.activity, kind);
+            activity.insert(name, task);
+        }
         let preset = Preset {
             sim: raw.sim,
             pose: raw.pose,
@@ -481,7 +532,10 @@ impl Preset {
             walk_learning: raw.walk_learning,
             walk_dqn,
             robustness: raw.robustness,
+            activity,
+            goto: raw.goto,
         };
+        preset.goto.validate()?;
         let r = &preset.robustness;
         if r.trials > 10_000 {
             return Err(RunError::invalid(
@@ -605,6 +659,54 @@ mod tests {
             paper.walk_learning.action_times_s,
             vec![0.10, 0.15, 0.20, 0.25]
         );
+    }
+
+    #[test]
+    fn an_activity_is_its_table_laid_over_the_walk() {
+        let (_, gait) = Preset::load("gait").unwrap();
+        let names: Vec<&str> = gait.activity.keys().map(String::as_str).collect();
+        assert_eq!(
+            names,
+            [
+                "side_left",
+                "side_right",
+                "turn_left",
+                "turn_right",
+                "walk_backward",
+                "walk_forward"
+            ]
+        );
+        let turn = gait.activity_task(Activity::TurnLeft).unwrap();
+        assert_eq!(turn.activity, Activity::TurnLeft);
+        assert_eq!((turn.goal_turn_deg, turn.drift_limit_m), (90.0, 0.10));
+        assert_eq!(turn.max_episode_s, Some(15.0));
+        // What the table does not say is the walk's.
+        let walk = WalkTaskConfig {
+            activity: Activity::TurnLeft,
+            goal_turn_deg: 90.0,
+            drift_limit_m: 0.10,
+            progress_per_deg: 1.0,
+            max_episode_s: Some(15.0),
+            action_time_s: 0.15,
+            ..gait.walk.clone()
+        };
+        assert_eq!(turn, walk);
+        let back = gait.activity_task(Activity::WalkBackward).unwrap();
+        assert_eq!(back.goal_distance_m, 1.0);
+        assert_eq!(back.distance_from, DistanceFrom::Odometry);
+        // A preset without the table says so, and what it has.
+        let (_, tuned) = Preset::load("tuned").unwrap();
+        let err = tuned
+            .activity_task(Activity::SideLeft)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("[activity.side_left]") && err.contains("[]"),
+            "{err}"
+        );
+        // Its round trip through a run's config.toml keeps it.
+        let again = Preset::parse(&gait.to_toml()).unwrap();
+        assert_eq!(again.activity, gait.activity);
     }
 
     #[test]

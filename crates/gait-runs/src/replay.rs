@@ -79,6 +79,15 @@ pub struct SoleBox {
     pub xy_mm: [f32; 2],
 }
 
+/// A level-3 task's marker on the floor.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MarkerMm {
+    /// Where it stands in the world, millimetres.
+    pub xy_mm: [f32; 2],
+    /// The heading to face there, degrees (world yaw).
+    pub heading_deg: f32,
+}
+
 /// The ZMP region a pose asks for, in its foot's frame, millimetres.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TargetRegion {
@@ -111,6 +120,9 @@ pub struct Replay {
     /// The target of a held pose.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub target: Option<TargetRegion>,
+    /// The marker of a level-3 task, and the heading to face there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub marker: Option<MarkerMm>,
     /// The frames, in time order.
     pub frames: Vec<Frame>,
     /// One line on how the trial went (time to goal, fall, distance).
@@ -249,6 +261,7 @@ impl Replay {
             shapes,
             feet,
             target: None,
+            marker: None,
             frames: Vec::new(),
             summary: String::new(),
             geom_ids,
@@ -273,6 +286,15 @@ impl Replay {
             foot,
             x_mm: span(a[0], b[0]),
             y_mm: span(a[1], b[1]),
+        });
+    }
+
+    /// Draws a level-3 task's marker at `at` (world, metres) with the heading to face
+    /// there, radians.
+    pub fn set_marker(&mut self, at: [f64; 2], heading_rad: f64) {
+        self.marker = Some(MarkerMm {
+            xy_mm: at.map(|v| round1(v * 1000.0)),
+            heading_deg: round1(heading_rad.to_degrees()),
         });
     }
 
@@ -397,7 +419,7 @@ const PAGE: &str = r###"<!DOCTYPE html>
 </div>
 <div id="info"></div>
 <div id="view"><div id="readout"></div><div id="legend"></div></div>
-<div id="plots"><canvas id="plot-distance"></canvas><canvas id="plot-tilt"></canvas><canvas id="plot-yaw"></canvas><canvas id="plot-soles"></canvas></div>
+<div id="plots"><canvas id="plot-distance"></canvas><canvas id="plot-tilt"></canvas><canvas id="plot-yaw"></canvas><canvas id="plot-soles"></canvas><canvas id="plot-above"></canvas></div>
 <script id="replay" type="application/json">{{DATA}}</script>
 <script>{{VIEWER}}</script>
 </body>
@@ -428,6 +450,7 @@ mod tests {
             }],
             feet: [foot(0), foot(0)],
             target: None,
+            marker: None,
             frames: vec![Frame {
                 t: 0.02,
                 geoms: vec![0, 0, 10, 10000, 0, 0, 0],

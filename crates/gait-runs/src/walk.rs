@@ -32,8 +32,9 @@ pub struct WalkerResult {
     /// iterations to converge), if it did; on a course, until one first walked on
     /// ([`COURSE_KEEP_SHARE`] of it).
     pub iterations_to_converge: Option<u64>,
-    /// The kept greedy episode's distance by the robot's own account, metres (absent
-    /// when none was kept, and in runs written before it was recorded).
+    /// The kept greedy episode's progress by the robot's own account, metres (degrees
+    /// for a turn; absent when none was kept, and in runs written before it was
+    /// recorded).
     #[serde(default)]
     pub kept_distance_m: Option<f64>,
     /// Environment steps of the run.
@@ -72,8 +73,9 @@ pub struct WalkEpisode {
     /// could keep an episode that did not: those kept only episodes that did).
     #[serde(default = "covered")]
     pub reached: bool,
-    /// The distance it covered by the robot's own account (the task's measure),
-    /// metres (0 in runs written before it was recorded).
+    /// How far it came by the robot's own account (the task's measure,
+    /// [`WalkTaskConfig::progress`]): metres, or degrees for a turn (0 in runs written
+    /// before it was recorded).
     #[serde(default)]
     pub distance_m: f64,
 }
@@ -131,11 +133,26 @@ impl<'a> WalkLevel<'a> {
     ) -> Self {
         let task = WalkTaskConfig {
             action_time_s,
+            ..preset.walk.clone()
+        };
+        WalkLevel::with_task(robot, preset, library, fall, task)
+    }
+
+    /// The level-2 `task` (an activity of the preset's, its action time its own) over
+    /// the poses of `library`, learned as `preset` learns its walk.
+    pub fn with_task(
+        robot: &'a RobotModel,
+        preset: &'a Preset,
+        library: &'a PoseLibrary,
+        fall: &'a FallChoice,
+        task: WalkTaskConfig,
+    ) -> Self {
+        let task = WalkTaskConfig {
             progress_discount: preset
                 .walk_learning
                 .progress_discount
                 .unwrap_or(preset.walk_dqn.gamma),
-            ..preset.walk.clone()
+            ..task
         };
         WalkLevel {
             robot,
@@ -166,7 +183,12 @@ impl Level for WalkLevel<'_> {
         Keep::Best
     }
     fn describe(&self) -> String {
-        format!("walker, action time {} s,", self.task.action_time_s)
+        match self.task.activity {
+            gait_tasks::Activity::WalkForward => {
+                format!("walker, action time {} s,", self.task.action_time_s)
+            }
+            a => format!("{a}, action time {} s,", self.task.action_time_s),
+        }
     }
 
     fn make_env(&self, purpose: Purpose) -> Result<WalkEnv> {
@@ -199,7 +221,7 @@ impl Level for WalkLevel<'_> {
             if step.done() {
                 let time_s = step.info.covered_at_s.unwrap_or(step.info.sim_time_s);
                 let reached = step.reward.term("goal").is_some_and(|g| g > 0.0);
-                let (goal, walked) = (self.task.goal_distance_m, step.info.distance_m);
+                let (walked, goal) = self.task.progress(&step.info);
                 let walked_on = self.task.distance_from == DistanceFrom::Odometry
                     && !step.info.truth_fell
                     && step.reward.term("fall").unwrap_or(0.0) == 0.0
@@ -265,6 +287,13 @@ pub struct WalkerGait {
     task: WalkTaskConfig,
     wall_distance_m: Option<f64>,
     last_action: Option<usize>,
+    /// Its trials measure its activity even when that is walking forward
+    /// (`activity:DIR`).
+    as_activity: bool,
+    /// Subtracted from the inertial unit's yaw before the policy sees it, radians: a
+    /// walker started at another heading (a level-3 task) sees its start as 0, as in
+    /// training. 0 unless set.
+    heading_offset: f64,
 }
 
 impl WalkerGait {
@@ -298,11 +327,34 @@ impl WalkerGait {
             task: w.task,
             wall_distance_m: w.wall_distance_m,
             last_action: None,
+            as_activity: false,
+            heading_offset: 0.0,
         })
     }
 }
 
 impl WalkerGait {
+    /// The same walker as an activity (`activity:DIR`): named `name` in reports, its
+    /// trials measuring its activity's goal even if it walks forward.
+    pub fn as_activity(self, name: String) -> WalkerGait {
+        WalkerGait {
+            name,
+            as_activity: true,
+            ..self
+        }
+    }
+
+    /// From now on the policy sees the inertial unit's yaw less `yaw_rad`: started at
+    /// that heading, the walker acts as it learned to from its own start.
+    pub fn set_heading_offset(&mut self, yaw_rad: f64) {
+        self.heading_offset = yaw_rad;
+    }
+
+    /// The task it was learned on.
+    pub fn task(&self) -> &WalkTaskConfig {
+        &self.task
+    }
+
     /// The pose library it acts with (action `a` is pose `library().pose[a]`).
     pub fn library(&self) -> &PoseLibrary {
         &self.library
@@ -342,7 +394,13 @@ impl Gait for WalkerGait {
                 self.observer.as_ref().expect("made by start")
             }
         };
-        let obs = observer.observe(sensors);
+        let obs = if self.heading_offset == 0.0 {
+            observer.observe(sensors)
+        } else {
+            let mut s = sensors.clone();
+            s.imu.yaw = gait_tasks::wrap_rad(s.imu.yaw - self.heading_offset);
+            observer.observe(&s)
+        };
         let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
         world.set_targets_clamped(&self.poses[a]);
         self.last_action = Some(a);
@@ -351,6 +409,11 @@ impl Gait for WalkerGait {
 
     fn wall_distance_m(&self) -> Option<f64> {
         self.wall_distance_m
+    }
+
+    fn activity(&self) -> Option<crate::eval::ActivityGoal> {
+        (self.as_activity || self.task.activity != gait_tasks::Activity::WalkForward)
+            .then(|| crate::eval::ActivityGoal::of(&self.task))
     }
 }
 

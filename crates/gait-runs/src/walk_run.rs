@@ -222,7 +222,7 @@ pub fn paper_trials(task: &WalkTaskConfig, seed: u64) -> TrialConfig {
         goal_distance_m,
         stop_at_goal: is_course(task),
         seed,
-        ..TrialConfig::default()
+        ..activity_trials(task)
     }
 }
 
@@ -261,8 +261,14 @@ pub fn robust_trials(task: &WalkTaskConfig, trials: usize, seed: u64) -> TrialCo
         seed: derive_seed_indexed(seed, "robust", 0),
         start_perturbation_deg: 2.0,
         noise: ROBUST_NOISE,
-        ..TrialConfig::default()
+        ..activity_trials(task)
     }
+}
+
+/// Trials that measure `task`'s activity: its direction, or its turn and drift limit
+/// (the distance is set by the caller).
+fn activity_trials(task: &WalkTaskConfig) -> TrialConfig {
+    crate::eval::ActivityGoal::of(task).apply(TrialConfig::default(), true)
 }
 
 /// Runs `walk learn`: claims the directory, trains one walker per action time in

@@ -27,6 +27,8 @@ pub struct Odometry {
     feet: [[f64; 3]; 2],
     /// The feet midpoint's forward position at the first update.
     first_feet_x: f64,
+    /// The feet's positions at the first update.
+    first_feet: [[f64; 3]; 2],
     steps: u32,
 }
 
@@ -77,6 +79,7 @@ impl Odometry {
         self.feet = feet.map(|f| add(self.torso, f));
         if self.state.is_none() {
             self.first_feet_x = (self.feet[0][0] + self.feet[1][0]) / 2.0;
+            self.first_feet = self.feet;
         }
         self.state = Some(anchor);
     }
@@ -102,6 +105,28 @@ impl Odometry {
     /// estimate, not the feet).
     pub fn feet_forward_m(&self) -> f64 {
         (self.feet[0][0] + self.feet[1][0]) / 2.0 - self.first_feet_x
+    }
+
+    /// How far the midpoint of the two feet has moved since the first update, metres,
+    /// `[forward, left]` along the start's axes: a walk backward or a side step reads
+    /// its progress here.
+    pub fn feet_moved_m(&self) -> [f64; 2] {
+        let mid = |f: &[[f64; 3]; 2], k: usize| (f[0][k] + f[1][k]) / 2.0;
+        [
+            self.feet_forward_m(),
+            mid(&self.feet, 1) - mid(&self.first_feet, 1),
+        ]
+    }
+
+    /// The farthest either foot has moved over the floor from where it stood at the
+    /// first update, metres (horizontal): how far a turn in place has drifted.
+    pub fn feet_drift_m(&self) -> f64 {
+        (0..2)
+            .map(|k| {
+                let (now, then) = (self.feet[k], self.first_feet[k]);
+                (now[0] - then[0]).hypot(now[1] - then[1])
+            })
+            .fold(0.0, f64::max)
     }
 
     /// How often the stance has passed from one foot to the other.

@@ -20,6 +20,7 @@
 //! The simulator knows nothing of rewards; the environments here own time (the
 //! module time, the settle time) and the reward terms (`goal`, `fall`).
 
+mod activity;
 mod base;
 mod error;
 mod fall;
@@ -36,6 +37,7 @@ fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvErro
     }
 }
 
+pub use activity::{Activity, wrap_deg, wrap_rad};
 pub use base::{BaseModule, BaseModules};
 
 /// How often a level checks that the robot stays up while it holds a pose (the

@@ -9,12 +9,26 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{TaskError, invalid};
-use crate::{CHECK_EVERY_S, FallDetection, PoseLibrary, backend};
+use crate::{Activity, CHECK_EVERY_S, FallDetection, PoseLibrary, backend, wrap_deg};
 
 /// Settings of the walk task.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WalkTaskConfig {
+    /// What the episode asks ([`Activity`]): the paper's walk forward (the default),
+    /// or beyond it a walk backward, a side step or a turn in place. Any but walking
+    /// forward measures its progress by odometry (`distance_from = "odometry"`).
+    pub activity: Activity,
+    /// The angle a turn must reach by the inertial unit's yaw, degrees (a turn only).
+    /// Default 90.
+    pub goal_turn_deg: f64,
+    /// How far either foot may drift over the floor from where it stood during a turn
+    /// in place, by odometry, metres: beyond it the turn has deviated (a turn only; a
+    /// walk's deviation is its yaw). Default 0.10.
+    pub drift_limit_m: f64,
+    /// Weight of a turn's `progress` reward term, per degree turned (as
+    /// `progress_per_cm` for a walk). Default 0.
+    pub progress_per_deg: f32,
     /// Time the world runs after a pose is sent to the servos, seconds (a multiple of
     /// the physics step). The paper's sweep: 0.10, 0.15, 0.20, 0.25. Default 0.15.
     pub action_time_s: f64,
@@ -157,6 +171,10 @@ pub const START_SETTLE_S: f64 = 0.3;
 impl Default for WalkTaskConfig {
     fn default() -> Self {
         WalkTaskConfig {
+            activity: Activity::WalkForward,
+            goal_turn_deg: 90.0,
+            drift_limit_m: 0.10,
+            progress_per_deg: 0.0,
             action_time_s: 0.15,
             goal_distance_m: 0.08,
             distance_from: DistanceFrom::Chest,
@@ -223,6 +241,36 @@ impl WalkTaskConfig {
             }
             None => config.max_episode_steps,
         };
+        if config.activity != Activity::WalkForward
+            && config.distance_from != DistanceFrom::Odometry
+        {
+            return Err(invalid(
+                "walk.activity",
+                config.activity,
+                "measures its progress by odometry: set walk.distance_from = \"odometry\"",
+            ));
+        }
+        if !(config.goal_turn_deg > 0.0 && config.goal_turn_deg <= 360.0) {
+            return Err(invalid(
+                "walk.goal_turn_deg",
+                config.goal_turn_deg,
+                "must be in (0, 360] degrees",
+            ));
+        }
+        if !(config.drift_limit_m > 0.0 && config.drift_limit_m <= 1.0) {
+            return Err(invalid(
+                "walk.drift_limit_m",
+                config.drift_limit_m,
+                "must be in (0, 1] m",
+            ));
+        }
+        if !(config.progress_per_deg >= 0.0 && config.progress_per_deg <= 100.0) {
+            return Err(invalid(
+                "walk.progress_per_deg",
+                config.progress_per_deg,
+                "must be in [0, 100]",
+            ));
+        }
         if !(config.reward_per_s.is_finite() && config.reward_per_s.abs() <= 100.0) {
             return Err(invalid(
                 "walk.reward_per_s",
@@ -306,18 +354,55 @@ impl WalkTaskConfig {
         }
         Ok((action_steps, max_steps))
     }
+
+    /// How far an episode has come by the robot's own account, and its goal, in the
+    /// activity's measure: metres walked in its direction, or degrees turned its way.
+    ///
+    /// ```
+    /// use gait_tasks::{Activity, WalkTaskConfig};
+    /// # let info = |distance_m, turned_deg| gait_tasks::WalkInfo { distance_m,
+    /// #     truth_distance_m: 0.0, yaw_deg: 0.0, turned_deg, drift_m: 0.0,
+    /// #     sim_time_s: 0.0, truth_fell: false, covered_at_s: None };
+    /// let turn = WalkTaskConfig { activity: Activity::TurnRight, ..WalkTaskConfig::default() };
+    /// assert_eq!(turn.progress(&info(0.1, -30.0)), (30.0, 90.0));
+    /// assert_eq!(WalkTaskConfig::default().progress(&info(0.05, 4.0)), (0.05, 0.08));
+    /// ```
+    pub fn progress(&self, info: &WalkInfo) -> (f64, f64) {
+        match self.activity.turn_sign() {
+            Some(sign) => (sign * info.turned_deg, self.goal_turn_deg),
+            None => (info.distance_m, self.goal_distance_m),
+        }
+    }
+
+    /// The `progress` term's weight and the factor from the measure of
+    /// [`WalkTaskConfig::progress`] to the unit it pays for: per centimetre of a walk
+    /// (100 a metre), per degree of a turn (1).
+    fn progress_weight(&self) -> (f32, f64) {
+        if self.activity.is_turn() {
+            (self.progress_per_deg, 1.0)
+        } else {
+            (self.progress_per_cm, 100.0)
+        }
+    }
 }
 
 /// What a walk step tells beside the observation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WalkInfo {
     /// Distance covered by the robot's own account: the sonars' (mean of the two) or
-    /// odometry, as [`WalkTaskConfig::distance_from`] says, metres.
+    /// odometry's of the feet in the activity's direction (forward for a turn), as
+    /// [`WalkTaskConfig::distance_from`] says, metres.
     pub distance_m: f64,
     /// Distance covered by ground truth (torso forward displacement), metres.
     pub truth_distance_m: f64,
     /// Torso yaw from the inertial unit, degrees.
     pub yaw_deg: f64,
+    /// How far the inertial unit's yaw has turned since the episode began, degrees in
+    /// (-180, 180], left (counter-clockwise) positive.
+    pub turned_deg: f64,
+    /// The farthest either foot has drifted over the floor since the episode began, by
+    /// odometry, metres (0 when the distance is not odometry's).
+    pub drift_m: f64,
     /// Simulated time of the episode, seconds.
     pub sim_time_s: f64,
     /// The ground truth's fall rule.
@@ -459,11 +544,13 @@ pub struct WalkEnv {
     next_seed: u64,
     sonar_start: f64,
     torso_start_x: f64,
-    /// The distance covered after the last step, metres.
-    distance_m: f64,
-    /// The shaping potential after the last step: sonar distance covered, clamped to
-    /// [0, goal], metres.
-    potential_m: f64,
+    /// The inertial unit's yaw at the episode's start, radians.
+    yaw_start: f64,
+    /// The progress after the last step, in the measure of
+    /// [`WalkTaskConfig::progress`].
+    covered: f64,
+    /// The shaping potential after the last step: the progress clamped to [0, goal].
+    potential: f64,
 }
 
 impl WalkEnv {
@@ -506,8 +593,9 @@ impl WalkEnv {
             next_seed: 0,
             sonar_start: 0.0,
             torso_start_x: 0.0,
-            distance_m: 0.0,
-            potential_m: 0.0,
+            yaw_start: 0.0,
+            covered: 0.0,
+            potential: 0.0,
         })
     }
 
@@ -521,8 +609,14 @@ impl WalkEnv {
         &self.config
     }
 
-    fn deviated(&self, s: &Sensors) -> bool {
-        s.imu.yaw.abs().to_degrees() > self.config.deviation_limit_deg
+    /// A walk has deviated once the inertial unit's yaw leaves the limit; a turn once
+    /// a foot has drifted past its limit.
+    fn deviated(&self, s: &Sensors, info: &WalkInfo) -> bool {
+        if self.config.activity.is_turn() {
+            info.drift_m > self.config.drift_limit_m
+        } else {
+            s.imu.yaw.abs().to_degrees() > self.config.deviation_limit_deg
+        }
     }
 
     fn observe(&self, s: &Sensors) -> Vec<f32> {
@@ -556,7 +650,7 @@ impl WalkEnv {
 
     /// Where the robot is by its own account, as `config.distance_from` says: the
     /// distance to the wall by the sonars (less is further), or minus the feet's
-    /// odometry. Odometry takes in `s`.
+    /// odometry in the activity's direction. Odometry takes in `s`.
     fn position(&mut self, s: &Sensors) -> f64 {
         let chest = (s.sonar[0] + s.sonar[1]) / 2.0;
         match self.config.distance_from {
@@ -564,7 +658,7 @@ impl WalkEnv {
             DistanceFrom::Feet => chest + self.world.sonar_lead_over_feet_m(s),
             DistanceFrom::Odometry => {
                 self.odometry.update(&mut self.world, s);
-                -self.odometry.feet_forward_m()
+                -self.config.activity.along(self.odometry.feet_moved_m())
             }
         }
     }
@@ -572,10 +666,16 @@ impl WalkEnv {
     fn info(&mut self, s: &Sensors) -> WalkInfo {
         let distance_m = self.sonar_start - self.position(s);
         let truth = self.world.ground_truth();
+        let drift_m = match self.config.distance_from {
+            DistanceFrom::Odometry => self.odometry.feet_drift_m(),
+            DistanceFrom::Chest | DistanceFrom::Feet => 0.0,
+        };
         WalkInfo {
             distance_m,
             truth_distance_m: truth.torso_pos[0] - self.torso_start_x,
             yaw_deg: s.imu.yaw.to_degrees(),
+            turned_deg: wrap_deg((s.imu.yaw - self.yaw_start).to_degrees()),
+            drift_m,
             sim_time_s: self.world.time(),
             truth_fell: truth.fell,
             covered_at_s: None,
@@ -639,8 +739,9 @@ impl Env for WalkEnv {
         let s = self.world.sense();
         self.sonar_start = self.position(&s);
         self.torso_start_x = self.world.ground_truth().torso_pos[0];
-        self.potential_m = 0.0;
-        self.distance_m = 0.0;
+        self.yaw_start = s.imu.yaw;
+        self.potential = 0.0;
+        self.covered = 0.0;
         Ok(self.observe(&s))
     }
 
@@ -662,14 +763,15 @@ impl Env for WalkEnv {
         let mut s = self.world.sense();
         let mut info = self.info(&s);
         let mut fell = self.fall.fallen(&s, info.truth_fell);
-        let deviated = self.deviated(&s);
-        let step_distance_m = info.distance_m - self.distance_m;
-        self.distance_m = info.distance_m;
+        let deviated = self.deviated(&s, &info);
+        let (covered, goal_at) = self.config.progress(&info);
+        let step_covered = covered - self.covered;
+        self.covered = covered;
         let upright = |s: &Sensors, limit: f64| {
             s.imu.angle_x.abs().to_degrees() <= limit && s.imu.angle_y.abs().to_degrees() <= limit
         };
         let step_upright = self.config.goal_upright_deg.is_none_or(|l| upright(&s, l));
-        let mut goal = !fell && !deviated && info.distance_m >= self.config.goal_distance_m - 1e-9;
+        let mut goal = !fell && !deviated && covered >= goal_at - 1e-9;
         let covered_at = goal.then_some(info.sim_time_s);
         if goal && self.config.goal_hold_s > 0.0 {
             // Covered: hold the pose and check that the robot stays up (every 20 ms).
@@ -688,26 +790,27 @@ impl Env for WalkEnv {
             }
         }
         if goal && let Some(limit) = self.config.goal_upright_deg {
-            goal = upright(&s, limit) && info.distance_m >= self.config.goal_distance_m - 1e-9;
+            goal = upright(&s, limit) && self.config.progress(&info).0 >= goal_at - 1e-9;
         }
         info.covered_at_s = covered_at;
         let terminated = goal || fell || deviated;
         // A terminal state has potential 0, so the discounted shaping of an episode
         // that ends sums to minus the start's potential (0) and cannot change which
         // policy is best: a lunge that ends in a fall gives back what it was paid.
-        let progress_cm = match self.config.shaping {
+        let (progress_weight, per_unit) = self.config.progress_weight();
+        let progress_units = match self.config.shaping {
             Shaping::Potential => {
                 let potential = if terminated {
                     0.0
                 } else {
-                    info.distance_m.clamp(0.0, self.config.goal_distance_m)
+                    covered.clamp(0.0, goal_at)
                 };
                 let discount = f64::from(self.config.progress_discount);
-                let cm = (discount * potential - self.potential_m) * 100.0;
-                self.potential_m = potential;
-                cm
+                let units = (discount * potential - self.potential) * per_unit;
+                self.potential = potential;
+                units
             }
-            Shaping::Distance if step_upright => 100.0 * step_distance_m,
+            Shaping::Distance if step_upright => per_unit * step_covered,
             Shaping::Distance => 0.0,
         };
         let c = &self.config;
@@ -722,13 +825,14 @@ impl Env for WalkEnv {
                     0.0
                 },
             );
-        if c.progress_per_cm > 0.0 {
-            reward = reward.with("progress", c.progress_per_cm * progress_cm as f32);
+        if progress_weight > 0.0 {
+            reward = reward.with("progress", progress_weight * progress_units as f32);
         }
         if c.reward_per_s != 0.0 {
             reward = reward.with("time", c.reward_per_s * c.action_time_s as f32);
         }
-        if c.yaw_cost_per_deg_s > 0.0 {
+        // A turn's yaw is its progress, not a cost.
+        if c.yaw_cost_per_deg_s > 0.0 && !c.activity.is_turn() {
             let cost = c.yaw_cost_per_deg_s * info.yaw_deg.abs() as f32 * c.action_time_s as f32;
             reward = reward.with("heading", -cost);
         }

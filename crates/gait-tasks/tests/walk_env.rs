@@ -6,8 +6,8 @@ use gait_env::{Env, check_env};
 use gait_robot::{JointId, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::{
-    DistanceFrom, FallDetection, LibraryPose, PoseLibrary, PoseRegion, Shaping, Side, WalkEnv,
-    WalkInfo, WalkObservation, WalkTaskConfig,
+    Activity, DistanceFrom, FallDetection, LibraryPose, PoseLibrary, PoseRegion, Shaping, Side,
+    WalkEnv, WalkInfo, WalkObservation, WalkTaskConfig,
 };
 
 /// The shipped NAO's joint named `name`.
@@ -485,4 +485,123 @@ fn assert_episodes_repeat_by_seed(e: &mut WalkEnv) {
     let first = run(7);
     run(8);
     assert_eq!(first, run(7));
+}
+
+/// The infos of the actions `actions` of an episode of `config` (seed 0), with each
+/// step's reward terms.
+fn episode(config: WalkTaskConfig, actions: &[usize]) -> Vec<(WalkInfo, gait_env::Reward, bool)> {
+    let mut e = env(5.0, config);
+    e.reset(Some(0)).unwrap();
+    let mut out = Vec::new();
+    for &a in actions {
+        let s = e.step(a).unwrap();
+        let done = s.done();
+        out.push((s.info, s.reward, s.terminated));
+        if done {
+            break;
+        }
+    }
+    out
+}
+
+#[test]
+fn a_walk_backward_counts_what_a_walk_forward_counts_the_other_way() {
+    let actions = [1, 2, 1, 2, 0, 1, 2, 1];
+    let forward = episode(course(), &actions);
+    let backward = episode(
+        WalkTaskConfig {
+            activity: Activity::WalkBackward,
+            ..course()
+        },
+        &actions,
+    );
+    assert_eq!(forward.len(), backward.len());
+    for ((f, fr, _), (b, br, _)) in forward.iter().zip(&backward) {
+        // The same physics (the activity changes what is measured, not what happens).
+        assert_eq!(f.truth_distance_m, b.truth_distance_m);
+        assert_eq!(f.turned_deg, b.turned_deg);
+        assert_eq!(b.distance_m, -f.distance_m, "{f:?} {b:?}");
+        let (fp, bp) = (fr.term("progress").unwrap(), br.term("progress").unwrap());
+        assert_eq!(bp, -fp);
+        assert!(f.drift_m >= f.distance_m.abs() - 1e-9, "{f:?}");
+    }
+    // The drift and the turn are measured the same in both, and small for rocking.
+    let last = &forward.last().unwrap().0;
+    assert!(
+        last.drift_m < 0.03 && last.turned_deg.abs() < 2.0,
+        "{last:?}"
+    );
+}
+
+#[test]
+fn a_turn_pays_degrees_costs_no_heading_and_ends_when_the_feet_drift() {
+    let turn = |drift_limit_m| WalkTaskConfig {
+        activity: Activity::TurnLeft,
+        progress_per_deg: 1.0,
+        yaw_cost_per_deg_s: 0.1,
+        drift_limit_m,
+        ..course()
+    };
+    let actions = [1, 2, 1, 2, 1, 2, 1, 2];
+    let steps = episode(turn(0.5), &actions);
+    let mut turned = 0.0;
+    for (info, reward, _) in &steps {
+        // The progress term pays the degrees turned (upright steps of a rocking robot).
+        let paid = reward.term("progress").unwrap() as f64;
+        assert!(
+            (paid - (info.turned_deg - turned)).abs() < 1e-3,
+            "{paid} {info:?}"
+        );
+        turned = info.turned_deg;
+        assert_eq!(reward.term("heading"), None, "a turn's yaw is no cost");
+    }
+    // A drift limit the rocking feet pass ends the episode as a deviation.
+    let drifts: Vec<f64> = steps.iter().map(|s| s.0.drift_m).collect();
+    let limit = drifts[3].max(1e-4);
+    let short = episode(turn(limit), &actions);
+    let (info, reward, terminated) = short.last().unwrap();
+    assert!(*terminated && info.drift_m > limit, "{info:?} {drifts:?}");
+    assert_eq!(reward.term("deviation"), Some(-10.0));
+    // It ends at the first step whose drift passes the limit.
+    let first = drifts.iter().position(|&d| d > limit).unwrap();
+    assert_eq!(short.len(), first + 1, "{drifts:?}");
+}
+
+#[test]
+fn activities_need_odometry_and_sane_goals() {
+    let refused = |config: WalkTaskConfig, field: &str| {
+        let err = config
+            .validate(&SimConfig::default())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(field), "{err}");
+    };
+    refused(
+        WalkTaskConfig {
+            activity: Activity::TurnRight,
+            ..WalkTaskConfig::default()
+        },
+        "walk.activity = turn_right measures its progress by odometry",
+    );
+    refused(
+        WalkTaskConfig {
+            goal_turn_deg: 0.0,
+            ..course()
+        },
+        "walk.goal_turn_deg = 0",
+    );
+    refused(
+        WalkTaskConfig {
+            drift_limit_m: 2.0,
+            ..course()
+        },
+        "walk.drift_limit_m = 2",
+    );
+    refused(
+        WalkTaskConfig {
+            progress_per_deg: -1.0,
+            ..course()
+        },
+        "walk.progress_per_deg = -1",
+    );
 }

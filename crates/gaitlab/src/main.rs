@@ -37,6 +37,10 @@ enum Command {
     Fall(cmd::fall::FallArgs),
     /// Level 2: learn to walk as a sequence of poses, for one or more action times.
     Walk(cmd::walk::WalkArgs),
+    /// Level 2 beyond walking forward: learn to walk backward, step sideways or turn.
+    Activity(cmd::activity::ActivityArgs),
+    /// Level 3: learn a task whose actions are learned activities (goto a marker).
+    Task(cmd::task::TaskArgs),
     /// Everything: fall module, 12 poses, the action-time sweep, the baseline, the report.
     Reproduce(cmd::reproduce::ReproduceArgs),
     /// Regenerate the report (Tables 2, 3, 4) of a reproduce run directory.
@@ -108,6 +112,8 @@ fn main() -> ExitCode {
         Command::Poses(args) => cmd::poses::run(&robot, args),
         Command::Fall(args) => cmd::fall::run(&robot, args),
         Command::Walk(args) => cmd::walk::run(&robot, args),
+        Command::Activity(args) => cmd::activity::run(&robot, args),
+        Command::Task(args) => cmd::task::run(&robot, args),
         Command::Reproduce(args) => cmd::reproduce::run(&robot, args),
         Command::Report(args) => cmd::reproduce::report(args),
         Command::Eval(args) => cmd::eval::run(&robot, args),

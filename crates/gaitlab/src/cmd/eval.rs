@@ -16,11 +16,14 @@ use gait_sim::SensorNoise;
 
 use crate::progress::bar;
 
+/// The distance trials time unless `--goal` says otherwise: the paper's 8 cm.
+const DEFAULT_GOAL_M: f64 = 0.08;
+
 /// The gait and trial options `gaitlab eval` and `gaitlab view` share.
 #[derive(clap::Args, Debug)]
 pub struct GaitArgs {
     /// The gait: baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7,
-    /// walker:DIR, pose:DIR, cycle:FILE.
+    /// walker:DIR, pose:DIR, cycle:FILE, activity:DIR, or a level-3 task, task:DIR.
     pub gait: String,
     /// Simulated seconds per trial.
     #[arg(long, default_value_t = 5.0)]
@@ -73,6 +76,23 @@ pub struct GaitSetup {
 }
 
 impl GaitArgs {
+    /// The folder of a level-3 task (`task:DIR`), if the gait is one.
+    pub fn task_dir(&self) -> Option<std::path::PathBuf> {
+        self.gait
+            .strip_prefix("task:")
+            .filter(|d| !d.is_empty())
+            .map(std::path::PathBuf::from)
+    }
+
+    /// The simulation a task's trials run in: the preset's, on `--terrain`.
+    pub fn task_sim(&self) -> Result<gait_sim::SimConfig> {
+        let (_, preset) = Preset::load(&self.preset)?;
+        Ok(gait_sim::SimConfig {
+            terrain: gait_runs::data::load_terrain(&self.terrain)?,
+            ..preset.sim
+        })
+    }
+
     /// Checks the options, loads the robot and preset, and builds the gait.
     pub fn set_up(&self, robot_path: &Path) -> Result<GaitSetup> {
         let robot = super::load_robot(robot_path)?;
@@ -92,6 +112,25 @@ impl GaitArgs {
             sim,
             gait: setup.gait,
         })
+    }
+
+    /// The trials of `gait`: [`GaitArgs::trials`], measuring the gait's activity if it
+    /// has one (its distance unless `goal` is given; each trial ends at its goal).
+    pub fn trials_of(
+        &self,
+        gait: &dyn Gait,
+        trials: usize,
+        goal: Option<f64>,
+        noise: SensorNoise,
+    ) -> TrialConfig {
+        let config = self.trials(trials, goal.unwrap_or(DEFAULT_GOAL_M), noise);
+        match gait.activity() {
+            Some(a) => TrialConfig {
+                stop_at_goal: true,
+                ..a.apply(config, goal.is_some())
+            },
+            None => config,
+        }
     }
 
     /// The trial settings: `trials` trials with sensor `noise`.
@@ -119,19 +158,82 @@ pub struct EvalArgs {
     /// Number of trials.
     #[arg(long, default_value_t = 10)]
     trials: usize,
-    /// Distance whose covering time is measured, metres.
-    #[arg(long, default_value_t = 0.08)]
-    goal: f64,
+    /// Distance whose covering time is measured, metres (default 0.08, the paper's;
+    /// a learned activity's own distance for `activity:DIR`).
+    #[arg(long)]
+    goal: Option<f64>,
     /// Print the whole report as JSON.
     #[arg(long)]
     json: bool,
 }
 
+/// A level-3 task's trials (`task:DIR`): each places a marker of its own.
+fn run_task(robot_path: &Path, args: &EvalArgs, dir: &Path) -> Result<()> {
+    let g = &args.gait;
+    let robot = super::load_robot(robot_path)?;
+    let sim = g.task_sim()?;
+    let bar = bar(args.trials as u64, "eval", "trials", args.json);
+    let (report, _) = gait_runs::goto::evaluate_task(
+        dir,
+        &robot,
+        &sim,
+        gait_tasks::FallDetection::GroundTruth,
+        args.trials,
+        g.seed,
+        g.perturb_deg,
+        false,
+        &mut |_| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    outln!(
+        "{}: {} trials, the start perturbed by up to {}° a joint (ground truth)",
+        report.task,
+        report.rows.len(),
+        report.perturb_deg
+    );
+    outln!(
+        "  trial  marker (m)        heading  result        time     distance  heading error  activities"
+    );
+    for t in &report.rows {
+        outln!(
+            "  {:5}  {:+.2}, {:+.2}  {:+7.1}°  {:12}  {:5.1} s  {:6.1} cm  {:+12.1}°  {}",
+            t.trial,
+            t.marker_m[0],
+            t.marker_m[1],
+            t.goal_heading_deg,
+            if t.fell {
+                "fell"
+            } else if t.success {
+                "reached"
+            } else {
+                "not reached"
+            },
+            t.time_s,
+            100.0 * t.final_distance_m,
+            t.final_heading_error_deg,
+            t.activities.len()
+        );
+    }
+    super::task::print_task_summary(&report);
+    Ok(())
+}
+
 /// Runs `gaitlab eval`.
 pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
+    if let Some(dir) = args.gait.task_dir() {
+        return run_task(robot_path, args, &dir);
+    }
     // The trial settings are checked before anything is loaded.
     args.gait
-        .trials(args.trials, args.goal, SensorNoise::default())
+        .trials(
+            args.trials,
+            args.goal.unwrap_or(DEFAULT_GOAL_M),
+            SensorNoise::default(),
+        )
         .validate()
         .context("--trials/--seconds/--goal/--perturb-deg/--stiffness-pct/--push")?;
     let GaitSetup {
@@ -140,7 +242,9 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
         mut gait,
     } = args.gait.set_up(robot_path)?;
     // The preset's sensor noise, if any, applies to the trials too.
-    let config = args.gait.trials(args.trials, args.goal, sim.noise);
+    let config = args
+        .gait
+        .trials_of(gait.as_ref(), args.trials, args.goal, sim.noise);
     let bar = bar(config.trials as u64, "eval", "trials", args.json);
     let report = evaluate(gait.as_mut(), &robot, &sim, &config, &mut |_| bar.inc(1))?;
     bar.finish_and_clear();
@@ -214,4 +318,28 @@ fn print_report(r: &EvalReport) {
         s.cost_of_transport
             .map_or("-".to_owned(), |c| format!("{c:.3}"))
     );
+    let c = &r.config;
+    if c.activity.is_turn() {
+        outln!(
+            "  {}: {:.0}° within {:.0} cm of drift in {}/{} trials at {}; turned {:.1}° on average, the feet drifted up to {:.1} cm",
+            c.activity,
+            c.goal_turn_deg,
+            100.0 * c.drift_limit_m,
+            s.reached_goal,
+            s.trials,
+            opt(s.turn_rate_deg_s, "deg/s"),
+            s.mean_turned_deg,
+            100.0 * s.max_drift_m
+        );
+    } else if c.activity != gait_tasks::Activity::WalkForward {
+        outln!(
+            "  {}: distances are the centre of mass's {}",
+            c.activity,
+            match c.activity.direction() {
+                Some([x, _]) if x < 0.0 => "backward",
+                Some([_, y]) if y > 0.0 => "to the left",
+                _ => "to the right",
+            }
+        );
+    }
 }

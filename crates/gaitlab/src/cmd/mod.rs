@@ -1,6 +1,7 @@
 //! The subcommands: each parses its flags into a validated config, calls the library
 //! (`gait-runs`) and prints what it returned.
 
+pub mod activity;
 pub mod baseline;
 pub mod eval;
 pub mod export;
@@ -10,6 +11,7 @@ pub mod poses;
 pub mod reproduce;
 pub mod robustness;
 pub mod stand;
+pub mod task;
 pub mod view;
 pub mod walk;
 

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use gait_runs::eval::{TrialConfig, record_trial};
+use gait_runs::eval::record_trial;
 
 use super::eval::{GaitArgs, GaitSetup};
 
@@ -26,14 +26,36 @@ pub fn run(robot_path: &Path, args: &ViewArgs) -> Result<()> {
     if args.out.extension().is_none_or(|e| e != "html") {
         bail!("--out {}: the replay is an .html page", args.out.display());
     }
+    if let Some(dir) = args.gait.task_dir() {
+        let robot = super::load_robot(robot_path)?;
+        let (_, replay) = gait_runs::goto::evaluate_task(
+            &dir,
+            &robot,
+            &args.gait.task_sim()?,
+            gait_tasks::FallDetection::GroundTruth,
+            1,
+            args.gait.seed,
+            args.gait.perturb_deg,
+            true,
+            &mut |_| {},
+        )?;
+        let replay = replay.expect("trial 0 is recorded");
+        gait_runs::rundir::write_atomic(&args.out, replay.to_html().as_bytes())?;
+        outln!(
+            "{}: {}; wrote {} ({} frames; open it in a browser)",
+            replay.gait,
+            replay.summary,
+            args.out.display(),
+            replay.frames.len()
+        );
+        return Ok(());
+    }
     let GaitSetup {
         robot,
         sim,
         mut gait,
     } = args.gait.set_up(robot_path)?;
-    let config = args
-        .gait
-        .trials(1, TrialConfig::default().goal_distance_m, sim.noise);
+    let config = args.gait.trials_of(gait.as_ref(), 1, None, sim.noise);
     config.validate().context("--seconds/--perturb-deg")?;
     let (_, replay) = record_trial(gait.as_mut(), &robot, &sim, &config)?;
     gait_runs::rundir::write_atomic(&args.out, replay.to_html().as_bytes())?;

@@ -1,0 +1,232 @@
+//! `activity learn` as a library call: one level-2 activity beyond walking forward
+//! (a walk backward, a side step, a turn in place; [`Activity`]) learned over a pose
+//! library as the preset learns its walk, then its trials, measured by that
+//! activity's own goal.
+//!
+//! The run directory holds the run's `config.toml`, `poses.toml`, the fall module
+//! (`fall/`), the walker in `walker/` (`walker_run.json`, `walker.safetensors`,
+//! metrics, checkpoints), `summary.json`, `trials.json`, `trials_robust.json` and
+//! `replay.html`; `eval` and `view` run it as `activity:DIR`.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use gait_learn::derive_seed_indexed;
+use gait_robot::RobotModel;
+use gait_tasks::{Activity, PoseLibrary, WalkTaskConfig};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, ResultExt, RunError, io};
+use crate::eval::{EvalSummary, evaluate, evaluate_recorded};
+use crate::fall::{FallModule, fall_choice};
+use crate::level::{LevelPlan, run_level};
+use crate::preset::Preset;
+use crate::progress::Progress;
+use crate::rundir::{SUMMARY_FILE, claim_run_dir, run_header, write_atomic, write_json};
+use crate::walk::{WALKER_FILE, WalkLevel, WalkerGait, WalkerResult};
+use crate::walk_run::{REPLAY_FILE, check_action_times, paper_trials, robust_trials};
+
+/// The preset tables an activity run reads (a change to one blocks a resume); its
+/// own `[activity.NAME]` (laid over `[walk]`) is compared as the run header's `task`,
+/// so that another activity's table may change.
+pub const ACTIVITY_TABLES: &[&str] = &["sim", "fall", "walk_learning", "walk_dqn"];
+
+/// Where an activity run keeps its walker, inside the run directory.
+pub const WALKER_DIR: &str = "walker";
+
+/// An `activity learn` run.
+pub struct ActivityJob<'a> {
+    /// The robot.
+    pub robot: &'a RobotModel,
+    /// The settings; the activity's task is its `[activity.NAME]`.
+    pub preset: &'a Preset,
+    /// The preset's name.
+    pub preset_name: &'a str,
+    /// The activity.
+    pub activity: Activity,
+    /// The poses it acts with (the library's found ones, [`crate::walk_run::walk_library`]).
+    pub library: &'a PoseLibrary,
+    /// Where the library was read from.
+    pub library_path: &'a Path,
+    /// Root seed.
+    pub seed: u64,
+    /// The run directory.
+    pub out: &'a Path,
+    /// A trained fall module given by the user, in place of building one.
+    pub fall_module: Option<FallModule>,
+    /// Trials of the harder test (start perturbed by up to 2° a joint, sensor noise).
+    pub robust_trials: usize,
+    /// Set by Ctrl-C.
+    pub stop: Option<&'a AtomicBool>,
+}
+
+/// What `activity learn` writes to `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActivitySummary {
+    /// The activity.
+    pub activity: Activity,
+    /// The preset's name.
+    pub preset: String,
+    /// Root seed.
+    pub seed: u64,
+    /// The pose library's path.
+    pub poses: String,
+    /// The action time, seconds.
+    pub action_time_s: f64,
+    /// The goal in the activity's measure: metres walked, or degrees turned.
+    pub goal: f64,
+    /// Its unit, `m` or `deg`.
+    pub goal_unit: String,
+    /// A turn's drift limit, metres (None for a walk).
+    pub drift_limit_m: Option<f64>,
+    /// Whether a greedy episode reached the goal.
+    pub reached: bool,
+    /// The kept greedy episode's pose ids, in order.
+    pub poses_used: Vec<u8>,
+    /// Its progress by the robot's own account, in the goal's unit.
+    pub kept_progress: Option<f64>,
+    /// Its time to the goal, seconds.
+    pub time_to_goal_s: Option<f64>,
+    /// Environment steps until a greedy episode first reached the goal or came
+    /// [`crate::walk::COURSE_KEEP_SHARE`] of the way.
+    pub iterations_to_converge: Option<u64>,
+    /// Environment steps of the run.
+    pub env_steps: u64,
+    /// Wall time of this invocation, trials included, seconds.
+    pub wall_seconds: f64,
+    /// The 10 trials from the exact standing state, measured by ground truth.
+    pub trials: EvalSummary,
+    /// The harder trials (start perturbed by up to 2° a joint, sensor noise).
+    pub robust: EvalSummary,
+}
+
+/// What an `activity learn` run produced.
+pub struct ActivityRun {
+    /// Its summary (also in `summary.json`).
+    pub summary: ActivitySummary,
+    /// The walker's result.
+    pub result: WalkerResult,
+}
+
+/// The task of `activity` in `preset`, checked against its physics.
+pub fn activity_task(preset: &Preset, activity: Activity) -> Result<WalkTaskConfig> {
+    let task = preset.activity_task(activity)?;
+    check_action_times(preset, &[task.action_time_s], "activity action_time_s")?;
+    task.validate(&preset.sim)
+        .map_err(RunError::from)
+        .with_context(|| format!("[activity.{activity}]"))?;
+    Ok(task)
+}
+
+/// Runs `activity learn`: claims the directory, learns the activity's walker (or
+/// reads back a finished one, or resumes), runs its trials (recording trial 0 as a
+/// replay page) and writes the summary.
+pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<ActivityRun> {
+    let (robot, preset, out) = (job.robot, job.preset, job.out);
+    let task = activity_task(preset, job.activity)?;
+    if job.robust_trials > 10_000 {
+        return Err(RunError::argument(
+            "--robust-trials",
+            job.robust_trials,
+            "at most 10000",
+        ));
+    }
+    std::fs::create_dir_all(out).map_err(io("creating", out))?;
+    let extra = [
+        format!("learns = {:?}", job.activity.name()),
+        format!("poses = {:?}", job.library_path.display().to_string()),
+        format!("task = {}", toml::Value::try_from(&task)?),
+    ];
+    let header = run_header("activity", robot, job.preset_name, job.seed, &extra);
+    let _lock = claim_run_dir(out, &header, preset, ACTIVITY_TABLES)?;
+    let file = out.join("poses.toml");
+    write_atomic(&file, job.library.to_toml(&file)?.as_bytes())?;
+    let fall = fall_choice(
+        out,
+        robot,
+        preset,
+        job.fall_module.clone(),
+        job.seed,
+        progress,
+    )?;
+    let start = std::time::Instant::now();
+    progress.stage(job.activity.name(), preset.walk_dqn.total_steps, "steps");
+    let mut level = WalkLevel::with_task(robot, preset, job.library, &fall, task.clone());
+    let plan = LevelPlan {
+        learner: preset.walk_learning.learner,
+        config: &preset.walk_dqn,
+        check_every_steps: preset.walk_learning.eval_every_steps,
+        restart_every_steps: 0,
+        seed: derive_seed_indexed(job.seed, job.activity.name(), 0),
+    };
+    let walker = out.join(WALKER_DIR);
+    let run = run_level(&mut level, &plan, &walker, job.stop, progress)?;
+    progress.finish();
+    let result = run.into_result().result;
+
+    progress.stage("trials", (10 + job.robust_trials) as u64, "trials");
+    let mut gait = WalkerGait::load(&walker, robot)?;
+    let (nominal, replay) = evaluate_recorded(
+        &mut gait,
+        robot,
+        &preset.sim,
+        &paper_trials(&task, job.seed),
+        &mut |_| progress.inc(1),
+    )?;
+    let robust = evaluate(
+        &mut gait,
+        robot,
+        &preset.sim,
+        &robust_trials(&task, job.robust_trials, job.seed),
+        &mut |_| progress.inc(1),
+    )?;
+    progress.finish();
+    write_json(&out.join("trials.json"), &nominal)?;
+    write_json(&out.join("trials_robust.json"), &robust)?;
+    write_atomic(&out.join(REPLAY_FILE), replay.to_html().as_bytes())?;
+
+    let turn = job.activity.is_turn();
+    let summary = ActivitySummary {
+        activity: job.activity,
+        preset: job.preset_name.to_owned(),
+        seed: job.seed,
+        poses: job.library_path.display().to_string(),
+        action_time_s: task.action_time_s,
+        goal: if turn {
+            task.goal_turn_deg
+        } else {
+            task.goal_distance_m
+        },
+        goal_unit: if turn { "deg" } else { "m" }.to_owned(),
+        drift_limit_m: turn.then_some(task.drift_limit_m),
+        reached: result.reached,
+        poses_used: result.poses_used.clone(),
+        kept_progress: result.kept_distance_m,
+        time_to_goal_s: result.time_to_goal_s,
+        iterations_to_converge: result.iterations_to_converge,
+        env_steps: result.steps,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        trials: nominal.summary,
+        robust: robust.summary,
+    };
+    write_json(&out.join(SUMMARY_FILE), &summary)?;
+    Ok(ActivityRun { summary, result })
+}
+
+/// Loads the activity learned in `dir` as a gait (`activity:DIR`); a directory that
+/// holds no activity run, or a forward walker, is refused by name.
+pub fn load_activity(dir: &Path, robot: &RobotModel) -> Result<WalkerGait> {
+    let walker = dir.join(WALKER_DIR);
+    let file = walker.join(WALKER_FILE);
+    if !file.is_file() {
+        return Err(RunError::argument(
+            "gait",
+            format!("\"activity:{}\"", dir.display()),
+            format!(
+                "{} holds no learned activity (no {WALKER_DIR}/{WALKER_FILE}); `gaitlab activity learn` writes one",
+                dir.display()
+            ),
+        ));
+    }
+    Ok(WalkerGait::load(&walker, robot)?.as_activity(format!("activity:{}", dir.display())))
+}

@@ -1,0 +1,184 @@
+//! `gaitlab activity learn NAME`: a level-2 activity beyond walking forward (walk
+//! backward, side steps, turns in place) over a pose library, then its trials.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Result;
+use clap::{Args, Subcommand};
+use gait_runs::activity::{ActivityJob, ActivityRun, run_activity};
+use gait_runs::eval::EvalSummary;
+use gait_runs::fall::given_fall_module;
+use gait_runs::rundir::default_dir;
+use gait_runs::walk_run::walk_library;
+use gait_tasks::{Activity, PoseLibrary};
+
+use crate::progress::Bars;
+
+/// Options of `gaitlab activity`.
+#[derive(Args, Debug)]
+pub struct ActivityArgs {
+    #[command(subcommand)]
+    step: ActivityStep,
+}
+
+#[derive(Subcommand, Debug)]
+enum ActivityStep {
+    /// Learn an activity with the poses of a library: walk_forward, walk_backward,
+    /// side_left, side_right, turn_left, turn_right (the preset's `[activity.NAME]`).
+    /// A level-3 task acts with a folder of them.
+    Learn(LearnArgs),
+}
+
+#[derive(Args, Debug)]
+struct LearnArgs {
+    /// The activity: walk_forward, walk_backward, side_left, side_right, turn_left,
+    /// turn_right.
+    name: String,
+    /// The pose library (poses.toml of `gaitlab poses learn`).
+    #[arg(long)]
+    poses: PathBuf,
+    /// Preset (name in presets/ or a path); it must have `[activity.NAME]`.
+    #[arg(long, default_value = "gait")]
+    preset: String,
+    /// Root seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run directory (default runs/activity-NAME-<preset>-seed<seed>); an existing one
+    /// resumes.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Environment steps (overrides walk_dqn.total_steps).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Trials of the harder test (random start perturbation and sensor noise).
+    #[arg(long, default_value_t = 100)]
+    robust_trials: usize,
+    /// A trained fall module to use instead of building one in the run directory: its
+    /// `fall_module.safetensors`, or the `fall` directory of a run.
+    #[arg(long)]
+    fall_module: Option<PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `gaitlab activity ...`.
+pub fn run(robot_path: &Path, args: &ActivityArgs) -> Result<()> {
+    match &args.step {
+        ActivityStep::Learn(a) => learn(robot_path, a),
+    }
+}
+
+fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
+    let Some(activity) = Activity::parse(&a.name) else {
+        anyhow::bail!(
+            "activity {:?}: unknown; the activities are {}",
+            a.name,
+            Activity::names()
+        );
+    };
+    let robot = super::load_robot(robot_path)?;
+    let (name, preset) = super::preset_with_steps(&a.preset, a.steps, "--steps", |p| {
+        &mut p.walk_dqn.total_steps
+    })?;
+    // The activity's table is checked before anything is read or written.
+    gait_runs::activity::activity_task(&preset, activity)?;
+    let full = PoseLibrary::load(&a.poses, &robot)?;
+    let (library, unfound) = walk_library(full, &preset, &a.poses)?;
+    if !unfound.is_empty() && !a.json {
+        eprintln!(
+            "the activity acts on the {} poses level 1 found; not found, left out: {unfound:?}",
+            library.pose.len()
+        );
+    }
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| default_dir(&format!("activity-{activity}"), &name, a.seed));
+    let fall_module = given_fall_module(a.fall_module.as_deref(), &robot)?;
+    let stop = super::stop_flag();
+    let run = run_activity(
+        ActivityJob {
+            robot: &robot,
+            preset: &preset,
+            preset_name: &name,
+            activity,
+            library: &library,
+            library_path: &a.poses,
+            seed: a.seed,
+            out: &out,
+            fall_module,
+            robust_trials: a.robust_trials,
+            stop: Some(&stop),
+        },
+        &Bars::new(a.json),
+    )?;
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&run.summary)?);
+        return Ok(());
+    }
+    print_summary(&run, &out);
+    Ok(())
+}
+
+/// The goal of a summary in words: `90° (the feet within 10 cm)` or `1 m`.
+fn goal_words(s: &gait_runs::activity::ActivitySummary) -> String {
+    match s.drift_limit_m {
+        Some(d) => format!("{:.0}° (the feet within {:.0} cm)", s.goal, 100.0 * d),
+        None => format!("{} m", s.goal),
+    }
+}
+
+fn trials_line(what: &str, s: &EvalSummary, turn: bool) -> String {
+    let speed = if turn {
+        s.turn_rate_deg_s
+            .map_or("-".to_owned(), |r| format!("{r:.1} deg/s"))
+    } else {
+        s.goal_speed_cm_s
+            .map_or("-".to_owned(), |v| format!("{v:.2} cm/s"))
+    };
+    format!(
+        "  {what}: reached {}/{}, falls {}, {} {speed}, mean time {}, turned {:.1}° on average, drift up to {:.1} cm",
+        s.reached_goal,
+        s.trials,
+        s.falls,
+        if turn { "rate" } else { "speed" },
+        s.mean_time_to_goal_s
+            .map_or("-".to_owned(), |t| format!("{t:.2} s")),
+        s.mean_turned_deg,
+        100.0 * s.max_drift_m
+    )
+}
+
+/// Prints what an `activity learn` run reached and where its files went.
+pub fn print_summary(run: &ActivityRun, out: &Path) {
+    let s = &run.summary;
+    let turn = s.drift_limit_m.is_some();
+    outln!(
+        "{}: {} at {} s a pose, {} environment steps, {:.1} s",
+        s.activity,
+        goal_words(s),
+        s.action_time_s,
+        s.env_steps,
+        s.wall_seconds
+    );
+    match (s.reached, s.time_to_goal_s) {
+        (true, Some(t)) => outln!(
+            "  kept greedy episode: the goal in {t:.2} s with poses {:?}",
+            s.poses_used
+        ),
+        _ => outln!(
+            "  no greedy episode reached the goal; the kept one came {} {}",
+            s.kept_progress
+                .map_or("-".to_owned(), |p| format!("{p:.3}")),
+            s.goal_unit
+        ),
+    }
+    outln!("{}", trials_line("trials from standing", &s.trials, turn));
+    outln!("{}", trials_line("harder trials", &s.robust, turn));
+    outln!(
+        "wrote {}/summary.json, trials.json, trials_robust.json, replay.html and walker/ (run it with `gaitlab eval activity:{}`)",
+        out.display(),
+        out.display()
+    );
+}

@@ -1,0 +1,401 @@
+//! `gaitlab activity learn`: a level-2 activity beyond walking forward, its run
+//! directory, and `eval`/`view` of it measuring that activity.
+
+use std::path::{Path, PathBuf};
+
+use gait_tasks::PoseLibrary;
+
+mod common;
+use common::{absent_dir, assert_ran, empty_dir, gaitlab, joint, nao, stand_pose};
+
+/// A preset over the gait smoke preset with a short turn and walk backward.
+fn activity_preset(dir: &Path) -> PathBuf {
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke_gait.toml");
+    let path = dir.join("activities.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "extends = {:?}\n\n[activity.turn_left]\ngoal_turn_deg = 90.0\nprogress_per_deg = 1.0\nmax_episode_s = 1.0\n\n[activity.walk_backward]\ngoal_distance_m = 0.3\nmax_episode_s = 1.0\n",
+            base.display().to_string()
+        ),
+    )
+    .unwrap();
+    path
+}
+
+/// Two standing poses (StandInit, and StandInit with the left ankle pitched 2°).
+fn two_poses(dir: &Path) -> PathBuf {
+    let robot = nao();
+    let mut second = stand_pose(2);
+    let mut t = robot.stand_init;
+    t[joint("LAnklePitch")] += 2f64.to_radians();
+    second.joint_deg = gait_tasks::LibraryPose::joint_deg_from(&robot, &t);
+    let lib = PoseLibrary {
+        robot: robot.name.clone(),
+        preset: "test".into(),
+        pose: vec![stand_pose(1), second],
+    };
+    let path = dir.join("poses.toml");
+    lib.save(&path).unwrap();
+    path
+}
+
+fn json_of(out: &std::process::Output) -> serde_json::Value {
+    assert_ran(out);
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn a_turn_is_learned_and_its_trials_measure_the_turn() {
+    let dir = empty_dir("activity-turn");
+    let (preset, lib) = (activity_preset(&dir), two_poses(&dir));
+    let out = dir.join("turn");
+    let learn = gaitlab()
+        .args(["activity", "learn", "turn_left", "--steps", "60"])
+        .args(["--robust-trials", "1", "--json", "--poses"])
+        .arg(&lib)
+        .arg("--preset")
+        .arg(&preset)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let summary = json_of(&learn);
+    assert_eq!(summary["activity"], "turn_left");
+    assert_eq!(
+        (summary["goal"].as_f64(), summary["goal_unit"].as_str()),
+        (Some(90.0), Some("deg"))
+    );
+    assert_eq!(summary["drift_limit_m"].as_f64(), Some(0.1));
+    assert_eq!(summary["trials"]["trials"], 10);
+    // Standing poses do not turn a quarter in a second.
+    assert_eq!(summary["trials"]["reached_goal"], 0);
+    assert_eq!(
+        summary["trials"]["goal_speed_cm_s"],
+        serde_json::Value::Null
+    );
+    assert!(summary["trials"]["mean_turned_deg"].as_f64().unwrap().abs() < 10.0);
+    for f in [
+        "summary.json",
+        "trials.json",
+        "trials_robust.json",
+        "replay.html",
+        "walker/walker_run.json",
+        "poses.toml",
+        "config.toml",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    // The same command again reads the finished run back.
+    let again = gaitlab()
+        .args(["activity", "learn", "turn_left", "--steps", "60"])
+        .args(["--robust-trials", "1", "--json", "--poses"])
+        .arg(&lib)
+        .arg("--preset")
+        .arg(&preset)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(json_of(&again)["trials"], summary["trials"]);
+
+    // `eval activity:DIR` measures the turn: its angle, its drift, each trial ending at
+    // the goal; `walker:DIR/walker` is the same gait.
+    let gait = format!("activity:{}", out.display());
+    let eval = |gait: &str| {
+        let run = gaitlab()
+            .args([
+                "eval",
+                gait,
+                "--trials",
+                "2",
+                "--seconds",
+                "1",
+                "--json",
+                "--preset",
+            ])
+            .arg(&preset)
+            .output()
+            .unwrap();
+        json_of(&run)
+    };
+    let report = eval(&gait);
+    assert_eq!(report["gait"], gait.as_str());
+    assert_eq!(report["config"]["activity"], "turn_left");
+    assert_eq!(report["config"]["stop_at_goal"], true);
+    assert_eq!(report["config"]["goal_turn_deg"].as_f64(), Some(90.0));
+    for row in report["rows"].as_array().unwrap() {
+        let drift = row["max_drift_m"].as_f64().unwrap();
+        assert!(
+            (0.0..0.05).contains(&drift),
+            "a standing robot's feet drift {drift} m"
+        );
+        assert!(row["turned_deg"].as_f64().unwrap().abs() < 10.0);
+    }
+    let as_walker = eval(&format!("walker:{}", out.join("walker").display()));
+    assert_eq!(as_walker["config"], report["config"]);
+    assert_eq!(as_walker["rows"], report["rows"]);
+
+    let page = dir.join("turn.html");
+    let view = gaitlab()
+        .args(["view", &gait, "--seconds", "1", "--preset"])
+        .arg(&preset)
+        .arg("--out")
+        .arg(&page)
+        .output()
+        .unwrap();
+    assert_ran(&view);
+    let printed = String::from_utf8_lossy(&view.stdout);
+    assert!(
+        printed.contains("turned") && printed.contains("the feet within"),
+        "{printed}"
+    );
+}
+
+#[test]
+fn a_walk_backward_counts_the_distance_behind() {
+    let dir = empty_dir("activity-backward");
+    let (preset, lib) = (activity_preset(&dir), two_poses(&dir));
+    let out = dir.join("back");
+    let learn = gaitlab()
+        .args(["activity", "learn", "walk_backward", "--steps", "40"])
+        .args(["--robust-trials", "1", "--json", "--poses"])
+        .arg(&lib)
+        .arg("--preset")
+        .arg(&preset)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let summary = json_of(&learn);
+    assert_eq!(summary["activity"], "walk_backward");
+    assert_eq!(
+        (summary["goal"].as_f64(), summary["goal_unit"].as_str()),
+        (Some(0.3), Some("m"))
+    );
+    assert_eq!(summary["drift_limit_m"], serde_json::Value::Null);
+    let trials: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("trials.json")).unwrap()).unwrap();
+    assert_eq!(trials["config"]["activity"], "walk_backward");
+    assert_eq!(trials["config"]["goal_distance_m"].as_f64(), Some(0.3));
+    assert_eq!(trials["summary"]["reached_goal"], 0);
+}
+
+#[test]
+fn bad_activities_are_refused_before_anything_is_written() {
+    let dir = empty_dir("activity-refused");
+    let (preset, lib) = (activity_preset(&dir), two_poses(&dir));
+    let refused = |name: &str, preset: &str, expect: &[&str]| {
+        let out = absent_dir(&format!("activity-refused-{name}"));
+        let run = gaitlab()
+            .args(["activity", "learn", name, "--poses"])
+            .arg(&lib)
+            .args(["--preset", preset, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&run.stderr);
+        for e in expect {
+            assert!(err.contains(e), "{e:?} not in: {err}");
+        }
+        assert!(!out.exists(), "{name}: {} was written", out.display());
+    };
+    let preset = preset.display().to_string();
+    refused("moonwalk", &preset, &["moonwalk", "turn_left, turn_right"]);
+    refused("walk_forward", &preset, &["[activity.walk_forward]"]);
+    // The preset has no side step.
+    refused("side_left", &preset, &["[activity.side_left]", "turn_left"]);
+
+    // A preset whose activity table is wrong names the table and the field.
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        format!("extends = {preset:?}\n[activity.turn_right]\ngoal_turn_deg = 400.0\n"),
+    )
+    .unwrap();
+    refused(
+        "turn_right",
+        &bad.display().to_string(),
+        &["activity.turn_right", "goal_turn_deg", "400"],
+    );
+    let unknown = dir.join("unknown.toml");
+    std::fs::write(
+        &unknown,
+        format!("extends = {preset:?}\n[activity.moonwalk]\n"),
+    )
+    .unwrap();
+    refused(
+        "turn_left",
+        &unknown.display().to_string(),
+        &["activity.moonwalk", "is not an activity"],
+    );
+
+    // `activity:DIR` of a directory without a learned activity is refused by name.
+    let run = gaitlab()
+        .args([
+            "eval",
+            &format!("activity:{}", dir.display()),
+            "--trials",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("holds no learned activity"), "{err}");
+}
+
+/// `activity learn NAME` of the smoke activities into `dir/NAME`, `steps` steps.
+fn learn_activity(dir: &Path, preset: &Path, lib: &Path, name: &str, steps: &str) {
+    let run = gaitlab()
+        .args([
+            "activity",
+            "learn",
+            name,
+            "--steps",
+            steps,
+            "--robust-trials",
+            "1",
+            "--poses",
+        ])
+        .arg(lib)
+        .arg("--preset")
+        .arg(preset)
+        .arg("--out")
+        .arg(dir.join(name))
+        .output()
+        .unwrap();
+    assert_ran(&run);
+}
+
+#[test]
+fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
+    let dir = empty_dir("activity-goto");
+    let (preset, lib) = (activity_preset(&dir), two_poses(&dir));
+    let activities = dir.join("activities");
+    learn_activity(&activities, &preset, &lib, "turn_left", "30");
+    learn_activity(&activities, &preset, &lib, "walk_backward", "30");
+    let task_preset = dir.join("goto.toml");
+    std::fs::write(
+        &task_preset,
+        format!(
+            "extends = {:?}\n[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 12\neval_every_steps = 6\ncheck_markers = 2\nmax_episode_s = 3.0\n",
+            preset.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("goto");
+    let learn = gaitlab()
+        .args([
+            "task",
+            "learn",
+            "goto",
+            "--trials",
+            "2",
+            "--json",
+            "--activities",
+        ])
+        .arg(&activities)
+        .arg("--preset")
+        .arg(&task_preset)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let summary = json_of(&learn);
+    assert_eq!(
+        summary["actions"],
+        serde_json::json!(["turn_left", "walk_backward"])
+    );
+    assert_eq!(summary["env_steps"], 12);
+    assert_eq!(summary["trials"]["trials"], 2);
+    for f in [
+        "summary.json",
+        "trials.json",
+        "replay.html",
+        "task/task_run.json",
+        "task/task.safetensors",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    // The replay draws trial 0's marker.
+    let page = std::fs::read_to_string(out.join("replay.html")).unwrap();
+    let replay = common::replay_of(&page);
+    let marker = &replay["marker"];
+    assert!(
+        marker["xy_mm"].is_array() && marker["heading_deg"].is_number(),
+        "{marker}"
+    );
+
+    // `eval task:DIR`: each trial a marker 0.5-2 m away, judged by ground truth; the
+    // same seed gives the same trials.
+    let eval = || {
+        let run = gaitlab()
+            .args([
+                "eval",
+                &format!("task:{}", out.display()),
+                "--trials",
+                "2",
+                "--json",
+            ])
+            .output()
+            .unwrap();
+        json_of(&run)
+    };
+    let report = eval();
+    assert_eq!(report, eval());
+    for row in report["rows"].as_array().unwrap() {
+        let m = &row["marker_m"];
+        let d = m[0].as_f64().unwrap().hypot(m[1].as_f64().unwrap());
+        assert!((0.5..=2.0).contains(&d), "marker {d} m away");
+        assert!(row["time_s"].as_f64().unwrap() <= 3.0 + 1.3);
+        let ran = row["activities"].as_array().unwrap();
+        assert!(
+            ran.iter().all(|a| a == "turn_left" || a == "walk_backward"),
+            "{ran:?}"
+        );
+        // A robot that never left its start is about as far from the marker as it was.
+        if !row["success"].as_bool().unwrap() {
+            assert!(row["final_distance_m"].as_f64().unwrap() > 0.1);
+        }
+    }
+
+    // A missing activity is named before anything is written.
+    let refused = gaitlab()
+        .args(["task", "learn", "goto", "--activities"])
+        .arg(&activities)
+        .arg("--preset")
+        .arg(&preset)
+        .arg("--out")
+        .arg(dir.join("refused"))
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("walk_forward") && err.contains("activity learn"),
+        "{err}"
+    );
+    assert!(!dir.join("refused").exists());
+    // So is a bad setting of the task.
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        format!(
+            "extends = {:?}\n[goto]\noption_s = 0.0\n",
+            task_preset.display().to_string()
+        ),
+    )
+    .unwrap();
+    let refused = gaitlab()
+        .args(["task", "learn", "goto", "--activities"])
+        .arg(&activities)
+        .arg("--preset")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("goto.option_s") && err.contains('0'), "{err}");
+}
