@@ -369,13 +369,20 @@ for (const s of series) {
     seek(k);
   };
 }
-function drawPlot(s) {
-  const c = s.canvas, dpr = window.devicePixelRatio;
+// A panel under the view, cleared at the screen's pixel density: its context, drawn
+// in CSS pixels, and its width and height.
+function panel(c) {
+  const dpr = window.devicePixelRatio;
   const w = c.width = Math.max(1, c.clientWidth * dpr), h = c.height = Math.max(1, c.clientHeight * dpr);
   const ctx = c.getContext("2d");
   ctx.clearRect(0, 0, w, h);
   ctx.scale(dpr, dpr);
-  const W = w / dpr, H = h / dpr, L = 40, R = 8, T = 16, B = 16;
+  return [ctx, w / dpr, h / dpr];
+}
+
+function drawPlot(s) {
+  const [ctx, W, H] = panel(s.canvas);
+  const L = 40, R = 8, T = 16, B = 16;
   const X = (t) => L + (W - L - R) * (endT > 0 ? t / endT : 0);
   const Y = (v) => T + (H - T - B) * (1 - (v - s.lo) / (s.hi - s.lo));
   ctx.font = "11px system-ui, sans-serif";
@@ -404,12 +411,7 @@ function drawPlot(s) {
 // and a pose's target region, as the paper's figures 5 and 6 draw them.
 const solesCanvas = document.getElementById("plot-soles");
 function drawSoles(f) {
-  const c = solesCanvas, dpr = window.devicePixelRatio;
-  const w = c.width = Math.max(1, c.clientWidth * dpr), h = c.height = Math.max(1, c.clientHeight * dpr);
-  const ctx = c.getContext("2d");
-  ctx.clearRect(0, 0, w, h);
-  ctx.scale(dpr, dpr);
-  const W = w / dpr, H = h / dpr;
+  const [ctx, W, H] = panel(solesCanvas);
   ctx.font = "11px system-ui, sans-serif";
   ctx.fillStyle = "#444";
   ctx.fillText("soles from above: sensors, ZMP" + (replay.target ? ", target" : ""), 6, 11);
@@ -469,14 +471,8 @@ function drawSoles(f) {
 // task's marker with the heading to face there.
 const aboveCanvas = document.getElementById("plot-above");
 function drawAbove(k) {
-  const c = aboveCanvas;
-  if (!c) return;
-  const dpr = window.devicePixelRatio;
-  const w = c.width = Math.max(1, c.clientWidth * dpr), h = c.height = Math.max(1, c.clientHeight * dpr);
-  const ctx = c.getContext("2d");
-  ctx.clearRect(0, 0, w, h);
-  ctx.scale(dpr, dpr);
-  const W = w / dpr, H = h / dpr;
+  if (!aboveCanvas) return;
+  const [ctx, W, H] = panel(aboveCanvas);
   ctx.font = "11px system-ui, sans-serif";
   ctx.fillStyle = "#444";
   ctx.fillText("from above: path" + (replay.marker ? ", marker" : ""), 6, 11);

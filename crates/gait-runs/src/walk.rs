@@ -397,7 +397,7 @@ impl Gait for WalkerGait {
         let obs = if self.heading_offset == 0.0 {
             observer.observe(sensors)
         } else {
-            let mut s = sensors.clone();
+            let mut s = *sensors;
             s.imu.yaw = gait_tasks::wrap_rad(s.imu.yaw - self.heading_offset);
             observer.observe(&s)
         };

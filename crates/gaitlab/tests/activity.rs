@@ -40,6 +40,21 @@ fn two_poses(dir: &Path) -> PathBuf {
     path
 }
 
+/// `activity learn NAME --json` into `out`, `steps` steps; its summary.
+fn learn_json(out: &Path, preset: &Path, lib: &Path, name: &str, steps: &str) -> serde_json::Value {
+    let run = gaitlab()
+        .args(["activity", "learn", name, "--steps", steps])
+        .args(["--robust-trials", "1", "--json", "--poses"])
+        .arg(lib)
+        .arg("--preset")
+        .arg(preset)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    json_of(&run)
+}
+
 fn json_of(out: &std::process::Output) -> serde_json::Value {
     assert_ran(out);
     serde_json::from_slice(&out.stdout).unwrap()
@@ -50,17 +65,7 @@ fn a_turn_is_learned_and_its_trials_measure_the_turn() {
     let dir = empty_dir("activity-turn");
     let (preset, lib) = (activity_preset(&dir), two_poses(&dir));
     let out = dir.join("turn");
-    let learn = gaitlab()
-        .args(["activity", "learn", "turn_left", "--steps", "60"])
-        .args(["--robust-trials", "1", "--json", "--poses"])
-        .arg(&lib)
-        .arg("--preset")
-        .arg(&preset)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let summary = json_of(&learn);
+    let summary = learn_json(&out, &preset, &lib, "turn_left", "60");
     assert_eq!(summary["activity"], "turn_left");
     assert_eq!(
         (summary["goal"].as_f64(), summary["goal_unit"].as_str()),
@@ -87,17 +92,8 @@ fn a_turn_is_learned_and_its_trials_measure_the_turn() {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     // The same command again reads the finished run back.
-    let again = gaitlab()
-        .args(["activity", "learn", "turn_left", "--steps", "60"])
-        .args(["--robust-trials", "1", "--json", "--poses"])
-        .arg(&lib)
-        .arg("--preset")
-        .arg(&preset)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert_eq!(json_of(&again)["trials"], summary["trials"]);
+    let again = learn_json(&out, &preset, &lib, "turn_left", "60");
+    assert_eq!(again["trials"], summary["trials"]);
 
     // `eval activity:DIR` measures the turn: its angle, its drift, each trial ending at
     // the goal; `walker:DIR/walker` is the same gait.
@@ -157,17 +153,7 @@ fn a_walk_backward_counts_the_distance_behind() {
     let dir = empty_dir("activity-backward");
     let (preset, lib) = (activity_preset(&dir), two_poses(&dir));
     let out = dir.join("back");
-    let learn = gaitlab()
-        .args(["activity", "learn", "walk_backward", "--steps", "40"])
-        .args(["--robust-trials", "1", "--json", "--poses"])
-        .arg(&lib)
-        .arg("--preset")
-        .arg(&preset)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    let summary = json_of(&learn);
+    let summary = learn_json(&out, &preset, &lib, "walk_backward", "40");
     assert_eq!(summary["activity"], "walk_backward");
     assert_eq!(
         (summary["goal"].as_f64(), summary["goal_unit"].as_str()),
@@ -248,25 +234,7 @@ fn bad_activities_are_refused_before_anything_is_written() {
 
 /// `activity learn NAME` of the smoke activities into `dir/NAME`, `steps` steps.
 fn learn_activity(dir: &Path, preset: &Path, lib: &Path, name: &str, steps: &str) {
-    let run = gaitlab()
-        .args([
-            "activity",
-            "learn",
-            name,
-            "--steps",
-            steps,
-            "--robust-trials",
-            "1",
-            "--poses",
-        ])
-        .arg(lib)
-        .arg("--preset")
-        .arg(preset)
-        .arg("--out")
-        .arg(dir.join(name))
-        .output()
-        .unwrap();
-    assert_ran(&run);
+    learn_json(&dir.join(name), preset, lib, name, steps);
 }
 
 #[test]
