@@ -230,3 +230,84 @@ pub fn load_activity(dir: &Path, robot: &RobotModel) -> Result<WalkerGait> {
     }
     Ok(WalkerGait::load(&walker, robot)?.as_activity(format!("activity:{}", dir.display())))
 }
+
+/// Where a reproduction keeps its activities (`activities/NAME`) and its task.
+pub const ACTIVITIES_DIR: &str = "activities";
+
+/// Learns every activity of `preset` (its `[activity.NAME]` tables) on `library`
+/// into `out/activities/NAME`, two at a time, reading back those already finished;
+/// their summaries, in the preset's order.
+#[allow(clippy::too_many_arguments)]
+pub fn activities_of_run(
+    out: &Path,
+    robot: &RobotModel,
+    preset: &Preset,
+    preset_name: &str,
+    library: &PoseLibrary,
+    library_path: &Path,
+    fall_module: &FallModule,
+    seed: u64,
+    robust_trials: usize,
+    stop: Option<&AtomicBool>,
+    progress: &dyn Progress,
+) -> Result<Vec<ActivitySummary>> {
+    use rayon::prelude::*;
+    let names: Vec<Activity> = preset
+        .activity
+        .keys()
+        .filter_map(|n| Activity::parse(n))
+        .collect();
+    // Each run counts its steps and trials into one stage.
+    progress.stage(
+        "activities",
+        names.len() as u64 * (preset.walk_dqn.total_steps + 10 + robust_trials as u64),
+        "steps and trials",
+    );
+    let shared = crate::progress::Shared(progress);
+    let runs: Vec<Result<ActivitySummary>> = names
+        .par_iter()
+        .map(|&activity| {
+            run_activity(
+                ActivityJob {
+                    robot,
+                    preset,
+                    preset_name,
+                    activity,
+                    library,
+                    library_path,
+                    seed,
+                    out: &out.join(ACTIVITIES_DIR).join(activity.name()),
+                    fall_module: Some(fall_module.clone()),
+                    robust_trials,
+                    stop,
+                },
+                &shared,
+            )
+            .map(|r| r.summary)
+            .with_context(|| format!("activity {activity}"))
+        })
+        .collect();
+    progress.finish();
+    runs.into_iter().collect()
+}
+
+/// The summaries of a reproduction's activities in `dir/activities`, by name; none
+/// when it has none.
+pub fn read_activities(dir: &Path) -> Result<Vec<ActivitySummary>> {
+    let root = dir.join(ACTIVITIES_DIR);
+    let Ok(listing) = std::fs::read_dir(&root) else {
+        return Ok(Vec::new());
+    };
+    let mut files: Vec<std::path::PathBuf> = listing
+        .filter_map(|e| e.ok().map(|e| e.path().join(SUMMARY_FILE)))
+        .filter(|f| f.is_file())
+        .collect();
+    files.sort();
+    files
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(f).map_err(io("reading", f))?;
+            serde_json::from_str(&text).map_err(crate::error::parse("invalid activity summary", f))
+        })
+        .collect()
+}

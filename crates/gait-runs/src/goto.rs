@@ -1029,6 +1029,8 @@ pub struct TaskRunSummary {
     pub activities: String,
     /// The actions, in order.
     pub actions: Vec<Activity>,
+    /// How long an action runs its activity, seconds.
+    pub option_s: f64,
     /// Markers the kept check reached, of those it tried.
     pub kept_reached: Option<[usize; 2]>,
     /// Environment steps until a check first reached a marker.
@@ -1115,6 +1117,7 @@ pub fn run_task(
         seed: job.seed,
         activities: job.activities.display().to_string(),
         actions: file.config.activities.clone(),
+        option_s: file.config.option_s,
         kept_reached: file.kept.as_ref().map(|k| [k.reached, k.tried]),
         iterations_to_converge: file.iterations_to_converge,
         env_steps: file.steps,

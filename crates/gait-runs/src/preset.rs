@@ -301,6 +301,16 @@ impl Default for RobustnessSettings {
     }
 }
 
+/// What a reproduction runs beyond its preset's levels 1 and 2 (the preset's
+/// `[reproduce]`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ReproduceSettings {
+    /// Learn every `[activity.NAME]` of the preset on the reproduction's library, then
+    /// the level-3 task `goto` over them. Default false.
+    pub activities: bool,
+}
+
 /// Every setting of a run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Preset {
@@ -341,6 +351,9 @@ pub struct Preset {
     /// The level-3 task `goto` (`gaitlab task learn goto`).
     #[serde(default)]
     pub goto: crate::goto::GotoConfig,
+    /// What a reproduction adds.
+    #[serde(default)]
+    pub reproduce: ReproduceSettings,
 }
 
 /// The file as written: `walk_dqn` is merged onto its own defaults, not the
@@ -372,6 +385,8 @@ struct RawPreset {
     activity: BTreeMap<String, toml::Table>,
     #[serde(default)]
     goto: crate::goto::GotoConfig,
+    #[serde(default)]
+    reproduce: ReproduceSettings,
 }
 
 /// Overlays `over` onto `base`, table by table. A table with a `kind` tag (the
@@ -534,6 +549,7 @@ impl Preset {
             robustness: raw.robustness,
             activity,
             goto: raw.goto,
+            reproduce: raw.reproduce,
         };
         preset.goto.validate()?;
         let r = &preset.robustness;
@@ -645,7 +661,7 @@ mod tests {
 
     #[test]
     fn shipped_presets_load() {
-        for name in ["paper", "tuned", "gait"] {
+        for name in ["paper", "tuned", "gait", "activities"] {
             let (n, p) = Preset::load(name).unwrap();
             assert_eq!(n, name);
             assert!(p.dqn.total_steps > 0);
@@ -707,6 +723,11 @@ mod tests {
         // Its round trip through a run's config.toml keeps it.
         let again = Preset::parse(&gait.to_toml()).unwrap();
         assert_eq!(again.activity, gait.activity);
+        // `activities` is `gait` whose reproduction learns them and the task.
+        let (_, activities) = Preset::load("activities").unwrap();
+        assert!(activities.reproduce.activities && !gait.reproduce.activities);
+        assert_eq!(activities.activity, gait.activity);
+        assert_eq!(activities.goto, gait.goto);
     }
 
     #[test]

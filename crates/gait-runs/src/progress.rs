@@ -25,3 +25,18 @@ impl Progress for Quiet {
     fn finish(&self) {}
     fn note(&self, _line: &str) {}
 }
+
+/// Runs side by side under one stage: forwards what they count and say, and leaves
+/// the stage, begun and ended by their caller, alone.
+pub struct Shared<'a>(pub &'a dyn Progress);
+
+impl Progress for Shared<'_> {
+    fn stage(&self, _what: &str, _total: u64, _unit: &str) {}
+    fn inc(&self, n: u64) {
+        self.0.inc(n)
+    }
+    fn finish(&self) {}
+    fn note(&self, line: &str) {
+        self.0.note(line)
+    }
+}

@@ -111,6 +111,21 @@ pub fn render(dir: &Path) -> Result<String> {
         )?;
         md.push_str(&robustness_md(&read_summary(&robustness)?));
     }
+    let activities = crate::activity::read_activities(dir)?;
+    if !activities.is_empty() {
+        writeln!(
+            md,
+            "## Level 2: activities beyond walking forward (beyond the paper)\n"
+        )?;
+        md.push_str(&activity_table(&activities));
+    }
+    let task = dir
+        .join(crate::reproduce::TASK_RUN_DIR)
+        .join(crate::rundir::SUMMARY_FILE);
+    if task.is_file() {
+        writeln!(md, "## Level 3: the task goto (beyond the paper)\n")?;
+        md.push_str(&task_table(&read_summary(&task)?));
+    }
     update_cost_md(&mut md, dir)?;
     curves_and_replays(&mut md, dir)?;
     Ok(md)
@@ -180,6 +195,88 @@ fn update_cost_md(md: &mut String, dir: &Path) -> Result<()> {
          `metrics.jsonl`).\n"
     )?;
     Ok(())
+}
+
+/// The activities' table, Markdown: each one's goal, its kept greedy episode, and its
+/// trials from standing and harder ones (reached, falls, speed or rate of turning,
+/// distance or angle).
+pub fn activity_table(rows: &[crate::activity::ActivitySummary]) -> String {
+    let mut md = String::from(
+        "| activity | goal | a greedy check reached it | 10 trials from standing: reached, falls, speed, mean | harder trials: reached, falls, speed, mean |\n| --- | --- | --- | --- | --- |\n",
+    );
+    for s in rows {
+        let turn = s.drift_limit_m.is_some();
+        let cell = |t: &crate::eval::EvalSummary| {
+            let speed = if turn {
+                t.turn_rate_deg_s
+                    .map_or("-".to_owned(), |r| format!("{r:.1}°/s"))
+            } else {
+                t.goal_speed_cm_s
+                    .map_or("-".to_owned(), |v| format!("{v:.2} cm/s"))
+            };
+            let mean = if turn {
+                format!(
+                    "turned {:.1}°, drift ≤ {:.1} cm",
+                    t.mean_turned_deg,
+                    100.0 * t.max_drift_m
+                )
+            } else {
+                format!(
+                    "{:.1} cm, yaw ≤ {:.1}°",
+                    100.0 * t.mean_distance_m,
+                    t.max_yaw_deg
+                )
+            };
+            format!(
+                "{}/{}, {} falls, {speed}, {mean}",
+                t.reached_goal, t.trials, t.falls
+            )
+        };
+        let goal = if turn {
+            format!("{:.0}°", s.goal)
+        } else {
+            format!("{} m", s.goal)
+        };
+        let kept = match (s.reached, s.time_to_goal_s, s.kept_progress) {
+            (true, Some(t), _) => format!("yes, {t:.2} s"),
+            (_, _, Some(p)) => format!("no ({p:.2} {})", s.goal_unit),
+            _ => "no".to_owned(),
+        };
+        let _ = writeln!(
+            md,
+            "| `{}` | {goal} | {kept} | {} | {} |",
+            s.activity,
+            cell(&s.trials),
+            cell(&s.robust)
+        );
+    }
+    md.push_str(
+        "\nEach activity is its preset's `[activity.NAME]` over the library of level 1 (`gaitlab activity learn NAME`), judged by ground truth: a walk by the centre of mass's displacement in its direction, a turn by the torso's yaw with each foot's drift from where it stood; the harder trials start perturbed by up to 2° a joint, with sensor noise.\n\n",
+    );
+    md
+}
+
+/// The level-3 task's table, Markdown.
+pub fn task_table(s: &crate::goto::TaskRunSummary) -> String {
+    let t = &s.trials;
+    let names: Vec<&str> = s.actions.iter().map(|a| a.name()).collect();
+    format!(
+        "| actions | kept greedy check | markers reached (ground truth) | by the robot's own account | falls | mean time of a success | final distance, mean | final heading error, mean |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n| {} | {} | {}/{} | {} | {} | {} | {:.1} cm | {:.1}° |\n\nA marker 0.5-2 m away at any bearing, a heading to face there; each action runs a learned activity for {} s (`gaitlab task learn goto`). Trials start perturbed by up to 2° a joint and are judged by ground truth: within the reach of the marker, facing within the tolerance, no fall.\n\n",
+        names.join(", "),
+        s.kept_reached
+            .map_or("none reached a marker".to_owned(), |[r, n]| format!(
+                "{r} of {n} markers"
+            )),
+        t.successes,
+        t.trials,
+        t.reached_by_estimate,
+        t.falls,
+        t.mean_time_s
+            .map_or("-".to_owned(), |v| format!("{v:.1} s")),
+        100.0 * t.mean_final_distance_m,
+        t.mean_heading_error_deg,
+        s.option_s,
+    )
 }
 
 /// The robustness table with its protocol, Markdown.

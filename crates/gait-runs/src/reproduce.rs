@@ -68,6 +68,10 @@ pub struct ReproduceRun {
     /// The robustness table (for a preset that asks for one), and whether it was
     /// read back.
     pub robustness: Option<(RobustnessTable, bool)>,
+    /// The activities beyond walking forward (for a preset whose `[reproduce]` asks).
+    pub activities: Vec<crate::activity::ActivitySummary>,
+    /// The level-3 task over them, when every activity it acts with was learned.
+    pub task: Option<crate::goto::TaskRunSummary>,
     /// The report's Markdown.
     pub report: String,
     /// Where it was written.
@@ -106,7 +110,14 @@ pub enum Event<'a> {
     Baseline(&'a BaselineRun),
     /// The robustness table is done (and whether it was read back).
     Robustness(&'a RobustnessTable, bool),
+    /// The activities are learned and tried.
+    Activities(&'a [crate::activity::ActivitySummary]),
+    /// The level-3 task is learned and tried.
+    Task(&'a crate::goto::TaskRunSummary),
 }
+
+/// Where a reproduction keeps its level-3 task.
+pub const TASK_RUN_DIR: &str = "goto";
 
 /// Runs every step of the paper into `job.out`, then writes the report. `on` hears
 /// each step begin and end ([`Event`]).
@@ -283,6 +294,54 @@ pub fn reproduce(
         None
     };
 
+    let (activities, task) = if preset.reproduce.activities && !preset.activity.is_empty() {
+        on(Event::Begin("level 2: activities beyond walking forward"));
+        let done = crate::activity::activities_of_run(
+            out,
+            robot,
+            preset,
+            job.preset_name,
+            &library,
+            &library_path,
+            &module,
+            job.seed,
+            job.robust_trials,
+            job.stop,
+            progress,
+        )
+        .with_context(|| again("the activities"))?;
+        on(Event::Activities(&done));
+        stopped()?;
+        let learned = |a: &gait_tasks::Activity| done.iter().any(|s| s.activity == *a);
+        let task = if preset.goto.activities.iter().all(learned) {
+            on(Event::Begin("level 3: goto"));
+            let (summary, _) = crate::goto::run_task(
+                crate::goto::TaskJob {
+                    robot,
+                    preset,
+                    preset_name: job.preset_name,
+                    activities: &out.join(crate::activity::ACTIVITIES_DIR),
+                    seed: job.seed,
+                    out: &out.join(TASK_RUN_DIR),
+                    fall_module: Some(module.clone()),
+                    trials: job.robust_trials.max(1),
+                    stop: job.stop,
+                },
+                progress,
+            )
+            .with_context(|| again("level 3"))?;
+            on(Event::Task(&summary));
+            stopped()?;
+            Some(summary)
+        } else {
+            progress.note("level 3 skipped: goto.activities names an activity the preset has no [activity.NAME] for");
+            None
+        };
+        (done, task)
+    } else {
+        (Vec::new(), None)
+    };
+
     let report = crate::report_html::write_reports(out)?;
     let report_file = out.join(REPORT_FILE);
     let mut replays: Vec<PathBuf> = crate::walk_run::walker_dirs(&out.join("walk"))?
@@ -290,6 +349,16 @@ pub fn reproduce(
         .map(|d| d.join(crate::walk_run::REPLAY_FILE))
         .collect();
     replays.extend(baseline.replays.iter().cloned());
+    for a in &activities {
+        replays.push(
+            out.join(crate::activity::ACTIVITIES_DIR)
+                .join(a.activity.name())
+                .join(crate::walk_run::REPLAY_FILE),
+        );
+    }
+    if task.is_some() {
+        replays.push(out.join(TASK_RUN_DIR).join(crate::walk_run::REPLAY_FILE));
+    }
     Ok(ReproduceRun {
         fall,
         poses,
@@ -299,6 +368,8 @@ pub fn reproduce(
         cycles,
         baseline,
         robustness,
+        activities,
+        task,
         report,
         report_file,
         replays,

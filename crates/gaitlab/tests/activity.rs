@@ -367,3 +367,56 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
     let err = String::from_utf8_lossy(&refused.stderr);
     assert!(err.contains("goto.option_s") && err.contains('0'), "{err}");
 }
+
+#[test]
+fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them() {
+    let dir = empty_dir("activity-reproduce");
+    let preset = activity_preset(&dir);
+    let asks = dir.join("reproduce.toml");
+    std::fs::write(
+        &asks,
+        format!(
+            "extends = {:?}\n[reproduce]\nactivities = true\n[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 6\neval_every_steps = 6\ncheck_markers = 1\nmax_episode_s = 2.0\n",
+            preset.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let run = gaitlab()
+        .args([
+            "reproduce",
+            "--robust-trials",
+            "1",
+            "--baseline-trials",
+            "1",
+            "--verify-trials",
+            "2",
+            "--preset",
+        ])
+        .arg(&asks)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_ran(&run);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("## Level 2: activities beyond walking forward"),
+        "{report}"
+    );
+    assert!(
+        report.contains("| `turn_left` | 90° |") && report.contains("| `walk_backward` | 0.3 m |")
+    );
+    assert!(
+        report.contains("## Level 3: the task goto") && report.contains("turn_left, walk_backward")
+    );
+    for f in [
+        "activities/turn_left/replay.html",
+        "activities/walk_backward/summary.json",
+        "goto/summary.json",
+        "goto/replay.html",
+        "report.html",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+}

@@ -150,6 +150,16 @@ fn trials_line(what: &str, s: &EvalSummary, turn: bool) -> String {
     )
 }
 
+/// One line of what an activity reached in its harder trials.
+pub fn summary_line(s: &gait_runs::activity::ActivitySummary) -> String {
+    format!(
+        "{}: {}{}",
+        s.activity,
+        goal_words(s),
+        trials_line("", &s.robust, s.drift_limit_m.is_some())
+    )
+}
+
 /// Prints what an `activity learn` run reached and where its files went.
 pub fn print_summary(run: &ActivityRun, out: &Path) {
     let s = &run.summary;

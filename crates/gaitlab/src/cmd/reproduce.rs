@@ -151,13 +151,33 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
                 out.join(gait_runs::robustness::ROBUSTNESS_DIR).display()
             );
         }
+        Event::Activities(done) => {
+            for s in done {
+                outln!("{}", super::activity::summary_line(s));
+            }
+        }
+        Event::Task(s) => outln!(
+            "goto: {}/{} markers reached by ground truth, {} falls; wrote {}",
+            s.trials.successes,
+            s.trials.trials,
+            s.trials.falls,
+            out.join(gait_runs::reproduce::TASK_RUN_DIR).display()
+        ),
     })?;
     outln!("{}", run.report);
     // The steps' folders this run has (the robustness table only where the preset asks).
-    let parts: Vec<&str> = ["fall", "poses", "walk", "baseline", "robustness"]
-        .into_iter()
-        .filter(|d| out.join(d).is_dir())
-        .collect();
+    let parts: Vec<&str> = [
+        "fall",
+        "poses",
+        "walk",
+        "baseline",
+        "robustness",
+        "activities",
+        "goto",
+    ]
+    .into_iter()
+    .filter(|d| out.join(d).is_dir())
+    .collect();
     outln!(
         "reproduced in {:.1} s; wrote {} (the tables), {} (the tables and figures, one page), {}/{{{}}}/ and {} 3D replays (replay*.html)",
         run.wall_s,
