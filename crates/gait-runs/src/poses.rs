@@ -231,7 +231,7 @@ impl Level for PoseLevel<'_> {
                 what: "invalid pose result",
                 path: file,
                 message: format!(
-                    "id = {}: poses are 1-12 (the paper's) and 13-20 (stepping)",
+                    "id = {}: poses are 1-12 (the paper's), 13-20 (stepping) and 21-23 (turning)",
                     result.id
                 ),
             });
@@ -421,7 +421,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
     // The library holds every pose the directory has learned: an earlier run's poses
     // stay beside this run's (ordered by id).
     let mut all = results.clone();
-    for id in 1..=PoseTarget::FIRST_STEPPING + 7 {
+    for id in 1..=PoseTarget::LAST_ID {
         let file = pose_dir(out, id).join(RESULT_FILE);
         if !all.iter().any(|r| r.id == id) && file.is_file() {
             all.push(crate::report::read_summary(&file)?);
@@ -487,7 +487,7 @@ pub fn targets(ids: &[u8], preset: &Preset, robot: &RobotModel) -> Result<Vec<Po
                 RunError::argument(
                     what,
                     id,
-                    "poses are 1-12 (the paper's) and 13-20 (stepping)",
+                    "poses are 1-12 (the paper's), 13-20 (stepping) and 21-23 (turning)",
                 )
             })
         })

@@ -324,6 +324,11 @@ pub struct Preset {
     /// the file's `[stepping_pose]` laid over `[pose]` field by field. None: `pose`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stepping_pose: Option<PoseTaskConfig>,
+    /// The level-1 task of the turning poses (21-23), if it differs from the stepping
+    /// poses': the file's `[turning_pose]` laid over the stepping poses' task (or
+    /// `[pose]`) field by field. None: the stepping poses' task.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turning_pose: Option<PoseTaskConfig>,
     /// When a pose counts as learned.
     #[serde(default)]
     pub pose_learning: PoseLearning,
@@ -367,6 +372,8 @@ struct RawPreset {
     pose: PoseTaskConfig,
     #[serde(default)]
     stepping_pose: Option<toml::Table>,
+    #[serde(default)]
+    turning_pose: Option<toml::Table>,
     #[serde(default)]
     pose_learning: PoseLearning,
     #[serde(default)]
@@ -514,6 +521,17 @@ impl Preset {
             }
             None => None,
         };
+        let turning_pose = match raw.turning_pose {
+            Some(over) => {
+                let mut table = toml::Table::try_from(stepping_pose.as_ref().unwrap_or(&raw.pose))?;
+                merge(&mut table, over);
+                let task: PoseTaskConfig = toml::Value::Table(table)
+                    .try_into()
+                    .context("[turning_pose]")?;
+                Some(task)
+            }
+            None => None,
+        };
         let mut activity = BTreeMap::new();
         for (name, over) in raw.activity {
             let field = format!("activity.{name}");
@@ -540,6 +558,7 @@ impl Preset {
             sim: raw.sim,
             pose: raw.pose,
             stepping_pose,
+            turning_pose,
             pose_learning: raw.pose_learning,
             fall: raw.fall,
             dqn: raw.dqn,
@@ -639,11 +658,13 @@ impl Preset {
         Ok(preset)
     }
 
-    /// The level-1 task settings of `target`: `stepping_pose` for a stepping pose
-    /// where the preset has one, `pose` otherwise.
+    /// The level-1 task settings of `target`: `turning_pose` for a turning pose where
+    /// the preset has one, `stepping_pose` for a stepping (or turning) pose where it
+    /// has one, `pose` otherwise.
     pub fn pose_task(&self, target: &gait_tasks::PoseTarget) -> &PoseTaskConfig {
-        match (&self.stepping_pose, target.step) {
-            (Some(stepping), Some(_)) => stepping,
+        match (&self.turning_pose, &self.stepping_pose, target.step) {
+            (Some(turning), _, Some(_)) if target.is_turning() => turning,
+            (_, Some(stepping), Some(_)) => stepping,
             _ => &self.pose,
         }
     }

@@ -118,6 +118,7 @@ pub const POSE_TABLES: &[&str] = &[
     "sim",
     "pose",
     "stepping_pose",
+    "turning_pose",
     "pose_learning",
     "fall",
     "dqn",

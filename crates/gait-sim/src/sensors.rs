@@ -141,6 +141,18 @@ impl World {
         self.idx.foot_body.map(|b| bodies[b])
     }
 
+    /// [`World::feet_from_torso`], and each foot's yaw (the heading of its x axis
+    /// about the vertical, radians) by the same kinematics: how far a foot is turned.
+    pub fn feet_and_yaw_from_torso(&mut self, s: &Sensors) -> ([[f64; 3]; 2], [f64; 2]) {
+        self.sensed_kinematics(s);
+        let bodies = self.kin.xpos();
+        let frames = self.kin.xmat();
+        let pos = self.idx.foot_body.map(|b| bodies[b]);
+        // The body's x axis is the rotation matrix's first column (row-major).
+        let yaw = self.idx.foot_body.map(|b| frames[b][3].atan2(frames[b][0]));
+        (pos, yaw)
+    }
+
     /// Forward kinematics of the scratch model at what `s` reads: the joints at the
     /// encoders, the torso at the origin with the inertial unit's roll, pitch and yaw.
     fn sensed_kinematics(&mut self, s: &Sensors) {

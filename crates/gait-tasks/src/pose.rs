@@ -339,6 +339,11 @@ impl PoseEnv {
             low.extend([0.0, 0.0, -30.0, -30.0]);
             high.extend([2.0, 2.0, 30.0, 30.0]);
         }
+        if target.is_turning() {
+            // How far the swing foot is turned from the stance foot, degrees.
+            low.push(-90.0);
+            high.push(90.0);
+        }
         if config.observe_targets {
             let n = modules.lead_joints().len();
             low.extend(std::iter::repeat_n(-1.0f32, n));
@@ -390,8 +395,8 @@ impl PoseEnv {
     }
 
     /// The observation: the ZMPs; for a stepping pose both feet's load shares and the
-    /// swing foot's place (ahead, lift) relative to the stance foot; with
-    /// `observe_targets` the scaled targets.
+    /// swing foot's place (ahead, lift) relative to the stance foot, and for a turning
+    /// pose how far it is turned from it; with `observe_targets` the scaled targets.
     fn observation(&self, r: &PoseReading) -> Vec<f32> {
         let mut obs = Vec::with_capacity(8);
         for z in r.zmp_cm {
@@ -406,6 +411,9 @@ impl PoseEnv {
                 r.swing_ahead_cm(stance).clamp(-30.0, 30.0) as f32,
                 r.swing_lift_cm(stance).clamp(-30.0, 30.0) as f32,
             ]);
+        }
+        if self.target.is_turning() {
+            obs.push(r.swing_turn_deg(self.target.foot).clamp(-90.0, 90.0) as f32);
         }
         if self.config.observe_targets {
             for (j, min, max) in self.modules.lead_joints() {

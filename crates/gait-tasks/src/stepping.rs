@@ -29,6 +29,11 @@ pub struct StepGoal {
     pub swing_ahead_cm: [f64; 2],
     /// How far the swing foot's ankle frame is above the stance foot's, cm.
     pub swing_lift_cm: [f64; 2],
+    /// How far the swing foot is turned from the stance foot about the vertical,
+    /// degrees (left, counter-clockwise, positive), by forward kinematics of the
+    /// encoders: the turning poses ask for it. None: any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swing_turn_deg: Option<[f64; 2]>,
 }
 
 /// The stance foot's ZMP region of the single-support poses, cm: 3 cm across and 3 cm
@@ -55,6 +60,11 @@ const LIFTED_CM: [f64; 2] = [1.0, 4.0];
 /// A stride: the front foot 3-6 cm ahead of the rear one (the ZMP engine's `normal`
 /// steps are 4 cm).
 const STRIDE_CM: [f64; 2] = [3.0, 6.0];
+/// A turned foot: 15-30° from the other, a turn of a quarter in three to six steps
+/// (the NAO's own walk turns up to about 30° a step).
+const TURN_DEG: [f64; 2] = [15.0, 30.0];
+/// The turned swing foot stays about level with the stance foot, within 3 cm along it.
+const BESIDE_CM: [f64; 2] = [-3.0, 3.0];
 
 impl PoseTarget {
     /// The first stepping pose's id; they are 13-20 (13-16 standing on the right foot,
@@ -88,6 +98,7 @@ impl PoseTarget {
             swing_load: UNLOADED,
             swing_ahead_cm: ahead,
             swing_lift_cm: LIFTED_CM,
+            swing_turn_deg: None,
         };
         let (region, step) = match k {
             0 => (STANCE_REGION, lifted([-1.5, 1.5])),
@@ -99,6 +110,7 @@ impl PoseTarget {
                     swing_load: [0.25, 0.75],
                     swing_ahead_cm: STRIDE_CM,
                     swing_lift_cm: [-0.5, 0.5],
+                    swing_turn_deg: None,
                 },
             ),
         };
@@ -115,9 +127,78 @@ impl PoseTarget {
         })
     }
 
-    /// The paper's pose or the stepping pose of `id` (1-20).
+    /// The first turning pose's id; they are 21-23.
+    pub const FIRST_TURNING: u8 = 21;
+    /// The last pose id there is.
+    pub const LAST_ID: u8 = 23;
+
+    /// Turning pose `id` (21-23): what a turn in place is made of, the feet turned
+    /// apart by the hip yaw and brought together again. Each asks the swing foot to be
+    /// turned from the stance foot by 15-30° (left positive) and about level with it
+    /// (within 3 cm along it):
+    ///
+    /// | id | name | stance | swing load | swing turned | swing lift |
+    /// |---|---|---|---|---|---|
+    /// | 21 | left foot turned out | right | < 5 % m·g | +15 to +30° | 1-4 cm |
+    /// | 22 | right foot turned out | left | < 5 % m·g | -30 to -15° | 1-4 cm |
+    /// | 23 | feet turned apart | right (both down) | 25-75 % m·g | +15 to +30° | -0.5 to 0.5 cm |
+    ///
+    /// A left turn is 21, 23, 22 (the weight on the left foot, the right one lifted
+    /// still turned from it), 17 (the right foot lifted beside it, turned back), a
+    /// right turn 22, 23, 21, 13: 23 is both turns' double support.
+    ///
+    /// ```
+    /// use gait_tasks::{PoseTarget, Side};
+    /// let t = PoseTarget::turning(22).unwrap();
+    /// assert_eq!(t.foot, Side::Left);
+    /// assert_eq!(t.step.unwrap().swing_turn_deg, Some([-30.0, -15.0]));
+    /// assert_eq!(PoseTarget::by_id(23), PoseTarget::turning(23));
+    /// assert!(PoseTarget::turning(20).is_none() && PoseTarget::turning(24).is_none());
+    /// ```
+    pub fn turning(id: u8) -> Option<PoseTarget> {
+        let lifted = |turn: [f64; 2]| StepGoal {
+            swing_load: UNLOADED,
+            swing_ahead_cm: BESIDE_CM,
+            swing_lift_cm: LIFTED_CM,
+            swing_turn_deg: Some(turn),
+        };
+        let (foot, region, step) = match id {
+            21 => (Side::Right, STANCE_REGION, lifted(TURN_DEG)),
+            22 => (
+                Side::Left,
+                STANCE_REGION,
+                lifted([-TURN_DEG[1], -TURN_DEG[0]]),
+            ),
+            23 => (
+                Side::Right,
+                STRIDE_REGION,
+                StepGoal {
+                    swing_load: [0.25, 0.75],
+                    swing_ahead_cm: BESIDE_CM,
+                    swing_lift_cm: [-0.5, 0.5],
+                    swing_turn_deg: Some(TURN_DEG),
+                },
+            ),
+            _ => return None,
+        };
+        Some(PoseTarget {
+            id,
+            foot,
+            region,
+            step: Some(step),
+        })
+    }
+
+    /// Whether this is a turning pose (its swing foot must be turned).
+    pub fn is_turning(&self) -> bool {
+        self.step.is_some_and(|g| g.swing_turn_deg.is_some())
+    }
+
+    /// The paper's pose, the stepping pose or the turning pose of `id` (1-23).
     pub fn by_id(id: u8) -> Option<PoseTarget> {
-        PoseTarget::paper(id).or_else(|| PoseTarget::stepping(id))
+        PoseTarget::paper(id)
+            .or_else(|| PoseTarget::stepping(id))
+            .or_else(|| PoseTarget::turning(id))
     }
 
     /// The target of `id` (1-20) on `robot`'s sole: its ZMP region scaled by the
@@ -170,6 +251,8 @@ impl PoseTarget {
                     margin_cm,
                 )
                 && inside(g.swing_lift_cm, reading.swing_lift_cm(self.foot), margin_cm)
+                && g.swing_turn_deg
+                    .is_none_or(|t| inside(t, reading.swing_turn_deg(self.foot), 0.0))
         })
     }
 
@@ -177,7 +260,8 @@ impl PoseTarget {
     /// foot's ZMP distance from its region (12 cm, more than any sole, when the foot
     /// carries no load), plus for a stepping pose how far the swing foot's place is
     /// outside its ranges and 20 cm per unit of load share outside its range (5 % of
-    /// m·g counts as 1 cm). 0 when the target is met.
+    /// m·g counts as 1 cm), and for a turning pose 0.2 cm a degree the swing foot is
+    /// turned outside its range. 0 when the target is met.
     pub fn distance_cm(&self, reading: &PoseReading) -> f64 {
         let outside = |[lo, hi]: [f64; 2], v: f64| (lo - v).max(0.0).max(v - hi);
         let r = &self.region;
@@ -188,6 +272,8 @@ impl PoseTarget {
             20.0 * outside(g.swing_load, reading.load[swing])
                 + outside(g.swing_ahead_cm, reading.swing_ahead_cm(self.foot))
                 + outside(g.swing_lift_cm, reading.swing_lift_cm(self.foot))
+                + g.swing_turn_deg
+                    .map_or(0.0, |t| 0.2 * outside(t, reading.swing_turn_deg(self.foot)))
         })
     }
 }
@@ -203,13 +289,17 @@ pub struct PoseReading {
     /// encoders and the inertial unit, rotated into the torso's heading (x forward,
     /// y left, z up), cm.
     pub foot_cm: [[f64; 3]; 2],
+    /// Each foot's yaw from the torso's heading by the same kinematics, degrees (left
+    /// positive; 0 in readings written before it was read).
+    #[serde(default)]
+    pub foot_yaw_deg: [f64; 2],
 }
 
 impl PoseReading {
     /// Reads `s` of `world` (the kinematics run on the world's scratch model).
     pub fn sense(world: &mut World, s: &Sensors) -> PoseReading {
         let weight = world.robot_weight_n();
-        let feet = world.feet_from_torso(s);
+        let (feet, yaw) = world.feet_and_yaw_from_torso(s);
         let (sin, cos) = s.imu.yaw.sin_cos();
         let heading = |[x, y, z]: [f64; 3]| {
             [
@@ -222,7 +312,16 @@ impl PoseReading {
             zmp_cm: s.zmp.map(|z| z.map(|[x, y]| [100.0 * x, 100.0 * y])),
             load: s.fsr.map(|f| f.total() / weight),
             foot_cm: feet.map(heading),
+            foot_yaw_deg: yaw.map(|y| crate::wrap_deg((y - s.imu.yaw).to_degrees())),
         }
+    }
+
+    /// How far the foot other than `stance` is turned from `stance`, degrees (left
+    /// positive).
+    pub fn swing_turn_deg(&self, stance: Side) -> f64 {
+        crate::wrap_deg(
+            self.foot_yaw_deg[stance.other().index()] - self.foot_yaw_deg[stance.index()],
+        )
     }
 
     /// How far the foot other than `stance` is ahead of `stance`, cm.
@@ -246,6 +345,7 @@ impl PoseReading {
             zmp_cm: first.zmp_cm,
             load: [0.0; 2],
             foot_cm: [[0.0; 3]; 2],
+            foot_yaw_deg: [0.0; 2],
         };
         for side in 0..2 {
             out.zmp_cm[side] = readings
@@ -257,6 +357,7 @@ impl PoseReading {
             for k in 0..3 {
                 out.foot_cm[side][k] = readings.iter().map(|r| r.foot_cm[side][k]).sum::<f64>() / n;
             }
+            out.foot_yaw_deg[side] = readings.iter().map(|r| r.foot_yaw_deg[side]).sum::<f64>() / n;
         }
         out
     }
@@ -273,6 +374,7 @@ mod tests {
             zmp_cm: [Some([0.0, 0.0]), zmp_right],
             load,
             foot_cm: [[ahead, 10.0, lift - 30.0], [0.0, 0.0, -30.0]],
+            foot_yaw_deg: [0.0; 2],
         }
     }
 
@@ -308,7 +410,8 @@ mod tests {
         assert!(p1.met_by(&r, 0.0));
         assert_eq!(PoseTarget::by_id(1), Some(p1));
         assert_eq!(PoseTarget::by_id(20).unwrap().foot, Side::Left);
-        assert!(PoseTarget::by_id(0).is_none() && PoseTarget::by_id(21).is_none());
+        assert!(PoseTarget::by_id(0).is_none() && PoseTarget::by_id(24).is_none());
+        assert!(!PoseTarget::by_id(20).unwrap().is_turning());
         assert_eq!(PoseTarget::all_stepping().len(), 8);
     }
 
@@ -320,12 +423,36 @@ mod tests {
             zmp_cm: [Some([0.0, 0.5]), Some([0.0, 0.5])],
             load: [0.5, 0.5],
             foot_cm: [[0.0, 5.0, -30.0], [4.0, -5.0, -30.0]],
+            foot_yaw_deg: [0.0; 2],
         };
         assert!(stride.met_by(&r, 0.0));
         assert!(
             !PoseTarget::stepping(16).unwrap().met_by(&r, 0.0),
             "right stance: the left foot is behind"
         );
+    }
+
+    #[test]
+    fn a_turning_pose_asks_the_swing_foot_turned_its_way() {
+        let out = PoseTarget::turning(21).unwrap();
+        // Right stance, the left foot lifted beside it and turned 20° to the left.
+        let mut r = reading(Some([0.0, 1.0]), [0.01, 0.99], 1.0, 2.0);
+        r.foot_yaw_deg = [12.0, -8.0];
+        assert!((r.swing_turn_deg(Side::Right) - 20.0).abs() < 1e-12);
+        assert!(out.met_by(&r, 0.0) && out.distance_cm(&r) == 0.0);
+        // Turned 10° short: 2 cm from the target (0.2 cm a degree).
+        r.foot_yaw_deg = [2.0, -3.0];
+        assert!(!out.met_by(&r, 0.0));
+        assert!((out.distance_cm(&r) - 2.0).abs() < 1e-9);
+        // Turned the other way: the left turn's pose is not the right turn's.
+        r.foot_yaw_deg = [-12.0, 8.0];
+        assert!(!out.met_by(&r, 0.0));
+        // The same reading read from the left stance is the right foot turned -20°.
+        r.foot_yaw_deg = [12.0, -8.0];
+        assert!((r.swing_turn_deg(Side::Left) + 20.0).abs() < 1e-12);
+        // Angles wrap: 170° and -170° are 20° apart.
+        r.foot_yaw_deg = [-170.0, 170.0];
+        assert!((r.swing_turn_deg(Side::Right) - 20.0).abs() < 1e-9);
     }
 
     #[test]

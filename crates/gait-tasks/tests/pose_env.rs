@@ -271,3 +271,36 @@ fn leaning_over_the_left_foot_and_lifting_the_right_pays_one_foot() {
     // The same posture is no stride: pose 20 asks for both feet down, the right ahead.
     assert!(!PoseTarget::stepping(20).unwrap().met_by(&r, 0.0));
 }
+
+#[test]
+fn the_hip_yaw_turns_the_feet_apart_as_the_robot_reads_them() {
+    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
+    let robot = RobotModel::load(toml).unwrap();
+    let mut world = World::new(&robot, SimConfig::default()).unwrap();
+    let read = |world: &mut World| {
+        let s = world.sense();
+        gait_tasks::PoseReading::sense(world, &s)
+    };
+    let standing = read(&mut world);
+    assert!(
+        standing.swing_turn_deg(Side::Right).abs() < 0.5,
+        "{standing:?}"
+    );
+    // The NAO's HipYawPitch (both hips, one motor) at -20°, held 1 s: the toes turn
+    // out (at +20° they turn in, as much the other way).
+    let mut t = robot.stand_init;
+    t[robot.legs[0].hip_yaw] -= 20f64.to_radians();
+    world.set_targets_clamped(&t);
+    world.step_n(500).unwrap();
+    let open = read(&mut world);
+    let turned = open.swing_turn_deg(Side::Right);
+    // The feet turn apart (the left toe out to the left, the right one to the right)
+    // by more than the 15° of the turning poses.
+    assert!(turned > 15.0 && turned < 60.0, "{turned} {open:?}");
+    assert!((open.swing_turn_deg(Side::Left) + turned).abs() < 1e-9);
+    // A turning pose reads it: 23 asks for the feet turned 15-30° apart, both down.
+    let both_down = PoseTarget::turning(23).unwrap();
+    let step = both_down.step.unwrap();
+    assert!(open.load[0] > 0.25 && open.load[1] > 0.25, "{open:?}");
+    assert!(turned >= step.swing_turn_deg.unwrap()[0]);
+}

@@ -25,7 +25,8 @@ pub struct ActivityArgs {
 enum ActivityStep {
     /// Learn an activity with the poses of a library: walk_forward, walk_backward,
     /// side_left, side_right, turn_left, turn_right (the preset's `[activity.NAME]`).
-    /// A level-3 task acts with a folder of them.
+    /// A level-3 task acts with a folder of them. `--steps` overrides
+    /// walk_dqn.total_steps.
     Learn(LearnArgs),
 }
 
@@ -37,29 +38,13 @@ struct LearnArgs {
     /// The pose library (poses.toml of `gaitlab poses learn`).
     #[arg(long)]
     poses: PathBuf,
-    /// Preset (name in presets/ or a path); it must have `[activity.NAME]`.
-    #[arg(long, default_value = "gait")]
-    preset: String,
-    /// Root seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Run directory (default runs/activity-NAME-<preset>-seed<seed>); an existing one
-    /// resumes.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Environment steps (overrides walk_dqn.total_steps).
-    #[arg(long)]
-    steps: Option<u64>,
     /// Trials of the harder test (random start perturbation and sensor noise).
     #[arg(long, default_value_t = 100)]
     robust_trials: usize,
-    /// A trained fall module to use instead of building one in the run directory: its
-    /// `fall_module.safetensors`, or the `fall` directory of a run.
-    #[arg(long)]
-    fall_module: Option<PathBuf>,
-    /// Print the summary as JSON.
-    #[arg(long)]
-    json: bool,
+    /// The preset (it must have `[activity.NAME]`; `--steps` overrides
+    /// walk_dqn.total_steps), seed, run directory (runs/activity-NAME-...), ...
+    #[command(flatten)]
+    run: super::LearnOptions,
 }
 
 /// Runs `gaitlab activity ...`.
@@ -78,24 +63,25 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         );
     };
     let robot = super::load_robot(robot_path)?;
-    let (name, preset) = super::preset_with_steps(&a.preset, a.steps, "--steps", |p| {
+    let (name, preset) = super::preset_with_steps(&a.run.preset, a.run.steps, "--steps", |p| {
         &mut p.walk_dqn.total_steps
     })?;
     // The activity's table is checked before anything is read or written.
     gait_runs::activity::activity_task(&preset, activity)?;
     let full = PoseLibrary::load(&a.poses, &robot)?;
     let (library, unfound) = walk_library(full, &preset, &a.poses)?;
-    if !unfound.is_empty() && !a.json {
+    if !unfound.is_empty() && !a.run.json {
         eprintln!(
             "the activity acts on the {} poses level 1 found; not found, left out: {unfound:?}",
             library.pose.len()
         );
     }
     let out = a
+        .run
         .out
         .clone()
-        .unwrap_or_else(|| default_dir(&format!("activity-{activity}"), &name, a.seed));
-    let fall_module = given_fall_module(a.fall_module.as_deref(), &robot)?;
+        .unwrap_or_else(|| default_dir(&format!("activity-{activity}"), &name, a.run.seed));
+    let fall_module = given_fall_module(a.run.fall_module.as_deref(), &robot)?;
     let stop = super::stop_flag();
     let run = run_activity(
         ActivityJob {
@@ -105,15 +91,15 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
             activity,
             library: &library,
             library_path: &a.poses,
-            seed: a.seed,
+            seed: a.run.seed,
             out: &out,
             fall_module,
             robust_trials: a.robust_trials,
             stop: Some(&stop),
         },
-        &Bars::new(a.json),
+        &Bars::new(a.run.json),
     )?;
-    if a.json {
+    if a.run.json {
         outln!("{}", serde_json::to_string_pretty(&run.summary)?);
         return Ok(());
     }

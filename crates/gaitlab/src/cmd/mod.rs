@@ -23,6 +23,31 @@ use anyhow::{Context, Result, bail};
 use gait_robot::RobotModel;
 use gait_runs::preset::Preset;
 
+/// The options of the learning commands above level 1's (`activity learn`, `task
+/// learn`), which start from the `gait` preset.
+#[derive(clap::Args, Debug)]
+pub struct LearnOptions {
+    /// Preset (name in presets/ or a path).
+    #[arg(long, default_value = "gait")]
+    pub preset: String,
+    /// Root seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Run directory (default runs/<what>-<preset>-seed<seed>); an existing one resumes.
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Environment steps (overrides the preset's budget of this level).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// A trained fall module to use instead of building one in the run directory: its
+    /// `fall_module.safetensors`, or the `fall` directory of a run.
+    #[arg(long)]
+    pub fall_module: Option<std::path::PathBuf>,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// Loads the robot description, with the file in the error.
 pub fn load_robot(path: &Path) -> Result<RobotModel> {
     RobotModel::load(path).with_context(|| format!("loading robot {}", path.display()))

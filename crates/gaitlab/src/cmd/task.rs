@@ -20,7 +20,7 @@ pub struct TaskArgs {
 #[derive(Subcommand, Debug)]
 enum TaskStep {
     /// Learn a task whose actions are learned activities: `goto` (reach a random
-    /// marker and face a given heading there).
+    /// marker and face a given heading there). `--steps` overrides goto.total_steps.
     Learn(LearnArgs),
 }
 
@@ -32,29 +32,14 @@ struct LearnArgs {
     /// subfolder, named by its activity (`walk_forward/`, `turn_left/`, ...).
     #[arg(long)]
     activities: PathBuf,
-    /// Preset (name in presets/ or a path); its `[goto]` is the task.
-    #[arg(long, default_value = "gait")]
-    preset: String,
-    /// Root seed.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Run directory (default runs/task-goto-<preset>-seed<seed>); an existing one
-    /// resumes.
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Environment steps (overrides goto.total_steps).
-    #[arg(long)]
-    steps: Option<u64>,
     /// Trials after learning (random markers, the start perturbed by up to 2° a
     /// joint, judged by ground truth).
     #[arg(long, default_value_t = 20)]
     trials: usize,
-    /// A trained fall module to use instead of building one in the run directory.
-    #[arg(long)]
-    fall_module: Option<PathBuf>,
-    /// Print the summary as JSON.
-    #[arg(long)]
-    json: bool,
+    /// The preset (its `[goto]` is the task; `--steps` overrides goto.total_steps),
+    /// seed, run directory (runs/task-goto-...), ...
+    #[command(flatten)]
+    run: super::LearnOptions,
 }
 
 /// Runs `gaitlab task ...`.
@@ -69,13 +54,15 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         anyhow::bail!("task {:?}: unknown; the tasks are: goto", a.name);
     }
     let robot = super::load_robot(robot_path)?;
-    let (name, preset) =
-        super::preset_with_steps(&a.preset, a.steps, "--steps", |p| &mut p.goto.total_steps)?;
+    let (name, preset) = super::preset_with_steps(&a.run.preset, a.run.steps, "--steps", |p| {
+        &mut p.goto.total_steps
+    })?;
     let out = a
+        .run
         .out
         .clone()
-        .unwrap_or_else(|| default_dir("task-goto", &name, a.seed));
-    let fall_module = given_fall_module(a.fall_module.as_deref(), &robot)?;
+        .unwrap_or_else(|| default_dir("task-goto", &name, a.run.seed));
+    let fall_module = given_fall_module(a.run.fall_module.as_deref(), &robot)?;
     let stop = super::stop_flag();
     let (summary, report) = run_task(
         TaskJob {
@@ -83,15 +70,15 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
             preset: &preset,
             preset_name: &name,
             activities: &a.activities,
-            seed: a.seed,
+            seed: a.run.seed,
             out: &out,
             fall_module,
             trials: a.trials,
             stop: Some(&stop),
         },
-        &Bars::new(a.json),
+        &Bars::new(a.run.json),
     )?;
-    if a.json {
+    if a.run.json {
         outln!("{}", serde_json::to_string_pretty(&summary)?);
         return Ok(());
     }
