@@ -749,6 +749,20 @@ mod tests {
         assert!(activities.reproduce.activities && !gait.reproduce.activities);
         assert_eq!(activities.activity, gait.activity);
         assert_eq!(activities.goto, gait.goto);
+        // Its turning poses add the hip yaw to the stepping poses' joints; the
+        // stepping and the paper's poses learn as in `gait`.
+        let turning = activities.pose_task(&gait_tasks::PoseTarget::turning(21).unwrap());
+        let stepping = activities.pose_task(&gait_tasks::PoseTarget::stepping(13).unwrap());
+        assert_eq!(stepping, gait.stepping_pose.as_ref().unwrap());
+        assert_eq!(turning.extra_joints.len(), stepping.extra_joints.len() + 1);
+        assert_eq!(turning.extra_joints.last().unwrap().joint, "left.hip_yaw");
+        assert_eq!(
+            (turning.step_deg, turning.lean_max_deg),
+            (stepping.step_deg, stepping.lean_max_deg)
+        );
+        let paper_pose = gait_tasks::PoseTarget::paper(1).unwrap();
+        assert_eq!(activities.pose_task(&paper_pose), &gait.pose);
+        assert!(gait.turning_pose.is_none());
     }
 
     #[test]
