@@ -250,11 +250,12 @@ impl WalkTaskConfig {
                 "measures its progress by odometry: set walk.distance_from = \"odometry\"",
             ));
         }
-        if !(config.goal_turn_deg > 0.0 && config.goal_turn_deg <= 360.0) {
+        // The angle turned is read within (-180, 180]: a larger goal could not be met.
+        if !(config.goal_turn_deg > 0.0 && config.goal_turn_deg <= 180.0) {
             return Err(invalid(
                 "walk.goal_turn_deg",
                 config.goal_turn_deg,
-                "must be in (0, 360] degrees",
+                "must be in (0, 180] degrees",
             ));
         }
         if !(config.drift_limit_m > 0.0 && config.drift_limit_m <= 1.0) {

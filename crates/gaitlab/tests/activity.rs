@@ -329,6 +329,18 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
         }
     }
 
+    // The task's environment keeps the contract every level keeps.
+    let task = gait_runs::goto::LearnedTask::load(&out).unwrap();
+    let mut env = task
+        .env(
+            &nao(),
+            &gait_sim::SimConfig::default(),
+            gait_tasks::FallDetection::GroundTruth,
+            2.0,
+        )
+        .unwrap();
+    gait_env::check_env(&mut env, 3, 8).unwrap();
+
     // A missing activity is named before anything is written.
     let refused = gaitlab()
         .args(["task", "learn", "goto", "--activities"])
