@@ -99,7 +99,10 @@ class NaoWalkEnv(_NaoEnv):
     ``train_stiffness_spread_pct`` and ``train_terrains``);
     ``training=False`` gives the nominal task of its greedy checks. ``terrain``
     names a shipped terrain (``"ramp-up-4"``, ``"bumps-1cm"``, ``"friction-0.3"``,
-    ...) or a terrain file, in place of the preset's flat floor."""
+    ...) or a terrain file, in place of the preset's flat floor. ``activity``
+    (``"walk_backward"``, ``"side_left"``, ``"turn_left"``, ...) is another
+    activity of the preset's ``[activity.NAME]`` (``preset="gait"`` has them all)
+    in place of its walk; ``info`` then reads ``turned_deg`` and ``drift_m``."""
 
     def __init__(
         self,
@@ -112,9 +115,10 @@ class NaoWalkEnv(_NaoEnv):
         render_mode: str | None = None,
         html_path: str | None = None,
         terrain: str | None = None,
+        activity: str | None = None,
     ):
         native = _native.Env.walk(
-            str(poses), action_time, training, preset, robot, fall_module, terrain
+            str(poses), action_time, training, preset, robot, fall_module, terrain, activity
         )
         super().__init__(native, render_mode, html_path)
 

@@ -34,8 +34,9 @@ def short_preset(tmp_path, table, steps):
         lambda: make_pose(pose=13, preset="gait"),
         lambda: make_walk(action_time=0.15),
         lambda: make_walk(preset="gait", action_time=0.2),
+        lambda: make_walk(preset="gait", activity="turn_left"),
     ],
-    ids=["pose-1-paper", "pose-13-gait", "walk-tuned", "walk-course-gait"],
+    ids=["pose-1-paper", "pose-13-gait", "walk-tuned", "walk-course-gait", "turn-left-gait"],
 )
 def test_every_environment_passes_gymnasiums_checker(make):
     env = make()
@@ -205,3 +206,22 @@ def test_a_walk_runs_on_a_named_terrain_and_a_bad_one_is_refused():
     envs = gaitlab.make_vec("walk", num_envs=2, poses=LIBRARY, terrain="ramp-up-4")
     envs.reset(seed=0)
     envs.step(np.array([0, 1]))
+
+
+def test_a_walk_takes_an_activity_of_the_preset_and_refuses_an_unknown_one():
+    env = make_walk(preset="gait", activity="turn_left", training=False)
+    env.reset(seed=0)
+    _, _, terminated, _, info = env.step(0)
+    # One pose held 0.15 s turns the standing robot by little, and a turn's yaw is
+    # its progress, not a cost.
+    assert abs(info["turned_deg"]) < 10 and 0 <= info["drift_m"] < 0.05
+    assert "heading" not in info["reward_terms"] and "progress" in info["reward_terms"]
+    assert not terminated
+    # The same library walking forward costs its heading.
+    forward = make_walk(preset="gait", training=False)
+    forward.reset(seed=0)
+    assert "heading" in forward.step(0)[4]["reward_terms"]
+    with pytest.raises(ValueError, match="moonwalk.*turn_left"):
+        make_walk(preset="gait", activity="moonwalk")
+    with pytest.raises(ValueError, match=r"\[activity.turn_left\]"):
+        make_walk(preset="tuned", activity="turn_left")

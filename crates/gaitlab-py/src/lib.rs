@@ -190,6 +190,7 @@ fn walk_task(
     robot: &str,
     fall_module: Option<&Path>,
     terrain: Option<&str>,
+    activity: Option<&str>,
 ) -> PyResult<Task> {
     let (mut preset, robot, fall) = setting(preset, robot, fall_module)?;
     if let Some(t) = terrain {
@@ -197,7 +198,19 @@ fn walk_task(
     }
     let library = PoseLibrary::load(poses, &robot).map_err(bad)?;
     let (library, _) = walk_library(library, &preset, poses).map_err(|e| bad(e.chain()))?;
-    let mut task = preset.walk.clone();
+    // An activity beyond walking forward is its preset's `[activity.NAME]`.
+    let mut task = match activity {
+        None => preset.walk.clone(),
+        Some(name) => {
+            let a = gait_tasks::Activity::parse(name).ok_or_else(|| {
+                bad(format!(
+                    "activity {name:?}: unknown; the activities are {}",
+                    gait_tasks::Activity::names()
+                ))
+            })?;
+            preset.activity_task(a).map_err(|e| bad(e.chain()))?
+        }
+    };
     if let Some(t) = action_time {
         if !(t > 0.0 && t <= 2.0) {
             return Err(bad(format!(
@@ -329,9 +342,10 @@ impl PyEnv {
         pose_task(pose, preset, robot, fall_module.as_deref()).map(Self::new)
     }
 
-    /// Level 2: walk with the poses of the library `poses` (a `poses.toml`).
+    /// Level 2: walk with the poses of the library `poses` (a `poses.toml`); with
+    /// `activity` (`turn_left`, ...), that activity of the preset instead.
     #[staticmethod]
-    #[pyo3(signature = (poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None, terrain = None))]
+    #[pyo3(signature = (poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None, terrain = None, activity = None))]
     fn walk(
         poses: PathBuf,
         action_time: Option<f64>,
@@ -340,6 +354,7 @@ impl PyEnv {
         robot: &str,
         fall_module: Option<PathBuf>,
         terrain: Option<&str>,
+        activity: Option<&str>,
     ) -> PyResult<Self> {
         walk_task(
             &poses,
@@ -349,6 +364,7 @@ impl PyEnv {
             robot,
             fall_module.as_deref(),
             terrain,
+            activity,
         )
         .map(Self::new)
     }
@@ -509,7 +525,7 @@ impl PyVecEnv {
 
     /// `num_envs` walk environments (see `Env.walk`).
     #[staticmethod]
-    #[pyo3(signature = (num_envs, poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None, terrain = None))]
+    #[pyo3(signature = (num_envs, poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None, terrain = None, activity = None))]
     #[allow(clippy::too_many_arguments)]
     fn walk(
         num_envs: usize,
@@ -520,6 +536,7 @@ impl PyVecEnv {
         robot: &str,
         fall_module: Option<PathBuf>,
         terrain: Option<&str>,
+        activity: Option<&str>,
     ) -> PyResult<Self> {
         many(num_envs, || {
             walk_task(
@@ -530,6 +547,7 @@ impl PyVecEnv {
                 robot,
                 fall_module.as_deref(),
                 terrain,
+                activity,
             )
         })
     }
