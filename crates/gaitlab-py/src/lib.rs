@@ -346,6 +346,8 @@ impl PyEnv {
     /// `activity` (`turn_left`, ...), that activity of the preset instead.
     #[staticmethod]
     #[pyo3(signature = (poses, action_time = None, training = true, preset = "tuned", robot = "nao", fall_module = None, terrain = None, activity = None))]
+    // The Python keyword arguments, one each.
+    #[allow(clippy::too_many_arguments)]
     fn walk(
         poses: PathBuf,
         action_time: Option<f64>,
