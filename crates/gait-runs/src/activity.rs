@@ -108,13 +108,11 @@ pub struct ActivityRun {
     pub result: WalkerResult,
 }
 
-/// The task of `activity` in `preset`, checked against its physics.
+/// The task of `activity` in `preset` (checked against its physics when the preset
+/// was read), its action time within what a run allows.
 pub fn activity_task(preset: &Preset, activity: Activity) -> Result<WalkTaskConfig> {
     let task = preset.activity_task(activity)?;
     check_action_times(preset, &[task.action_time_s], "activity action_time_s")?;
-    task.validate(&preset.sim)
-        .map_err(RunError::from)
-        .with_context(|| format!("[activity.{activity}]"))?;
     Ok(task)
 }
 
@@ -305,9 +303,6 @@ pub fn read_activities(dir: &Path) -> Result<Vec<ActivitySummary>> {
     files.sort();
     files
         .iter()
-        .map(|f| {
-            let text = std::fs::read_to_string(f).map_err(io("reading", f))?;
-            serde_json::from_str(&text).map_err(crate::error::parse("invalid activity summary", f))
-        })
+        .map(|f| crate::report::read_summary(f))
         .collect()
 }

@@ -381,7 +381,7 @@ impl GotoEnv {
     /// error, radians.
     fn truth(&self) -> (f64, f64) {
         let t = self.world.ground_truth();
-        let mid = [0, 1].map(|k| (t.foot_pos[0][k] + t.foot_pos[1][k]) / 2.0);
+        let mid = feet_midpoint(&t);
         let (goal, heading) = self.marker_world();
         (
             (goal[0] - mid[0]).hypot(goal[1] - mid[1]),
@@ -525,7 +525,7 @@ impl Env for GotoEnv {
         }
         self.marker = Marker::draw(&self.config, seed);
         let t = self.world.ground_truth();
-        let mid = [0, 1].map(|k| (t.foot_pos[0][k] + t.foot_pos[1][k]) / 2.0);
+        let mid = feet_midpoint(&t);
         let m = self.marker.xy_m;
         self.marker_world = [mid[0] + m[0], mid[1] + m[1]];
         self.start_yaw_truth = t.yaw;
@@ -541,6 +541,11 @@ impl Env for GotoEnv {
     fn step(&mut self, action: usize) -> std::result::Result<Step<GotoInfo>, EnvError> {
         self.step_observed(action, &mut |_, _| {})
     }
+}
+
+/// Where the feet's midpoint is by ground truth, `[x, y]`, metres.
+fn feet_midpoint(t: &gait_sim::GroundTruth) -> [f64; 2] {
+    [0, 1].map(|k| (t.foot_pos[0][k] + t.foot_pos[1][k]) / 2.0)
 }
 
 /// The activity folder of `dir` for `activity`: `DIR/NAME`.
@@ -752,7 +757,18 @@ fn greedy_run(
     seed: u64,
     on_frame: &mut dyn FnMut(&World, f64),
 ) -> Result<(GotoInfo, Vec<Activity>)> {
-    let mut obs = env.reset(Some(seed))?;
+    let obs = env.reset(Some(seed))?;
+    greedy_from(policy, env, obs, on_frame)
+}
+
+/// The rest of a greedy episode from its observation `obs` (the env just reset); its
+/// last step's info and the activities it ran.
+fn greedy_from(
+    policy: &mut dyn Policy,
+    env: &mut GotoEnv,
+    mut obs: Vec<f32>,
+    on_frame: &mut dyn FnMut(&World, f64),
+) -> Result<(GotoInfo, Vec<Activity>)> {
     let mut ran = Vec::new();
     loop {
         let a = policy.act(&obs, &env.action_mask());
@@ -910,14 +926,12 @@ pub fn evaluate_task(
     for k in 0..trials {
         let trial_seed = gait_learn::derive_seed_indexed(seed, "task-trial", k as u64);
         let (info, ran) = if record && k == 0 {
-            // Reset first to place the marker, then run the episode from the same seed.
-            env.reset(Some(trial_seed))?;
+            // The reset places the marker, which the replay draws.
+            let obs = env.reset(Some(trial_seed))?;
             let mut r = Replay::new(&name, env.world());
             let (at, heading) = env.marker_world();
             r.set_marker(at, heading);
-            let out = greedy_run(&mut task.policy, &mut env, trial_seed, &mut |w, t| {
-                r.record(w, t)
-            })?;
+            let out = greedy_from(&mut task.policy, &mut env, obs, &mut |w, t| r.record(w, t))?;
             replay = Some(r);
             out
         } else {

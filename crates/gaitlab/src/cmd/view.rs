@@ -39,16 +39,7 @@ pub fn run(robot_path: &Path, args: &ViewArgs) -> Result<()> {
             true,
             &mut |_| {},
         )?;
-        let replay = replay.expect("trial 0 is recorded");
-        gait_runs::rundir::write_atomic(&args.out, replay.to_html().as_bytes())?;
-        outln!(
-            "{}: {}; wrote {} ({} frames; open it in a browser)",
-            replay.gait,
-            replay.summary,
-            args.out.display(),
-            replay.frames.len()
-        );
-        return Ok(());
+        return write(&replay.expect("trial 0 is recorded"), &args.out);
     }
     let GaitSetup {
         robot,
@@ -58,12 +49,17 @@ pub fn run(robot_path: &Path, args: &ViewArgs) -> Result<()> {
     let config = args.gait.trials_of(gait.as_ref(), 1, None, sim.noise);
     config.validate().context("--seconds/--perturb-deg")?;
     let (_, replay) = record_trial(gait.as_mut(), &robot, &sim, &config)?;
-    gait_runs::rundir::write_atomic(&args.out, replay.to_html().as_bytes())?;
+    write(&replay, &args.out)
+}
+
+/// Writes `replay`'s page to `out` and says what it holds.
+fn write(replay: &gait_runs::replay::Replay, out: &Path) -> Result<()> {
+    gait_runs::rundir::write_atomic(out, replay.to_html().as_bytes())?;
     outln!(
         "{}: {}; wrote {} ({} frames; open it in a browser)",
         replay.gait,
         replay.summary,
-        args.out.display(),
+        out.display(),
         replay.frames.len()
     );
     Ok(())
