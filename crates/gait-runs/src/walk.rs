@@ -350,10 +350,6 @@ impl WalkerGait {
         self.heading_offset = yaw_rad;
     }
 
-    /// The task it was learned on.
-    pub fn task(&self) -> &WalkTaskConfig {
-        &self.task
-    }
 
     /// The pose library it acts with (action `a` is pose `library().pose[a]`).
     pub fn library(&self) -> &PoseLibrary {
