@@ -350,7 +350,6 @@ impl WalkerGait {
         self.heading_offset = yaw_rad;
     }
 
-
     /// The pose library it acts with (action `a` is pose `library().pose[a]`).
     pub fn library(&self) -> &PoseLibrary {
         &self.library
