@@ -582,6 +582,11 @@ fn run_trial(
     let sonar0 = first.sonar;
     let mut odometry = Odometry::new();
     odometry.update(world, &first);
+    // Odometry reads the sensors every 20 ms, as the walk task's does: a walker's
+    // action may hold for several of the robot's steps. The readings between ticks have
+    // noise of their own stream, so the gait's readings are what they are without them.
+    let odometry_steps = world.config().steps_near(gait_tasks::CHECK_EVERY_S);
+    let mut aside = gait_env::derive_rng(seed, "odometry readings");
     let work0 = world.positive_work_j();
     let push = (config.push_n_s > 0.0).then(|| {
         let mut rng = gait_env::derive_rng(seed, "push");
@@ -642,10 +647,16 @@ fn run_trial(
         let mut stepped = 0;
         while stepped < steps {
             let global = (k - 1) * steps + stepped;
-            let n = (frame_steps - global % frame_steps).min(steps - stepped);
+            let n = (frame_steps - global % frame_steps)
+                .min(odometry_steps - stepped % odometry_steps)
+                .min(steps - stepped);
             world.step_n(n)?;
             stepped += n;
             on_frame(world, ((k - 1) * steps + stepped) as f64 * timestep);
+            if stepped % odometry_steps == 0 && stepped < steps {
+                let reading = world.sense_aside(&mut aside);
+                odometry.update(world, &reading);
+            }
         }
         truth = world.ground_truth();
         let t = at(k);

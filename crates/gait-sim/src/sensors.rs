@@ -273,6 +273,17 @@ impl World {
         }
     }
 
+    /// Reads every sensor as [`World::sense`] does, with the noise drawn from `rng`
+    /// instead of the world's own stream: a measurement taken beside a run (odometry
+    /// between a controller's ticks) leaves the readings the controller gets exactly as
+    /// they would be without it.
+    pub fn sense_aside(&mut self, rng: &mut rand_chacha::ChaCha8Rng) -> Sensors {
+        std::mem::swap(&mut self.noise_rng, rng);
+        let s = self.sense();
+        std::mem::swap(&mut self.noise_rng, rng);
+        s
+    }
+
     /// One sonar: the nearest obstacle along a fan of rays inside the sound cone, clipped
     /// to the sensor's range and rounded to its resolution.
     fn sonar(&mut self, k: usize) -> f64 {

@@ -77,6 +77,35 @@ fn trace(w: &mut World) -> Vec<u64> {
 }
 
 #[test]
+fn readings_aside_leave_the_worlds_noise_stream_alone() {
+    use rand::SeedableRng;
+    let config = SimConfig {
+        noise: SensorNoise {
+            joint_rad: 0.002,
+            fsr_n: 0.2,
+            imu_angle_rad: 0.003,
+            sonar_m: 0.005,
+        },
+        seed: 3,
+        ..SimConfig::default()
+    };
+    let robot = nao();
+    let (mut a, mut b) = (
+        World::new(&robot, config.clone()).unwrap(),
+        World::new(&robot, config).unwrap(),
+    );
+    let mut aside = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let first = a.sense();
+    assert_eq!(first, b.sense());
+    // Readings with a stream of their own between the world's readings: noisy, and the
+    // world's next reading is the one it gives without them.
+    let (x, y) = (a.sense_aside(&mut aside), a.sense_aside(&mut aside));
+    assert_ne!(x, y, "the aside stream draws noise too");
+    assert_ne!(x, first);
+    assert_eq!(a.sense(), b.sense());
+}
+
+#[test]
 fn same_seed_same_commands_bit_identical_traces() {
     let noise = SensorNoise {
         joint_rad: 0.002,
