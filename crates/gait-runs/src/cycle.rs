@@ -7,8 +7,14 @@
 //! half of the run repeats with period `p`. A closed-loop walker that corrects its
 //! heading now and then repeats only mostly: the shortest period with which at least
 //! [`MIN_REPEAT_SHARE`] of the second half repeats is taken, and the cycle's poses are
-//! the most frequent pose at each phase (`repeat_share` says how exact it is). A
-//! walker whose actions settle into no such repetition has no cycle, and says so.
+//! the most frequent pose at each phase (`repeat_share` says how exact it is).
+//!
+//! A walker that inserts a correction now and then shifts the phase of what follows,
+//! and then no period repeats: its cycle is then its dominant loop instead, the loop
+//! that following each pose's most frequent successor runs into from the most frequent
+//! pose ([`dominant_loop`]), if at least [`MIN_LOOP_SHARE`] of the second half's
+//! transitions follow it (`repeat_share` is that share, `method` says which was
+//! taken). A walker whose actions settle into neither has no cycle, and says so.
 
 use std::path::Path;
 
@@ -53,6 +59,29 @@ pub struct Cycle {
     /// exact cycle (absent in cycle files written before it was recorded: exact).
     #[serde(default = "exact")]
     pub repeat_share: f64,
+    /// How the cycle was taken from the walker's actions (absent in cycle files written
+    /// before there was a choice: a period).
+    #[serde(default, skip_serializing_if = "CycleMethod::is_period")]
+    pub method: CycleMethod,
+}
+
+/// How a cycle was taken from a walker's actions.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CycleMethod {
+    /// The actions repeat with a period ([`dominant_period`]); the poses are the most
+    /// frequent at each phase; `repeat_share` is the share of actions that repeat.
+    #[default]
+    Period,
+    /// No period repeats; the poses are the walker's dominant loop ([`dominant_loop`]);
+    /// `repeat_share` is the share of transitions that follow it.
+    Loop,
+}
+
+impl CycleMethod {
+    fn is_period(&self) -> bool {
+        *self == CycleMethod::Period
+    }
 }
 
 fn exact() -> f64 {
@@ -62,6 +91,10 @@ fn exact() -> f64 {
 /// The least share of a walker's second-half actions that must repeat with a period
 /// for it to count as a cycle.
 pub const MIN_REPEAT_SHARE: f64 = 0.8;
+
+/// The least share of a walker's second-half transitions that must follow its dominant
+/// loop for the loop to count as its cycle, when no period repeats.
+pub const MIN_LOOP_SHARE: f64 = 0.5;
 
 /// What one tick of the search run recorded.
 struct Tick {
@@ -117,13 +150,21 @@ pub fn extract(
         s = after;
     }
     let actions: Vec<usize> = ticks.iter().map(|t| t.action).collect();
-    let Some((period, repeat_share)) = dominant_period(&actions, MIN_REPEAT_SHARE) else {
-        return Ok(None);
+    // Measured over the repeating half (for a period, in whole cycles, at least two:
+    // the period is at most a quarter of the run): from the tick before the span to
+    // its last.
+    let (start, cycle, repeat_share, method) = match dominant_period(&actions, MIN_REPEAT_SHARE) {
+        Some((period, share)) => {
+            let start = n - (n - n / 2) / period * period;
+            let poses = modal_cycle(&actions[start..], period);
+            (start, poses, share, CycleMethod::Period)
+        }
+        None => match dominant_loop(&actions[n / 2..], MIN_LOOP_SHARE) {
+            Some((poses, share)) => (n / 2, poses, share, CycleMethod::Loop),
+            None => return Ok(None),
+        },
     };
-    // Measured over the repeating half, in whole cycles (at least two: the period is
-    // at most a quarter of the run): from the tick before the span to its last.
-    let start = n - (n - n / 2) / period * period;
-    let (span, cycles) = (&ticks[start..], (n - start) / period);
+    let span = &ticks[start..];
     let dt = gait.control_dt_s();
     let moved = ticks[n - 1].com_x - ticks[start - 1].com_x;
     let duty =
@@ -132,17 +173,80 @@ pub fn extract(
     Ok(Some(Cycle {
         walker: dir.display().to_string(),
         action_time_s: dt,
-        poses: modal_cycle(&actions[start..], period)
-            .iter()
-            .map(|&a| library.pose[a].clone())
-            .collect(),
-        period_s: period as f64 * dt,
-        stride_m: moved / cycles as f64,
+        period_s: cycle.len() as f64 * dt,
+        stride_m: moved * cycle.len() as f64 / span.len() as f64,
+        poses: cycle.iter().map(|&a| library.pose[a].clone()).collect(),
         duty_factor: duty,
         speed_cm_s: 100.0 * moved / (span.len() as f64 * dt),
         run_s: n as f64 * dt,
         repeat_share,
+        method,
     }))
+}
+
+/// The dominant loop of `actions`: from the most frequent action, follow each action's
+/// most frequent successor until an action comes round again; the loop is what lies
+/// between (ties: the smallest action). Returned with the share of the transitions of
+/// `actions` that follow it (from an action of the loop to its successor in the loop),
+/// if that share is at least `min_share`. A walker that repeats a cycle and now and
+/// then inserts a correction, which shifts the phase of what follows, still follows its
+/// loop in most transitions.
+///
+/// ```
+/// use gait_runs::cycle::dominant_loop;
+/// // 1, 2, 3 over and over, with a correction (7) inserted now and then.
+/// let mut a = Vec::new();
+/// for k in 0..12 {
+///     a.extend([1, 2, 3]);
+///     if k % 4 == 3 {
+///         a.push(7);
+///     }
+/// }
+/// let (cycle, share) = dominant_loop(&a, 0.5).unwrap();
+/// assert_eq!(cycle, vec![1, 2, 3]);
+/// assert!(share > 0.8 && share < 1.0);
+/// assert_eq!(dominant_loop(&[4, 5, 6, 7, 8], 0.5), None); // nothing comes round
+/// ```
+pub fn dominant_loop(actions: &[usize], min_share: f64) -> Option<(Vec<usize>, f64)> {
+    use std::collections::BTreeMap;
+    let most = |counts: BTreeMap<usize, usize>| {
+        counts
+            .into_iter()
+            .max_by(|(a, x), (b, y)| x.cmp(y).then(b.cmp(a)))
+            .map(|(a, _)| a)
+    };
+    let mut successors: BTreeMap<usize, BTreeMap<usize, usize>> = BTreeMap::new();
+    for w in actions.windows(2) {
+        *successors.entry(w[0]).or_default().entry(w[1]).or_default() += 1;
+    }
+    let next: BTreeMap<usize, usize> = successors
+        .into_iter()
+        .filter_map(|(a, counts)| Some((a, most(counts)?)))
+        .collect();
+    let mut frequency = BTreeMap::new();
+    for &a in actions {
+        *frequency.entry(a).or_insert(0) += 1;
+    }
+    let mut path = vec![most(frequency)?];
+    let first = loop {
+        let a = *next.get(path.last()?)?;
+        if let Some(i) = path.iter().position(|&p| p == a) {
+            break i;
+        }
+        path.push(a);
+    };
+    let cycle = path.split_off(first);
+    let on_loop = actions
+        .windows(2)
+        .filter(|w| {
+            cycle
+                .iter()
+                .position(|&a| a == w[0])
+                .is_some_and(|i| cycle[(i + 1) % cycle.len()] == w[1])
+        })
+        .count();
+    let share = on_loop as f64 / (actions.len() - 1) as f64;
+    (share >= min_share - 1e-12).then_some((cycle, share))
 }
 
 /// The shortest period `p` (at most a quarter of the run) with which at least
@@ -226,6 +330,16 @@ impl Cycle {
         )))
     }
 
+    /// How exactly the walker follows it, in words: "period, 92 % of actions repeat"
+    /// or "loop, 55 % of transitions".
+    pub fn exactness(&self) -> String {
+        let share = 100.0 * self.repeat_share;
+        match self.method {
+            CycleMethod::Period => format!("period, {share:.0} % of actions repeat"),
+            CycleMethod::Loop => format!("loop, {share:.0} % of transitions"),
+        }
+    }
+
     /// Its pose ids, in order.
     pub fn ids(&self) -> Vec<u8> {
         self.poses.iter().map(|p| p.id).collect()
@@ -285,4 +399,51 @@ pub fn cycles_of_run(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_loop_says_so_in_its_file_and_a_period_reads_as_before() {
+        let cycle = Cycle {
+            walker: "w".into(),
+            action_time_s: 0.2,
+            poses: Vec::new(),
+            period_s: 0.6,
+            stride_m: 0.05,
+            duty_factor: [0.5, 0.9],
+            speed_cm_s: 4.5,
+            run_s: 40.0,
+            repeat_share: 0.55,
+            method: CycleMethod::Loop,
+        };
+        let json = serde_json::to_value(&cycle).unwrap();
+        assert_eq!(json["method"], "loop");
+        assert_eq!(cycle.exactness(), "loop, 55 % of transitions");
+        // A file of a period (and one written before the method was recorded) has no
+        // "method" and reads back as a period.
+        let mut period = json.clone();
+        period.as_object_mut().unwrap().remove("method");
+        let back: Cycle = serde_json::from_value(period).unwrap();
+        assert_eq!(back.method, CycleMethod::Period);
+        assert!(serde_json::to_value(&back).unwrap().get("method").is_none());
+        assert_eq!(back.exactness(), "period, 55 % of actions repeat");
+    }
+
+    #[test]
+    fn the_dominant_loop_skips_what_breaks_it_and_refuses_too_little() {
+        // 3 → 1 → 2 → 3 is the loop from the most frequent pose, 3; the detour 1 → 4 is
+        // taken less often than 1 → 2.
+        let a = [3, 1, 2, 3, 1, 4, 3, 1, 2, 3, 1, 2, 3];
+        let (cycle, share) = dominant_loop(&a, 0.5).unwrap();
+        assert_eq!(cycle, vec![3, 1, 2]);
+        assert!((share - 10.0 / 12.0).abs() < 1e-12, "{share}");
+        assert_eq!(dominant_loop(&a, 0.9), None);
+        // A walker that holds one pose: a loop of one.
+        assert_eq!(dominant_loop(&[5, 5, 5], 0.5), Some((vec![5], 1.0)));
+        assert_eq!(dominant_loop(&[], 0.5), None);
+        assert_eq!(dominant_loop(&[5], 0.5), None);
+    }
 }

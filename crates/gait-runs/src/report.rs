@@ -324,7 +324,7 @@ pub fn cycle_table(rows: &[CycleRow]) -> String {
             let Some(c) = &r.cycle else {
                 writeln!(
                     md,
-                    "| {:.2} s | none: its actions do not repeat, or it fell | - | - | - | - | - | - |",
+                    "| {:.2} s | none: its actions neither repeat nor follow a loop, or it fell | - | - | - | - | - | - |",
                     r.action_time_s
                 )?;
                 continue;
@@ -347,9 +347,10 @@ pub fn cycle_table(rows: &[CycleRow]) -> String {
             };
             writeln!(
                 md,
-                "| {:.2} s | {} | {:.2} s | {:.1} cm | {:.0} %, {:.0} % | {:.2} cm/s | {} | {} |",
+                "| {:.2} s | {} ({}) | {:.2} s | {:.1} cm | {:.0} %, {:.0} % | {:.2} cm/s | {} | {} |",
                 r.action_time_s,
                 ids.join(", "),
+                c.exactness(),
                 c.period_s,
                 100.0 * c.stride_m,
                 100.0 * c.duty_factor[0],
@@ -361,7 +362,7 @@ pub fn cycle_table(rows: &[CycleRow]) -> String {
         }
         writeln!(
             md,
-            "\nA walker's cycle is the pose sequence its greedy policy repeats in the second half of a run as long as the course's trials (`gaitlab walk cycle`); open-loop, the cycle's poses are sent in turn from the standing state, without reading a sensor (`cycle:FILE`).\n"
+            "\nA walker's cycle is the pose sequence its greedy policy repeats in the second half of a run as long as the course's trials (`gaitlab walk cycle`): with a period, or, where a correction now and then shifts the phase, the loop of each pose's most frequent successor; open-loop, the cycle's poses are sent in turn from the standing state, without reading a sensor (`cycle:FILE`).\n"
         )?;
         Ok(())
     })

@@ -63,6 +63,7 @@ fn a_cycle_becomes_keyframes_repeated_at_its_action_time() {
         speed_cm_s: 0.0,
         run_s: 1.0,
         repeat_share: 1.0,
+        method: Default::default(),
     };
     let file = dir.join("cycle.json");
     std::fs::write(&file, serde_json::to_string(&cycle).unwrap()).unwrap();

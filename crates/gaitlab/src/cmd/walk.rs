@@ -188,7 +188,7 @@ fn cycle(robot_path: &Path, a: &CycleArgs) -> Result<()> {
     let (_, preset) = gait_runs::preset::Preset::load(&a.preset)?;
     let Some(cycle) = extract(&a.walker, &robot, &preset.sim, a.seconds)? else {
         anyhow::bail!(
-            "walker {}: no repeating cycle in {} s (its actions do not repeat, or it fell)",
+            "walker {}: no repeating cycle in {} s (its actions neither repeat with a period nor follow a loop, or it fell)",
             a.walker.display(),
             a.seconds
         );
@@ -200,10 +200,11 @@ fn cycle(robot_path: &Path, a: &CycleArgs) -> Result<()> {
         return Ok(());
     }
     outln!(
-        "cycle of {}: poses {:?} at {} s each",
+        "cycle of {}: poses {:?} at {} s each ({})",
         cycle.walker,
         cycle.ids(),
-        cycle.action_time_s
+        cycle.action_time_s,
+        cycle.exactness()
     );
     outln!(
         "  period {:.2} s, stride {:.1} cm, duty factor left {:.0} % right {:.0} %, speed {:.2} cm/s",
