@@ -103,19 +103,78 @@ struct Tick {
     com_x: f64,
 }
 
+/// What the search of a walker's actions found.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Extracted {
+    /// Its cycle.
+    Cycle(Cycle),
+    /// It fell this many simulated seconds into the run.
+    Fell {
+        /// When, seconds.
+        at_s: f64,
+    },
+    /// Its actions follow neither a period nor a loop closely enough.
+    NoRepeat {
+        /// The largest share of second-half actions that repeat with one period (of
+        /// at most a quarter of the run).
+        best_period_share: f64,
+        /// The share of second-half transitions that follow its dominant loop (0 if it
+        /// has none).
+        loop_share: f64,
+    },
+}
+
+impl Extracted {
+    /// The cycle, if one was found.
+    pub fn cycle(self) -> Option<Cycle> {
+        match self {
+            Extracted::Cycle(c) => Some(c),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Extracted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Extracted::Cycle(c) => write!(f, "cycle {:?} ({})", c.ids(), c.exactness()),
+            Extracted::Fell { at_s } => write!(f, "it fell at {at_s:.2} s"),
+            Extracted::NoRepeat {
+                best_period_share,
+                loop_share,
+            } => write!(
+                f,
+                "its actions do not repeat: no period repeats {:.0} % of the second half (the best {:.0} %), and its dominant loop carries {:.0} % of the transitions (fewer than asked)",
+                100.0 * MIN_REPEAT_SHARE,
+                100.0 * best_period_share,
+                100.0 * loop_share,
+            ),
+        }
+    }
+}
+
 /// Runs the walker in `dir` greedily for `seconds` and extracts its cycle, if its
-/// actions repeat (`Ok(None)` otherwise).
+/// actions repeat with a period or, failing that, at least `min_loop_share` of its
+/// transitions follow its dominant loop; otherwise says why not.
 pub fn extract(
     dir: &Path,
     robot: &RobotModel,
     sim: &SimConfig,
     seconds: f64,
-) -> Result<Option<Cycle>> {
+    min_loop_share: f64,
+) -> Result<Extracted> {
     if !(seconds.is_finite() && (1.0..=600.0).contains(&seconds)) {
         return Err(RunError::argument(
             "--seconds",
             seconds,
             "give 1 to 600 s of walking",
+        ));
+    }
+    if !(min_loop_share > 0.0 && min_loop_share <= 1.0) {
+        return Err(RunError::argument(
+            "--min-loop-share",
+            min_loop_share,
+            "give a share in (0, 1]",
         ));
     }
     let mut gait = WalkerGait::load(dir, robot)?;
@@ -137,7 +196,9 @@ pub fn extract(
         gait.tick(&mut world, &s)?;
         world.step_n(steps)?;
         if world.ground_truth().fell {
-            return Ok(None);
+            return Ok(Extracted::Fell {
+                at_s: (ticks.len() + 1) as f64 * gait.control_dt_s(),
+            });
         }
         let after = world.sense();
         ticks.push(Tick {
@@ -159,9 +220,16 @@ pub fn extract(
             let poses = modal_cycle(&actions[start..], period);
             (start, poses, share, CycleMethod::Period)
         }
-        None => match dominant_loop(&actions[n / 2..], MIN_LOOP_SHARE) {
+        None => match dominant_loop(&actions[n / 2..], min_loop_share) {
             Some((poses, share)) => (n / 2, poses, share, CycleMethod::Loop),
-            None => return Ok(None),
+            None => {
+                return Ok(Extracted::NoRepeat {
+                    best_period_share: period_shares(&actions)
+                        .map(|(_, share)| share)
+                        .fold(0.0, f64::max),
+                    loop_share: dominant_loop(&actions[n / 2..], 0.0).map_or(0.0, |(_, s)| s),
+                });
+            }
         },
     };
     let span = &ticks[start..];
@@ -170,7 +238,7 @@ pub fn extract(
     let duty =
         [0, 1].map(|k| span.iter().filter(|t| t.loaded[k]).count() as f64 / span.len() as f64);
     let library = gait.library();
-    Ok(Some(Cycle {
+    Ok(Extracted::Cycle(Cycle {
         walker: dir.display().to_string(),
         action_time_s: dt,
         period_s: cycle.len() as f64 * dt,
@@ -265,16 +333,20 @@ pub fn dominant_loop(actions: &[usize], min_share: f64) -> Option<(Vec<usize>, f
 /// assert!(share > 0.8 && share < 1.0);
 /// ```
 pub fn dominant_period(actions: &[usize], min_share: f64) -> Option<(usize, f64)> {
+    period_shares(actions).find(|&(_, share)| share >= min_share - 1e-12)
+}
+
+/// Each period `p` up to a quarter of `actions`, shortest first, with the share of the
+/// second half that repeats with it.
+fn period_shares(actions: &[usize]) -> impl Iterator<Item = (usize, f64)> + '_ {
     let n = actions.len();
     let tail = &actions[n / 2..];
-    (1..=n / 4).find_map(|p| {
-        if tail.len() <= p {
-            return None;
-        }
-        let same = (p..tail.len()).filter(|&i| tail[i] == tail[i - p]).count();
-        let share = same as f64 / (tail.len() - p) as f64;
-        (share >= min_share - 1e-12).then_some((p, share))
-    })
+    (1..=n / 4)
+        .take_while(move |&p| tail.len() > p)
+        .map(move |p| {
+            let same = (p..tail.len()).filter(|&i| tail[i] == tail[i - p]).count();
+            (p, same as f64 / (tail.len() - p) as f64)
+        })
 }
 
 /// The most frequent action at each phase of `period` over `span` (ties: the
@@ -377,7 +449,9 @@ pub fn cycles_of_run(
         .map(|dir| {
             let walker = WalkerGait::load(dir, robot)?;
             let action_time_s = walker.action_time_s();
-            let Some(cycle) = extract(dir, robot, sim, trials.seconds.max(1.0))? else {
+            let Some(cycle) =
+                extract(dir, robot, sim, trials.seconds.max(1.0), MIN_LOOP_SHARE)?.cycle()
+            else {
                 return Ok(CycleRow {
                     action_time_s,
                     cycle: None,

@@ -1,14 +1,18 @@
 //! How far can a pose library carry the robot with short repeated sequences?
 //!
-//! Tries every cycle of 2 and 3 poses (consecutive poses differ; rotations of a cycle
-//! are tried once) of a library at each action time: from StandInit, send the poses in
-//! turn, each for one action time, for `--seconds` (5 by default), and measure by
-//! ground truth the forward distance, whether the robot fell and the largest yaw. It
-//! prints, per action time, the cycles that went furthest without falling or leaving
-//! the +-10 degree line. This bounds what level 2 can find with short patterns; it is
-//! a measurement, not a learner (it reads ground truth).
+//! Tries every cycle of 2 to `--max-length` poses (3 by default, at most 4;
+//! consecutive poses differ, also from the last back to the first; rotations of a cycle
+//! are tried once) of a library's poses, or of those `--ids 13,14,...` names, at
+//! each action time (`--action-times 0.10,0.15,0.20,0.25` by default): from StandInit,
+//! send the poses in turn, each for one action time, for `--seconds` (5 by default),
+//! and measure by ground truth the forward distance, whether the robot fell and the
+//! largest yaw. It prints, per action time, the cycles that went furthest without
+//! falling or leaving the +-10 degree line. This bounds what level 2 can find with
+//! short patterns; it is a measurement, not a learner (it reads ground truth). The
+//! cycles are shared between two threads, a world each.
 //!
-//! `cargo run --release -p gait-tasks --example cycles -- LIBRARY [--seconds S] [--top N]`
+//! `cargo run --release -p gait-tasks --example cycles -- LIBRARY [--seconds S] [--top N]
+//! [--ids I,J,..] [--max-length L] [--action-times T,..]`
 //!
 //! With `--show 1,4,7 --action-time 0.15` it runs that one cycle instead and prints,
 //! after each pose, each foot's load and forward position (ground truth, from the
@@ -143,27 +147,65 @@ fn main() {
         }
         return;
     }
-    let n = poses.len();
+    let list = |name: &str| -> Option<Vec<String>> {
+        let i = args.iter().position(|a| a == name)?;
+        Some(
+            args.get(i + 1)?
+                .split(',')
+                .map(|t| t.trim().to_owned())
+                .collect(),
+        )
+    };
+    let ids: Option<Vec<u8>> =
+        list("--ids").map(|v| v.iter().map(|t| t.parse().expect("pose ids")).collect());
+    let candidates: Vec<usize> = (0..poses.len())
+        .filter(|&i| ids.as_ref().is_none_or(|ids| ids.contains(&lib.pose[i].id)))
+        .collect();
+    let max_length: usize = arg(&args, "--max-length", 3).clamp(2, 4);
+    let action_times: Vec<f64> = list("--action-times").map_or(vec![0.10, 0.15, 0.20, 0.25], |v| {
+        v.iter().map(|t| t.parse().expect("action times")).collect()
+    });
+    // Every sequence of distinct-neighbour poses (cyclically) that begins with its
+    // smallest index: each rotation once (a 4-cycle that holds its smallest pose twice,
+    // both of its rotations).
     let mut cycles: Vec<Vec<usize>> = Vec::new();
-    for a in 0..n {
-        for b in 0..n {
-            if b != a && a < b {
-                cycles.push(vec![a, b]);
-            }
-            for c in 0..n {
-                // One rotation of each 3-cycle: the smallest index first.
-                if b != a && c != b && c != a && a < b && a < c {
-                    cycles.push(vec![a, b, c]);
+    let mut stack: Vec<Vec<usize>> = candidates.iter().map(|&a| vec![a]).collect();
+    while let Some(c) = stack.pop() {
+        if c.len() >= 2 && c[c.len() - 1] != c[0] {
+            cycles.push(c.clone());
+        }
+        if c.len() < max_length {
+            for &p in &candidates {
+                if p >= c[0] && p != c[c.len() - 1] {
+                    let mut longer = c.clone();
+                    longer.push(p);
+                    stack.push(longer);
                 }
             }
         }
     }
-    let mut world = World::new(&robot, SimConfig::default()).expect("the world builds");
-    for dt in [0.10, 0.15, 0.20, 0.25] {
-        let mut outcomes: Vec<Outcome> = cycles
-            .iter()
-            .map(|c| run(&mut world, &poses, c, dt, seconds))
-            .collect();
+    cycles.sort();
+    for dt in action_times {
+        let half = cycles.len().div_ceil(2);
+        let mut outcomes: Vec<Outcome> = std::thread::scope(|scope| {
+            let handles: Vec<_> = cycles
+                .chunks(half.max(1))
+                .map(|part| {
+                    let (robot, poses) = (&robot, &poses);
+                    scope.spawn(move || {
+                        let mut world =
+                            World::new(robot, SimConfig::default()).expect("the world builds");
+                        part.iter()
+                            .map(|c| run(&mut world, poses, c, dt, seconds))
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("a search thread"))
+                .collect()
+        });
         let tried = outcomes.len();
         outcomes.retain(|o| !o.fell && o.max_yaw_deg <= 10.0);
         outcomes.sort_by(|a, b| b.distance_m.total_cmp(&a.distance_m));

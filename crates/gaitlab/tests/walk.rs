@@ -147,6 +147,36 @@ fn eval_tries_a_walker_before_the_wall_it_was_trained_with() {
     // `--wall-distance` still moves it.
     let moved = eval_one_trial(&dir, &walker, &preset, Some("0.7"));
     assert_eq!(moved["wall_distance_m"], 0.7, "{moved}");
+    // Its cycle: the share a loop must carry is refused out of (0, 1], naming the flag,
+    // before anything is written; the cycle says how it was found.
+    let cycle = |share: &str| {
+        gaitlab()
+            .args([
+                "walk",
+                "cycle",
+                "--seconds",
+                "6",
+                "--json",
+                "--min-loop-share",
+                share,
+            ])
+            .arg(&walker)
+            .output()
+            .unwrap()
+    };
+    let refused = cycle("0");
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("--min-loop-share 0"), "{err}");
+    assert!(!walker.join("cycle.json").exists());
+    let found = cycle("0.5");
+    assert_ran(&found);
+    let found: serde_json::Value = serde_json::from_slice(&found.stdout).unwrap();
+    assert_eq!(read_json(&walker.join("cycle.json")), found);
+    // A walker of standing poses holds one of them: a period, which the file marks by
+    // leaving the method out.
+    assert!(found.get("method").is_none(), "{found}");
+    assert!(found["repeat_share"].as_f64().unwrap() >= 0.8, "{found}");
 }
 
 #[test]

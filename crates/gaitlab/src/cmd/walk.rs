@@ -35,6 +35,10 @@ struct CycleArgs {
     /// Simulated seconds to run the walker; the second half is searched for a cycle.
     #[arg(long, default_value_t = 30.0)]
     seconds: f64,
+    /// Where no period repeats, the least share of the transitions the walker's dominant
+    /// loop must carry to be taken as its cycle.
+    #[arg(long, default_value_t = gait_runs::cycle::MIN_LOOP_SHARE)]
+    min_loop_share: f64,
     /// Preset whose simulation settings to use.
     #[arg(long, default_value = "paper")]
     preset: String,
@@ -183,15 +187,16 @@ pub fn print_summary(run: &WalkRun, out: &Path) {
 }
 
 fn cycle(robot_path: &Path, a: &CycleArgs) -> Result<()> {
-    use gait_runs::cycle::{CYCLE_FILE, extract};
+    use gait_runs::cycle::{CYCLE_FILE, Extracted, extract};
     let robot = super::load_robot(robot_path)?;
     let (_, preset) = gait_runs::preset::Preset::load(&a.preset)?;
-    let Some(cycle) = extract(&a.walker, &robot, &preset.sim, a.seconds)? else {
-        anyhow::bail!(
-            "walker {}: no repeating cycle in {} s (its actions neither repeat with a period nor follow a loop, or it fell)",
+    let cycle = match extract(&a.walker, &robot, &preset.sim, a.seconds, a.min_loop_share)? {
+        Extracted::Cycle(cycle) => cycle,
+        why => anyhow::bail!(
+            "walker {}: no cycle in {} s: {why}",
             a.walker.display(),
             a.seconds
-        );
+        ),
     };
     let out = a.out.clone().unwrap_or_else(|| a.walker.join(CYCLE_FILE));
     gait_runs::rundir::write_json(&out, &cycle)?;
