@@ -377,7 +377,13 @@ impl Gait for WalkerGait {
 
     fn start(&mut self, world: &mut World) -> Result<()> {
         let weight = world.robot_weight_n();
-        self.observer = Some(WalkObserver::new(world.robot(), &self.task, weight));
+        self.observer = Some(WalkObserver::new(
+            world.robot(),
+            &self.task,
+            weight,
+            self.poses.len(),
+        ));
+        self.last_action = None;
         Ok(())
     }
 
@@ -390,11 +396,11 @@ impl Gait for WalkerGait {
             }
         };
         let obs = if self.heading_offset == 0.0 {
-            observer.observe(sensors)
+            observer.observe(sensors, self.last_action)
         } else {
             let mut s = *sensors;
             s.imu.yaw = gait_tasks::wrap_rad(s.imu.yaw - self.heading_offset);
-            observer.observe(&s)
+            observer.observe(&s, self.last_action)
         };
         let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
         world.set_targets_clamped(&self.poses[a]);

@@ -148,6 +148,10 @@ pub enum WalkObservation {
     /// and each foot's load on its force sensors as a share of m·g. Where the robot is
     /// on the course is not in it, so the policy is one that repeats.
     Gait,
+    /// `Gait`'s 17 values and the pose last commanded, one-hot (one value a pose of the
+    /// library; all 0 before the first): within a short action the servos have not
+    /// reached their targets, so the angles alone do not say which pose is on its way.
+    GaitAction,
 }
 
 /// How the `progress` term pays.
@@ -452,45 +456,64 @@ pub struct WalkObserver {
     hip_roll: [JointId; 2],
     deviation_limit_deg: f64,
     weight_n: f64,
+    n_actions: usize,
 }
 
 impl WalkObserver {
-    /// The observer of `config` on `robot`, whose weight is `weight_n` newtons.
-    pub fn new(robot: &RobotModel, config: &WalkTaskConfig, weight_n: f64) -> WalkObserver {
+    /// The observer of `config` on `robot`, whose weight is `weight_n` newtons, acting
+    /// with `n_actions` poses.
+    pub fn new(
+        robot: &RobotModel,
+        config: &WalkTaskConfig,
+        weight_n: f64,
+        n_actions: usize,
+    ) -> WalkObserver {
         WalkObserver {
             kind: config.observation,
             state: walk_state_joints(robot),
             hip_roll: robot.legs.each_ref().map(|l| l.hip_roll),
             deviation_limit_deg: config.deviation_limit_deg,
             weight_n,
+            n_actions,
         }
     }
 
-    /// The observation of `s`.
-    pub fn observe(&self, s: &Sensors) -> Vec<f32> {
+    /// The observation of `s`, the pose `last_action` last commanded (None before the
+    /// first; only `gait_action` reads it).
+    pub fn observe(&self, s: &Sensors, last_action: Option<usize>) -> Vec<f32> {
         match self.kind {
             WalkObservation::Paper => walk_observation(&self.state, s, self.deviation_limit_deg),
-            WalkObservation::Gait => {
-                let mut obs: Vec<f32> = self.joints().map(|&j| s.joints[j] as f32).collect();
-                obs.extend([
-                    s.imu.angle_x as f32,
-                    s.imu.angle_y as f32,
-                    s.imu.yaw as f32,
-                    s.imu.gyro[0] as f32,
-                    s.imu.gyro[1] as f32,
-                    (s.fsr[0].total() / self.weight_n) as f32,
-                    (s.fsr[1].total() / self.weight_n) as f32,
-                ]);
+            WalkObservation::GaitAction => {
+                let mut obs = self.course(s);
+                obs.extend(
+                    (0..self.n_actions).map(|a| f32::from(u8::from(last_action == Some(a)))),
+                );
                 obs
             }
+            WalkObservation::Gait => self.course(s),
         }
+    }
+
+    /// `Gait`'s 17 values.
+    fn course(&self, s: &Sensors) -> Vec<f32> {
+        let mut obs: Vec<f32> = self.joints().map(|&j| s.joints[j] as f32).collect();
+        obs.extend([
+            s.imu.angle_x as f32,
+            s.imu.angle_y as f32,
+            s.imu.yaw as f32,
+            s.imu.gyro[0] as f32,
+            s.imu.gyro[1] as f32,
+            (s.fsr[0].total() / self.weight_n) as f32,
+            (s.fsr[1].total() / self.weight_n) as f32,
+        ]);
+        obs
     }
 
     /// The joints the observation reads: the paper's 8, and the HipRolls for a course.
     fn joints(&self) -> impl Iterator<Item = &JointId> {
         let hip_rolls = match self.kind {
             WalkObservation::Paper => &self.hip_roll[..0],
-            WalkObservation::Gait => &self.hip_roll[..],
+            WalkObservation::Gait | WalkObservation::GaitAction => &self.hip_roll[..],
         };
         self.state.iter().chain(hip_rolls)
     }
@@ -510,12 +533,16 @@ impl WalkObserver {
                 let far = robot.sonar.no_echo_m.max(robot.sonar.max_range_m) as f32;
                 high.extend([far, far, 1.0]);
             }
-            WalkObservation::Gait => {
+            WalkObservation::Gait | WalkObservation::GaitAction => {
                 let pi = std::f32::consts::PI;
                 // Angles wrap at pi; rates and load shares are bounded by the physics of
                 // a walk, not by a sensor: the bounds say what a step can read.
                 low.extend([-pi, -pi, -pi, -20.0, -20.0, 0.0, 0.0]);
                 high.extend([pi, pi, pi, 20.0, 20.0, 4.0, 4.0]);
+                if self.kind == WalkObservation::GaitAction {
+                    low.extend(std::iter::repeat_n(0.0, self.n_actions));
+                    high.extend(std::iter::repeat_n(1.0, self.n_actions));
+                }
             }
         }
         BoxSpace::new(low, high)
@@ -552,6 +579,8 @@ pub struct WalkEnv {
     covered: f64,
     /// The shaping potential after the last step: the progress clamped to [0, goal].
     potential: f64,
+    /// The action of the last step (None before the episode's first).
+    last_action: Option<usize>,
 }
 
 impl WalkEnv {
@@ -571,11 +600,13 @@ impl WalkEnv {
         if poses.is_empty() {
             return Err(TaskError::EmptyLibrary);
         }
-        let observer = WalkObserver::new(world.robot(), &config, world.robot_weight_n());
+        let observer =
+            WalkObserver::new(world.robot(), &config, world.robot_weight_n(), poses.len());
         let space = observer.space(world.robot());
         let id = match config.observation {
             WalkObservation::Paper => EnvId::new("NaoWalk", 1),
             WalkObservation::Gait => EnvId::new("NaoWalkCourse", 1),
+            WalkObservation::GaitAction => EnvId::new("NaoWalkCourseAction", 1),
         };
         Ok(WalkEnv {
             id,
@@ -597,6 +628,7 @@ impl WalkEnv {
             yaw_start: 0.0,
             covered: 0.0,
             potential: 0.0,
+            last_action: None,
         })
     }
 
@@ -621,7 +653,7 @@ impl WalkEnv {
     }
 
     fn observe(&self, s: &Sensors) -> Vec<f32> {
-        self.observer.observe(s)
+        self.observer.observe(s, self.last_action)
     }
 
     /// Runs `steps` physics steps; with odometry, reads the sensors and updates it
@@ -736,6 +768,7 @@ impl Env for WalkEnv {
         }
         self.running = true;
         self.steps = 0;
+        self.last_action = None;
         self.odometry = Odometry::new();
         let s = self.world.sense();
         self.sonar_start = self.position(&s);
@@ -759,6 +792,7 @@ impl Env for WalkEnv {
             });
         }
         self.steps += 1;
+        self.last_action = Some(action);
         self.world.set_targets_clamped(&self.poses[action]);
         self.run(self.action_steps)?;
         let mut s = self.world.sense();

@@ -280,6 +280,33 @@ fn a_course_observes_no_distance_and_passes_check_env() {
 }
 
 #[test]
+fn a_course_can_observe_the_pose_last_commanded() {
+    let with_action = WalkTaskConfig {
+        observation: WalkObservation::GaitAction,
+        ..course()
+    };
+    let (mut plain, mut e) = (env(5.0, course()), env(5.0, with_action));
+    assert_eq!(e.id().to_string(), "NaoWalkCourseAction-v1");
+    // The course's 17 values and one a pose of the 3-pose library, bounded by [0, 1].
+    assert_eq!(e.observation_space().dim(), 20);
+    let (low, high) = (&e.observation_space().low, &e.observation_space().high);
+    assert_eq!((&low[17..], &high[17..]), (&[0.0; 3][..], &[1.0; 3][..]));
+    let first = e.reset(Some(0)).unwrap();
+    assert_eq!(&first[..17], &plain.reset(Some(0)).unwrap()[..]);
+    assert_eq!(&first[17..], &[0.0; 3], "no pose commanded yet");
+    for a in [2, 0, 2, 1] {
+        let (s, p) = (e.step(a).unwrap(), plain.step(a).unwrap());
+        assert_eq!(&s.observation[..17], &p.observation[..], "the same physics");
+        let mut one_hot = [0.0; 3];
+        one_hot[a] = 1.0;
+        assert_eq!(&s.observation[17..], &one_hot);
+    }
+    // A new episode forgets the last one's pose.
+    assert_eq!(&e.reset(Some(1)).unwrap()[17..], &[0.0; 3]);
+    check_env(&mut e, 2, 30).unwrap();
+}
+
+#[test]
 fn a_course_is_timed_in_seconds_and_costs_time() {
     // Standing still for the 2 s limit: 10 steps at 0.2 s, each costing 0.2 and paying
     // (about) no progress.
