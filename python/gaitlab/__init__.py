@@ -1,5 +1,6 @@
 """gaitlab's environments for Python: a simulated NAO H25 in MuJoCo that learns
-poses (level 1) and walks (level 2), stepped in Rust.
+poses (level 1), walks and other activities (level 2) and a task made of
+activities (level 3, ``goto``), stepped in Rust.
 
 The Gymnasium environments are registered on import::
 
@@ -29,13 +30,22 @@ if (_here / "data").is_dir() and not os.environ.get("GAITLAB_DATA"):
     os.environ["GAITLAB_DATA"] = str(_here / "data")
 
 from gaitlab import _native  # noqa: E402
-from gaitlab.envs import NaoPoseEnv, NaoVecEnv, NaoWalkEnv, make_vec  # noqa: E402
+from gaitlab.envs import NaoGotoEnv, NaoPoseEnv, NaoVecEnv, NaoWalkEnv, make_vec  # noqa: E402
 from gaitlab._native import Network  # noqa: E402
 
 import gymnasium  # noqa: E402
 
 __version__ = _native.__version__
-__all__ = ["NaoPoseEnv", "NaoWalkEnv", "NaoVecEnv", "Network", "make_vec", "data_dir", "cli_path"]
+__all__ = [
+    "NaoPoseEnv",
+    "NaoWalkEnv",
+    "NaoGotoEnv",
+    "NaoVecEnv",
+    "Network",
+    "make_vec",
+    "data_dir",
+    "cli_path",
+]
 
 
 def data_dir() -> Path:
@@ -59,6 +69,10 @@ def cli_path() -> Path:
     return Path(found)
 
 
-for _id, _entry in [("gaitlab/NaoPose-v1", "NaoPoseEnv"), ("gaitlab/NaoWalk-v1", "NaoWalkEnv")]:
+for _id, _entry in [
+    ("gaitlab/NaoPose-v1", "NaoPoseEnv"),
+    ("gaitlab/NaoWalk-v1", "NaoWalkEnv"),
+    ("gaitlab/NaoGoto-v1", "NaoGotoEnv"),
+]:
     if _id not in gymnasium.registry:
         gymnasium.register(id=_id, entry_point=f"gaitlab.envs:{_entry}")

@@ -123,6 +123,33 @@ class NaoWalkEnv(_NaoEnv):
         super().__init__(native, render_mode, html_path)
 
 
+class NaoGotoEnv(_NaoEnv):
+    """Level 3: reach a marker placed at random (the preset's ``[goto]``: 0.5-2 m
+    away at any bearing, with a heading to face) by choosing, every
+    ``goto.option_s`` seconds, one of the activities learned in the folders of
+    ``activities`` (``DIR/turn_left/``, ... as ``gaitlab activity learn NAME --out
+    DIR/NAME`` writes them; ``goto.activities`` names which, in action order).
+    The observation is the marker ahead and to the left by the robot's own
+    odometry, and the sine and cosine of the heading error; ``info`` holds the
+    activity run, the distance and heading error by the robot's account and by
+    ground truth, ``fell`` and ``reached``. With ``training`` (the default) each
+    episode starts perturbed as the task's learning does; ``render_mode="html"``
+    records the episode with its marker."""
+
+    def __init__(
+        self,
+        activities: str,
+        training: bool = True,
+        preset: str = "gait",
+        robot: str = "nao",
+        fall_module: str | None = None,
+        render_mode: str | None = None,
+        html_path: str | None = None,
+    ):
+        native = _native.Env.goto(str(activities), training, preset, robot, fall_module)
+        super().__init__(native, render_mode, html_path)
+
+
 class NaoVecEnv(VectorEnv):
     """``num_envs`` environments stepped in parallel in Rust (next-step
     autoreset: the step after an episode ends resets that environment and
@@ -153,11 +180,15 @@ class NaoVecEnv(VectorEnv):
 
 
 def make_vec(kind: str, num_envs: int, **kwargs) -> NaoVecEnv:
-    """``num_envs`` environments of ``kind`` ``"pose"`` or ``"walk"``, with the
-    arguments of :class:`NaoPoseEnv` or :class:`NaoWalkEnv`."""
+    """``num_envs`` environments of ``kind`` ``"pose"``, ``"walk"`` or ``"goto"``,
+    with the arguments of :class:`NaoPoseEnv`, :class:`NaoWalkEnv` or
+    :class:`NaoGotoEnv`."""
     if kind == "pose":
         return NaoVecEnv(_native.VecEnv.pose(num_envs, **kwargs))
     if kind == "walk":
         kwargs["poses"] = str(kwargs["poses"])
         return NaoVecEnv(_native.VecEnv.walk(num_envs, **kwargs))
-    raise ValueError(f"kind {kind!r}: 'pose' or 'walk'")
+    if kind == "goto":
+        kwargs["activities"] = str(kwargs["activities"])
+        return NaoVecEnv(_native.VecEnv.goto(num_envs, **kwargs))
+    raise ValueError(f"kind {kind!r}: 'pose', 'walk' or 'goto'")

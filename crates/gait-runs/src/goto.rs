@@ -581,6 +581,22 @@ pub fn load_walkers(
         .collect()
 }
 
+/// The task of `config` on a new world of `robot` and `sim`, acting with the
+/// activities learned in `activities`, its episodes' starts perturbed by up to
+/// `perturb_deg` a joint.
+pub fn goto_env(
+    robot: &RobotModel,
+    sim: &SimConfig,
+    config: &GotoConfig,
+    activities: &Path,
+    fall: FallDetection,
+    perturb_deg: f64,
+) -> Result<GotoEnv> {
+    let walkers = load_walkers(activities, config, robot)?;
+    let world = World::new(robot, sim.clone())?;
+    GotoEnv::new(world, walkers, config.clone(), fall, perturb_deg)
+}
+
 /// What a greedy check of the task keeps: markers reached of those tried.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct GotoCheck {
@@ -667,16 +683,15 @@ impl Level for GotoLevel<'_> {
     }
 
     fn make_env(&self, purpose: Purpose) -> Result<GotoEnv> {
-        let walkers = load_walkers(self.activities, &self.config, self.robot)?;
-        let world = World::new(self.robot, self.sim.clone())?;
         let perturb = match purpose {
             Purpose::Train => self.config.train_start_perturbation_deg,
             Purpose::Check => 0.0,
         };
-        GotoEnv::new(
-            world,
-            walkers,
-            self.config.clone(),
+        goto_env(
+            self.robot,
+            self.sim,
+            &self.config,
+            self.activities,
             self.fall.detection(),
             perturb,
         )
@@ -823,9 +838,8 @@ impl LearnedTask {
         fall: FallDetection,
         perturb_deg: f64,
     ) -> Result<GotoEnv> {
-        let walkers = load_walkers(&self.file.activities_dir, &self.file.config, robot)?;
-        let world = World::new(robot, sim.clone())?;
-        GotoEnv::new(world, walkers, self.file.config.clone(), fall, perturb_deg)
+        let f = &self.file;
+        goto_env(robot, sim, &f.config, &f.activities_dir, fall, perturb_deg)
     }
 }
 

@@ -13,6 +13,7 @@ use gait_env::{BoxSpace, Env};
 use gait_learn::nn::{Mlp, Network, Tape, load_mlp};
 use gait_robot::RobotModel;
 use gait_runs::fall::{FallChoice, given_fall_module};
+use gait_runs::goto::{GotoEnv, GotoInfo, goto_env};
 use gait_runs::preset::Preset;
 use gait_runs::replay::Replay;
 use gait_runs::walk_run::walk_library;
@@ -38,12 +39,14 @@ fn bad(what: impl std::fmt::Display) -> PyErr {
 enum Task {
     Pose(Box<PoseEnv>),
     Walk(Box<WalkEnv>),
+    Goto(Box<GotoEnv>),
 }
 
 /// The typed information of a step.
 enum Info {
     Pose(PoseInfo),
     Walk(WalkInfo),
+    Goto(GotoInfo),
 }
 
 impl Info {
@@ -52,6 +55,7 @@ impl Info {
         match self {
             Info::Pose(i) => i.sim_time_s,
             Info::Walk(i) => i.sim_time_s,
+            Info::Goto(i) => i.time_s,
         }
     }
 }
@@ -73,7 +77,11 @@ fn stepped<E: Env>(
     info: fn(E::Info) -> Info,
 ) -> Result<Stepped, String> {
     let step = env.step(action).map_err(|e| e.to_string())?;
-    Ok(Stepped {
+    Ok(gathered(env, step, info))
+}
+
+fn gathered<E: Env>(env: &E, step: gait_env::Step<E::Info>, info: fn(E::Info) -> Info) -> Stepped {
+    Stepped {
         observation: step.observation,
         reward: step.reward.total(),
         terms: step
@@ -86,7 +94,7 @@ fn stepped<E: Env>(
         truncated: step.truncated,
         info: Some(info(step.info)),
         mask: env.action_mask().as_slice().to_vec(),
-    })
+    }
 }
 
 impl Task {
@@ -94,6 +102,7 @@ impl Task {
         match self {
             Task::Pose(e) => e.as_ref(),
             Task::Walk(e) => e.as_ref(),
+            Task::Goto(e) => e.as_ref(),
         }
     }
 
@@ -101,6 +110,7 @@ impl Task {
         match self {
             Task::Pose(e) => e.world(),
             Task::Walk(e) => e.world(),
+            Task::Goto(e) => e.world(),
         }
     }
 
@@ -108,6 +118,7 @@ impl Task {
         match self {
             Task::Pose(e) => e.reset(seed),
             Task::Walk(e) => e.reset(seed),
+            Task::Goto(e) => e.reset(seed),
         }
         .map_err(|e| e.to_string())
     }
@@ -116,6 +127,30 @@ impl Task {
         match self {
             Task::Pose(e) => stepped(e.as_mut(), action, Info::Pose),
             Task::Walk(e) => stepped(e.as_mut(), action, Info::Walk),
+            Task::Goto(e) => stepped(e.as_mut(), action, Info::Goto),
+        }
+    }
+
+    /// [`step`](Self::step), recording into `replay` as it goes: a level-3 step runs
+    /// an activity for a second or more, which the replay shows frame by frame.
+    fn step_recorded(&mut self, action: usize, replay: &mut Replay) -> Result<Stepped, String> {
+        match self {
+            Task::Goto(e) => {
+                let step = e
+                    .step_observed(action, &mut |w, t| replay.record(w, t))
+                    .map_err(|e| e.to_string())?;
+                Ok(gathered(e.as_ref(), step, Info::Goto))
+            }
+            Task::Pose(_) | Task::Walk(_) => self.step(action),
+        }
+    }
+
+    /// Where a level-3 task's marker stands in the world and the heading to face
+    /// there (None for the other levels).
+    fn marker(&self) -> Option<([f64; 2], f64)> {
+        match self {
+            Task::Goto(e) => Some(e.marker_world()),
+            Task::Pose(_) | Task::Walk(_) => None,
         }
     }
 }
@@ -233,6 +268,35 @@ fn walk_task(
     Ok(Task::Walk(Box::new(env)))
 }
 
+/// Level 3: `goto` over the activities learned in the folders of `activities`
+/// (`DIR/NAME/`, as `gaitlab task learn goto --activities DIR` reads them), the
+/// preset's `[goto]`; with `training`, episodes start perturbed as the task's
+/// learning does (`goto.train_start_perturbation_deg`).
+fn goto_task(
+    activities: &Path,
+    training: bool,
+    preset: &str,
+    robot: &str,
+    fall_module: Option<&Path>,
+) -> PyResult<Task> {
+    let (preset, robot, fall) = setting(preset, robot, fall_module)?;
+    let perturb = if training {
+        preset.goto.train_start_perturbation_deg
+    } else {
+        0.0
+    };
+    let env = goto_env(
+        &robot,
+        &preset.sim,
+        &preset.goto,
+        activities,
+        fall.detection(),
+        perturb,
+    )
+    .map_err(|e| bad(e.chain()))?;
+    Ok(Task::Goto(Box::new(env)))
+}
+
 /// The step's information as Gymnasium's `info` dict: the environment's
 /// readings, the reward terms and the action mask.
 fn info_dict<'py>(py: Python<'py>, s: &Stepped) -> PyResult<Bound<'py, PyDict>> {
@@ -261,6 +325,16 @@ fn info_dict<'py>(py: Python<'py>, s: &Stepped) -> PyResult<Bound<'py, PyDict>> 
             d.set_item("sim_time_s", i.sim_time_s)?;
             d.set_item("truth_fell", i.truth_fell)?;
             d.set_item("covered_at_s", i.covered_at_s)?;
+        }
+        Some(Info::Goto(i)) => {
+            d.set_item("activity", i.activity.name())?;
+            d.set_item("distance_m", i.distance_m)?;
+            d.set_item("heading_error_deg", i.heading_error_deg)?;
+            d.set_item("truth_distance_m", i.truth_distance_m)?;
+            d.set_item("truth_heading_error_deg", i.truth_heading_error_deg)?;
+            d.set_item("sim_time_s", i.time_s)?;
+            d.set_item("fell", i.fell)?;
+            d.set_item("reached", i.reached)?;
         }
         None => {}
     }
@@ -319,6 +393,9 @@ impl PyEnv {
     fn restart_replay(&mut self) {
         if self.replay.is_some() {
             let mut r = self.fresh_replay();
+            if let Some((at, heading)) = self.task().marker() {
+                r.set_marker(at, heading);
+            }
             r.record(self.task().world(), 0.0);
             self.replay = Some(r);
         }
@@ -371,6 +448,19 @@ impl PyEnv {
         .map(Self::new)
     }
 
+    /// Level 3: `goto` with the activities learned in the folders of `activities`.
+    #[staticmethod]
+    #[pyo3(signature = (activities, training = true, preset = "gait", robot = "nao", fall_module = None))]
+    fn goto(
+        activities: PathBuf,
+        training: bool,
+        preset: &str,
+        robot: &str,
+        fall_module: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        goto_task(&activities, training, preset, robot, fall_module.as_deref()).map(Self::new)
+    }
+
     /// What the Gymnasium spaces are built from: `(id, low, high,
     /// n_actions)`, the Rust environment's versioned id (`NaoPose1-v1`), its
     /// observation bounds and its number of actions.
@@ -419,8 +509,13 @@ impl PyEnv {
             .ok()
             .filter(|a| *a < n)
             .ok_or_else(|| bad(format!("action {action}: the actions are 0 to {}", n - 1)))?;
+        let replay = &mut self.replay;
+        let task = self.task.get_mut().unwrap_or_else(|e| e.into_inner());
         let mut s = py
-            .detach(|| task.step(action))
+            .detach(|| match replay.as_mut() {
+                Some(r) => task.step_recorded(action, r),
+                None => task.step(action),
+            })
             .map_err(PyRuntimeError::new_err)?;
         let info = info_dict(py, &s)?;
         if let (Some(r), Some(i)) = (&mut self.replay, &s.info) {
@@ -551,6 +646,22 @@ impl PyVecEnv {
                 terrain,
                 activity,
             )
+        })
+    }
+
+    /// `num_envs` goto environments (see `Env.goto`).
+    #[staticmethod]
+    #[pyo3(signature = (num_envs, activities, training = true, preset = "gait", robot = "nao", fall_module = None))]
+    fn goto(
+        num_envs: usize,
+        activities: PathBuf,
+        training: bool,
+        preset: &str,
+        robot: &str,
+        fall_module: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        many(num_envs, || {
+            goto_task(&activities, training, preset, robot, fall_module.as_deref())
         })
     }
 
