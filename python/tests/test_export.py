@@ -2,24 +2,15 @@
 gaitlab's own evaluation of the same networks."""
 
 import subprocess
-from pathlib import Path
 
 import numpy as np
 import onnxruntime
 import pytest
 
 import gaitlab
+from cli import GAITLAB, TEST_DATA, gaitlab_cli
 
-ROOT = Path(__file__).resolve().parents[2]
-GAITLAB = ROOT / "target" / "debug" / "gaitlab"  # built by `cargo test` in `make test`
-SMOKE = ROOT / "crates" / "gaitlab" / "tests" / "data" / "smoke.toml"
-
-
-def gaitlab_cli(*args):
-    assert GAITLAB.is_file(), f"{GAITLAB} is missing: `make test` builds it before pytest"
-    done = subprocess.run([str(GAITLAB), *map(str, args)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    return done
+SMOKE = TEST_DATA / "smoke.toml"
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,5 @@
 """Level 3 through Gymnasium: `goto` over activities learned by the command line."""
 
-import subprocess
 from pathlib import Path
 
 import gymnasium
@@ -9,19 +8,11 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import gaitlab
+from cli import TEST_DATA, gaitlab_cli
 
-ROOT = Path(__file__).resolve().parents[2]
-GAITLAB = ROOT / "target" / "debug" / "gaitlab"  # built by `cargo test` in `make test`
-SMOKE_GAIT = ROOT / "crates" / "gaitlab" / "tests" / "data" / "smoke_gait.toml"
+SMOKE_GAIT = TEST_DATA / "smoke_gait.toml"
 LIBRARY = Path(__file__).parent / "data" / "poses.toml"
 ACTIVITIES = ["turn_left", "walk_backward"]
-
-
-def gaitlab_cli(*args):
-    assert GAITLAB.is_file(), f"{GAITLAB} is missing: `make test` builds it before pytest"
-    done = subprocess.run([str(GAITLAB), *map(str, args)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    return done
 
 
 @pytest.fixture(scope="module")
