@@ -177,39 +177,14 @@ pub fn extract(
             "give a share in (0, 1]",
         ));
     }
-    let mut gait = WalkerGait::load(dir, robot)?;
-    let sim = SimConfig {
-        wall_distance_m: gait.wall_distance_m().unwrap_or(sim.wall_distance_m),
-        ..sim.clone()
-    };
-    let mut world = World::new(robot, sim).context("building the simulated world")?;
-    let steps = world
-        .config()
-        .steps_per(gait.control_dt_s(), "action time")?;
-    let weight_n = world.robot_weight_n();
-    gait.start(&mut world)?;
-    let n = (seconds / gait.control_dt_s()).round() as usize;
-    let mut ticks = Vec::with_capacity(n);
-    // One reading a tick, as under eval: the reading after a step is the next tick's.
-    let mut s = world.sense();
-    for _ in 0..n {
-        gait.tick(&mut world, &s)?;
-        world.step_n(steps)?;
-        if world.ground_truth().fell {
-            return Ok(Extracted::Fell {
-                at_s: (ticks.len() + 1) as f64 * gait.control_dt_s(),
-            });
-        }
-        let after = world.sense();
-        ticks.push(Tick {
-            action: gait.last_action().ok_or(RunError::Internal {
-                what: "a walker's tick sets an action",
-            })?,
-            loaded: [0, 1].map(|k| after.fsr[k].total() > STANCE_SHARE * weight_n),
-            com_x: world.ground_truth().com[0],
+    let (gait, ticks) = greedy_run(dir, robot, sim, seconds)?;
+    if ticks.len() < (seconds / gait.control_dt_s()).round() as usize {
+        // It fell in the tick after the last one recorded.
+        return Ok(Extracted::Fell {
+            at_s: (ticks.len() + 1) as f64 * gait.control_dt_s(),
         });
-        s = after;
     }
+    let n = ticks.len();
     let actions: Vec<usize> = ticks.iter().map(|t| t.action).collect();
     // Measured over the repeating half (for a period, in whole cycles, at least two:
     // the period is at most a quarter of the run): from the tick before the span to
@@ -250,6 +225,79 @@ pub fn extract(
         repeat_share,
         method,
     }))
+}
+
+/// Runs the walker in `dir` greedily from the standing state for `seconds`, before the
+/// wall it was trained with: its ticks, each recorded after its action's step, up to
+/// the one in which it fell if it fell (a tick that falls is not recorded).
+fn greedy_run(
+    dir: &Path,
+    robot: &RobotModel,
+    sim: &SimConfig,
+    seconds: f64,
+) -> Result<(WalkerGait, Vec<Tick>)> {
+    let mut gait = WalkerGait::load(dir, robot)?;
+    let sim = SimConfig {
+        wall_distance_m: gait.wall_distance_m().unwrap_or(sim.wall_distance_m),
+        ..sim.clone()
+    };
+    let mut world = World::new(robot, sim).context("building the simulated world")?;
+    let steps = world
+        .config()
+        .steps_per(gait.control_dt_s(), "action time")?;
+    let weight_n = world.robot_weight_n();
+    gait.start(&mut world)?;
+    let n = (seconds / gait.control_dt_s()).round() as usize;
+    let mut ticks = Vec::with_capacity(n);
+    // One reading a tick, as under eval: the reading after a step is the next tick's.
+    let mut s = world.sense();
+    for _ in 0..n {
+        gait.tick(&mut world, &s)?;
+        world.step_n(steps)?;
+        if world.ground_truth().fell {
+            break;
+        }
+        let after = world.sense();
+        ticks.push(Tick {
+            action: gait.last_action().ok_or(RunError::Internal {
+                what: "a walker's tick sets an action",
+            })?,
+            loaded: [0, 1].map(|k| after.fsr[k].total() > STANCE_SHARE * weight_n),
+            com_x: world.ground_truth().com[0],
+        });
+        s = after;
+    }
+    Ok((gait, ticks))
+}
+
+/// The poses that come before each pose in the walker of `dir`'s greedy run of
+/// `seconds` from the standing state: pose id → the ids of the poses it followed (a
+/// pose held on is not counted), the most frequent first (ties: the smaller id). The
+/// poses a pose "will follow" in that walker's gait.
+pub fn predecessors(
+    dir: &Path,
+    robot: &RobotModel,
+    sim: &SimConfig,
+    seconds: f64,
+) -> Result<std::collections::BTreeMap<u8, Vec<u8>>> {
+    use std::collections::BTreeMap;
+    let (gait, ticks) = greedy_run(dir, robot, sim, seconds)?;
+    let id = |t: &Tick| gait.library().pose[t.action].id;
+    let mut counts: BTreeMap<u8, BTreeMap<u8, usize>> = BTreeMap::new();
+    for w in ticks.windows(2) {
+        let (a, b) = (id(&w[0]), id(&w[1]));
+        if a != b {
+            *counts.entry(b).or_default().entry(a).or_default() += 1;
+        }
+    }
+    Ok(counts
+        .into_iter()
+        .map(|(b, before)| {
+            let mut before: Vec<(u8, usize)> = before.into_iter().collect();
+            before.sort_by(|x, y| y.1.cmp(&x.1).then(x.0.cmp(&y.0)));
+            (b, before.into_iter().map(|(a, _)| a).collect())
+        })
+        .collect())
 }
 
 /// The dominant loop of `actions`: from the most frequent action, follow each action's

@@ -41,6 +41,15 @@ pub struct RobustCheck {
     pub judge_s: f64,
     /// Root seed.
     pub seed: u64,
+    /// The poses each pose follows in a walker's gait (pose id → ids, the most
+    /// frequent first; [`crate::cycle::predecessors`]): a pose listed here starts its
+    /// odd trials from those poses only, "the poses it will follow"; one not listed
+    /// from every other (found) pose. Empty (the default): every pose from every other.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub after: std::collections::BTreeMap<u8, Vec<u8>>,
+    /// The walker `after` was read from, for the record.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub after_walker: Option<String>,
 }
 
 impl RobustCheck {
@@ -54,6 +63,8 @@ impl RobustCheck {
             before_s: 1.0,
             judge_s: 0.5,
             seed,
+            after: Default::default(),
+            after_walker: None,
         }
     }
 }
@@ -106,14 +117,22 @@ pub fn verify_robust(
         .par_iter()
         .enumerate()
         .map(|(i, p)| {
-            // The pose itself first, then the poses it may follow, from the next one on.
+            // The pose itself first, then the poses it may follow: those a walker
+            // commands before it, or every other from the next one on.
             let n = poses.len();
             let mut order = vec![i];
-            order.extend(
-                (1..n)
-                    .map(|d| (i + d) % n)
-                    .filter(|&k| !check.from_found_only || !any_found || found[k]),
-            );
+            match check.after.get(&p.id) {
+                Some(ids) if !ids.is_empty() => order.extend(
+                    ids.iter()
+                        .filter_map(|id| lib.pose.iter().position(|q| q.id == *id))
+                        .filter(|&k| k != i),
+                ),
+                _ => order.extend(
+                    (1..n)
+                        .map(|d| (i + d) % n)
+                        .filter(|&k| !check.from_found_only || !any_found || found[k]),
+                ),
+            }
             let from: Vec<Joints<f64>> = order.iter().map(|&k| poses[k]).collect();
             robust_row(robot, preset, &from, p.target(), check)
         })

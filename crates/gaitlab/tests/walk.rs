@@ -177,6 +177,33 @@ fn eval_tries_a_walker_before_the_wall_it_was_trained_with() {
     // leaving the method out.
     assert!(found.get("method").is_none(), "{found}");
     assert!(found["repeat_share"].as_f64().unwrap() >= 0.8, "{found}");
+    // The randomised verify from the poses this walker commands before each pose:
+    // refused without --trials, naming the flag; with them, it says whose gait it
+    // follows.
+    let verify = |extra: &[&str]| {
+        gaitlab()
+            .args(["poses", "verify"])
+            .arg(&lib)
+            .arg("--preset")
+            .arg(&preset)
+            .args(extra)
+            .arg("--after")
+            .arg(&walker)
+            .output()
+            .unwrap()
+    };
+    let refused = verify(&[]);
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(err.contains("--after") && err.contains("--trials"), "{err}");
+    let ran = verify(&["--trials", "2", "--hold", "1"]);
+    let out = String::from_utf8_lossy(&ran.stdout);
+    assert!(
+        out.contains("odd trials from the poses each pose follows in"),
+        "{out}\n{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    assert!(out.contains("of 3 poses hold in at least"), "{out}");
 }
 
 #[test]

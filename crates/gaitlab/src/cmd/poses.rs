@@ -75,6 +75,12 @@ struct VerifyArgs {
     /// With --trials: root seed of the trials.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// With --trials: a learned walker's directory (`at-T/` of `walk learn`); each pose
+    /// it commands after another is tried from those poses only, the ones it follows in
+    /// that walker's gait (a greedy run of 30 s from the standing state), instead of
+    /// from every other found pose.
+    #[arg(long)]
+    after: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -165,6 +171,9 @@ fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
             a.min_held_pct
         );
     }
+    if a.after.is_some() && a.trials.is_none() {
+        bail!("--after: give --trials too (it chooses the poses the randomised trials start from)");
+    }
     let lib = PoseLibrary::load(&a.library, &robot)?;
     if let Some(trials) = a.trials {
         return verify_robust(&robot, &preset, &lib, trials, hold, a);
@@ -198,6 +207,9 @@ fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
     Ok(())
 }
 
+/// Simulated seconds of the greedy run `--after` reads a walker's transitions from.
+const AFTER_RUN_S: f64 = 30.0;
+
 fn verify_robust(
     robot: &gait_robot::RobotModel,
     preset: &Preset,
@@ -207,10 +219,14 @@ fn verify_robust(
     a: &VerifyArgs,
 ) -> Result<()> {
     use gait_runs::robust_poses::{RobustCheck, verify_robust};
-    let check = RobustCheck {
+    let mut check = RobustCheck {
         hold_s,
         ..RobustCheck::new(trials, a.seed)
     };
+    if let Some(walker) = &a.after {
+        check.after = gait_runs::cycle::predecessors(walker, robot, &preset.sim, AFTER_RUN_S)?;
+        check.after_walker = Some(walker.display().to_string());
+    }
     let rows = verify_robust(robot, preset, lib, &check)?;
     let need = (a.min_held_pct / 100.0 * trials as f64).ceil() as usize;
     let short = rows.iter().filter(|r| r.held < need).count();
@@ -222,10 +238,19 @@ fn verify_robust(
             check.hold_s,
             check.stiffness_pct
         );
+        if let Some(w) = &check.after_walker {
+            outln!(
+                "odd trials from the poses each pose follows in {w} (poses it does not command after another: from every other found pose)"
+            );
+        }
         outln!("pose  held  from StandInit  falls");
         for r in &rows {
+            let after = check
+                .after
+                .get(&r.id)
+                .map_or(String::new(), |ids| format!("  after {ids:?}"));
             outln!(
-                "{:>4}  {:>4}  {:>6}/{:<6}  {:>5}{}",
+                "{:>4}  {:>4}  {:>6}/{:<6}  {:>5}{}{after}",
                 r.id,
                 r.held,
                 r.held_from_stand,
