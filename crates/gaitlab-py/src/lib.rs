@@ -366,7 +366,7 @@ fn spec<'py>(py: Python<'py>, task: &Task) -> Spec<'py> {
     )
 }
 
-/// One environment: `Env.pose(...)` or `Env.walk(...)`.
+/// One environment: `Env.pose(...)`, `Env.walk(...)` or `Env.goto(...)`.
 #[pyclass(name = "Env", module = "gaitlab._native")]
 struct PyEnv {
     task: Mutex<Task>,
