@@ -411,6 +411,20 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
     }
 }
 
+/// `over` laid field by field onto `base` ([`merge`]) and read as a `T`; a field that
+/// does not read is named under `[what]`.
+fn laid_over<T: serde::de::DeserializeOwned>(
+    base: &impl Serialize,
+    over: toml::Table,
+    what: &str,
+) -> Result<T> {
+    let mut table = toml::Table::try_from(base)?;
+    merge(&mut table, over);
+    toml::Value::Table(table)
+        .try_into()
+        .context(format!("[{what}]"))
+}
+
 /// How deep `extends` may chain (a preset extending one that extends another ...).
 const MAX_EXTENDS: usize = 4;
 
@@ -504,36 +518,24 @@ impl Preset {
 
     fn from_table(table: toml::Table) -> Result<Preset> {
         let raw: RawPreset = toml::Value::Table(table).try_into()?;
-        let mut walk_dqn = toml::Table::try_from(paper_walk_dqn())?;
-        merge(&mut walk_dqn, raw.walk_dqn);
-        let walk_dqn: DqnConfig = toml::Value::Table(walk_dqn)
-            .try_into()
-            .context("[walk_dqn]")?;
+        let walk_dqn: DqnConfig = laid_over(&paper_walk_dqn(), raw.walk_dqn, "walk_dqn")?;
         walk_dqn.validate()?;
-        let stepping_pose = match raw.stepping_pose {
-            Some(over) => {
-                let mut table = toml::Table::try_from(&raw.pose)?;
-                merge(&mut table, over);
-                let task: PoseTaskConfig = toml::Value::Table(table)
-                    .try_into()
-                    .context("[stepping_pose]")?;
-                Some(task)
-            }
-            None => None,
-        };
-        let turning_pose = match raw.turning_pose {
-            Some(over) => {
-                let mut table = toml::Table::try_from(stepping_pose.as_ref().unwrap_or(&raw.pose))?;
-                merge(&mut table, over);
-                let task: PoseTaskConfig = toml::Value::Table(table)
-                    .try_into()
-                    .context("[turning_pose]")?;
-                Some(task)
-            }
-            None => None,
-        };
+        let stepping_pose: Option<PoseTaskConfig> = raw
+            .stepping_pose
+            .map(|over| laid_over(&raw.pose, over, "stepping_pose"))
+            .transpose()?;
+        let turning_pose: Option<PoseTaskConfig> = raw
+            .turning_pose
+            .map(|over| {
+                laid_over(
+                    stepping_pose.as_ref().unwrap_or(&raw.pose),
+                    over,
+                    "turning_pose",
+                )
+            })
+            .transpose()?;
         let mut activity = BTreeMap::new();
-        for (name, over) in raw.activity {
+        for (name, mut over) in raw.activity {
             let field = format!("activity.{name}");
             let Some(kind) = Activity::parse(&name) else {
                 return Err(RunError::invalid(
@@ -542,12 +544,8 @@ impl Preset {
                     format!("is not an activity; they are {}", Activity::names()),
                 ));
             };
-            let mut table = toml::Table::try_from(&raw.walk)?;
-            merge(&mut table, over);
-            table.insert("activity".to_owned(), toml::Value::String(name.clone()));
-            let task: WalkTaskConfig = toml::Value::Table(table)
-                .try_into()
-                .with_context(|| format!("[{field}]"))?;
+            over.insert("activity".to_owned(), toml::Value::String(name.clone()));
+            let task: WalkTaskConfig = laid_over(&raw.walk, over, &field)?;
             task.validate(&raw.sim)
                 .map_err(RunError::from)
                 .with_context(|| format!("[{field}]"))?;
