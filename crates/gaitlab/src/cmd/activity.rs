@@ -8,7 +8,6 @@ use clap::{Args, Subcommand};
 use gait_runs::activity::{ActivityJob, ActivityRun, run_activity};
 use gait_runs::eval::EvalSummary;
 use gait_runs::fall::given_fall_module;
-use gait_runs::rundir::default_dir;
 use gait_runs::walk_run::walk_library;
 use gait_tasks::{Activity, PoseLibrary};
 
@@ -76,11 +75,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
             library.pose.len()
         );
     }
-    let out = a
-        .run
-        .out
-        .clone()
-        .unwrap_or_else(|| default_dir(&format!("activity-{activity}"), &name, a.run.seed));
+    let out = a.run.out_dir(&format!("activity-{activity}"), &name);
     let fall_module = given_fall_module(a.run.fall_module.as_deref(), &robot)?;
     let stop = super::stop_flag();
     let run = run_activity(

@@ -48,6 +48,16 @@ pub struct LearnOptions {
     pub json: bool,
 }
 
+impl LearnOptions {
+    /// `--out`, or the default run directory of `what` learned with the preset
+    /// `preset_name` (`runs/<what>-<preset>-seed<seed>`).
+    pub fn out_dir(&self, what: &str, preset_name: &str) -> std::path::PathBuf {
+        self.out
+            .clone()
+            .unwrap_or_else(|| gait_runs::rundir::default_dir(what, preset_name, self.seed))
+    }
+}
+
 /// Loads the robot description, with the file in the error.
 pub fn load_robot(path: &Path) -> Result<RobotModel> {
     RobotModel::load(path).with_context(|| format!("loading robot {}", path.display()))

@@ -6,7 +6,6 @@ use anyhow::Result;
 use clap::{Args, Subcommand};
 use gait_runs::fall::given_fall_module;
 use gait_runs::goto::{TaskJob, TaskReport, TaskRunSummary, run_task};
-use gait_runs::rundir::default_dir;
 
 use crate::progress::Bars;
 
@@ -57,11 +56,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     let (name, preset) = super::preset_with_steps(&a.run.preset, a.run.steps, "--steps", |p| {
         &mut p.goto.total_steps
     })?;
-    let out = a
-        .run
-        .out
-        .clone()
-        .unwrap_or_else(|| default_dir("task-goto", &name, a.run.seed));
+    let out = a.run.out_dir("task-goto", &name);
     let fall_module = given_fall_module(a.run.fall_module.as_deref(), &robot)?;
     let stop = super::stop_flag();
     let (summary, report) = run_task(
