@@ -100,9 +100,12 @@ class NaoWalkEnv(_NaoEnv):
     ``training=False`` gives the nominal task of its greedy checks. ``terrain``
     names a shipped terrain (``"ramp-up-4"``, ``"bumps-1cm"``, ``"friction-0.3"``,
     ...) or a terrain file, in place of the preset's flat floor. ``activity``
-    (``"walk_backward"``, ``"side_left"``, ``"turn_left"``, ...) is another
-    activity of the preset's ``[activity.NAME]`` (``preset="gait"`` has them all)
-    in place of its walk; ``info`` then reads ``turned_deg`` and ``drift_m``."""
+    (``"walk_backward"``, ``"side_left"``, ``"turn_left"``, ``"sit_down"``,
+    ``"hello"``, ...) is another activity of the preset's ``[activity.NAME]`` in
+    place of its walk (``preset="gait"`` has the walks and the turns,
+    ``preset="activities"`` sitting down, standing up and the hello gesture too);
+    ``info`` then reads ``turned_deg``, ``drift_m``, ``torso_height_m`` and
+    ``strokes``."""
 
     def __init__(
         self,

@@ -225,3 +225,22 @@ def test_a_walk_takes_an_activity_of_the_preset_and_refuses_an_unknown_one():
         make_walk(preset="gait", activity="moonwalk")
     with pytest.raises(ValueError, match=r"\[activity.turn_left\]"):
         make_walk(preset="tuned", activity="turn_left")
+
+
+def test_sitting_and_the_hello_gesture_read_the_torso_and_the_hand():
+    # The test library's standing poses do not sit: the torso stays at StandInit's
+    # height above the feet, both feet loaded, and no stroke is made.
+    env = make_walk(preset="activities", activity="sit_down", training=False)
+    env.reset(seed=0)
+    _, _, terminated, _, info = env.step(0)
+    assert 0.25 < info["torso_height_m"] < 0.28 and not terminated
+    assert all(0.3 < share < 0.7 for share in info["load_share"])
+    assert info["strokes"] == 0
+    hello = make_walk(preset="activities", activity="hello", training=False)
+    observation, _ = hello.reset(seed=0)
+    # The course's 17 values, the right hand's height and reach, the strokes made.
+    assert observation.shape == (20,) and observation[17] < 0 and observation[19] == 0
+    assert hello.step(0)[4]["strokes"] == 0
+    # Standing up starts from the crouch, which this library does not hold.
+    with pytest.raises(ValueError, match=r"walk.start_pose = 24"):
+        make_walk(preset="activities", activity="stand_up")

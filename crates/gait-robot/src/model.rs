@@ -195,6 +195,10 @@ pub struct RobotModel {
     /// How a walking engine stands the body (`[walk]`); `None` when the file has no
     /// such section (the engine's `normal` and `fast` walks then refuse the robot).
     pub walk: Option<WalkBody>,
+    /// The bodies whose origins are the hands (left, right), for gestures (`[arms]
+    /// hand_bodies`); `None` when the file names none (the hello gesture then refuses
+    /// the robot).
+    pub hand_bodies: Option<[String; 2]>,
 }
 
 #[derive(Deserialize)]
@@ -214,6 +218,14 @@ struct RobotFile {
     ground_truth: GroundTruthSection,
     #[serde(default)]
     walk: Option<WalkBody>,
+    #[serde(default)]
+    arms: Option<ArmsSection>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ArmsSection {
+    hand_bodies: [String; 2],
 }
 
 #[derive(Deserialize)]
@@ -754,5 +766,6 @@ fn build(
         fall_torso_height_m: file.ground_truth.fall_torso_height_m,
         fall_tilt: deg(file.ground_truth.fall_tilt_deg),
         walk,
+        hand_bodies: file.arms.map(|a| a.hand_bodies),
     })
 }

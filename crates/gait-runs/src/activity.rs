@@ -73,17 +73,20 @@ pub struct ActivitySummary {
     pub poses: String,
     /// The action time, seconds.
     pub action_time_s: f64,
-    /// The goal in the activity's measure: metres walked, or degrees turned.
+    /// The goal in the activity's measure: metres walked, degrees turned, or the
+    /// torso's height above the feet, metres (sitting down: at most; standing up: at
+    /// least).
     pub goal: f64,
     /// Its unit, `m` or `deg`.
     pub goal_unit: String,
-    /// A turn's drift limit, metres (None for a walk).
+    /// A turn's or a posture's drift limit, metres (None for a walk).
     pub drift_limit_m: Option<f64>,
     /// Whether a greedy episode reached the goal.
     pub reached: bool,
     /// The kept greedy episode's pose ids, in order.
     pub poses_used: Vec<u8>,
-    /// Its progress by the robot's own account, in the goal's unit.
+    /// Its progress by the robot's own account, in the goal's unit (a posture: the
+    /// metres its torso moved its way).
     pub kept_progress: Option<f64>,
     /// Its time to the goal, seconds.
     pub time_to_goal_s: Option<f64>,
@@ -129,6 +132,7 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
             "at most 10000",
         ));
     }
+    task.check_against(job.library, robot)?;
     std::fs::create_dir_all(out).map_err(io("creating", out))?;
     let extra = [
         format!("learns = {:?}", job.activity.name()),
@@ -190,13 +194,20 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
         seed: job.seed,
         poses: job.library_path.display().to_string(),
         action_time_s: task.action_time_s,
-        goal: if turn {
-            task.goal_turn_deg
-        } else {
-            task.goal_distance_m
+        goal: match job.activity {
+            Activity::SitDown => task.sit_height_m,
+            Activity::StandUp => task.stand_height_m,
+            Activity::Hello => gait_tasks::HELLO_STROKES as f64,
+            _ if turn => task.goal_turn_deg,
+            _ => task.goal_distance_m,
         },
-        goal_unit: if turn { "deg" } else { "m" }.to_owned(),
-        drift_limit_m: turn.then_some(task.drift_limit_m),
+        goal_unit: match job.activity {
+            Activity::Hello => "strokes",
+            _ if turn => "deg",
+            _ => "m",
+        }
+        .to_owned(),
+        drift_limit_m: job.activity.in_place().then_some(task.drift_limit_m),
         reached: result.reached,
         poses_used: result.poses_used.clone(),
         kept_progress: result.kept_distance_m,
@@ -209,6 +220,43 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
     };
     write_json(&out.join(SUMMARY_FILE), &summary)?;
     Ok(ActivityRun { summary, result })
+}
+
+impl ActivitySummary {
+    /// The goal in words: `1 m`, `90° (the feet within 10 cm)`, `the torso at most
+    /// 0.21 m above the feet (the feet within 10 cm)`.
+    pub fn goal_words(&self) -> String {
+        let within = self.drift_limit_m.map_or(String::new(), |d| {
+            format!(" (the feet within {:.0} cm)", 100.0 * d)
+        });
+        match self.activity {
+            Activity::SitDown => {
+                format!("the torso at most {} m above the feet{within}", self.goal)
+            }
+            Activity::StandUp => {
+                format!("the torso at least {} m above the feet{within}", self.goal)
+            }
+            Activity::Hello => format!(
+                "the right hand raised and waved {} strokes (out, in, out){within}",
+                self.goal
+            ),
+            a if a.is_turn() => format!("{:.0}°{within}", self.goal),
+            _ => format!("{} m", self.goal),
+        }
+    }
+
+    /// How far the kept greedy episode came, in words (`0.17 m`, `84.0°`, `the
+    /// torso 3.2 cm its way`), if it was measured.
+    pub fn kept_words(&self) -> Option<String> {
+        let p = self.kept_progress?;
+        Some(if self.activity.is_posture() {
+            format!("the torso {:.1} cm its way", 100.0 * p)
+        } else if self.activity.is_gesture() {
+            format!("{p:.0} strokes")
+        } else {
+            format!("{p:.2} {}", self.goal_unit)
+        })
+    }
 }
 
 /// Loads the activity learned in `dir` as a gait (`activity:DIR`); a directory that

@@ -48,10 +48,16 @@ pub trait Gait {
     fn activity(&self) -> Option<ActivityGoal> {
         None
     }
+    /// The posture this gait's trials start from (servo targets; standing up starts
+    /// crouched), reached from StandInit as a training episode's start pose is
+    /// ([`gait_tasks::start_posture`]). None (the default): StandInit.
+    fn start_posture(&self) -> Option<gait_robot::Joints<f64>> {
+        None
+    }
 }
 
 /// What an activity's trials measure: its kind, the distance of a walk, the angle and
-/// the drift limit of a turn.
+/// the drift limit of a turn, the heights and the hold of a posture.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActivityGoal {
     /// The activity.
@@ -60,8 +66,14 @@ pub struct ActivityGoal {
     pub goal_distance_m: f64,
     /// A turn's angle, degrees.
     pub goal_turn_deg: f64,
-    /// A turn's drift limit, metres.
+    /// A turn's (and a posture's) drift limit, metres.
     pub drift_limit_m: f64,
+    /// The torso height sitting down must get under, metres.
+    pub sit_height_m: f64,
+    /// The torso height standing up must reach, metres.
+    pub stand_height_m: f64,
+    /// How long a posture must hold, seconds.
+    pub hold_s: f64,
 }
 
 impl ActivityGoal {
@@ -72,6 +84,9 @@ impl ActivityGoal {
             goal_distance_m: task.goal_distance_m,
             goal_turn_deg: task.goal_turn_deg,
             drift_limit_m: task.drift_limit_m,
+            sit_height_m: task.sit_height_m,
+            stand_height_m: task.stand_height_m,
+            hold_s: task.goal_hold_s,
         }
     }
 
@@ -87,6 +102,9 @@ impl ActivityGoal {
             },
             goal_turn_deg: self.goal_turn_deg,
             drift_limit_m: self.drift_limit_m,
+            sit_height_m: self.sit_height_m,
+            stand_height_m: self.stand_height_m,
+            hold_s: self.hold_s,
             ..config
         }
     }
@@ -136,9 +154,33 @@ pub struct TrialConfig {
     /// The angle a turn's trial must turn, degrees. Default 90.
     #[serde(default = "ninety")]
     pub goal_turn_deg: f64,
-    /// How far a foot may move over the floor in a turn's trial, metres. Default 0.10.
+    /// How far a foot may move over the floor in a turn's (or a posture's) trial,
+    /// metres. Default 0.10.
     #[serde(default = "ten_cm")]
     pub drift_limit_m: f64,
+    /// A sitting-down trial reaches its goal once the torso is this high above the
+    /// lower foot or lower, metres (ground truth: the torso origin over the lower ankle
+    /// frame). Default 0.21.
+    #[serde(default = "sit_height")]
+    pub sit_height_m: f64,
+    /// A standing-up trial reaches its goal once the torso is this high or higher,
+    /// metres. Default 0.26.
+    #[serde(default = "stand_height")]
+    pub stand_height_m: f64,
+    /// A posture's (a gesture's) trial reaches its goal once its height (its strokes)
+    /// has held, both feet down (each carrying [`gait_tasks::BOTH_FEET_LOAD`] of m·g)
+    /// and within the drift limit, this long without a break; its time to the goal is
+    /// when the hold ends, seconds. Default 1.
+    #[serde(default = "one")]
+    pub hold_s: f64,
+}
+
+fn sit_height() -> f64 {
+    0.21
+}
+
+fn stand_height() -> f64 {
+    0.26
 }
 
 fn ninety() -> f64 {
@@ -150,7 +192,7 @@ fn ten_cm() -> f64 {
 }
 
 /// How long the perturbed start posture is held before the gait starts, seconds.
-pub const PERTURB_SETTLE_S: f64 = 0.3;
+pub const PERTURB_SETTLE_S: f64 = gait_tasks::START_SETTLE_S;
 
 /// How long a trial's push lasts, seconds: a shove, not a steady wind.
 pub const PUSH_DURATION_S: f64 = 0.1;
@@ -183,6 +225,9 @@ impl Default for TrialConfig {
             activity: Activity::WalkForward,
             goal_turn_deg: ninety(),
             drift_limit_m: ten_cm(),
+            sit_height_m: sit_height(),
+            stand_height_m: stand_height(),
+            hold_s: one(),
         }
     }
 }
@@ -226,6 +271,21 @@ impl TrialConfig {
                 "drift_limit_m",
                 self.drift_limit_m,
                 "must be a positive distance",
+            ));
+        }
+        for (field, v) in [
+            ("sit_height_m", self.sit_height_m),
+            ("stand_height_m", self.stand_height_m),
+        ] {
+            if !(v > 0.0 && v <= 2.0) {
+                return Err(RunError::invalid(field, v, "must be in (0, 2] m"));
+            }
+        }
+        if !(self.hold_s >= 0.0 && self.hold_s <= 60.0) {
+            return Err(RunError::invalid(
+                "hold_s",
+                self.hold_s,
+                "must be in [0, 60] s",
             ));
         }
         if !(self.deviation_limit_deg > 0.0 && self.deviation_limit_deg <= 180.0) {
@@ -298,6 +358,13 @@ pub struct TrialResult {
     pub max_drift_m: f64,
     /// Sideways CoM displacement at the end, metres (left positive).
     pub lateral_m: f64,
+    /// The torso origin's height above the lower foot's ankle frame at the end, metres
+    /// (a posture's measure).
+    #[serde(default)]
+    pub torso_height_m: f64,
+    /// The hello gesture's strokes by ground truth (0 for any other activity).
+    #[serde(default)]
+    pub strokes: usize,
     /// Decrease of the sonar distance (mean of both) from start to end, metres;
     /// `None` when either reading had no echo or sat at a range limit.
     pub sonar_distance_m: Option<f64>,
@@ -372,6 +439,13 @@ pub struct EvalSummary {
     /// A turn's angle over the mean time to it, degrees a second (None for a walk).
     #[serde(default)]
     pub turn_rate_deg_s: Option<f64>,
+    /// Mean of the trials' final torso height above the lower foot, metres (a
+    /// posture's measure).
+    #[serde(default)]
+    pub mean_torso_height_m: f64,
+    /// Mean of the trials' strokes of a wave (the hello gesture's measure).
+    #[serde(default)]
+    pub mean_strokes: f64,
 }
 
 /// A whole evaluation: what was run, each trial, the summary.
@@ -536,6 +610,20 @@ fn replay_summary(row: &TrialResult, config: &TrialConfig) -> String {
     let goal_distance_m = config.goal_distance_m;
     match (row.time_to_goal_s, row.fall_time_s) {
         (_, Some(t)) => format!("fell at {t:.2} s"),
+        (reached, None) if config.activity.is_gesture() => format!(
+            "{}{} strokes of a wave in {:.1} s, the feet within {:.1} cm, no fall",
+            reached.map_or(String::new(), |t| format!("hello in {t:.2} s; ")),
+            row.strokes,
+            row.duration_s,
+            100.0 * row.max_drift_m
+        ),
+        (reached, None) if config.activity.is_posture() => format!(
+            "{}the torso {:.1} cm above the feet after {:.1} s, the feet within {:.1} cm, no fall",
+            reached.map_or(String::new(), |t| format!("held in {t:.2} s; ")),
+            100.0 * row.torso_height_m,
+            row.duration_s,
+            100.0 * row.max_drift_m
+        ),
         (reached, None) if config.activity.is_turn() => format!(
             "{}turned {:.0}° in {:.1} s, the feet within {:.1} cm, no fall",
             reached.map_or(String::new(), |t| format!(
@@ -572,11 +660,15 @@ fn run_trial(
     on_frame: &mut dyn FnMut(&World, f64),
 ) -> Result<TrialResult> {
     world.reset_with_seed(seed);
-    if config.start_perturbation_deg > 0.0 {
-        // A stream of its own, apart from the sensor noise the trial seed also drives.
-        let stream = derive_seed(seed, "start perturbation");
-        world.hold_perturbed_stand(config.start_perturbation_deg, stream, PERTURB_SETTLE_S)?;
-    }
+    // A stream of its own, apart from the sensor noise the trial seed also drives.
+    let stream = derive_seed(seed, "start perturbation");
+    let posture = gait.start_posture();
+    gait_tasks::start_posture(
+        world,
+        posture.as_ref(),
+        config.start_perturbation_deg,
+        stream,
+    )?;
     let start = world.ground_truth();
     let first = world.sense();
     let sonar0 = first.sonar;
@@ -629,6 +721,32 @@ fn run_trial(
             .activity
             .along([t.com[0] - start.com[0], t.com[1] - start.com[1]])
     };
+    // A posture's height by ground truth, and whether both feet carry their share.
+    let weight = world.robot_weight_n();
+    let height =
+        |t: &gait_sim::GroundTruth| t.torso_pos[2] - t.foot_pos[0][2].min(t.foot_pos[1][2]);
+    let both_down = |t: &gait_sim::GroundTruth| {
+        t.foot_cop
+            .iter()
+            .all(|c| c.is_some_and(|(_, f)| f >= gait_tasks::BOTH_FEET_LOAD * weight))
+    };
+    let mut held_since: Option<f64> = None;
+    // A gesture's waves by ground truth: the right hand relative to the torso, in the
+    // torso's heading frame, at each tick.
+    let mut waves = gait_tasks::Waves::default();
+    let right_hand = |w: &World, t: &gait_sim::GroundTruth| {
+        w.hands_truth().map(|[_, [x, y, z]]| {
+            let (sin, cos) = t.yaw.sin_cos();
+            gait_tasks::hand_up_out_cm(
+                [
+                    100.0 * (cos * x + sin * y),
+                    100.0 * (-sin * x + cos * y),
+                    100.0 * z,
+                ],
+                gait_tasks::Side::Right,
+            )
+        })
+    };
     let mut truth = start;
     // Time counted in ticks and rounded to the nanosecond: a sum of float steps would
     // print 1.2560000000000011 s.
@@ -665,12 +783,36 @@ fn run_trial(
         if time_to_goal.is_none() {
             max_drift = max_drift.max(drift(&truth));
         }
-        let reached = match config.activity.turn_sign() {
+        if config.activity.is_gesture()
+            && let Some(hand) = right_hand(world, &truth)
+        {
+            waves.update(hand);
+        }
+        // A posture's height or a gesture's strokes, with both feet down and in place.
+        let at_goal_posture = match config.activity.rise_sign() {
+            _ if config.activity.is_gesture() => Some(waves.strokes() >= gait_tasks::HELLO_STROKES),
             Some(sign) => {
+                let goal = if sign > 0.0 {
+                    config.stand_height_m
+                } else {
+                    config.sit_height_m
+                };
+                Some(sign * (height(&truth) - goal) >= 0.0)
+            }
+            None => None,
+        };
+        let reached = match (config.activity.turn_sign(), at_goal_posture) {
+            (Some(sign), _) => {
                 sign * wrap(truth.yaw - start.yaw).to_degrees() >= config.goal_turn_deg
                     && max_drift <= config.drift_limit_m
             }
-            None => moved(&truth) >= config.goal_distance_m,
+            (_, Some(at_goal)) => {
+                let there = at_goal && both_down(&truth) && max_drift <= config.drift_limit_m;
+                // The hold starts at the first tick that is there.
+                held_since = if there { held_since.or(Some(t)) } else { None };
+                held_since.is_some_and(|since| t - since >= config.hold_s - 1e-9)
+            }
+            (None, None) => moved(&truth) >= config.goal_distance_m,
         };
         if time_to_goal.is_none() && reached {
             time_to_goal = Some(t);
@@ -685,7 +827,7 @@ fn run_trial(
     }
     let duration_s = at(done);
     let distance_m = moved(&truth);
-    let left_deviation_limit = if config.activity.is_turn() {
+    let left_deviation_limit = if config.activity.in_place() {
         max_drift > config.drift_limit_m
     } else {
         max_yaw > limit
@@ -708,6 +850,8 @@ fn run_trial(
         turned_deg: wrap(truth.yaw - start.yaw).to_degrees(),
         max_drift_m: max_drift,
         lateral_m: truth.com[1] - start.com[1],
+        torso_height_m: height(&truth),
+        strokes: waves.strokes(),
         sonar_distance_m: sonar_covered(world.robot(), sonar0, last.sonar),
         odometry_distance_m: odometry.forward_m(),
         work_j,
@@ -742,9 +886,12 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
 }
 
 /// [`summarise`] for the trials of `config`'s activity: a turn's speed is its rate of
-/// turning, not of walking.
+/// turning, not of walking, and a posture has none.
 pub fn summarise_activity(rows: &[TrialResult], config: &TrialConfig) -> EvalSummary {
     let mut summary = summarise(rows, config.goal_distance_m);
+    if config.activity.is_posture() || config.activity.is_gesture() {
+        summary.goal_speed_cm_s = None;
+    }
     if config.activity.is_turn() {
         summary.turn_rate_deg_s = summary
             .mean_time_to_goal_s
@@ -783,5 +930,7 @@ pub fn summarise(rows: &[TrialResult], goal_distance_m: f64) -> EvalSummary {
         mean_turned_deg: rows.iter().map(|r| r.turned_deg).sum::<f64>() / n,
         max_drift_m: rows.iter().map(|r| r.max_drift_m).fold(0.0, f64::max),
         turn_rate_deg_s: None,
+        mean_torso_height_m: rows.iter().map(|r| r.torso_height_m).sum::<f64>() / n,
+        mean_strokes: rows.iter().map(|r| r.strokes as f64).sum::<f64>() / n,
     }
 }

@@ -45,7 +45,7 @@ const ODOMETRY_EVERY_S: f64 = 0.02;
 #[serde(deny_unknown_fields, default)]
 pub struct GotoConfig {
     /// The activities the task acts with, in action order (each a folder of
-    /// `--activities DIR`). Default all six.
+    /// `--activities DIR`). Default the six that move ([`Activity::MOVES`]: the walks and the turns).
     pub activities: Vec<Activity>,
     /// How long one action runs its activity, seconds. Default 1.2.
     pub option_s: f64,
@@ -90,7 +90,7 @@ pub struct GotoConfig {
 impl Default for GotoConfig {
     fn default() -> Self {
         GotoConfig {
-            activities: Activity::ALL.to_vec(),
+            activities: Activity::MOVES.to_vec(),
             option_s: 1.2,
             marker_distance_m: [0.5, 2.0],
             marker_bearing_deg: [-180.0, 180.0],

@@ -505,6 +505,8 @@ pub fn library(robot: &RobotModel, preset_name: &str, results: &[PoseResult]) ->
                 foot: t.foot,
                 region: t.region,
                 step: t.step,
+                torso_cm: t.torso_cm,
+                hand: t.hand,
                 found: r.found,
                 iterations: r.iterations,
                 zmp_cm: r.zmp_cm,

@@ -329,6 +329,16 @@ pub struct Preset {
     /// `[pose]`) field by field. None: the stepping poses' task.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub turning_pose: Option<PoseTaskConfig>,
+    /// The level-1 task of the crouch (24), if it differs from the stepping poses':
+    /// the file's `[crouch_pose]` laid over the stepping poses' task (or `[pose]`)
+    /// field by field. None: the stepping poses' task.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub crouch_pose: Option<PoseTaskConfig>,
+    /// The level-1 task of the hello poses (25-27), if it differs from the stepping
+    /// poses': the file's `[hello_pose]` laid over the stepping poses' task (or
+    /// `[pose]`) field by field. None: the stepping poses' task.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hello_pose: Option<PoseTaskConfig>,
     /// When a pose counts as learned.
     #[serde(default)]
     pub pose_learning: PoseLearning,
@@ -374,6 +384,10 @@ struct RawPreset {
     stepping_pose: Option<toml::Table>,
     #[serde(default)]
     turning_pose: Option<toml::Table>,
+    #[serde(default)]
+    crouch_pose: Option<toml::Table>,
+    #[serde(default)]
+    hello_pose: Option<toml::Table>,
     #[serde(default)]
     pose_learning: PoseLearning,
     #[serde(default)]
@@ -524,16 +538,13 @@ impl Preset {
             .stepping_pose
             .map(|over| laid_over(&raw.pose, over, "stepping_pose"))
             .transpose()?;
-        let turning_pose: Option<PoseTaskConfig> = raw
-            .turning_pose
-            .map(|over| {
-                laid_over(
-                    stepping_pose.as_ref().unwrap_or(&raw.pose),
-                    over,
-                    "turning_pose",
-                )
-            })
-            .transpose()?;
+        let over_stepping = |over: Option<toml::Table>, field: &str| {
+            over.map(|over| laid_over(stepping_pose.as_ref().unwrap_or(&raw.pose), over, field))
+                .transpose()
+        };
+        let turning_pose = over_stepping(raw.turning_pose, "turning_pose")?;
+        let crouch_pose = over_stepping(raw.crouch_pose, "crouch_pose")?;
+        let hello_pose = over_stepping(raw.hello_pose, "hello_pose")?;
         let mut activity = BTreeMap::new();
         for (name, mut over) in raw.activity {
             let field = format!("activity.{name}");
@@ -557,6 +568,8 @@ impl Preset {
             pose: raw.pose,
             stepping_pose,
             turning_pose,
+            crouch_pose,
+            hello_pose,
             pose_learning: raw.pose_learning,
             fall: raw.fall,
             dqn: raw.dqn,
@@ -656,10 +669,21 @@ impl Preset {
         Ok(preset)
     }
 
-    /// The level-1 task settings of `target`: `turning_pose` for a turning pose where
-    /// the preset has one, `stepping_pose` for a stepping (or turning) pose where it
+    /// The level-1 task settings of `target`: `turning_pose` for a turning pose,
+    /// `crouch_pose` for the crouch and `hello_pose` for a hello pose where the preset
+    /// has them, `stepping_pose` for a stepping (turning, crouch, hello) pose where it
     /// has one, `pose` otherwise.
     pub fn pose_task(&self, target: &gait_tasks::PoseTarget) -> &PoseTaskConfig {
+        let own = if target.is_crouch() {
+            self.crouch_pose.as_ref()
+        } else if target.is_hello() {
+            self.hello_pose.as_ref()
+        } else {
+            None
+        };
+        if let Some(own) = own {
+            return own;
+        }
         match (&self.turning_pose, &self.stepping_pose, target.step) {
             (Some(turning), _, Some(_)) if target.is_turning() => turning,
             (_, Some(stepping), Some(_)) => stepping,
@@ -745,8 +769,26 @@ mod tests {
         // `activities` is `gait` whose reproduction learns them and the task.
         let (_, activities) = Preset::load("activities").unwrap();
         assert!(activities.reproduce.activities && !gait.reproduce.activities);
-        assert_eq!(activities.activity, gait.activity);
+        // It has `gait`'s activities and sitting down, standing up and the hello
+        // gesture beside them.
+        for (name, task) in &gait.activity {
+            assert_eq!(activities.activity.get(name), Some(task), "{name}");
+        }
+        let extra: Vec<&str> = activities
+            .activity
+            .keys()
+            .filter(|k| !gait.activity.contains_key(*k))
+            .map(String::as_str)
+            .collect();
+        assert_eq!(extra, ["hello", "sit_down", "stand_up"]);
+        assert_eq!(activities.activity["stand_up"].start_pose, Some(24));
         assert_eq!(activities.goto, gait.goto);
+        // The crouch adds the squat, the hello poses the right arm at 10° a call.
+        let crouch = activities.pose_task(&gait_tasks::PoseTarget::crouch());
+        assert_eq!(crouch.squat_max_deg, Some(70.0));
+        let hello = activities.pose_task(&gait_tasks::PoseTarget::hello(26).unwrap());
+        assert!(hello.squat_max_deg.is_none() && hello.extra_joints.len() == 4);
+        assert!(hello.extra_joints.iter().all(|e| e.step_deg == Some(10.0)));
         // Its turning poses add the hip yaw to the stepping poses' joints; the
         // stepping and the paper's poses learn as in `gait`.
         let turning = activities.pose_task(&gait_tasks::PoseTarget::turning(21).unwrap());

@@ -205,16 +205,32 @@ pub fn activity_table(rows: &[crate::activity::ActivitySummary]) -> String {
         "| activity | goal | a greedy check reached it | 10 trials from standing: reached, falls, speed, mean | harder trials: reached, falls, speed, mean |\n| --- | --- | --- | --- | --- |\n",
     );
     for s in rows {
-        let turn = s.drift_limit_m.is_some();
+        let turn = s.activity.is_turn();
+        let posture = s.activity.is_posture() || s.activity.is_gesture();
         let cell = |t: &crate::eval::EvalSummary| {
             let speed = if turn {
                 t.turn_rate_deg_s
                     .map_or("-".to_owned(), |r| format!("{r:.1}°/s"))
+            } else if posture {
+                t.mean_time_to_goal_s
+                    .map_or("-".to_owned(), |v| format!("held in {v:.2} s"))
             } else {
                 t.goal_speed_cm_s
                     .map_or("-".to_owned(), |v| format!("{v:.2} cm/s"))
             };
-            let mean = if turn {
+            let mean = if s.activity.is_gesture() {
+                format!(
+                    "{:.1} strokes, drift ≤ {:.1} cm",
+                    t.mean_strokes,
+                    100.0 * t.max_drift_m
+                )
+            } else if posture {
+                format!(
+                    "torso {:.1} cm, drift ≤ {:.1} cm",
+                    100.0 * t.mean_torso_height_m,
+                    100.0 * t.max_drift_m
+                )
+            } else if turn {
                 format!(
                     "turned {:.1}°, drift ≤ {:.1} cm",
                     t.mean_turned_deg,
@@ -232,14 +248,10 @@ pub fn activity_table(rows: &[crate::activity::ActivitySummary]) -> String {
                 t.reached_goal, t.trials, t.falls
             )
         };
-        let goal = if turn {
-            format!("{:.0}°", s.goal)
-        } else {
-            format!("{} m", s.goal)
-        };
-        let kept = match (s.reached, s.time_to_goal_s, s.kept_progress) {
+        let goal = s.goal_words();
+        let kept = match (s.reached, s.time_to_goal_s, s.kept_words()) {
             (true, Some(t), _) => format!("yes, {t:.2} s"),
-            (_, _, Some(p)) => format!("no ({p:.2} {})", s.goal_unit),
+            (_, _, Some(p)) => format!("no ({p})"),
             _ => "no".to_owned(),
         };
         let _ = writeln!(
@@ -251,7 +263,7 @@ pub fn activity_table(rows: &[crate::activity::ActivitySummary]) -> String {
         );
     }
     md.push_str(
-        "\nEach activity is its preset's `[activity.NAME]` over the library of level 1 (`gaitlab activity learn NAME`), judged by ground truth: a walk by the centre of mass's displacement in its direction, a turn by the torso's yaw with each foot's drift from where it stood; the harder trials start perturbed by up to 2° a joint, with sensor noise.\n\n",
+        "\nEach activity is its preset's `[activity.NAME]` over the library of level 1 (`gaitlab activity learn NAME`), judged by ground truth: a walk by the centre of mass's displacement in its direction, a turn by the torso's yaw with each foot's drift from where it stood, a posture by the torso's height above the lower ankle held 1 s with both feet down (standing up starts from the crouch), the hello gesture by the right hand's strokes with both feet down; the harder trials start perturbed by up to 2° a joint, with sensor noise.\n\n",
     );
     md
 }

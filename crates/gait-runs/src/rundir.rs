@@ -119,6 +119,8 @@ pub const POSE_TABLES: &[&str] = &[
     "pose",
     "stepping_pose",
     "turning_pose",
+    "crouch_pose",
+    "hello_pose",
     "pose_learning",
     "fall",
     "dqn",

@@ -221,7 +221,7 @@ impl Level for WalkLevel<'_> {
             if step.done() {
                 let time_s = step.info.covered_at_s.unwrap_or(step.info.sim_time_s);
                 let reached = step.reward.term("goal").is_some_and(|g| g > 0.0);
-                let (walked, goal) = self.task.progress(&step.info);
+                let (walked, goal) = env.progress(&step.info);
                 let walked_on = self.task.distance_from == DistanceFrom::Odometry
                     && !step.info.truth_fell
                     && step.reward.term("fall").unwrap_or(0.0) == 0.0
@@ -294,6 +294,13 @@ pub struct WalkerGait {
     /// walker started at another heading (a level-3 task) sees its start as 0, as in
     /// training. 0 unless set.
     heading_offset: f64,
+    /// A gesture's waves so far, read at each tick as its training read them at the
+    /// end of each action.
+    waves: gait_tasks::Waves,
+    /// A posture or a gesture that has reached its goal by the robot's own account
+    /// holds its last pose from then on, as its training episodes did
+    /// ([`gait_tasks::WalkTaskConfig::posture_reached`]).
+    done: bool,
 }
 
 impl WalkerGait {
@@ -329,6 +336,8 @@ impl WalkerGait {
             last_action: None,
             as_activity: false,
             heading_offset: 0.0,
+            waves: gait_tasks::Waves::default(),
+            done: false,
         })
     }
 }
@@ -384,6 +393,8 @@ impl Gait for WalkerGait {
             self.poses.len(),
         ));
         self.last_action = None;
+        self.waves = gait_tasks::Waves::default();
+        self.done = false;
         Ok(())
     }
 
@@ -395,13 +406,33 @@ impl Gait for WalkerGait {
                 self.observer.as_ref().expect("made by start")
             }
         };
-        let obs = if self.heading_offset == 0.0 {
-            observer.observe(sensors, self.last_action)
+        let mut s = *sensors;
+        s.imu.yaw = gait_tasks::wrap_rad(s.imu.yaw - self.heading_offset);
+        let hand = if self.task.activity.is_gesture() {
+            let hand = gait_tasks::right_hand_up_out_cm(world, &s);
+            self.waves.update(hand);
+            hand
         } else {
-            let mut s = *sensors;
-            s.imu.yaw = gait_tasks::wrap_rad(s.imu.yaw - self.heading_offset);
-            observer.observe(&s, self.last_action)
+            [0.0; 2]
         };
+        let obs = if self.heading_offset == 0.0 {
+            observer.observe_gesture(sensors, self.last_action, hand, self.waves.strokes())
+        } else {
+            observer.observe_gesture(&s, self.last_action, hand, self.waves.strokes())
+        };
+        if self.task.activity.is_posture() || self.task.activity.is_gesture() {
+            let weight = world.robot_weight_n();
+            let load = sensors.fsr.map(|f| f.total() / weight);
+            let height = world.torso_over_feet_m(sensors);
+            self.done = self.done
+                || (self.last_action.is_some()
+                    && self
+                        .task
+                        .posture_reached(height, load, self.waves.strokes()));
+            if self.done {
+                return Ok(());
+            }
+        }
         let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
         world.set_targets_clamped(&self.poses[a]);
         self.last_action = Some(a);
@@ -415,6 +446,12 @@ impl Gait for WalkerGait {
     fn activity(&self) -> Option<crate::eval::ActivityGoal> {
         (self.as_activity || self.task.activity != gait_tasks::Activity::WalkForward)
             .then(|| crate::eval::ActivityGoal::of(&self.task))
+    }
+
+    fn start_posture(&self) -> Option<Joints<f64>> {
+        let id = self.task.start_pose?;
+        let k = self.library.pose.iter().position(|p| p.id == id)?;
+        Some(self.poses[k])
     }
 }
 

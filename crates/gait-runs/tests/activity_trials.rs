@@ -5,7 +5,8 @@ use std::path::Path;
 
 use gait_robot::RobotModel;
 use gait_runs::baseline::BaselineGait;
-use gait_runs::eval::{TrialConfig, TrialResult, evaluate, summarise_activity};
+use gait_runs::eval::{Gait, TrialConfig, TrialResult, evaluate, summarise_activity};
+use gait_runs::gaits::PoseSequence;
 use gait_sim::SimConfig;
 use gait_tasks::Activity;
 
@@ -110,6 +111,8 @@ fn trial_row() -> TrialResult {
         turned_deg: 0.0,
         max_drift_m: 0.0,
         lateral_m: 0.0,
+        torso_height_m: 0.0,
+        strokes: 0,
         sonar_distance_m: None,
         odometry_distance_m: 0.0,
         work_j: 0.0,
@@ -117,4 +120,143 @@ fn trial_row() -> TrialResult {
         servo_stiffness_scale: 1.0,
         push: None,
     }
+}
+
+/// StandInit with `knee_deg` more knee, the hips and ankles taking half each (the
+/// torso upright): a crouch for 55 (60, commanded at once, falls backward).
+fn squat(robot: &RobotModel, knee_deg: f64) -> gait_robot::Joints<f64> {
+    let mut t = robot.stand_init;
+    for leg in robot.legs {
+        t[leg.knee_pitch] += knee_deg.to_radians();
+        t[leg.hip_pitch] -= (knee_deg / 2.0).to_radians();
+        t[leg.ankle_pitch] -= (knee_deg / 2.0).to_radians();
+    }
+    t
+}
+
+/// A gait that holds `hold` from a start posture of its own (or StandInit).
+struct Holds {
+    inner: PoseSequence,
+    from: Option<gait_robot::Joints<f64>>,
+}
+
+impl Gait for Holds {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+    fn control_dt_s(&self) -> f64 {
+        self.inner.control_dt_s()
+    }
+    fn start(&mut self, world: &mut gait_sim::World) -> gait_runs::Result<()> {
+        self.inner.start(world)
+    }
+    fn tick(
+        &mut self,
+        world: &mut gait_sim::World,
+        sensors: &gait_sim::Sensors,
+    ) -> gait_runs::Result<()> {
+        self.inner.tick(world, sensors)
+    }
+    fn start_posture(&self) -> Option<gait_robot::Joints<f64>> {
+        self.from
+    }
+}
+
+fn posture_trial(
+    activity: Activity,
+    hold: gait_robot::Joints<f64>,
+    from: Option<gait_robot::Joints<f64>>,
+) -> TrialResult {
+    let robot = nao();
+    let mut gait = Holds {
+        inner: PoseSequence::new("holds".into(), vec![hold], 0.1),
+        from,
+    };
+    let config = TrialConfig {
+        trials: 1,
+        seconds: 4.0,
+        activity,
+        stop_at_goal: true,
+        ..TrialConfig::default()
+    };
+    let report = evaluate(
+        &mut gait,
+        &robot,
+        &SimConfig::default(),
+        &config,
+        &mut |_| {},
+    )
+    .unwrap();
+    report.rows.into_iter().next().unwrap()
+}
+
+#[test]
+fn a_posture_trial_measures_the_torso_height_held_and_can_start_crouched() {
+    let robot = nao();
+    let (stand, crouch) = (robot.stand_init, squat(&robot, 55.0));
+    // Crouching sits down: under 0.21 m, held 1 s (the hold counts in the time).
+    let sat = posture_trial(Activity::SitDown, crouch, None);
+    let t = sat.time_to_goal_s.expect("it sits");
+    assert!((1.0..2.5).contains(&t), "{sat:?}");
+    assert!(sat.torso_height_m <= 0.21 && !sat.fell && !sat.left_deviation_limit);
+    // Standing still does not.
+    let stood = posture_trial(Activity::SitDown, stand, None);
+    assert_eq!(stood.time_to_goal_s, None, "{stood:?}");
+    assert!((stood.torso_height_m - 0.268).abs() < 0.005, "{stood:?}");
+    // Standing up from StandInit is there at once, and holds 1 s.
+    let up = posture_trial(Activity::StandUp, stand, None);
+    assert!((up.time_to_goal_s.unwrap() - 1.0).abs() < 0.15, "{up:?}");
+    // From the crouch, holding it does not stand up; StandInit does, later.
+    let stays = posture_trial(Activity::StandUp, crouch, Some(crouch));
+    assert_eq!(stays.time_to_goal_s, None, "{stays:?}");
+    assert!(stays.torso_height_m < 0.21, "{stays:?}");
+    let rises = posture_trial(Activity::StandUp, stand, Some(crouch));
+    let t = rises.time_to_goal_s.expect("it stands up");
+    assert!(
+        t > up.time_to_goal_s.unwrap() && rises.torso_height_m >= 0.26,
+        "{rises:?}"
+    );
+}
+
+#[test]
+fn a_hello_trial_counts_the_right_hands_strokes_by_ground_truth() {
+    let robot = nao();
+    let arm = |pitch: f64, roll: f64, elbow: f64| {
+        let mut t = robot.stand_init;
+        t[robot.joint("RShoulderPitch").unwrap()] = pitch.to_radians();
+        t[robot.joint("RShoulderRoll").unwrap()] = roll.to_radians();
+        t[robot.joint("RElbowRoll").unwrap()] = elbow.to_radians();
+        t
+    };
+    let (out, inward) = (arm(-10.0, -75.69, 29.59), arm(10.0, -5.69, 79.59));
+    let run = |poses: Vec<gait_robot::Joints<f64>>| {
+        let mut gait = PoseSequence::new("waves".into(), poses, 0.4);
+        let config = TrialConfig {
+            trials: 1,
+            seconds: 3.0,
+            activity: Activity::Hello,
+            stop_at_goal: true,
+            hold_s: 0.0,
+            ..TrialConfig::default()
+        };
+        let report = evaluate(
+            &mut gait,
+            &robot,
+            &SimConfig::default(),
+            &config,
+            &mut |_| {},
+        )
+        .unwrap();
+        report.rows.into_iter().next().unwrap()
+    };
+    // Out, in, out: three strokes at the third pose's end.
+    let waved = run(vec![out, inward]);
+    assert_eq!(waved.strokes, 3, "{waved:?}");
+    assert!(
+        (waved.time_to_goal_s.unwrap() - 1.2).abs() < 1e-9,
+        "{waved:?}"
+    );
+    // Holding the hand out is one stroke, however long.
+    let held = run(vec![out]);
+    assert_eq!((held.strokes, held.time_to_goal_s), (1, None), "{held:?}");
 }

@@ -141,6 +141,36 @@ impl World {
         self.idx.foot_body.map(|b| bodies[b])
     }
 
+    /// The two hands (the robot file's `[arms] hand_bodies`), relative to the torso
+    /// origin, in a frame with the world's axes, metres (left, then right), by the same
+    /// kinematics of the robot's own sensors as [`World::feet_from_torso`]; `None` when
+    /// the robot names no hands.
+    pub fn hands_from_torso(&mut self, s: &Sensors) -> Option<[[f64; 3]; 2]> {
+        let hands = self.idx.hand_body?;
+        self.sensed_kinematics(s);
+        let bodies = self.kin.xpos();
+        Some(hands.map(|b| bodies[b]))
+    }
+
+    /// Ground truth of the hands: each hand body's origin relative to the torso origin,
+    /// in a frame with the world's axes, metres (left, right); `None` without hands.
+    pub fn hands_truth(&self) -> Option<[[f64; 3]; 2]> {
+        let hands = self.idx.hand_body?;
+        let torso = self.data.xpos()[self.idx.torso_body];
+        Some(hands.map(|b| {
+            let p = self.data.xpos()[b];
+            [p[0] - torso[0], p[1] - torso[1], p[2] - torso[2]]
+        }))
+    }
+
+    /// How high the torso origin is above the lower of the two feet's ankle frames,
+    /// metres: [`World::feet_from_torso`]'s heights (the robot's own sensors only).
+    /// The height of a sitting or standing posture.
+    pub fn torso_over_feet_m(&mut self, s: &Sensors) -> f64 {
+        let [l, r] = self.feet_from_torso(s);
+        (-l[2]).max(-r[2])
+    }
+
     /// [`World::feet_from_torso`], and each foot's yaw (the heading of its x axis
     /// about the vertical, radians) by the same kinematics: how far a foot is turned.
     pub fn feet_and_yaw_from_torso(&mut self, s: &Sensors) -> ([[f64; 3]; 2], [f64; 2]) {

@@ -54,6 +54,8 @@ pub(crate) struct Indices {
     pub free_dof: usize,
     pub torso_body: usize,
     pub foot_body: [usize; 2],
+    /// The hands' bodies, if the robot names them.
+    pub hand_body: Option<[usize; 2]>,
     /// Each foot's sole geoms (one or more boxes).
     pub sole_geom: [Vec<usize>; 2],
     pub sonar_site: [usize; 2],
@@ -181,6 +183,13 @@ fn indices(model: &MjModel, robot: &RobotModel) -> Result<Indices, SimError> {
             find("body", MjtObjBase::mjOBJ_BODY, &robot.foot_bodies[0])?,
             find("body", MjtObjBase::mjOBJ_BODY, &robot.foot_bodies[1])?,
         ],
+        hand_body: match &robot.hand_bodies {
+            None => None,
+            Some([l, r]) => Some([
+                find("body", MjtObjBase::mjOBJ_BODY, l)?,
+                find("body", MjtObjBase::mjOBJ_BODY, r)?,
+            ]),
+        },
         sole_geom: [sole(&robot.sole_geoms[0])?, sole(&robot.sole_geoms[1])?],
         sonar_site: [
             find("site", MjtObjBase::mjOBJ_SITE, &robot.sonar.sites[0])?,
@@ -405,9 +414,22 @@ impl World {
         seed: u64,
         settle_s: f64,
     ) -> Result<(), SimError> {
+        let stand = self.robot.stand_init;
+        self.hold_perturbed(&stand, max_deg, seed, settle_s)
+    }
+
+    /// [`World::hold_perturbed_stand`] about `posture` (servo targets, radians)
+    /// instead of StandInit.
+    pub fn hold_perturbed(
+        &mut self,
+        posture: &Joints<f64>,
+        max_deg: f64,
+        seed: u64,
+        settle_s: f64,
+    ) -> Result<(), SimError> {
         use rand::Rng;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let mut targets = self.robot.stand_init;
+        let mut targets = *posture;
         for j in targets.ids() {
             if !self.robot.joints.is_normalised(j) {
                 targets[j] += rng.random_range(-max_deg..=max_deg).to_radians();

@@ -29,11 +29,34 @@ pub enum Activity {
     TurnLeft,
     /// Turn right in place.
     TurnRight,
+    /// Sit down (into the NAO's crouch): the torso lowered to the sitting height
+    /// above the feet, both feet down and in place, held.
+    SitDown,
+    /// Stand up from the crouch: the torso raised to the standing height above the
+    /// feet, both feet down and in place, held.
+    StandUp,
+    /// The hello gesture of the paper's figure 3: the right hand raised and waved
+    /// out, in and out ([`crate::Waves`]), the robot standing in place on both feet.
+    Hello,
 }
 
 impl Activity {
     /// Every activity, in the order of the docs.
-    pub const ALL: [Activity; 6] = [
+    pub const ALL: [Activity; 9] = [
+        Activity::WalkForward,
+        Activity::WalkBackward,
+        Activity::SideLeft,
+        Activity::SideRight,
+        Activity::TurnLeft,
+        Activity::TurnRight,
+        Activity::SitDown,
+        Activity::StandUp,
+        Activity::Hello,
+    ];
+
+    /// The activities that move the robot over the floor (the walks and the turns):
+    /// what a level-3 task such as `goto` acts with.
+    pub const MOVES: [Activity; 6] = [
         Activity::WalkForward,
         Activity::WalkBackward,
         Activity::SideLeft,
@@ -58,6 +81,9 @@ impl Activity {
             Activity::SideRight => "side_right",
             Activity::TurnLeft => "turn_left",
             Activity::TurnRight => "turn_right",
+            Activity::SitDown => "sit_down",
+            Activity::StandUp => "stand_up",
+            Activity::Hello => "hello",
         }
     }
 
@@ -85,7 +111,7 @@ impl Activity {
             Activity::WalkBackward => Some([-1.0, 0.0]),
             Activity::SideLeft => Some([0.0, 1.0]),
             Activity::SideRight => Some([0.0, -1.0]),
-            Activity::TurnLeft | Activity::TurnRight => None,
+            _ => None,
         }
     }
 
@@ -103,8 +129,41 @@ impl Activity {
         self.turn_sign().is_some()
     }
 
+    /// -1 for sitting down (the torso lowers), +1 for standing up; None for a walk
+    /// or a turn.
+    ///
+    /// ```
+    /// use gait_tasks::Activity;
+    /// assert_eq!(Activity::SitDown.rise_sign(), Some(-1.0));
+    /// assert!(Activity::StandUp.is_posture() && !Activity::TurnLeft.is_posture());
+    /// assert_eq!(Activity::StandUp.direction(), None);
+    /// ```
+    pub fn rise_sign(self) -> Option<f64> {
+        match self {
+            Activity::SitDown => Some(-1.0),
+            Activity::StandUp => Some(1.0),
+            _ => None,
+        }
+    }
+
+    /// Whether it changes the posture in place (sitting down, standing up).
+    pub fn is_posture(self) -> bool {
+        self.rise_sign().is_some()
+    }
+
+    /// Whether it is a gesture (the hello gesture).
+    pub fn is_gesture(self) -> bool {
+        self == Activity::Hello
+    }
+
+    /// Whether it stays in place, so that a foot's drift over the floor ends it (a
+    /// turn, a posture, a gesture); a walk's deviation is its yaw.
+    pub fn in_place(self) -> bool {
+        self.direction().is_none()
+    }
+
     /// How far a displacement `[forward, left]` (metres) goes in this walk's
-    /// direction, metres; for walking forward exactly the forward part (a turn: the
+    /// direction, metres; for walking forward exactly the forward part (in place: the
     /// forward part too).
     ///
     /// ```

@@ -69,6 +69,17 @@ impl BaseModules {
         BaseModules { modules }
     }
 
+    /// Gives the two modules of `joint` (not a synergy's) a step of `step_rad` per
+    /// call instead.
+    pub fn with_step(mut self, joint: JointId, step_rad: f64) -> BaseModules {
+        for m in &mut self.modules {
+            if m.joint == joint && m.followers.is_empty() {
+                m.step = m.step.signum() * step_rad;
+            }
+        }
+        self
+    }
+
     /// Adds the lateral-lean synergy (beyond the paper): two modules that move both
     /// AnkleRolls by `step_rad` and both HipRolls by minus as much, so that the pelvis
     /// shifts sideways over flat feet with an upright torso (positive: toward the
@@ -87,6 +98,38 @@ impl BaseModules {
                 step: s * step_rad,
                 min: -max_rad,
                 max: max_rad,
+            });
+        }
+        self
+    }
+
+    /// Adds the squat synergy (beyond the paper): two modules that bend both
+    /// KneePitches by `2 step_rad` and both HipPitches and AnklePitches by minus half
+    /// as much each, so that the torso lowers over flat feet and stays upright (an
+    /// upright torso over a flat foot keeps HipPitch + KneePitch + AnklePitch at 0).
+    /// The knees stay between `stand_knee_rad` (StandInit's) and `max_rad` more.
+    pub fn with_squat(
+        mut self,
+        legs: &[LegJoints; 2],
+        stand_knee_rad: f64,
+        max_rad: f64,
+        step_rad: f64,
+    ) -> BaseModules {
+        let [left, right] = legs;
+        for s in [1.0, -1.0] {
+            self.modules.push(BaseModule {
+                joint: left.knee_pitch,
+                followers: vec![
+                    (right.knee_pitch, 1.0),
+                    (left.hip_pitch, -0.5),
+                    (right.hip_pitch, -0.5),
+                    (left.ankle_pitch, -0.5),
+                    (right.ankle_pitch, -0.5),
+                ],
+                label: "Squat".to_owned(),
+                step: s * 2.0 * step_rad,
+                min: stand_knee_rad,
+                max: stand_knee_rad + max_rad,
             });
         }
         self
@@ -147,6 +190,30 @@ impl BaseModules {
 mod tests {
     use super::*;
 
+    /// The six pitch joints of two legs (roll roles point at the knees).
+    fn squat_table() -> (JointTable, [LegJoints; 2]) {
+        let t = JointTable::new([
+            "LHipPitch",
+            "LKneePitch",
+            "LAnklePitch",
+            "RHipPitch",
+            "RKneePitch",
+            "RAnklePitch",
+        ])
+        .unwrap();
+        let j = |n: String| t.find(&n).unwrap();
+        let leg = |side: &str| LegJoints {
+            hip_yaw: j(format!("{side}KneePitch")),
+            hip_roll: j(format!("{side}KneePitch")),
+            hip_pitch: j(format!("{side}HipPitch")),
+            knee_pitch: j(format!("{side}KneePitch")),
+            ankle_pitch: j(format!("{side}AnklePitch")),
+            ankle_roll: j(format!("{side}KneePitch")),
+        };
+        let legs = [leg("L"), leg("R")];
+        (t, legs)
+    }
+
     /// A table of six leg joints and two legs over it (the roles the tests do not
     /// use point at the knee).
     fn table() -> (JointTable, [LegJoints; 2]) {
@@ -203,7 +270,39 @@ mod tests {
         assert!((u[j("RAnkleRoll")] - 1f64.to_radians()).abs() < 1e-12);
         assert!((u[j("LHipRoll")] + 1f64.to_radians()).abs() < 1e-12);
         assert!(!lean.allowed(4, &u) && lean.allowed(5, &u));
+        let coarse = lean.clone().with_step(j("RAnklePitch"), 5f64.to_radians());
+        assert_eq!(coarse.get(2).unwrap().name(), "RAnklePitch+5°");
+        assert_eq!(coarse.get(3).unwrap().name(), "RAnklePitch-5°");
+        assert_eq!(coarse.get(4), lean.get(4), "a synergy keeps its step");
         assert!((t[j("LKneePitch")].to_degrees() - 2.0).abs() < 1e-9);
         assert!(!m.allowed(0, &t) && m.allowed(1, &t));
+    }
+
+    #[test]
+    fn the_squat_bends_the_knees_and_keeps_the_torso_upright() {
+        let (t, legs) = squat_table();
+        let j = |n: &str| t.find(n).unwrap();
+        let d = f64::to_radians;
+        let m = BaseModules::new(&t, &[], d(1.0)).with_squat(&legs, d(50.0), d(4.0), d(1.0));
+        assert_eq!(m.len(), 2);
+        assert_eq!(m.get(0).unwrap().name(), "Squat+2°");
+        let mut u = t.splat(0.0);
+        for side in ["L", "R"] {
+            u[j(&format!("{side}HipPitch"))] = d(-20.0);
+            u[j(&format!("{side}KneePitch"))] = d(50.0);
+            u[j(&format!("{side}AnklePitch"))] = d(-30.0);
+        }
+        // StandInit's knee is the lower limit: only bending is allowed.
+        assert!(m.allowed(0, &u) && !m.allowed(1, &u));
+        m.apply(0, &mut u);
+        for side in ["L", "R"] {
+            let [h, k, a] = ["HipPitch", "KneePitch", "AnklePitch"]
+                .map(|n| u[j(&format!("{side}{n}"))].to_degrees());
+            assert!((k - 52.0).abs() < 1e-9 && (h + 21.0).abs() < 1e-9 && (a + 31.0).abs() < 1e-9);
+            assert!((h + k + a).abs() < 1e-9, "the torso stays upright");
+        }
+        m.apply(0, &mut u);
+        // 4° above StandInit's knee is the upper limit.
+        assert!(!m.allowed(0, &u) && m.allowed(1, &u));
     }
 }

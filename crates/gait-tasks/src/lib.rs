@@ -24,6 +24,7 @@ mod activity;
 mod base;
 mod error;
 mod fall;
+mod gesture;
 mod library;
 mod pose;
 mod stepping;
@@ -39,6 +40,9 @@ fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvErro
 
 pub use activity::{Activity, wrap_deg, wrap_rad};
 pub use base::{BaseModule, BaseModules};
+pub use gesture::{
+    FIRST_HELLO, HELLO_STROKES, HandGoal, IN_CM, OUT_CM, RAISED_CM, Waves, hand_up_out_cm,
+};
 
 /// How often a level checks that the robot stays up while it holds a pose (the
 /// pose's settle time, the walk's goal hold), seconds: 20 ms, a whole number of
@@ -51,6 +55,7 @@ pub use library::{LibraryError, LibraryPose, PoseLibrary};
 pub use pose::{ExtraJoint, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};
 pub use stepping::{PoseReading, StepGoal};
 pub use walk::{
-    DistanceFrom, START_SETTLE_S, Shaping, WalkEnv, WalkInfo, WalkObservation, WalkObserver,
-    WalkTaskConfig, walk_observation, walk_state_joints,
+    BOTH_FEET_LOAD, DistanceFrom, START_POSE_HOLD_S, START_POSE_RAMP_S, START_SETTLE_S, Shaping,
+    WalkEnv, WalkInfo, WalkObservation, WalkObserver, WalkTaskConfig, right_hand_up_out_cm,
+    start_posture, walk_observation, walk_state_joints,
 };

@@ -21,6 +21,12 @@ pub struct LibraryPose {
     /// What the other foot must read, for a stepping pose.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step: Option<StepGoal>,
+    /// Where the torso must be, cm above the stance ankle, for the crouch.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torso_cm: Option<[f64; 2]>,
+    /// Where a hand must be, for a hello pose.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hand: Option<crate::HandGoal>,
     /// Whether learning reached the region with a greedy policy.
     pub found: bool,
     /// Environment steps the learner took until its greedy policy reached the region
@@ -40,6 +46,8 @@ impl LibraryPose {
             foot: self.foot,
             region: self.region,
             step: self.step,
+            torso_cm: self.torso_cm,
+            hand: self.hand,
         }
     }
 

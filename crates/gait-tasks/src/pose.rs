@@ -51,6 +51,14 @@ pub struct PoseTarget {
     /// What the other foot must read (stepping poses; none for the paper's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step: Option<StepGoal>,
+    /// Where the torso must be, `[min, max]` cm above the stance foot's ankle frame by
+    /// forward kinematics of the encoders and the inertial unit (the crouch,
+    /// [`PoseTarget::crouch`]); none: anywhere.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torso_cm: Option<[f64; 2]>,
+    /// Where a hand must be (the hello poses, [`PoseTarget::hello`]); none: anywhere.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hand: Option<crate::HandGoal>,
 }
 
 impl PoseTarget {
@@ -84,6 +92,8 @@ impl PoseTarget {
             foot,
             region: r,
             step: None,
+            torso_cm: None,
+            hand: None,
         })
     }
 
@@ -105,6 +115,10 @@ pub struct ExtraJoint {
     pub min_deg: f64,
     /// Highest target, degrees.
     pub max_deg: f64,
+    /// Change of its target per module call, degrees, if not `pose.step_deg` (an arm
+    /// that swings through 120° for a gesture). None: `pose.step_deg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_deg: Option<f64>,
 }
 
 /// Settings of the pose task.
@@ -134,6 +148,12 @@ pub struct PoseTaskConfig {
     /// Adds the lateral-lean synergy (both AnkleRolls +, both HipRolls -) within this
     /// many degrees of zero (beyond the paper; `tuned`: 10). None: not added.
     pub lean_max_deg: Option<f64>,
+    /// Adds the squat synergy (both KneePitches +2 steps, both HipPitches and
+    /// AnklePitches -1 each: the torso lowers and stays upright) with the knees up to
+    /// this many degrees above StandInit's (beyond the paper; `activities`' crouch: 70).
+    /// None: not added.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub squat_max_deg: Option<f64>,
     /// Appends each module joint's servo target, scaled to [-1, 1] inside its limits,
     /// to the observation, which makes it Markov (beyond the paper; `tuned`: true).
     pub observe_targets: bool,
@@ -159,6 +179,7 @@ impl Default for PoseTaskConfig {
             reward_fall: -10.0,
             extra_joints: Vec::new(),
             lean_max_deg: None,
+            squat_max_deg: None,
             observe_targets: false,
             progress_per_cm: 0.0,
             goal_margin_cm: 0.0,
@@ -228,6 +249,7 @@ impl PoseTaskConfig {
             }
         }
         let mut joints: Vec<ControlledJoint> = robot.controlled.clone();
+        let mut own_steps = Vec::new();
         for (i, e) in config.extra_joints.iter().enumerate() {
             let joint = robot.joint_or_role(&e.joint).ok_or_else(|| {
                 invalid(
@@ -249,6 +271,16 @@ impl PoseTaskConfig {
                     ),
                 ));
             }
+            if let Some(step) = e.step_deg {
+                if !(step > 0.0 && step <= 30.0) {
+                    return Err(invalid(
+                        format!("pose.extra_joints[{i}] ({}) step_deg", e.joint),
+                        step,
+                        "must be in (0, 30] degrees",
+                    ));
+                }
+                own_steps.push((joint, step.to_radians()));
+            }
             let c = ControlledJoint { joint, min, max };
             match joints.iter_mut().find(|j| j.joint == joint) {
                 Some(table_1) => *table_1 = c,
@@ -256,6 +288,9 @@ impl PoseTaskConfig {
             }
         }
         let mut modules = BaseModules::new(&robot.joints, &joints, config.step_deg.to_radians());
+        for (joint, step) in own_steps {
+            modules = modules.with_step(joint, step);
+        }
         if let Some(lean) = config.lean_max_deg {
             if !(lean > 0.0 && lean <= 30.0) {
                 return Err(invalid(
@@ -266,6 +301,27 @@ impl PoseTaskConfig {
             }
             modules =
                 modules.with_lean(&robot.legs, lean.to_radians(), config.step_deg.to_radians());
+        }
+        if let Some(squat) = config.squat_max_deg {
+            let knee = robot.legs[0].knee_pitch;
+            let stand_knee = robot.stand_init[knee];
+            let room = robot.joint_range[knee][1] - stand_knee;
+            if !(squat > 0.0 && squat.to_radians() <= room + 1e-9) {
+                return Err(invalid(
+                    "pose.squat_max_deg",
+                    squat,
+                    format!(
+                        "must be in (0, {:.1}] degrees (the knee's room above StandInit)",
+                        room.to_degrees()
+                    ),
+                ));
+            }
+            modules = modules.with_squat(
+                &robot.legs,
+                stand_knee,
+                squat.to_radians(),
+                config.step_deg.to_radians(),
+            );
         }
         Ok((modules, module_steps))
     }
@@ -344,6 +400,16 @@ impl PoseEnv {
             low.push(-90.0);
             high.push(90.0);
         }
+        if target.torso_cm.is_some() {
+            // The torso's height above the stance foot, cm.
+            low.push(0.0);
+            high.push(60.0);
+        }
+        if target.hand.is_some() {
+            // The hand's height and how far out it is, cm.
+            low.extend([-60.0, -60.0]);
+            high.extend([60.0, 60.0]);
+        }
         if config.observe_targets {
             let n = modules.lead_joints().len();
             low.extend(std::iter::repeat_n(-1.0f32, n));
@@ -395,8 +461,9 @@ impl PoseEnv {
     }
 
     /// The observation: the ZMPs; for a stepping pose both feet's load shares and the
-    /// swing foot's place (ahead, lift) relative to the stance foot, and for a turning
-    /// pose how far it is turned from it; with `observe_targets` the scaled targets.
+    /// swing foot's place (ahead, lift) relative to the stance foot, for a turning
+    /// pose how far it is turned from it, for the crouch the torso's height and for a
+    /// hello pose the hand's height and how far out it is; with `observe_targets` the scaled targets.
     fn observation(&self, r: &PoseReading) -> Vec<f32> {
         let mut obs = Vec::with_capacity(8);
         for z in r.zmp_cm {
@@ -414,6 +481,15 @@ impl PoseEnv {
         }
         if self.target.is_turning() {
             obs.push(r.swing_turn_deg(self.target.foot).clamp(-90.0, 90.0) as f32);
+        }
+        if self.target.torso_cm.is_some() {
+            obs.push(r.torso_height_cm(self.target.foot).clamp(0.0, 60.0) as f32);
+        }
+        if let Some(h) = self.target.hand {
+            obs.extend(
+                r.hand_up_out_cm(h.side)
+                    .map(|v| v.clamp(-60.0, 60.0) as f32),
+            );
         }
         if self.config.observe_targets {
             for (j, min, max) in self.modules.lead_joints() {

@@ -65,6 +65,9 @@ const STRIDE_CM: [f64; 2] = [3.0, 6.0];
 const TURN_DEG: [f64; 2] = [15.0, 30.0];
 /// The turned swing foot stays about level with the stance foot, within 3 cm along it.
 const BESIDE_CM: [f64; 2] = [-3.0, 3.0];
+/// The crouch's torso, cm above the stance ankle: at least 5.8 cm below StandInit's
+/// 26.8 ([`PoseTarget::crouch`]).
+const CROUCH_TORSO_CM: [f64; 2] = [17.0, 21.0];
 
 impl PoseTarget {
     /// The first stepping pose's id; they are 13-20 (13-16 standing on the right foot,
@@ -124,13 +127,17 @@ impl PoseTarget {
             foot,
             region,
             step: Some(step),
+            torso_cm: None,
+            hand: None,
         })
     }
 
     /// The first turning pose's id; they are 21-23.
     pub const FIRST_TURNING: u8 = 21;
-    /// The last pose id there is.
-    pub const LAST_ID: u8 = 23;
+    /// The crouch's id ([`PoseTarget::crouch`]).
+    pub const CROUCH: u8 = 24;
+    /// The last pose id there is (the last hello pose).
+    pub const LAST_ID: u8 = 27;
 
     /// Turning pose `id` (21-23): what a turn in place is made of, the feet turned
     /// apart by the hip yaw and brought together again. Each asks the swing foot to be
@@ -186,7 +193,42 @@ impl PoseTarget {
             foot,
             region,
             step: Some(step),
+            torso_cm: None,
+            hand: None,
         })
+    }
+
+    /// The crouch (pose 24), what sitting down is made of: both feet down side by side
+    /// (the left within 1.5 cm of level with the right along it, 25-75 % of m·g on
+    /// each), the right foot's ZMP in the middle of its sole, and the torso lowered
+    /// to 17-21 cm above the ankles. StandInit holds it 26.8 cm above them; bending
+    /// the knees by 50-70° more with the torso upright gives 21.3-18.4 cm, the NAO's
+    /// own Crouch posture (measured with the squat synergy of
+    /// [`crate::BaseModules::with_squat`]). The torso origin then stays above the
+    /// robot file's fall height (20 cm above the floor, the ankle frame 4.5 cm above
+    /// it), so a crouch is not a fall.
+    ///
+    /// ```
+    /// use gait_tasks::PoseTarget;
+    /// let c = PoseTarget::crouch();
+    /// assert_eq!(c.torso_cm, Some([17.0, 21.0]));
+    /// assert_eq!(PoseTarget::by_id(24), Some(c));
+    /// assert!(c.is_crouch() && !PoseTarget::by_id(23).unwrap().is_crouch());
+    /// ```
+    pub fn crouch() -> PoseTarget {
+        PoseTarget {
+            id: Self::CROUCH,
+            foot: Side::Right,
+            region: STRIDE_REGION,
+            step: Some(crate::gesture::both_feet_down()),
+            torso_cm: Some(CROUCH_TORSO_CM),
+            hand: None,
+        }
+    }
+
+    /// Whether this is the crouch (it asks the torso's height).
+    pub fn is_crouch(&self) -> bool {
+        self.torso_cm.is_some()
     }
 
     /// Whether this is a turning pose (its swing foot must be turned).
@@ -194,11 +236,14 @@ impl PoseTarget {
         self.step.is_some_and(|g| g.swing_turn_deg.is_some())
     }
 
-    /// The paper's pose, the stepping pose or the turning pose of `id` (1-23).
+    /// The paper's pose, the stepping pose, the turning pose, the crouch or the hello
+    /// pose of `id` (1-27).
     pub fn by_id(id: u8) -> Option<PoseTarget> {
         PoseTarget::paper(id)
             .or_else(|| PoseTarget::stepping(id))
             .or_else(|| PoseTarget::turning(id))
+            .or_else(|| (id == Self::CROUCH).then(PoseTarget::crouch))
+            .or_else(|| PoseTarget::hello(id))
     }
 
     /// The target of `id` (1-20) on `robot`'s sole: its ZMP region scaled by the
@@ -234,9 +279,10 @@ impl PoseTarget {
             .collect()
     }
 
-    /// Whether `reading` meets the target: the stance foot's ZMP inside the region and,
-    /// for a stepping pose, the swing foot inside its ranges; the ZMP region and the
-    /// swing foot's distances shrunk by `margin_cm` on every side.
+    /// Whether `reading` meets the target: the stance foot's ZMP inside the region,
+    /// for a stepping pose the swing foot inside its ranges, and for the crouch the
+    /// torso at its height; the ZMP region and the distances shrunk by `margin_cm` on
+    /// every side.
     pub fn met_by(&self, reading: &PoseReading, margin_cm: f64) -> bool {
         let inside = |[lo, hi]: [f64; 2], v: f64, m: f64| v >= lo + m && v <= hi - m;
         let r = &self.region;
@@ -253,7 +299,13 @@ impl PoseTarget {
                 && inside(g.swing_lift_cm, reading.swing_lift_cm(self.foot), margin_cm)
                 && g.swing_turn_deg
                     .is_none_or(|t| inside(t, reading.swing_turn_deg(self.foot), 0.0))
-        })
+        }) && self
+            .torso_cm
+            .is_none_or(|h| inside(h, reading.torso_height_cm(self.foot), margin_cm))
+            && self.hand.is_none_or(|g| {
+                let [up, out] = reading.hand_up_out_cm(g.side);
+                inside(g.up_cm, up, margin_cm) && inside(g.out_cm, out, margin_cm)
+            })
     }
 
     /// How far `reading` is from meeting the target, in centimetres: the stance
@@ -261,7 +313,9 @@ impl PoseTarget {
     /// carries no load), plus for a stepping pose how far the swing foot's place is
     /// outside its ranges and 20 cm per unit of load share outside its range (5 % of
     /// m·g counts as 1 cm), and for a turning pose 0.2 cm a degree the swing foot is
-    /// turned outside its range. 0 when the target is met.
+    /// turned outside its range, for the crouch how far the torso is outside its
+    /// heights, and for a hello pose how far the hand is outside its ranges. 0 when
+    /// the target is met.
     pub fn distance_cm(&self, reading: &PoseReading) -> f64 {
         let outside = |[lo, hi]: [f64; 2], v: f64| (lo - v).max(0.0).max(v - hi);
         let r = &self.region;
@@ -274,7 +328,13 @@ impl PoseTarget {
                 + outside(g.swing_lift_cm, reading.swing_lift_cm(self.foot))
                 + g.swing_turn_deg
                     .map_or(0.0, |t| 0.2 * outside(t, reading.swing_turn_deg(self.foot)))
-        })
+        }) + self
+            .torso_cm
+            .map_or(0.0, |h| outside(h, reading.torso_height_cm(self.foot)))
+            + self.hand.map_or(0.0, |g| {
+                let [up, out] = reading.hand_up_out_cm(g.side);
+                outside(g.up_cm, up) + outside(g.out_cm, out)
+            })
     }
 }
 
@@ -293,6 +353,11 @@ pub struct PoseReading {
     /// positive; 0 in readings written before it was read).
     #[serde(default)]
     pub foot_yaw_deg: [f64; 2],
+    /// Each hand relative to the torso by the same kinematics, in the same frame, cm
+    /// (0 for a robot that names no hands, and in readings written before they were
+    /// read).
+    #[serde(default)]
+    pub hand_cm: [[f64; 3]; 2],
 }
 
 impl PoseReading {
@@ -308,11 +373,15 @@ impl PoseReading {
                 100.0 * z,
             ]
         };
+        let hand_cm = world
+            .hands_from_torso(s)
+            .map_or([[0.0; 3]; 2], |h| h.map(heading));
         PoseReading {
             zmp_cm: s.zmp.map(|z| z.map(|[x, y]| [100.0 * x, 100.0 * y])),
             load: s.fsr.map(|f| f.total() / weight),
             foot_cm: feet.map(heading),
             foot_yaw_deg: yaw.map(|y| crate::wrap_deg((y - s.imu.yaw).to_degrees())),
+            hand_cm,
         }
     }
 
@@ -322,6 +391,12 @@ impl PoseReading {
         crate::wrap_deg(
             self.foot_yaw_deg[stance.other().index()] - self.foot_yaw_deg[stance.index()],
         )
+    }
+
+    /// How high the torso is above `stance`'s ankle frame, cm (the vertical by the
+    /// inertial unit).
+    pub fn torso_height_cm(&self, stance: Side) -> f64 {
+        -self.foot_cm[stance.index()][2]
     }
 
     /// How far the foot other than `stance` is ahead of `stance`, cm.
@@ -346,6 +421,7 @@ impl PoseReading {
             load: [0.0; 2],
             foot_cm: [[0.0; 3]; 2],
             foot_yaw_deg: [0.0; 2],
+            hand_cm: [[0.0; 3]; 2],
         };
         for side in 0..2 {
             out.zmp_cm[side] = readings
@@ -356,6 +432,7 @@ impl PoseReading {
             out.load[side] = readings.iter().map(|r| r.load[side]).sum::<f64>() / n;
             for k in 0..3 {
                 out.foot_cm[side][k] = readings.iter().map(|r| r.foot_cm[side][k]).sum::<f64>() / n;
+                out.hand_cm[side][k] = readings.iter().map(|r| r.hand_cm[side][k]).sum::<f64>() / n;
             }
             out.foot_yaw_deg[side] = readings.iter().map(|r| r.foot_yaw_deg[side]).sum::<f64>() / n;
         }
@@ -375,6 +452,7 @@ mod tests {
             load,
             foot_cm: [[ahead, 10.0, lift - 30.0], [0.0, 0.0, -30.0]],
             foot_yaw_deg: [0.0; 2],
+            hand_cm: [[0.0; 3]; 2],
         }
     }
 
@@ -410,7 +488,7 @@ mod tests {
         assert!(p1.met_by(&r, 0.0));
         assert_eq!(PoseTarget::by_id(1), Some(p1));
         assert_eq!(PoseTarget::by_id(20).unwrap().foot, Side::Left);
-        assert!(PoseTarget::by_id(0).is_none() && PoseTarget::by_id(24).is_none());
+        assert!(PoseTarget::by_id(0).is_none() && PoseTarget::by_id(28).is_none());
         assert!(!PoseTarget::by_id(20).unwrap().is_turning());
         assert_eq!(PoseTarget::all_stepping().len(), 8);
     }
@@ -424,6 +502,7 @@ mod tests {
             load: [0.5, 0.5],
             foot_cm: [[0.0, 5.0, -30.0], [4.0, -5.0, -30.0]],
             foot_yaw_deg: [0.0; 2],
+            hand_cm: [[0.0; 3]; 2],
         };
         assert!(stride.met_by(&r, 0.0));
         assert!(
@@ -453,6 +532,27 @@ mod tests {
         // Angles wrap: 170° and -170° are 20° apart.
         r.foot_yaw_deg = [-170.0, 170.0];
         assert!((r.swing_turn_deg(Side::Right) - 20.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_crouch_asks_both_feet_down_and_the_torso_low() {
+        let crouch = PoseTarget::crouch();
+        // Both feet level, half the weight each; the ankles 20 cm below the torso.
+        let mut r = reading(Some([0.0, 0.5]), [0.5, 0.5], 0.0, 0.0);
+        r.foot_cm = [[0.0, 5.0, -20.0], [0.0, -5.0, -20.0]];
+        assert_eq!(r.torso_height_cm(Side::Right), 20.0);
+        assert!(crouch.met_by(&r, 0.0) && crouch.distance_cm(&r) == 0.0);
+        // StandInit's height is 5.8 cm too high.
+        r.foot_cm = [[0.0, 5.0, -26.8], [0.0, -5.0, -26.8]];
+        assert!(!crouch.met_by(&r, 0.0));
+        assert!((crouch.distance_cm(&r) - 5.8).abs() < 1e-9);
+        // Low enough on one foot is not a crouch.
+        let mut one = reading(Some([0.0, 0.5]), [0.02, 0.98], 0.0, 2.0);
+        one.foot_cm = [[0.0, 5.0, -18.0], [0.0, -5.0, -20.0]];
+        assert!(!crouch.met_by(&one, 0.0));
+        // A margin shrinks the heights: 20.9 cm is inside [17, 21], not by 0.2.
+        r.foot_cm = [[0.0, 5.0, -20.9], [0.0, -5.0, -20.9]];
+        assert!(crouch.met_by(&r, 0.0) && !crouch.met_by(&r, 0.2));
     }
 
     #[test]

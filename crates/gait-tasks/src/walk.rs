@@ -29,6 +29,25 @@ pub struct WalkTaskConfig {
     /// Weight of a turn's `progress` reward term, per degree turned (as
     /// `progress_per_cm` for a walk). Default 0.
     pub progress_per_deg: f32,
+    /// The torso's height above the feet that sitting down must get under, by forward
+    /// kinematics of the encoders and the inertial unit, metres (sitting down only).
+    /// Default 0.21: the crouch's ([`crate::PoseTarget::crouch`]; the NAO's
+    /// StandInit holds its torso 0.268 m above the ankles).
+    #[serde(skip_serializing_if = "is_sit_height")]
+    pub sit_height_m: f64,
+    /// The torso's height above the feet that standing up must reach, metres
+    /// (standing up only). Default 0.26: within 1 cm of the NAO's StandInit.
+    #[serde(skip_serializing_if = "is_stand_height")]
+    pub stand_height_m: f64,
+    /// The library pose each episode starts from: commanded from StandInit over
+    /// [`START_POSE_RAMP_S`] and held [`START_POSE_HOLD_S`] (standing up starts from
+    /// the crouch, pose 24). None (the default): StandInit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start_pose: Option<u8>,
+    /// Weight of the hello gesture's `progress` reward term, per stroke of a wave
+    /// ([`crate::Waves`]). Default 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub progress_per_stroke: f32,
     /// Time the world runs after a pose is sent to the servos, seconds (a multiple of
     /// the physics step). The paper's sweep: 0.10, 0.15, 0.20, 0.25. Default 0.15.
     pub action_time_s: f64,
@@ -113,6 +132,21 @@ pub struct WalkTaskConfig {
     pub terrains: Vec<gait_sim::Terrain>,
 }
 
+// The fields added with sitting down, standing up and the hello gesture are left out
+// of a task's TOML at their defaults, so that a run directory written before them
+// still resumes (its header's task is compared as written).
+fn is_sit_height(v: &f64) -> bool {
+    *v == WalkTaskConfig::default().sit_height_m
+}
+
+fn is_stand_height(v: &f64) -> bool {
+    *v == WalkTaskConfig::default().stand_height_m
+}
+
+fn is_zero(v: &f32) -> bool {
+    *v == 0.0
+}
+
 /// What the walk's distance is measured from. None of them reads ground truth.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -172,6 +206,66 @@ pub enum Shaping {
 /// episode begins, seconds (as gaitlab's robust trials).
 pub const START_SETTLE_S: f64 = 0.3;
 
+/// How long a start pose (`start_pose`) takes to be reached from StandInit, its
+/// targets moved in a straight line every 20 ms, seconds.
+pub const START_POSE_RAMP_S: f64 = 0.5;
+
+/// How long a start pose is held once reached, before the episode begins (or its
+/// perturbation), seconds.
+pub const START_POSE_HOLD_S: f64 = 1.0;
+
+/// A load on each foot of at least this share of m·g: both feet are down, as sitting
+/// and standing postures must be.
+pub const BOTH_FEET_LOAD: f64 = 0.2;
+
+/// The right hand's `[up, out]` by forward kinematics of what `s` reads, in the
+/// torso's heading frame, cm ([`crate::hand_up_out_cm`]); 0 without hands.
+pub fn right_hand_up_out_cm(world: &mut World, s: &Sensors) -> [f64; 2] {
+    let Some([_, right]) = world.hands_from_torso(s) else {
+        return [0.0; 2];
+    };
+    let (sin, cos) = s.imu.yaw.sin_cos();
+    let [x, y, z] = right;
+    let heading = [
+        100.0 * (cos * x + sin * y),
+        100.0 * (-sin * x + cos * y),
+        100.0 * z,
+    ];
+    crate::hand_up_out_cm(heading, gait_robot::Side::Right)
+}
+
+/// Brings a world just reset to StandInit to where an episode or a trial starts:
+/// StandInit, or `pose` reached over [`START_POSE_RAMP_S`] and held for
+/// [`START_POSE_HOLD_S`]; with `perturb_deg` above 0, that posture plus a random
+/// offset of up to `perturb_deg` on every joint (drawn from `stream`) held for
+/// [`START_SETTLE_S`] ([`World::hold_perturbed`]).
+pub fn start_posture(
+    world: &mut World,
+    pose: Option<&Joints<f64>>,
+    perturb_deg: f64,
+    stream: u64,
+) -> Result<(), gait_sim::SimError> {
+    let posture = match pose {
+        None => world.robot().stand_init,
+        Some(&to) => {
+            let from = world.robot().stand_init;
+            let tick = CHECK_EVERY_S;
+            let ticks = (START_POSE_RAMP_S / tick).round() as usize;
+            for k in 1..=ticks {
+                let f = k as f64 / ticks as f64;
+                world.set_targets_clamped(&from.map(|j, v| v + f * (to[j] - v)));
+                world.run_for(tick)?;
+            }
+            world.run_for(START_POSE_HOLD_S)?;
+            to
+        }
+    };
+    if perturb_deg > 0.0 {
+        world.hold_perturbed(&posture, perturb_deg, stream, START_SETTLE_S)?;
+    }
+    Ok(())
+}
+
 impl Default for WalkTaskConfig {
     fn default() -> Self {
         WalkTaskConfig {
@@ -179,6 +273,10 @@ impl Default for WalkTaskConfig {
             goal_turn_deg: 90.0,
             drift_limit_m: 0.10,
             progress_per_deg: 0.0,
+            sit_height_m: 0.21,
+            stand_height_m: 0.26,
+            start_pose: None,
+            progress_per_stroke: 0.0,
             action_time_s: 0.15,
             goal_distance_m: 0.08,
             distance_from: DistanceFrom::Chest,
@@ -267,6 +365,21 @@ impl WalkTaskConfig {
                 "walk.drift_limit_m",
                 config.drift_limit_m,
                 "must be in (0, 1] m",
+            ));
+        }
+        for (field, v) in [
+            ("walk.sit_height_m", config.sit_height_m),
+            ("walk.stand_height_m", config.stand_height_m),
+        ] {
+            if !(v > 0.0 && v <= 2.0) {
+                return Err(invalid(field, v, "must be in (0, 2] m"));
+            }
+        }
+        if !(config.progress_per_stroke >= 0.0 && config.progress_per_stroke <= 100.0) {
+            return Err(invalid(
+                "walk.progress_per_stroke",
+                config.progress_per_stroke,
+                "must be in [0, 100]",
             ));
         }
         if !(config.progress_per_deg >= 0.0 && config.progress_per_deg <= 100.0) {
@@ -361,29 +474,112 @@ impl WalkTaskConfig {
     }
 
     /// How far an episode has come by the robot's own account, and its goal, in the
-    /// activity's measure: metres walked in its direction, or degrees turned its way.
+    /// activity's measure: metres walked in its direction, degrees turned its way, or
+    /// metres the torso lowered (sitting down) or rose (standing up) since the start
+    /// (`start_height_m`), against the distance to its goal height.
     ///
     /// ```
     /// use gait_tasks::{Activity, WalkTaskConfig};
     /// # let info = |distance_m, turned_deg| gait_tasks::WalkInfo { distance_m,
     /// #     truth_distance_m: 0.0, yaw_deg: 0.0, turned_deg, drift_m: 0.0,
+    /// #     torso_height_m: 0.25, load: [0.5, 0.5], strokes: 0,
     /// #     sim_time_s: 0.0, truth_fell: false, covered_at_s: None };
     /// let turn = WalkTaskConfig { activity: Activity::TurnRight, ..WalkTaskConfig::default() };
-    /// assert_eq!(turn.progress(&info(0.1, -30.0)), (30.0, 90.0));
-    /// assert_eq!(WalkTaskConfig::default().progress(&info(0.05, 4.0)), (0.05, 0.08));
+    /// assert_eq!(turn.progress(&info(0.1, -30.0), 0.0), (30.0, 90.0));
+    /// assert_eq!(WalkTaskConfig::default().progress(&info(0.05, 4.0), 0.0), (0.05, 0.08));
+    /// // Sitting down from 0.27 m: 2 cm lowered of the 6 cm to 0.21 m.
+    /// let sit = WalkTaskConfig { activity: Activity::SitDown, ..WalkTaskConfig::default() };
+    /// let (done, goal) = sit.progress(&info(0.0, 0.0), 0.27);
+    /// assert!((done - 0.02).abs() < 1e-12 && (goal - 0.06).abs() < 1e-12);
     /// ```
-    pub fn progress(&self, info: &WalkInfo) -> (f64, f64) {
+    pub fn progress(&self, info: &WalkInfo, start_height_m: f64) -> (f64, f64) {
+        if self.activity.is_gesture() {
+            return (info.strokes as f64, crate::HELLO_STROKES as f64);
+        }
+        if let Some(sign) = self.activity.rise_sign() {
+            let goal_height = if sign > 0.0 {
+                self.stand_height_m
+            } else {
+                self.sit_height_m
+            };
+            return (
+                sign * (info.torso_height_m - start_height_m),
+                sign * (goal_height - start_height_m),
+            );
+        }
         match self.activity.turn_sign() {
             Some(sign) => (sign * info.turned_deg, self.goal_turn_deg),
             None => (info.distance_m, self.goal_distance_m),
         }
     }
 
+    /// Checks what these settings ask of `library` and `robot`: the start pose is one
+    /// of the library's (its index returned), and a gesture's robot names its hands.
+    /// The error names the field and the value.
+    pub fn check_against(
+        &self,
+        library: &PoseLibrary,
+        robot: &RobotModel,
+    ) -> Result<Option<usize>, TaskError> {
+        if self.activity.is_gesture() && robot.hand_bodies.is_none() {
+            return Err(invalid(
+                "walk.activity",
+                self.activity,
+                format!(
+                    "needs the robot's hands, and {} names none (`[arms] hand_bodies`)",
+                    robot.toml_path.display()
+                ),
+            ));
+        }
+        let Some(id) = self.start_pose else {
+            return Ok(None);
+        };
+        let ids: Vec<String> = library.pose.iter().map(|p| p.id.to_string()).collect();
+        library
+            .pose
+            .iter()
+            .position(|p| p.id == id)
+            .map(Some)
+            .ok_or_else(|| {
+                invalid(
+                    "walk.start_pose",
+                    id,
+                    format!("is not a pose of the library (it has {})", ids.join(", ")),
+                )
+            })
+    }
+
+    /// Whether a posture or a gesture is where its goal asks, by the robot's own
+    /// account: the torso's height above the feet (`torso_height_m`) at or past the
+    /// activity's, or the strokes made, with both feet carrying [`BOTH_FEET_LOAD`] of
+    /// m·g (`load`); always false for a walk or a turn. Its episode holds the last pose
+    /// from there for `goal_hold_s` and pays the goal if it still is; a learned
+    /// activity's gait, once there, holds its last pose too.
+    ///
+    /// ```
+    /// use gait_tasks::{Activity, WalkTaskConfig};
+    /// let sit = WalkTaskConfig { activity: Activity::SitDown, ..WalkTaskConfig::default() };
+    /// assert!(sit.posture_reached(0.20, [0.5, 0.5], 0));
+    /// assert!(!sit.posture_reached(0.20, [0.9, 0.1], 0), "one foot");
+    /// assert!(!sit.posture_reached(0.25, [0.5, 0.5], 0));
+    /// ```
+    pub fn posture_reached(&self, torso_height_m: f64, load: [f64; 2], strokes: usize) -> bool {
+        let there = match self.activity {
+            Activity::SitDown => torso_height_m <= self.sit_height_m,
+            Activity::StandUp => torso_height_m >= self.stand_height_m,
+            Activity::Hello => strokes >= crate::HELLO_STROKES,
+            _ => return false,
+        };
+        there && load.iter().all(|&l| l >= BOTH_FEET_LOAD)
+    }
+
     /// The `progress` term's weight and the factor from the measure of
     /// [`WalkTaskConfig::progress`] to the unit it pays for: per centimetre of a walk
-    /// (100 a metre), per degree of a turn (1).
+    /// or of the torso's height (100 a metre), per degree of a turn (1).
     fn progress_weight(&self) -> (f32, f64) {
-        if self.activity.is_turn() {
+        if self.activity.is_gesture() {
+            (self.progress_per_stroke, 1.0)
+        } else if self.activity.is_turn() {
             (self.progress_per_deg, 1.0)
         } else {
             (self.progress_per_cm, 100.0)
@@ -408,6 +604,14 @@ pub struct WalkInfo {
     /// The farthest either foot has drifted over the floor since the episode began, by
     /// odometry, metres (0 when the distance is not odometry's).
     pub drift_m: f64,
+    /// The torso's height above the lower foot's ankle frame, by forward kinematics of
+    /// the encoders and the inertial unit, metres.
+    pub torso_height_m: f64,
+    /// Each foot's load on its force sensors as a share of m·g (left, right).
+    pub load: [f64; 2],
+    /// The hello gesture's strokes so far, by forward kinematics of the arm read at
+    /// the end of each action ([`crate::Waves`]); 0 for any other activity.
+    pub strokes: usize,
     /// Simulated time of the episode, seconds.
     pub sim_time_s: f64,
     /// The ground truth's fall rule.
@@ -457,6 +661,8 @@ pub struct WalkObserver {
     deviation_limit_deg: f64,
     weight_n: f64,
     n_actions: usize,
+    /// Appends the gesture's hand and strokes (the hello gesture).
+    gesture: bool,
 }
 
 impl WalkObserver {
@@ -475,12 +681,37 @@ impl WalkObserver {
             deviation_limit_deg: config.deviation_limit_deg,
             weight_n,
             n_actions,
+            gesture: config.activity.is_gesture(),
         }
     }
 
     /// The observation of `s`, the pose `last_action` last commanded (None before the
-    /// first; only `gait_action` reads it).
+    /// first; only `gait_action` reads it). A gesture's observer appends the
+    /// gesture's state as [`WalkObserver::observe_gesture`] with the hand at 0 and no
+    /// stroke.
     pub fn observe(&self, s: &Sensors, last_action: Option<usize>) -> Vec<f32> {
+        self.observe_gesture(s, last_action, [0.0; 2], 0)
+    }
+
+    /// [`WalkObserver::observe`], and for a gesture its state: the right hand's
+    /// `[up, out]` (metres, [`crate::hand_up_out_cm`]) and the strokes made as a share
+    /// of the gesture's.
+    pub fn observe_gesture(
+        &self,
+        s: &Sensors,
+        last_action: Option<usize>,
+        hand_up_out_cm: [f64; 2],
+        strokes: usize,
+    ) -> Vec<f32> {
+        let mut obs = self.observe_kind(s, last_action);
+        if self.gesture {
+            obs.extend(hand_up_out_cm.map(|v| (v / 100.0).clamp(-1.0, 1.0) as f32));
+            obs.push((strokes as f64 / crate::HELLO_STROKES as f64).min(2.0) as f32);
+        }
+        obs
+    }
+
+    fn observe_kind(&self, s: &Sensors, last_action: Option<usize>) -> Vec<f32> {
         match self.kind {
             WalkObservation::Paper => walk_observation(&self.state, s, self.deviation_limit_deg),
             WalkObservation::GaitAction => {
@@ -545,6 +776,10 @@ impl WalkObserver {
                 }
             }
         }
+        if self.gesture {
+            low.extend([-1.0, -1.0, 0.0]);
+            high.extend([1.0, 1.0, 2.0]);
+        }
         BoxSpace::new(low, high)
     }
 }
@@ -561,6 +796,8 @@ pub struct WalkEnv {
     base_stiffness: f64,
     config: WalkTaskConfig,
     poses: Vec<Joints<f64>>,
+    /// The targets of `config.start_pose`.
+    start: Option<Joints<f64>>,
     observer: WalkObserver,
     odometry: Odometry,
     max_steps: u32,
@@ -574,6 +811,8 @@ pub struct WalkEnv {
     torso_start_x: f64,
     /// The inertial unit's yaw at the episode's start, radians.
     yaw_start: f64,
+    /// The torso's height above the feet at the episode's start, metres.
+    height_start: f64,
     /// The progress after the last step, in the measure of
     /// [`WalkTaskConfig::progress`].
     covered: f64,
@@ -581,6 +820,9 @@ pub struct WalkEnv {
     potential: f64,
     /// The action of the last step (None before the episode's first).
     last_action: Option<usize>,
+    /// The gesture's waves so far, and the hand's `[up, out]` at the last reading, cm.
+    waves: crate::Waves,
+    hand: [f64; 2],
 }
 
 impl WalkEnv {
@@ -600,6 +842,9 @@ impl WalkEnv {
         if poses.is_empty() {
             return Err(TaskError::EmptyLibrary);
         }
+        let start = config
+            .check_against(library, world.robot())?
+            .map(|k| poses[k]);
         let observer =
             WalkObserver::new(world.robot(), &config, world.robot_weight_n(), poses.len());
         let space = observer.space(world.robot());
@@ -614,6 +859,7 @@ impl WalkEnv {
             world,
             config,
             poses,
+            start,
             observer,
             odometry: Odometry::new(),
             max_steps,
@@ -626,9 +872,12 @@ impl WalkEnv {
             sonar_start: 0.0,
             torso_start_x: 0.0,
             yaw_start: 0.0,
+            height_start: 0.0,
             covered: 0.0,
             potential: 0.0,
             last_action: None,
+            waves: crate::Waves::default(),
+            hand: [0.0; 2],
         })
     }
 
@@ -642,10 +891,10 @@ impl WalkEnv {
         &self.config
     }
 
-    /// A walk has deviated once the inertial unit's yaw leaves the limit; a turn once
-    /// a foot has drifted past its limit.
+    /// A walk has deviated once the inertial unit's yaw leaves the limit; a turn or a
+    /// posture once a foot has drifted past its limit.
     fn deviated(&self, s: &Sensors, info: &WalkInfo) -> bool {
-        if self.config.activity.is_turn() {
+        if self.config.activity.in_place() {
             info.drift_m > self.config.drift_limit_m
         } else {
             s.imu.yaw.abs().to_degrees() > self.config.deviation_limit_deg
@@ -653,7 +902,17 @@ impl WalkEnv {
     }
 
     fn observe(&self, s: &Sensors) -> Vec<f32> {
-        self.observer.observe(s, self.last_action)
+        self.observer
+            .observe_gesture(s, self.last_action, self.hand, self.waves.strokes())
+    }
+
+    /// Reads the right hand of `s` into the gesture's waves (a gesture only).
+    fn read_hand(&mut self, s: &Sensors) {
+        if !self.config.activity.is_gesture() {
+            return;
+        }
+        self.hand = right_hand_up_out_cm(&mut self.world, s);
+        self.waves.update(self.hand);
     }
 
     /// Runs `steps` physics steps; with odometry, reads the sensors and updates it
@@ -674,6 +933,12 @@ impl WalkEnv {
             }
         }
         Ok(())
+    }
+
+    /// How far the episode has come and its goal ([`WalkTaskConfig::progress`] from
+    /// this episode's start).
+    pub fn progress(&self, info: &WalkInfo) -> (f64, f64) {
+        self.config.progress(info, self.height_start)
     }
 
     /// The pose targets of each action.
@@ -703,12 +968,16 @@ impl WalkEnv {
             DistanceFrom::Odometry => self.odometry.feet_drift_m(),
             DistanceFrom::Chest | DistanceFrom::Feet => 0.0,
         };
+        let weight = self.world.robot_weight_n();
         WalkInfo {
             distance_m,
             truth_distance_m: truth.torso_pos[0] - self.torso_start_x,
             yaw_deg: s.imu.yaw.to_degrees(),
             turned_deg: wrap_deg((s.imu.yaw - self.yaw_start).to_degrees()),
             drift_m,
+            torso_height_m: self.world.torso_over_feet_m(s),
+            load: s.fsr.map(|f| f.total() / weight),
+            strokes: self.waves.strokes(),
             sim_time_s: self.world.time(),
             truth_fell: truth.fell,
             covered_at_s: None,
@@ -759,21 +1028,27 @@ impl Env for WalkEnv {
             }
         }
         self.world.reset_with_seed(seed);
-        if self.config.start_perturbation_deg > 0.0 {
-            // A stream apart from the sensor noise, which the reset seed drives.
-            let stream = gait_env::derive_seed(seed, "start perturbation");
-            self.world
-                .hold_perturbed_stand(self.config.start_perturbation_deg, stream, START_SETTLE_S)
-                .map_err(|e| backend(&self.id, e))?;
-        }
+        // A stream apart from the sensor noise, which the reset seed drives.
+        let stream = gait_env::derive_seed(seed, "start perturbation");
+        start_posture(
+            &mut self.world,
+            self.start.as_ref(),
+            self.config.start_perturbation_deg,
+            stream,
+        )
+        .map_err(|e| backend(&self.id, e))?;
         self.running = true;
         self.steps = 0;
         self.last_action = None;
         self.odometry = Odometry::new();
+        self.waves = crate::Waves::default();
+        self.hand = [0.0; 2];
         let s = self.world.sense();
+        self.read_hand(&s);
         self.sonar_start = self.position(&s);
         self.torso_start_x = self.world.ground_truth().torso_pos[0];
         self.yaw_start = s.imu.yaw;
+        self.height_start = self.world.torso_over_feet_m(&s);
         self.potential = 0.0;
         self.covered = 0.0;
         Ok(self.observe(&s))
@@ -796,17 +1071,29 @@ impl Env for WalkEnv {
         self.world.set_targets_clamped(&self.poses[action]);
         self.run(self.action_steps)?;
         let mut s = self.world.sense();
+        self.read_hand(&s);
         let mut info = self.info(&s);
         let mut fell = self.fall.fallen(&s, info.truth_fell);
         let deviated = self.deviated(&s, &info);
-        let (covered, goal_at) = self.config.progress(&info);
+        let (covered, goal_at) = self.config.progress(&info, self.height_start);
+        let posture = self.config.activity.is_posture() || self.config.activity.is_gesture();
         let step_covered = covered - self.covered;
         self.covered = covered;
         let upright = |s: &Sensors, limit: f64| {
             s.imu.angle_x.abs().to_degrees() <= limit && s.imu.angle_y.abs().to_degrees() <= limit
         };
         let step_upright = self.config.goal_upright_deg.is_none_or(|l| upright(&s, l));
-        let mut goal = !fell && !deviated && covered >= goal_at - 1e-9;
+        // A posture (a gesture) is reached with both feet down, by the robot's own
+        // account ([`WalkTaskConfig::posture_reached`]).
+        let height_start = self.height_start;
+        let reached = |config: &WalkTaskConfig, info: &WalkInfo| {
+            if posture {
+                config.posture_reached(info.torso_height_m, info.load, info.strokes)
+            } else {
+                config.progress(info, height_start).0 >= goal_at - 1e-9
+            }
+        };
+        let mut goal = !fell && !deviated && reached(&self.config, &info);
         let covered_at = goal.then_some(info.sim_time_s);
         if goal && self.config.goal_hold_s > 0.0 {
             // Covered: hold the pose and check that the robot stays up (every 20 ms).
@@ -825,7 +1112,10 @@ impl Env for WalkEnv {
             }
         }
         if goal && let Some(limit) = self.config.goal_upright_deg {
-            goal = upright(&s, limit) && self.config.progress(&info).0 >= goal_at - 1e-9;
+            goal = upright(&s, limit) && reached(&self.config, &info);
+        } else if goal && posture {
+            // A posture is one that holds: still there, both feet down, after the hold.
+            goal = reached(&self.config, &info);
         }
         info.covered_at_s = covered_at;
         let terminated = goal || fell || deviated;

@@ -54,6 +54,8 @@ fn leaning_forward_with_the_ankles_reaches_a_front_region_and_pays_the_goal() {
         foot: Side::Right,
         region,
         step: None,
+        torso_cm: None,
+        hand: None,
     };
     // Scripted: decrease both AnklePitch (actions 9 and 19: joints 5 and 10 of
     // Table 1, "decrease") in turn until the episode ends.
@@ -87,6 +89,7 @@ fn leaning_too_far_forward_is_a_fall_with_the_fall_reward() {
             joint: "LAnklePitch".into(),
             min_deg: -68.0,
             max_deg: 0.0,
+            step_deg: None,
         }],
         step_deg: 5.0,
         ..PoseTaskConfig::default()
@@ -211,6 +214,7 @@ fn stepping_config() -> PoseTaskConfig {
         joint: joint.into(),
         min_deg,
         max_deg,
+        step_deg: None,
     };
     PoseTaskConfig {
         step_deg: 2.0,

@@ -37,6 +37,8 @@ fn library(robot: &RobotModel, lean_deg: f64) -> PoseLibrary {
                     y_cm: [-1.0, 1.0],
                 },
                 step: None,
+                torso_cm: None,
+                hand: None,
                 found: true,
                 iterations: 0,
                 zmp_cm: None,
@@ -630,5 +632,219 @@ fn activities_need_odometry_and_sane_goals() {
             ..course()
         },
         "walk.progress_per_deg = -1",
+    );
+}
+
+/// Two poses: StandInit (id 1) and a squat of `knee_deg` more knee, the hips and
+/// ankles taking half each so that the torso stays upright (id 24).
+fn squat_library(robot: &RobotModel, knee_deg: f64) -> PoseLibrary {
+    let mut lib = library(robot, 0.0);
+    lib.pose.truncate(1);
+    let mut t = robot.stand_init;
+    for side in ["L", "R"] {
+        t[joint(&format!("{side}KneePitch"))] += knee_deg.to_radians();
+        t[joint(&format!("{side}HipPitch"))] -= (knee_deg / 2.0).to_radians();
+        t[joint(&format!("{side}AnklePitch"))] -= (knee_deg / 2.0).to_radians();
+    }
+    let mut squat = lib.pose[0].clone();
+    squat.id = 24;
+    squat.joint_deg = LibraryPose::joint_deg_from(robot, &t);
+    lib.pose.push(squat);
+    lib
+}
+
+fn posture_env(config: WalkTaskConfig) -> Result<WalkEnv, gait_tasks::TaskError> {
+    let r = robot();
+    let world = World::new(&r, SimConfig::default()).unwrap();
+    WalkEnv::new(
+        world,
+        &squat_library(&r, 55.0),
+        config,
+        FallDetection::GroundTruth,
+    )
+}
+
+fn posture(activity: Activity) -> WalkTaskConfig {
+    WalkTaskConfig {
+        activity,
+        goal_hold_s: 1.0,
+        max_episode_s: Some(6.0),
+        ..course()
+    }
+}
+
+#[test]
+fn sitting_down_is_the_torso_lowered_and_held_and_standing_up_starts_crouched() {
+    // Standing still does not sit: StandInit's torso is 0.268 m above the ankles.
+    let mut e = posture_env(posture(Activity::SitDown)).unwrap();
+    e.reset(Some(0)).unwrap();
+    let stand = e.step(0).unwrap();
+    assert!(!stand.done(), "{:?}", stand.info);
+    assert!(
+        (stand.info.torso_height_m - 0.268).abs() < 0.005,
+        "{:?}",
+        stand.info
+    );
+    assert!(stand.info.load.iter().all(|&l| l > 0.3), "{:?}", stand.info);
+    // The squat lowers it under 0.21 m; the goal is paid once it has held 1 s.
+    let mut paid = 0.0;
+    let mut last = None;
+    for _ in 0..20 {
+        let s = e.step(1).unwrap();
+        paid += s.reward.term("progress").unwrap();
+        let done = s.done();
+        last = Some(s);
+        if done {
+            break;
+        }
+    }
+    let sat = last.unwrap();
+    assert!(
+        sat.terminated && sat.reward.term("goal") == Some(10.0),
+        "{:?}",
+        sat.info
+    );
+    assert!(sat.info.torso_height_m < 0.21, "{:?}", sat.info);
+    // The progress paid is the centimetres the torso came down, by the robot's account.
+    let lowered = 100.0 * (stand.info.torso_height_m - sat.info.torso_height_m);
+    assert!((f64::from(paid) - lowered).abs() < 0.6, "{paid} {lowered}");
+    let (done, goal) = e.progress(&sat.info);
+    assert!(done >= goal && goal > 0.05, "{done} {goal}");
+
+    // Standing up starts from the crouch (pose 24 held) and ends back at StandInit.
+    let mut e = posture_env(WalkTaskConfig {
+        start_pose: Some(24),
+        ..posture(Activity::StandUp)
+    })
+    .unwrap();
+    e.reset(Some(0)).unwrap();
+    let low = e.step(1).unwrap();
+    assert!(
+        !low.done() && low.info.torso_height_m < 0.21,
+        "{:?}",
+        low.info
+    );
+    let up = (0..20)
+        .map(|_| e.step(0).unwrap())
+        .find(|s| s.done())
+        .expect("it stands up");
+    assert!(
+        up.terminated && up.reward.term("goal") == Some(10.0),
+        "{:?}",
+        up.info
+    );
+    assert!(up.info.torso_height_m >= 0.26, "{:?}", up.info);
+}
+
+#[test]
+fn a_start_pose_must_be_in_the_library_and_heights_must_be_sane() {
+    let err = posture_env(WalkTaskConfig {
+        start_pose: Some(7),
+        ..posture(Activity::StandUp)
+    })
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(
+        err.contains("walk.start_pose = 7") && err.contains("it has 1, 24"),
+        "{err}"
+    );
+    let err = WalkTaskConfig {
+        sit_height_m: -0.2,
+        ..posture(Activity::SitDown)
+    }
+    .validate(&SimConfig::default())
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("walk.sit_height_m = -0.2"), "{err}");
+}
+
+/// StandInit (id 1) and the three hello poses as `activities` learned them (ids
+/// 25-27: the right arm raised, waved out, waved in).
+fn hello_library(robot: &RobotModel) -> PoseLibrary {
+    let mut lib = library(robot, 0.0);
+    lib.pose.truncate(1);
+    // ShoulderPitch, ShoulderRoll, ElbowRoll, degrees (ElbowYaw stays at StandInit's).
+    for (id, [pitch, roll, elbow]) in [
+        (25, [0.0, -15.69, 39.59]),
+        (26, [-10.0, -75.69, 29.59]),
+        (27, [10.0, -5.69, 79.59]),
+    ] {
+        let mut t = robot.stand_init;
+        t[joint("RShoulderPitch")] = f64::to_radians(pitch);
+        t[joint("RShoulderRoll")] = f64::to_radians(roll);
+        t[joint("RElbowRoll")] = f64::to_radians(elbow);
+        let mut pose = lib.pose[0].clone();
+        pose.id = id;
+        pose.joint_deg = LibraryPose::joint_deg_from(robot, &t);
+        lib.pose.push(pose);
+    }
+    lib
+}
+
+#[test]
+fn the_hello_gesture_counts_strokes_of_the_raised_hand_and_observes_them() {
+    let r = robot();
+    let config = WalkTaskConfig {
+        activity: Activity::Hello,
+        // The learned out pose raises the hand to 16.2 cm, 0.2 cm over a raised
+        // hand's 16, in 0.4 s.
+        action_time_s: 0.4,
+        progress_per_stroke: 2.0,
+        goal_hold_s: 0.4,
+        max_episode_s: Some(6.0),
+        ..course()
+    };
+    let world = World::new(&r, SimConfig::default()).unwrap();
+    let mut e = WalkEnv::new(
+        world,
+        &hello_library(&r),
+        config.clone(),
+        FallDetection::GroundTruth,
+    )
+    .unwrap();
+    // The course's 17 values, the hand's height and reach (metres) and the strokes.
+    assert_eq!(e.observation_space().dim(), 20);
+    let obs = e.reset(Some(0)).unwrap();
+    assert!(obs[17] < 0.0 && obs[19] == 0.0, "the hand hangs: {obs:?}");
+    // Raising the hand is no stroke; out, in, out are three, each paid 2.
+    let raised = e.step(1).unwrap();
+    assert_eq!(raised.info.strokes, 0);
+    assert!(e.progress(&raised.info) == (0.0, 3.0));
+    let mut last = raised;
+    for (a, strokes) in [(2, 1), (3, 2), (2, 3)] {
+        last = e.step(a).unwrap();
+        assert_eq!(last.info.strokes, strokes, "{:?}", last.info);
+        assert_eq!(last.reward.term("progress"), Some(2.0));
+    }
+    // Three strokes, both feet down: the last pose held 0.4 s, the goal.
+    assert!(
+        last.terminated && last.reward.term("goal") == Some(10.0),
+        "{:?}",
+        last.info
+    );
+    assert!((last.observation[19] - 1.0).abs() < 1e-6);
+    // The same poses without the in: out twice is one stroke, and no goal.
+    e.reset(Some(0)).unwrap();
+    for a in [2, 1, 2] {
+        let s = e.step(a).unwrap();
+        assert!(!s.done() && s.info.strokes == 1, "{:?}", s.info);
+    }
+    // A robot that names no hands cannot wave.
+    let mut handless = r.clone();
+    handless.hand_bodies = None;
+    let world = World::new(&handless, SimConfig::default()).unwrap();
+    let err = WalkEnv::new(
+        world,
+        &hello_library(&r),
+        config,
+        FallDetection::GroundTruth,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(
+        err.contains("walk.activity = hello") && err.contains("hand_bodies"),
+        "{err}"
     );
 }

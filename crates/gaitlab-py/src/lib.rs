@@ -322,6 +322,9 @@ fn info_dict<'py>(py: Python<'py>, s: &Stepped) -> PyResult<Bound<'py, PyDict>> 
             d.set_item("yaw_deg", i.yaw_deg)?;
             d.set_item("turned_deg", i.turned_deg)?;
             d.set_item("drift_m", i.drift_m)?;
+            d.set_item("torso_height_m", i.torso_height_m)?;
+            d.set_item("load_share", i.load)?;
+            d.set_item("strokes", i.strokes)?;
             d.set_item("sim_time_s", i.sim_time_s)?;
             d.set_item("truth_fell", i.truth_fell)?;
             d.set_item("covered_at_s", i.covered_at_s)?;

@@ -417,7 +417,8 @@ fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them(
         "{report}"
     );
     assert!(
-        report.contains("| `turn_left` | 90° |") && report.contains("| `walk_backward` | 0.3 m |")
+        report.contains("| `turn_left` | 90° (the feet within 10 cm) |")
+            && report.contains("| `walk_backward` | 0.3 m |")
     );
     assert!(
         report.contains("## Level 3: the task goto") && report.contains("turn_left, walk_backward")
@@ -431,4 +432,94 @@ fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them(
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
+}
+
+/// StandInit (1) and a squat (24: 55° more knee, the hips and ankles half each).
+fn stand_and_squat(dir: &Path) -> PathBuf {
+    let robot = nao();
+    let mut squat = stand_pose(24);
+    let mut t = robot.stand_init;
+    for leg in robot.legs {
+        t[leg.knee_pitch] += 55f64.to_radians();
+        t[leg.hip_pitch] -= 27.5f64.to_radians();
+        t[leg.ankle_pitch] -= 27.5f64.to_radians();
+    }
+    squat.joint_deg = gait_tasks::LibraryPose::joint_deg_from(&robot, &t);
+    let lib = PoseLibrary {
+        robot: robot.name.clone(),
+        preset: "test".into(),
+        pose: vec![stand_pose(1), squat],
+    };
+    let path = dir.join("squat.toml");
+    lib.save(&path).unwrap();
+    path
+}
+
+#[test]
+fn standing_up_starts_crouched_and_is_measured_by_the_torso_height() {
+    let dir = empty_dir("activity-stand");
+    let base = activity_preset(&dir);
+    let preset = dir.join("stand.toml");
+    std::fs::write(
+        &preset,
+        format!(
+            "extends = {:?}\n\n[activity.stand_up]\nstart_pose = 24\ngoal_hold_s = 1.0\nmax_episode_s = 3.0\n",
+            base.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("stand");
+    let summary = learn_json(&out, &preset, &stand_and_squat(&dir), "stand_up", "30");
+    assert_eq!(summary["activity"], "stand_up");
+    assert_eq!(
+        (summary["goal"].as_f64(), summary["goal_unit"].as_str()),
+        (Some(0.26), Some("m"))
+    );
+    assert_eq!(summary["drift_limit_m"].as_f64(), Some(0.1));
+    let trials: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("trials.json")).unwrap()).unwrap();
+    assert_eq!(trials["config"]["activity"], "stand_up");
+    assert_eq!(trials["config"]["stand_height_m"].as_f64(), Some(0.26));
+    assert_eq!(trials["config"]["hold_s"].as_f64(), Some(1.0));
+    for row in trials["rows"].as_array().unwrap() {
+        let h = row["torso_height_m"].as_f64().unwrap();
+        assert!(h > 0.15 && h < 0.30, "{row}");
+    }
+    let run = gaitlab()
+        .args([
+            "eval",
+            &format!("activity:{}", out.display()),
+            "--trials",
+            "1",
+        ])
+        .args(["--seconds", "3", "--preset"])
+        .arg(&preset)
+        .output()
+        .unwrap();
+    assert_ran(&run);
+    let printed = String::from_utf8_lossy(&run.stdout);
+    assert!(
+        printed.contains("stand_up: the torso at least 26.0 cm above the feet, held 1 s"),
+        "{printed}"
+    );
+
+    // A library without the start pose is refused by the field, before anything is
+    // written.
+    let absent = absent_dir("activity-stand-refused");
+    let run = gaitlab()
+        .args(["activity", "learn", "stand_up", "--poses"])
+        .arg(two_poses(&dir))
+        .arg("--preset")
+        .arg(&preset)
+        .arg("--out")
+        .arg(&absent)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("walk.start_pose = 24") && err.contains("it has 1, 2"),
+        "{err}"
+    );
+    assert!(!absent.exists());
 }

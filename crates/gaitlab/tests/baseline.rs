@@ -253,6 +253,8 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
             y_cm: [-0.25, 0.25],
         },
         step: None,
+        torso_cm: None,
+        hand: None,
         found: true,
         iterations: 0,
         zmp_cm: None,

@@ -352,6 +352,8 @@ fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_o
         foot: Side::Right,
         region: PoseRegion { x_cm: x, y_cm: y },
         step: None,
+        torso_cm: None,
+        hand: None,
     };
     let check = |world: &mut gait_sim::World, t| {
         gait_runs::poses::verify_pose(world, &preset, &stand, t, 0.5, 2.0).unwrap()

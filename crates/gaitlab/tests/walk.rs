@@ -24,6 +24,8 @@ fn library(found: [bool; 3]) -> PoseLibrary {
                     y_cm: [-1.0, 1.0],
                 },
                 step: None,
+                torso_cm: None,
+                hand: None,
                 found,
                 iterations: 10,
                 zmp_cm: None,

@@ -102,15 +102,31 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
     Ok(())
 }
 
-/// The goal of a summary in words: `90° (the feet within 10 cm)` or `1 m`.
-fn goal_words(s: &gait_runs::activity::ActivitySummary) -> String {
-    match s.drift_limit_m {
-        Some(d) => format!("{:.0}° (the feet within {:.0} cm)", s.goal, 100.0 * d),
-        None => format!("{} m", s.goal),
+fn trials_line(what: &str, s: &EvalSummary, activity: Activity) -> String {
+    let mean_time = s
+        .mean_time_to_goal_s
+        .map_or("-".to_owned(), |t| format!("{t:.2} s"));
+    if activity.is_gesture() {
+        return format!(
+            "  {what}: reached {}/{}, falls {}, mean time {mean_time}, {:.1} strokes on average, drift up to {:.1} cm",
+            s.reached_goal,
+            s.trials,
+            s.falls,
+            s.mean_strokes,
+            100.0 * s.max_drift_m
+        );
     }
-}
-
-fn trials_line(what: &str, s: &EvalSummary, turn: bool) -> String {
+    if activity.is_posture() {
+        return format!(
+            "  {what}: reached {}/{}, falls {}, mean time {mean_time}, the torso {:.1} cm above the feet at the end on average, drift up to {:.1} cm",
+            s.reached_goal,
+            s.trials,
+            s.falls,
+            100.0 * s.mean_torso_height_m,
+            100.0 * s.max_drift_m
+        );
+    }
+    let turn = activity.is_turn();
     let speed = if turn {
         s.turn_rate_deg_s
             .map_or("-".to_owned(), |r| format!("{r:.1} deg/s"))
@@ -119,13 +135,11 @@ fn trials_line(what: &str, s: &EvalSummary, turn: bool) -> String {
             .map_or("-".to_owned(), |v| format!("{v:.2} cm/s"))
     };
     format!(
-        "  {what}: reached {}/{}, falls {}, {} {speed}, mean time {}, turned {:.1}° on average, drift up to {:.1} cm",
+        "  {what}: reached {}/{}, falls {}, {} {speed}, mean time {mean_time}, turned {:.1}° on average, drift up to {:.1} cm",
         s.reached_goal,
         s.trials,
         s.falls,
         if turn { "rate" } else { "speed" },
-        s.mean_time_to_goal_s
-            .map_or("-".to_owned(), |t| format!("{t:.2} s")),
         s.mean_turned_deg,
         100.0 * s.max_drift_m
     )
@@ -136,19 +150,18 @@ pub fn summary_line(s: &gait_runs::activity::ActivitySummary) -> String {
     format!(
         "{}: {}{}",
         s.activity,
-        goal_words(s),
-        trials_line("", &s.robust, s.drift_limit_m.is_some())
+        s.goal_words(),
+        trials_line("", &s.robust, s.activity)
     )
 }
 
 /// Prints what an `activity learn` run reached and where its files went.
 pub fn print_summary(run: &ActivityRun, out: &Path) {
     let s = &run.summary;
-    let turn = s.drift_limit_m.is_some();
     outln!(
         "{}: {} at {} s a pose, {} environment steps, {:.1} s",
         s.activity,
-        goal_words(s),
+        s.goal_words(),
         s.action_time_s,
         s.env_steps,
         s.wall_seconds
@@ -159,14 +172,17 @@ pub fn print_summary(run: &ActivityRun, out: &Path) {
             s.poses_used
         ),
         _ => outln!(
-            "  no greedy episode reached the goal; the kept one came {} {}",
-            s.kept_progress
-                .map_or("-".to_owned(), |p| format!("{p:.3}")),
-            s.goal_unit
+            "  no greedy episode reached the goal; the kept one came {}",
+            s.kept_words().unwrap_or_else(|| "-".to_owned())
         ),
     }
-    outln!("{}", trials_line("trials from standing", &s.trials, turn));
-    outln!("{}", trials_line("harder trials", &s.robust, turn));
+    let from = if s.activity == Activity::StandUp {
+        "trials from the crouch"
+    } else {
+        "trials from standing"
+    };
+    outln!("{}", trials_line(from, &s.trials, s.activity));
+    outln!("{}", trials_line("harder trials", &s.robust, s.activity));
     outln!(
         "wrote {}/summary.json, trials.json, trials_robust.json, replay.html and walker/ (run it with `gaitlab eval activity:{}`)",
         out.display(),

@@ -319,7 +319,37 @@ fn print_report(r: &EvalReport) {
             .map_or("-".to_owned(), |c| format!("{c:.3}"))
     );
     let c = &r.config;
-    if c.activity.is_turn() {
+    if c.activity.is_gesture() {
+        outln!(
+            "  {}: {} strokes of a wave with both feet down within {:.0} cm of drift in {}/{} trials (mean time {}); {:.1} strokes on average, the feet drifted up to {:.1} cm",
+            c.activity,
+            gait_tasks::HELLO_STROKES,
+            100.0 * c.drift_limit_m,
+            s.reached_goal,
+            s.trials,
+            opt(s.mean_time_to_goal_s, "s"),
+            s.mean_strokes,
+            100.0 * s.max_drift_m
+        );
+    } else if c.activity.is_posture() {
+        let (words, goal) = if c.activity == gait_tasks::Activity::SitDown {
+            ("at most", c.sit_height_m)
+        } else {
+            ("at least", c.stand_height_m)
+        };
+        outln!(
+            "  {}: the torso {words} {:.1} cm above the feet, held {} s with both feet down within {:.0} cm of drift, in {}/{} trials (mean time {}); the torso {:.1} cm above the feet at the end on average, the feet drifted up to {:.1} cm",
+            c.activity,
+            100.0 * goal,
+            c.hold_s,
+            100.0 * c.drift_limit_m,
+            s.reached_goal,
+            s.trials,
+            opt(s.mean_time_to_goal_s, "s"),
+            100.0 * s.mean_torso_height_m,
+            100.0 * s.max_drift_m
+        );
+    } else if c.activity.is_turn() {
         outln!(
             "  {}: {:.0}° within {:.0} cm of drift in {}/{} trials at {}; turned {:.1}° on average, the feet drifted up to {:.1} cm",
             c.activity,

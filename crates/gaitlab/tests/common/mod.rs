@@ -81,6 +81,8 @@ pub fn stand_pose(id: u8) -> gait_tasks::LibraryPose {
             y_cm: [-1.0, 1.0],
         },
         step: None,
+        torso_cm: None,
+        hand: None,
         found: true,
         iterations: 0,
         zmp_cm: None,
