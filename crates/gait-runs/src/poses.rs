@@ -231,7 +231,7 @@ impl Level for PoseLevel<'_> {
                 what: "invalid pose result",
                 path: file,
                 message: format!(
-                    "id = {}: poses are 1-12 (the paper's), 13-20 (stepping) and 21-23 (turning)",
+                    "id = {}: poses are 1-12 (the paper's), 13-20 (stepping), 21-23 (turning), 24 (the crouch) and 25-27 (hello)",
                     result.id
                 ),
             });
@@ -487,7 +487,7 @@ pub fn targets(ids: &[u8], preset: &Preset, robot: &RobotModel) -> Result<Vec<Po
                 RunError::argument(
                     what,
                     id,
-                    "poses are 1-12 (the paper's), 13-20 (stepping) and 21-23 (turning)",
+                    "poses are 1-12 (the paper's), 13-20 (stepping), 21-23 (turning), 24 (the crouch) and 25-27 (hello)",
                 )
             })
         })

@@ -308,3 +308,34 @@ fn the_hip_yaw_turns_the_feet_apart_as_the_robot_reads_them() {
     assert!(open.load[0] > 0.25 && open.load[1] > 0.25, "{open:?}");
     assert!(turned >= step.swing_turn_deg.unwrap()[0]);
 }
+
+#[test]
+fn a_hello_pose_reads_the_hand_and_needs_a_robot_with_hands() {
+    // At StandInit the right hand hangs 9.8 cm below the torso origin, 15 cm out:
+    // raised it is not; the observation ends with its height and reach.
+    let mut e = env_for(PoseTarget::hello(26).unwrap(), PoseTaskConfig::default());
+    let obs = e.reset(Some(0)).unwrap();
+    let [up, out] = [obs[obs.len() - 2], obs[obs.len() - 1]];
+    assert!(
+        (up + 9.8).abs() < 0.3 && (out - 15.0).abs() < 0.3,
+        "{obs:?}"
+    );
+    let robot =
+        RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/op3/op3.toml"))
+            .unwrap();
+    assert!(robot.hand_bodies.is_none());
+    let world = World::new(&robot, SimConfig::default()).unwrap();
+    let err = PoseEnv::new(
+        world,
+        PoseTarget::hello(25).unwrap(),
+        PoseTaskConfig::default(),
+        FallDetection::GroundTruth,
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(
+        err.contains("pose = 25") && err.contains("hand_bodies"),
+        "{err}"
+    );
+}
