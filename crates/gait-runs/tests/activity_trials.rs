@@ -15,6 +15,12 @@ fn nao() -> RobotModel {
         .unwrap()
 }
 
+/// The one trial of `config` (its `trials` is 1) of `gait`.
+fn one_trial(gait: &mut dyn Gait, config: &TrialConfig) -> TrialResult {
+    let report = evaluate(gait, &nao(), &SimConfig::default(), config, &mut |_| {}).unwrap();
+    report.rows.into_iter().next().unwrap()
+}
+
 /// One 3 s trial of the engine's `normal` walk measured as `activity`.
 fn trial(activity: Activity) -> TrialResult {
     let robot = nao();
@@ -26,15 +32,7 @@ fn trial(activity: Activity) -> TrialResult {
         activity,
         ..TrialConfig::default()
     };
-    let report = evaluate(
-        &mut gait,
-        &robot,
-        &SimConfig::default(),
-        &config,
-        &mut |_| {},
-    )
-    .unwrap();
-    report.rows.into_iter().next().unwrap()
+    one_trial(&mut gait, &config)
 }
 
 #[test]
@@ -167,7 +165,6 @@ fn posture_trial(
     hold: gait_robot::Joints<f64>,
     from: Option<gait_robot::Joints<f64>>,
 ) -> TrialResult {
-    let robot = nao();
     let mut gait = Holds {
         inner: PoseSequence::new("holds".into(), vec![hold], 0.1),
         from,
@@ -179,15 +176,7 @@ fn posture_trial(
         stop_at_goal: true,
         ..TrialConfig::default()
     };
-    let report = evaluate(
-        &mut gait,
-        &robot,
-        &SimConfig::default(),
-        &config,
-        &mut |_| {},
-    )
-    .unwrap();
-    report.rows.into_iter().next().unwrap()
+    one_trial(&mut gait, &config)
 }
 
 #[test]
@@ -239,15 +228,7 @@ fn a_hello_trial_counts_the_right_hands_strokes_by_ground_truth() {
             hold_s: 0.0,
             ..TrialConfig::default()
         };
-        let report = evaluate(
-            &mut gait,
-            &robot,
-            &SimConfig::default(),
-            &config,
-            &mut |_| {},
-        )
-        .unwrap();
-        report.rows.into_iter().next().unwrap()
+        one_trial(&mut gait, &config)
     };
     // Out, in, out: three strokes at the third pose's end.
     let waved = run(vec![out, inward]);

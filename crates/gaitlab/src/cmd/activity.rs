@@ -106,41 +106,31 @@ fn trials_line(what: &str, s: &EvalSummary, activity: Activity) -> String {
     let mean_time = s
         .mean_time_to_goal_s
         .map_or("-".to_owned(), |t| format!("{t:.2} s"));
-    if activity.is_gesture() {
-        return format!(
-            "  {what}: reached {}/{}, falls {}, mean time {mean_time}, {:.1} strokes on average, drift up to {:.1} cm",
-            s.reached_goal,
-            s.trials,
-            s.falls,
-            s.mean_strokes,
-            100.0 * s.max_drift_m
-        );
-    }
-    if activity.is_posture() {
-        return format!(
-            "  {what}: reached {}/{}, falls {}, mean time {mean_time}, the torso {:.1} cm above the feet at the end on average, drift up to {:.1} cm",
-            s.reached_goal,
-            s.trials,
-            s.falls,
-            100.0 * s.mean_torso_height_m,
-            100.0 * s.max_drift_m
-        );
-    }
     let turn = activity.is_turn();
-    let speed = if turn {
-        s.turn_rate_deg_s
-            .map_or("-".to_owned(), |r| format!("{r:.1} deg/s"))
+    // What the activity measures beside the time: its speed and the angle turned (a
+    // walk, a turn), the torso's height (a posture), the strokes (the gesture).
+    let measure = if activity.is_gesture() {
+        format!("{:.1} strokes on average", s.mean_strokes)
+    } else if activity.is_posture() {
+        format!(
+            "the torso {:.1} cm above the feet at the end on average",
+            100.0 * s.mean_torso_height_m
+        )
     } else {
-        s.goal_speed_cm_s
-            .map_or("-".to_owned(), |v| format!("{v:.2} cm/s"))
+        let speed = if turn {
+            s.turn_rate_deg_s
+                .map_or("rate -".to_owned(), |r| format!("rate {r:.1} deg/s"))
+        } else {
+            s.goal_speed_cm_s
+                .map_or("speed -".to_owned(), |v| format!("speed {v:.2} cm/s"))
+        };
+        format!("{speed}, turned {:.1}° on average", s.mean_turned_deg)
     };
     format!(
-        "  {what}: reached {}/{}, falls {}, {} {speed}, mean time {mean_time}, turned {:.1}° on average, drift up to {:.1} cm",
+        "  {what}: reached {}/{}, falls {}, mean time {mean_time}, {measure}, drift up to {:.1} cm",
         s.reached_goal,
         s.trials,
         s.falls,
-        if turn { "rate" } else { "speed" },
-        s.mean_turned_deg,
         100.0 * s.max_drift_m
     )
 }
