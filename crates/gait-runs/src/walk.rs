@@ -13,7 +13,7 @@ use gait_sim::{Sensors, SimConfig, World};
 use gait_tasks::{DistanceFrom, PoseLibrary, WalkEnv, WalkObserver, WalkTaskConfig};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, RunError, io, parse};
+use crate::error::{Result, ResultExt, RunError, io, parse};
 use crate::eval::Gait;
 use crate::fall::FallChoice;
 use crate::level::{Check, Keep, Learned, Level, PhysicsSteps, Purpose};
@@ -318,6 +318,11 @@ impl WalkerGait {
             .iter()
             .map(|p| p.targets(robot))
             .collect::<Result<Vec<_>, _>>()?;
+        // A start pose the library lacks, or a gesture on a robot without hands, is
+        // refused by its field, as when the walker was learned.
+        w.task
+            .check_against(&w.library, robot)
+            .with_context(|| format!("walker {}", file.display()))?;
         if policy.q_network().n_outputs() != poses.len() {
             return Err(RunError::WalkerMismatch {
                 dir: dir.to_owned(),

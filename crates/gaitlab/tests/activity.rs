@@ -503,6 +503,30 @@ fn standing_up_starts_crouched_and_is_measured_by_the_torso_height() {
         "{printed}"
     );
 
+    // A walker file whose start pose its library lacks is refused by the field.
+    let file = out.join("walker/walker_run.json");
+    let mut walker: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    walker["task"]["start_pose"] = 99.into();
+    std::fs::write(&file, walker.to_string()).unwrap();
+    let run = gaitlab()
+        .args([
+            "eval",
+            &format!("activity:{}", out.display()),
+            "--trials",
+            "1",
+        ])
+        .arg("--preset")
+        .arg(&preset)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("walk.start_pose = 99") && err.contains("walker_run.json"),
+        "{err}"
+    );
+
     // A library without the start pose is refused by the field, before anything is
     // written.
     let absent = absent_dir("activity-stand-refused");
