@@ -735,14 +735,9 @@ fn run_trial(
     // torso's heading frame, at each tick.
     let mut waves = gait_tasks::Waves::default();
     let right_hand = |w: &World, t: &gait_sim::GroundTruth| {
-        w.hands_truth().map(|[_, [x, y, z]]| {
-            let (sin, cos) = t.yaw.sin_cos();
+        w.hands_truth().map(|[_, right]| {
             gait_tasks::hand_up_out_cm(
-                [
-                    100.0 * (cos * x + sin * y),
-                    100.0 * (-sin * x + cos * y),
-                    100.0 * z,
-                ],
+                gait_tasks::heading_cm(right, t.yaw),
                 gait_tasks::Side::Right,
             )
         })

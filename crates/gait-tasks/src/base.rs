@@ -84,20 +84,39 @@ impl BaseModules {
     /// AnkleRolls by `step_rad` and both HipRolls by minus as much, so that the pelvis
     /// shifts sideways over flat feet with an upright torso (positive: toward the
     /// left), within `max_rad` of StandInit's zero roll.
-    pub fn with_lean(mut self, legs: &[LegJoints; 2], max_rad: f64, step_rad: f64) -> BaseModules {
+    pub fn with_lean(self, legs: &[LegJoints; 2], max_rad: f64, step_rad: f64) -> BaseModules {
         let [left, right] = legs;
+        self.with_synergy(
+            "Lean",
+            left.ankle_roll,
+            vec![
+                (right.ankle_roll, 1.0),
+                (left.hip_roll, -1.0),
+                (right.hip_roll, -1.0),
+            ],
+            step_rad,
+            [-max_rad, max_rad],
+        )
+    }
+
+    /// Adds a synergy's two modules: `lead` up and down by `step_rad` within `[min,
+    /// max]` (radians), each follower by its factor times the lead's change.
+    fn with_synergy(
+        mut self,
+        label: &str,
+        lead: JointId,
+        followers: Vec<(JointId, f64)>,
+        step_rad: f64,
+        [min, max]: [f64; 2],
+    ) -> BaseModules {
         for s in [1.0, -1.0] {
             self.modules.push(BaseModule {
-                joint: left.ankle_roll,
-                followers: vec![
-                    (right.ankle_roll, 1.0),
-                    (left.hip_roll, -1.0),
-                    (right.hip_roll, -1.0),
-                ],
-                label: "Lean".to_owned(),
+                joint: lead,
+                followers: followers.clone(),
+                label: label.to_owned(),
                 step: s * step_rad,
-                min: -max_rad,
-                max: max_rad,
+                min,
+                max,
             });
         }
         self
@@ -109,30 +128,26 @@ impl BaseModules {
     /// upright torso over a flat foot keeps HipPitch + KneePitch + AnklePitch at 0).
     /// The knees stay between `stand_knee_rad` (StandInit's) and `max_rad` more.
     pub fn with_squat(
-        mut self,
+        self,
         legs: &[LegJoints; 2],
         stand_knee_rad: f64,
         max_rad: f64,
         step_rad: f64,
     ) -> BaseModules {
         let [left, right] = legs;
-        for s in [1.0, -1.0] {
-            self.modules.push(BaseModule {
-                joint: left.knee_pitch,
-                followers: vec![
-                    (right.knee_pitch, 1.0),
-                    (left.hip_pitch, -0.5),
-                    (right.hip_pitch, -0.5),
-                    (left.ankle_pitch, -0.5),
-                    (right.ankle_pitch, -0.5),
-                ],
-                label: "Squat".to_owned(),
-                step: s * 2.0 * step_rad,
-                min: stand_knee_rad,
-                max: stand_knee_rad + max_rad,
-            });
-        }
-        self
+        self.with_synergy(
+            "Squat",
+            left.knee_pitch,
+            vec![
+                (right.knee_pitch, 1.0),
+                (left.hip_pitch, -0.5),
+                (right.hip_pitch, -0.5),
+                (left.ankle_pitch, -0.5),
+                (right.ankle_pitch, -0.5),
+            ],
+            2.0 * step_rad,
+            [stand_knee_rad, stand_knee_rad + max_rad],
+        )
     }
 
     /// The lead joints of the modules, each once, in action order, with their limits.

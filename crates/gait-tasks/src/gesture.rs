@@ -2,9 +2,10 @@
 //! of the waves a level-2 episode has made, each read by forward kinematics of the
 //! arm's encoders and the inertial unit ([`gait_sim::World::hands_from_torso`]).
 
-use gait_robot::Side;
+use gait_robot::{RobotModel, Side};
 use serde::{Deserialize, Serialize};
 
+use crate::error::{TaskError, invalid};
 use crate::{PoseReading, PoseTarget, StepGoal};
 
 /// Where a hello pose asks a hand to be, relative to the torso origin in the torso's
@@ -82,6 +83,27 @@ impl PoseTarget {
     pub fn is_hello(&self) -> bool {
         self.hand.is_some()
     }
+}
+
+/// Refuses a robot whose file names no hands for `field = value`, which `what`
+/// (`places a hand`).
+pub(crate) fn needs_hands(
+    robot: &RobotModel,
+    field: &str,
+    value: impl ToString,
+    what: &str,
+) -> Result<(), TaskError> {
+    if robot.hand_bodies.is_some() {
+        return Ok(());
+    }
+    Err(invalid(
+        field,
+        value,
+        format!(
+            "{what}, and {} names none (`[arms] hand_bodies`)",
+            robot.toml_path.display()
+        ),
+    ))
 }
 
 /// Both feet down side by side: what a standing gesture asks of the other foot.

@@ -53,7 +53,7 @@ pub use fall::{FallClassifier, FallDetection, fall_features};
 pub use gait_robot::Side;
 pub use library::{LibraryError, LibraryPose, PoseLibrary};
 pub use pose::{ExtraJoint, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskConfig};
-pub use stepping::{PoseReading, StepGoal};
+pub use stepping::{PoseReading, StepGoal, heading_cm};
 pub use walk::{
     BOTH_FEET_LOAD, DistanceFrom, START_POSE_HOLD_S, START_POSE_RAMP_S, START_SETTLE_S, Shaping,
     WalkEnv, WalkInfo, WalkObservation, WalkObserver, WalkTaskConfig, right_hand_up_out_cm,

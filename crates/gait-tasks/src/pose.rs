@@ -377,15 +377,8 @@ impl PoseEnv {
     ) -> Result<PoseEnv, TaskError> {
         let sim = world.config().clone();
         let (modules, module_steps) = config.modules(world.robot(), &sim)?;
-        if target.hand.is_some() && world.robot().hand_bodies.is_none() {
-            return Err(invalid(
-                "pose",
-                target.id,
-                format!(
-                    "places a hand, and {} names none (`[arms] hand_bodies`)",
-                    world.robot().toml_path.display()
-                ),
-            ));
+        if target.hand.is_some() {
+            crate::gesture::needs_hands(world.robot(), "pose", target.id, "places a hand")?;
         }
         // The settle time is checked every 20 ms (10 physics steps at 2 ms).
         let settle_chunk = sim.steps_per(sim.timestep_s * 10.0, "settle check")?;

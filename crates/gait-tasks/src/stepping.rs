@@ -360,19 +360,29 @@ pub struct PoseReading {
     pub hand_cm: [[f64; 3]; 2],
 }
 
+/// A position relative to the torso in a frame with the world's axes, metres, turned
+/// into the torso's heading frame of `yaw` radians (x forward, y left, z up), cm.
+///
+/// ```
+/// use gait_tasks::heading_cm;
+/// let v = heading_cm([0.0, 0.1, 0.02], std::f64::consts::FRAC_PI_2);
+/// assert!((v[0] - 10.0).abs() < 1e-12 && v[1].abs() < 1e-12 && (v[2] - 2.0).abs() < 1e-12);
+/// ```
+pub fn heading_cm([x, y, z]: [f64; 3], yaw: f64) -> [f64; 3] {
+    let (sin, cos) = yaw.sin_cos();
+    [
+        100.0 * (cos * x + sin * y),
+        100.0 * (-sin * x + cos * y),
+        100.0 * z,
+    ]
+}
+
 impl PoseReading {
     /// Reads `s` of `world` (the kinematics run on the world's scratch model).
     pub fn sense(world: &mut World, s: &Sensors) -> PoseReading {
         let weight = world.robot_weight_n();
         let (feet, yaw) = world.feet_and_yaw_from_torso(s);
-        let (sin, cos) = s.imu.yaw.sin_cos();
-        let heading = |[x, y, z]: [f64; 3]| {
-            [
-                100.0 * (cos * x + sin * y),
-                100.0 * (-sin * x + cos * y),
-                100.0 * z,
-            ]
-        };
+        let heading = |v| heading_cm(v, s.imu.yaw);
         let hand_cm = world
             .hands_from_torso(s)
             .map_or([[0.0; 3]; 2], |h| h.map(heading));

@@ -224,14 +224,7 @@ pub fn right_hand_up_out_cm(world: &mut World, s: &Sensors) -> [f64; 2] {
     let Some([_, right]) = world.hands_from_torso(s) else {
         return [0.0; 2];
     };
-    let (sin, cos) = s.imu.yaw.sin_cos();
-    let [x, y, z] = right;
-    let heading = [
-        100.0 * (cos * x + sin * y),
-        100.0 * (-sin * x + cos * y),
-        100.0 * z,
-    ];
-    crate::hand_up_out_cm(heading, gait_robot::Side::Right)
+    crate::hand_up_out_cm(crate::heading_cm(right, s.imu.yaw), gait_robot::Side::Right)
 }
 
 /// Brings a world just reset to StandInit to where an episode or a trial starts:
@@ -521,15 +514,13 @@ impl WalkTaskConfig {
         library: &PoseLibrary,
         robot: &RobotModel,
     ) -> Result<Option<usize>, TaskError> {
-        if self.activity.is_gesture() && robot.hand_bodies.is_none() {
-            return Err(invalid(
+        if self.activity.is_gesture() {
+            crate::gesture::needs_hands(
+                robot,
                 "walk.activity",
                 self.activity,
-                format!(
-                    "needs the robot's hands, and {} names none (`[arms] hand_bodies`)",
-                    robot.toml_path.display()
-                ),
-            ));
+                "needs the robot's hands",
+            )?;
         }
         let Some(id) = self.start_pose else {
             return Ok(None);

@@ -12,10 +12,20 @@ fn env(target: u8, config: PoseTaskConfig) -> PoseEnv {
 }
 
 fn env_for(target: PoseTarget, config: PoseTaskConfig) -> PoseEnv {
-    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
+    env_on("nao", target, config).unwrap()
+}
+
+/// The pose task of `target` on a world of the shipped robot `name`.
+fn env_on(
+    name: &str,
+    target: PoseTarget,
+    config: PoseTaskConfig,
+) -> Result<PoseEnv, gait_tasks::TaskError> {
+    let toml =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../robots/{name}/{name}.toml"));
     let robot = RobotModel::load(toml).unwrap();
     let world = World::new(&robot, SimConfig::default()).unwrap();
-    PoseEnv::new(world, target, config, FallDetection::GroundTruth).unwrap()
+    PoseEnv::new(world, target, config, FallDetection::GroundTruth)
 }
 
 #[test]
@@ -121,22 +131,14 @@ fn leaning_too_far_forward_is_a_fall_with_the_fall_reward() {
 
 #[test]
 fn a_config_with_an_impossible_module_time_is_refused() {
-    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml");
-    let robot = RobotModel::load(toml).unwrap();
-    let world = World::new(&robot, SimConfig::default()).unwrap();
     let config = PoseTaskConfig {
         module_time_s: 0.1003,
         ..PoseTaskConfig::default()
     };
-    let err = PoseEnv::new(
-        world,
-        PoseTarget::paper(1).unwrap(),
-        config,
-        FallDetection::GroundTruth,
-    )
-    .err()
-    .unwrap()
-    .to_string();
+    let err = env_on("nao", PoseTarget::paper(1).unwrap(), config)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(
         err.contains("module_time_s") && err.contains("0.1003"),
         "{err}"
@@ -320,16 +322,14 @@ fn a_hello_pose_reads_the_hand_and_needs_a_robot_with_hands() {
         (up + 9.8).abs() < 0.3 && (out - 15.0).abs() < 0.3,
         "{obs:?}"
     );
-    let robot =
+    let op3 =
         RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/op3/op3.toml"))
             .unwrap();
-    assert!(robot.hand_bodies.is_none());
-    let world = World::new(&robot, SimConfig::default()).unwrap();
-    let err = PoseEnv::new(
-        world,
+    assert!(op3.hand_bodies.is_none());
+    let err = env_on(
+        "op3",
         PoseTarget::hello(25).unwrap(),
         PoseTaskConfig::default(),
-        FallDetection::GroundTruth,
     )
     .err()
     .unwrap()

@@ -55,14 +55,17 @@ fn library(robot: &RobotModel, lean_deg: f64) -> PoseLibrary {
 
 fn env(lean_deg: f64, config: WalkTaskConfig) -> WalkEnv {
     let r = robot();
-    let world = World::new(&r, SimConfig::default()).unwrap();
-    WalkEnv::new(
-        world,
-        &library(&r, lean_deg),
-        config,
-        FallDetection::GroundTruth,
-    )
-    .unwrap()
+    env_on(&r, &library(&r, lean_deg), config).unwrap()
+}
+
+/// The walk task of `config` on a world of `robot`, acting with `library`.
+fn env_on(
+    robot: &RobotModel,
+    library: &PoseLibrary,
+    config: WalkTaskConfig,
+) -> Result<WalkEnv, gait_tasks::TaskError> {
+    let world = World::new(robot, SimConfig::default()).unwrap();
+    WalkEnv::new(world, library, config, FallDetection::GroundTruth)
 }
 
 #[test]
@@ -146,12 +149,11 @@ fn toppling_backward_is_a_fall() {
 #[test]
 fn impossible_action_times_are_refused() {
     let r = robot();
-    let world = World::new(&r, SimConfig::default()).unwrap();
     let config = WalkTaskConfig {
         action_time_s: 0.1234,
         ..WalkTaskConfig::default()
     };
-    let err = WalkEnv::new(world, &library(&r, 5.0), config, FallDetection::GroundTruth)
+    let err = env_on(&r, &library(&r, 5.0), config)
         .err()
         .unwrap()
         .to_string();
@@ -336,14 +338,7 @@ fn a_course_is_timed_in_seconds_and_costs_time() {
         distance_from: DistanceFrom::Feet,
         ..course()
     };
-    let err = WalkEnv::new(
-        World::new(&r, SimConfig::default()).unwrap(),
-        &library(&r, 5.0),
-        sonar,
-        FallDetection::GroundTruth,
-    )
-    .err()
-    .unwrap();
+    let err = env_on(&r, &library(&r, 5.0), sonar).err().unwrap();
     assert!(err.to_string().contains("walk.goal_distance_m"), "{err}");
 }
 
@@ -353,12 +348,11 @@ fn progress_is_off_by_default_and_checked() {
     e.reset(Some(0)).unwrap();
     assert_eq!(e.step(0).unwrap().reward.term("progress"), None);
     let r = robot();
-    let world = World::new(&r, SimConfig::default()).unwrap();
     let config = WalkTaskConfig {
         progress_per_cm: -1.0,
         ..WalkTaskConfig::default()
     };
-    let err = WalkEnv::new(world, &library(&r, 5.0), config, FallDetection::GroundTruth)
+    let err = env_on(&r, &library(&r, 5.0), config)
         .err()
         .unwrap()
         .to_string();
@@ -366,12 +360,11 @@ fn progress_is_off_by_default_and_checked() {
         err.contains("walk.progress_per_cm") && err.contains("-1"),
         "{err}"
     );
-    let world = World::new(&r, SimConfig::default()).unwrap();
     let config = WalkTaskConfig {
         progress_discount: 1.5,
         ..WalkTaskConfig::default()
     };
-    let err = WalkEnv::new(world, &library(&r, 5.0), config, FallDetection::GroundTruth)
+    let err = env_on(&r, &library(&r, 5.0), config)
         .err()
         .unwrap()
         .to_string();
@@ -408,8 +401,7 @@ fn a_perturbed_start_depends_on_the_seed_alone_and_passes_check_env() {
         ..WalkTaskConfig::default()
     };
     let r = robot();
-    let world = World::new(&r, SimConfig::default()).unwrap();
-    let err = WalkEnv::new(world, &library(&r, 3.0), bad, FallDetection::GroundTruth)
+    let err = env_on(&r, &library(&r, 3.0), bad)
         .err()
         .unwrap()
         .to_string();
@@ -655,13 +647,7 @@ fn squat_library(robot: &RobotModel, knee_deg: f64) -> PoseLibrary {
 
 fn posture_env(config: WalkTaskConfig) -> Result<WalkEnv, gait_tasks::TaskError> {
     let r = robot();
-    let world = World::new(&r, SimConfig::default()).unwrap();
-    WalkEnv::new(
-        world,
-        &squat_library(&r, 55.0),
-        config,
-        FallDetection::GroundTruth,
-    )
+    env_on(&r, &squat_library(&r, 55.0), config)
 }
 
 fn posture(activity: Activity) -> WalkTaskConfig {
@@ -795,14 +781,7 @@ fn the_hello_gesture_counts_strokes_of_the_raised_hand_and_observes_them() {
         max_episode_s: Some(6.0),
         ..course()
     };
-    let world = World::new(&r, SimConfig::default()).unwrap();
-    let mut e = WalkEnv::new(
-        world,
-        &hello_library(&r),
-        config.clone(),
-        FallDetection::GroundTruth,
-    )
-    .unwrap();
+    let mut e = env_on(&r, &hello_library(&r), config.clone()).unwrap();
     // The course's 17 values, the hand's height and reach (metres) and the strokes.
     assert_eq!(e.observation_space().dim(), 20);
     let obs = e.reset(Some(0)).unwrap();
@@ -833,16 +812,10 @@ fn the_hello_gesture_counts_strokes_of_the_raised_hand_and_observes_them() {
     // A robot that names no hands cannot wave.
     let mut handless = r.clone();
     handless.hand_bodies = None;
-    let world = World::new(&handless, SimConfig::default()).unwrap();
-    let err = WalkEnv::new(
-        world,
-        &hello_library(&r),
-        config,
-        FallDetection::GroundTruth,
-    )
-    .err()
-    .unwrap()
-    .to_string();
+    let err = env_on(&handless, &hello_library(&r), config)
+        .err()
+        .unwrap()
+        .to_string();
     assert!(
         err.contains("walk.activity = hello") && err.contains("hand_bodies"),
         "{err}"

@@ -11,15 +11,17 @@ use common::{absent_dir, assert_ran, empty_dir, gaitlab, joint, nao, stand_pose}
 /// A preset over the gait smoke preset with a short turn and walk backward.
 fn activity_preset(dir: &Path) -> PathBuf {
     let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke_gait.toml");
-    let path = dir.join("activities.toml");
-    std::fs::write(
-        &path,
-        format!(
-            "extends = {:?}\n\n[activity.turn_left]\ngoal_turn_deg = 90.0\nprogress_per_deg = 1.0\nmax_episode_s = 1.0\n\n[activity.walk_backward]\ngoal_distance_m = 0.3\nmax_episode_s = 1.0\n",
-            base.display().to_string()
-        ),
+    extending(
+        dir.join("activities.toml"),
+        &base,
+        "\n[activity.turn_left]\ngoal_turn_deg = 90.0\nprogress_per_deg = 1.0\nmax_episode_s = 1.0\n\n[activity.walk_backward]\ngoal_distance_m = 0.3\nmax_episode_s = 1.0\n",
     )
-    .unwrap();
+}
+
+/// Writes the preset `path`: `base` with `tables` laid over it.
+fn extending(path: PathBuf, base: &Path, tables: &str) -> PathBuf {
+    let text = format!("extends = {:?}\n{tables}", base.display().to_string());
+    std::fs::write(&path, text).unwrap();
     path
 }
 
@@ -195,22 +197,18 @@ fn bad_activities_are_refused_before_anything_is_written() {
 
     // A preset whose activity table is wrong names the table and the field.
     let bad = dir.join("bad.toml");
-    std::fs::write(
-        &bad,
-        format!("extends = {preset:?}\n[activity.turn_right]\ngoal_turn_deg = 400.0\n"),
-    )
-    .unwrap();
+    extending(
+        bad.clone(),
+        Path::new(&preset),
+        "[activity.turn_right]\ngoal_turn_deg = 400.0\n",
+    );
     refused(
         "turn_right",
         &bad.display().to_string(),
         &["activity.turn_right", "goal_turn_deg", "400"],
     );
     let unknown = dir.join("unknown.toml");
-    std::fs::write(
-        &unknown,
-        format!("extends = {preset:?}\n[activity.moonwalk]\n"),
-    )
-    .unwrap();
+    extending(unknown.clone(), Path::new(&preset), "[activity.moonwalk]\n");
     refused(
         "turn_left",
         &unknown.display().to_string(),
@@ -245,14 +243,11 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
     learn_activity(&activities, &preset, &lib, "turn_left", "30");
     learn_activity(&activities, &preset, &lib, "walk_backward", "30");
     let task_preset = dir.join("goto.toml");
-    std::fs::write(
-        &task_preset,
-        format!(
-            "extends = {:?}\n[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 12\neval_every_steps = 6\ncheck_markers = 2\nmax_episode_s = 3.0\n",
-            preset.display().to_string()
-        ),
-    )
-    .unwrap();
+    extending(
+        task_preset.clone(),
+        &preset,
+        "[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 12\neval_every_steps = 6\ncheck_markers = 2\nmax_episode_s = 3.0\n",
+    );
     let out = dir.join("goto");
     let learn = gaitlab()
         .args([
@@ -360,14 +355,7 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
     assert!(!dir.join("refused").exists());
     // So is a bad setting of the task.
     let bad = dir.join("bad.toml");
-    std::fs::write(
-        &bad,
-        format!(
-            "extends = {:?}\n[goto]\noption_s = 0.0\n",
-            task_preset.display().to_string()
-        ),
-    )
-    .unwrap();
+    extending(bad.clone(), &task_preset, "[goto]\noption_s = 0.0\n");
     let refused = gaitlab()
         .args(["task", "learn", "goto", "--activities"])
         .arg(&activities)
@@ -385,14 +373,11 @@ fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them(
     let dir = empty_dir("activity-reproduce");
     let preset = activity_preset(&dir);
     let asks = dir.join("reproduce.toml");
-    std::fs::write(
-        &asks,
-        format!(
-            "extends = {:?}\n[reproduce]\nactivities = true\n[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 6\neval_every_steps = 6\ncheck_markers = 1\nmax_episode_s = 2.0\n",
-            preset.display().to_string()
-        ),
-    )
-    .unwrap();
+    extending(
+        asks.clone(),
+        &preset,
+        "[reproduce]\nactivities = true\n[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 6\neval_every_steps = 6\ncheck_markers = 1\nmax_episode_s = 2.0\n",
+    );
     let out = dir.join("run");
     let run = gaitlab()
         .args([
@@ -459,15 +444,11 @@ fn stand_and_squat(dir: &Path) -> PathBuf {
 fn standing_up_starts_crouched_and_is_measured_by_the_torso_height() {
     let dir = empty_dir("activity-stand");
     let base = activity_preset(&dir);
-    let preset = dir.join("stand.toml");
-    std::fs::write(
-        &preset,
-        format!(
-            "extends = {:?}\n\n[activity.stand_up]\nstart_pose = 24\ngoal_hold_s = 1.0\nmax_episode_s = 3.0\n",
-            base.display().to_string()
-        ),
-    )
-    .unwrap();
+    let preset = extending(
+        dir.join("stand.toml"),
+        &base,
+        "\n[activity.stand_up]\nstart_pose = 24\ngoal_hold_s = 1.0\nmax_episode_s = 3.0\n",
+    );
     let out = dir.join("stand");
     let summary = learn_json(&out, &preset, &stand_and_squat(&dir), "stand_up", "30");
     assert_eq!(summary["activity"], "stand_up");
