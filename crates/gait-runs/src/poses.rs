@@ -230,10 +230,7 @@ impl Level for PoseLevel<'_> {
             return Err(RunError::Parse {
                 what: "invalid pose result",
                 path: file,
-                message: format!(
-                    "id = {}: poses are 1-12 (the paper's), 13-20 (stepping), 21-23 (turning), 24 (the crouch) and 25-27 (hello)",
-                    result.id
-                ),
+                message: format!("id = {}: poses are {}", result.id, PoseTarget::ID_RANGES),
             });
         };
         let pose = library(robot, "", std::slice::from_ref(&result))
@@ -484,11 +481,7 @@ pub fn targets(ids: &[u8], preset: &Preset, robot: &RobotModel) -> Result<Vec<Po
     ids.iter()
         .map(|&id| {
             PoseTarget::for_robot(id, robot).ok_or_else(|| {
-                RunError::argument(
-                    what,
-                    id,
-                    "poses are 1-12 (the paper's), 13-20 (stepping), 21-23 (turning), 24 (the crouch) and 25-27 (hello)",
-                )
+                RunError::argument(what, id, format!("poses are {}", PoseTarget::ID_RANGES))
             })
         })
         .collect()

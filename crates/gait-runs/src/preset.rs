@@ -339,6 +339,11 @@ pub struct Preset {
     /// `[pose]`) field by field. None: the stepping poses' task.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hello_pose: Option<PoseTaskConfig>,
+    /// The level-1 task of the side-step poses (29-31), if it differs from the
+    /// stepping poses': the file's `[side_pose]` laid over the stepping poses' task (or
+    /// `[pose]`) field by field. None: the stepping poses' task.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub side_pose: Option<PoseTaskConfig>,
     /// When a pose counts as learned.
     #[serde(default)]
     pub pose_learning: PoseLearning,
@@ -388,6 +393,8 @@ struct RawPreset {
     crouch_pose: Option<toml::Table>,
     #[serde(default)]
     hello_pose: Option<toml::Table>,
+    #[serde(default)]
+    side_pose: Option<toml::Table>,
     #[serde(default)]
     pose_learning: PoseLearning,
     #[serde(default)]
@@ -545,6 +552,7 @@ impl Preset {
         let turning_pose = over_stepping(raw.turning_pose, "turning_pose")?;
         let crouch_pose = over_stepping(raw.crouch_pose, "crouch_pose")?;
         let hello_pose = over_stepping(raw.hello_pose, "hello_pose")?;
+        let side_pose = over_stepping(raw.side_pose, "side_pose")?;
         let mut activity = BTreeMap::new();
         for (name, mut over) in raw.activity {
             let field = format!("activity.{name}");
@@ -570,6 +578,7 @@ impl Preset {
             turning_pose,
             crouch_pose,
             hello_pose,
+            side_pose,
             pose_learning: raw.pose_learning,
             fall: raw.fall,
             dqn: raw.dqn,
@@ -670,14 +679,16 @@ impl Preset {
     }
 
     /// The level-1 task settings of `target`: `turning_pose` for a turning pose,
-    /// `crouch_pose` for the crouch and `hello_pose` for a hello pose where the preset
-    /// has them, `stepping_pose` for a stepping (turning, crouch, hello) pose where it
+    /// `crouch_pose` for the crouch, `hello_pose` for a hello pose and `side_pose` for a
+    /// side-step pose where the preset has them, `stepping_pose` for a stepping (turning, crouch, hello) pose where it
     /// has one, `pose` otherwise.
     pub fn pose_task(&self, target: &gait_tasks::PoseTarget) -> &PoseTaskConfig {
         let own = if target.is_crouch() {
             self.crouch_pose.as_ref()
         } else if target.is_hello() {
             self.hello_pose.as_ref()
+        } else if target.is_side() {
+            self.side_pose.as_ref()
         } else {
             None
         };
@@ -800,6 +811,11 @@ mod tests {
             (turning.step_deg, turning.lean_max_deg),
             (stepping.step_deg, stepping.lean_max_deg)
         );
+        // Its side-step poses add each leg's rolls to the stepping poses' joints.
+        let side = activities.pose_task(&gait_tasks::PoseTarget::side(30).unwrap());
+        assert_eq!(side.extra_joints.len(), stepping.extra_joints.len() + 4);
+        assert_eq!(side.extra_joints[..6], stepping.extra_joints[..]);
+        assert_eq!(side.extra_joints[6].joint, "left.hip_roll");
         let paper_pose = gait_tasks::PoseTarget::paper(1).unwrap();
         assert_eq!(activities.pose_task(&paper_pose), &gait.pose);
         assert!(gait.turning_pose.is_none());

@@ -121,6 +121,7 @@ pub const POSE_TABLES: &[&str] = &[
     "turning_pose",
     "crouch_pose",
     "hello_pose",
+    "side_pose",
     "pose_learning",
     "fall",
     "dqn",

@@ -113,6 +113,7 @@ pub(crate) fn both_feet_down() -> StepGoal {
         swing_ahead_cm: [-1.5, 1.5],
         swing_lift_cm: [-0.5, 0.5],
         swing_turn_deg: None,
+        swing_out_cm: None,
     }
 }
 

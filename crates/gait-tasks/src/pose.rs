@@ -403,6 +403,11 @@ impl PoseEnv {
             low.push(-90.0);
             high.push(90.0);
         }
+        if target.is_side() {
+            // How far apart the feet are across the heading, cm.
+            low.push(-30.0);
+            high.push(60.0);
+        }
         if target.torso_cm.is_some() {
             // The torso's height above the stance foot, cm.
             low.push(0.0);
@@ -465,7 +470,8 @@ impl PoseEnv {
 
     /// The observation: the ZMPs; for a stepping pose both feet's load shares and the
     /// swing foot's place (ahead, lift) relative to the stance foot, for a turning
-    /// pose how far it is turned from it, for the crouch the torso's height and for a
+    /// pose how far it is turned from it, for a side-step pose how far apart the feet
+    /// are, for the crouch the torso's height and for a
     /// hello pose the hand's height and how far out it is; with `observe_targets` the scaled targets.
     fn observation(&self, r: &PoseReading) -> Vec<f32> {
         let mut obs = Vec::with_capacity(8);
@@ -484,6 +490,9 @@ impl PoseEnv {
         }
         if self.target.is_turning() {
             obs.push(r.swing_turn_deg(self.target.foot).clamp(-90.0, 90.0) as f32);
+        }
+        if self.target.is_side() {
+            obs.push(r.feet_apart_cm().clamp(-30.0, 60.0) as f32);
         }
         if self.target.torso_cm.is_some() {
             obs.push(r.torso_height_cm(self.target.foot).clamp(0.0, 60.0) as f32);

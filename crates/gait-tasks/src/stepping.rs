@@ -34,29 +34,34 @@ pub struct StepGoal {
     /// encoders: the turning poses ask for it. None: any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub swing_turn_deg: Option<[f64; 2]>,
+    /// How far out the swing foot is from the stance foot across the heading, on its
+    /// own side, cm ([`PoseReading::feet_apart_cm`]): the side-step poses ask for it.
+    /// None: any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swing_out_cm: Option<[f64; 2]>,
 }
 
 /// The stance foot's ZMP region of the single-support poses, cm: 3 cm across and 3 cm
 /// along the sole around the point a balanced stance reaches (0, 1) (measured with
 /// `cargo run --example stepping`), wide enough that the torso may sway a little.
-const STANCE_REGION: PoseRegion = PoseRegion {
+pub(crate) const STANCE_REGION: PoseRegion = PoseRegion {
     x_cm: [-1.5, 1.5],
     y_cm: [-0.5, 2.5],
 };
 
 /// The stance foot's ZMP region of the stride pose, cm: the rear foot of a stride
 /// carries its share with its ZMP anywhere in the middle of the sole.
-const STRIDE_REGION: PoseRegion = PoseRegion {
+pub(crate) const STRIDE_REGION: PoseRegion = PoseRegion {
     x_cm: [-2.0, 2.0],
     y_cm: [-2.0, 3.0],
 };
 
 /// The swing foot counts as unloaded below 5 % of m·g (the gait cycle's
 /// definition of single support).
-const UNLOADED: [f64; 2] = [0.0, 0.05];
+pub(crate) const UNLOADED: [f64; 2] = [0.0, 0.05];
 /// A lifted swing foot is 1-4 cm above the stance foot: clear of the floor (the NAO's
 /// sole is 1.5 cm thick at the edge) without a high knee.
-const LIFTED_CM: [f64; 2] = [1.0, 4.0];
+pub(crate) const LIFTED_CM: [f64; 2] = [1.0, 4.0];
 /// A stride: the front foot 3-6 cm ahead of the rear one (the ZMP engine's `normal`
 /// steps are 4 cm).
 const STRIDE_CM: [f64; 2] = [3.0, 6.0];
@@ -64,10 +69,13 @@ const STRIDE_CM: [f64; 2] = [3.0, 6.0];
 /// (the NAO's own walk turns up to about 30° a step).
 const TURN_DEG: [f64; 2] = [15.0, 30.0];
 /// The turned swing foot stays about level with the stance foot, within 3 cm along it.
-const BESIDE_CM: [f64; 2] = [-3.0, 3.0];
+pub(crate) const BESIDE_CM: [f64; 2] = [-3.0, 3.0];
 /// The crouch's torso, cm above the stance ankle: at least 5.8 cm below StandInit's
 /// 26.8 ([`PoseTarget::crouch`]).
 const CROUCH_TORSO_CM: [f64; 2] = [17.0, 21.0];
+/// The half crouch's torso, cm above the stance ankle: about half-way from StandInit's
+/// 26.8 to the crouch ([`PoseTarget::half_crouch`]), 2.3-4.3 cm below StandInit.
+const HALF_CROUCH_TORSO_CM: [f64; 2] = [22.5, 24.5];
 
 impl PoseTarget {
     /// The first stepping pose's id; they are 13-20 (13-16 standing on the right foot,
@@ -102,6 +110,7 @@ impl PoseTarget {
             swing_ahead_cm: ahead,
             swing_lift_cm: LIFTED_CM,
             swing_turn_deg: None,
+            swing_out_cm: None,
         };
         let (region, step) = match k {
             0 => (STANCE_REGION, lifted([-1.5, 1.5])),
@@ -114,6 +123,7 @@ impl PoseTarget {
                     swing_ahead_cm: STRIDE_CM,
                     swing_lift_cm: [-0.5, 0.5],
                     swing_turn_deg: None,
+                    swing_out_cm: None,
                 },
             ),
         };
@@ -136,8 +146,13 @@ impl PoseTarget {
     pub const FIRST_TURNING: u8 = 21;
     /// The crouch's id ([`PoseTarget::crouch`]).
     pub const CROUCH: u8 = 24;
-    /// The last pose id there is (the last hello pose).
-    pub const LAST_ID: u8 = 27;
+    /// The half crouch's id ([`PoseTarget::half_crouch`]).
+    pub const HALF_CROUCH: u8 = 28;
+    /// The last pose id there is (the last side-step pose).
+    pub const LAST_ID: u8 = 31;
+    /// What the pose ids are, for messages that refuse one.
+    pub const ID_RANGES: &'static str = "1-12 (the paper's), 13-20 (stepping), 21-23 (turning), \
+        24 (the crouch), 25-27 (hello), 28 (the half crouch) and 29-31 (side steps)";
 
     /// Turning pose `id` (21-23): what a turn in place is made of, the feet turned
     /// apart by the hip yaw and brought together again. Each asks the swing foot to be
@@ -168,6 +183,7 @@ impl PoseTarget {
             swing_ahead_cm: BESIDE_CM,
             swing_lift_cm: LIFTED_CM,
             swing_turn_deg: Some(turn),
+            swing_out_cm: None,
         };
         let (foot, region, step) = match id {
             21 => (Side::Right, STANCE_REGION, lifted(TURN_DEG)),
@@ -184,6 +200,7 @@ impl PoseTarget {
                     swing_ahead_cm: BESIDE_CM,
                     swing_lift_cm: [-0.5, 0.5],
                     swing_turn_deg: Some(TURN_DEG),
+                    swing_out_cm: None,
                 },
             ),
             _ => return None,
@@ -216,17 +233,40 @@ impl PoseTarget {
     /// assert!(c.is_crouch() && !PoseTarget::by_id(23).unwrap().is_crouch());
     /// ```
     pub fn crouch() -> PoseTarget {
+        PoseTarget::lowered(Self::CROUCH, CROUCH_TORSO_CM)
+    }
+
+    /// The half crouch (pose 28): the crouch's feet and ZMP with the torso 22.5-24.5 cm
+    /// above the ankles, about half-way down from StandInit's 26.8 cm (the knees some
+    /// 20-30° more bent). Sitting down through it lowers the torso in two steps of
+    /// 3-4 cm instead of one of 6, standing up raises it the same way.
+    ///
+    /// ```
+    /// use gait_tasks::PoseTarget;
+    /// let h = PoseTarget::half_crouch();
+    /// assert_eq!(h.torso_cm, Some([22.5, 24.5]));
+    /// assert_eq!(h.step, PoseTarget::crouch().step);
+    /// assert_eq!(PoseTarget::by_id(28), Some(h));
+    /// assert!(h.is_crouch());
+    /// ```
+    pub fn half_crouch() -> PoseTarget {
+        PoseTarget::lowered(Self::HALF_CROUCH, HALF_CROUCH_TORSO_CM)
+    }
+
+    /// Both feet down side by side, the right foot's ZMP in the middle of its sole, and
+    /// the torso `torso_cm` above the ankles.
+    fn lowered(id: u8, torso_cm: [f64; 2]) -> PoseTarget {
         PoseTarget {
-            id: Self::CROUCH,
+            id,
             foot: Side::Right,
             region: STRIDE_REGION,
             step: Some(crate::gesture::both_feet_down()),
-            torso_cm: Some(CROUCH_TORSO_CM),
+            torso_cm: Some(torso_cm),
             hand: None,
         }
     }
 
-    /// Whether this is the crouch (it asks the torso's height).
+    /// Whether this is the crouch or the half crouch (it asks the torso's height).
     pub fn is_crouch(&self) -> bool {
         self.torso_cm.is_some()
     }
@@ -236,14 +276,16 @@ impl PoseTarget {
         self.step.is_some_and(|g| g.swing_turn_deg.is_some())
     }
 
-    /// The paper's pose, the stepping pose, the turning pose, the crouch or the hello
-    /// pose of `id` (1-27).
+    /// The paper's pose, the stepping pose, the turning pose, the crouch, the hello
+    /// pose, the half crouch or the side-step pose of `id` (1-31).
     pub fn by_id(id: u8) -> Option<PoseTarget> {
         PoseTarget::paper(id)
             .or_else(|| PoseTarget::stepping(id))
             .or_else(|| PoseTarget::turning(id))
             .or_else(|| (id == Self::CROUCH).then(PoseTarget::crouch))
             .or_else(|| PoseTarget::hello(id))
+            .or_else(|| (id == Self::HALF_CROUCH).then(PoseTarget::half_crouch))
+            .or_else(|| PoseTarget::side(id))
     }
 
     /// The target of `id` (1-20) on `robot`'s sole: its ZMP region scaled by the
@@ -299,6 +341,8 @@ impl PoseTarget {
                 && inside(g.swing_lift_cm, reading.swing_lift_cm(self.foot), margin_cm)
                 && g.swing_turn_deg
                     .is_none_or(|t| inside(t, reading.swing_turn_deg(self.foot), 0.0))
+                && g.swing_out_cm
+                    .is_none_or(|o| inside(o, reading.feet_apart_cm(), margin_cm))
         }) && self
             .torso_cm
             .is_none_or(|h| inside(h, reading.torso_height_cm(self.foot), margin_cm))
@@ -328,6 +372,8 @@ impl PoseTarget {
                 + outside(g.swing_lift_cm, reading.swing_lift_cm(self.foot))
                 + g.swing_turn_deg
                     .map_or(0.0, |t| 0.2 * outside(t, reading.swing_turn_deg(self.foot)))
+                + g.swing_out_cm
+                    .map_or(0.0, |o| outside(o, reading.feet_apart_cm()))
         }) + self
             .torso_cm
             .map_or(0.0, |h| outside(h, reading.torso_height_cm(self.foot)))
@@ -498,7 +544,7 @@ mod tests {
         assert!(p1.met_by(&r, 0.0));
         assert_eq!(PoseTarget::by_id(1), Some(p1));
         assert_eq!(PoseTarget::by_id(20).unwrap().foot, Side::Left);
-        assert!(PoseTarget::by_id(0).is_none() && PoseTarget::by_id(28).is_none());
+        assert!(PoseTarget::by_id(0).is_none() && PoseTarget::by_id(32).is_none());
         assert!(!PoseTarget::by_id(20).unwrap().is_turning());
         assert_eq!(PoseTarget::all_stepping().len(), 8);
     }
@@ -563,6 +609,15 @@ mod tests {
         // A margin shrinks the heights: 20.9 cm is inside [17, 21], not by 0.2.
         r.foot_cm = [[0.0, 5.0, -20.9], [0.0, -5.0, -20.9]];
         assert!(crouch.met_by(&r, 0.0) && !crouch.met_by(&r, 0.2));
+        // The half crouch lies between StandInit and the crouch: 23.5 cm is it, 20 cm
+        // is 2.5 cm too low and StandInit's 26.8 cm 2.3 cm too high.
+        let half = PoseTarget::half_crouch();
+        r.foot_cm = [[0.0, 5.0, -23.5], [0.0, -5.0, -23.5]];
+        assert!(half.met_by(&r, 0.0) && !crouch.met_by(&r, 0.0));
+        r.foot_cm = [[0.0, 5.0, -20.0], [0.0, -5.0, -20.0]];
+        assert!(!half.met_by(&r, 0.0) && (half.distance_cm(&r) - 2.5).abs() < 1e-9);
+        r.foot_cm = [[0.0, 5.0, -26.8], [0.0, -5.0, -26.8]];
+        assert!((half.distance_cm(&r) - 2.3).abs() < 1e-9);
     }
 
     #[test]

@@ -312,6 +312,43 @@ fn the_hip_yaw_turns_the_feet_apart_as_the_robot_reads_them() {
 }
 
 #[test]
+fn the_hip_rolls_spread_the_feet_as_the_robot_reads_them() {
+    // At StandInit the feet stand 10 cm apart (the hips' 5 cm offsets), and a side
+    // pose's observation ends with it.
+    let mut e = env_for(PoseTarget::side(30).unwrap(), PoseTaskConfig::default());
+    let obs = e.reset(Some(0)).unwrap();
+    let apart = obs[obs.len() - 1];
+    assert!((apart - 10.0).abs() < 0.3, "{obs:?}");
+    // Each HipRoll 6° outward, each AnkleRoll 6° back so the soles stay flat, held
+    // 1 s: both feet down some 15 cm apart, pose 30 (the feet apart, both down).
+    let robot = e.world().robot().clone();
+    let mut t = robot.stand_init;
+    let [left, right] = &robot.legs;
+    for (leg, out) in [(left, 1.0), (right, -1.0)] {
+        t[leg.hip_roll] += out * 6f64.to_radians();
+        t[leg.ankle_roll] -= out * 6f64.to_radians();
+    }
+    let world = e.world_mut();
+    world.set_targets_clamped(&t);
+    world.step_n(500).unwrap();
+    let s = world.sense();
+    let wide = gait_tasks::PoseReading::sense(world, &s);
+    let apart = wide.feet_apart_cm();
+    assert!(apart > 13.0 && apart < 18.0, "{apart} {wide:?}");
+    assert!(wide.load[0] > 0.25 && wide.load[1] > 0.25, "{wide:?}");
+    let step = PoseTarget::side(30).unwrap().step.unwrap();
+    assert!(
+        step.swing_out_cm
+            .is_some_and(|[lo, hi]| apart >= lo && apart <= hi)
+    );
+    // Each sole carries its half on its inner edge (the legs stand splayed): the
+    // right foot's ZMP 2.4 cm toward the left, inside pose 30's region.
+    let zmp = wide.zmp_cm[Side::Right.index()].unwrap();
+    assert!(zmp[0] > 2.0 && zmp[0] < 3.5, "{zmp:?}");
+    assert!(PoseTarget::side(30).unwrap().met_by(&wide, 0.0), "{wide:?}");
+}
+
+#[test]
 fn a_hello_pose_reads_the_hand_and_needs_a_robot_with_hands() {
     // At StandInit the right hand hangs 9.8 cm below the torso origin, 15 cm out:
     // raised it is not; the observation ends with its height and reach.

@@ -201,7 +201,8 @@ fn pose_task(pose: u8, preset: &str, robot: &str, fall_module: Option<&Path>) ->
     let (preset, robot, fall) = setting(preset, robot, fall_module)?;
     let target = PoseTarget::for_robot(pose, &robot).ok_or_else(|| {
         bad(format!(
-            "pose {pose}: there are poses 1-12 (the paper's), 13-20 (stepping), 21-23 (turning), 24 (the crouch) and 25-27 (hello)"
+            "pose {pose}: there are poses {}",
+            PoseTarget::ID_RANGES
         ))
     })?;
     let task = preset.pose_task(&target).clone();

@@ -179,11 +179,11 @@ fn poses_learn_smoke_run_trains_and_writes_a_library_that_loads() {
 #[test]
 fn bad_pose_numbers_and_presets_are_refused() {
     let out = gaitlab()
-        .args(["poses", "learn", "--pose", "28", "--out", "/tmp/never"])
+        .args(["poses", "learn", "--pose", "32", "--out", "/tmp/never"])
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--pose 28"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--pose 32"));
     assert!(!Path::new("/tmp/never").exists());
     let out = gaitlab()
         .args(["poses", "learn", "--preset", "papr"])

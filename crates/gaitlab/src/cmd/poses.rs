@@ -32,7 +32,7 @@ struct LearnArgs {
     /// Preset (name in presets/ or a path).
     #[arg(long, default_value = "paper")]
     preset: String,
-    /// Learn only this pose (1-12: the paper's; 13-20: stepping; 21-23: turning; 24: the crouch; 25-27: hello poses); repeat for
+    /// Learn only this pose (1-12: the paper's; 13-20: stepping; 21-23: turning; 24: the crouch; 25-27: hello poses; 28: the half crouch; 29-31: side steps); repeat for
     /// several. Default: the preset's `pose_learning.poses`.
     #[arg(long = "pose")]
     poses: Vec<u8>,
