@@ -54,6 +54,12 @@ pub trait Gait {
     fn start_posture(&self) -> Option<gait_robot::Joints<f64>> {
         None
     }
+    /// The ids of the library poses this gait has commanded since its trial's start,
+    /// in order, if it chooses among a library's poses (a learned walker). None (the
+    /// default) for the others.
+    fn poses_commanded(&self) -> Option<&[u8]> {
+        None
+    }
 }
 
 /// What an activity's trials measure: its kind, the distance of a walk, the angle and
@@ -386,6 +392,10 @@ pub struct TrialResult {
     /// The trial's push, if it had one.
     #[serde(default)]
     pub push: Option<PushRecord>,
+    /// The ids of the library poses the gait commanded, in order, one an action (a
+    /// learned walker's: which poses it chose from this start); empty for other gaits.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub poses: Vec<u8>,
 }
 
 /// When and where a trial pushed the torso.
@@ -853,6 +863,10 @@ fn run_trial(
         cost_of_transport: (distance_m >= MIN_TRANSPORT_M).then(|| work_j / (m_g * distance_m)),
         servo_stiffness_scale: world.config().servo_stiffness_scale,
         push: push.map(|(_, r)| r),
+        poses: gait
+            .poses_commanded()
+            .map(<[u8]>::to_vec)
+            .unwrap_or_default(),
     })
 }
 

@@ -301,6 +301,8 @@ pub struct WalkerGait {
     /// holds its last pose from then on, as its training episodes did
     /// ([`gait_tasks::WalkTaskConfig::posture_reached`]).
     done: bool,
+    /// The library ids of the poses commanded since the trial's start.
+    commanded: Vec<u8>,
 }
 
 impl WalkerGait {
@@ -343,6 +345,7 @@ impl WalkerGait {
             heading_offset: 0.0,
             waves: gait_tasks::Waves::default(),
             done: false,
+            commanded: Vec::new(),
         })
     }
 }
@@ -400,6 +403,7 @@ impl Gait for WalkerGait {
         self.last_action = None;
         self.waves = gait_tasks::Waves::default();
         self.done = false;
+        self.commanded.clear();
         Ok(())
     }
 
@@ -441,6 +445,7 @@ impl Gait for WalkerGait {
         let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
         world.set_targets_clamped(&self.poses[a]);
         self.last_action = Some(a);
+        self.commanded.push(self.library.pose[a].id);
         Ok(())
     }
 
@@ -451,6 +456,10 @@ impl Gait for WalkerGait {
     fn activity(&self) -> Option<crate::eval::ActivityGoal> {
         (self.as_activity || self.task.activity != gait_tasks::Activity::WalkForward)
             .then(|| crate::eval::ActivityGoal::of(&self.task))
+    }
+
+    fn poses_commanded(&self) -> Option<&[u8]> {
+        Some(&self.commanded)
     }
 
     fn start_posture(&self) -> Option<Joints<f64>> {

@@ -117,6 +117,7 @@ fn trial_row() -> TrialResult {
         cost_of_transport: None,
         servo_stiffness_scale: 1.0,
         push: None,
+        poses: Vec::new(),
     }
 }
 

@@ -123,6 +123,11 @@ fn a_turn_is_learned_and_its_trials_measure_the_turn() {
     assert_eq!(report["config"]["stop_at_goal"], true);
     assert_eq!(report["config"]["goal_turn_deg"].as_f64(), Some(90.0));
     for row in report["rows"].as_array().unwrap() {
+        // Each row names the library poses the walker chose, one per 0.15 s action of
+        // the 1 s trial.
+        let poses = row["poses"].as_array().unwrap();
+        assert_eq!(poses.len(), 7, "{row}");
+        assert!(poses.iter().all(|p| [1, 2].contains(&p.as_u64().unwrap())));
         let drift = row["max_drift_m"].as_f64().unwrap();
         assert!(
             (0.0..0.05).contains(&drift),
