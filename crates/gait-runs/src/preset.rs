@@ -679,9 +679,9 @@ impl Preset {
     }
 
     /// The level-1 task settings of `target`: `turning_pose` for a turning pose,
-    /// `crouch_pose` for the crouch, `hello_pose` for a hello pose and `side_pose` for a
-    /// side-step pose where the preset has them, `stepping_pose` for a stepping (turning, crouch, hello) pose where it
-    /// has one, `pose` otherwise.
+    /// `crouch_pose` for the crouches, `hello_pose` for a hello pose and `side_pose`
+    /// for a side-step pose where the preset has them, `stepping_pose` for a stepping
+    /// (turning, crouch, hello, side-step) pose where it has one, `pose` otherwise.
     pub fn pose_task(&self, target: &gait_tasks::PoseTarget) -> &PoseTaskConfig {
         let own = if target.is_crouch() {
             self.crouch_pose.as_ref()

@@ -44,7 +44,6 @@ pub use base::{BaseModule, BaseModules};
 pub use gesture::{
     FIRST_HELLO, HELLO_STROKES, HandGoal, IN_CM, OUT_CM, RAISED_CM, Waves, hand_up_out_cm,
 };
-pub use side::FIRST_SIDE;
 
 /// How often a level checks that the robot stays up while it holds a pose (the
 /// pose's settle time, the walk's goal hold), seconds: 20 ms, a whole number of

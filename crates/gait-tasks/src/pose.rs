@@ -471,8 +471,8 @@ impl PoseEnv {
     /// The observation: the ZMPs; for a stepping pose both feet's load shares and the
     /// swing foot's place (ahead, lift) relative to the stance foot, for a turning
     /// pose how far it is turned from it, for a side-step pose how far apart the feet
-    /// are, for the crouch the torso's height and for a
-    /// hello pose the hand's height and how far out it is; with `observe_targets` the scaled targets.
+    /// are, for the crouches the torso's height and for a hello pose the hand's
+    /// height and how far out it is; with `observe_targets` the scaled targets.
     fn observation(&self, r: &PoseReading) -> Vec<f32> {
         let mut obs = Vec::with_capacity(8);
         for z in r.zmp_cm {

@@ -7,13 +7,9 @@ use gait_robot::Side;
 use crate::stepping::{BESIDE_CM, LIFTED_CM, STANCE_REGION, UNLOADED};
 use crate::{PoseReading, PoseRegion, PoseTarget, StepGoal};
 
-/// The first side-step pose's id; they are 29-31.
-pub const FIRST_SIDE: u8 = 29;
-
 /// A foot placed out: its ankle frame 13-18 cm from the stance foot's across the
-/// heading, on its own side. StandInit's feet stand 10 cm apart (the hips'
-/// 5 cm offsets, data sheet section 1.1), so a side step of 3-8 cm; the NAO's own
-/// walk steps up to 16 cm to the side.
+/// heading, on its own side. StandInit's feet stand 10 cm apart (the hips' 5 cm
+/// offsets, data sheet section 1.1), so a side step of 3-8 cm.
 const SIDE_OUT_CM: [f64; 2] = [13.0, 18.0];
 
 /// The right foot's ZMP region with the feet apart, cm: the stride's, reaching 1.5 cm
@@ -35,9 +31,9 @@ impl PoseTarget {
     /// | 30 | feet apart | right (both down), ZMP -2 to 3.5 cm across, -2 to 3 cm along | 25-75 % m·g | 13-18 cm | -0.5 to 0.5 cm |
     /// | 31 | right foot out | left, as 29 | < 5 % m·g | 13-18 cm | 1-4 cm |
     ///
-    /// A step to the left is 29 (the left foot lifted and put out), 30 (set down
-    /// apart), 17 (the weight on the left foot, the right one lifted and drawn in
-    /// beside it); a step to the right is 31, 30, 13.
+    /// One way to step to the left is 29 (the left foot lifted and put out), 30 (set
+    /// down apart), 17 (the weight on the left foot, the right one lifted and drawn in
+    /// beside it), and to the right 31, 30, 13; level 2 learns its own order.
     ///
     /// ```
     /// use gait_tasks::{PoseTarget, Side};

@@ -237,9 +237,9 @@ impl PoseTarget {
     }
 
     /// The half crouch (pose 28): the crouch's feet and ZMP with the torso 22.5-24.5 cm
-    /// above the ankles, about half-way down from StandInit's 26.8 cm (the knees some
-    /// 20-30° more bent). Sitting down through it lowers the torso in two steps of
-    /// 3-4 cm instead of one of 6, standing up raises it the same way.
+    /// above the ankles, about half-way down from StandInit's 26.8 cm (as learned, the
+    /// knees 28° more bent). Through it a sit could lower the torso in two steps of
+    /// 3-4 cm instead of one of 6, and a stand raise it the same way.
     ///
     /// ```
     /// use gait_tasks::PoseTarget;
