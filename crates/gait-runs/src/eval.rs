@@ -894,6 +894,18 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     (n > 0).then(|| sum / n as f64)
 }
 
+/// How often each library pose was commanded over `rows` (their `poses`), the most
+/// commanded first (ties by id); empty when no row names any.
+pub fn pose_counts(rows: &[TrialResult]) -> Vec<(u8, usize)> {
+    let mut counts = std::collections::BTreeMap::<u8, usize>::new();
+    for id in rows.iter().flat_map(|r| &r.poses) {
+        *counts.entry(*id).or_default() += 1;
+    }
+    let mut out: Vec<(u8, usize)> = counts.into_iter().collect();
+    out.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    out
+}
+
 /// [`summarise`] for the trials of `config`'s activity: a turn's speed is its rate of
 /// turning, not of walking, and a posture has none.
 pub fn summarise_activity(rows: &[TrialResult], config: &TrialConfig) -> EvalSummary {

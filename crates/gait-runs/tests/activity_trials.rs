@@ -5,7 +5,7 @@ use std::path::Path;
 
 use gait_robot::RobotModel;
 use gait_runs::baseline::BaselineGait;
-use gait_runs::eval::{Gait, TrialConfig, TrialResult, evaluate, summarise_activity};
+use gait_runs::eval::{Gait, TrialConfig, TrialResult, evaluate, pose_counts, summarise_activity};
 use gait_runs::gaits::PoseSequence;
 use gait_sim::SimConfig;
 use gait_tasks::Activity;
@@ -92,6 +92,19 @@ fn a_turns_summary_gives_a_rate_and_no_walking_speed() {
     let walk = summarise_activity(&rows, &TrialConfig::default());
     assert_eq!(walk.turn_rate_deg_s, None);
     assert!((walk.goal_speed_cm_s.unwrap() - 2.0).abs() < 1e-12);
+}
+
+#[test]
+fn the_poses_commanded_are_counted_most_first() {
+    let row = |poses: Vec<u8>| TrialResult {
+        poses,
+        ..trial_row()
+    };
+    let rows = [row(vec![24, 24]), row(vec![24, 14, 14]), row(vec![])];
+    assert_eq!(pose_counts(&rows), [(24, 3), (14, 2)]);
+    // Ties go by id; a gait that names no poses gives none.
+    assert_eq!(pose_counts(&[row(vec![7, 3])]), [(3, 1), (7, 1)]);
+    assert!(pose_counts(&rows[2..]).is_empty());
 }
 
 fn trial_row() -> TrialResult {

@@ -372,4 +372,13 @@ fn print_report(r: &EvalReport) {
             }
         );
     }
+    let counts = gait_runs::eval::pose_counts(&r.rows);
+    if !counts.is_empty() {
+        let actions: usize = counts.iter().map(|(_, n)| n).sum();
+        let each: Vec<String> = counts.iter().map(|(id, n)| format!("{id} ×{n}")).collect();
+        outln!(
+            "  library poses commanded ({actions} actions): {}",
+            each.join(", ")
+        );
+    }
 }
