@@ -62,14 +62,7 @@ impl PoseTarget {
             31 => (Side::Left, STANCE_REGION, lifted),
             _ => return None,
         };
-        Some(PoseTarget {
-            id,
-            foot,
-            region,
-            step: Some(step),
-            torso_cm: None,
-            hand: None,
-        })
+        Some(PoseTarget::stepped(id, foot, region, step))
     }
 
     /// Whether this is a side-step pose (it asks how far out the swing foot is).

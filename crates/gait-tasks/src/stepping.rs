@@ -132,14 +132,7 @@ impl PoseTarget {
         } else {
             Side::Left
         };
-        Some(PoseTarget {
-            id,
-            foot,
-            region,
-            step: Some(step),
-            torso_cm: None,
-            hand: None,
-        })
+        Some(PoseTarget::stepped(id, foot, region, step))
     }
 
     /// The first turning pose's id; they are 21-23.
@@ -205,14 +198,7 @@ impl PoseTarget {
             ),
             _ => return None,
         };
-        Some(PoseTarget {
-            id,
-            foot,
-            region,
-            step: Some(step),
-            torso_cm: None,
-            hand: None,
-        })
+        Some(PoseTarget::stepped(id, foot, region, step))
     }
 
     /// The crouch (pose 24), what sitting down is made of: both feet down side by side
@@ -256,12 +242,22 @@ impl PoseTarget {
     /// Both feet down side by side, the right foot's ZMP in the middle of its sole, and
     /// the torso `torso_cm` above the ankles.
     fn lowered(id: u8, torso_cm: [f64; 2]) -> PoseTarget {
+        let down = crate::gesture::both_feet_down();
+        PoseTarget {
+            torso_cm: Some(torso_cm),
+            ..PoseTarget::stepped(id, Side::Right, STRIDE_REGION, down)
+        }
+    }
+
+    /// A target on `foot`'s ZMP `region` and the other foot's `step`, nothing asked of
+    /// the torso or the hands.
+    pub(crate) fn stepped(id: u8, foot: Side, region: PoseRegion, step: StepGoal) -> PoseTarget {
         PoseTarget {
             id,
-            foot: Side::Right,
-            region: STRIDE_REGION,
-            step: Some(crate::gesture::both_feet_down()),
-            torso_cm: Some(torso_cm),
+            foot,
+            region,
+            step: Some(step),
+            torso_cm: None,
             hand: None,
         }
     }
