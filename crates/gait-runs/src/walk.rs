@@ -415,20 +415,23 @@ impl Gait for WalkerGait {
                 self.observer.as_ref().expect("made by start")
             }
         };
-        let mut s = *sensors;
-        s.imu.yaw = gait_tasks::wrap_rad(s.imu.yaw - self.heading_offset);
+        // The hand is read in the torso's own heading frame, as in training, whatever
+        // heading the walker was started at.
         let hand = if self.task.activity.is_gesture() {
-            let hand = gait_tasks::right_hand_up_out_cm(world, &s);
+            let hand = gait_tasks::right_hand_up_out_cm(world, sensors);
             self.waves.update(hand);
             hand
         } else {
             [0.0; 2]
         };
-        let obs = if self.heading_offset == 0.0 {
-            observer.observe_gesture(sensors, self.last_action, hand, self.waves.strokes())
+        let mut offset = *sensors;
+        offset.imu.yaw = gait_tasks::wrap_rad(offset.imu.yaw - self.heading_offset);
+        let seen = if self.heading_offset == 0.0 {
+            sensors
         } else {
-            observer.observe_gesture(&s, self.last_action, hand, self.waves.strokes())
+            &offset
         };
+        let obs = observer.observe_gesture(seen, self.last_action, hand, self.waves.strokes());
         if self.task.activity.is_posture() || self.task.activity.is_gesture() {
             let weight = world.robot_weight_n();
             let load = sensors.fsr.map(|f| f.total() / weight);
