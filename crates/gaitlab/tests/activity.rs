@@ -25,21 +25,27 @@ fn extending(path: PathBuf, base: &Path, tables: &str) -> PathBuf {
     path
 }
 
-/// Two standing poses (StandInit, and StandInit with the left ankle pitched 2°).
-fn two_poses(dir: &Path) -> PathBuf {
+/// A library of StandInit (pose 1) and pose `id` at the servo targets `targets`,
+/// saved as `dir/file`.
+fn stand_and(dir: &Path, file: &str, id: u8, targets: &gait_robot::Joints<f64>) -> PathBuf {
     let robot = nao();
-    let mut second = stand_pose(2);
-    let mut t = robot.stand_init;
-    t[joint("LAnklePitch")] += 2f64.to_radians();
-    second.joint_deg = gait_tasks::LibraryPose::joint_deg_from(&robot, &t);
+    let mut second = stand_pose(id);
+    second.joint_deg = gait_tasks::LibraryPose::joint_deg_from(&robot, targets);
     let lib = PoseLibrary {
         robot: robot.name.clone(),
         preset: "test".into(),
         pose: vec![stand_pose(1), second],
     };
-    let path = dir.join("poses.toml");
+    let path = dir.join(file);
     lib.save(&path).unwrap();
     path
+}
+
+/// Two standing poses (StandInit, and StandInit with the left ankle pitched 2°).
+fn two_poses(dir: &Path) -> PathBuf {
+    let mut t = nao().stand_init;
+    t[joint("LAnklePitch")] += 2f64.to_radians();
+    stand_and(dir, "poses.toml", 2, &t)
 }
 
 /// `activity learn NAME --json` into `out`, `steps` steps; its summary.
@@ -427,22 +433,13 @@ fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them(
 /// StandInit (1) and a squat (24: 55° more knee, the hips and ankles half each).
 fn stand_and_squat(dir: &Path) -> PathBuf {
     let robot = nao();
-    let mut squat = stand_pose(24);
     let mut t = robot.stand_init;
     for leg in robot.legs {
         t[leg.knee_pitch] += 55f64.to_radians();
         t[leg.hip_pitch] -= 27.5f64.to_radians();
         t[leg.ankle_pitch] -= 27.5f64.to_radians();
     }
-    squat.joint_deg = gait_tasks::LibraryPose::joint_deg_from(&robot, &t);
-    let lib = PoseLibrary {
-        robot: robot.name.clone(),
-        preset: "test".into(),
-        pose: vec![stand_pose(1), squat],
-    };
-    let path = dir.join("squat.toml");
-    lib.save(&path).unwrap();
-    path
+    stand_and(dir, "squat.toml", 24, &t)
 }
 
 #[test]
