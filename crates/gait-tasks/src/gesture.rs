@@ -33,9 +33,6 @@ pub const IN_CM: f64 = 12.0;
 /// The waves the hello gesture makes: out, in, out.
 pub const HELLO_STROKES: usize = 3;
 
-/// The first hello pose's id; they are 25-27.
-pub const FIRST_HELLO: u8 = 25;
-
 impl PoseTarget {
     /// Hello pose `id` (25-27): the right hand raised, waved out, waved in, the robot
     /// standing on both feet (as the crouch asks, at StandInit's height: the ZMP of

@@ -41,9 +41,7 @@ fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvErro
 
 pub use activity::{Activity, wrap_deg, wrap_rad};
 pub use base::{BaseModule, BaseModules};
-pub use gesture::{
-    FIRST_HELLO, HELLO_STROKES, HandGoal, IN_CM, OUT_CM, RAISED_CM, Waves, hand_up_out_cm,
-};
+pub use gesture::{HELLO_STROKES, HandGoal, IN_CM, OUT_CM, RAISED_CM, Waves, hand_up_out_cm};
 
 /// How often a level checks that the robot stays up while it holds a pose (the
 /// pose's settle time, the walk's goal hold), seconds: 20 ms, a whole number of
