@@ -171,6 +171,13 @@ pub enum LevelRun<R> {
 
 impl<R> LevelRun<R> {
     /// The result, however it came.
+    pub fn result(&self) -> &R {
+        match self {
+            LevelRun::Learned(r) | LevelRun::ReadBack(r) => r,
+        }
+    }
+
+    /// The result, however it came.
     pub fn into_result(self) -> R {
         match self {
             LevelRun::Learned(r) | LevelRun::ReadBack(r) => r,

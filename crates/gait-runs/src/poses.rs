@@ -73,8 +73,22 @@ pub struct PoseLevel<'a> {
     preset: &'a Preset,
     fall: &'a FallChoice,
     target: PoseTarget,
+    start: Option<StartPosture>,
     check_world: Option<World>,
 }
+
+/// The posture a pose's episodes begin from instead of StandInit
+/// (`pose_learning.start_from`): a found pose's servo targets.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StartPosture {
+    /// The found pose.
+    pub from: u8,
+    /// Its servo targets, degrees (hands: normalised), by joint name.
+    pub joint_deg: BTreeMap<String, f64>,
+}
+
+/// Where a pose run that begins from another pose records that posture.
+pub const START_FILE: &str = "start.json";
 
 impl<'a> PoseLevel<'a> {
     /// The level of one pose target.
@@ -89,8 +103,15 @@ impl<'a> PoseLevel<'a> {
             preset,
             fall,
             target,
+            start: None,
             check_world: None,
         }
+    }
+
+    /// Begins every episode from `start` instead of StandInit.
+    pub fn starting_from(mut self, start: Option<StartPosture>) -> Self {
+        self.start = start;
+        self
     }
 
     /// Whether the pose a greedy episode ended in passes the direct-command check and,
@@ -165,12 +186,12 @@ impl Level for PoseLevel<'_> {
             task.max_episode_steps = task.max_episode_steps.min(n);
         }
         let world = World::new(self.robot, self.preset.sim.clone())?;
-        Ok(PoseEnv::new(
-            world,
-            self.target,
-            task,
-            self.fall.detection(),
-        )?)
+        let mut env = PoseEnv::new(world, self.target, task, self.fall.detection())?;
+        if let Some(start) = &self.start {
+            let posture = LibraryPose::targets_from_deg(self.robot, start.from, &start.joint_deg)?;
+            env.start_from(start.from, &posture)?;
+        }
+        Ok(env)
     }
 
     fn check(
@@ -280,8 +301,19 @@ pub struct PosesJob<'a> {
     pub out: &'a Path,
     /// A trained fall module given by the user, in place of building one.
     pub fall_module: Option<FallModule>,
+    /// A library whose found poses `pose_learning.start_from` may name, beside the
+    /// run directory's own (`poses learn --start-poses`).
+    pub start_poses: Option<&'a StartPoses>,
     /// Set by Ctrl-C: checkpoint and stop.
     pub stop: Option<&'a AtomicBool>,
+}
+
+/// The library of `poses learn --start-poses`.
+pub struct StartPoses {
+    /// Its file.
+    pub file: PathBuf,
+    /// Its poses.
+    pub library: PoseLibrary,
 }
 
 /// A row of a `poses learn` summary.
@@ -371,6 +403,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         seed,
         out,
         fall_module,
+        start_poses,
         stop,
     } = job;
     // Every setting is checked before anything is written; each pose has a folder of
@@ -388,6 +421,19 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
             .validate(robot, &preset.sim)
             .with_context(|| format!("pose {}", t.id))?;
     }
+    // A pose that begins from a pose this run learns is learned after it, in a second
+    // wave; the others' start postures are looked up now, before anything is written.
+    let learned_here = |from: u8| targets.iter().any(|o| o.id == from);
+    let (first, second): (Vec<PoseTarget>, Vec<PoseTarget>) = targets.iter().partition(|t| {
+        preset
+            .pose_learning
+            .start_of(t.id)
+            .is_none_or(|f| !learned_here(f))
+    });
+    let first_starts = first
+        .iter()
+        .map(|t| start_posture(t.id, preset, out, &[], start_poses))
+        .collect::<Result<Vec<_>>>()?;
     std::fs::create_dir_all(out).map_err(io("creating", out))?;
     // A run directory belongs to one configuration: refuse to resume another.
     let header = run_header("poses", robot, preset_name, seed, &[]);
@@ -400,18 +446,37 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
     );
     let start = std::time::Instant::now();
     let physics_before = gait_sim::physics_steps();
-    let runs: Vec<Result<LevelRun<PoseResult>>> = targets
-        .par_iter()
-        .map(|t| {
-            let pose_seed = derive_seed_indexed(seed, "pose", u64::from(t.id));
-            let dir = pose_dir(out, t.id);
-            let mut level = PoseLevel::new(robot, preset, &fall, *t);
-            run_level(&mut level, &plan(preset, pose_seed), &dir, stop, progress)
-                .with_context(|| format!("pose {}", t.id))
-        })
-        .collect();
+    let learn = |wave: &[PoseTarget],
+                 starts: Vec<Option<StartPosture>>|
+     -> Result<Vec<LevelRun<PoseResult>>> {
+        for (t, start) in wave.iter().zip(&starts) {
+            if let Some(start) = start {
+                record_start(t.id, start, out)?;
+            }
+        }
+        let runs: Vec<Result<LevelRun<PoseResult>>> = wave
+            .par_iter()
+            .zip(starts)
+            .map(|(t, start)| {
+                let pose_seed = derive_seed_indexed(seed, "pose", u64::from(t.id));
+                let dir = pose_dir(out, t.id);
+                let mut level = PoseLevel::new(robot, preset, &fall, *t).starting_from(start);
+                run_level(&mut level, &plan(preset, pose_seed), &dir, stop, progress)
+                    .with_context(|| format!("pose {}", t.id))
+            })
+            .collect();
+        runs.into_iter().collect()
+    };
+    let mut runs = learn(&first, first_starts)?;
+    if !second.is_empty() {
+        let done: Vec<PoseResult> = runs.iter().map(|r| r.result().clone()).collect();
+        let starts = second
+            .iter()
+            .map(|t| start_posture(t.id, preset, out, &done, start_poses))
+            .collect::<Result<Vec<_>>>()?;
+        runs.extend(learn(&second, starts)?);
+    }
     progress.finish();
-    let runs: Vec<LevelRun<PoseResult>> = runs.into_iter().collect::<Result<_>>()?;
     let (read_back, physics) = tally(&runs, |r| r.physics);
     let results: Vec<PoseResult> = runs.into_iter().map(LevelRun::into_result).collect();
     let physics_steps = gait_sim::physics_steps() - physics_before;
@@ -639,7 +704,161 @@ pub fn pictures(
     Ok(files)
 }
 
+/// The posture pose `id`'s episodes begin from (`pose_learning.start_from`), if
+/// any: the start pose as this run found it (`done`), else as the run directory
+/// holds it, else as the start library holds it, else as the pose's own folder
+/// recorded it when it began; refused if none has it.
+fn start_posture(
+    id: u8,
+    preset: &Preset,
+    out: &Path,
+    done: &[PoseResult],
+    start_poses: Option<&StartPoses>,
+) -> Result<Option<StartPosture>> {
+    let Some(from) = preset.pose_learning.start_of(id) else {
+        return Ok(None);
+    };
+    let result_file = pose_dir(out, from).join(RESULT_FILE);
+    let joint_deg = if let Some(r) = done.iter().find(|r| r.id == from) {
+        r.found.then(|| r.joint_deg.clone())
+    } else if result_file.is_file() {
+        let r: PoseResult = crate::report::read_summary(&result_file)?;
+        r.found.then_some(r.joint_deg)
+    } else {
+        start_poses
+            .and_then(|s| s.library.get(from))
+            .filter(|p| p.found)
+            .map(|p| p.joint_deg.clone())
+    };
+    let recorded = pose_dir(out, id).join(START_FILE);
+    let Some(joint_deg) = joint_deg else {
+        // A pose begun earlier goes on from the posture it recorded.
+        if recorded.is_file() {
+            return Ok(Some(crate::report::read_summary(&recorded)?));
+        }
+        let library = start_poses.map_or("no --start-poses library given".to_owned(), |s| {
+            format!("nor in {}", s.file.display())
+        });
+        return Err(RunError::invalid(
+            "pose_learning.start_from",
+            format!("{{ pose = {id}, from = {from} }}"),
+            format!(
+                "needs pose {from} found: it is not, in this run, in {} ({library})",
+                out.display()
+            ),
+        ));
+    };
+    Ok(Some(StartPosture { from, joint_deg }))
+}
+
+/// Writes pose `id`'s start posture into its folder (`start.json`), or, if the folder
+/// has one from an earlier invocation, refuses a different one.
+fn record_start(id: u8, start: &StartPosture, out: &Path) -> Result<()> {
+    let dir = pose_dir(out, id);
+    let file = dir.join(START_FILE);
+    if file.is_file() {
+        let before: StartPosture = crate::report::read_summary(&file)?;
+        if before != *start {
+            return Err(RunError::invalid(
+                format!("{}: joint_deg", file.display()),
+                format!("pose {}'s", before.from),
+                format!(
+                    "differs from the start posture given now (pose {}'s): pose {id} was begun from another; learn it in a new --out",
+                    start.from
+                ),
+            ));
+        }
+        return Ok(());
+    }
+    std::fs::create_dir_all(&dir).map_err(io("creating", &dir))?;
+    write_json(&file, start)
+}
+
 /// Where a `poses learn` run keeps one pose.
 pub fn pose_dir(out: &Path, id: u8) -> PathBuf {
     out.join(format!("pose-{id:02}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn result(id: u8, found: bool, knee_deg: f64) -> PoseResult {
+        PoseResult {
+            id,
+            found,
+            iterations: 0,
+            zmp_cm: None,
+            joint_deg: BTreeMap::from([("LKneePitch".to_owned(), knee_deg)]),
+            greedy_steps: 0,
+            rejected: 0,
+            wall_s: 0.0,
+            physics: PhysicsSteps::default(),
+        }
+    }
+
+    #[test]
+    fn a_start_posture_is_this_runs_then_the_directorys_then_the_librarys() {
+        let preset =
+            Preset::parse("[pose_learning]\nstart_from = [{ pose = 2, from = 1 }]\n").unwrap();
+        let out = std::env::temp_dir().join(format!("gaitlab-unit-{}-start", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let library = |knee_deg: f64| StartPoses {
+            file: PathBuf::from("lib.toml"),
+            library: PoseLibrary {
+                robot: "NAO".into(),
+                preset: "test".into(),
+                pose: vec![LibraryPose {
+                    id: 1,
+                    foot: gait_tasks::Side::Right,
+                    region: PoseTarget::by_id(1).unwrap().region,
+                    step: None,
+                    torso_cm: None,
+                    hand: None,
+                    found: true,
+                    iterations: 0,
+                    zmp_cm: None,
+                    joint_deg: BTreeMap::from([("LKneePitch".to_owned(), knee_deg)]),
+                }],
+            },
+        };
+        let knee = |s: Option<StartPosture>| s.unwrap().joint_deg["LKneePitch"];
+        // A pose without a start, and one whose start is found nowhere.
+        assert_eq!(start_posture(1, &preset, &out, &[], None).unwrap(), None);
+        let err = start_posture(2, &preset, &out, &[], None).unwrap_err();
+        assert!(err.to_string().contains("needs pose 1 found"), "{err}");
+        // The library's, the directory's over it, and this run's over both.
+        let lib = library(30.0);
+        assert_eq!(
+            knee(start_posture(2, &preset, &out, &[], Some(&lib)).unwrap()),
+            30.0
+        );
+        std::fs::create_dir_all(pose_dir(&out, 1)).unwrap();
+        write_json(&pose_dir(&out, 1).join(RESULT_FILE), &result(1, true, 40.0)).unwrap();
+        assert_eq!(
+            knee(start_posture(2, &preset, &out, &[], Some(&lib)).unwrap()),
+            40.0
+        );
+        let done = [result(1, true, 50.0)];
+        assert_eq!(
+            knee(start_posture(2, &preset, &out, &done, Some(&lib)).unwrap()),
+            50.0
+        );
+        // This run's pose 1 not found: no start, whatever the others hold.
+        let missed = [result(1, false, 50.0)];
+        assert!(start_posture(2, &preset, &out, &missed, Some(&lib)).is_err());
+        // Recorded, the start stays; another is refused.
+        let start = start_posture(2, &preset, &out, &done, None)
+            .unwrap()
+            .unwrap();
+        record_start(2, &start, &out).unwrap();
+        record_start(2, &start, &out).unwrap();
+        let other = StartPosture {
+            joint_deg: BTreeMap::from([("LKneePitch".to_owned(), 60.0)]),
+            ..start.clone()
+        };
+        let err = record_start(2, &other, &out).unwrap_err().to_string();
+        assert!(err.contains("start.json"), "{err}");
+        let _ = std::fs::remove_dir_all(&out);
+    }
 }

@@ -50,6 +50,73 @@ pub struct PoseLearning {
     /// 5 s hold, servo stiffness within ±10 %, the robust trials' sensor noise): every
     /// one of them (beyond the paper; `gait`: 8). 0 (the default): no such check.
     pub robust_trials: usize,
+    /// Poses whose episodes begin from another pose's posture instead of StandInit
+    /// (beyond the paper; `activities`: the lifted, turned feet from the lifted feet).
+    /// The other pose comes from the same run directory, learned first, or from the
+    /// library of `poses learn --start-poses`. Default none.
+    pub start_from: Vec<PoseStartFrom>,
+}
+
+/// One row of `pose_learning.start_from`: pose `pose` is learned from the posture of
+/// pose `from`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseStartFrom {
+    /// The pose learned.
+    pub pose: u8,
+    /// The found pose whose posture its episodes begin from.
+    pub from: u8,
+}
+
+impl PoseLearning {
+    /// The pose whose posture pose `id`'s episodes begin from, if any.
+    pub fn start_of(&self, id: u8) -> Option<u8> {
+        self.start_from
+            .iter()
+            .find(|s| s.pose == id)
+            .map(|s| s.from)
+    }
+
+    /// Checks `start_from`: known ids, no pose from itself or twice, no chains.
+    fn validate_starts(&self) -> Result<()> {
+        for (k, s) in self.start_from.iter().enumerate() {
+            let field = format!("pose_learning.start_from[{k}]");
+            for (name, id) in [("pose", s.pose), ("from", s.from)] {
+                if gait_tasks::PoseTarget::by_id(id).is_none() {
+                    return Err(RunError::invalid(
+                        format!("{field}.{name}"),
+                        id,
+                        format!(
+                            "is no pose: poses are {}",
+                            gait_tasks::PoseTarget::ID_RANGES
+                        ),
+                    ));
+                }
+            }
+            if s.pose == s.from {
+                return Err(RunError::invalid(
+                    format!("{field}.from"),
+                    s.from,
+                    "is the pose itself: a pose starts from another, found pose",
+                ));
+            }
+            if self.start_from[..k].iter().any(|o| o.pose == s.pose) {
+                return Err(RunError::invalid(
+                    format!("{field}.pose"),
+                    s.pose,
+                    "is given twice: a pose starts from one posture",
+                ));
+            }
+            if self.start_of(s.from).is_some() {
+                return Err(RunError::invalid(
+                    format!("{field}.from"),
+                    s.from,
+                    "itself starts from another pose: a start pose is learned from StandInit",
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for PoseLearning {
@@ -62,6 +129,7 @@ impl Default for PoseLearning {
             greedy_max_steps: None,
             poses: (1..=12).collect(),
             robust_trials: 0,
+            start_from: Vec::new(),
         }
     }
 }
@@ -675,6 +743,7 @@ impl Preset {
                 "must be at least 1",
             ));
         }
+        preset.pose_learning.validate_starts()?;
         Ok(preset)
     }
 
@@ -920,6 +989,30 @@ mod tests {
         );
         let err = Preset::parse("[walk_learning.train_noise]\nsonar = 0.1\n").unwrap_err();
         assert!(err.chain().to_string().contains("sonar"));
+    }
+
+    #[test]
+    fn a_pose_starts_from_one_other_found_pose() {
+        let (_, acts) = Preset::load("activities").unwrap();
+        assert_eq!(acts.pose_learning.start_of(21), Some(13));
+        assert_eq!(acts.pose_learning.start_of(22), Some(17));
+        assert_eq!(acts.pose_learning.start_of(13), None);
+        let (_, gait) = Preset::load("gait").unwrap();
+        assert!(gait.pose_learning.start_from.is_empty());
+        let refused = |rows: &str| {
+            let toml = format!("[pose_learning]\nstart_from = [{rows}]\n");
+            Preset::parse(&toml).unwrap_err().chain().to_string()
+        };
+        let text = refused("{ pose = 21, from = 21 }");
+        assert!(text.contains("start_from[0].from = 21"), "{text}");
+        let text = refused("{ pose = 21, from = 40 }");
+        assert!(text.contains("start_from[0].from = 40"), "{text}");
+        let text = refused("{ pose = 21, from = 13 }, { pose = 21, from = 17 }");
+        assert!(text.contains("start_from[1].pose = 21"), "{text}");
+        let text = refused("{ pose = 21, from = 13 }, { pose = 13, from = 1 }");
+        assert!(text.contains("start_from[0].from = 13"), "{text}");
+        let text = refused("{ pose = 21, form = 13 }");
+        assert!(text.contains("form"), "{text}");
     }
 
     #[test]

@@ -157,6 +157,7 @@ pub fn reproduce(
             seed: job.seed,
             out: &out.join("poses"),
             fall_module: Some(module.clone()),
+            start_poses: None,
             stop: job.stop,
         },
         progress,

@@ -401,6 +401,11 @@ impl World {
     /// Puts the world back into the standing state and reseeds the sensor noise.
     pub fn reset_with_seed(&mut self, seed: u64) {
         self.reset();
+        self.reseed_noise(seed);
+    }
+
+    /// Reseeds the sensor noise (as [`World::reset_with_seed`] does), the state kept.
+    pub fn reseed_noise(&mut self, seed: u64) {
         self.noise_rng = ChaCha8Rng::seed_from_u64(seed);
     }
 

@@ -42,6 +42,16 @@ pub enum TaskError {
         /// The value.
         value: f64,
     },
+    /// A pose task's start posture does not stand.
+    #[error(
+        "pose {pose}: the robot falls on its way from StandInit to its start posture, pose {from}"
+    )]
+    StartFalls {
+        /// The pose learned.
+        pose: u8,
+        /// The pose it starts from.
+        from: u8,
+    },
     /// A walk was asked of a library without poses.
     #[error("the pose library has no poses")]
     EmptyLibrary,

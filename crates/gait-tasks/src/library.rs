@@ -53,15 +53,26 @@ impl LibraryPose {
 
     /// The joint targets in radians; errors name the missing or unknown joint.
     pub fn targets(&self, robot: &RobotModel) -> Result<Joints<f64>, TaskError> {
+        LibraryPose::targets_from_deg(robot, self.id, &self.joint_deg)
+    }
+
+    /// The servo targets (radians; hands as written) of pose `id`'s `joint_deg` map;
+    /// refused, naming the pose and joint, if a joint is unknown, missing or not a
+    /// finite number.
+    pub fn targets_from_deg(
+        robot: &RobotModel,
+        id: u8,
+        joint_deg: &BTreeMap<String, f64>,
+    ) -> Result<Joints<f64>, TaskError> {
         let mut t = robot.joints.splat(f64::NAN);
-        for (name, &v) in &self.joint_deg {
+        for (name, &v) in joint_deg {
             let j = robot.joint(name).ok_or_else(|| TaskError::UnknownJoint {
-                pose: self.id,
+                pose: id,
                 joint: name.clone(),
             })?;
             if !v.is_finite() {
                 return Err(TaskError::NonFiniteJoint {
-                    pose: self.id,
+                    pose: id,
                     joint: name.clone(),
                     value: v,
                 });
@@ -74,7 +85,7 @@ impl LibraryPose {
         }
         if let Some((j, _)) = t.iter().find(|(_, v)| !v.is_finite()) {
             return Err(TaskError::MissingJoint {
-                pose: self.id,
+                pose: id,
                 joint: robot.joint_name(j).to_owned(),
             });
         }

@@ -364,7 +364,21 @@ pub struct PoseEnv {
     steps: u32,
     next_seed: u64,
     last: PoseReading,
+    start: Option<PoseStart>,
 }
+
+/// Where a pose task's episodes begin when it does not start from StandInit: a found
+/// pose's posture, reached once and kept.
+struct PoseStart {
+    snapshot: gait_sim::Snapshot,
+    targets: Joints<f64>,
+}
+
+/// How long the servo targets ramp from StandInit to a start posture, seconds (the
+/// ramp of `poses verify`).
+pub const START_RAMP_S: f64 = 1.0;
+/// How long a start posture is then held before its state is kept, seconds.
+pub const START_HOLD_S: f64 = 1.0;
 
 impl PoseEnv {
     /// A pose task for `target` on `world`. Fails on impossible settings (a module time
@@ -440,7 +454,38 @@ impl PoseEnv {
             steps: 0,
             next_seed: 0,
             last: PoseReading::default(),
+            start: None,
         })
+    }
+
+    /// Begins every episode from `posture` (servo targets, radians; pose `from`'s)
+    /// instead of StandInit: a curriculum for a pose one or two joints away from a pose
+    /// already found. The targets ramp there from StandInit over [`START_RAMP_S`] and
+    /// hold [`START_HOLD_S`]; that state is kept and each reset restores it exactly
+    /// (no ramp per episode). Fails if the robot falls on the way, by ground truth.
+    pub fn start_from(&mut self, from: u8, posture: &Joints<f64>) -> Result<(), TaskError> {
+        let world = &mut self.world;
+        world.reset();
+        let stand = world.targets();
+        let n = (START_RAMP_S / world.config().timestep_s).round().max(1.0) as usize;
+        for k in 1..=n {
+            let a = k as f64 / n as f64;
+            world.set_targets_clamped(&stand.map(|j, s| s + a * (posture[j] - s)));
+            world.step()?;
+        }
+        world.run_for(START_HOLD_S)?;
+        if world.ground_truth().fell {
+            return Err(TaskError::StartFalls {
+                pose: self.target.id,
+                from,
+            });
+        }
+        self.start = Some(PoseStart {
+            snapshot: world.snapshot(),
+            targets: world.targets(),
+        });
+        self.running = false;
+        Ok(())
     }
 
     /// The target of this task.
@@ -584,8 +629,17 @@ impl Env for PoseEnv {
         let seed = seed.unwrap_or(self.next_seed);
         // The next unseeded reset continues a stream of its own (splitmix64 step).
         self.next_seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        self.world.reset_with_seed(seed);
-        self.targets = self.world.robot().stand_init;
+        match &self.start {
+            Some(start) => {
+                self.world.restore(&start.snapshot);
+                self.world.reseed_noise(seed);
+                self.targets = start.targets;
+            }
+            None => {
+                self.world.reset_with_seed(seed);
+                self.targets = self.world.robot().stand_init;
+            }
+        }
         self.world.set_targets_clamped(&self.targets);
         self.running = true;
         self.steps = 0;

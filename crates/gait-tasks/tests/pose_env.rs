@@ -376,3 +376,46 @@ fn a_hello_pose_reads_the_hand_and_needs_a_robot_with_hands() {
         "{err}"
     );
 }
+
+#[test]
+fn a_pose_task_can_begin_from_another_posture_restored_exactly() {
+    // Pose 23 (the feet turned apart, both down) begun from StandInit with the hip
+    // yaw at -20°: every episode starts with the feet already some 28° apart, the
+    // same state each time, where one from StandInit starts with them parallel.
+    let target = PoseTarget::turning(23).unwrap();
+    let mut from_stand = env_for(target, PoseTaskConfig::default());
+    let parallel = from_stand.reset(Some(0)).unwrap();
+    let mut e = env_for(target, PoseTaskConfig::default());
+    let robot = e.world().robot().clone();
+    let mut open = robot.stand_init;
+    open[robot.legs[0].hip_yaw] -= 20f64.to_radians();
+    e.start_from(13, &open).unwrap();
+    let first = e.reset(Some(0)).unwrap();
+    let turned = first[first.len() - 1];
+    assert!(parallel[parallel.len() - 1].abs() < 0.5, "{parallel:?}");
+    assert!(turned > 15.0 && turned < 60.0, "{first:?}");
+    assert_eq!(*e.targets(), e.world().targets());
+    assert!((e.targets()[robot.legs[0].hip_yaw] - open[robot.legs[0].hip_yaw]).abs() < 1e-12);
+    // An episode moves the robot; the next reset puts it back exactly.
+    for _ in 0..5 {
+        let a = e.action_mask().allowed().next().unwrap();
+        if e.step(a).unwrap().done() {
+            break;
+        }
+    }
+    assert_eq!(e.reset(Some(0)).unwrap(), first);
+}
+
+#[test]
+fn a_start_posture_the_robot_falls_from_is_refused() {
+    // Both hips pitched 80° forward, the knees straight: the torso tips over.
+    let mut e = env_for(PoseTarget::turning(23).unwrap(), PoseTaskConfig::default());
+    let robot = e.world().robot().clone();
+    let mut bowed = robot.stand_init;
+    for leg in &robot.legs {
+        bowed[leg.hip_pitch] = -80f64.to_radians();
+        bowed[leg.knee_pitch] = 0.0;
+    }
+    let err = e.start_from(13, &bowed).unwrap_err().to_string();
+    assert!(err.contains("pose 23") && err.contains("pose 13"), "{err}");
+}

@@ -627,3 +627,88 @@ fn a_hand_out_of_range_is_named_as_an_opening_not_an_angle() {
         "{err}"
     );
 }
+
+#[test]
+fn a_pose_begins_from_the_posture_of_another_found_pose() {
+    let dir = empty_dir("start-from");
+    let preset = edited_smoke_preset(
+        &dir.join("start.toml"),
+        &[(
+            "[pose_learning]\n",
+            "[pose_learning]\nstart_from = [{ pose = 2, from = 1 }]\n",
+        )],
+    );
+    let learn = |out: &Path, poses: &[&str], library: Option<&Path>| {
+        let mut cmd = gaitlab();
+        cmd.args(["poses", "learn", "--preset"]).arg(&preset);
+        for p in poses {
+            cmd.args(["--pose", p]);
+        }
+        if let Some(lib) = library {
+            cmd.arg("--start-poses").arg(lib);
+        }
+        cmd.arg("--out").arg(out).output().unwrap()
+    };
+    // Pose 1 nowhere: refused before anything is written.
+    let out = dir.join("run");
+    let refused = learn(&out, &["2"], None);
+    assert!(!refused.status.success());
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("start_from") && err.contains("pose 1") && err.contains("--start-poses"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    // From a library whose pose 1 is StandInit with the knees bent 10° more: pose 2's
+    // folder records that posture.
+    let library = |knee_deg: f64, file: &str| {
+        let mut pose = stand_pose(1);
+        for knee in ["LKneePitch", "RKneePitch"] {
+            *pose.joint_deg.get_mut(knee).unwrap() += knee_deg;
+        }
+        let lib = PoseLibrary {
+            robot: nao().name,
+            preset: "test".into(),
+            pose: vec![pose],
+        };
+        let path = dir.join(file);
+        lib.save(&path).unwrap();
+        path
+    };
+    let bent = library(10.0, "bent.toml");
+    assert_ran(&learn(&out, &["2"], Some(&bent)));
+    let start_file = out.join("pose-02/start.json");
+    let recorded = std::fs::read_to_string(&start_file).unwrap();
+    let start: serde_json::Value = serde_json::from_str(&recorded).unwrap();
+    assert_eq!(start["from"], 1);
+    let stand_knee = stand_pose(1).joint_deg["LKneePitch"];
+    let knee = start["joint_deg"]["LKneePitch"].as_f64().unwrap();
+    assert!((knee - stand_knee - 10.0).abs() < 1e-9, "{recorded}");
+    // Again without the library: the pose goes on from what it recorded.
+    assert_ran(&learn(&out, &["2"], None));
+    // Again with another posture of pose 1: refused, naming the record, which stays.
+    let other = learn(&out, &["2"], Some(&library(20.0, "deeper.toml")));
+    assert!(!other.status.success());
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(err.contains("pose-02/start.json"), "{err}");
+    assert_eq!(std::fs::read_to_string(&start_file).unwrap(), recorded);
+    // Both in one run: pose 2 waits for this run's pose 1, and begins from it if found.
+    let both = dir.join("both");
+    let run = learn(&both, &["1", "2"], None);
+    let one: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(both.join("pose-01/result.json")).unwrap())
+            .unwrap();
+    if one["found"] == true {
+        assert_ran(&run);
+        let start: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(both.join("pose-02/start.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(start["joint_deg"], one["joint_deg"]);
+    } else {
+        assert!(!run.status.success());
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains("needs pose 1 found"), "{err}");
+        assert!(!both.join("pose-02").exists());
+    }
+}

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use gait_runs::fall::given_fall_module;
-use gait_runs::poses::{self, PosesJob, PosesRun};
+use gait_runs::poses::{self, PosesJob, PosesRun, StartPoses};
 use gait_runs::preset::Preset;
 use gait_runs::rundir::default_dir;
 use gait_tasks::PoseLibrary;
@@ -49,6 +49,11 @@ struct LearnArgs {
     /// `fall_module.safetensors`, or the `fall` directory of a run.
     #[arg(long)]
     fall_module: Option<PathBuf>,
+    /// A pose library (poses.toml) whose found poses the preset's
+    /// `pose_learning.start_from` may begin from, when the run directory has not
+    /// found them itself.
+    #[arg(long)]
+    start_poses: Option<PathBuf>,
     /// Print the summary as JSON.
     #[arg(long)]
     json: bool,
@@ -104,6 +109,13 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| default_dir("poses", &name, a.seed));
     let fall_module = given_fall_module(a.fall_module.as_deref(), &robot)?;
+    let start_poses = match &a.start_poses {
+        Some(file) => Some(StartPoses {
+            file: file.clone(),
+            library: PoseLibrary::load(file, &robot)?,
+        }),
+        None => None,
+    };
     let stop = super::stop_flag();
     let run = poses::run_poses(
         PosesJob {
@@ -114,6 +126,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
             seed: a.seed,
             out: &out,
             fall_module,
+            start_poses: start_poses.as_ref(),
             stop: Some(&stop),
         },
         &Bars::new(a.json),
