@@ -90,6 +90,30 @@ pub struct StartPosture {
 /// Where a pose run that begins from another pose records that posture.
 pub const START_FILE: &str = "start.json";
 
+/// Where a pose's episodes begin, as [`start_posture`] finds it.
+#[derive(Debug, Clone, PartialEq)]
+enum Start {
+    /// At StandInit (no `start_from` row, or finished before it had one).
+    StandInit,
+    /// At a found pose's posture.
+    From(StartPosture),
+    /// At pose `from`'s posture, which is not found anywhere.
+    Missing {
+        /// The pose it begins from.
+        from: u8,
+    },
+}
+
+/// A pose a `poses learn` run did not learn: it begins from a pose the same run did
+/// not find.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PoseSkipped {
+    /// The pose.
+    pub pose: u8,
+    /// The pose it begins from.
+    pub from: u8,
+}
+
 impl<'a> PoseLevel<'a> {
     /// The level of one pose target.
     pub fn new(
@@ -360,6 +384,9 @@ pub struct PosesSummary {
     pub region_scale: [f64; 2],
     /// One row per pose, in the order learned.
     pub poses: Vec<PoseRow>,
+    /// Poses not learned, as their start pose was not found in the same run.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub skipped: Vec<PoseSkipped>,
 }
 
 fn unscaled() -> [f64; 2] {
@@ -432,7 +459,13 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
     });
     let first_starts = first
         .iter()
-        .map(|t| start_posture(t.id, preset, out, &[], start_poses))
+        .map(
+            |t| match start_posture(t.id, preset, out, &[], start_poses)? {
+                Start::StandInit => Ok(None),
+                Start::From(start) => Ok(Some(start)),
+                Start::Missing { from } => Err(missing_start(t.id, from, out, start_poses)),
+            },
+        )
         .collect::<Result<Vec<_>>>()?;
     std::fs::create_dir_all(out).map_err(io("creating", out))?;
     // A run directory belongs to one configuration: refuse to resume another.
@@ -468,13 +501,24 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         runs.into_iter().collect()
     };
     let mut runs = learn(&first, first_starts)?;
+    // A pose whose start pose this run did not find is not learned, and said so.
+    let mut skipped = Vec::new();
     if !second.is_empty() {
         let done: Vec<PoseResult> = runs.iter().map(|r| r.result().clone()).collect();
-        let starts = second
-            .iter()
-            .map(|t| start_posture(t.id, preset, out, &done, start_poses))
-            .collect::<Result<Vec<_>>>()?;
-        runs.extend(learn(&second, starts)?);
+        let mut wave = Vec::new();
+        let mut starts = Vec::new();
+        for t in &second {
+            match start_posture(t.id, preset, out, &done, start_poses)? {
+                Start::StandInit => starts.push(None),
+                Start::From(start) => starts.push(Some(start)),
+                Start::Missing { from } => {
+                    skipped.push(PoseSkipped { pose: t.id, from });
+                    continue;
+                }
+            }
+            wave.push(*t);
+        }
+        runs.extend(learn(&wave, starts)?);
     }
     progress.finish();
     let (read_back, physics) = tally(&runs, |r| r.physics);
@@ -513,6 +557,7 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
                 joint_deg: r.joint_deg.clone(),
             })
             .collect(),
+        skipped,
     };
     write_json(&out.join(crate::rundir::SUMMARY_FILE), &summary)?;
     pictures(robot, preset, &lib, out)?;
@@ -707,17 +752,23 @@ pub fn pictures(
 /// The posture pose `id`'s episodes begin from (`pose_learning.start_from`), if
 /// any: the start pose as this run found it (`done`), else as the run directory
 /// holds it, else as the start library holds it, else as the pose's own folder
-/// recorded it when it began; refused if none has it.
+/// recorded it when it began; [`Start::Missing`] if none has it. A pose that
+/// finished before it had a start posture begins at StandInit (it is read back).
 fn start_posture(
     id: u8,
     preset: &Preset,
     out: &Path,
     done: &[PoseResult],
     start_poses: Option<&StartPoses>,
-) -> Result<Option<StartPosture>> {
+) -> Result<Start> {
     let Some(from) = preset.pose_learning.start_of(id) else {
-        return Ok(None);
+        return Ok(Start::StandInit);
     };
+    let recorded = pose_dir(out, id).join(START_FILE);
+    if pose_dir(out, id).join(RESULT_FILE).is_file() && !recorded.is_file() {
+        // Finished before it had a start posture: it is read back as it is.
+        return Ok(Start::StandInit);
+    }
     let result_file = pose_dir(out, from).join(RESULT_FILE);
     let joint_deg = if let Some(r) = done.iter().find(|r| r.id == from) {
         r.found.then(|| r.joint_deg.clone())
@@ -730,25 +781,29 @@ fn start_posture(
             .filter(|p| p.found)
             .map(|p| p.joint_deg.clone())
     };
-    let recorded = pose_dir(out, id).join(START_FILE);
     let Some(joint_deg) = joint_deg else {
         // A pose begun earlier goes on from the posture it recorded.
         if recorded.is_file() {
-            return Ok(Some(crate::report::read_summary(&recorded)?));
+            return Ok(Start::From(crate::report::read_summary(&recorded)?));
         }
-        let library = start_poses.map_or("no --start-poses library given".to_owned(), |s| {
-            format!("nor in {}", s.file.display())
-        });
-        return Err(RunError::invalid(
-            "pose_learning.start_from",
-            format!("{{ pose = {id}, from = {from} }}"),
-            format!(
-                "needs pose {from} found: it is not, in this run, in {} ({library})",
-                out.display()
-            ),
-        ));
+        return Ok(Start::Missing { from });
     };
-    Ok(Some(StartPosture { from, joint_deg }))
+    Ok(Start::From(StartPosture { from, joint_deg }))
+}
+
+/// The refusal of a pose whose start pose is found nowhere.
+fn missing_start(id: u8, from: u8, out: &Path, start_poses: Option<&StartPoses>) -> RunError {
+    let library = start_poses.map_or(" (and no --start-poses library is given)".to_owned(), |s| {
+        format!(", nor {}", s.file.display())
+    });
+    RunError::invalid(
+        "pose_learning.start_from",
+        format!("{{ pose = {id}, from = {from} }}"),
+        format!(
+            "needs pose {from} found: neither this run nor {} has it{library}",
+            out.display()
+        ),
+    )
 }
 
 /// Writes pose `id`'s start posture into its folder (`start.json`), or, if the folder
@@ -822,43 +877,53 @@ mod tests {
                 }],
             },
         };
-        let knee = |s: Option<StartPosture>| s.unwrap().joint_deg["LKneePitch"];
+        let at = |done: &[PoseResult], lib: Option<&StartPoses>| {
+            start_posture(2, &preset, &out, done, lib).unwrap()
+        };
+        let knee = |s: Start| match s {
+            Start::From(s) => s.joint_deg["LKneePitch"],
+            other => panic!("{other:?}"),
+        };
         // A pose without a start, and one whose start is found nowhere.
-        assert_eq!(start_posture(1, &preset, &out, &[], None).unwrap(), None);
-        let err = start_posture(2, &preset, &out, &[], None).unwrap_err();
-        assert!(err.to_string().contains("needs pose 1 found"), "{err}");
+        assert_eq!(
+            start_posture(1, &preset, &out, &[], None).unwrap(),
+            Start::StandInit
+        );
+        assert_eq!(at(&[], None), Start::Missing { from: 1 });
+        let err = missing_start(2, 1, &out, None).to_string();
+        assert!(
+            err.contains("needs pose 1 found") && err.contains("--start-poses"),
+            "{err}"
+        );
         // The library's, the directory's over it, and this run's over both.
         let lib = library(30.0);
-        assert_eq!(
-            knee(start_posture(2, &preset, &out, &[], Some(&lib)).unwrap()),
-            30.0
-        );
+        assert_eq!(knee(at(&[], Some(&lib))), 30.0);
         std::fs::create_dir_all(pose_dir(&out, 1)).unwrap();
         write_json(&pose_dir(&out, 1).join(RESULT_FILE), &result(1, true, 40.0)).unwrap();
-        assert_eq!(
-            knee(start_posture(2, &preset, &out, &[], Some(&lib)).unwrap()),
-            40.0
-        );
+        assert_eq!(knee(at(&[], Some(&lib))), 40.0);
         let done = [result(1, true, 50.0)];
-        assert_eq!(
-            knee(start_posture(2, &preset, &out, &done, Some(&lib)).unwrap()),
-            50.0
-        );
+        assert_eq!(knee(at(&done, Some(&lib))), 50.0);
         // This run's pose 1 not found: no start, whatever the others hold.
         let missed = [result(1, false, 50.0)];
-        assert!(start_posture(2, &preset, &out, &missed, Some(&lib)).is_err());
-        // Recorded, the start stays; another is refused.
-        let start = start_posture(2, &preset, &out, &done, None)
-            .unwrap()
-            .unwrap();
+        assert_eq!(at(&missed, Some(&lib)), Start::Missing { from: 1 });
+        // Recorded, the start stays, and serves when nothing else has pose 1; another
+        // is refused.
+        let Start::From(start) = at(&done, None) else {
+            panic!("pose 1 is done")
+        };
         record_start(2, &start, &out).unwrap();
         record_start(2, &start, &out).unwrap();
+        assert_eq!(knee(at(&missed, None)), 50.0);
         let other = StartPosture {
             joint_deg: BTreeMap::from([("LKneePitch".to_owned(), 60.0)]),
             ..start.clone()
         };
         let err = record_start(2, &other, &out).unwrap_err().to_string();
         assert!(err.contains("start.json"), "{err}");
+        // A pose finished before it had a start posture is read back without one.
+        std::fs::remove_file(pose_dir(&out, 2).join(START_FILE)).unwrap();
+        write_json(&pose_dir(&out, 2).join(RESULT_FILE), &result(2, true, 0.0)).unwrap();
+        assert_eq!(at(&done, None), Start::StandInit);
         let _ = std::fs::remove_dir_all(&out);
     }
 }

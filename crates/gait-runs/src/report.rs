@@ -478,6 +478,13 @@ fn pose_md(md: &mut String, s: &PosesSummary) -> Result<()> {
             p.iterations
         )?;
     }
+    for k in &s.skipped {
+        writeln!(
+            md,
+            "\nPose {} was not learned: it begins from pose {}'s posture (`pose_learning.start_from`), which this run did not find.",
+            k.pose, k.from
+        )?;
+    }
     writeln!(
         md,
         "\n{} environment steps in {:.1} s of pose runs (summed over the runs, which share the cores).\n",

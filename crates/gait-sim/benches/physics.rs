@@ -93,6 +93,11 @@ fn physics(c: &mut Criterion) {
     c.bench_function("sonar_lead_over_feet", |b| {
         b.iter(|| black_box(w.sonar_lead_over_feet_m(&s)))
     });
+    // The torso's height over the feet, forward kinematics of the readings: what a
+    // walk environment adds to each action's info.
+    c.bench_function("torso_over_feet", |b| {
+        b.iter(|| black_box(w.torso_over_feet_m(&s)))
+    });
     let mut odometry = gait_sim::Odometry::new();
     c.bench_function("odometry_update", |b| {
         b.iter(|| {

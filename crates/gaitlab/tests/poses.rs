@@ -692,23 +692,26 @@ fn a_pose_begins_from_the_posture_of_another_found_pose() {
     let err = String::from_utf8_lossy(&other.stderr);
     assert!(err.contains("pose-02/start.json"), "{err}");
     assert_eq!(std::fs::read_to_string(&start_file).unwrap(), recorded);
-    // Both in one run: pose 2 waits for this run's pose 1, and begins from it if found.
+    // Both in one run: pose 2 waits for this run's pose 1 and begins from it if it is
+    // found; if not, pose 2 is not learned, and the run says so.
     let both = dir.join("both");
     let run = learn(&both, &["1", "2"], None);
-    let one: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(both.join("pose-01/result.json")).unwrap())
-            .unwrap();
+    assert_ran(&run);
+    let read = |file: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(both.join(file)).unwrap()).unwrap()
+    };
+    let one = read("pose-01/result.json");
+    let summary = read("summary.json");
     if one["found"] == true {
-        assert_ran(&run);
-        let start: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(both.join("pose-02/start.json")).unwrap(),
-        )
-        .unwrap();
-        assert_eq!(start["joint_deg"], one["joint_deg"]);
+        assert_eq!(read("pose-02/start.json")["joint_deg"], one["joint_deg"]);
+        assert!(summary.get("skipped").is_none(), "{summary}");
     } else {
-        assert!(!run.status.success());
-        let err = String::from_utf8_lossy(&run.stderr);
-        assert!(err.contains("needs pose 1 found"), "{err}");
+        assert_eq!(
+            summary["skipped"],
+            serde_json::json!([{ "pose": 2, "from": 1 }])
+        );
+        let text = String::from_utf8_lossy(&run.stdout);
+        assert!(text.contains("Pose 2 was not learned"), "{text}");
         assert!(!both.join("pose-02").exists());
     }
 }
