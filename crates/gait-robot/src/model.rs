@@ -361,6 +361,21 @@ impl RobotModel {
         self.joints.find(name)
     }
 
+    /// `targets` with each joint clamped to its range: what the servos are commanded
+    /// when these targets are set.
+    ///
+    /// ```
+    /// # let robot = gait_robot::RobotModel::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/nao.toml")).unwrap();
+    /// let knee = robot.joint("LKneePitch").unwrap();
+    /// let mut t = robot.stand_init;
+    /// t[knee] = 10.0;
+    /// assert_eq!(robot.clamped(&t)[knee], robot.joint_range[knee][1]);
+    /// assert_eq!(robot.clamped(&robot.stand_init), robot.stand_init);
+    /// ```
+    pub fn clamped(&self, targets: &Joints<f64>) -> Joints<f64> {
+        targets.map(|j, v| v.clamp(self.joint_range[j][0], self.joint_range[j][1]))
+    }
+
     /// The joint named `name`, or the leg joint of a role written `SIDE.ROLE`
     /// (`left.hip_pitch`, `right.knee_pitch`; roles as in `[legs.left]`), so that a
     /// preset can name leg joints on any robot.

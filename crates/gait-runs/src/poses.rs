@@ -233,12 +233,15 @@ impl Level for PoseLevel<'_> {
             steps += 1;
             if step.done() {
                 let goal = step.reward.term("goal").is_some_and(|g| g > 0.0);
+                // The pose is what the servos were commanded: a module may have
+                // pushed a target past its joint's range, where the servo stops.
+                let targets = self.robot.clamped(env.targets());
                 let episode = PoseEpisode {
-                    joint_deg: LibraryPose::joint_deg_from(self.robot, env.targets()),
+                    joint_deg: LibraryPose::joint_deg_from(self.robot, &targets),
                     zmp_cm: step.info.zmp_cm[foot],
                     steps,
                 };
-                break (goal, *env.targets(), episode);
+                break (goal, targets, episode);
             }
             obs = step.observation;
         };
@@ -603,6 +606,9 @@ pub fn library(robot: &RobotModel, preset_name: &str, results: &[PoseResult]) ->
         .iter()
         .map(|r| {
             let t = PoseTarget::for_robot(r.id, robot).expect("pose ids are checked when read");
+            // Within the joints' ranges, as the servos hold it (a result written before
+            // the greedy check clamped its targets may hold one past a range).
+            let joint_deg = LibraryPose::joint_deg_in_range(robot, &r.joint_deg);
             LibraryPose {
                 id: r.id,
                 foot: t.foot,
@@ -613,7 +619,7 @@ pub fn library(robot: &RobotModel, preset_name: &str, results: &[PoseResult]) ->
                 found: r.found,
                 iterations: r.iterations,
                 zmp_cm: r.zmp_cm,
-                joint_deg: r.joint_deg.clone(),
+                joint_deg,
             }
         })
         .collect();

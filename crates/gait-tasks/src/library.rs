@@ -92,6 +92,48 @@ impl LibraryPose {
         Ok(t)
     }
 
+    /// `joint_deg` with each value past its joint's range set to the nearer end (as
+    /// the servo holds it); values within their range, and names the robot does not
+    /// have, are kept as written.
+    ///
+    /// ```
+    /// # let robot = gait_robot::RobotModel::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/nao.toml")).unwrap();
+    /// use std::collections::BTreeMap;
+    /// use gait_tasks::LibraryPose;
+    /// let pose = BTreeMap::from([("RAnkleRoll".to_owned(), 26.0), ("RKneePitch".to_owned(), 40.0)]);
+    /// let kept = LibraryPose::joint_deg_in_range(&robot, &pose);
+    /// let hi = robot.joint_range[robot.joint("RAnkleRoll").unwrap()][1].to_degrees();
+    /// assert!(hi < 26.0 && kept["RAnkleRoll"] == hi);
+    /// assert_eq!(kept["RKneePitch"], 40.0);
+    /// ```
+    pub fn joint_deg_in_range(
+        robot: &RobotModel,
+        joint_deg: &BTreeMap<String, f64>,
+    ) -> BTreeMap<String, f64> {
+        joint_deg
+            .iter()
+            .map(|(name, &v)| {
+                let Some(j) = robot.joint(name) else {
+                    return (name.clone(), v);
+                };
+                let range = robot.joint_range[j];
+                let [lo, hi] = if robot.joints.is_normalised(j) {
+                    range
+                } else {
+                    range.map(f64::to_degrees)
+                };
+                let kept = if v < lo {
+                    lo
+                } else if v > hi {
+                    hi
+                } else {
+                    v
+                };
+                (name.clone(), kept)
+            })
+            .collect()
+    }
+
     /// Builds the `joint_deg` map of `robot` from targets in radians.
     pub fn joint_deg_from(robot: &RobotModel, targets: &Joints<f64>) -> BTreeMap<String, f64> {
         targets
