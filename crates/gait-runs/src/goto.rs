@@ -804,6 +804,27 @@ pub struct LearnedTask {
     dir: PathBuf,
 }
 
+/// The sonars' wall a task run in `dir` learned with: its `config.toml`'s
+/// `[sim] wall_distance_m`, metres (None if the file names none).
+pub fn trained_wall_m(dir: &Path) -> Result<Option<f64>> {
+    let file = dir.join("config.toml");
+    let text = std::fs::read_to_string(&file).map_err(io("reading", &file))?;
+    let table: toml::Table = toml::from_str(&text).map_err(|e| RunError::Parse {
+        what: "invalid run configuration",
+        path: file.clone(),
+        message: e.to_string(),
+    })?;
+    let wall = table.get("sim").and_then(|s| s.get("wall_distance_m"));
+    match wall {
+        None => Ok(None),
+        Some(v) => v.as_float().map(Some).ok_or_else(|| RunError::Parse {
+            what: "invalid run configuration",
+            path: file,
+            message: format!("sim.wall_distance_m = {v} is not a number of metres"),
+        }),
+    }
+}
+
 impl LearnedTask {
     /// Loads the task `task learn` wrote to `dir`.
     pub fn load(dir: &Path) -> Result<LearnedTask> {
@@ -1159,6 +1180,28 @@ pub fn run_task(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_task_runs_trials_by_the_wall_it_learned_with() {
+        let dir = std::env::temp_dir().join(format!("gaitlab-unit-{}-wall", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let config = dir.join("config.toml");
+        std::fs::write(
+            &config,
+            "# a task run\nseed = 0\n[sim]\nwall_distance_m = 3.0\n",
+        )
+        .unwrap();
+        assert_eq!(trained_wall_m(&dir).unwrap(), Some(3.0));
+        std::fs::write(&config, "seed = 0\n").unwrap();
+        assert_eq!(trained_wall_m(&dir).unwrap(), None);
+        std::fs::write(&config, "[sim]\nwall_distance_m = \"far\"\n").unwrap();
+        let err = trained_wall_m(&dir).unwrap_err().to_string();
+        assert!(
+            err.contains("config.toml") && err.contains("wall_distance_m"),
+            "{err}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn markers_are_drawn_in_range_and_by_seed() {

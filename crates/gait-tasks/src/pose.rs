@@ -374,11 +374,10 @@ struct PoseStart {
     targets: Joints<f64>,
 }
 
-/// How long the servo targets ramp from StandInit to a start posture, seconds (the
-/// ramp of `poses verify`).
-pub const START_RAMP_S: f64 = 1.0;
+/// How long the servo targets ramp from StandInit to a start posture, seconds.
+const START_RAMP_S: f64 = 1.0;
 /// How long a start posture is then held before its state is kept, seconds.
-pub const START_HOLD_S: f64 = 1.0;
+const START_HOLD_S: f64 = 1.0;
 
 impl PoseEnv {
     /// A pose task for `target` on `world`. Fails on impossible settings (a module time
@@ -460,8 +459,8 @@ impl PoseEnv {
 
     /// Begins every episode from `posture` (servo targets, radians; pose `from`'s)
     /// instead of StandInit: a curriculum for a pose one or two joints away from a pose
-    /// already found. The targets ramp there from StandInit over [`START_RAMP_S`] and
-    /// hold [`START_HOLD_S`]; that state is kept and each reset restores it exactly
+    /// already found. The targets ramp there from StandInit over 1 s and hold 1 s; that
+    /// state is kept and each reset restores it exactly
     /// (no ramp per episode). Fails if the robot falls on the way, by ground truth.
     pub fn start_from(&mut self, from: u8, posture: &Joints<f64>) -> Result<(), TaskError> {
         let world = &mut self.world;

@@ -39,7 +39,7 @@ pub struct GaitArgs {
     #[arg(long, default_value_t = 2.0)]
     pub perturb_deg: f64,
     /// Distance from the torso to the wall ahead, metres, the sonars' obstacle
-    /// (default: for a walker the wall it was trained with, otherwise 0.8).
+    /// (default: for a walker or a task the wall it was trained with, otherwise 0.8).
     #[arg(long)]
     pub wall_distance: Option<f64>,
     /// Preset whose simulation settings to use.
@@ -84,11 +84,17 @@ impl GaitArgs {
             .map(std::path::PathBuf::from)
     }
 
-    /// The simulation a task's trials run in: the preset's, on `--terrain`.
-    pub fn task_sim(&self) -> Result<gait_sim::SimConfig> {
+    /// The simulation a task's trials in `dir` run in: the preset's, on `--terrain`,
+    /// with the wall of `--wall-distance` or else the one the task learned with.
+    pub fn task_sim(&self, dir: &Path) -> Result<gait_sim::SimConfig> {
         let (_, preset) = Preset::load(&self.preset)?;
+        let wall_distance_m = match self.wall_distance {
+            Some(d) => d,
+            None => gait_runs::goto::trained_wall_m(dir)?.unwrap_or(preset.sim.wall_distance_m),
+        };
         Ok(gait_sim::SimConfig {
             terrain: gait_runs::data::load_terrain(&self.terrain)?,
+            wall_distance_m,
             ..preset.sim
         })
     }
@@ -171,7 +177,7 @@ pub struct EvalArgs {
 fn run_task(robot_path: &Path, args: &EvalArgs, dir: &Path) -> Result<()> {
     let g = &args.gait;
     let robot = super::load_robot(robot_path)?;
-    let sim = g.task_sim()?;
+    let sim = g.task_sim(dir)?;
     let bar = bar(args.trials as u64, "eval", "trials", args.json);
     let (report, _) = gait_runs::goto::evaluate_task(
         dir,

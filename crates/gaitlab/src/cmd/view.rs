@@ -31,7 +31,7 @@ pub fn run(robot_path: &Path, args: &ViewArgs) -> Result<()> {
         let (_, replay) = gait_runs::goto::evaluate_task(
             &dir,
             &robot,
-            &args.gait.task_sim()?,
+            &args.gait.task_sim(&dir)?,
             gait_tasks::FallDetection::GroundTruth,
             1,
             args.gait.seed,
