@@ -809,18 +809,14 @@ pub struct LearnedTask {
 pub fn trained_wall_m(dir: &Path) -> Result<Option<f64>> {
     let file = dir.join("config.toml");
     let text = std::fs::read_to_string(&file).map_err(io("reading", &file))?;
-    let table: toml::Table = toml::from_str(&text).map_err(|e| RunError::Parse {
-        what: "invalid run configuration",
-        path: file.clone(),
-        message: e.to_string(),
-    })?;
-    let wall = table.get("sim").and_then(|s| s.get("wall_distance_m"));
-    match wall {
+    let invalid = |e| parse("invalid run configuration", &file)(e);
+    let table: toml::Table = toml::from_str(&text).map_err(|e| invalid(e.to_string()))?;
+    match table.get("sim").and_then(|s| s.get("wall_distance_m")) {
         None => Ok(None),
-        Some(v) => v.as_float().map(Some).ok_or_else(|| RunError::Parse {
-            what: "invalid run configuration",
-            path: file,
-            message: format!("sim.wall_distance_m = {v} is not a number of metres"),
+        Some(v) => v.as_float().map(Some).ok_or_else(|| {
+            invalid(format!(
+                "sim.wall_distance_m = {v} is not a number of metres"
+            ))
         }),
     }
 }

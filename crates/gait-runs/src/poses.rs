@@ -169,14 +169,7 @@ impl<'a> PoseLevel<'a> {
             Some(w) => w,
             none => none.insert(World::new(self.robot, self.preset.sim.clone())?),
         };
-        let row = verify_pose(
-            world,
-            self.preset,
-            targets,
-            self.target,
-            VERIFY_RAMP_S,
-            VERIFY_HOLD_S,
-        )?;
+        let row = verify_pose(world, targets, self.target, VERIFY_RAMP_S, VERIFY_HOLD_S)?;
         Ok(row.passes())
     }
 }
@@ -685,7 +678,7 @@ pub fn verify(
         .map(|p| {
             let goal = p.targets(robot)?;
             let target = p.target();
-            verify_pose(&mut world, preset, &goal, target, ramp_s, hold_s)
+            verify_pose(&mut world, &goal, target, ramp_s, hold_s)
         })
         .collect()
 }
@@ -696,20 +689,13 @@ pub fn verify(
 /// foot inside its ranges).
 pub fn verify_pose(
     world: &mut World,
-    preset: &Preset,
     goal: &Joints<f64>,
     target: PoseTarget,
     ramp_s: f64,
     hold_s: f64,
 ) -> Result<VerifyRow> {
     world.reset();
-    let start = world.targets();
-    let n = (ramp_s / preset.sim.timestep_s).round().max(1.0) as usize;
-    for k in 1..=n {
-        let a = k as f64 / n as f64;
-        world.set_targets_clamped(&start.map(|j, s| s + a * (goal[j] - s)));
-        world.step()?;
-    }
+    world.ramp_targets(goal, ramp_s)?;
     let mut stood = true;
     let checks = (hold_s / 0.1).round().max(1.0) as usize;
     for _ in 0..checks {
@@ -864,24 +850,11 @@ mod tests {
             Preset::parse("[pose_learning]\nstart_from = [{ pose = 2, from = 1 }]\n").unwrap();
         let out = std::env::temp_dir().join(format!("gaitlab-unit-{}-start", std::process::id()));
         let _ = std::fs::remove_dir_all(&out);
+        let robot =
+            RobotModel::load(crate::data::resolve_robot("nao")).expect("the shipped NAO loads");
         let library = |knee_deg: f64| StartPoses {
             file: PathBuf::from("lib.toml"),
-            library: PoseLibrary {
-                robot: "NAO".into(),
-                preset: "test".into(),
-                pose: vec![LibraryPose {
-                    id: 1,
-                    foot: gait_tasks::Side::Right,
-                    region: PoseTarget::by_id(1).unwrap().region,
-                    step: None,
-                    torso_cm: None,
-                    hand: None,
-                    found: true,
-                    iterations: 0,
-                    zmp_cm: None,
-                    joint_deg: BTreeMap::from([("LKneePitch".to_owned(), knee_deg)]),
-                }],
-            },
+            library: library(&robot, "test", &[result(1, true, knee_deg)]),
         };
         let at = |done: &[PoseResult], lib: Option<&StartPoses>| {
             start_posture(2, &preset, &out, done, lib).unwrap()

@@ -478,6 +478,19 @@ impl World {
         }
     }
 
+    /// Moves the servo targets from the current ones to `goal` linearly over
+    /// `seconds` (at least one physics step), each clamped to its joint's range.
+    pub fn ramp_targets(&mut self, goal: &Joints<f64>, seconds: f64) -> Result<(), SimError> {
+        let start = self.targets();
+        let n = (seconds / self.config.timestep_s).round().max(1.0) as usize;
+        for k in 1..=n {
+            let a = k as f64 / n as f64;
+            self.set_targets_clamped(&start.map(|j, s| s + a * (goal[j] - s)));
+            self.step()?;
+        }
+        Ok(())
+    }
+
     /// Sets one servo target, refusing a value outside the joint's range.
     pub fn set_target(&mut self, joint: JointId, angle: f64) -> Result<(), SimError> {
         let [lo, hi] = self.robot.joint_range[joint];

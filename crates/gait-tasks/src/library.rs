@@ -122,14 +122,7 @@ impl LibraryPose {
                 } else {
                     range.map(f64::to_degrees)
                 };
-                let kept = if v < lo {
-                    lo
-                } else if v > hi {
-                    hi
-                } else {
-                    v
-                };
-                (name.clone(), kept)
+                (name.clone(), v.clamp(lo, hi))
             })
             .collect()
     }

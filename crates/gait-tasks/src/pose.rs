@@ -460,18 +460,12 @@ impl PoseEnv {
     /// Begins every episode from `posture` (servo targets, radians; pose `from`'s)
     /// instead of StandInit: a curriculum for a pose one or two joints away from a pose
     /// already found. The targets ramp there from StandInit over 1 s and hold 1 s; that
-    /// state is kept and each reset restores it exactly
-    /// (no ramp per episode). Fails if the robot falls on the way, by ground truth.
+    /// state is kept and each reset restores it exactly (no ramp per episode). Fails
+    /// if the robot falls on the way, by ground truth.
     pub fn start_from(&mut self, from: u8, posture: &Joints<f64>) -> Result<(), TaskError> {
         let world = &mut self.world;
         world.reset();
-        let stand = world.targets();
-        let n = (START_RAMP_S / world.config().timestep_s).round().max(1.0) as usize;
-        for k in 1..=n {
-            let a = k as f64 / n as f64;
-            world.set_targets_clamped(&stand.map(|j, s| s + a * (posture[j] - s)));
-            world.step()?;
-        }
+        world.ramp_targets(posture, START_RAMP_S)?;
         world.run_for(START_HOLD_S)?;
         if world.ground_truth().fell {
             return Err(TaskError::StartFalls {

@@ -356,7 +356,7 @@ fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_o
         hand: None,
     };
     let check = |world: &mut gait_sim::World, t| {
-        gait_runs::poses::verify_pose(world, &preset, &stand, t, 0.5, 2.0).unwrap()
+        gait_runs::poses::verify_pose(world, &stand, t, 0.5, 2.0).unwrap()
     };
     let row = check(&mut world, target([-9.0, 9.0], [-9.0, 9.0]));
     assert!(row.passes() && row.stood);

@@ -21,14 +21,7 @@ pub fn world() -> World {
 
 /// Moves the servo targets from the current ones to `goal` linearly over `seconds`.
 pub fn ramp_to(w: &mut World, goal: &Joints<f64>, seconds: f64) {
-    let start = w.targets();
-    let n = (seconds / w.config().timestep_s).round() as usize;
-    for k in 1..=n {
-        let a = k as f64 / n as f64;
-        let t = start.map(|j, s| s + a * (goal[j] - s));
-        w.set_targets_clamped(&t);
-        w.step().unwrap();
-    }
+    w.ramp_targets(goal, seconds).unwrap();
 }
 
 /// StandInit with some joints offset by the given degrees.
