@@ -13,7 +13,7 @@
 
 use gait_learn::{derive_seed, derive_seed_indexed};
 use gait_robot::RobotModel;
-use gait_sim::{Odometry, SensorNoise, Sensors, SimConfig, World};
+use gait_sim::{Odometry, SensorNoise, Sensors, SimConfig, StancePoint, World};
 use gait_tasks::Activity;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -74,6 +74,10 @@ pub struct ActivityGoal {
     pub goal_turn_deg: f64,
     /// A turn's (and a posture's) drift limit, metres.
     pub drift_limit_m: f64,
+    /// How far a walk's feet may stray from its line, metres (None: no limit).
+    pub off_course_limit_m: Option<f64>,
+    /// The odometry the activity reads.
+    pub odometry: StancePoint,
     /// The torso height sitting down must get under, metres.
     pub sit_height_m: f64,
     /// The torso height standing up must reach, metres.
@@ -90,6 +94,8 @@ impl ActivityGoal {
             goal_distance_m: task.goal_distance_m,
             goal_turn_deg: task.goal_turn_deg,
             drift_limit_m: task.drift_limit_m,
+            off_course_limit_m: task.off_course_limit_m,
+            odometry: task.odometry,
             sit_height_m: task.sit_height_m,
             stand_height_m: task.stand_height_m,
             hold_s: task.goal_hold_s,
@@ -108,6 +114,8 @@ impl ActivityGoal {
             },
             goal_turn_deg: self.goal_turn_deg,
             drift_limit_m: self.drift_limit_m,
+            off_course_limit_m: self.off_course_limit_m,
+            odometry: self.odometry,
             sit_height_m: self.sit_height_m,
             stand_height_m: self.stand_height_m,
             hold_s: self.hold_s,
@@ -164,6 +172,17 @@ pub struct TrialConfig {
     /// metres. Default 0.10.
     #[serde(default = "ten_cm")]
     pub drift_limit_m: f64,
+    /// If set, a walk's (a side step's) trial reaches its goal only with the feet's
+    /// midpoint (ground truth) kept within this many metres of the walk's line until
+    /// then; beyond it, the trial has left its limit. None (the paper's trials, the
+    /// default): the yaw alone limits a walk.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub off_course_limit_m: Option<f64>,
+    /// The point of the stance foot the trials' odometry (`odometry_distance_m`,
+    /// `odometry_error_m`) takes to stand still: the ankle (the default) or, for an
+    /// activity that reads it so, the centre of pressure.
+    #[serde(default, skip_serializing_if = "is_ankle")]
+    pub odometry: StancePoint,
     /// A sitting-down trial reaches its goal once the torso is this high above the
     /// lower foot or lower, metres (ground truth: the torso origin over the lower ankle
     /// frame). Default 0.21.
@@ -187,6 +206,10 @@ fn sit_height() -> f64 {
 
 fn stand_height() -> f64 {
     0.26
+}
+
+fn is_ankle(p: &StancePoint) -> bool {
+    *p == StancePoint::Ankle
 }
 
 fn ninety() -> f64 {
@@ -231,6 +254,8 @@ impl Default for TrialConfig {
             activity: Activity::WalkForward,
             goal_turn_deg: ninety(),
             drift_limit_m: ten_cm(),
+            off_course_limit_m: None,
+            odometry: StancePoint::Ankle,
             sit_height_m: sit_height(),
             stand_height_m: stand_height(),
             hold_s: one(),
@@ -276,6 +301,15 @@ impl TrialConfig {
             return Err(RunError::invalid(
                 "drift_limit_m",
                 self.drift_limit_m,
+                "must be a positive distance",
+            ));
+        }
+        if let Some(limit) = self.off_course_limit_m
+            && !(limit.is_finite() && limit > 0.0)
+        {
+            return Err(RunError::invalid(
+                "off_course_limit_m",
+                limit,
                 "must be a positive distance",
             ));
         }
@@ -351,8 +385,9 @@ pub struct TrialResult {
     pub fall_time_s: Option<f64>,
     /// Largest absolute torso yaw from the start heading, degrees.
     pub max_yaw_deg: f64,
-    /// Whether that yaw went past `deviation_limit_deg` (a walk), or a foot moved
-    /// past `drift_limit_m` before the turn was done (a turn).
+    /// Whether that yaw went past `deviation_limit_deg` or the feet past
+    /// `off_course_limit_m` (a walk), or a foot moved past `drift_limit_m` before the
+    /// turn was done (a turn).
     pub left_deviation_limit: bool,
     /// The torso's yaw at the end from the start heading, degrees in (-180, 180],
     /// left positive.
@@ -364,6 +399,16 @@ pub struct TrialResult {
     pub max_drift_m: f64,
     /// Sideways CoM displacement at the end, metres (left positive).
     pub lateral_m: f64,
+    /// The farthest the feet's midpoint strayed from the walk's line (either side),
+    /// until the goal or the end, metres ([`Activity::across`]); None in place and in
+    /// reports written before it was measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub off_course_m: Option<f64>,
+    /// How far the robot's own estimate of where its feet's midpoint stands (odometry)
+    /// is from where it stands at the end, metres, horizontal; None in reports written
+    /// before it was measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub odometry_error_m: Option<f64>,
     /// The torso origin's height above the lower foot's ankle frame at the end, metres
     /// (a posture's measure).
     #[serde(default)]
@@ -446,6 +491,13 @@ pub struct EvalSummary {
     /// The largest foot drift over the trials, metres (a turn's drift).
     #[serde(default)]
     pub max_drift_m: f64,
+    /// The farthest the feet strayed from a walk's line over the trials, metres; None
+    /// in place.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_off_course_m: Option<f64>,
+    /// Mean of the trials' odometry errors at the end, metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_odometry_error_m: Option<f64>,
     /// A turn's angle over the mean time to it, degrees a second (None for a walk).
     #[serde(default)]
     pub turn_rate_deg_s: Option<f64>,
@@ -682,7 +734,7 @@ fn run_trial(
     let start = world.ground_truth();
     let first = world.sense();
     let sonar0 = first.sonar;
-    let mut odometry = Odometry::new();
+    let mut odometry = Odometry::about(config.odometry);
     odometry.update(world, &first);
     // Odometry reads the sensors every 20 ms, as the walk task's does: a walker's
     // action may hold for several of the robot's steps. The readings between ticks have
@@ -731,6 +783,16 @@ fn run_trial(
             .activity
             .along([t.com[0] - start.com[0], t.com[1] - start.com[1]])
     };
+    // The feet's midpoint since the start, `[x, y]`, and how far it strays from a
+    // walk's line.
+    let feet_moved = |t: &gait_sim::GroundTruth| {
+        [0, 1].map(|k| {
+            (t.foot_pos[0][k] + t.foot_pos[1][k] - start.foot_pos[0][k] - start.foot_pos[1][k])
+                / 2.0
+        })
+    };
+    let mut off_course = config.activity.direction().map(|_| 0.0_f64);
+    let off_course_limit = config.off_course_limit_m.unwrap_or(f64::INFINITY);
     // A posture's height by ground truth, and whether both feet carry their share.
     let weight = world.robot_weight_n();
     let height =
@@ -787,6 +849,12 @@ fn run_trial(
         max_yaw = max_yaw.max(yaw);
         if time_to_goal.is_none() {
             max_drift = max_drift.max(drift(&truth));
+            if let (Some(o), Some(a)) = (
+                off_course.as_mut(),
+                config.activity.across(feet_moved(&truth)),
+            ) {
+                *o = o.max(a.abs());
+            }
         }
         if config.activity.is_gesture()
             && let Some(hand) = right_hand(world, &truth)
@@ -817,7 +885,10 @@ fn run_trial(
                 held_since = if there { held_since.or(Some(t)) } else { None };
                 held_since.is_some_and(|since| t - since >= config.hold_s - 1e-9)
             }
-            (None, None) => moved(&truth) >= config.goal_distance_m,
+            (None, None) => {
+                moved(&truth) >= config.goal_distance_m
+                    && off_course.is_none_or(|o| o <= off_course_limit)
+            }
         };
         if time_to_goal.is_none() && reached {
             time_to_goal = Some(t);
@@ -835,10 +906,11 @@ fn run_trial(
     let left_deviation_limit = if config.activity.in_place() {
         max_drift > config.drift_limit_m
     } else {
-        max_yaw > limit
+        max_yaw > limit || off_course.is_some_and(|o| o > off_course_limit)
     };
     let last = world.sense();
     odometry.update(world, &last);
+    let (estimate, feet) = (odometry.feet_moved_m(), feet_moved(&truth));
     let work_j = world.positive_work_j() - work0;
     let m_g = world.robot_weight_n();
     Ok(TrialResult {
@@ -855,6 +927,8 @@ fn run_trial(
         turned_deg: wrap(truth.yaw - start.yaw).to_degrees(),
         max_drift_m: max_drift,
         lateral_m: truth.com[1] - start.com[1],
+        off_course_m: off_course,
+        odometry_error_m: Some((estimate[0] - feet[0]).hypot(estimate[1] - feet[1])),
         torso_height_m: height(&truth),
         strokes: waves.strokes(),
         sonar_distance_m: sonar_covered(world.robot(), sonar0, last.sonar),
@@ -950,6 +1024,8 @@ pub fn summarise(rows: &[TrialResult], goal_distance_m: f64) -> EvalSummary {
         cost_of_transport: mean(rows.iter().filter_map(|r| r.cost_of_transport)),
         mean_turned_deg: rows.iter().map(|r| r.turned_deg).sum::<f64>() / n,
         max_drift_m: rows.iter().map(|r| r.max_drift_m).fold(0.0, f64::max),
+        max_off_course_m: rows.iter().filter_map(|r| r.off_course_m).reduce(f64::max),
+        mean_odometry_error_m: mean(rows.iter().filter_map(|r| r.odometry_error_m)),
         turn_rate_deg_s: None,
         mean_torso_height_m: rows.iter().map(|r| r.torso_height_m).sum::<f64>() / n,
         mean_strokes: rows.iter().map(|r| r.strokes as f64).sum::<f64>() / n,

@@ -10,7 +10,9 @@
 //! of the feet and the inertial unit's yaw) and how far its heading is from the one
 //! to face. The episode ends when the robot believes it stands within
 //! [`GotoConfig::reach_m`] of the marker, facing within
-//! [`GotoConfig::heading_tolerance_deg`], on a fall, or at the time limit.
+//! [`GotoConfig::heading_tolerance_deg`] (each less a margin for the estimate's
+//! error, [`GotoConfig::stop_margin_m`] and [`GotoConfig::stop_margin_deg`]), on a
+//! fall, or at the time limit.
 //!
 //! Rewards: `goal` (+10), `fall` (-10), `time` (a small cost a second), and a
 //! potential-based `progress` term (Ng, Harada and Russell 1999) that pays each
@@ -23,7 +25,7 @@ use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
 use gait_learn::Policy;
 use gait_learn::dqn::GreedyPolicy;
 use gait_robot::RobotModel;
-use gait_sim::{Odometry, SimConfig, World};
+use gait_sim::{Odometry, SimConfig, StancePoint, World};
 use gait_tasks::{Activity, FallDetection, wrap_rad};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -62,6 +64,14 @@ pub struct GotoConfig {
     pub reach_m: f64,
     /// How near the heading to face it must be, degrees. Default 15.
     pub heading_tolerance_deg: f64,
+    /// The robot stops once its estimate is within `reach_m` less this many metres of
+    /// the marker: a margin for its odometry's error, so that it stops inside the
+    /// reach in truth too. Default 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub stop_margin_m: f64,
+    /// As `stop_margin_m`, for the heading, degrees. Default 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub stop_margin_deg: f64,
     /// Simulated time before the episode is truncated, seconds. Default 60.
     pub max_episode_s: f64,
     /// Reward of reaching the marker (terminal). Default +10.
@@ -85,6 +95,20 @@ pub struct GotoConfig {
     /// Each training episode starts from StandInit perturbed by up to this many
     /// degrees a joint. Default 2.
     pub train_start_perturbation_deg: f64,
+    /// The point of the stance foot the task's odometry takes to stand still
+    /// ([`StancePoint`]): `"ankle"` (the default, what a run written before the choice
+    /// used) or `"pressure"`, the centre of pressure of the foot's force sensors, about
+    /// which a foot that twists in a turn or rolls onto its edge in a side step turns.
+    #[serde(skip_serializing_if = "is_ankle")]
+    pub odometry: StancePoint,
+}
+
+fn is_ankle(p: &StancePoint) -> bool {
+    *p == StancePoint::Ankle
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for GotoConfig {
@@ -97,6 +121,8 @@ impl Default for GotoConfig {
             goal_heading_deg: [-180.0, 180.0],
             reach_m: 0.10,
             heading_tolerance_deg: 15.0,
+            stop_margin_m: 0.0,
+            stop_margin_deg: 0.0,
             max_episode_s: 60.0,
             reward_goal: 10.0,
             reward_fall: -10.0,
@@ -107,6 +133,7 @@ impl Default for GotoConfig {
             eval_every_steps: 500,
             check_markers: 8,
             train_start_perturbation_deg: 2.0,
+            odometry: StancePoint::Ankle,
         }
     }
 }
@@ -162,6 +189,20 @@ impl GotoConfig {
         }
         if !(self.reach_m > 0.0 && self.reach_m <= 1.0) {
             return bad("reach_m", self.reach_m.to_string(), "must be in (0, 1] m");
+        }
+        if !(self.stop_margin_m >= 0.0 && self.stop_margin_m < self.reach_m) {
+            return bad(
+                "stop_margin_m",
+                self.stop_margin_m.to_string(),
+                "must be in [0, reach_m)",
+            );
+        }
+        if !(self.stop_margin_deg >= 0.0 && self.stop_margin_deg < self.heading_tolerance_deg) {
+            return bad(
+                "stop_margin_deg",
+                self.stop_margin_deg.to_string(),
+                "must be in [0, heading_tolerance_deg)",
+            );
         }
         if !(self.heading_tolerance_deg > 0.0 && self.heading_tolerance_deg <= 180.0) {
             return bad(
@@ -307,6 +348,7 @@ impl GotoEnv {
         }
         let far = (config.marker_distance_m[1] + 3.0) as f32;
         let space = BoxSpace::new(vec![-far, -far, -1.0, -1.0], vec![far, far, 1.0, 1.0]);
+        let odometry = Odometry::about(config.odometry);
         Ok(GotoEnv {
             id: EnvId::new("NaoGoto", 1),
             world,
@@ -315,7 +357,7 @@ impl GotoEnv {
             fall,
             space,
             start_perturbation_deg,
-            odometry: Odometry::new(),
+            odometry,
             marker: Marker {
                 xy_m: [0.0; 2],
                 heading_rad: 0.0,
@@ -453,8 +495,9 @@ impl GotoEnv {
         let (rel, err) = self.estimate(yaw);
         let distance = rel[0].hypot(rel[1]);
         let reached = !fell
-            && distance <= self.config.reach_m
-            && err.abs().to_degrees() <= self.config.heading_tolerance_deg;
+            && distance <= self.config.reach_m - self.config.stop_margin_m
+            && err.abs().to_degrees()
+                <= self.config.heading_tolerance_deg - self.config.stop_margin_deg;
         let time_s = self.world.time() - self.start_time;
         let truncated = !fell && !reached && time_s >= self.config.max_episode_s - 1e-9;
         let potential = self.potential_of(yaw);
@@ -530,7 +573,7 @@ impl Env for GotoEnv {
         self.marker_world = [mid[0] + m[0], mid[1] + m[1]];
         self.start_yaw_truth = t.yaw;
         self.start_time = self.world.time();
-        self.odometry = Odometry::new();
+        self.odometry = Odometry::about(self.config.odometry);
         let s = self.world.sense();
         self.odometry.update(&mut self.world, &s);
         self.potential = self.potential_of(s.imu.yaw);
@@ -1255,5 +1298,18 @@ mod tests {
             ..GotoConfig::default()
         });
         assert!(e.contains("goto.goal_heading_deg"), "{e}");
+        let e = err(GotoConfig {
+            stop_margin_m: 0.1,
+            ..GotoConfig::default()
+        });
+        assert!(
+            e.contains("goto.stop_margin_m = 0.1") && e.contains("reach_m"),
+            "{e}"
+        );
+        let e = err(GotoConfig {
+            stop_margin_deg: -1.0,
+            ..GotoConfig::default()
+        });
+        assert!(e.contains("goto.stop_margin_deg = -1"), "{e}");
     }
 }

@@ -827,12 +827,18 @@ mod tests {
             progress_per_deg: 1.0,
             max_episode_s: Some(15.0),
             action_time_s: 0.15,
+            odometry: gait_sim::StancePoint::Pressure,
             ..gait.walk.clone()
         };
         assert_eq!(turn, walk);
+        assert_eq!(gait.walk.odometry, gait_sim::StancePoint::Ankle);
         let back = gait.activity_task(Activity::WalkBackward).unwrap();
         assert_eq!(back.goal_distance_m, 1.0);
         assert_eq!(back.distance_from, DistanceFrom::Odometry);
+        // A walk keeps to its line: 10° of bearing at its distance.
+        assert_eq!(back.off_course_limit_m, Some(0.18));
+        assert_eq!(turn.off_course_limit_m, None);
+        assert_eq!(gait.goto.odometry, gait_sim::StancePoint::Pressure);
         // A preset without the table says so, and what it has.
         let (_, tuned) = Preset::load("tuned").unwrap();
         let err = tuned

@@ -238,9 +238,13 @@ pub fn activity_table(rows: &[crate::activity::ActivitySummary]) -> String {
                 )
             } else {
                 format!(
-                    "{:.1} cm, yaw ≤ {:.1}°",
+                    "{:.1} cm, yaw ≤ {:.1}°{}",
                     100.0 * t.mean_distance_m,
-                    t.max_yaw_deg
+                    t.max_yaw_deg,
+                    t.max_off_course_m.map_or(String::new(), |o| format!(
+                        ", off the line ≤ {:.1} cm",
+                        100.0 * o
+                    ))
                 )
             };
             format!(
@@ -263,7 +267,7 @@ pub fn activity_table(rows: &[crate::activity::ActivitySummary]) -> String {
         );
     }
     md.push_str(
-        "\nEach activity is its preset's `[activity.NAME]` over the library of level 1 (`gaitlab activity learn NAME`), judged by ground truth: a walk by the centre of mass's displacement in its direction, a turn by the torso's yaw with each foot's drift from where it stood, a posture by the torso's height above the lower ankle held 1 s with both feet down (standing up starts from the crouch), the hello gesture by the right hand's strokes with both feet down; the harder trials start perturbed by up to 2° a joint, with sensor noise.\n\n",
+        "\nEach activity is its preset's `[activity.NAME]` over the library of level 1 (`gaitlab activity learn NAME`), judged by ground truth: a walk by the centre of mass's displacement in its direction with the feet kept within its limit of its line, a turn by the torso's yaw with each foot's drift from where it stood, a posture by the torso's height above the lower ankle held 1 s with both feet down (standing up starts from the crouch), the hello gesture by the right hand's strokes with both feet down; the harder trials start perturbed by up to 2° a joint, with sensor noise.\n\n",
     );
     md
 }

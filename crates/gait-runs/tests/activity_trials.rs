@@ -69,6 +69,43 @@ fn one_walk_forward_measured_as_each_activity() {
 }
 
 #[test]
+fn a_walk_that_strays_from_its_line_has_left_its_limit() {
+    let robot = nao();
+    let run = |activity, off_course_limit_m| {
+        let mut gait = BaselineGait::preset("normal", &robot, 3.0).unwrap();
+        let config = TrialConfig {
+            trials: 1,
+            seconds: 3.0,
+            goal_distance_m: 0.05,
+            activity,
+            off_course_limit_m,
+            ..TrialConfig::default()
+        };
+        one_trial(&mut gait, &config)
+    };
+    // Walking forward, the engine's feet stay near the line; read as a side step, its
+    // forward walk is all off the line.
+    let forward = run(Activity::WalkForward, None);
+    let stray = forward.off_course_m.unwrap();
+    assert!(
+        stray < 0.03 && forward.time_to_goal_s.is_some(),
+        "{forward:?}"
+    );
+    let left = run(Activity::SideLeft, None);
+    assert!(left.off_course_m.unwrap() > 0.1, "{left:?}");
+    // A limit the walk stays within changes nothing; one it passes fails it.
+    let within = run(Activity::WalkForward, Some(0.1));
+    assert_eq!(within.time_to_goal_s, forward.time_to_goal_s);
+    assert!(!within.left_deviation_limit);
+    let narrow = run(Activity::WalkForward, Some(stray / 2.0));
+    assert!(narrow.left_deviation_limit, "{narrow:?}");
+    assert_eq!(narrow.time_to_goal_s, None);
+    // Turns have no line; odometry of a forward walk is within a few centimetres.
+    assert_eq!(run(Activity::TurnLeft, None).off_course_m, None);
+    assert!(forward.odometry_error_m.unwrap() < 0.05, "{forward:?}");
+}
+
+#[test]
 fn a_turns_summary_gives_a_rate_and_no_walking_speed() {
     let row = |time: Option<f64>, turned: f64| TrialResult {
         time_to_goal_s: time,
@@ -122,6 +159,8 @@ fn trial_row() -> TrialResult {
         turned_deg: 0.0,
         max_drift_m: 0.0,
         lateral_m: 0.0,
+        off_course_m: None,
+        odometry_error_m: None,
         torso_height_m: 0.0,
         strokes: 0,
         sonar_distance_m: None,

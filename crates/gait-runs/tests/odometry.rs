@@ -5,18 +5,18 @@ use std::path::Path;
 use gait_robot::RobotModel;
 use gait_runs::baseline::BaselineGait;
 use gait_runs::eval::Gait;
-use gait_sim::{Odometry, SimConfig, World};
+use gait_sim::{Odometry, SimConfig, StancePoint, World};
 
 fn nao() -> RobotModel {
     RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
         .unwrap()
 }
 
-/// Walks `mode` for `seconds`, updating odometry at every control tick; returns the
+/// Walks `mode` for `seconds`, updating odometry about `point` at every control tick; returns the
 /// odometry's and the ground truth's forward torso displacement, the steps odometry
 /// counted, and the feet midpoint's forward displacement by odometry and by ground
 /// truth.
-fn walk(mode: &str, seconds: f64) -> (f64, f64, u32, [f64; 2]) {
+fn walk(mode: &str, seconds: f64, point: StancePoint) -> (f64, f64, u32, [f64; 2]) {
     let robot = nao();
     // The sonars' wall out of the way: 2 m of walking would run into the default one.
     let sim = SimConfig {
@@ -33,7 +33,7 @@ fn walk(mode: &str, seconds: f64) -> (f64, f64, u32, [f64; 2]) {
     };
     let feet_start = feet_x(&world);
     gait.start(&mut world).unwrap();
-    let mut odometry = Odometry::new();
+    let mut odometry = Odometry::about(point);
     let ticks = (seconds / gait.control_dt_s()).round() as usize;
     for _ in 0..ticks {
         let s = world.sense();
@@ -55,9 +55,16 @@ fn walk(mode: &str, seconds: f64) -> (f64, f64, u32, [f64; 2]) {
 
 #[test]
 fn odometry_follows_two_metres_of_the_zmp_walk_within_5_percent() {
-    for (mode, seconds) in [("fast", 20.0), ("normal", 27.0)] {
-        let (odo, truth, steps, [feet_odo, feet_truth]) = walk(mode, seconds);
-        eprintln!("{mode}: odometry {odo:.4} m, ground truth {truth:.4} m, {steps} stance changes");
+    for (mode, seconds, point) in [
+        ("fast", 20.0, StancePoint::Ankle),
+        ("normal", 27.0, StancePoint::Ankle),
+        ("fast", 20.0, StancePoint::Pressure),
+        ("normal", 27.0, StancePoint::Pressure),
+    ] {
+        let (odo, truth, steps, [feet_odo, feet_truth]) = walk(mode, seconds, point);
+        eprintln!(
+            "{mode} about the {point:?}: odometry {odo:.4} m, ground truth {truth:.4} m, {steps} stance changes"
+        );
         assert!(truth > 2.0, "{mode} walked only {truth:.3} m");
         assert!(
             (odo - truth).abs() < 0.05 * truth,

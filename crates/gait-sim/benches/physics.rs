@@ -105,6 +105,13 @@ fn physics(c: &mut Criterion) {
             black_box(odometry.forward_m())
         })
     });
+    let mut odometry = gait_sim::Odometry::about(gait_sim::StancePoint::Pressure);
+    c.bench_function("odometry_update_pressure", |b| {
+        b.iter(|| {
+            odometry.update(&mut w, &s);
+            black_box(odometry.forward_m())
+        })
+    });
 }
 
 criterion_group!(benches, physics);

@@ -47,7 +47,7 @@ mod world;
 
 pub use config::{SensorNoise, SimConfig};
 pub use error::SimError;
-pub use odometry::Odometry;
+pub use odometry::{Odometry, StancePoint};
 pub use scene::{Pose, Shape};
 pub use sensors::{GroundTruth, Imu, Sensors};
 pub use terrain::{Ground, MIN_START_M, Surface, Terrain};

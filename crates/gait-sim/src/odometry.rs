@@ -8,8 +8,16 @@
 //! anchor, so the estimate chains from step to step. No ground truth and no sonar
 //! enter it, so it has no range limit; its error grows with foot slip and with the
 //! inertial unit's yaw drift (none in simulation unless noise is asked for).
+//!
+//! Which point of the stance foot stands still is [`StancePoint`]: the ankle (the
+//! default, as legged odometry often takes it), or the centre of pressure that the
+//! foot's force sensors read, on the sole. A foot that twists on the floor as the
+//! robot turns, or rolls onto its toe or its edge, turns about the point that carries
+//! its load, not about its ankle: the ankle then moves, and an estimate anchored there
+//! moves the wrong way with it.
 
 use gait_robot::Side;
+use serde::{Deserialize, Serialize};
 
 use crate::{Sensors, World};
 
@@ -18,10 +26,29 @@ use crate::{Sensors, World};
 /// every reading.
 const HANDOVER_RATIO: f64 = 1.5;
 
+/// The point of the stance foot that odometry takes to stand still between two
+/// readings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StancePoint {
+    /// The ankle (the foot body's origin).
+    #[default]
+    Ankle,
+    /// The centre of pressure of the foot's four force sensors, on the sole (eq. 1-2
+    /// of the paper, placed in the foot by the sensors' layout and the foot's height),
+    /// as the previous reading gave it; the ankle while the foot carries less than the
+    /// robot's `fsr_min_contact_n`.
+    Pressure,
+}
+
 /// The running estimate of the torso's position, metres, in a frame with the world's
 /// axes and its origin where the torso was at the first update.
 #[derive(Debug, Clone, Default)]
 pub struct Odometry {
+    point: StancePoint,
+    /// With [`StancePoint::Pressure`]: the stance foot's orientation at the last update
+    /// and the point of it that carried the load then, in its own frame.
+    pivot: Option<([f64; 9], [f64; 3])>,
     state: Option<Anchor>,
     torso: [f64; 3],
     feet: [[f64; 3]; 2],
@@ -41,14 +68,43 @@ struct Anchor {
 }
 
 impl Odometry {
-    /// An estimate that starts at the next update.
+    /// An estimate that starts at the next update, the ankle of the stance foot
+    /// standing still.
     pub fn new() -> Odometry {
         Odometry::default()
     }
 
+    /// An estimate that starts at the next update, `point` of the stance foot standing
+    /// still.
+    pub fn about(point: StancePoint) -> Odometry {
+        Odometry {
+            point,
+            ..Odometry::default()
+        }
+    }
+
+    /// The point of the stance foot this estimate takes to stand still.
+    pub fn stance_point(&self) -> StancePoint {
+        self.point
+    }
+
     /// Takes in one sensor reading `s` of `world` (the readings of one control tick).
     pub fn update(&mut self, world: &mut World, s: &Sensors) {
-        let feet = world.feet_from_torso(s);
+        let (feet, frames) = match self.point {
+            StancePoint::Ankle => (world.feet_from_torso(s), None),
+            StancePoint::Pressure => {
+                let (feet, frames) = world.feet_frames_from_torso(s);
+                (feet, Some(frames))
+            }
+        };
+        // The stance foot turned about the point that carried its load: its ankle moved
+        // by that point's offset turned from the last orientation to this one.
+        if let (Some(frames), Some(a), Some((before, point))) =
+            (frames, self.state.as_mut(), self.pivot)
+        {
+            let now = frames[a.stance.index()];
+            a.position = add(a.position, sub(rotate(&before, point), rotate(&now, point)));
+        }
         let load = [s.fsr[0].total(), s.fsr[1].total()];
         let heavier = if load[0] >= load[1] {
             Side::Left
@@ -82,6 +138,14 @@ impl Odometry {
             self.first_feet = self.feet;
         }
         self.state = Some(anchor);
+        if let Some(frames) = frames {
+            let k = anchor.stance.index();
+            let robot = world.robot();
+            self.pivot = s.zmp[k].map(|zmp| {
+                let [x, y] = robot.fsr[k].paper_to_foot(zmp);
+                (frames[k], [x, y, -robot.leg_geometry.foot_height])
+            });
+        }
     }
 
     /// The torso's position since the first update, metres (x forward at the start,
@@ -138,6 +202,15 @@ impl Odometry {
     pub fn stance(&self) -> Option<Side> {
         self.state.map(|a| a.stance)
     }
+}
+
+/// `m` (a rotation matrix, row-major) times `v`.
+fn rotate(m: &[f64; 9], v: [f64; 3]) -> [f64; 3] {
+    [
+        m[0] * v[0] + m[1] * v[1] + m[2] * v[2],
+        m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
+        m[6] * v[0] + m[7] * v[1] + m[8] * v[2],
+    ]
 }
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {

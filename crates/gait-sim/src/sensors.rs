@@ -183,6 +183,17 @@ impl World {
         (pos, yaw)
     }
 
+    /// [`World::feet_from_torso`], and each foot's orientation (its body's rotation
+    /// matrix, row-major, in a frame with the world's axes) by the same kinematics.
+    pub fn feet_frames_from_torso(&mut self, s: &Sensors) -> ([[f64; 3]; 2], [[f64; 9]; 2]) {
+        self.sensed_kinematics(s);
+        let (bodies, frames) = (self.kin.xpos(), self.kin.xmat());
+        (
+            self.idx.foot_body.map(|b| bodies[b]),
+            self.idx.foot_body.map(|b| frames[b]),
+        )
+    }
+
     /// Forward kinematics of the scratch model at what `s` reads: the joints at the
     /// encoders, the torso at the origin with the inertial unit's roll, pitch and yaw.
     fn sensed_kinematics(&mut self, s: &Sensors) {

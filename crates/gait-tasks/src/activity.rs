@@ -183,6 +183,22 @@ impl Activity {
     }
 }
 
+impl Activity {
+    /// How far a displacement `[forward, left]` (metres) strays from this walk's line,
+    /// metres, to the left of its direction positive; None in place.
+    ///
+    /// ```
+    /// use gait_tasks::Activity;
+    /// assert_eq!(Activity::WalkForward.across([2.0, 0.3]), Some(0.3));
+    /// assert_eq!(Activity::WalkBackward.across([-1.0, 0.3]), Some(-0.3));
+    /// assert_eq!(Activity::SideLeft.across([0.05, 0.3]), Some(-0.05));
+    /// assert_eq!(Activity::TurnLeft.across([0.05, 0.3]), None);
+    /// ```
+    pub fn across(self, moved: [f64; 2]) -> Option<f64> {
+        self.direction().map(|[x, y]| x * moved[1] - y * moved[0])
+    }
+}
+
 impl std::fmt::Display for Activity {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())

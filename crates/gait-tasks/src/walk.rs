@@ -4,7 +4,7 @@
 
 use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
 use gait_robot::{JointId, Joints, RobotModel};
-use gait_sim::{Odometry, Sensors, SimConfig, World};
+use gait_sim::{Odometry, Sensors, SimConfig, StancePoint, World};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -26,6 +26,19 @@ pub struct WalkTaskConfig {
     /// in place, by odometry, metres: beyond it the turn has deviated (a turn only; a
     /// walk's deviation is its yaw). Default 0.10.
     pub drift_limit_m: f64,
+    /// How far the feet's midpoint may stray from a walk's line (or a side step's),
+    /// by odometry, metres ([`Activity::across`]): beyond it the walk has deviated, as
+    /// beyond the yaw limit, so that a walk forward that drifts sideways as it goes
+    /// does not count as one. None (the paper, the default): only the yaw limits a
+    /// walk. Needs `distance_from = "odometry"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub off_course_limit_m: Option<f64>,
+    /// The point of the stance foot that odometry takes to stand still
+    /// ([`StancePoint`]): the ankle (the default, the estimate before the choice) or
+    /// the centre of pressure of its force sensors, about which a foot that twists or
+    /// rolls onto its edge turns.
+    #[serde(skip_serializing_if = "is_ankle")]
+    pub odometry: StancePoint,
     /// Weight of a turn's `progress` reward term, per degree turned (as
     /// `progress_per_cm` for a walk). Default 0.
     pub progress_per_deg: f32,
@@ -141,6 +154,10 @@ fn is_sit_height(v: &f64) -> bool {
 
 fn is_stand_height(v: &f64) -> bool {
     *v == WalkTaskConfig::default().stand_height_m
+}
+
+fn is_ankle(p: &StancePoint) -> bool {
+    *p == StancePoint::Ankle
 }
 
 fn is_zero(v: &f32) -> bool {
@@ -265,6 +282,8 @@ impl Default for WalkTaskConfig {
             activity: Activity::WalkForward,
             goal_turn_deg: 90.0,
             drift_limit_m: 0.10,
+            off_course_limit_m: None,
+            odometry: StancePoint::Ankle,
             progress_per_deg: 0.0,
             sit_height_m: 0.21,
             stand_height_m: 0.26,
@@ -359,6 +378,22 @@ impl WalkTaskConfig {
                 config.drift_limit_m,
                 "must be in (0, 1] m",
             ));
+        }
+        if let Some(limit) = config.off_course_limit_m {
+            if !(limit > 0.0 && limit <= 10.0) {
+                return Err(invalid(
+                    "walk.off_course_limit_m",
+                    limit,
+                    "must be in (0, 10] m",
+                ));
+            }
+            if config.distance_from != DistanceFrom::Odometry {
+                return Err(invalid(
+                    "walk.off_course_limit_m",
+                    limit,
+                    "is read by odometry: set walk.distance_from = \"odometry\"",
+                ));
+            }
         }
         for (field, v) in [
             ("walk.sit_height_m", config.sit_height_m),
@@ -474,7 +509,7 @@ impl WalkTaskConfig {
     /// ```
     /// use gait_tasks::{Activity, WalkTaskConfig};
     /// # let info = |distance_m, turned_deg| gait_tasks::WalkInfo { distance_m,
-    /// #     truth_distance_m: 0.0, yaw_deg: 0.0, turned_deg, drift_m: 0.0,
+    /// #     truth_distance_m: 0.0, yaw_deg: 0.0, turned_deg, drift_m: 0.0, off_course_m: 0.0,
     /// #     torso_height_m: 0.25, load: [0.5, 0.5], strokes: 0,
     /// #     sim_time_s: 0.0, truth_fell: false, covered_at_s: None };
     /// let turn = WalkTaskConfig { activity: Activity::TurnRight, ..WalkTaskConfig::default() };
@@ -595,6 +630,10 @@ pub struct WalkInfo {
     /// The farthest either foot has drifted over the floor since the episode began, by
     /// odometry, metres (0 when the distance is not odometry's).
     pub drift_m: f64,
+    /// How far the feet's midpoint has strayed from a walk's line, by odometry, metres,
+    /// left of the walk's direction positive ([`Activity::across`]); 0 in place or
+    /// when the distance is not odometry's.
+    pub off_course_m: f64,
     /// The torso's height above the lower foot's ankle frame, by forward kinematics of
     /// the encoders and the inertial unit, metres.
     pub torso_height_m: f64,
@@ -882,13 +921,18 @@ impl WalkEnv {
         &self.config
     }
 
-    /// A walk has deviated once the inertial unit's yaw leaves the limit; a turn or a
-    /// posture once a foot has drifted past its limit.
+    /// A walk has deviated once the inertial unit's yaw leaves the limit, or its feet
+    /// the course's ([`WalkTaskConfig::off_course_limit_m`]); a turn or a posture once
+    /// a foot has drifted past its limit.
     fn deviated(&self, s: &Sensors, info: &WalkInfo) -> bool {
         if self.config.activity.in_place() {
             info.drift_m > self.config.drift_limit_m
         } else {
             s.imu.yaw.abs().to_degrees() > self.config.deviation_limit_deg
+                || self
+                    .config
+                    .off_course_limit_m
+                    .is_some_and(|limit| info.off_course_m.abs() > limit)
         }
     }
 
@@ -955,9 +999,15 @@ impl WalkEnv {
     fn info(&mut self, s: &Sensors) -> WalkInfo {
         let distance_m = self.sonar_start - self.position(s);
         let truth = self.world.ground_truth();
-        let drift_m = match self.config.distance_from {
-            DistanceFrom::Odometry => self.odometry.feet_drift_m(),
-            DistanceFrom::Chest | DistanceFrom::Feet => 0.0,
+        let (drift_m, off_course_m) = match self.config.distance_from {
+            DistanceFrom::Odometry => (
+                self.odometry.feet_drift_m(),
+                self.config
+                    .activity
+                    .across(self.odometry.feet_moved_m())
+                    .unwrap_or(0.0),
+            ),
+            DistanceFrom::Chest | DistanceFrom::Feet => (0.0, 0.0),
         };
         let weight = self.world.robot_weight_n();
         WalkInfo {
@@ -966,6 +1016,7 @@ impl WalkEnv {
             yaw_deg: s.imu.yaw.to_degrees(),
             turned_deg: wrap_deg((s.imu.yaw - self.yaw_start).to_degrees()),
             drift_m,
+            off_course_m,
             torso_height_m: self.world.torso_over_feet_m(s),
             load: s.fsr.map(|f| f.total() / weight),
             strokes: self.waves.strokes(),
@@ -1031,7 +1082,7 @@ impl Env for WalkEnv {
         self.running = true;
         self.steps = 0;
         self.last_action = None;
-        self.odometry = Odometry::new();
+        self.odometry = Odometry::about(self.config.odometry);
         self.waves = crate::Waves::default();
         self.hand = [0.0; 2];
         let s = self.world.sense();

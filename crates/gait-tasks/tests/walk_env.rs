@@ -588,6 +588,65 @@ fn a_turn_pays_degrees_costs_no_heading_and_ends_when_the_feet_drift() {
     assert_eq!(short.len(), first + 1, "{drifts:?}");
 }
 
+/// `library`'s three poses swaying sideways instead: both AnkleRolls `roll_deg` one
+/// way and both HipRolls the other (the pelvis over one foot, the feet rolling).
+fn sway_library(robot: &RobotModel, roll_deg: f64) -> PoseLibrary {
+    let mut lib = library(robot, 0.0);
+    for (pose, d) in lib.pose.iter_mut().zip([0.0, roll_deg, -roll_deg]) {
+        let mut t = robot.stand_init;
+        for side in ["L", "R"] {
+            t[joint(&format!("{side}AnkleRoll"))] += f64::to_radians(d);
+            t[joint(&format!("{side}HipRoll"))] -= f64::to_radians(d);
+        }
+        pose.joint_deg = LibraryPose::joint_deg_from(robot, &t);
+    }
+    lib
+}
+
+#[test]
+fn a_walk_that_strays_from_its_line_has_deviated() {
+    let actions = [1, 2, 1, 2, 1, 2, 1, 2];
+    let walk = |off_course_limit_m| WalkTaskConfig {
+        off_course_limit_m,
+        ..course()
+    };
+    let episode = |config: WalkTaskConfig| {
+        let r = robot();
+        let mut e = env_on(&r, &sway_library(&r, 8.0), config).unwrap();
+        e.reset(Some(0)).unwrap();
+        let mut out = Vec::new();
+        for &a in &actions {
+            let s = e.step(a).unwrap();
+            let done = s.done();
+            out.push((s.info, s.reward, s.terminated));
+            if done {
+                break;
+            }
+        }
+        out
+    };
+    // Without a limit (the paper's walk), the yaw alone limits it: swaying runs on.
+    let free = episode(walk(None));
+    assert_eq!(free.len(), actions.len());
+    let strays: Vec<f64> = free.iter().map(|s| s.0.off_course_m.abs()).collect();
+    assert!(strays.iter().all(|&d| d < 0.03), "{strays:?}");
+    // Rocking moves the feet's midpoint a little: a limit it passes ends the walk at
+    // the first step past it, as a deviation.
+    let most = strays.iter().copied().fold(0.0, f64::max);
+    assert!(most > 1e-3, "{strays:?}");
+    let limit = most / 2.0;
+    let first = strays.iter().position(|&d| d > limit).unwrap();
+    let short = episode(walk(Some(limit)));
+    let (info, reward, terminated) = short.last().unwrap();
+    assert!(*terminated && info.off_course_m.abs() > limit, "{info:?}");
+    assert_eq!(reward.term("deviation"), Some(-10.0));
+    assert_eq!(short.len(), first + 1, "{strays:?}");
+    // The same physics either way, step for step.
+    for (a, b) in free.iter().zip(&short) {
+        assert_eq!(a.0.off_course_m, b.0.off_course_m);
+    }
+}
+
 #[test]
 fn activities_need_odometry_and_sane_goals() {
     let refused = |config: WalkTaskConfig, field: &str| {
@@ -617,6 +676,20 @@ fn activities_need_odometry_and_sane_goals() {
             ..course()
         },
         "walk.drift_limit_m = 2",
+    );
+    refused(
+        WalkTaskConfig {
+            off_course_limit_m: Some(0.0),
+            ..course()
+        },
+        "walk.off_course_limit_m = 0",
+    );
+    refused(
+        WalkTaskConfig {
+            off_course_limit_m: Some(0.3),
+            ..WalkTaskConfig::default()
+        },
+        "walk.off_course_limit_m = 0.3 is read by odometry",
     );
     refused(
         WalkTaskConfig {

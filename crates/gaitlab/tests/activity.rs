@@ -346,6 +346,34 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
         )
         .unwrap();
     gait_env::check_env(&mut env, 3, 8).unwrap();
+    // It stops once it believes it is within the reach less the margin: with a reach
+    // past every marker the first action arrives, and with a margin it does not.
+    let first_step = |reach_m: f64, stop_margin_m: f64| {
+        let mut task = gait_runs::goto::LearnedTask::load(&out).unwrap();
+        task.file.config.marker_distance_m = [0.5, 0.6];
+        task.file.config.reach_m = reach_m;
+        task.file.config.heading_tolerance_deg = 180.0;
+        task.file.config.stop_margin_m = stop_margin_m;
+        let mut env = task
+            .env(
+                &nao(),
+                &gait_sim::SimConfig::default(),
+                gait_tasks::FallDetection::GroundTruth,
+                0.0,
+            )
+            .unwrap();
+        gait_env::Env::reset(&mut env, Some(7)).unwrap();
+        gait_env::Env::step(&mut env, 0).unwrap()
+    };
+    let wide = first_step(1.0, 0.0);
+    assert!(wide.info.distance_m > 0.1, "{:?}", wide.info);
+    assert!(wide.terminated && wide.info.reached, "{:?}", wide.info);
+    let narrow = first_step(1.0, 0.9);
+    assert!(
+        !narrow.terminated && !narrow.info.reached,
+        "{:?}",
+        narrow.info
+    );
 
     // A missing activity is named before anything is written.
     let refused = gaitlab()

@@ -168,6 +168,11 @@ pub struct EvalArgs {
     /// a learned activity's own distance for `activity:DIR`).
     #[arg(long)]
     goal: Option<f64>,
+    /// A walk's (a side step's) trial reaches its goal only with the feet's midpoint
+    /// kept within this many metres of the walk's line (default: a learned activity's
+    /// own `off_course_limit_m`, if it has one; no limit otherwise).
+    #[arg(long, value_name = "M")]
+    off_course: Option<f64>,
     /// Print the whole report as JSON.
     #[arg(long)]
     json: bool,
@@ -234,23 +239,28 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
         return run_task(robot_path, args, &dir);
     }
     // The trial settings are checked before anything is loaded.
-    args.gait
-        .trials(
+    TrialConfig {
+        off_course_limit_m: args.off_course,
+        ..args.gait.trials(
             args.trials,
             args.goal.unwrap_or(DEFAULT_GOAL_M),
             SensorNoise::default(),
         )
-        .validate()
-        .context("--trials/--seconds/--goal/--perturb-deg/--stiffness-pct/--push")?;
+    }
+    .validate()
+    .context("--trials/--seconds/--goal/--perturb-deg/--stiffness-pct/--push/--off-course")?;
     let GaitSetup {
         robot,
         sim,
         mut gait,
     } = args.gait.set_up(robot_path)?;
     // The preset's sensor noise, if any, applies to the trials too.
-    let config = args
+    let mut config = args
         .gait
         .trials_of(gait.as_ref(), args.trials, args.goal, sim.noise);
+    if args.off_course.is_some() {
+        config.off_course_limit_m = args.off_course;
+    }
     let bar = bar(config.trials as u64, "eval", "trials", args.json);
     let report = evaluate(gait.as_mut(), &robot, &sim, &config, &mut |_| bar.inc(1))?;
     bar.finish_and_clear();
@@ -376,6 +386,20 @@ fn print_report(r: &EvalReport) {
                 Some([_, y]) if y > 0.0 => "to the left",
                 _ => "to the right",
             }
+        );
+    }
+    if let Some(off) = s.max_off_course_m {
+        outln!(
+            "  off the line: the feet's midpoint up to {:.1} cm from it{}",
+            100.0 * off,
+            c.off_course_limit_m
+                .map_or(String::new(), |l| format!(" (limit {:.0} cm)", 100.0 * l))
+        );
+    }
+    if let Some(e) = s.mean_odometry_error_m {
+        outln!(
+            "  odometry: the feet's midpoint by the robot's own estimate {:.1} cm from where it stood at the end, on average",
+            100.0 * e
         );
     }
     let counts = gait_runs::eval::pose_counts(&r.rows);
