@@ -157,7 +157,7 @@ impl Activity {
     }
 
     /// Whether it stays in place, so that a foot's drift over the floor ends it (a
-    /// turn, a posture, a gesture); a walk's deviation is its yaw.
+    /// turn, a posture, a gesture); a walk's deviation is its yaw and its line.
     pub fn in_place(self) -> bool {
         self.direction().is_none()
     }

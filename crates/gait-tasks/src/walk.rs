@@ -24,7 +24,7 @@ pub struct WalkTaskConfig {
     pub goal_turn_deg: f64,
     /// How far either foot may drift over the floor from where it stood during a turn
     /// in place, by odometry, metres: beyond it the turn has deviated (a turn only; a
-    /// walk's deviation is its yaw). Default 0.10.
+    /// walk's deviation is its yaw and its line). Default 0.10.
     pub drift_limit_m: f64,
     /// How far the feet's midpoint may stray from a walk's line (or a side step's),
     /// by odometry, metres ([`Activity::across`]): beyond it the walk has deviated, as
@@ -33,6 +33,13 @@ pub struct WalkTaskConfig {
     /// walk. Needs `distance_from = "odometry"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub off_course_limit_m: Option<f64>,
+    /// Cost of straying from a walk's line, a `line` reward term: each step costs this
+    /// many reward units per metre the feet's midpoint stands off the line (by
+    /// odometry) and per second, as `yaw_cost_per_deg_s` does for the heading, so that
+    /// a walker learns to keep to its line before the limit ends its episode. 0 (the
+    /// default).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub off_course_cost_per_m_s: f32,
     /// The point of the stance foot that odometry takes to stand still
     /// ([`StancePoint`]): the ankle (the default, the estimate before the choice) or
     /// the centre of pressure of its force sensors, about which a foot that twists or
@@ -283,6 +290,7 @@ impl Default for WalkTaskConfig {
             goal_turn_deg: 90.0,
             drift_limit_m: 0.10,
             off_course_limit_m: None,
+            off_course_cost_per_m_s: 0.0,
             odometry: StancePoint::Ankle,
             progress_per_deg: 0.0,
             sit_height_m: 0.21,
@@ -422,6 +430,13 @@ impl WalkTaskConfig {
                 "walk.reward_per_s",
                 config.reward_per_s,
                 "must be in [-100, 100]",
+            ));
+        }
+        if !(config.off_course_cost_per_m_s >= 0.0 && config.off_course_cost_per_m_s <= 1000.0) {
+            return Err(invalid(
+                "walk.off_course_cost_per_m_s",
+                config.off_course_cost_per_m_s,
+                "must be in [0, 1000]",
             ));
         }
         if !(config.yaw_cost_per_deg_s >= 0.0 && config.yaw_cost_per_deg_s <= 10.0) {
@@ -1199,6 +1214,11 @@ impl Env for WalkEnv {
             reward = reward.with("time", c.reward_per_s * c.action_time_s as f32);
         }
         // A turn's yaw is its progress, not a cost.
+        if c.off_course_cost_per_m_s > 0.0 && !c.activity.in_place() {
+            let cost =
+                c.off_course_cost_per_m_s * info.off_course_m.abs() as f32 * c.action_time_s as f32;
+            reward = reward.with("line", -cost);
+        }
         if c.yaw_cost_per_deg_s > 0.0 && !c.activity.is_turn() {
             let cost = c.yaw_cost_per_deg_s * info.yaw_deg.abs() as f32 * c.action_time_s as f32;
             reward = reward.with("heading", -cost);

@@ -645,6 +645,20 @@ fn a_walk_that_strays_from_its_line_has_deviated() {
     for (a, b) in free.iter().zip(&short) {
         assert_eq!(a.0.off_course_m, b.0.off_course_m);
     }
+    // A cost of the line charges each step for how far off it the feet stand.
+    assert!(free.iter().all(|s| s.1.term("line").is_none()));
+    let charged = episode(WalkTaskConfig {
+        off_course_cost_per_m_s: 10.0,
+        ..walk(None)
+    });
+    for ((info, reward, _), (free_info, ..)) in charged.iter().zip(&free) {
+        assert_eq!(info.off_course_m, free_info.off_course_m);
+        let cost = -reward.term("line").unwrap() as f64;
+        assert!(
+            (cost - 10.0 * info.off_course_m.abs() * 0.2).abs() < 1e-6,
+            "{cost} {info:?}"
+        );
+    }
 }
 
 #[test]
