@@ -23,6 +23,11 @@ fn one_trial(gait: &mut dyn Gait, config: &TrialConfig) -> TrialResult {
 
 /// One 3 s trial of the engine's `normal` walk measured as `activity`.
 fn trial(activity: Activity) -> TrialResult {
+    trial_within(activity, None)
+}
+
+/// [`trial`], the feet kept within `off_course_limit_m` of the walk's line.
+fn trial_within(activity: Activity, off_course_limit_m: Option<f64>) -> TrialResult {
     let robot = nao();
     let mut gait = BaselineGait::preset("normal", &robot, 3.0).unwrap();
     let config = TrialConfig {
@@ -30,6 +35,7 @@ fn trial(activity: Activity) -> TrialResult {
         seconds: 3.0,
         goal_distance_m: 0.05,
         activity,
+        off_course_limit_m,
         ..TrialConfig::default()
     };
     one_trial(&mut gait, &config)
@@ -70,19 +76,7 @@ fn one_walk_forward_measured_as_each_activity() {
 
 #[test]
 fn a_walk_that_strays_from_its_line_has_left_its_limit() {
-    let robot = nao();
-    let run = |activity, off_course_limit_m| {
-        let mut gait = BaselineGait::preset("normal", &robot, 3.0).unwrap();
-        let config = TrialConfig {
-            trials: 1,
-            seconds: 3.0,
-            goal_distance_m: 0.05,
-            activity,
-            off_course_limit_m,
-            ..TrialConfig::default()
-        };
-        one_trial(&mut gait, &config)
-    };
+    let run = trial_within;
     // Walking forward, the engine's feet stay near the line; read as a side step, its
     // forward walk is all off the line.
     let forward = run(Activity::WalkForward, None);

@@ -511,7 +511,17 @@ fn assert_episodes_repeat_by_seed(e: &mut WalkEnv) {
 /// The infos of the actions `actions` of an episode of `config` (seed 0), with each
 /// step's reward terms.
 fn episode(config: WalkTaskConfig, actions: &[usize]) -> Vec<(WalkInfo, gait_env::Reward, bool)> {
-    let mut e = env(5.0, config);
+    let r = robot();
+    episode_on(&library(&r, 5.0), config, actions)
+}
+
+/// [`episode`] acting with `library`.
+fn episode_on(
+    library: &PoseLibrary,
+    config: WalkTaskConfig,
+    actions: &[usize],
+) -> Vec<(WalkInfo, gait_env::Reward, bool)> {
+    let mut e = env_on(&robot(), library, config).unwrap();
     e.reset(Some(0)).unwrap();
     let mut out = Vec::new();
     for &a in actions {
@@ -610,21 +620,8 @@ fn a_walk_that_strays_from_its_line_has_deviated() {
         off_course_limit_m,
         ..course()
     };
-    let episode = |config: WalkTaskConfig| {
-        let r = robot();
-        let mut e = env_on(&r, &sway_library(&r, 8.0), config).unwrap();
-        e.reset(Some(0)).unwrap();
-        let mut out = Vec::new();
-        for &a in &actions {
-            let s = e.step(a).unwrap();
-            let done = s.done();
-            out.push((s.info, s.reward, s.terminated));
-            if done {
-                break;
-            }
-        }
-        out
-    };
+    let sway = sway_library(&robot(), 8.0);
+    let episode = |config: WalkTaskConfig| episode_on(&sway, config, &actions);
     // Without a limit (the paper's walk), the yaw alone limits it: swaying runs on.
     let free = episode(walk(None));
     assert_eq!(free.len(), actions.len());
