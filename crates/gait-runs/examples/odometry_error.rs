@@ -12,7 +12,7 @@ use std::path::Path;
 
 use gait_robot::RobotModel;
 use gait_runs::eval::Gait;
-use gait_sim::{GroundTruth, Odometry, SimConfig, StancePoint, World};
+use gait_sim::{Odometry, SimConfig, StancePoint, World};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
@@ -30,12 +30,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut gait = gait_runs::activity::load_activity(Path::new(dir), &robot)?;
     let steps = world.config().steps_per(gait.control_dt_s(), "dt")?;
     let chunk = world.config().steps_near(0.02);
-    let midpoint = |t: &GroundTruth| [0, 1].map(|k| (t.foot_pos[0][k] + t.foot_pos[1][k]) / 2.0);
     let mut sum = [0.0; 2];
     for k in 0..trials {
         world.reset_with_seed(k);
         world.hold_perturbed_stand(2.0, k + 100, 0.5)?;
-        let start = midpoint(&world.ground_truth());
+        let start = world.ground_truth().feet_midpoint();
         gait.start(&mut world)?;
         let mut odometry = [Odometry::new(), Odometry::about(StancePoint::Pressure)];
         let s = world.sense();
@@ -56,7 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 break;
             }
         }
-        let now = midpoint(&world.ground_truth());
+        let now = world.ground_truth().feet_midpoint();
         let moved = [now[0] - start[0], now[1] - start[1]];
         let error = odometry.map(|o| {
             let e = o.feet_moved_m();

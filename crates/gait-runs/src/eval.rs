@@ -181,7 +181,7 @@ pub struct TrialConfig {
     /// The point of the stance foot the trials' odometry (`odometry_distance_m`,
     /// `odometry_error_m`) takes to stand still: the ankle (the default) or, for an
     /// activity that reads it so, the centre of pressure.
-    #[serde(default, skip_serializing_if = "is_ankle")]
+    #[serde(default, skip_serializing_if = "StancePoint::is_ankle")]
     pub odometry: StancePoint,
     /// A sitting-down trial reaches its goal once the torso is this high above the
     /// lower foot or lower, metres (ground truth: the torso origin over the lower ankle
@@ -206,10 +206,6 @@ fn sit_height() -> f64 {
 
 fn stand_height() -> f64 {
     0.26
-}
-
-fn is_ankle(p: &StancePoint) -> bool {
-    *p == StancePoint::Ankle
 }
 
 fn ninety() -> f64 {

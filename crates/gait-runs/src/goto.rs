@@ -99,12 +99,8 @@ pub struct GotoConfig {
     /// ([`StancePoint`]): `"ankle"` (the default, what a run written before the choice
     /// used) or `"pressure"`, the centre of pressure of the foot's force sensors, about
     /// which a foot that twists in a turn or rolls onto its edge in a side step turns.
-    #[serde(skip_serializing_if = "is_ankle")]
+    #[serde(skip_serializing_if = "StancePoint::is_ankle")]
     pub odometry: StancePoint,
-}
-
-fn is_ankle(p: &StancePoint) -> bool {
-    *p == StancePoint::Ankle
 }
 
 fn is_zero(v: &f64) -> bool {
@@ -423,7 +419,7 @@ impl GotoEnv {
     /// error, radians.
     fn truth(&self) -> (f64, f64) {
         let t = self.world.ground_truth();
-        let mid = feet_midpoint(&t);
+        let mid = t.feet_midpoint();
         let (goal, heading) = self.marker_world();
         (
             (goal[0] - mid[0]).hypot(goal[1] - mid[1]),
@@ -568,7 +564,7 @@ impl Env for GotoEnv {
         }
         self.marker = Marker::draw(&self.config, seed);
         let t = self.world.ground_truth();
-        let mid = feet_midpoint(&t);
+        let mid = t.feet_midpoint();
         let m = self.marker.xy_m;
         self.marker_world = [mid[0] + m[0], mid[1] + m[1]];
         self.start_yaw_truth = t.yaw;
@@ -584,11 +580,6 @@ impl Env for GotoEnv {
     fn step(&mut self, action: usize) -> std::result::Result<Step<GotoInfo>, EnvError> {
         self.step_observed(action, &mut |_, _| {})
     }
-}
-
-/// Where the feet's midpoint is by ground truth, `[x, y]`, metres.
-fn feet_midpoint(t: &gait_sim::GroundTruth) -> [f64; 2] {
-    [0, 1].map(|k| (t.foot_pos[0][k] + t.foot_pos[1][k]) / 2.0)
 }
 
 /// The activity folder of `dir` for `activity`: `DIR/NAME`.

@@ -41,6 +41,13 @@ pub enum StancePoint {
     Pressure,
 }
 
+impl StancePoint {
+    /// Whether it is the ankle, the default (a setting left out of a run's TOML then).
+    pub fn is_ankle(&self) -> bool {
+        *self == StancePoint::Ankle
+    }
+}
+
 /// The running estimate of the torso's position, metres, in a frame with the world's
 /// axes and its origin where the torso was at the first update.
 #[derive(Debug, Clone, Default)]

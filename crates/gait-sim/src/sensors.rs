@@ -78,6 +78,13 @@ pub struct GroundTruth {
     pub fell: bool,
 }
 
+impl GroundTruth {
+    /// The midpoint of the two feet's body origins, `[x, y]`, metres.
+    pub fn feet_midpoint(&self) -> [f64; 2] {
+        [0, 1].map(|k| (self.foot_pos[0][k] + self.foot_pos[1][k]) / 2.0)
+    }
+}
+
 fn mat_t_mul(m: &[f64; 9], v: [f64; 3]) -> [f64; 3] {
     [
         m[0] * v[0] + m[3] * v[1] + m[6] * v[2],
@@ -174,13 +181,9 @@ impl World {
     /// [`World::feet_from_torso`], and each foot's yaw (the heading of its x axis
     /// about the vertical, radians) by the same kinematics: how far a foot is turned.
     pub fn feet_and_yaw_from_torso(&mut self, s: &Sensors) -> ([[f64; 3]; 2], [f64; 2]) {
-        self.sensed_kinematics(s);
-        let bodies = self.kin.xpos();
-        let frames = self.kin.xmat();
-        let pos = self.idx.foot_body.map(|b| bodies[b]);
+        let (pos, frames) = self.feet_frames_from_torso(s);
         // The body's x axis is the rotation matrix's first column (row-major).
-        let yaw = self.idx.foot_body.map(|b| frames[b][3].atan2(frames[b][0]));
-        (pos, yaw)
+        (pos, frames.map(|m| m[3].atan2(m[0])))
     }
 
     /// [`World::feet_from_torso`], and each foot's orientation (its body's rotation

@@ -44,7 +44,7 @@ pub struct WalkTaskConfig {
     /// ([`StancePoint`]): the ankle (the default, the estimate before the choice) or
     /// the centre of pressure of its force sensors, about which a foot that twists or
     /// rolls onto its edge turns.
-    #[serde(skip_serializing_if = "is_ankle")]
+    #[serde(skip_serializing_if = "StancePoint::is_ankle")]
     pub odometry: StancePoint,
     /// Weight of a turn's `progress` reward term, per degree turned (as
     /// `progress_per_cm` for a walk). Default 0.
@@ -161,10 +161,6 @@ fn is_sit_height(v: &f64) -> bool {
 
 fn is_stand_height(v: &f64) -> bool {
     *v == WalkTaskConfig::default().stand_height_m
-}
-
-fn is_ankle(p: &StancePoint) -> bool {
-    *p == StancePoint::Ankle
 }
 
 fn is_zero(v: &f32) -> bool {
@@ -898,6 +894,7 @@ impl WalkEnv {
             WalkObservation::Gait => EnvId::new("NaoWalkCourse", 1),
             WalkObservation::GaitAction => EnvId::new("NaoWalkCourseAction", 1),
         };
+        let odometry = Odometry::about(config.odometry);
         Ok(WalkEnv {
             id,
             base_stiffness: world.config().servo_stiffness_scale,
@@ -906,7 +903,7 @@ impl WalkEnv {
             poses,
             start,
             observer,
-            odometry: Odometry::new(),
+            odometry,
             max_steps,
             fall,
             space,
