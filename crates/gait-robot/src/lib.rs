@@ -26,6 +26,7 @@ pub use error::RobotError;
 pub use joint::{JointId, JointTable, Joints, MAX_JOINTS, Side};
 pub use mjcf::{MjcfJoint, MjcfSummary};
 pub use model::{
-    ControlledJoint, HipYawAxis, ImuSpec, LegGeometry, LegJoints, RobotModel, SonarSpec, WalkBody,
+    ControlledJoint, HipYawAxis, ImuSpec, LegGeometry, LegJoints, Mirror, RobotModel, SonarSpec,
+    WalkBody,
 };
 pub use zmp::{FsrLayout, FsrReading, distribute_to_fsr, zmp_from_fsr};

@@ -199,6 +199,157 @@ pub struct RobotModel {
     /// hand_bodies`); `None` when the file names none (the hello gesture then refuses
     /// the robot).
     pub hand_bodies: Option<[String; 2]>,
+    /// The robot's left-right mirror image (`[mirror]`); `None` when the file has
+    /// none (a learned activity then cannot be mirrored on it).
+    pub mirror: Option<Mirror>,
+}
+
+/// A robot's left-right mirror image: for each joint, the joint that plays its part
+/// on the other side (itself on the midline) and the sign its angle takes there.
+///
+/// The pairs come from the robot TOML's `[mirror] pairs`; each sign from the MJCF
+/// axes: mirroring the world in its sagittal plane (y to -y) takes a turn about the
+/// axis `a` by θ to a turn about `(-a_x, a_y, -a_z)` by θ, so a joint's mirror image
+/// keeps its angle when its twin turns about that axis and negates it when about the
+/// opposite one (a pitch joint keeps its sign, a roll or yaw joint changes it, the
+/// NAO's tilted HipYawPitch keeps it). A normalised joint (a hand's opening) keeps
+/// its value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mirror {
+    image: Vec<(JointId, f64)>,
+    /// `(follower, leader)` of each coupling: a follower holds its leader's value,
+    /// whatever a vector says of it (a pose stores it as it likes).
+    couplings: Vec<(JointId, JointId)>,
+}
+
+impl Mirror {
+    /// The joint that mirrors `joint`, and the sign its angle takes there.
+    pub fn image(&self, joint: JointId) -> (JointId, f64) {
+        self.image[joint.index()]
+    }
+
+    /// The mirror image of a joint vector: each joint's value moved to its twin,
+    /// its sign as [`Mirror::image`] says. A joint that follows another's motor
+    /// (`[[coupling]]`) is read as its leader's value, as the servos hold it, before
+    /// and after: the NAO's RHipYawPitch, whatever a pose stores for it, takes the
+    /// LHipYawPitch's angle, and the mirror image's LHipYawPitch the right one's.
+    /// Applied twice, it gives the vector back, its followers set to their leaders.
+    ///
+    /// ```
+    /// # let robot = gait_robot::RobotModel::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/nao.toml")).unwrap();
+    /// let mirror = robot.mirror.as_ref().unwrap();
+    /// let (l, r) = (robot.joint("LHipRoll").unwrap(), robot.joint("RHipRoll").unwrap());
+    /// let mut t = robot.stand_init;
+    /// t[l] = 0.2;
+    /// let m = mirror.apply(&t);
+    /// assert_eq!(m[r], -0.2);
+    /// assert_eq!(mirror.apply(&m), t);
+    /// assert_eq!(mirror.apply(&robot.stand_init), robot.stand_init);
+    /// // The right HipYawPitch follows the left one's motor, whatever is stored for it.
+    /// let (yl, yr) = (robot.joint("LHipYawPitch").unwrap(), robot.joint("RHipYawPitch").unwrap());
+    /// t[yl] = -0.2;
+    /// t[yr] = 0.0;
+    /// let m = mirror.apply(&t);
+    /// assert_eq!((m[yl], m[yr]), (-0.2, -0.2));
+    /// ```
+    pub fn apply(&self, values: &Joints<f64>) -> Joints<f64> {
+        let held = self.held(values);
+        let mut out = held;
+        for (j, v) in held.iter() {
+            let (twin, sign) = self.image(j);
+            out[twin] = sign * v;
+        }
+        self.held(&out)
+    }
+
+    /// `values` with each follower set to its leader's value.
+    fn held(&self, values: &Joints<f64>) -> Joints<f64> {
+        let mut out = *values;
+        for &(follower, leader) in &self.couplings {
+            out[follower] = out[leader];
+        }
+        out
+    }
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MirrorSection {
+    pairs: Vec<[String; 2]>,
+}
+
+/// The mirror of the robot file's `[mirror] pairs`, signs from the MJCF axes.
+fn mirror_of(
+    section: &MirrorSection,
+    joints: &JointTable,
+    mjcf: &MjcfSummary,
+    toml_path: &Path,
+    mjcf_path: &Path,
+) -> Result<Mirror, RobotError> {
+    let mut image: Vec<Option<JointId>> = vec![None; joints.len()];
+    for (i, pair) in section.pairs.iter().enumerate() {
+        let mut ids = [JointId::from_index(0).expect("a robot has joints"); 2];
+        for (k, name) in pair.iter().enumerate() {
+            ids[k] = joints.find(name).ok_or_else(|| RobotError::UnknownJoint {
+                path: toml_path.to_owned(),
+                element: format!("mirror.pairs[{i}][{k}]"),
+                name: name.clone(),
+            })?;
+        }
+        let [a, b] = ids;
+        if a == b || image[a.index()].is_some() || image[b.index()].is_some() {
+            return Err(RobotError::Invalid {
+                path: toml_path.to_owned(),
+                element: format!("mirror.pairs[{i}]"),
+                value: format!("{pair:?}"),
+                reason: "a pair names two joints, and a joint is in one pair at most (a joint \
+                         in none mirrors itself)"
+                    .to_owned(),
+            });
+        }
+        image[a.index()] = Some(b);
+        image[b.index()] = Some(a);
+    }
+    let image = joints
+        .ids()
+        .map(|j| {
+            let twin = image[j.index()].unwrap_or(j);
+            if joints.is_normalised(j) || joints.is_normalised(twin) {
+                return Ok((twin, 1.0));
+            }
+            // MJCF's default axis is z.
+            let axis = |name: &str| {
+                mjcf.joint(name)
+                    .and_then(|m| m.axis)
+                    .unwrap_or([0.0, 0.0, 1.0])
+            };
+            let (a, t) = (axis(joints.name(j)), axis(joints.name(twin)));
+            let norm = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let mirrored = [-a[0], a[1], -a[2]];
+            let dot = t.iter().zip(mirrored).map(|(x, y)| x * y).sum::<f64>() / (norm(a) * norm(t));
+            if (dot.abs() - 1.0).abs() > 1e-6 {
+                let fmt = |v: [f64; 3]| format!("{:.4} {:.4} {:.4}", v[0], v[1], v[2]);
+                return Err(RobotError::Invalid {
+                    path: mjcf_path.to_owned(),
+                    element: format!("<joint name=\"{}\"> axis", joints.name(twin)),
+                    value: fmt(t),
+                    reason: format!(
+                        "as the mirror image of {} (axis {}), it must turn about {} or its \
+                         opposite",
+                        joints.name(j),
+                        fmt(a),
+                        fmt(mirrored)
+                    ),
+                });
+            }
+            Ok((twin, dot.signum()))
+        })
+        .collect::<Result<_, _>>()?;
+    let couplings = joints
+        .ids()
+        .filter_map(|j| joints.follows(j).map(|leader| (j, leader)))
+        .collect();
+    Ok(Mirror { image, couplings })
 }
 
 #[derive(Deserialize)]
@@ -220,6 +371,8 @@ struct RobotFile {
     walk: Option<WalkBody>,
     #[serde(default)]
     arms: Option<ArmsSection>,
+    #[serde(default)]
+    mirror: Option<MirrorSection>,
 }
 
 #[derive(Deserialize)]
@@ -718,6 +871,11 @@ fn build(
         }
     }
     check_leg_axes(&legs, g.hip_yaw_axis, &joints, mjcf, &mjcf_path)?;
+    let mirror = file
+        .mirror
+        .as_ref()
+        .map(|m| mirror_of(m, &joints, mjcf, toml_path, &mjcf_path))
+        .transpose()?;
     let walk = file.walk;
     if let Some(w) = &walk {
         let lengths = [
@@ -782,5 +940,6 @@ fn build(
         fall_tilt: deg(file.ground_truth.fall_tilt_deg),
         walk,
         hand_bodies: file.arms.map(|a| a.hand_bodies),
+        mirror,
     })
 }

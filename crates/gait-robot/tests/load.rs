@@ -51,10 +51,82 @@ fn nao_loads_with_table_1_and_stand_init() {
             (robot.stand_init[j] - sign * robot.stand_init[mirror]).abs() < 1e-12,
             "{name}"
         );
+        // The file's mirror, its signs from the MJCF axes, follows the same rule.
+        let image = robot.mirror.as_ref().unwrap();
+        assert_eq!(image.image(j), (mirror, sign), "{name}");
+        assert_eq!(image.image(mirror), (j, sign), "{name}");
+    }
+    let image = robot.mirror.as_ref().unwrap();
+    for name in ["HeadYaw", "HeadPitch"] {
+        let sign = if name == "HeadYaw" { -1.0 } else { 1.0 };
+        assert_eq!(image.image(joint(name)), (joint(name), sign), "{name}");
     }
     // Data sheet: RKneePitch doc range -5.90 .. 121.47 deg.
     let [lo, hi] = robot.joint_range[joint("RKneePitch")];
     assert!((lo.to_degrees() + 5.906).abs() < 0.01 && (hi.to_degrees() - 121.478).abs() < 0.01);
+}
+
+#[test]
+fn a_mirror_that_is_no_mirror_is_refused_by_its_field() {
+    // A joint in two pairs.
+    let p = variant(
+        "mirror-twice",
+        |t| {
+            t.replace(
+                "[\"LHipRoll\", \"RHipRoll\"]",
+                "[\"LHipRoll\", \"RKneePitch\"]",
+            )
+        },
+        |x| x,
+    );
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("mirror.pairs[") && err.contains("one pair at most"),
+        "{err}"
+    );
+    // An unknown joint.
+    let p = variant(
+        "mirror-unknown",
+        |t| {
+            t.replace(
+                "[\"LHipRoll\", \"RHipRoll\"]",
+                "[\"LHipRoll\", \"RHipRol\"]",
+            )
+        },
+        |x| x,
+    );
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("mirror.pairs[7][1]") && err.contains("RHipRol"),
+        "{err}"
+    );
+    // A twin whose axis is not the mirror image of its joint's.
+    let p = variant(
+        "mirror-axis",
+        |t| {
+            t.replace(
+                "[\"LHipRoll\", \"RHipRoll\"]",
+                "[\"LHipRoll\", \"RHipPitch\"]",
+            )
+            .replace(
+                "[\"LHipPitch\", \"RHipPitch\"]",
+                "[\"LHipPitch\", \"RHipRoll\"]",
+            )
+        },
+        |x| x,
+    );
+    let err = RobotModel::load(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("<joint name=\"RHipPitch\"> axis") && err.contains("mirror image of LHipRoll"),
+        "{err}"
+    );
+    // Without a [mirror], the robot has none.
+    let p = variant(
+        "mirror-none",
+        |t| t[..t.find("[mirror]").unwrap()].to_owned(),
+        |x| x,
+    );
+    assert!(RobotModel::load(&p).unwrap().mirror.is_none());
 }
 
 #[test]

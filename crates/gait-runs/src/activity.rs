@@ -12,8 +12,9 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use gait_learn::derive_seed_indexed;
+use gait_learn::dqn::GreedyPolicy;
 use gait_robot::RobotModel;
-use gait_tasks::{Activity, PoseLibrary, WalkTaskConfig};
+use gait_tasks::{Activity, PoseLibrary, WalkObserver, WalkTaskConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, ResultExt, RunError, io};
@@ -23,7 +24,7 @@ use crate::level::{LevelPlan, run_level};
 use crate::preset::Preset;
 use crate::progress::Progress;
 use crate::rundir::{SUMMARY_FILE, claim_run_dir, run_header, write_atomic, write_json};
-use crate::walk::{WALKER_FILE, WalkLevel, WalkerGait, WalkerResult};
+use crate::walk::{WALKER_FILE, WALKER_NET, WalkLevel, WalkerFile, WalkerGait, WalkerResult};
 use crate::walk_run::{REPLAY_FILE, check_action_times, paper_trials, robust_trials};
 
 /// The preset tables an activity run reads (a change to one blocks a resume); its
@@ -101,6 +102,10 @@ pub struct ActivitySummary {
     pub trials: EvalSummary,
     /// The harder trials (start perturbed by up to 2° a joint, sensor noise).
     pub robust: EvalSummary,
+    /// The activity directory this one is the mirror image of (`activity mirror`;
+    /// its learning figures are that one's), if it is one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mirror_of: Option<String>,
 }
 
 /// What an `activity learn` run produced.
@@ -166,20 +171,189 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
     progress.finish();
     let result = run.into_result().result;
 
-    progress.stage("trials", (10 + job.robust_trials) as u64, "trials");
-    let mut gait = WalkerGait::load(&walker, robot)?;
+    let summary = measure(
+        &Measured {
+            robot,
+            preset,
+            preset_name: job.preset_name,
+            activity: job.activity,
+            task: &task,
+            poses: job.library_path,
+            seed: job.seed,
+            out,
+            robust_trials: job.robust_trials,
+            mirror_of: None,
+        },
+        &result,
+        start,
+        progress,
+    )?;
+    Ok(ActivityRun { summary, result })
+}
+
+/// An `activity mirror` run: a learned activity's mirror image, measured.
+pub struct MirrorJob<'a> {
+    /// The robot; it must have a mirror (`[mirror]` in its file).
+    pub robot: &'a RobotModel,
+    /// The settings of the trials (`[sim]`) and the directory's claim.
+    pub preset: &'a Preset,
+    /// The preset's name.
+    pub preset_name: &'a str,
+    /// The activity directory to mirror (`activity learn`'s).
+    pub from: &'a Path,
+    /// The new activity directory.
+    pub out: &'a Path,
+    /// Root seed of the trials.
+    pub seed: u64,
+    /// Trials of the harder test.
+    pub robust_trials: usize,
+}
+
+/// Runs `activity mirror`: writes into `job.out` the mirror image of the activity
+/// learned in `job.from` (a left turn's is a right turn, a left side step's a right
+/// one, any other activity's its own mirror image), then its trials and summary, as
+/// `activity learn` does; `eval` and `view` run it as `activity:DIR`, and a level-3
+/// task acts with it.
+///
+/// The mirror image is made, not learned again: its network is the original's with
+/// its inputs permuted and signed ([`gait_tasks::WalkObserver::mirror`],
+/// [`gait_learn::nn::Mlp::with_inputs_mapped`]), so that what it sees is what the
+/// original would see in the mirror; its action `a` commands the mirror image of
+/// pose `a` ([`PoseLibrary::mirrored`]). On a robot whose two sides are the same
+/// it acts as the original does, reflected; the trials measure how nearly.
+pub fn mirror_activity(job: MirrorJob<'_>, progress: &dyn Progress) -> Result<ActivitySummary> {
+    let (robot, from, out) = (job.robot, job.from, job.out);
+    if job.robust_trials > 10_000 {
+        return Err(RunError::argument(
+            "--robust-trials",
+            job.robust_trials,
+            "at most 10000",
+        ));
+    }
+    let start = std::time::Instant::now();
+    let source = from.join(WALKER_DIR);
+    let file = source.join(WALKER_FILE);
+    if !file.is_file() {
+        return Err(RunError::argument(
+            "DIR",
+            from.display(),
+            format!(
+                "holds no learned activity (no {WALKER_DIR}/{WALKER_FILE}); `gaitlab activity learn` writes one"
+            ),
+        ));
+    }
+    let walker: WalkerFile = crate::report::read_summary(&file)?;
+    let mirror = robot.mirror.as_ref().ok_or_else(|| {
+        RunError::argument(
+            "--robot",
+            &robot.name,
+            format!("has no [mirror] in {}", robot.toml_path.display()),
+        )
+    })?;
+    let activity = walker.task.activity;
+    let observer = WalkObserver::new(robot, &walker.task, 1.0, walker.library.pose.len());
+    let map = observer.mirror(mirror).ok_or_else(|| {
+        let what = if activity.is_gesture() {
+            "a gesture of one hand".to_owned()
+        } else {
+            format!("the observation {:?}", walker.task.observation)
+        };
+        RunError::argument(
+            "DIR",
+            from.display(),
+            format!("learned {activity}: {what} has no mirror image here"),
+        )
+    })?;
+    let policy = GreedyPolicy::load(&source.join(WALKER_NET), None)?;
+    let network = policy.q_network().with_inputs_mapped(&map)?;
+    let task = WalkTaskConfig {
+        activity: activity.mirrored(),
+        ..walker.task.clone()
+    };
+    let library = walker.library.mirrored(robot)?;
+
+    std::fs::create_dir_all(out).map_err(io("creating", out))?;
+    let extra = [
+        format!("mirrors = {:?}", from.display().to_string()),
+        format!("task = {}", toml::Value::try_from(&task)?),
+    ];
+    let header = run_header("activity mirror", robot, job.preset_name, job.seed, &extra);
+    let _lock = claim_run_dir(out, &header, job.preset, ACTIVITY_TABLES)?;
+    // A finished mirror of the same activity is read back, as a finished run is.
+    let summary_file = out.join(SUMMARY_FILE);
+    if summary_file.is_file() {
+        return crate::report::read_summary(&summary_file);
+    }
+    let poses = out.join("poses.toml");
+    write_atomic(&poses, library.to_toml(&poses)?.as_bytes())?;
+    let dir = out.join(WALKER_DIR);
+    std::fs::create_dir_all(&dir).map_err(io("creating", &dir))?;
+    GreedyPolicy::new(network).save(&dir.join(WALKER_NET))?;
+    let result = walker.result.clone();
+    write_json(
+        &dir.join(WALKER_FILE),
+        &WalkerFile {
+            task: task.clone(),
+            library,
+            ..walker
+        },
+    )?;
+    measure(
+        &Measured {
+            robot,
+            preset: job.preset,
+            preset_name: job.preset_name,
+            activity: task.activity,
+            task: &task,
+            poses: &poses,
+            seed: job.seed,
+            out,
+            robust_trials: job.robust_trials,
+            mirror_of: Some(from.display().to_string()),
+        },
+        &result,
+        start,
+        progress,
+    )
+}
+
+/// What [`measure`] runs the trials of and writes the summary for.
+struct Measured<'a> {
+    robot: &'a RobotModel,
+    preset: &'a Preset,
+    preset_name: &'a str,
+    activity: Activity,
+    task: &'a WalkTaskConfig,
+    poses: &'a Path,
+    seed: u64,
+    out: &'a Path,
+    robust_trials: usize,
+    mirror_of: Option<String>,
+}
+
+/// Runs the trials of the walker in `m.out` (recording trial 0 as a replay page)
+/// and writes them and the summary.
+fn measure(
+    m: &Measured<'_>,
+    result: &WalkerResult,
+    start: std::time::Instant,
+    progress: &dyn Progress,
+) -> Result<ActivitySummary> {
+    let (robot, preset, task, out) = (m.robot, m.preset, m.task, m.out);
+    progress.stage("trials", (10 + m.robust_trials) as u64, "trials");
+    let mut gait = WalkerGait::load(&out.join(WALKER_DIR), robot)?;
     let (nominal, replay) = evaluate_recorded(
         &mut gait,
         robot,
         &preset.sim,
-        &paper_trials(&task, job.seed),
+        &paper_trials(task, m.seed),
         &mut |_| progress.inc(1),
     )?;
     let robust = evaluate(
         &mut gait,
         robot,
         &preset.sim,
-        &robust_trials(&task, job.robust_trials, job.seed),
+        &robust_trials(task, m.robust_trials, m.seed),
         &mut |_| progress.inc(1),
     )?;
     progress.finish();
@@ -187,27 +361,27 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
     write_json(&out.join("trials_robust.json"), &robust)?;
     write_atomic(&out.join(REPLAY_FILE), replay.to_html().as_bytes())?;
 
-    let turn = job.activity.is_turn();
+    let turn = m.activity.is_turn();
     let summary = ActivitySummary {
-        activity: job.activity,
-        preset: job.preset_name.to_owned(),
-        seed: job.seed,
-        poses: job.library_path.display().to_string(),
+        activity: m.activity,
+        preset: m.preset_name.to_owned(),
+        seed: m.seed,
+        poses: m.poses.display().to_string(),
         action_time_s: task.action_time_s,
-        goal: match job.activity {
+        goal: match m.activity {
             Activity::SitDown => task.sit_height_m,
             Activity::StandUp => task.stand_height_m,
             Activity::Hello => gait_tasks::HELLO_STROKES as f64,
             _ if turn => task.goal_turn_deg,
             _ => task.goal_distance_m,
         },
-        goal_unit: match job.activity {
+        goal_unit: match m.activity {
             Activity::Hello => "strokes",
             _ if turn => "deg",
             _ => "m",
         }
         .to_owned(),
-        drift_limit_m: job.activity.in_place().then_some(task.drift_limit_m),
+        drift_limit_m: m.activity.in_place().then_some(task.drift_limit_m),
         reached: result.reached,
         poses_used: result.poses_used.clone(),
         kept_progress: result.kept_distance_m,
@@ -217,9 +391,10 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
         wall_seconds: start.elapsed().as_secs_f64(),
         trials: nominal.summary,
         robust: robust.summary,
+        mirror_of: m.mirror_of.clone(),
     };
     write_json(&out.join(SUMMARY_FILE), &summary)?;
-    Ok(ActivityRun { summary, result })
+    Ok(summary)
 }
 
 impl ActivitySummary {
@@ -281,8 +456,9 @@ pub fn load_activity(dir: &Path, robot: &RobotModel) -> Result<WalkerGait> {
 pub const ACTIVITIES_DIR: &str = "activities";
 
 /// Learns every activity of `preset` (its `[activity.NAME]` tables) on `library`
-/// into `out/activities/NAME`, two at a time, reading back those already finished;
-/// their summaries, in the preset's order.
+/// into `out/activities/NAME`, two at a time, reading back those already finished,
+/// then mirrors those `[reproduce] mirrored` names from their twins; their
+/// summaries, in the preset's order.
 #[allow(clippy::too_many_arguments)]
 pub fn activities_of_run(
     out: &Path,
@@ -303,14 +479,20 @@ pub fn activities_of_run(
         .keys()
         .filter_map(|n| Activity::parse(n))
         .collect();
+    let mirrored = &preset.reproduce.mirrored;
+    let (learned, mirrors): (Vec<Activity>, Vec<Activity>) =
+        names.iter().partition(|a| !mirrored.contains(a));
+    let dir = |a: Activity| out.join(ACTIVITIES_DIR).join(a.name());
     // Each run counts its steps and trials into one stage.
+    let trials = 10 + robust_trials as u64;
     progress.stage(
         "activities",
-        names.len() as u64 * (preset.walk_dqn.total_steps + 10 + robust_trials as u64),
+        learned.len() as u64 * (preset.walk_dqn.total_steps + trials)
+            + mirrors.len() as u64 * trials,
         "steps and trials",
     );
     let shared = crate::progress::Shared(progress);
-    let runs: Vec<Result<ActivitySummary>> = names
+    let runs: Vec<Result<ActivitySummary>> = learned
         .par_iter()
         .map(|&activity| {
             run_activity(
@@ -322,7 +504,7 @@ pub fn activities_of_run(
                     library,
                     library_path,
                     seed,
-                    out: &out.join(ACTIVITIES_DIR).join(activity.name()),
+                    out: &dir(activity),
                     fall_module: Some(fall_module.clone()),
                     robust_trials,
                     stop,
@@ -333,8 +515,31 @@ pub fn activities_of_run(
             .with_context(|| format!("activity {activity}"))
         })
         .collect();
+    let mut done: Vec<ActivitySummary> = runs.into_iter().collect::<Result<_>>()?;
+    let runs: Vec<Result<ActivitySummary>> = mirrors
+        .par_iter()
+        .map(|&activity| {
+            mirror_activity(
+                MirrorJob {
+                    robot,
+                    preset,
+                    preset_name,
+                    from: &dir(activity.mirrored()),
+                    out: &dir(activity),
+                    seed,
+                    robust_trials,
+                },
+                &shared,
+            )
+            .with_context(|| format!("activity {activity}, mirrored"))
+        })
+        .collect();
     progress.finish();
-    runs.into_iter().collect()
+    for run in runs {
+        done.push(run?);
+    }
+    done.sort_by_key(|s| names.iter().position(|&a| a == s.activity));
+    Ok(done)
 }
 
 /// The summaries of a reproduction's activities in `dir/activities`, by name; none

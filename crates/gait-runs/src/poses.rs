@@ -620,6 +620,7 @@ pub fn library(robot: &RobotModel, preset_name: &str, results: &[PoseResult]) ->
         robot: robot.name.clone(),
         preset: preset_name.to_owned(),
         pose,
+        mirrored: false,
     }
 }
 

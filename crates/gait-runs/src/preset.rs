@@ -278,6 +278,18 @@ pub struct WalkLearning {
     /// files), drawn per episode, bumps drawn anew (domain randomisation, beyond the
     /// paper). Empty (the default): `[sim] terrain`.
     pub train_terrains: Vec<String>,
+    /// A greedy check that reaches the goal also runs this many episodes from
+    /// StandInit perturbed by `train_start_perturbation_deg` (the same starts at every
+    /// check), and of the checks that reach the goal the one that reached it from the
+    /// most of these is kept, the faster first among equals: a walker chosen for how
+    /// surely it walks, not for one lucky run from the exact start. 0 (the default):
+    /// the one nominal episode, the fastest success kept.
+    #[serde(skip_serializing_if = "is_zero_u32")]
+    pub check_perturbed_episodes: u32,
+}
+
+fn is_zero_u32(v: &u32) -> bool {
+    *v == 0
 }
 
 impl WalkLearning {
@@ -320,6 +332,7 @@ impl Default for WalkLearning {
             train_stiffness_spread_pct: 0.0,
             train_noise: None,
             train_terrains: Vec::new(),
+            check_perturbed_episodes: 0,
         }
     }
 }
@@ -377,6 +390,13 @@ pub struct ReproduceSettings {
     /// Learn every `[activity.NAME]` of the preset on the reproduction's library, then
     /// the level-3 task `goto` over them. Default false.
     pub activities: bool,
+    /// Activities the reproduction does not learn but mirrors from their twins once
+    /// those are learned (`turn_right` from `turn_left`, `side_right` from
+    /// `side_left`: [`crate::activity::mirror_activity`]). Each and its twin need
+    /// their `[activity.NAME]`; a twin is not mirrored itself. Empty (the default):
+    /// every activity is learned.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub mirrored: Vec<Activity>,
 }
 
 /// Every setting of a run.
@@ -659,6 +679,29 @@ impl Preset {
             reproduce: raw.reproduce,
         };
         preset.goto.validate()?;
+        for (i, a) in preset.reproduce.mirrored.iter().enumerate() {
+            let twin = a.mirrored();
+            let field = format!("reproduce.mirrored[{i}]");
+            let table = |b: Activity| preset.activity.contains_key(b.name());
+            let refuse =
+                |rule: String| Err(RunError::invalid(&field, format!("{:?}", a.name()), rule));
+            if twin == *a {
+                return refuse("is its own mirror image; only a left or right turn or side step is mirrored from its twin".to_owned());
+            }
+            if !table(*a) || !table(twin) {
+                return refuse(format!(
+                    "needs [activity.{a}] and its twin's [activity.{twin}]"
+                ));
+            }
+            if preset.reproduce.mirrored.contains(&twin) {
+                return refuse(format!(
+                    "and its twin {twin} are both mirrored: one of them must be learned"
+                ));
+            }
+            if preset.reproduce.mirrored[..i].contains(a) {
+                return refuse("appears twice".to_owned());
+            }
+        }
         let r = &preset.robustness;
         if r.trials > 10_000 {
             return Err(RunError::invalid(
@@ -681,6 +724,17 @@ impl Preset {
                 "walk_learning.action_times_s",
                 "[]",
                 "must not be empty",
+            ));
+        }
+        let w = &preset.walk_learning;
+        if w.check_perturbed_episodes > 100
+            || (w.check_perturbed_episodes > 0 && w.train_start_perturbation_deg <= 0.0)
+        {
+            return Err(RunError::invalid(
+                "walk_learning.check_perturbed_episodes",
+                w.check_perturbed_episodes,
+                "must be at most 100, and needs walk_learning.train_start_perturbation_deg > 0 \
+                 (the perturbation its episodes start from)",
             ));
         }
         if preset.walk_learning.eval_every_steps == 0 {
@@ -1019,6 +1073,40 @@ mod tests {
         assert!(text.contains("start_from[0].from = 13"), "{text}");
         let text = refused("{ pose = 21, form = 13 }");
         assert!(text.contains("form"), "{text}");
+    }
+
+    #[test]
+    fn a_mirrored_activity_needs_a_twin_that_is_learned() {
+        let tables = "[activity.turn_left]\ndistance_from = \"odometry\"\n\
+                      [activity.turn_right]\ndistance_from = \"odometry\"\n\
+                      [activity.walk_backward]\ndistance_from = \"odometry\"\n";
+        let with = |mirrored: &str| {
+            Preset::parse(&format!("[reproduce]\nmirrored = [{mirrored}]\n{tables}"))
+        };
+        let p = with("\"turn_right\"").unwrap();
+        assert_eq!(p.reproduce.mirrored, [Activity::TurnRight]);
+        let refused = |mirrored: &str| with(mirrored).unwrap_err().chain().to_string();
+        let text = refused("\"walk_backward\"");
+        assert!(
+            text.contains("reproduce.mirrored[0]") && text.contains("its own mirror image"),
+            "{text}"
+        );
+        let text = refused("\"side_left\"");
+        assert!(
+            text.contains("[activity.side_left]") && text.contains("[activity.side_right]"),
+            "{text}"
+        );
+        let text = refused("\"turn_right\", \"turn_left\"");
+        assert!(text.contains("one of them must be learned"), "{text}");
+        let text = refused("\"moonwalk\"");
+        assert!(text.contains("moonwalk"), "{text}");
+        // Left out when empty, so that a run written before it still resumes.
+        assert!(
+            !Preset::parse(tables)
+                .unwrap()
+                .to_toml()
+                .contains("mirrored")
+        );
     }
 
     #[test]

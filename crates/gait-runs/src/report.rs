@@ -258,6 +258,11 @@ pub fn activity_table(rows: &[crate::activity::ActivitySummary]) -> String {
             (_, _, Some(p)) => format!("no ({p})"),
             _ => "no".to_owned(),
         };
+        // A mirror image's greedy check is its twin's.
+        let kept = match s.mirror_of {
+            Some(_) => format!("the mirror image of `{}`'s: {kept}", s.activity.mirrored()),
+            None => kept,
+        };
         let _ = writeln!(
             md,
             "| `{}` | {goal} | {kept} | {} | {} |",
@@ -267,7 +272,7 @@ pub fn activity_table(rows: &[crate::activity::ActivitySummary]) -> String {
         );
     }
     md.push_str(
-        "\nEach activity is its preset's `[activity.NAME]` over the library of level 1 (`gaitlab activity learn NAME`), judged by ground truth: a walk by the centre of mass's displacement in its direction with the feet kept within its limit of its line, a turn by the torso's yaw with each foot's drift from where it stood, a posture by the torso's height above the lower ankle held 1 s with both feet down (standing up starts from the crouch), the hello gesture by the right hand's strokes with both feet down; the harder trials start perturbed by up to 2° a joint, with sensor noise.\n\n",
+        "\nEach activity is its preset's `[activity.NAME]` over the library of level 1 (`gaitlab activity learn NAME`; one `[reproduce] mirrored` is its twin's mirror image instead, `gaitlab activity mirror`), judged by ground truth: a walk by the centre of mass's displacement in its direction with the feet kept within its limit of its line, a turn by the torso's yaw with each foot's drift from where it stood, a posture by the torso's height above the lower ankle held 1 s with both feet down (standing up starts from the crouch), the hello gesture by the right hand's strokes with both feet down; the harder trials start perturbed by up to 2° a joint, with sensor noise.\n\n",
     );
     md
 }

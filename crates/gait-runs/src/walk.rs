@@ -5,9 +5,9 @@
 use std::path::{Path, PathBuf};
 
 use gait_env::{ActionMask, Env};
-use gait_learn::Policy;
 use gait_learn::dqn::GreedyPolicy;
 use gait_learn::nn::Network;
+use gait_learn::{Policy, derive_seed_indexed};
 use gait_robot::{Joints, RobotModel};
 use gait_sim::{Sensors, SimConfig, World};
 use gait_tasks::{DistanceFrom, PoseLibrary, WalkEnv, WalkObserver, WalkTaskConfig};
@@ -120,6 +120,9 @@ pub struct WalkLevel<'a> {
     learning: &'a WalkLearning,
     fall: &'a FallChoice,
     task: WalkTaskConfig,
+    /// The greedy checks' perturbed episodes (`walk_learning.check_perturbed_episodes`),
+    /// made at the first check that needs them.
+    perturbed: Option<WalkEnv>,
 }
 
 impl<'a> WalkLevel<'a> {
@@ -161,9 +164,55 @@ impl<'a> WalkLevel<'a> {
             learning: &preset.walk_learning,
             fall,
             task,
+            perturbed: None,
+        }
+    }
+
+    /// One greedy episode of `policy` on `env` from the reset of `seed`.
+    fn episode(
+        &self,
+        policy: &mut dyn Policy,
+        env: &mut WalkEnv,
+        seed: u64,
+    ) -> Result<Check<WalkEpisode>> {
+        let mut obs = env.reset(Some(seed))?;
+        let mut actions = Vec::new();
+        loop {
+            let a = policy.act(&obs, &env.action_mask());
+            actions.push(a);
+            let step = env.step(a)?;
+            if step.done() {
+                let time_s = step.info.covered_at_s.unwrap_or(step.info.sim_time_s);
+                let reached = step.reward.term("goal").is_some_and(|g| g > 0.0);
+                let (walked, goal) = env.progress(&step.info);
+                let walked_on = self.task.distance_from == DistanceFrom::Odometry
+                    && !step.info.truth_fell
+                    && step.reward.term("fall").unwrap_or(0.0) == 0.0
+                    && step.reward.term("deviation").unwrap_or(0.0) == 0.0
+                    && walked >= COURSE_KEEP_SHARE * goal;
+                return Ok(Check {
+                    success: reached || walked_on,
+                    rejected: false,
+                    // A finisher's time (under the course's limit) beats any distance.
+                    score: if reached { time_s } else { 1e6 + goal - walked },
+                    outcome: WalkEpisode {
+                        actions,
+                        time_s,
+                        truth_distance_m: step.info.truth_distance_m,
+                        reached,
+                        distance_m: walked,
+                    },
+                });
+            }
+            obs = step.observation;
         }
     }
 }
+
+/// What one perturbed episode a check fails costs in its score: more than any
+/// nominal score (a time, or 1e6 plus the distance short of the goal), so that a
+/// check that reached the goal from more perturbed starts is always kept first.
+const PERTURBED_MISS_SCORE: f64 = 1e7;
 
 impl Level for WalkLevel<'_> {
     type Env = WalkEnv;
@@ -212,37 +261,35 @@ impl Level for WalkLevel<'_> {
         env: &mut WalkEnv,
         seed: u64,
     ) -> Result<Check<WalkEpisode>> {
-        let mut obs = env.reset(Some(seed))?;
-        let mut actions = Vec::new();
-        loop {
-            let a = policy.act(&obs, &env.action_mask());
-            actions.push(a);
-            let step = env.step(a)?;
-            if step.done() {
-                let time_s = step.info.covered_at_s.unwrap_or(step.info.sim_time_s);
-                let reached = step.reward.term("goal").is_some_and(|g| g > 0.0);
-                let (walked, goal) = env.progress(&step.info);
-                let walked_on = self.task.distance_from == DistanceFrom::Odometry
-                    && !step.info.truth_fell
-                    && step.reward.term("fall").unwrap_or(0.0) == 0.0
-                    && step.reward.term("deviation").unwrap_or(0.0) == 0.0
-                    && walked >= COURSE_KEEP_SHARE * goal;
-                return Ok(Check {
-                    success: reached || walked_on,
-                    rejected: false,
-                    // A finisher's time (under the course's limit) beats any distance.
-                    score: if reached { time_s } else { 1e6 + goal - walked },
-                    outcome: WalkEpisode {
-                        actions,
-                        time_s,
-                        truth_distance_m: step.info.truth_distance_m,
-                        reached,
-                        distance_m: walked,
-                    },
-                });
-            }
-            obs = step.observation;
+        let nominal = self.episode(policy, env, seed)?;
+        let n = self.learning.check_perturbed_episodes;
+        if n == 0 || !nominal.success {
+            return Ok(nominal);
         }
+        // From the same perturbed starts at every check (the reset seeds below), so
+        // that checks compare.
+        let mut perturbed = match self.perturbed.take() {
+            Some(env) => env,
+            None => WalkEnv::new(
+                World::new(self.robot, self.sim.clone())?,
+                self.library,
+                WalkTaskConfig {
+                    start_perturbation_deg: self.learning.train_start_perturbation_deg,
+                    ..self.task.clone()
+                },
+                self.fall.detection(),
+            )?,
+        };
+        let mut missed = 0u32;
+        for k in 0..n {
+            let start = derive_seed_indexed(seed, "perturbed check", u64::from(k));
+            missed += u32::from(!self.episode(policy, &mut perturbed, start)?.success);
+        }
+        self.perturbed = Some(perturbed);
+        Ok(Check {
+            score: f64::from(missed) * PERTURBED_MISS_SCORE + nominal.score,
+            ..nominal
+        })
     }
 
     fn result(&self, learned: Learned<WalkEpisode>) -> WalkerFile {

@@ -1,6 +1,7 @@
 //! Every robot of `robots/` from its files alone: it loads, stands 10 s in StandInit,
-//! its force sensors carry m·g, its two feet's ZMPs mirror each other, and its leg
-//! servos answer a step. A new robot's folder is picked up without editing this file.
+//! its force sensors carry m·g, its two feet's ZMPs mirror each other, its leg
+//! servos answer a step, and its `[mirror]` is the mirror image of its physics. A
+//! new robot's folder is picked up without editing this file.
 
 use std::path::{Path, PathBuf};
 
@@ -131,5 +132,85 @@ fn every_robots_leg_servos_answer_a_step() {
                 );
             }
         }
+    });
+}
+
+/// A posture off StandInit on every joint with a motor, by up to 0.12 rad each way
+/// (a fixed pattern, inside the ranges of both the joint and its mirror image); a
+/// joint without a motor of its own is left as StandInit has it.
+fn lopsided(robot: &RobotModel) -> gait_robot::Joints<f64> {
+    let mirror = robot.mirror.as_ref().unwrap();
+    let mut t = robot.stand_init;
+    for (k, j) in robot.joints.ids().enumerate() {
+        if robot.joints.is_normalised(j) || robot.joints.follows(j).is_some() {
+            continue;
+        }
+        let (twin, sign) = mirror.image(j);
+        let [lo, hi] = robot.joint_range[j];
+        let [tlo, thi] = robot.joint_range[twin].map(|v| sign * v);
+        let (lo, hi) = (lo.max(tlo.min(thi)), hi.min(tlo.max(thi)));
+        let offset = 0.12 * [1.0, -0.6, 0.35, -1.0, 0.8][k % 5];
+        t[j] = (t[j] + offset).clamp(lo + 1e-3, hi - 1e-3);
+    }
+    // A joint that follows another's motor keeps its StandInit value here: what the
+    // servos hold, and what the mirror reads, is its leader's.
+    t
+}
+
+#[test]
+fn every_robots_mirror_image_is_the_physics_mirror() {
+    each_robot(|robot, mut w| {
+        // A robot without a `[mirror]` has nothing to check here.
+        let Some(mirror) = robot.mirror.as_ref() else {
+            return;
+        };
+        // On the stand, so that only the joints place the feet and hands.
+        let mut hold = |targets: &gait_robot::Joints<f64>| {
+            w.reset();
+            w.set_on_stand(true).unwrap();
+            w.set_targets_clamped(targets);
+            w.run_for(1.5).unwrap();
+            let truth = w.ground_truth();
+            let rel = |p: [f64; 3]| [0, 1, 2].map(|k| p[k] - truth.torso_pos[k]);
+            (w.sense().joints, truth.foot_pos.map(rel), w.hands_truth())
+        };
+        let posture = lopsided(robot);
+        let (joints, feet, hands) = hold(&posture);
+        let (m_joints, m_feet, m_hands) = hold(&mirror.apply(&posture));
+        for j in robot.joints.ids() {
+            let (twin, sign) = mirror.image(j);
+            assert!(
+                (m_joints[twin] - sign * joints[j]).abs() < 2e-3,
+                "{}: {} read {:.4} rad, its mirror image {} {:.4}",
+                robot.name,
+                robot.joint_name(j),
+                joints[j],
+                robot.joint_name(twin),
+                m_joints[twin]
+            );
+        }
+        // Each foot (hand) stands where the other one's mirror image does: y flips.
+        let flip = |p: [f64; 3]| [p[0], -p[1], p[2]];
+        let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 2e-3);
+        for k in 0..2 {
+            assert!(
+                close(m_feet[1 - k], flip(feet[k])),
+                "{}: foot {k} at {:?}, the mirror's other foot at {:?}",
+                robot.name,
+                feet[k],
+                m_feet[1 - k]
+            );
+            if let (Some(h), Some(m)) = (hands, m_hands) {
+                assert!(
+                    close(m[1 - k], flip(h[k])),
+                    "{}: hand {k} at {:?}, the mirror's other hand at {:?}",
+                    robot.name,
+                    h[k],
+                    m[1 - k]
+                );
+            }
+        }
+        // The posture is lopsided enough for the test to see a wrong sign.
+        assert!((feet[0][1] + feet[1][1]).abs() > 5e-3, "{feet:?}");
     });
 }

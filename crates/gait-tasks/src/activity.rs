@@ -115,6 +115,25 @@ impl Activity {
         }
     }
 
+    /// What this activity is in the robot's mirror image: a left turn or side step
+    /// is a right one, the rest are themselves.
+    ///
+    /// ```
+    /// use gait_tasks::Activity;
+    /// assert_eq!(Activity::TurnLeft.mirrored(), Activity::TurnRight);
+    /// assert_eq!(Activity::SideRight.mirrored(), Activity::SideLeft);
+    /// assert_eq!(Activity::WalkBackward.mirrored(), Activity::WalkBackward);
+    /// ```
+    pub fn mirrored(self) -> Activity {
+        match self {
+            Activity::TurnLeft => Activity::TurnRight,
+            Activity::TurnRight => Activity::TurnLeft,
+            Activity::SideLeft => Activity::SideRight,
+            Activity::SideRight => Activity::SideLeft,
+            a => a,
+        }
+    }
+
     /// +1 for a left turn (the yaw grows), -1 for a right one; None for a walk.
     pub fn turn_sign(self) -> Option<f64> {
         match self {

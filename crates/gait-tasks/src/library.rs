@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use gait_robot::{Joints, RobotModel};
 use serde::{Deserialize, Serialize};
 
+use crate::error::invalid;
 use crate::{PoseRegion, PoseTarget, Side, StepGoal, TaskError};
 
 /// One learned pose.
@@ -153,6 +154,11 @@ pub struct PoseLibrary {
     pub preset: String,
     /// The poses, in action order for level 2.
     pub pose: Vec<LibraryPose>,
+    /// Whether each pose's `joint_deg` is the robot's mirror image of the pose learned
+    /// for its target ([`PoseLibrary::mirrored`]): the target's foot, region and step
+    /// then stand on the other side. False (left out) for a library as learned.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub mirrored: bool,
 }
 
 /// Why a pose library could not be read or written.
@@ -256,5 +262,40 @@ impl PoseLibrary {
     /// The pose of an id.
     pub fn get(&self, id: u8) -> Option<&LibraryPose> {
         self.pose.iter().find(|p| p.id == id)
+    }
+
+    /// The library's mirror image on `robot` ([`gait_robot::Mirror`]): every pose's
+    /// servo targets mirrored (each set inside its joint's range, where the robot's
+    /// two sides differ by a fraction of a degree), its id and target kept, so that
+    /// action `a` of a walker of the mirror image is the mirror image of action `a`.
+    /// Mirroring twice gives the library back, up to those ends of range. Refused for
+    /// a robot without a mirror.
+    pub fn mirrored(&self, robot: &RobotModel) -> Result<PoseLibrary, TaskError> {
+        let mirror = robot.mirror.as_ref().ok_or_else(|| {
+            invalid(
+                "robot",
+                &robot.name,
+                format!("has no [mirror] in {}", robot.toml_path.display()),
+            )
+        })?;
+        let pose = self
+            .pose
+            .iter()
+            .map(|p| {
+                let t = robot.clamped(&mirror.apply(&p.targets(robot)?));
+                Ok(LibraryPose {
+                    joint_deg: LibraryPose::joint_deg_in_range(
+                        robot,
+                        &LibraryPose::joint_deg_from(robot, &t),
+                    ),
+                    ..p.clone()
+                })
+            })
+            .collect::<Result<_, TaskError>>()?;
+        Ok(PoseLibrary {
+            pose,
+            mirrored: !self.mirrored,
+            ..self.clone()
+        })
     }
 }

@@ -781,6 +781,57 @@ impl WalkObserver {
         obs
     }
 
+    /// How the observation reads in the robot's mirror image ([`gait_robot::Mirror`]):
+    /// entry `i` is `(k, sign)`, the mirror image's value `i` being `sign` times this
+    /// observation's value `k`. It is a signed permutation, so that a network fed the
+    /// mirror image of what it sees is the same network with its inputs permuted
+    /// (`gait_learn::nn::Mlp::with_inputs_mapped`). Each joint reads its twin's
+    /// angle, signed; the inertial unit's roll, yaw and roll rate change sign, its
+    /// pitch and pitch rate do not; the feet's loads change places; the pose last
+    /// commanded stays (action `a` of the mirror image is the mirror image of pose
+    /// `a`). None for what has no mirror here: the paper's observation (its two
+    /// sonars and deviation flag) and a gesture's (one hand's).
+    ///
+    /// ```
+    /// # let robot = gait_robot::RobotModel::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/nao.toml")).unwrap();
+    /// use gait_tasks::{WalkObservation, WalkObserver, WalkTaskConfig};
+    /// let config = WalkTaskConfig { observation: WalkObservation::Gait, ..WalkTaskConfig::default() };
+    /// let map = WalkObserver::new(&robot, &config, 50.0, 3).mirror(robot.mirror.as_ref().unwrap()).unwrap();
+    /// assert_eq!(map.len(), 17);
+    /// assert_eq!(map[12], (12, -1.0)); // the yaw
+    /// assert_eq!(map[15], (16, 1.0)); // the left foot's load is the right one's
+    /// ```
+    pub fn mirror(&self, mirror: &gait_robot::Mirror) -> Option<Vec<(usize, f32)>> {
+        if self.kind == WalkObservation::Paper || self.gesture {
+            return None;
+        }
+        let joints: Vec<JointId> = self.joints().copied().collect();
+        let mut map = joints
+            .iter()
+            .map(|&j| {
+                let (twin, sign) = mirror.image(j);
+                let k = joints.iter().position(|&o| o == twin)?;
+                Some((k, sign as f32))
+            })
+            .collect::<Option<Vec<_>>>()?;
+        let n = joints.len();
+        // TorsoAngleX, TorsoAngleY, yaw, roll rate, pitch rate, left load, right load.
+        map.extend([
+            (n, -1.0),
+            (n + 1, 1.0),
+            (n + 2, -1.0),
+            (n + 3, -1.0),
+            (n + 4, 1.0),
+            (n + 6, 1.0),
+            (n + 5, 1.0),
+        ]);
+        if self.kind == WalkObservation::GaitAction {
+            let base = map.len();
+            map.extend((0..self.n_actions).map(|a| (base + a, 1.0)));
+        }
+        Some(map)
+    }
+
     /// The joints the observation reads: the paper's 8, and the HipRolls for a course.
     fn joints(&self) -> impl Iterator<Item = &JointId> {
         let hip_rolls = match self.kind {

@@ -50,6 +50,7 @@ fn library(robot: &RobotModel, lean_deg: f64) -> PoseLibrary {
         robot: robot.name.clone(),
         preset: "test".into(),
         pose,
+        mirrored: false,
     }
 }
 
@@ -904,4 +905,65 @@ fn the_hello_gesture_counts_strokes_of_the_raised_hand_and_observes_them() {
         err.contains("walk.activity = hello") && err.contains("hand_bodies"),
         "{err}"
     );
+}
+
+#[test]
+fn the_mirror_of_an_observation_is_what_the_mirrored_robot_observes() {
+    let robot = robot();
+    let mirror = robot.mirror.as_ref().unwrap();
+    let config = WalkTaskConfig {
+        observation: WalkObservation::GaitAction,
+        ..course()
+    };
+    // Standing on the floor, leaning over the left foot and twisted at the hips (the
+    // inertial unit rolls and yaws, the feet carry different loads), and the same in
+    // the mirror image.
+    let mut lean = robot.stand_init;
+    for (name, deg) in [
+        ("LHipRoll", 4.0),
+        ("RHipRoll", 4.0),
+        ("LAnkleRoll", -4.0),
+        ("RAnkleRoll", -4.0),
+        ("LHipYawPitch", -6.0),
+        ("LKneePitch", 6.0),
+        ("LHipPitch", -3.0),
+        ("LAnklePitch", -3.0),
+    ] {
+        lean[joint(name)] += f64::to_radians(deg);
+    }
+    lean[joint("RHipYawPitch")] = lean[joint("LHipYawPitch")];
+    let observe = |targets: &gait_robot::Joints<f64>| {
+        let mut world = World::new(&robot, SimConfig::default()).unwrap();
+        world.ramp_targets(targets, 0.5).unwrap();
+        world.run_for(1.0).unwrap();
+        let s = world.sense();
+        let observer = gait_tasks::WalkObserver::new(&robot, &config, world.robot_weight_n(), 3);
+        observer.observe(&s, Some(2))
+    };
+    let seen = observe(&lean);
+    let mirrored = observe(&mirror.apply(&lean));
+    let observer = gait_tasks::WalkObserver::new(&robot, &config, 50.0, 3);
+    let map = observer.mirror(mirror).unwrap();
+    assert_eq!(map.len(), seen.len());
+    // Joints and angles within 3 mrad, rates within 0.02 rad/s, loads within 2 % of
+    // the weight: the NAO's two sides differ by the data sheet's inertias.
+    let tolerance = [3e-3; 13]
+        .into_iter()
+        .chain([0.02, 0.02, 0.02, 0.02])
+        .chain([1e-9; 3]);
+    for ((i, &(k, sign)), tol) in map.iter().enumerate().zip(tolerance) {
+        assert!(
+            (mirrored[i] - sign * seen[k]).abs() <= tol as f32,
+            "value {i}: the mirrored robot reads {}, the mirror of the observation {}",
+            mirrored[i],
+            sign * seen[k]
+        );
+    }
+    // The posture is lopsided enough for a wrong sign or place to show: it rolls, it
+    // yaws, and its feet carry different loads.
+    assert!(seen[10].abs() > 0.02 && seen[12].abs() > 0.01, "{seen:?}");
+    assert!((seen[15] - seen[16]).abs() > 0.1, "{seen:?}");
+    // The paper's observation (two sonars and a deviation flag) has no mirror here.
+    let paper = gait_tasks::WalkObserver::new(&robot, &WalkTaskConfig::default(), 50.0, 3);
+    assert_eq!(paper.mirror(mirror), None);
 }

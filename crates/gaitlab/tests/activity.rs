@@ -35,6 +35,7 @@ fn stand_and(dir: &Path, file: &str, id: u8, targets: &gait_robot::Joints<f64>) 
         robot: robot.name.clone(),
         preset: "test".into(),
         pose: vec![stand_pose(1), second],
+        mirrored: false,
     };
     let path = dir.join(file);
     lib.save(&path).unwrap();
@@ -241,6 +242,105 @@ fn bad_activities_are_refused_before_anything_is_written() {
     assert!(err.contains("holds no learned activity"), "{err}");
 }
 
+/// `activity mirror FROM --out OUT --json`.
+fn mirror_run(from: &Path, out: &Path, preset: &Path) -> std::process::Output {
+    gaitlab()
+        .args(["activity", "mirror"])
+        .arg(from)
+        .args(["--robust-trials", "1", "--json", "--out"])
+        .arg(out)
+        .arg("--preset")
+        .arg(preset)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_learned_turn_mirrors_into_the_other_turn() {
+    let dir = empty_dir("activity-mirror");
+    let preset = activity_preset(&dir);
+    // A lopsided second pose: the left ankle pitched, the left hip rolled out.
+    let mut t = nao().stand_init;
+    t[joint("LAnklePitch")] += 2f64.to_radians();
+    t[joint("LHipRoll")] += 3f64.to_radians();
+    let lib = stand_and(&dir, "poses.toml", 2, &t);
+    let left = dir.join("turn_left");
+    let learned = learn_json(&left, &preset, &lib, "turn_left", "60");
+
+    let right = dir.join("turn_right");
+    let summary = json_of(&mirror_run(&left, &right, &preset));
+    assert_eq!(summary["activity"], "turn_right");
+    assert_eq!(summary["mirror_of"], left.display().to_string().as_str());
+    assert_eq!(summary["goal"].as_f64(), Some(90.0));
+    assert_eq!(summary["trials"]["trials"], 10);
+    // Its learning figures are the original's.
+    for k in ["env_steps", "poses_used", "iterations_to_converge"] {
+        assert_eq!(summary[k], learned[k], "{k}");
+    }
+    for f in [
+        "summary.json",
+        "trials.json",
+        "trials_robust.json",
+        "replay.html",
+        "walker/walker_run.json",
+        "walker/walker.safetensors",
+        "poses.toml",
+        "config.toml",
+    ] {
+        assert!(right.join(f).is_file(), "{f} missing");
+    }
+    // Its poses are the mirror images of the original's, ids kept.
+    let robot = nao();
+    let mirrored = PoseLibrary::load(&right.join("poses.toml"), &robot).unwrap();
+    let original = PoseLibrary::load(&left.join("poses.toml"), &robot).unwrap();
+    assert!(mirrored.mirrored && !original.mirrored);
+    let (m, o) = (mirrored.get(2).unwrap(), original.get(2).unwrap());
+    assert_eq!(m.joint_deg["RAnklePitch"], o.joint_deg["LAnklePitch"]);
+    assert_eq!(m.joint_deg["LAnklePitch"], o.joint_deg["RAnklePitch"]);
+    assert_eq!(m.joint_deg["RHipRoll"], -o.joint_deg["LHipRoll"]);
+    assert!(o.joint_deg["LHipRoll"] > 2.9);
+
+    // `eval activity:DIR` measures it as a right turn.
+    let run = gaitlab()
+        .args(["eval", &format!("activity:{}", right.display())])
+        .args(["--trials", "1", "--seconds", "1", "--json", "--preset"])
+        .arg(&preset)
+        .output()
+        .unwrap();
+    assert_eq!(json_of(&run)["config"]["activity"], "turn_right");
+
+    // The mirror image of the mirror image is the original turn, on its own poses.
+    let back = dir.join("back");
+    let twice = json_of(&mirror_run(&right, &back, &preset));
+    assert_eq!(twice["activity"], "turn_left");
+    let again = PoseLibrary::load(&back.join("poses.toml"), &robot).unwrap();
+    assert!(!again.mirrored);
+    for (a, b) in again.pose.iter().zip(&original.pose) {
+        for (name, v) in &b.joint_deg {
+            assert!((a.joint_deg[name] - v).abs() < 1e-3, "{name}");
+        }
+    }
+
+    // A directory without a learned activity is refused by name, and a run
+    // directory of something else is not written over.
+    let nothing = absent_dir("activity-mirror-nothing");
+    std::fs::create_dir_all(&nothing).unwrap();
+    let run = mirror_run(&nothing, &dir.join("none"), &preset);
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("holds no learned activity"), "{err}");
+    assert!(!dir.join("none").exists());
+    let before = std::fs::read(left.join("summary.json")).unwrap();
+    let run = mirror_run(&right, &left, &preset);
+    assert_eq!(
+        run.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert_eq!(std::fs::read(left.join("summary.json")).unwrap(), before);
+}
+
 /// `activity learn NAME` of the smoke activities into `dir/NAME`, `steps` steps.
 fn learn_activity(dir: &Path, preset: &Path, lib: &Path, name: &str, steps: &str) {
     learn_json(&dir.join(name), preset, lib, name, steps);
@@ -415,7 +515,7 @@ fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them(
     extending(
         asks.clone(),
         &preset,
-        "[reproduce]\nactivities = true\n[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 6\neval_every_steps = 6\ncheck_markers = 1\nmax_episode_s = 2.0\n",
+        "[reproduce]\nactivities = true\nmirrored = [\"turn_right\"]\n[activity.turn_right]\ngoal_turn_deg = 90.0\nprogress_per_deg = 1.0\nmax_episode_s = 1.0\n[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 6\neval_every_steps = 6\ncheck_markers = 1\nmax_episode_s = 2.0\n",
     );
     let out = dir.join("run");
     let run = gaitlab()
@@ -446,6 +546,30 @@ fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them(
     );
     assert!(
         report.contains("## Level 3: the task goto") && report.contains("turn_left, walk_backward")
+    );
+    // The right turn is the left one's mirror image, not learned.
+    assert!(
+        report.contains(
+            "| `turn_right` | 90° (the feet within 10 cm) | the mirror image of `turn_left`'s:"
+        ),
+        "{report}"
+    );
+    let right: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(out.join("activities/turn_right/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let left: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(out.join("activities/turn_left/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        right["mirror_of"].as_str().map(Path::new),
+        Some(out.join("activities/turn_left").as_path())
+    );
+    assert_eq!(right["env_steps"], left["env_steps"]);
+    assert!(
+        !out.join("activities/turn_right/walker/metrics.jsonl")
+            .exists()
     );
     for f in [
         "activities/turn_left/replay.html",

@@ -266,6 +266,7 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
         robot: robot.name.clone(),
         preset: "test".into(),
         pose: vec![pose(1), pose(3)],
+        mirrored: false,
     }
     .save(&file)
     .unwrap();

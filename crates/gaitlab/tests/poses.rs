@@ -550,6 +550,7 @@ fn an_action_time_longer_than_a_trial_is_refused() {
         robot: nao().name,
         preset: "test".into(),
         pose: vec![stand_pose(1)],
+        mirrored: false,
     }
     .save(&library)
     .unwrap();
@@ -612,6 +613,7 @@ fn a_hand_out_of_range_is_named_as_an_opening_not_an_angle() {
         robot: nao().name,
         preset: "test".into(),
         pose: vec![pose],
+        mirrored: false,
     }
     .save(&lib)
     .unwrap();
@@ -670,6 +672,7 @@ fn a_pose_begins_from_the_posture_of_another_found_pose() {
             robot: nao().name,
             preset: "test".into(),
             pose: vec![pose],
+            mirrored: false,
         };
         let path = dir.join(file);
         lib.save(&path).unwrap();

@@ -37,6 +37,7 @@ fn library(found: [bool; 3]) -> PoseLibrary {
         robot: robot.name.clone(),
         preset: "test".into(),
         pose,
+        mirrored: false,
     }
 }
 

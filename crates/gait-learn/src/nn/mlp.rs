@@ -111,6 +111,47 @@ impl Mlp {
         (&self.params[w..w + i * o], &self.params[b..b + o])
     }
 
+    /// The same network fed its inputs through a signed permutation: the returned
+    /// network's output for `x` is this one's for `y`, `y[i] = sign_i * x[k_i]` with
+    /// `map[i] = (k_i, sign_i)`. Only the first layer's weights move (row `k_i` of
+    /// the new one is `sign_i` times row `i`), so it is exact up to the order in which a sum adds its terms. A policy of the
+    /// robot's mirror image is made so from a policy that sees the world mirrored.
+    /// Refused unless `map` takes each input exactly once.
+    ///
+    /// ```
+    /// use gait_learn::nn::{Activation, Init, Mlp, MlpConfig};
+    /// use rand::SeedableRng;
+    /// let layers = [(4, Activation::Tanh), (2, Activation::Linear)];
+    /// let config = MlpConfig::new(3, &layers, Init::GlorotUniform);
+    /// let net = Mlp::new(config, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1)).unwrap();
+    /// let map = [(2, 1.0), (0, -1.0), (1, 1.0)];
+    /// let mapped = net.with_inputs_mapped(&map).unwrap();
+    /// let x = [0.3, -0.7, 1.1];
+    /// assert_eq!(mapped.predict(&x), net.predict(&[x[2], -x[0], x[1]]));
+    /// assert!(net.with_inputs_mapped(&[(0, 1.0), (0, 1.0), (1, 1.0)]).is_err());
+    /// ```
+    pub fn with_inputs_mapped(&self, map: &[(usize, f32)]) -> Result<Mlp, NnError> {
+        let (w, _, fan_in, fan_out) = self.layout[0];
+        let mut seen = vec![false; fan_in];
+        let permutation = map.len() == fan_in
+            && map.iter().all(|&(k, sign)| {
+                k < fan_in && !std::mem::replace(&mut seen[k], true) && sign.abs() == 1.0
+            });
+        if !permutation {
+            return Err(NnError::BadConfig(format!(
+                "an input map of {fan_in} inputs must take each once with a sign of +-1, \
+                 got {map:?}"
+            )));
+        }
+        let mut out = self.clone();
+        for (i, &(k, sign)) in map.iter().enumerate() {
+            for o in 0..fan_out {
+                out.params[w + k * fan_out + o] = sign * self.params[w + i * fan_out + o];
+            }
+        }
+        Ok(out)
+    }
+
     /// The output of a single input (allocates; see [`Network::forward`] for
     /// the allocation-free batched form).
     pub fn predict(&self, input: &[f32]) -> Vec<f32> {

@@ -1,11 +1,13 @@
 //! `gaitlab activity learn NAME`: a level-2 activity beyond walking forward (walk
-//! backward, side steps, turns in place) over a pose library, then its trials.
+//! backward, side steps, turns in place, sitting down, standing up, the hello
+//! gesture) over a pose library, then its trials; `gaitlab activity mirror DIR`: a
+//! learned activity's mirror image, then its trials.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use clap::{Args, Subcommand};
-use gait_runs::activity::{ActivityJob, ActivityRun, run_activity};
+use gait_runs::activity::{ActivityJob, ActivitySummary, MirrorJob, mirror_activity, run_activity};
 use gait_runs::eval::EvalSummary;
 use gait_runs::fall::given_fall_module;
 use gait_runs::walk_run::walk_library;
@@ -23,10 +25,38 @@ pub struct ActivityArgs {
 #[derive(Subcommand, Debug)]
 enum ActivityStep {
     /// Learn an activity with the poses of a library: walk_forward, walk_backward,
-    /// side_left, side_right, turn_left, turn_right (the preset's `[activity.NAME]`).
-    /// A level-3 task acts with a folder of them. `--steps` overrides
-    /// walk_dqn.total_steps.
+    /// side_left, side_right, turn_left, turn_right, sit_down, stand_up, hello (the
+    /// preset's `[activity.NAME]`). A level-3 task acts with a folder of them.
+    /// `--steps` overrides walk_dqn.total_steps.
     Learn(LearnArgs),
+    /// The mirror image of a learned activity, exact, not learned again: a left
+    /// turn's is a right turn, a left side step's a right one, any other
+    /// activity's its own reflection. Its network sees the world mirrored and
+    /// commands each pose's mirror image (the robot's `[mirror]`); then its trials,
+    /// as `learn` runs them.
+    Mirror(MirrorArgs),
+}
+
+#[derive(Args, Debug)]
+struct MirrorArgs {
+    /// The activity directory to mirror (written by `activity learn`).
+    dir: PathBuf,
+    /// The new activity directory; a finished one of the same mirror is read back
+    /// (remove it to mirror a source learned again).
+    #[arg(long)]
+    out: PathBuf,
+    /// Preset of the trials' simulation (`[sim]`).
+    #[arg(long, default_value = "gait")]
+    preset: String,
+    /// Root seed of the trials.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Trials of the harder test (random start perturbation and sensor noise).
+    #[arg(long, default_value_t = 100)]
+    robust_trials: usize,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -50,7 +80,31 @@ struct LearnArgs {
 pub fn run(robot_path: &Path, args: &ActivityArgs) -> Result<()> {
     match &args.step {
         ActivityStep::Learn(a) => learn(robot_path, a),
+        ActivityStep::Mirror(a) => mirror(robot_path, a),
     }
+}
+
+fn mirror(robot_path: &Path, a: &MirrorArgs) -> Result<()> {
+    let robot = super::load_robot(robot_path)?;
+    let (name, preset) = gait_runs::preset::Preset::load(&a.preset)?;
+    let summary = mirror_activity(
+        MirrorJob {
+            robot: &robot,
+            preset: &preset,
+            preset_name: &name,
+            from: &a.dir,
+            out: &a.out,
+            seed: a.seed,
+            robust_trials: a.robust_trials,
+        },
+        &Bars::new(a.json),
+    )?;
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
+    print_summary(&summary, &a.out);
+    Ok(())
 }
 
 fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
@@ -98,7 +152,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         outln!("{}", serde_json::to_string_pretty(&run.summary)?);
         return Ok(());
     }
-    print_summary(&run, &out);
+    print_summary(&run.summary, &out);
     Ok(())
 }
 
@@ -145,9 +199,9 @@ pub fn summary_line(s: &gait_runs::activity::ActivitySummary) -> String {
     )
 }
 
-/// Prints what an `activity learn` run reached and where its files went.
-pub fn print_summary(run: &ActivityRun, out: &Path) {
-    let s = &run.summary;
+/// Prints what an `activity learn` (or `mirror`) run reached and where its files
+/// went.
+pub fn print_summary(s: &ActivitySummary, out: &Path) {
     outln!(
         "{}: {} at {} s a pose, {} environment steps, {:.1} s",
         s.activity,
@@ -156,6 +210,11 @@ pub fn print_summary(run: &ActivityRun, out: &Path) {
         s.env_steps,
         s.wall_seconds
     );
+    if let Some(from) = &s.mirror_of {
+        outln!(
+            "  the mirror image of the activity in {from} (its learning figures are that one's)"
+        );
+    }
     match (s.reached, s.time_to_goal_s) {
         (true, Some(t)) => outln!(
             "  kept greedy episode: the goal in {t:.2} s with poses {:?}",
