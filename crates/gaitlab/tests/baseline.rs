@@ -303,6 +303,39 @@ fn eval_json_end_to_end_for_the_baseline_and_a_pose_sequence() {
 }
 
 #[test]
+fn eval_off_course_holds_a_walk_to_its_line() {
+    let eval = |extra: &[&str]| {
+        let o = gaitlab()
+            .args(["eval", "baseline:normal", "--trials", "1", "--seconds", "3"])
+            .args(["--goal", "0.05", "--json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_ran(&o);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["rows"][0].clone()
+    };
+    // Without a line the engine's walk covers 5 cm; held within 0.1 mm of its line
+    // (its feet sway more than that), it does not, and its row says how far it strayed.
+    let free = eval(&[]);
+    assert!(free["time_to_goal_s"].as_f64().is_some(), "{free}");
+    let held = eval(&["--off-course", "0.0001"]);
+    let strayed = held["off_course_m"].as_f64().unwrap();
+    assert!(strayed > 0.0001, "{held}");
+    assert_eq!(held["time_to_goal_s"], serde_json::Value::Null, "{held}");
+    // A line it keeps to changes nothing.
+    let wide = eval(&["--off-course", "1.0"]);
+    assert_eq!(wide["time_to_goal_s"], free["time_to_goal_s"]);
+    // An impossible line is refused by its flag before anything runs.
+    let o = gaitlab()
+        .args(["eval", "baseline:normal", "--off-course=-1"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--off-course"));
+}
+
+#[test]
 fn bad_gaits_and_impossible_trials_are_clear_errors() {
     for (gait, says) in [
         ("baseline", "expected one of"),

@@ -238,15 +238,17 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
     if let Some(dir) = args.gait.task_dir() {
         return run_task(robot_path, args, &dir);
     }
+    // `--off-course`, if given, in place of the gait's own line.
+    let off_course = |c: TrialConfig| TrialConfig {
+        off_course_limit_m: args.off_course.or(c.off_course_limit_m),
+        ..c
+    };
     // The trial settings are checked before anything is loaded.
-    TrialConfig {
-        off_course_limit_m: args.off_course,
-        ..args.gait.trials(
-            args.trials,
-            args.goal.unwrap_or(DEFAULT_GOAL_M),
-            SensorNoise::default(),
-        )
-    }
+    off_course(args.gait.trials(
+        args.trials,
+        args.goal.unwrap_or(DEFAULT_GOAL_M),
+        SensorNoise::default(),
+    ))
     .validate()
     .context("--trials/--seconds/--goal/--perturb-deg/--stiffness-pct/--push/--off-course")?;
     let GaitSetup {
@@ -255,12 +257,10 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
         mut gait,
     } = args.gait.set_up(robot_path)?;
     // The preset's sensor noise, if any, applies to the trials too.
-    let mut config = args
-        .gait
-        .trials_of(gait.as_ref(), args.trials, args.goal, sim.noise);
-    if args.off_course.is_some() {
-        config.off_course_limit_m = args.off_course;
-    }
+    let config = off_course(
+        args.gait
+            .trials_of(gait.as_ref(), args.trials, args.goal, sim.noise),
+    );
     let bar = bar(config.trials as u64, "eval", "trials", args.json);
     let report = evaluate(gait.as_mut(), &robot, &sim, &config, &mut |_| bar.inc(1))?;
     bar.finish_and_clear();
