@@ -138,6 +138,11 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
         ));
     }
     task.check_against(job.library, robot)?;
+    // The activities its training starts from are read before anything is written.
+    for (i, dir) in preset.walk_learning.train_start_from.iter().enumerate() {
+        load_activity(dir, robot)
+            .with_context(|| format!("walk_learning.train_start_from[{i}]"))?;
+    }
     std::fs::create_dir_all(out).map_err(io("creating", out))?;
     let extra = [
         format!("learns = {:?}", job.activity.name()),

@@ -286,6 +286,23 @@ pub struct WalkLearning {
     /// the one nominal episode, the fastest success kept.
     #[serde(skip_serializing_if = "is_zero_u32")]
     pub check_perturbed_episodes: u32,
+    /// Learned activities (their directories) whose end states training episodes may
+    /// start from: each is run from StandInit perturbed by 2° for 0.6-2.4 s (a level-3
+    /// task runs one for 1.2 s before the next), and a share
+    /// `train_start_from_share` of the training episodes starts from one of those
+    /// states, so that an activity learns to begin where another left the robot
+    /// (`crate::walk::start_bank`). Empty (the default): every training episode starts
+    /// from StandInit.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub train_start_from: Vec<PathBuf>,
+    /// The share of training episodes that start from `train_start_from`'s states.
+    /// Default 0.5.
+    #[serde(skip_serializing_if = "is_half")]
+    pub train_start_from_share: f64,
+}
+
+fn is_half(v: &f64) -> bool {
+    *v == 0.5
 }
 
 fn is_zero_u32(v: &u32) -> bool {
@@ -333,6 +350,8 @@ impl Default for WalkLearning {
             train_noise: None,
             train_terrains: Vec::new(),
             check_perturbed_episodes: 0,
+            train_start_from: Vec::new(),
+            train_start_from_share: 0.5,
         }
     }
 }
@@ -735,6 +754,13 @@ impl Preset {
                 w.check_perturbed_episodes,
                 "must be at most 100, and needs walk_learning.train_start_perturbation_deg > 0 \
                  (the perturbation its episodes start from)",
+            ));
+        }
+        if !(0.0..=1.0).contains(&w.train_start_from_share) {
+            return Err(RunError::invalid(
+                "walk_learning.train_start_from_share",
+                w.train_start_from_share,
+                "must be in [0, 1]",
             ));
         }
         if preset.walk_learning.eval_every_steps == 0 {

@@ -209,6 +209,59 @@ impl<'a> WalkLevel<'a> {
     }
 }
 
+/// States a training bank holds for each activity it is made from.
+pub const START_BANK_STATES: usize = 8;
+
+/// The span of simulated time an activity runs before its state is banked, seconds.
+pub const START_BANK_SPAN_S: [f64; 2] = [0.6, 2.4];
+
+/// States to start training episodes from (`walk_learning.train_start_from`): each
+/// of the activities learned in `dirs`, in turn, is run `per_dir` times from
+/// StandInit perturbed by 2° (as the harder trials start) for a random whole number
+/// of its actions within [`START_BANK_SPAN_S`], and the state it ends in is kept
+/// unless it fell (by ground truth; a fallen run is drawn again, up to four times).
+/// All draws come from `seed`. A directory without a learned activity is refused by
+/// name.
+pub fn start_bank(
+    robot: &RobotModel,
+    sim: &SimConfig,
+    dirs: &[PathBuf],
+    per_dir: usize,
+    seed: u64,
+) -> Result<Vec<gait_sim::Snapshot>> {
+    use rand::Rng;
+    let mut world = World::new(robot, sim.clone())?;
+    let mut bank = Vec::new();
+    for (i, dir) in dirs.iter().enumerate() {
+        let mut gait = crate::activity::load_activity(dir, robot)
+            .with_context(|| format!("walk_learning.train_start_from[{i}]"))?;
+        let dt = gait.control_dt_s();
+        let mut kept = 0;
+        for attempt in 0..4 * per_dir as u64 {
+            if kept == per_dir {
+                break;
+            }
+            let draw = derive_seed_indexed(seed, &format!("bank {i}"), attempt);
+            let mut rng = gait_env::derive_rng(draw, "span");
+            let [lo, hi] = START_BANK_SPAN_S;
+            let ticks = rng.random_range((lo / dt).ceil() as u64..=(hi / dt).floor() as u64);
+            world.reset_with_seed(draw);
+            world.hold_perturbed_stand(2.0, gait_env::derive_seed(draw, "perturbation"), 0.3)?;
+            gait.start(&mut world)?;
+            for _ in 0..ticks {
+                let s = world.sense();
+                gait.tick(&mut world, &s)?;
+                world.run_for(dt)?;
+            }
+            if !world.ground_truth().fell {
+                bank.push(world.snapshot());
+                kept += 1;
+            }
+        }
+    }
+    Ok(bank)
+}
+
 /// What one perturbed episode a check fails costs in its score: more than any
 /// nominal score (a time, or 1e6 plus the distance short of the goal), so that a
 /// check that reached the goal from more perturbed starts is always kept first.
@@ -246,13 +299,19 @@ impl Level for WalkLevel<'_> {
             Purpose::Train => self.learning.training(self.sim, &self.task)?,
             Purpose::Check => (self.sim.clone(), self.task.clone()),
         };
-        let world = World::new(self.robot, sim)?;
-        Ok(WalkEnv::new(
-            world,
-            self.library,
-            task,
-            self.fall.detection(),
-        )?)
+        let world = World::new(self.robot, sim.clone())?;
+        let mut env = WalkEnv::new(world, self.library, task, self.fall.detection())?;
+        if purpose == Purpose::Train && !self.learning.train_start_from.is_empty() {
+            let bank = start_bank(
+                self.robot,
+                &sim,
+                &self.learning.train_start_from,
+                START_BANK_STATES,
+                derive_seed_indexed(0, "start bank", 0),
+            )?;
+            env.set_start_bank(bank, self.learning.train_start_from_share);
+        }
+        Ok(env)
     }
 
     fn check(

@@ -4,7 +4,7 @@
 
 use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
 use gait_robot::{JointId, Joints, RobotModel};
-use gait_sim::{Odometry, Sensors, SimConfig, StancePoint, World};
+use gait_sim::{Odometry, Sensors, SimConfig, Snapshot, StancePoint, World};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -915,6 +915,15 @@ pub struct WalkEnv {
     /// The gesture's waves so far, and the hand's `[up, out]` at the last reading, cm.
     waves: crate::Waves,
     hand: [f64; 2],
+    /// States an episode may start from instead of StandInit ([`WalkEnv::set_start_bank`]),
+    /// and the share of episodes that do.
+    start_bank: Vec<Snapshot>,
+    start_bank_share: f64,
+    /// The inertial unit's yaw at the start of an episode begun from the bank, which
+    /// the episode subtracts from every reading (0 otherwise): it sees its start as
+    /// heading 0, as a walker started at another heading does
+    /// (`gait_runs::walk::WalkerGait::set_heading_offset`).
+    heading_offset: f64,
 }
 
 impl WalkEnv {
@@ -971,7 +980,32 @@ impl WalkEnv {
             last_action: None,
             waves: crate::Waves::default(),
             hand: [0.0; 2],
+            start_bank: Vec::new(),
+            start_bank_share: 0.0,
+            heading_offset: 0.0,
         })
+    }
+
+    /// From the next reset on, a share `share` of the episodes (drawn from each
+    /// reset's seed) starts from one of `bank`'s states, drawn alike, instead of
+    /// StandInit (no start pose, no perturbation): where another activity left the
+    /// robot, so that an activity learns to begin from there. Such an episode reads
+    /// its heading from its start (the inertial unit's yaw less the start's) and
+    /// measures its progress along it. The states are [`World::snapshot`]s of a world
+    /// of the same robot and simulation. An empty bank, or a share of 0, starts every
+    /// episode as before.
+    pub fn set_start_bank(&mut self, bank: Vec<Snapshot>, share: f64) {
+        self.start_bank = bank;
+        self.start_bank_share = share.clamp(0.0, 1.0);
+    }
+
+    /// The sensors, the yaw read from the episode's start heading when it has one.
+    fn sense(&mut self) -> Sensors {
+        let mut s = self.world.sense();
+        if self.heading_offset != 0.0 {
+            s.imu.yaw = crate::wrap_rad(s.imu.yaw - self.heading_offset);
+        }
+        s
     }
 
     /// The simulated world.
@@ -1026,7 +1060,7 @@ impl WalkEnv {
             self.world.step_n(n).map_err(|e| backend(&self.id, e))?;
             done += n;
             if done < steps {
-                let s = self.world.sense();
+                let s = self.sense();
                 self.odometry.update(&mut self.world, &s);
             }
         }
@@ -1133,22 +1167,32 @@ impl Env for WalkEnv {
             }
         }
         self.world.reset_with_seed(seed);
-        // A stream apart from the sensor noise, which the reset seed drives.
-        let stream = gait_env::derive_seed(seed, "start perturbation");
-        start_posture(
-            &mut self.world,
-            self.start.as_ref(),
-            self.config.start_perturbation_deg,
-            stream,
-        )
-        .map_err(|e| backend(&self.id, e))?;
+        self.heading_offset = 0.0;
+        let mut bank = gait_env::derive_rng(seed, "start bank");
+        if !self.start_bank.is_empty() && bank.random::<f64>() < self.start_bank_share {
+            let k = bank.random_range(0..self.start_bank.len());
+            self.world.restore(&self.start_bank[k]);
+            self.world.reseed_noise(seed);
+            // Exactly 0 would read as no offset; a start at exactly 0 needs none.
+            self.heading_offset = self.world.sense().imu.yaw;
+        } else {
+            // A stream apart from the sensor noise, which the reset seed drives.
+            let stream = gait_env::derive_seed(seed, "start perturbation");
+            start_posture(
+                &mut self.world,
+                self.start.as_ref(),
+                self.config.start_perturbation_deg,
+                stream,
+            )
+            .map_err(|e| backend(&self.id, e))?;
+        }
         self.running = true;
         self.steps = 0;
         self.last_action = None;
         self.odometry = Odometry::about(self.config.odometry);
         self.waves = crate::Waves::default();
         self.hand = [0.0; 2];
-        let s = self.world.sense();
+        let s = self.sense();
         self.read_hand(&s);
         self.sonar_start = self.position(&s);
         self.torso_start_x = self.world.ground_truth().torso_pos[0];
@@ -1175,7 +1219,7 @@ impl Env for WalkEnv {
         self.last_action = Some(action);
         self.world.set_targets_clamped(&self.poses[action]);
         self.run(self.action_steps)?;
-        let mut s = self.world.sense();
+        let mut s = self.sense();
         self.read_hand(&s);
         let mut info = self.info(&s);
         let mut fell = self.fall.fallen(&s, info.truth_fell);
@@ -1207,7 +1251,7 @@ impl Env for WalkEnv {
                 .round() as usize;
             for _ in 0..checks.max(1) {
                 self.run(chunk)?;
-                s = self.world.sense();
+                s = self.sense();
                 info = self.info(&s);
                 if self.fall.fallen(&s, info.truth_fell) {
                     fell = true;

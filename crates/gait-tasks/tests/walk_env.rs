@@ -967,3 +967,46 @@ fn the_mirror_of_an_observation_is_what_the_mirrored_robot_observes() {
     let paper = gait_tasks::WalkObserver::new(&robot, &WalkTaskConfig::default(), 50.0, 3);
     assert_eq!(paper.mirror(mirror), None);
 }
+
+#[test]
+fn an_episode_from_the_start_bank_begins_where_the_state_was_facing_its_way() {
+    let r = robot();
+    // A state away from StandInit: the swaying poses rocked a while, the robot
+    // turned a little on its feet.
+    let sway = sway_library(&r, 8.0);
+    let config = WalkTaskConfig {
+        activity: Activity::TurnLeft,
+        progress_per_deg: 1.0,
+        ..course()
+    };
+    let mut rocked = env_on(&r, &sway, config.clone()).unwrap();
+    rocked.reset(Some(0)).unwrap();
+    for a in [1, 2, 1, 2, 1, 2] {
+        rocked.step(a).unwrap();
+    }
+    let state = rocked.world().snapshot();
+    let yaw = rocked.world().ground_truth().yaw;
+    let torso = rocked.world().ground_truth().torso_pos;
+    assert!(yaw.abs() > 1e-4, "the rocking turned {yaw} rad");
+
+    // Every episode starts from the bank: the world is the state, the yaw the policy
+    // sees is measured from its heading, and the turn counts from there.
+    let mut banked = env_on(&r, &sway, config.clone()).unwrap();
+    banked.set_start_bank(vec![state], 1.0);
+    let obs = banked.reset(Some(5)).unwrap();
+    assert_eq!(banked.world().ground_truth().torso_pos, torso);
+    assert_eq!(obs[12], 0.0, "the yaw seen at the start: {obs:?}");
+    let step = banked.step(0).unwrap();
+    assert!(step.info.turned_deg.abs() < 2.0, "{:?}", step.info);
+    assert!(step.info.drift_m < 0.02, "{:?}", step.info);
+
+    // With a share of 0 (or no bank) an episode starts from StandInit as before.
+    let mut plain = env_on(&r, &sway, config.clone()).unwrap();
+    let mut none = env_on(&r, &sway, config).unwrap();
+    none.set_start_bank(vec![rocked.world().snapshot()], 0.0);
+    assert_eq!(none.reset(Some(5)).unwrap(), plain.reset(Some(5)).unwrap());
+    assert_eq!(
+        none.world().ground_truth().torso_pos,
+        plain.world().ground_truth().torso_pos
+    );
+}

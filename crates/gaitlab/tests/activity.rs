@@ -321,6 +321,48 @@ fn a_learned_turn_mirrors_into_the_other_turn() {
         }
     }
 
+    // A turn learned with training episodes that start where the mirrored turn
+    // left the robot; a start directory without an activity is refused by its field
+    // before anything is written.
+    let banked = extending(
+        dir.join("banked.toml"),
+        &preset,
+        &format!(
+            "[walk_learning]\ntrain_start_from = [{:?}]\ntrain_start_from_share = 1.0\n",
+            right.display().to_string()
+        ),
+    );
+    let from_right = dir.join("from_right");
+    let summary = learn_json(&from_right, &banked, &lib, "turn_left", "60");
+    assert_eq!(summary["env_steps"], 60);
+    assert!(
+        std::fs::read_to_string(from_right.join("config.toml"))
+            .unwrap()
+            .contains("train_start_from")
+    );
+    let missing = extending(
+        dir.join("missing.toml"),
+        &preset,
+        "[walk_learning]\ntrain_start_from = [\"/nonexistent/turn\"]\n",
+    );
+    let never = dir.join("never");
+    let run = gaitlab()
+        .args(["activity", "learn", "turn_left", "--steps", "60", "--poses"])
+        .arg(&lib)
+        .arg("--preset")
+        .arg(&missing)
+        .arg("--out")
+        .arg(&never)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("walk_learning.train_start_from[0]") && err.contains("/nonexistent/turn"),
+        "{err}"
+    );
+    assert!(!never.exists());
+
     // A directory without a learned activity is refused by name, and a run
     // directory of something else is not written over.
     let nothing = absent_dir("activity-mirror-nothing");
