@@ -756,6 +756,15 @@ impl Preset {
                  (the perturbation its episodes start from)",
             ));
         }
+        if !w.train_start_from.is_empty() && !w.train_terrains.is_empty() {
+            // A banked state is of the world it was taken in, and a terrain is
+            // compiled into the model.
+            return Err(RunError::invalid(
+                "walk_learning.train_start_from",
+                format!("{:?}", w.train_start_from),
+                "cannot be combined with walk_learning.train_terrains",
+            ));
+        }
         if !(0.0..=1.0).contains(&w.train_start_from_share) {
             return Err(RunError::invalid(
                 "walk_learning.train_start_from_share",
@@ -1133,6 +1142,25 @@ mod tests {
                 .to_toml()
                 .contains("mirrored")
         );
+    }
+
+    #[test]
+    fn training_starts_from_banked_states_on_one_ground_only() {
+        let p = Preset::parse("[walk_learning]\ntrain_start_from = [\"runs/a\"]\n").unwrap();
+        assert_eq!(p.walk_learning.train_start_from_share, 0.5);
+        let refused = |text: &str| Preset::parse(text).unwrap_err().chain().to_string();
+        let text = refused(
+            "[walk_learning]\ntrain_start_from = [\"runs/a\"]\ntrain_terrains = [\"flat\"]\n",
+        );
+        assert!(text.contains("train_terrains"), "{text}");
+        let text = refused("[walk_learning]\ntrain_start_from_share = 1.5\n");
+        assert!(
+            text.contains("walk_learning.train_start_from_share = 1.5"),
+            "{text}"
+        );
+        // Left out when unset, so that a run written before them still resumes.
+        let toml = Preset::parse("").unwrap().to_toml();
+        assert!(!toml.contains("train_start_from") && !toml.contains("check_perturbed"));
     }
 
     #[test]
