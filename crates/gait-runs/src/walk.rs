@@ -215,9 +215,13 @@ pub const START_BANK_STATES: usize = 8;
 /// The span of simulated time an activity runs before its state is banked, seconds.
 pub const START_BANK_SPAN_S: [f64; 2] = [0.6, 2.4];
 
+/// How far each joint of a banked run's start is perturbed, degrees: as the harder
+/// trials' starts.
+pub const START_BANK_PERTURBATION_DEG: f64 = 2.0;
+
 /// States to start training episodes from (`walk_learning.train_start_from`): each
 /// of the activities learned in `dirs`, in turn, is run `per_dir` times from
-/// StandInit perturbed by 2° (as the harder trials start) for a random whole number
+/// StandInit perturbed by [`START_BANK_PERTURBATION_DEG`] for a random whole number
 /// of its actions within [`START_BANK_SPAN_S`], and the state it ends in is kept
 /// unless it fell (by ground truth; a fallen run is drawn again, up to four times).
 /// All draws come from `seed`. A directory without a learned activity is refused by
@@ -246,7 +250,11 @@ pub fn start_bank(
             let [lo, hi] = START_BANK_SPAN_S;
             let ticks = rng.random_range((lo / dt).ceil() as u64..=(hi / dt).floor() as u64);
             world.reset_with_seed(draw);
-            world.hold_perturbed_stand(2.0, gait_env::derive_seed(draw, "perturbation"), 0.3)?;
+            world.hold_perturbed_stand(
+                START_BANK_PERTURBATION_DEG,
+                gait_env::derive_seed(draw, "perturbation"),
+                crate::eval::PERTURB_SETTLE_S,
+            )?;
             gait.start(&mut world)?;
             for _ in 0..ticks {
                 let s = world.sense();
