@@ -64,6 +64,23 @@ fn learn_json(out: &Path, preset: &Path, lib: &Path, name: &str, steps: &str) ->
     json_of(&run)
 }
 
+/// `activity learn NAME` into `out`, which must be refused (exit code 1) with
+/// nothing written; its error.
+fn refused_learn(name: &str, lib: &Path, preset: &Path, out: &Path) -> String {
+    let run = gaitlab()
+        .args(["activity", "learn", name, "--steps", "60", "--poses"])
+        .arg(lib)
+        .arg("--preset")
+        .arg(preset)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    assert!(!out.exists(), "{} was written", out.display());
+    String::from_utf8_lossy(&run.stderr).into_owned()
+}
+
 fn json_of(out: &std::process::Output) -> serde_json::Value {
     assert_ran(out);
     serde_json::from_slice(&out.stdout).unwrap()
@@ -345,23 +362,11 @@ fn a_learned_turn_mirrors_into_the_other_turn() {
         &preset,
         "[walk_learning]\ntrain_start_from = [\"/nonexistent/turn\"]\n",
     );
-    let never = dir.join("never");
-    let run = gaitlab()
-        .args(["activity", "learn", "turn_left", "--steps", "60", "--poses"])
-        .arg(&lib)
-        .arg("--preset")
-        .arg(&missing)
-        .arg("--out")
-        .arg(&never)
-        .output()
-        .unwrap();
-    assert_eq!(run.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&run.stderr);
+    let err = refused_learn("turn_left", &lib, &missing, &dir.join("never"));
     assert!(
         err.contains("walk_learning.train_start_from[0]") && err.contains("/nonexistent/turn"),
         "{err}"
     );
-    assert!(!never.exists());
 
     // A directory without a learned activity is refused by name, and a run
     // directory of something else is not written over.
@@ -707,20 +712,9 @@ fn standing_up_starts_crouched_and_is_measured_by_the_torso_height() {
     // A library without the start pose is refused by the field, before anything is
     // written.
     let absent = absent_dir("activity-stand-refused");
-    let run = gaitlab()
-        .args(["activity", "learn", "stand_up", "--poses"])
-        .arg(two_poses(&dir))
-        .arg("--preset")
-        .arg(&preset)
-        .arg("--out")
-        .arg(&absent)
-        .output()
-        .unwrap();
-    assert_eq!(run.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&run.stderr);
+    let err = refused_learn("stand_up", &two_poses(&dir), &preset, &absent);
     assert!(
         err.contains("walk.start_pose = 24") && err.contains("it has 1, 2"),
         "{err}"
     );
-    assert!(!absent.exists());
 }
