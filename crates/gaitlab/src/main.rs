@@ -37,7 +37,8 @@ enum Command {
     Fall(cmd::fall::FallArgs),
     /// Level 2: learn to walk as a sequence of poses, for one or more action times.
     Walk(cmd::walk::WalkArgs),
-    /// Level 2 beyond walking forward: learn to walk backward, step sideways or turn.
+    /// Level 2 beyond walking forward: learn to walk backward, step sideways, turn, sit
+    /// down, stand up or wave hello, or mirror a learned activity.
     Activity(cmd::activity::ActivityArgs),
     /// Level 3: learn a task whose actions are learned activities (goto a marker).
     Task(cmd::task::TaskArgs),

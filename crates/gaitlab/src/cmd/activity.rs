@@ -29,7 +29,7 @@ enum ActivityStep {
     /// preset's `[activity.NAME]`). A level-3 task acts with a folder of them.
     /// `--steps` overrides walk_dqn.total_steps.
     Learn(LearnArgs),
-    /// The mirror image of a learned activity, exact, not learned again: a left
+    /// The mirror image of a learned activity, made, not learned again: a left
     /// turn's is a right turn, a left side step's a right one, any other
     /// activity's its own reflection. Its network sees the world mirrored and
     /// commands each pose's mirror image (the robot's `[mirror]`); then its trials,
