@@ -25,7 +25,9 @@ use crate::preset::Preset;
 use crate::progress::Progress;
 use crate::rundir::{SUMMARY_FILE, claim_run_dir, run_header, write_atomic, write_json};
 use crate::walk::{WALKER_FILE, WALKER_NET, WalkLevel, WalkerFile, WalkerGait, WalkerResult};
-use crate::walk_run::{REPLAY_FILE, check_action_times, paper_trials, robust_trials};
+use crate::walk_run::{
+    REPLAY_FILE, check_action_times, check_robust_trials, paper_trials, robust_trials,
+};
 
 /// The preset tables an activity run reads (a change to one blocks a resume); its
 /// own `[activity.NAME]` (laid over `[walk]`) is compared as the run header's `task`,
@@ -130,13 +132,7 @@ pub fn activity_task(preset: &Preset, activity: Activity) -> Result<WalkTaskConf
 pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<ActivityRun> {
     let (robot, preset, out) = (job.robot, job.preset, job.out);
     let task = activity_task(preset, job.activity)?;
-    if job.robust_trials > 10_000 {
-        return Err(RunError::argument(
-            "--robust-trials",
-            job.robust_trials,
-            "at most 10000",
-        ));
-    }
+    check_robust_trials(job.robust_trials)?;
     task.check_against(job.library, robot)?;
     // The activities its training starts from are read before anything is written.
     for (i, dir) in preset.walk_learning.train_start_from.iter().enumerate() {
@@ -228,13 +224,7 @@ pub struct MirrorJob<'a> {
 /// it acts as the original does, reflected; the trials measure how nearly.
 pub fn mirror_activity(job: MirrorJob<'_>, progress: &dyn Progress) -> Result<ActivitySummary> {
     let (robot, from, out) = (job.robot, job.from, job.out);
-    if job.robust_trials > 10_000 {
-        return Err(RunError::argument(
-            "--robust-trials",
-            job.robust_trials,
-            "at most 10000",
-        ));
-    }
+    check_robust_trials(job.robust_trials)?;
     let start = std::time::Instant::now();
     let source = from.join(WALKER_DIR);
     let file = source.join(WALKER_FILE);
@@ -247,7 +237,7 @@ pub fn mirror_activity(job: MirrorJob<'_>, progress: &dyn Progress) -> Result<Ac
             ),
         ));
     }
-    let walker: WalkerFile = crate::report::read_summary(&file)?;
+    let walker = WalkerFile::read(&source)?;
     let mirror = robot.mirror.as_ref().ok_or_else(|| {
         RunError::argument(
             "--robot",

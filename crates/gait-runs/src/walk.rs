@@ -109,6 +109,15 @@ pub struct WalkerFile {
     pub wall_distance_m: Option<f64>,
 }
 
+impl WalkerFile {
+    /// The walker description of the walker directory `dir` (its [`WALKER_FILE`]).
+    pub fn read(dir: &Path) -> Result<WalkerFile> {
+        let file = dir.join(WALKER_FILE);
+        serde_json::from_str(&std::fs::read_to_string(&file).map_err(io("reading walker", &file))?)
+            .map_err(parse("invalid walker file", &file))
+    }
+}
+
 /// Walking at one action time as a [`Level`]: cover the goal distance by the sonars
 /// (`WalkEnv`), the fastest greedy episode kept. On a course (a distance by odometry)
 /// an episode that walked [`COURSE_KEEP_SHARE`] of it is kept too, the furthest first,
@@ -423,10 +432,7 @@ impl WalkerGait {
     /// Loads a walker directory written by `walk learn`, for `robot`.
     pub fn load(dir: &Path, robot: &RobotModel) -> Result<WalkerGait> {
         let file = dir.join(WALKER_FILE);
-        let w: WalkerFile = serde_json::from_str(
-            &std::fs::read_to_string(&file).map_err(io("reading walker", &file))?,
-        )
-        .map_err(parse("invalid walker file", &file))?;
+        let w = WalkerFile::read(dir)?;
         let policy = GreedyPolicy::load(&dir.join(WALKER_NET), None)?;
         let poses = w
             .library

@@ -249,6 +249,18 @@ pub const ROBUST_NOISE: SensorNoise = SensorNoise {
     sonar_m: 0.005,
 };
 
+/// `--robust-trials`, the size of a run's harder test: at most 10000.
+pub fn check_robust_trials(trials: usize) -> Result<()> {
+    if trials > 10_000 {
+        return Err(RunError::argument(
+            "--robust-trials",
+            trials,
+            "at most 10000",
+        ));
+    }
+    Ok(())
+}
+
 /// The harder test of a walker of `task`: `trials` as long as [`paper_trials`], the
 /// start perturbed by up to 2° a joint, with [`ROBUST_NOISE`].
 pub fn robust_trials(task: &WalkTaskConfig, trials: usize, seed: u64) -> TrialConfig {
@@ -277,13 +289,7 @@ fn activity_trials(task: &WalkTaskConfig) -> TrialConfig {
 pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
     let (robot, preset, out, times) = (job.robot, job.preset, job.out, job.action_times_s);
     check_action_times(preset, times, "action time")?;
-    if job.robust_trials > 10_000 {
-        return Err(RunError::argument(
-            "--robust-trials",
-            job.robust_trials,
-            "at most 10000",
-        ));
-    }
+    check_robust_trials(job.robust_trials)?;
     // Every setting is checked before anything is written; each walker has a folder
     // of its own.
     for (k, &t) in times.iter().enumerate() {

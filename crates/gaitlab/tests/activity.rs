@@ -49,16 +49,22 @@ fn two_poses(dir: &Path) -> PathBuf {
     stand_and(dir, "poses.toml", 2, &t)
 }
 
-/// `activity learn NAME --json` into `out`, `steps` steps; its summary.
-fn learn_json(out: &Path, preset: &Path, lib: &Path, name: &str, steps: &str) -> serde_json::Value {
-    let run = gaitlab()
-        .args(["activity", "learn", name, "--steps", steps])
-        .args(["--robust-trials", "1", "--json", "--poses"])
+/// `activity learn NAME --steps STEPS` of `lib` with `preset` into `out`.
+fn learn(name: &str, steps: &str, lib: &Path, preset: &Path, out: &Path) -> std::process::Command {
+    let mut c = gaitlab();
+    c.args(["activity", "learn", name, "--steps", steps, "--poses"])
         .arg(lib)
         .arg("--preset")
         .arg(preset)
         .arg("--out")
-        .arg(out)
+        .arg(out);
+    c
+}
+
+/// `activity learn NAME --json` into `out`, `steps` steps; its summary.
+fn learn_json(out: &Path, preset: &Path, lib: &Path, name: &str, steps: &str) -> serde_json::Value {
+    let run = learn(name, steps, lib, preset, out)
+        .args(["--robust-trials", "1", "--json"])
         .output()
         .unwrap();
     json_of(&run)
@@ -67,15 +73,7 @@ fn learn_json(out: &Path, preset: &Path, lib: &Path, name: &str, steps: &str) ->
 /// `activity learn NAME` into `out`, which must be refused (exit code 1) with
 /// nothing written; its error.
 fn refused_learn(name: &str, lib: &Path, preset: &Path, out: &Path) -> String {
-    let run = gaitlab()
-        .args(["activity", "learn", name, "--steps", "60", "--poses"])
-        .arg(lib)
-        .arg("--preset")
-        .arg(preset)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap();
+    let run = learn(name, "60", lib, preset, out).output().unwrap();
     assert_eq!(run.status.code(), Some(1));
     assert!(!out.exists(), "{} was written", out.display());
     String::from_utf8_lossy(&run.stderr).into_owned()
