@@ -51,6 +51,13 @@ pub struct GotoConfig {
     pub activities: Vec<Activity>,
     /// How long one action runs its activity, seconds. Default 1.2.
     pub option_s: f64,
+    /// Before an action whose activity is not the last action's, the robot holds the
+    /// next activity's start posture (StandInit for the walks, turns and side steps)
+    /// this many seconds, so that each activity begins near where it learned to
+    /// begin rather than in the middle of another's stride. The hold counts in the
+    /// action's time. Default 0 (no hold: the next activity takes over at once).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub settle_s: f64,
     /// The marker's distance from the start, metres, drawn uniformly. Default
     /// [0.5, 2.0].
     pub marker_distance_m: [f64; 2],
@@ -112,6 +119,7 @@ impl Default for GotoConfig {
         GotoConfig {
             activities: Activity::MOVES.to_vec(),
             option_s: 1.2,
+            settle_s: 0.0,
             marker_distance_m: [0.5, 2.0],
             marker_bearing_deg: [-180.0, 180.0],
             goal_heading_deg: [-180.0, 180.0],
@@ -162,6 +170,9 @@ impl GotoConfig {
                 self.option_s.to_string(),
                 "must be in (0, 10] s",
             );
+        }
+        if !(0.0..=5.0).contains(&self.settle_s) {
+            return bad("settle_s", self.settle_s.to_string(), "must be in [0, 5] s");
         }
         let [near, far] = self.marker_distance_m;
         if !(near >= 0.0 && near <= far && far <= 20.0) {
@@ -315,6 +326,8 @@ pub struct GotoEnv {
     potential: f64,
     running: bool,
     next_seed: u64,
+    /// The action of the episode's last step, if it has stepped.
+    last_action: Option<usize>,
 }
 
 impl GotoEnv {
@@ -364,6 +377,7 @@ impl GotoEnv {
             potential: 0.0,
             running: false,
             next_seed: 0,
+            last_action: None,
         })
     }
 
@@ -427,6 +441,33 @@ impl GotoEnv {
         )
     }
 
+    /// Holds the start posture of `action`'s activity for `seconds` (the world's
+    /// odometry read as in an option); whether the robot fell meanwhile.
+    fn settle(
+        &mut self,
+        action: usize,
+        seconds: f64,
+        on_frame: &mut dyn FnMut(&World, f64),
+    ) -> Result<bool> {
+        let posture = self.walkers[action]
+            .start_posture()
+            .unwrap_or(self.world.robot().stand_init);
+        self.world.set_targets_clamped(&posture);
+        let chunk = self.world.config().steps_near(ODOMETRY_EVERY_S);
+        let chunks = (seconds / ODOMETRY_EVERY_S).round().max(1.0) as usize;
+        for _ in 0..chunks {
+            let s = self.world.sense();
+            self.odometry.update(&mut self.world, &s);
+            self.world.step_n(chunk)?;
+            on_frame(&self.world, self.world.time() - self.start_time);
+            let s = self.world.sense();
+            if self.fall.fallen(&s, self.world.ground_truth().fell) {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
     /// [`Env::step`], with `on_frame` seeing the world every physics chunk (a replay
     /// records it) at its time since the episode began.
     pub fn step_observed(
@@ -449,6 +490,17 @@ impl GotoEnv {
             id: id.clone(),
             message: e,
         };
+        let switched = self.last_action.is_some_and(|last| last != action);
+        self.last_action = Some(action);
+        let settled_s = if switched && self.config.settle_s > 0.0 {
+            self.config.settle_s
+        } else {
+            0.0
+        };
+        let mut fell = settled_s > 0.0
+            && self
+                .settle(action, settled_s, on_frame)
+                .map_err(|e| backend(&self.id, e.to_string()))?;
         let s = self.world.sense();
         let walker = &mut self.walkers[action];
         walker.set_heading_offset(s.imu.yaw);
@@ -458,8 +510,11 @@ impl GotoEnv {
         let dt = walker.control_dt_s();
         let steps = self.world.config().steps_near(dt);
         let chunk = self.world.config().steps_near(ODOMETRY_EVERY_S).min(steps);
-        let ticks = (self.config.option_s / dt).round().max(1.0) as usize;
-        let mut fell = false;
+        let ticks = if fell {
+            0
+        } else {
+            (self.config.option_s / dt).round().max(1.0) as usize
+        };
         'option: for _ in 0..ticks {
             let s = self.world.sense();
             self.odometry.update(&mut self.world, &s);
@@ -501,7 +556,7 @@ impl GotoEnv {
         let reward = Reward::new()
             .with("goal", if reached { c.reward_goal } else { 0.0 })
             .with("fall", if fell { c.reward_fall } else { 0.0 })
-            .with("time", c.reward_per_s * c.option_s as f32)
+            .with("time", c.reward_per_s * (c.option_s + settled_s) as f32)
             .with("progress", (potential - self.potential) as f32);
         self.potential = potential;
         let (truth_distance_m, truth_err) = self.truth();
@@ -574,6 +629,7 @@ impl Env for GotoEnv {
         self.odometry.update(&mut self.world, &s);
         self.potential = self.potential_of(s.imu.yaw);
         self.running = true;
+        self.last_action = None;
         Ok(self.observe(s.imu.yaw))
     }
 
@@ -1231,6 +1287,25 @@ mod tests {
             "{err}"
         );
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_hold_between_activities_is_refused_outside_its_range() {
+        for bad in [-0.1, 5.5, f64::NAN] {
+            let c = GotoConfig {
+                settle_s: bad,
+                ..GotoConfig::default()
+            };
+            let err = c.validate().unwrap_err().to_string();
+            assert!(err.contains("goto.settle_s"), "{err}");
+        }
+        for good in [0.0, 0.4, 5.0] {
+            let c = GotoConfig {
+                settle_s: good,
+                ..GotoConfig::default()
+            };
+            c.validate().unwrap();
+        }
     }
 
     #[test]

@@ -520,6 +520,46 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
         narrow.info
     );
 
+    // With `settle_s`, an action that changes the activity first holds StandInit that
+    // long, and its time cost counts the hold; one that repeats the last goes on at once.
+    let mut task = gait_runs::goto::LearnedTask::load(&out).unwrap();
+    task.file.config.settle_s = 0.5;
+    task.file.config.max_episode_s = 10.0;
+    task.file.config.reach_m = 0.01;
+    let mut env = task
+        .env(
+            &nao(),
+            &gait_sim::SimConfig::default(),
+            gait_tasks::FallDetection::GroundTruth,
+            0.0,
+        )
+        .unwrap();
+    let stand = nao().stand_init;
+    // A step, and how many of its first frames (one each 20 ms) hold StandInit.
+    let step = |env: &mut gait_runs::goto::GotoEnv, action: usize| {
+        let (mut held, mut holding) = (0, true);
+        let step = env
+            .step_observed(action, &mut |w, _| {
+                let t = w.targets();
+                holding = holding && t.ids().all(|j| (t[j] - stand[j]).abs() < 1e-12);
+                held += usize::from(holding);
+            })
+            .unwrap();
+        (step, held)
+    };
+    gait_env::Env::reset(&mut env, Some(7)).unwrap();
+    let (first, _) = step(&mut env, 0);
+    assert!(!first.done(), "{:?}", first.info);
+    assert!((first.info.time_s - 1.2).abs() < 0.02, "{:?}", first.info);
+    let (again, _) = step(&mut env, 0);
+    assert!(!again.done(), "{:?}", again.info);
+    assert!((again.info.time_s - first.info.time_s - 1.2).abs() < 0.02);
+    let (other, held) = step(&mut env, 1);
+    assert!(held >= 25, "held StandInit {held} frames: {:?}", other.info);
+    assert!((other.info.time_s - again.info.time_s - 1.7).abs() < 0.02);
+    let time_cost = |s: &gait_env::Step<gait_runs::goto::GotoInfo>| s.reward.term("time").unwrap();
+    assert!((time_cost(&other) / time_cost(&again) - 1.7 / 1.2).abs() < 1e-5);
+
     // A missing activity is named before anything is written.
     let refused = gaitlab()
         .args(["task", "learn", "goto", "--activities"])
