@@ -1166,6 +1166,10 @@ pub struct TaskRunSummary {
     pub actions: Vec<Activity>,
     /// How long an action runs its activity, seconds.
     pub option_s: f64,
+    /// How long an action that changes the activity first holds StandInit, seconds
+    /// ([`GotoConfig::settle_s`]; absent, 0, in a summary written before the hold).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub settle_s: f64,
     /// Markers the kept check reached, of those it tried.
     pub kept_reached: Option<[usize; 2]>,
     /// Environment steps until a check first reached a marker.
@@ -1253,6 +1257,7 @@ pub fn run_task(
         activities: job.activities.display().to_string(),
         actions: file.config.activities.clone(),
         option_s: file.config.option_s,
+        settle_s: file.config.settle_s,
         kept_reached: file.kept.as_ref().map(|k| [k.reached, k.tried]),
         iterations_to_converge: file.iterations_to_converge,
         env_steps: file.steps,

@@ -282,7 +282,7 @@ pub fn task_table(s: &crate::goto::TaskRunSummary) -> String {
     let t = &s.trials;
     let names: Vec<&str> = s.actions.iter().map(|a| a.name()).collect();
     format!(
-        "| actions | kept greedy check | markers reached (ground truth) | by the robot's own account | falls | mean time of a success | final distance, mean | final heading error, mean |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n| {} | {} | {}/{} | {} | {} | {} | {:.1} cm | {:.1}° |\n\nA marker 0.5-2 m away at any bearing, a heading to face there; each action runs a learned activity for {} s (`gaitlab task learn goto`). Trials start perturbed by up to 2° a joint and are judged by ground truth: within the reach of the marker, facing within the tolerance, no fall.\n\n",
+        "| actions | kept greedy check | markers reached (ground truth) | by the robot's own account | falls | mean time of a success | final distance, mean | final heading error, mean |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n| {} | {} | {}/{} | {} | {} | {} | {:.1} cm | {:.1}° |\n\nA marker 0.5-2 m away at any bearing, a heading to face there; each action runs a learned activity for {} s{} (`gaitlab task learn goto`). Trials start perturbed by up to 2° a joint and are judged by ground truth: within the reach of the marker, facing within the tolerance, no fall.\n\n",
         names.join(", "),
         s.kept_reached
             .map_or("none reached a marker".to_owned(), |[r, n]| format!(
@@ -297,6 +297,14 @@ pub fn task_table(s: &crate::goto::TaskRunSummary) -> String {
         100.0 * t.mean_final_distance_m,
         t.mean_heading_error_deg,
         s.option_s,
+        if s.settle_s > 0.0 {
+            format!(
+                ", after holding StandInit {} s when it changes the activity",
+                s.settle_s
+            )
+        } else {
+            String::new()
+        },
     )
 }
 

@@ -600,7 +600,7 @@ fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them(
     extending(
         asks.clone(),
         &preset,
-        "[reproduce]\nactivities = true\nmirrored = [\"turn_right\"]\n[activity.turn_right]\ngoal_turn_deg = 90.0\nprogress_per_deg = 1.0\nmax_episode_s = 1.0\n[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 6\neval_every_steps = 6\ncheck_markers = 1\nmax_episode_s = 2.0\n",
+        "[reproduce]\nactivities = true\nmirrored = [\"turn_right\"]\n[activity.turn_right]\ngoal_turn_deg = 90.0\nprogress_per_deg = 1.0\nmax_episode_s = 1.0\n[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 6\neval_every_steps = 6\ncheck_markers = 1\nmax_episode_s = 2.0\nsettle_s = 0.3\n",
     );
     let out = dir.join("run");
     let run = gaitlab()
@@ -631,6 +631,10 @@ fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them(
     );
     assert!(
         report.contains("## Level 3: the task goto") && report.contains("turn_left, walk_backward")
+    );
+    assert!(
+        report.contains("for 1.2 s, after holding StandInit 0.3 s when it changes the activity"),
+        "{report}"
     );
     // The right turn is the left one's mirror image, not learned.
     assert!(
