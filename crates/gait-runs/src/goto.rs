@@ -5,7 +5,10 @@
 //! with a heading to face. Each action of the level-3 Q-network runs one learned
 //! activity (walk forward, walk backward, turn left or right, step sideways) for
 //! [`GotoConfig::option_s`] seconds: the activity's walker reads the sensors and picks
-//! its poses, as it learned to, from a heading it takes for its own start. The state
+//! its poses, as it learned to, from a heading it takes for its own start. An action
+//! that changes the activity first holds its start posture (StandInit for the walks,
+//! turns and side steps) for [`GotoConfig::settle_s`], so
+//! that the next activity begins near where it learned to begin. The state
 //! is where the marker is relative to the robot by the robot's own account (odometry
 //! of the feet and the inertial unit's yaw) and how far its heading is from the one
 //! to face. The episode ends when the robot believes it stands within
