@@ -391,6 +391,18 @@ fn learn_activity(dir: &Path, preset: &Path, lib: &Path, name: &str, steps: &str
     learn_json(&dir.join(name), preset, lib, name, steps);
 }
 
+/// The learned task's environment on the NAO in the default simulation, falls by
+/// ground truth, its starts perturbed by up to `perturb_deg`.
+fn task_env(task: &gait_runs::goto::LearnedTask, perturb_deg: f64) -> gait_runs::goto::GotoEnv {
+    task.env(
+        &nao(),
+        &gait_sim::SimConfig::default(),
+        gait_tasks::FallDetection::GroundTruth,
+        perturb_deg,
+    )
+    .unwrap()
+}
+
 #[test]
 fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
     let dir = empty_dir("activity-goto");
@@ -482,14 +494,7 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
 
     // The task's environment keeps the contract every level keeps.
     let task = gait_runs::goto::LearnedTask::load(&out).unwrap();
-    let mut env = task
-        .env(
-            &nao(),
-            &gait_sim::SimConfig::default(),
-            gait_tasks::FallDetection::GroundTruth,
-            2.0,
-        )
-        .unwrap();
+    let mut env = task_env(&task, 2.0);
     gait_env::check_env(&mut env, 3, 8).unwrap();
     // It stops once it believes it is within the reach less the margin: with a reach
     // past every marker the first action arrives, and with a margin it does not.
@@ -499,14 +504,7 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
         task.file.config.reach_m = reach_m;
         task.file.config.heading_tolerance_deg = 180.0;
         task.file.config.stop_margin_m = stop_margin_m;
-        let mut env = task
-            .env(
-                &nao(),
-                &gait_sim::SimConfig::default(),
-                gait_tasks::FallDetection::GroundTruth,
-                0.0,
-            )
-            .unwrap();
+        let mut env = task_env(&task, 0.0);
         gait_env::Env::reset(&mut env, Some(7)).unwrap();
         gait_env::Env::step(&mut env, 0).unwrap()
     };
@@ -526,14 +524,7 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
     task.file.config.settle_s = 0.5;
     task.file.config.max_episode_s = 10.0;
     task.file.config.reach_m = 0.01;
-    let mut env = task
-        .env(
-            &nao(),
-            &gait_sim::SimConfig::default(),
-            gait_tasks::FallDetection::GroundTruth,
-            0.0,
-        )
-        .unwrap();
+    let mut env = task_env(&task, 0.0);
     let stand = nao().stand_init;
     // A step, and how many of its first frames (one each 20 ms) hold StandInit.
     let step = |env: &mut gait_runs::goto::GotoEnv, action: usize| {
