@@ -586,34 +586,38 @@ fn run_trials(
         .steps_per(gait.control_dt_s(), "control_dt_s")
         .with_context(|| format!("gait {}", gait.name()))?;
     let build = |sim: SimConfig| World::new(robot, sim).context("building the simulated world");
-    // One world for every trial, unless each trial draws servos of its own.
+    // One world for every trial, unless each trial draws servos of its own; the
+    // shared one reaches a start pose once.
     let mut shared = None;
+    let mut shared_start = gait_tasks::StartCache::default();
     let mut rows = Vec::with_capacity(config.trials);
     let mut replay = None;
     for k in 0..config.trials {
         let seed = derive_seed_indexed(config.seed, "trial", k as u64);
         let mut own;
-        let world = if let Some(sim) = trial_sim(&sim, config, seed) {
+        let mut own_start = gait_tasks::StartCache::default();
+        let (world, start) = if let Some(sim) = trial_sim(&sim, config, seed) {
             own = build(sim)?;
-            &mut own
+            (&mut own, &mut own_start)
         } else {
-            match &mut shared {
+            let world = match &mut shared {
                 Some(w) => w,
                 none => none.insert(build(sim.clone())?),
-            }
+            };
+            (world, &mut shared_start)
         };
         let row = if record && k == 0 {
             let mut r = Replay::new(&gait.name(), world);
             if let Some(target) = gait.pose_target() {
                 r.set_target(world, &target);
             }
-            let row = run_trial(gait, world, config, steps, k, seed, &mut |w, t| {
+            let row = run_trial(gait, world, start, config, steps, k, seed, &mut |w, t| {
                 r.record(w, t)
             });
             replay = Some(r);
             row
         } else {
-            run_trial(gait, world, config, steps, k, seed, &mut |_, _| {})
+            run_trial(gait, world, start, config, steps, k, seed, &mut |_, _| {})
         }
         .with_context(|| format!("trial {k} of {}", gait.name()))?;
         if let Some(r) = replay.as_mut().filter(|_| k == 0) {
@@ -707,10 +711,13 @@ fn replay_summary(row: &TrialResult, config: &TrialConfig) -> String {
 }
 
 /// One trial; `on_frame` sees the world every [`replay::FRAME_S`] of simulated time
-/// (and at the end of each control tick), with the trial's time.
+/// (and at the end of each control tick), with the trial's time. `start` is `world`'s
+/// way to the gait's start pose, kept from trial to trial.
+#[allow(clippy::too_many_arguments)]
 fn run_trial(
     gait: &mut dyn Gait,
     world: &mut World,
+    start: &mut gait_tasks::StartCache,
     config: &TrialConfig,
     steps: usize,
     trial: usize,
@@ -721,11 +728,12 @@ fn run_trial(
     // A stream of its own, apart from the sensor noise the trial seed also drives.
     let stream = derive_seed(seed, "start perturbation");
     let posture = gait.start_posture();
-    gait_tasks::start_posture(
+    start.start(
         world,
         posture.as_ref(),
         config.start_perturbation_deg,
         stream,
+        seed,
     )?;
     let start = world.ground_truth();
     let first = world.sense();

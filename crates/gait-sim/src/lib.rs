@@ -58,5 +58,5 @@ pub fn mujoco_version() -> &'static str {
 }
 
 pub use world::{
-    Push, STANDARD_GRAVITY_M_S2, Snapshot, World, physics_steps, thread_physics_steps,
+    Frozen, Push, STANDARD_GRAVITY_M_S2, Snapshot, World, physics_steps, thread_physics_steps,
 };

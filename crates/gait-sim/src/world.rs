@@ -21,6 +21,29 @@ pub struct Snapshot {
     noise_rng: ChaCha8Rng,
 }
 
+/// A world's whole engine data at one instant, copied with MuJoCo's `mj_copyData`
+/// ([`World::freeze`]). A [`Snapshot`] keeps the integration state and recomputes the
+/// rest on restoring, so what the sensors read right after differs from what they
+/// read after the step that reached it; this keeps everything (contacts, forces,
+/// sensor data of the last step), so that going on from [`World::thaw`] is going on
+/// from where it was taken, bit for bit. It is a copy of the engine's whole data
+/// (tens of kilobytes), not a vector of a few hundred numbers: for the few states a
+/// run returns to again and again.
+pub struct Frozen {
+    data: MjData<Arc<MjModel>>,
+    noise_rng: ChaCha8Rng,
+    push: Option<Scheduled>,
+    push_ending: bool,
+}
+
+impl std::fmt::Debug for Frozen {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Frozen")
+            .field("time_s", &self.data.time())
+            .finish_non_exhaustive()
+    }
+}
+
 /// Physics steps taken by every world of this process (one relaxed atomic add per
 /// `step_n` call, not per step: free beside a MuJoCo step).
 static PHYSICS_STEPS: AtomicU64 = AtomicU64::new(0);
@@ -450,6 +473,30 @@ impl World {
             state: self.data.state(STATE_SPEC),
             noise_rng: self.noise_rng.clone(),
         }
+    }
+
+    /// Copies the whole engine data, the sensor-noise stream and any push under way
+    /// ([`Frozen`]). The actuators' work counted so far ([`World::positive_work_j`])
+    /// stays with the world: [`World::thaw`] leaves it as it is.
+    pub fn freeze(&self) -> Frozen {
+        Frozen {
+            data: self.data.clone(),
+            noise_rng: self.noise_rng.clone(),
+            push: self.push,
+            push_ending: self.push_ending,
+        }
+    }
+
+    /// Puts back a state copied by [`World::freeze`] of this world (or of one built
+    /// alike: the same robot and simulation settings), exactly.
+    pub fn thaw(&mut self, frozen: &Frozen) {
+        frozen
+            .data
+            .copy_to(&mut self.data)
+            .expect("a frozen state of this world fits its model");
+        self.noise_rng = frozen.noise_rng.clone();
+        self.push = frozen.push;
+        self.push_ending = frozen.push_ending;
     }
 
     /// Restores a state saved by [`World::snapshot`] of this world.

@@ -154,6 +154,45 @@ fn snapshot_restore_and_reset_round_trip_exactly() {
     assert_eq!(trace(&mut w), after_reset);
 }
 
+#[test]
+fn a_frozen_world_thaws_bit_for_bit_into_itself_or_a_world_built_alike() {
+    let config = SimConfig {
+        noise: SensorNoise {
+            fsr_n: 0.1,
+            imu_angle_rad: 0.002,
+            ..SensorNoise::default()
+        },
+        ..SimConfig::default()
+    };
+    let reading = |w: &mut World| {
+        let s = w.sense();
+        let mut out: Vec<u64> = s.joints.as_slice().iter().map(|v| v.to_bits()).collect();
+        out.extend(s.fsr.iter().flat_map(|f| f.0).map(f64::to_bits));
+        out.extend(s.imu.gyro.map(f64::to_bits));
+        out.extend([s.imu.angle_x, s.imu.angle_y, s.imu.yaw].map(f64::to_bits));
+        out.extend(w.ground_truth().torso_pos.map(f64::to_bits));
+        out
+    };
+    let mut w = World::new(&nao(), config.clone()).unwrap();
+    let goal = stand_with(&w, &[(joint("LKneePitch"), 8.0)]);
+    w.set_targets_clamped(&goal);
+    w.run_for(0.3).unwrap();
+    let frozen = w.freeze();
+    // What the sensors read right after the step that reached the state, and on.
+    let first = (reading(&mut w), trace(&mut w));
+    w.thaw(&frozen);
+    assert_eq!((reading(&mut w), trace(&mut w)), first);
+    let mut other = World::new(&nao(), config).unwrap();
+    other.thaw(&frozen);
+    assert_eq!((reading(&mut other), trace(&mut other)), first);
+    // A snapshot recomputes what the last step had read: right after a restore the
+    // contacts and the rate gyro read the state anew.
+    w.thaw(&frozen);
+    let snap = w.snapshot();
+    w.restore(&snap);
+    assert_ne!(reading(&mut w), first.0);
+}
+
 /// Time for `joint` to cover 63 % of a step of `step_deg` from the current target.
 fn rise_time(w: &mut World, joint: gait_robot::JointId, step_deg: f64) -> f64 {
     let q0 = w.sense().joints[joint];

@@ -258,25 +258,89 @@ pub fn start_posture(
     perturb_deg: f64,
     stream: u64,
 ) -> Result<(), gait_sim::SimError> {
-    let posture = match pose {
-        None => world.robot().stand_init,
-        Some(&to) => {
-            let from = world.robot().stand_init;
-            let tick = CHECK_EVERY_S;
-            let ticks = (START_POSE_RAMP_S / tick).round() as usize;
-            for k in 1..=ticks {
-                let f = k as f64 / ticks as f64;
-                world.set_targets_clamped(&from.map(|j, v| v + f * (to[j] - v)));
-                world.run_for(tick)?;
-            }
-            world.run_for(START_POSE_HOLD_S)?;
-            to
-        }
-    };
+    if let Some(to) = pose {
+        reach_pose(world, to)?;
+    }
+    perturb_start(world, pose, perturb_deg, stream)
+}
+
+/// [`start_posture`]'s way to a start pose from StandInit: the targets moved in a
+/// straight line every [`CHECK_EVERY_S`] over [`START_POSE_RAMP_S`], then held for
+/// [`START_POSE_HOLD_S`]. It draws no sensor noise and no random number: from the same
+/// StandInit it ends in the same state every time.
+fn reach_pose(world: &mut World, to: &Joints<f64>) -> Result<(), gait_sim::SimError> {
+    let from = world.robot().stand_init;
+    let tick = CHECK_EVERY_S;
+    let ticks = (START_POSE_RAMP_S / tick).round() as usize;
+    for k in 1..=ticks {
+        let f = k as f64 / ticks as f64;
+        world.set_targets_clamped(&from.map(|j, v| v + f * (to[j] - v)));
+        world.run_for(tick)?;
+    }
+    world.run_for(START_POSE_HOLD_S)
+}
+
+/// [`start_posture`]'s perturbation of the posture reached (`pose`, or StandInit).
+fn perturb_start(
+    world: &mut World,
+    pose: Option<&Joints<f64>>,
+    perturb_deg: f64,
+    stream: u64,
+) -> Result<(), gait_sim::SimError> {
     if perturb_deg > 0.0 {
+        let posture = pose.copied().unwrap_or(world.robot().stand_init);
         world.hold_perturbed(&posture, perturb_deg, stream, START_SETTLE_S)?;
     }
     Ok(())
+}
+
+/// [`start_posture`] for a world that starts from the same start pose again and
+/// again (episode after episode, trial after trial). The way there from StandInit is
+/// the same 1.5 s of physics every time ([`START_POSE_RAMP_S`] and
+/// [`START_POSE_HOLD_S`]: no noise, no random draw), so it is simulated once, its end
+/// copied whole ([`World::freeze`]) and put back at each later start
+/// ([`World::thaw`]): the same state, bit for bit, without the physics. Measured on
+/// `stand_up`, whose episodes are short, it saves most of a learning run's
+/// simulation (docs/reproduce.md, "Where a run's time goes").
+///
+/// A cache belongs to one world, or to worlds built alike; [`StartCache::clear`] it
+/// when its world is rebuilt with other settings.
+#[derive(Debug, Default)]
+pub struct StartCache {
+    reached: Option<(Joints<f64>, gait_sim::Frozen)>,
+}
+
+impl StartCache {
+    /// [`start_posture`] for `world` just reset with [`World::reset_with_seed`]`(
+    /// noise_seed)`: it ends in the state, and with the sensor-noise stream, that
+    /// [`start_posture`] would have.
+    pub fn start(
+        &mut self,
+        world: &mut World,
+        pose: Option<&Joints<f64>>,
+        perturb_deg: f64,
+        stream: u64,
+        noise_seed: u64,
+    ) -> Result<(), gait_sim::SimError> {
+        if let Some(to) = pose {
+            match &self.reached {
+                Some((at, frozen)) if at == to => {
+                    world.thaw(frozen);
+                    world.reseed_noise(noise_seed);
+                }
+                _ => {
+                    reach_pose(world, to)?;
+                    self.reached = Some((*to, world.freeze()));
+                }
+            }
+        }
+        perturb_start(world, pose, perturb_deg, stream)
+    }
+
+    /// Forgets the state kept: the world was rebuilt with other settings.
+    pub fn clear(&mut self) {
+        self.reached = None;
+    }
 }
 
 impl Default for WalkTaskConfig {
@@ -890,6 +954,8 @@ pub struct WalkEnv {
     poses: Vec<Joints<f64>>,
     /// The targets of `config.start_pose`.
     start: Option<Joints<f64>>,
+    /// The start pose once reached, for every later episode.
+    start_cache: StartCache,
     observer: WalkObserver,
     odometry: Odometry,
     max_steps: u32,
@@ -962,6 +1028,7 @@ impl WalkEnv {
             config,
             poses,
             start,
+            start_cache: StartCache::default(),
             observer,
             odometry,
             max_steps,
@@ -1164,6 +1231,7 @@ impl Env for WalkEnv {
             if &sim != self.world.config() {
                 let robot = self.world.robot().clone();
                 self.world = World::new(&robot, sim).map_err(|e| backend(&self.id, e))?;
+                self.start_cache.clear();
             }
         }
         self.world.reset_with_seed(seed);
@@ -1178,13 +1246,15 @@ impl Env for WalkEnv {
         } else {
             // A stream apart from the sensor noise, which the reset seed drives.
             let stream = gait_env::derive_seed(seed, "start perturbation");
-            start_posture(
-                &mut self.world,
-                self.start.as_ref(),
-                self.config.start_perturbation_deg,
-                stream,
-            )
-            .map_err(|e| backend(&self.id, e))?;
+            self.start_cache
+                .start(
+                    &mut self.world,
+                    self.start.as_ref(),
+                    self.config.start_perturbation_deg,
+                    stream,
+                    seed,
+                )
+                .map_err(|e| backend(&self.id, e))?;
         }
         self.running = true;
         self.steps = 0;

@@ -808,6 +808,59 @@ fn sitting_down_is_the_torso_lowered_and_held_and_standing_up_starts_crouched() 
 }
 
 #[test]
+fn a_start_pose_reached_once_and_put_back_is_the_pose_reached_again_bit_for_bit() {
+    // Each episode from a start pose reaches it from StandInit once per environment
+    // and puts the state reached back after: with noisy sensors and perturbed starts,
+    // an episode is the same whether its environment simulated the way to the crouch
+    // for it or for an episode before.
+    let r = robot();
+    let noisy = SimConfig {
+        noise: gait_sim::SensorNoise {
+            joint_rad: 0.002,
+            fsr_n: 0.2,
+            imu_angle_rad: 0.004,
+            sonar_m: 0.0,
+        },
+        ..SimConfig::default()
+    };
+    let config = WalkTaskConfig {
+        start_pose: Some(24),
+        start_perturbation_deg: 2.0,
+        ..posture(Activity::StandUp)
+    };
+    let env = || {
+        WalkEnv::new(
+            World::new(&r, noisy.clone()).unwrap(),
+            &squat_library(&r, 55.0),
+            config.clone(),
+            FallDetection::GroundTruth,
+        )
+        .unwrap()
+    };
+    let episode = |e: &mut WalkEnv, seed: u64| {
+        let mut seen = vec![format!("{:?}", e.reset(Some(seed)).unwrap())];
+        for k in 0..12 {
+            let s = e.step(k % 2).unwrap();
+            seen.push(format!("{:?} {:?} {:?}", s.observation, s.reward, s.info));
+            if s.done() {
+                break;
+            }
+        }
+        seen
+    };
+    let (mut fresh, mut warm) = (env(), env());
+    let first = episode(&mut fresh, 7);
+    episode(&mut warm, 3);
+    let again = episode(&mut warm, 7);
+    assert_eq!(first.len(), again.len());
+    for (k, (a, b)) in first.iter().zip(&again).enumerate() {
+        assert_eq!(a, b, "step {k} of the episode");
+    }
+    // The start is the crouch, perturbed: the two seeds begin apart.
+    assert_ne!(episode(&mut warm, 3)[0], first[0]);
+}
+
+#[test]
 fn a_start_pose_must_be_in_the_library_and_heights_must_be_sane() {
     let err = posture_env(WalkTaskConfig {
         start_pose: Some(7),
