@@ -450,12 +450,36 @@ pub fn load_activity(dir: &Path, robot: &RobotModel) -> Result<WalkerGait> {
 /// Where a reproduction keeps its activities (`activities/NAME`) and its task.
 pub const ACTIVITIES_DIR: &str = "activities";
 
+/// The work of an [`After`]: it reports into the progress it is given.
+pub type AfterRun<'a, T> = Box<dyn FnOnce(&dyn Progress) -> Result<T> + Send + 'a>;
+
+/// A run that acts with some of the activities ([`activities_of_run`]): it starts
+/// as soon as those are learned, beside the others still learning. The level-3 task.
+pub struct After<'a, T> {
+    /// The activities it needs.
+    pub needs: &'a [Activity],
+    /// Its units of progress (steps and trials), counted into the activities' stage.
+    pub units: u64,
+    /// The run; what it reports is counted into that stage too.
+    pub run: AfterRun<'a, T>,
+}
+
+/// What a job of [`activities_of_run`] gives.
+enum Finished<T> {
+    Activity(Box<ActivitySummary>),
+    After(T),
+}
+
 /// Learns every activity of `preset` (its `[activity.NAME]` tables) on `library`
-/// into `out/activities/NAME`, two at a time, reading back those already finished,
-/// then mirrors those `[reproduce] mirrored` names from their twins; their
-/// summaries, in the preset's order.
+/// into `out/activities/NAME`, reading back those already finished, and mirrors
+/// those `[reproduce] mirrored` names from their twins once these are learned; with
+/// `after`, runs it as soon as the activities it needs are done. As many runs at a
+/// time as rayon has threads ([`crate::schedule::run_jobs`]): first the mirrors
+/// and `after` once they can start, then the activities `after` needs, then the
+/// rest, each in the preset's order. Each run is the same whatever runs beside it.
+/// The summaries, in the preset's order, and what `after` gave.
 #[allow(clippy::too_many_arguments)]
-pub fn activities_of_run(
+pub fn activities_of_run<T: Send>(
     out: &Path,
     robot: &RobotModel,
     preset: &Preset,
@@ -466,9 +490,10 @@ pub fn activities_of_run(
     seed: u64,
     robust_trials: usize,
     stop: Option<&AtomicBool>,
+    after: Option<After<'_, T>>,
     progress: &dyn Progress,
-) -> Result<Vec<ActivitySummary>> {
-    use rayon::prelude::*;
+) -> Result<(Vec<ActivitySummary>, Option<T>)> {
+    use crate::schedule::{Job, run_jobs};
     let names: Vec<Activity> = preset
         .activity
         .keys()
@@ -477,19 +502,58 @@ pub fn activities_of_run(
     let mirrored = &preset.reproduce.mirrored;
     let (learned, mirrors): (Vec<Activity>, Vec<Activity>) =
         names.iter().partition(|a| !mirrored.contains(a));
+    let needed = |a: &Activity| after.as_ref().is_some_and(|t| t.needs.contains(a));
+    let (first, rest): (Vec<Activity>, Vec<Activity>) = learned.iter().partition(|a| needed(a));
     let dir = |a: Activity| out.join(ACTIVITIES_DIR).join(a.name());
     // Each run counts its steps and trials into one stage.
     let trials = 10 + robust_trials as u64;
     progress.stage(
         "activities",
         learned.len() as u64 * (preset.walk_dqn.total_steps + trials)
-            + mirrors.len() as u64 * trials,
+            + mirrors.len() as u64 * trials
+            + after.as_ref().map_or(0, |t| t.units),
         "steps and trials",
     );
     let shared = crate::progress::Shared(progress);
-    let runs: Vec<Result<ActivitySummary>> = learned
-        .par_iter()
-        .map(|&activity| {
+    let shared = &shared;
+    // The jobs' order: mirrors, `after`, the activities it needs, the rest.
+    let learning: Vec<Activity> = first.iter().chain(&rest).copied().collect();
+    let offset = mirrors.len() + usize::from(after.is_some());
+    let index_of = |a: Activity| -> Option<usize> {
+        (learning.iter().position(|&l| l == a).map(|k| offset + k))
+            .or_else(|| mirrors.iter().position(|&m| m == a))
+    };
+    let mut jobs: Vec<Job<'_, Finished<T>>> = Vec::new();
+    for &activity in &mirrors {
+        let needs = index_of(activity.mirrored()).into_iter().collect();
+        let from = dir(activity.mirrored());
+        let to = dir(activity);
+        jobs.push(Job::new(needs, move || {
+            mirror_activity(
+                MirrorJob {
+                    robot,
+                    preset,
+                    preset_name,
+                    from: &from,
+                    out: &to,
+                    seed,
+                    robust_trials,
+                },
+                shared,
+            )
+            .map(|s| Finished::Activity(Box::new(s)))
+            .with_context(|| format!("activity {activity}, mirrored"))
+        }));
+    }
+    if let Some(t) = after {
+        let needs = t.needs.iter().filter_map(|&a| index_of(a)).collect();
+        let run = t.run;
+        jobs.push(Job::new(needs, move || run(shared).map(Finished::After)));
+    }
+    for &activity in &learning {
+        let to = dir(activity);
+        let fall_module = fall_module.clone();
+        jobs.push(Job::new(Vec::new(), move || {
             run_activity(
                 ActivityJob {
                     robot,
@@ -499,42 +563,29 @@ pub fn activities_of_run(
                     library,
                     library_path,
                     seed,
-                    out: &dir(activity),
-                    fall_module: Some(fall_module.clone()),
+                    out: &to,
+                    fall_module: Some(fall_module),
                     robust_trials,
                     stop,
                 },
-                &shared,
+                shared,
             )
-            .map(|r| r.summary)
+            .map(|r| Finished::Activity(Box::new(r.summary)))
             .with_context(|| format!("activity {activity}"))
-        })
-        .collect();
-    let mut done: Vec<ActivitySummary> = runs.into_iter().collect::<Result<_>>()?;
-    let runs: Vec<Result<ActivitySummary>> = mirrors
-        .par_iter()
-        .map(|&activity| {
-            mirror_activity(
-                MirrorJob {
-                    robot,
-                    preset,
-                    preset_name,
-                    from: &dir(activity.mirrored()),
-                    out: &dir(activity),
-                    seed,
-                    robust_trials,
-                },
-                &shared,
-            )
-            .with_context(|| format!("activity {activity}, mirrored"))
-        })
-        .collect();
+        }));
+    }
+    let finished = run_jobs(jobs, rayon::current_num_threads());
     progress.finish();
-    for run in runs {
-        done.push(run?);
+    let mut done = Vec::new();
+    let mut task = None;
+    for f in finished? {
+        match f {
+            Finished::Activity(s) => done.push(*s),
+            Finished::After(t) => task = Some(t),
+        }
     }
     done.sort_by_key(|s| names.iter().position(|&a| a == s.activity));
-    Ok(done)
+    Ok((done, task))
 }
 
 /// The summaries of a reproduction's activities in `dir/activities`, by name; none

@@ -16,7 +16,9 @@
 //! * [`preset`], [`rundir`]: presets read and validated once; run directories that
 //!   resume only their own configuration.
 //! * [`reproduce`]: the whole paper in one process; [`report`] its Markdown report
-//!   from the typed summaries, with the paper's numbers from [`paper`].
+//!   from the typed summaries, with the paper's numbers from [`paper`];
+//!   [`schedule`] runs its activities and its task side by side, each once what it
+//!   needs is done.
 //! * [`cycle`]: a learned walker's repeating cycle, and the cycle as a gait.
 //! * [`robust_poses`]: whether the poses of a library hold under a step command,
 //!   randomised servos and sensor noise.
@@ -49,6 +51,7 @@ pub mod reproduce;
 pub mod robust_poses;
 pub mod robustness;
 pub mod rundir;
+pub mod schedule;
 pub mod walk;
 pub mod walk_run;
 

@@ -296,8 +296,47 @@ pub fn reproduce(
     };
 
     let (activities, task) = if preset.reproduce.activities && !preset.activity.is_empty() {
-        on(Event::Begin("level 2: activities beyond walking forward"));
-        let done = crate::activity::activities_of_run(
+        // Level 3 learns beside the activities, once those it acts with are done.
+        let names: Vec<gait_tasks::Activity> = (preset.activity.keys())
+            .filter_map(|n| gait_tasks::Activity::parse(n))
+            .collect();
+        let task_dir = out.join(TASK_RUN_DIR);
+        let activities_dir = out.join(crate::activity::ACTIVITIES_DIR);
+        let trials = job.robust_trials.max(1);
+        let after = if preset.goto.activities.iter().all(|a| names.contains(a)) {
+            on(Event::Begin(
+                "level 2: activities beyond walking forward, and level 3: goto once those it acts with are learned",
+            ));
+            let (module, task_dir, activities_dir) = (&module, &task_dir, &activities_dir);
+            let run = move |progress: &dyn Progress| {
+                crate::goto::run_task(
+                    crate::goto::TaskJob {
+                        robot,
+                        preset,
+                        preset_name: job.preset_name,
+                        activities: activities_dir,
+                        seed: job.seed,
+                        out: task_dir,
+                        fall_module: Some(module.clone()),
+                        trials,
+                        stop: job.stop,
+                    },
+                    progress,
+                )
+                .map(|(summary, _)| summary)
+                .with_context(|| again("level 3"))
+            };
+            Some(crate::activity::After {
+                needs: &preset.goto.activities,
+                units: preset.goto.total_steps + trials as u64,
+                run: Box::new(run),
+            })
+        } else {
+            on(Event::Begin("level 2: activities beyond walking forward"));
+            progress.note("level 3 skipped: goto.activities names an activity the preset has no [activity.NAME] for");
+            None
+        };
+        let (done, task) = crate::activity::activities_of_run(
             out,
             robot,
             preset,
@@ -308,36 +347,15 @@ pub fn reproduce(
             job.seed,
             job.robust_trials,
             job.stop,
+            after,
             progress,
         )
         .with_context(|| again("the activities"))?;
         on(Event::Activities(&done));
+        if let Some(summary) = &task {
+            on(Event::Task(summary));
+        }
         stopped()?;
-        let learned = |a: &gait_tasks::Activity| done.iter().any(|s| s.activity == *a);
-        let task = if preset.goto.activities.iter().all(learned) {
-            on(Event::Begin("level 3: goto"));
-            let (summary, _) = crate::goto::run_task(
-                crate::goto::TaskJob {
-                    robot,
-                    preset,
-                    preset_name: job.preset_name,
-                    activities: &out.join(crate::activity::ACTIVITIES_DIR),
-                    seed: job.seed,
-                    out: &out.join(TASK_RUN_DIR),
-                    fall_module: Some(module.clone()),
-                    trials: job.robust_trials.max(1),
-                    stop: job.stop,
-                },
-                progress,
-            )
-            .with_context(|| again("level 3"))?;
-            on(Event::Task(&summary));
-            stopped()?;
-            Some(summary)
-        } else {
-            progress.note("level 3 skipped: goto.activities names an activity the preset has no [activity.NAME] for");
-            None
-        };
         (done, task)
     } else {
         (Vec::new(), None)
