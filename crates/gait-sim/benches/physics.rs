@@ -1,5 +1,5 @@
 //! Physics speed of the full NAO: steps per second at 2 ms (on the flat floor, by a
-//! ramp, on a height field of bumps), reset time, and one sensor read; and of every
+//! ramp, on a height field of bumps), reset and thaw time, and one sensor read; and of every
 //! other robot of `robots/` standing on the flat floor (`step_x100_standing_ROBOT`).
 //!
 //! Run with `cargo bench -p gait-sim --bench physics`.
@@ -85,6 +85,13 @@ fn physics(c: &mut Criterion) {
     }
     group.finish();
     c.bench_function("reset", |b| b.iter(|| w.reset()));
+    // Putting back a state copied whole (`mj_copyData`): what a start pose reached
+    // once costs each later episode, against 1.5 s of physics (750 steps) to reach
+    // it again.
+    w.reset();
+    w.step_n(10).unwrap();
+    let frozen = w.freeze();
+    c.bench_function("thaw", |b| b.iter(|| w.thaw(black_box(&frozen))));
     w.reset();
     w.step_n(10).unwrap();
     c.bench_function("sense", |b| b.iter(|| black_box(w.sense())));

@@ -26,9 +26,9 @@ pub struct Snapshot {
 /// rest on restoring, so what the sensors read right after differs from what they
 /// read after the step that reached it; this keeps everything (contacts, forces,
 /// sensor data of the last step), so that going on from [`World::thaw`] is going on
-/// from where it was taken, bit for bit. It is a copy of the engine's whole data
-/// (tens of kilobytes), not a vector of a few hundred numbers: for the few states a
-/// run returns to again and again.
+/// from where it was taken, bit for bit. It is a copy of the engine's whole data,
+/// its memory arena included, not a vector of a few hundred numbers: for the few
+/// states a run returns to again and again.
 pub struct Frozen {
     data: MjData<Arc<MjModel>>,
     noise_rng: ChaCha8Rng,
