@@ -279,10 +279,14 @@ pub fn start_bank(
     Ok(bank)
 }
 
-/// What one perturbed episode a check fails costs in its score: more than any
-/// nominal score (a time, or 1e6 plus the distance short of the goal), so that a
-/// check that reached the goal from more perturbed starts is always kept first.
-const PERTURBED_MISS_SCORE: f64 = 1e7;
+/// What one perturbed start from which a check misses the goal costs in its score:
+/// more than any episode's time, so that of two checks that reached the goal the
+/// one that reached it from more perturbed starts is kept first; and little enough
+/// that a check that reached the goal, even missing every one of the (at most 100)
+/// perturbed starts, ranks before any that did not (1e6 plus the distance short of
+/// the goal): a walk that only walks on is kept for want of a finisher, not before
+/// one.
+const PERTURBED_MISS_SCORE: f64 = 5e3;
 
 impl Level for WalkLevel<'_> {
     type Env = WalkEnv;
@@ -339,7 +343,8 @@ impl Level for WalkLevel<'_> {
     ) -> Result<Check<WalkEpisode>> {
         let nominal = self.episode(policy, env, seed)?;
         let n = self.learning.check_perturbed_episodes;
-        if n == 0 || !nominal.success {
+        // Only a check that reached the goal is ranked by its perturbed starts.
+        if n == 0 || !nominal.outcome.reached {
             return Ok(nominal);
         }
         // From the same perturbed starts at every check (the reset seeds below), so
@@ -359,7 +364,9 @@ impl Level for WalkLevel<'_> {
         let mut missed = 0u32;
         for k in 0..n {
             let start = derive_seed_indexed(seed, "perturbed check", u64::from(k));
-            missed += u32::from(!self.episode(policy, &mut perturbed, start)?.success);
+            // Reached, not walked on: a perturbed start counts by the goal.
+            let episode = self.episode(policy, &mut perturbed, start)?;
+            missed += u32::from(!episode.outcome.reached);
         }
         self.perturbed = Some(perturbed);
         Ok(Check {

@@ -117,7 +117,10 @@ fn a_check_that_misses_perturbed_starts_ranks_below_one_that_does_not() {
     let lucky = check(&preset, &mut SquatOnce { calls });
     assert!(lucky.success, "{lucky:?}");
     assert_eq!(lucky.outcome.actions, nominal.outcome.actions);
-    assert_eq!(lucky.score, nominal.score + 3.0e7);
+    assert_eq!(lucky.score, nominal.score + 3.0 * 5e3);
+    // Yet it ranks before any check that did not reach the goal, which scores 1e6
+    // and more (a walk that walked on only): perturbed starts rank finishers.
+    assert!(lucky.score < 1e6, "{lucky:?}");
     // Standing misses the goal: no success, whatever the perturbed starts.
     let missed = check(&preset, &mut SquatOnce { calls: 0 });
     assert!(!missed.success && missed.score < 1e7, "{missed:?}");
