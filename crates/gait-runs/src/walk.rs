@@ -280,8 +280,9 @@ pub fn start_bank(
 }
 
 /// What one perturbed start from which a check misses the goal costs in its score:
-/// more than any episode's time, so that of two checks that reached the goal the
-/// one that reached it from more perturbed starts is kept first; and little enough
+/// more than the time of an episode (`walk.max_episode_s` allows 600 s at most), so
+/// that of two checks that reached the goal the one that reached it from more
+/// perturbed starts is kept first; and little enough
 /// that a check that reached the goal, even missing every one of the (at most 100)
 /// perturbed starts, ranks before any that did not (1e6 plus the distance short of
 /// the goal): a walk that only walks on is kept for want of a finisher, not before

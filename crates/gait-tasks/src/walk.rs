@@ -299,9 +299,10 @@ fn perturb_start(
 /// the same 1.5 s of physics every time ([`START_POSE_RAMP_S`] and
 /// [`START_POSE_HOLD_S`]: no noise, no random draw), so it is simulated once, its end
 /// copied whole ([`World::freeze`]) and put back at each later start
-/// ([`World::thaw`]): the same state, bit for bit, without the physics. Measured on
-/// `stand_up`, whose episodes are short, it saves most of a learning run's
-/// simulation (docs/reproduce.md, "Where a run's time goes").
+/// ([`World::thaw`]): the same state, bit for bit, without the physics. `stand_up`,
+/// whose episodes are short, learned in 553 s with it (beside a build) where a
+/// reproduction's run without it took 1 216 s, the network the same byte for byte
+/// (docs/reproduce.md, "The activities and the task again, faster and the same").
 ///
 /// A cache belongs to one world, or to worlds built alike; [`StartCache::clear`] it
 /// when its world is rebuilt with other settings.
