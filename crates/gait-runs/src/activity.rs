@@ -494,11 +494,7 @@ pub fn activities_of_run<T: Send>(
     progress: &dyn Progress,
 ) -> Result<(Vec<ActivitySummary>, Option<T>)> {
     use crate::schedule::{Job, run_jobs};
-    let names: Vec<Activity> = preset
-        .activity
-        .keys()
-        .filter_map(|n| Activity::parse(n))
-        .collect();
+    let names = preset.activities();
     let mirrored = &preset.reproduce.mirrored;
     let (learned, mirrors): (Vec<Activity>, Vec<Activity>) =
         names.iter().partition(|a| !mirrored.contains(a));

@@ -607,6 +607,15 @@ pub fn resolve(name_or_path: &str) -> PathBuf {
 }
 
 impl Preset {
+    /// The activities of the preset's `[activity.NAME]` tables, in the preset's order
+    /// (the tables' names, sorted).
+    pub fn activities(&self) -> Vec<Activity> {
+        self.activity
+            .keys()
+            .filter_map(|n| Activity::parse(n))
+            .collect()
+    }
+
     /// The task of `activity`: the preset's `[activity.NAME]`, or an error that names
     /// the table and the activities the preset has.
     pub fn activity_task(&self, activity: Activity) -> Result<WalkTaskConfig> {

@@ -297,9 +297,7 @@ pub fn reproduce(
 
     let (activities, task) = if preset.reproduce.activities && !preset.activity.is_empty() {
         // Level 3 learns beside the activities, once those it acts with are done.
-        let names: Vec<gait_tasks::Activity> = (preset.activity.keys())
-            .filter_map(|n| gait_tasks::Activity::parse(n))
-            .collect();
+        let names = preset.activities();
         let task_dir = out.join(TASK_RUN_DIR);
         let activities_dir = out.join(crate::activity::ACTIVITIES_DIR);
         let trials = job.robust_trials.max(1);
