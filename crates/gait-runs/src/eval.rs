@@ -50,7 +50,7 @@ pub trait Gait {
     }
     /// The posture this gait's trials start from (servo targets; standing up starts
     /// crouched), reached from StandInit as a training episode's start pose is
-    /// ([`gait_tasks::start_posture`]). None (the default): StandInit.
+    /// ([`gait_tasks::StartCache::start`]). None (the default): StandInit.
     fn start_posture(&self) -> Option<gait_robot::Joints<f64>> {
         None
     }

@@ -247,25 +247,8 @@ pub fn right_hand_up_out_cm(world: &mut World, s: &Sensors) -> [f64; 2] {
     crate::hand_up_out_cm(crate::heading_cm(right, s.imu.yaw), gait_robot::Side::Right)
 }
 
-/// Brings a world just reset to StandInit to where an episode or a trial starts:
-/// StandInit, or `pose` reached over [`START_POSE_RAMP_S`] and held for
-/// [`START_POSE_HOLD_S`]; with `perturb_deg` above 0, that posture plus a random
-/// offset of up to `perturb_deg` on every joint (drawn from `stream`) held for
-/// [`START_SETTLE_S`] ([`World::hold_perturbed`]).
-pub fn start_posture(
-    world: &mut World,
-    pose: Option<&Joints<f64>>,
-    perturb_deg: f64,
-    stream: u64,
-) -> Result<(), gait_sim::SimError> {
-    if let Some(to) = pose {
-        reach_pose(world, to)?;
-    }
-    perturb_start(world, pose, perturb_deg, stream)
-}
-
-/// [`start_posture`]'s way to a start pose from StandInit: the targets moved in a
-/// straight line every [`CHECK_EVERY_S`] over [`START_POSE_RAMP_S`], then held for
+/// The way to a start pose from StandInit: the targets moved in a straight line
+/// every [`CHECK_EVERY_S`] over [`START_POSE_RAMP_S`], then held for
 /// [`START_POSE_HOLD_S`]. It draws no sensor noise and no random number: from the same
 /// StandInit it ends in the same state every time.
 fn reach_pose(world: &mut World, to: &Joints<f64>) -> Result<(), gait_sim::SimError> {
@@ -280,23 +263,10 @@ fn reach_pose(world: &mut World, to: &Joints<f64>) -> Result<(), gait_sim::SimEr
     world.run_for(START_POSE_HOLD_S)
 }
 
-/// [`start_posture`]'s perturbation of the posture reached (`pose`, or StandInit).
-fn perturb_start(
-    world: &mut World,
-    pose: Option<&Joints<f64>>,
-    perturb_deg: f64,
-    stream: u64,
-) -> Result<(), gait_sim::SimError> {
-    if perturb_deg > 0.0 {
-        let posture = pose.copied().unwrap_or(world.robot().stand_init);
-        world.hold_perturbed(&posture, perturb_deg, stream, START_SETTLE_S)?;
-    }
-    Ok(())
-}
-
-/// [`start_posture`] for a world that starts from the same start pose again and
-/// again (episode after episode, trial after trial). The way there from StandInit is
-/// the same 1.5 s of physics every time ([`START_POSE_RAMP_S`] and
+/// Brings a world just reset to StandInit to where an episode or a trial starts
+/// ([`StartCache::start`]), for a world that starts from the same start pose again
+/// and again (episode after episode, trial after trial). The way there from
+/// StandInit is the same 1.5 s of physics every time ([`START_POSE_RAMP_S`] and
 /// [`START_POSE_HOLD_S`]: no noise, no random draw), so it is simulated once, its end
 /// copied whole ([`World::freeze`]) and put back at each later start
 /// ([`World::thaw`]): the same state, bit for bit, without the physics. `stand_up`,
@@ -312,9 +282,12 @@ pub struct StartCache {
 }
 
 impl StartCache {
-    /// [`start_posture`] for `world` just reset with [`World::reset_with_seed`]`(
-    /// noise_seed)`: it ends in the state, and with the sensor-noise stream, that
-    /// [`start_posture`] would have.
+    /// Brings `world`, just reset with [`World::reset_with_seed`]`(noise_seed)`, to
+    /// StandInit, or `pose` reached over [`START_POSE_RAMP_S`] and held for
+    /// [`START_POSE_HOLD_S`] (simulated the first time, thawed after, the noise stream
+    /// reseeded as the reset left it); with `perturb_deg` above 0, that posture plus a
+    /// random offset of up to `perturb_deg` on every joint (drawn from `stream`) held
+    /// for [`START_SETTLE_S`] ([`World::hold_perturbed`]).
     pub fn start(
         &mut self,
         world: &mut World,
@@ -335,7 +308,11 @@ impl StartCache {
                 }
             }
         }
-        perturb_start(world, pose, perturb_deg, stream)
+        if perturb_deg > 0.0 {
+            let posture = pose.copied().unwrap_or(world.robot().stand_init);
+            world.hold_perturbed(&posture, perturb_deg, stream, START_SETTLE_S)?;
+        }
+        Ok(())
     }
 
     /// Forgets the state kept: the world was rebuilt with other settings.
