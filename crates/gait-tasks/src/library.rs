@@ -282,6 +282,12 @@ impl PoseLibrary {
             .pose
             .iter()
             .map(|p| {
+                // Two clamps, and neither is spare: the first sets a mirrored target
+                // inside its range in radians, then the library's rounding to 1e-4°
+                // can step an end of range past it (a rounded-up upper end), which
+                // the second sets back. Clamping in degrees alone would write the
+                // end unrounded (LAnkleRoll -22.796845° for -22.7968°), which changes
+                // the mirror of the left turn's harder trials.
                 let t = robot.clamped(&mirror.apply(&p.targets(robot)?));
                 Ok(LibraryPose {
                     joint_deg: LibraryPose::joint_deg_in_range(

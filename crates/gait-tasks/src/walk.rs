@@ -40,6 +40,13 @@ pub struct WalkTaskConfig {
     /// default).
     #[serde(skip_serializing_if = "is_zero")]
     pub off_course_cost_per_m_s: f32,
+    /// Cost of drifting in place, a `drift` reward term (a turn, a posture or a
+    /// gesture: what stays in place): each step costs this many reward units per
+    /// metre either foot stands from where it stood (by odometry, as the drift limit
+    /// reads it) and per second, so that a turn learns to keep its feet near where
+    /// they were before the limit ends its episode. 0 (the default).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub drift_cost_per_m_s: f32,
     /// The point of the stance foot that odometry takes to stand still
     /// ([`StancePoint`]): the ankle (the default, the estimate before the choice) or
     /// the centre of pressure of its force sensors, about which a foot that twists or
@@ -329,6 +336,7 @@ impl Default for WalkTaskConfig {
             drift_limit_m: 0.10,
             off_course_limit_m: None,
             off_course_cost_per_m_s: 0.0,
+            drift_cost_per_m_s: 0.0,
             odometry: StancePoint::Ankle,
             progress_per_deg: 0.0,
             sit_height_m: 0.21,
@@ -474,6 +482,13 @@ impl WalkTaskConfig {
             return Err(invalid(
                 "walk.off_course_cost_per_m_s",
                 config.off_course_cost_per_m_s,
+                "must be in [0, 1000]",
+            ));
+        }
+        if !(config.drift_cost_per_m_s >= 0.0 && config.drift_cost_per_m_s <= 1000.0) {
+            return Err(invalid(
+                "walk.drift_cost_per_m_s",
+                config.drift_cost_per_m_s,
                 "must be in [0, 1000]",
             ));
         }
@@ -1358,6 +1373,10 @@ impl Env for WalkEnv {
             let cost =
                 c.off_course_cost_per_m_s * info.off_course_m.abs() as f32 * c.action_time_s as f32;
             reward = reward.with("line", -cost);
+        }
+        if c.drift_cost_per_m_s > 0.0 && c.activity.in_place() {
+            let cost = c.drift_cost_per_m_s * info.drift_m as f32 * c.action_time_s as f32;
+            reward = reward.with("drift", -cost);
         }
         if c.yaw_cost_per_deg_s > 0.0 && !c.activity.is_turn() {
             let cost = c.yaw_cost_per_deg_s * info.yaw_deg.abs() as f32 * c.action_time_s as f32;

@@ -597,6 +597,27 @@ fn a_turn_pays_degrees_costs_no_heading_and_ends_when_the_feet_drift() {
     // It ends at the first step whose drift passes the limit.
     let first = drifts.iter().position(|&d| d > limit).unwrap();
     assert_eq!(short.len(), first + 1, "{drifts:?}");
+    // A cost of drifting charges each step for how far the feet stand from where they
+    // stood, and changes nothing else.
+    assert!(steps.iter().all(|s| s.1.term("drift").is_none()));
+    assert!(drifts.iter().any(|&d| d > 1e-4), "{drifts:?}");
+    let charged = episode(
+        WalkTaskConfig {
+            drift_cost_per_m_s: 50.0,
+            ..turn(0.5)
+        },
+        &actions,
+    );
+    assert_eq!(charged.len(), steps.len());
+    for ((info, reward, _), (free_info, free_reward, _)) in charged.iter().zip(&steps) {
+        assert_eq!(info.drift_m, free_info.drift_m);
+        assert_eq!(reward.term("progress"), free_reward.term("progress"));
+        let cost = -reward.term("drift").unwrap() as f64;
+        assert!(
+            (cost - 50.0 * info.drift_m * 0.2).abs() < 1e-6,
+            "{cost} {info:?}"
+        );
+    }
 }
 
 /// `library`'s three poses swaying sideways instead: both AnkleRolls `roll_deg` one
@@ -688,6 +709,13 @@ fn activities_need_odometry_and_sane_goals() {
             ..course()
         },
         "walk.drift_limit_m = 2",
+    );
+    refused(
+        WalkTaskConfig {
+            drift_cost_per_m_s: -1.0,
+            ..course()
+        },
+        "walk.drift_cost_per_m_s = -1",
     );
     refused(
         WalkTaskConfig {
