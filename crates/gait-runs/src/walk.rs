@@ -574,7 +574,7 @@ impl Gait for WalkerGait {
             }
         }
         let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
-        world.set_targets_clamped(&self.poses[a]);
+        self.task.send_pose(world, &self.poses[a]);
         self.last_action = Some(a);
         self.commanded.push(self.library.pose[a].id);
         Ok(())

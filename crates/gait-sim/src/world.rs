@@ -19,6 +19,7 @@ use crate::{Ground, SimConfig, SimError};
 pub struct Snapshot {
     state: Box<[f64]>,
     noise_rng: ChaCha8Rng,
+    ramp: Option<Ramp>,
 }
 
 /// A world's whole engine data at one instant, copied with MuJoCo's `mj_copyData`
@@ -34,6 +35,7 @@ pub struct Frozen {
     noise_rng: ChaCha8Rng,
     push: Option<Scheduled>,
     push_ending: bool,
+    ramp: Option<Ramp>,
 }
 
 impl std::fmt::Debug for Frozen {
@@ -111,6 +113,18 @@ pub struct World {
     push: Option<Scheduled>,
     /// A push's last step was taken: its force comes off before the next.
     push_ending: bool,
+    /// The servo targets' move under way, if any ([`World::set_targets_ramped`]).
+    ramp: Option<Ramp>,
+}
+
+/// Servo targets on their way from one set to another, a physics step's share at a
+/// time ([`World::set_targets_ramped`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Ramp {
+    from: Joints<f64>,
+    to: Joints<f64>,
+    steps: usize,
+    done: usize,
 }
 
 /// A push on the torso: an impulse spread evenly over a short interval.
@@ -262,6 +276,7 @@ impl World {
         let placeholder = Snapshot {
             state: Box::new([]),
             noise_rng: noise_rng.clone(),
+            ramp: None,
         };
         let mut world = World {
             data,
@@ -275,6 +290,7 @@ impl World {
             ground,
             push: None,
             push_ending: false,
+            ramp: None,
         };
         world.place_standing()?;
         world.standing = world.snapshot();
@@ -472,6 +488,7 @@ impl World {
         Snapshot {
             state: self.data.state(STATE_SPEC),
             noise_rng: self.noise_rng.clone(),
+            ramp: self.ramp,
         }
     }
 
@@ -484,6 +501,7 @@ impl World {
             noise_rng: self.noise_rng.clone(),
             push: self.push,
             push_ending: self.push_ending,
+            ramp: self.ramp,
         }
     }
 
@@ -497,6 +515,7 @@ impl World {
         self.noise_rng = frozen.noise_rng.clone();
         self.push = frozen.push;
         self.push_ending = frozen.push_ending;
+        self.ramp = frozen.ramp;
     }
 
     /// Restores a state saved by [`World::snapshot`] of this world.
@@ -505,15 +524,55 @@ impl World {
             .set_state(&snapshot.state, STATE_SPEC)
             .expect("a snapshot of this world has the right size");
         self.noise_rng = snapshot.noise_rng.clone();
+        self.ramp = snapshot.ramp;
         // Recompute positions, contacts and sensors for the restored state.
         self.data.forward();
     }
 
-    /// Sets the servo target of every joint, clamping each to its range.
+    /// Sets the servo target of every joint, clamping each to its range, and ends
+    /// any ramp under way ([`World::set_targets_ramped`]).
     /// A joint that follows another's motor (the NAO's `RHipYawPitch`) is ignored: its
     /// leader's target drives both (NAOqi gives the left
     /// priority too).
     pub fn set_targets_clamped(&mut self, targets: &Joints<f64>) {
+        self.ramp = None;
+        self.write_targets(targets);
+    }
+
+    /// Starts moving the servo targets from the current ones to `goal` linearly
+    /// over `seconds` (whole physics steps, at least one), each clamped to its
+    /// joint's range: every physics step from here, whichever call takes it, moves
+    /// them its share, as NAOqi's angle interpolation moves a joint over a time
+    /// instead of at once. Setting targets, a reset or another ramp ends it; a
+    /// snapshot and a freeze keep it. Returns the physics steps it takes.
+    ///
+    /// ```
+    /// # let robot = gait_robot::RobotModel::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/nao.toml")).unwrap();
+    /// use gait_sim::{SimConfig, World};
+    /// let mut world = World::new(&robot, SimConfig::default()).unwrap();
+    /// let knee = robot.joint("LKneePitch").unwrap();
+    /// let mut goal = robot.stand_init;
+    /// goal[knee] += 0.2;
+    /// let steps = world.set_targets_ramped(&goal, 0.1);
+    /// assert_eq!(world.targets()[knee], robot.stand_init[knee], "not moved before a step");
+    /// world.step_n(steps / 2).unwrap();
+    /// assert!((world.targets()[knee] - robot.stand_init[knee] - 0.1).abs() < 1e-9);
+    /// world.step_n(steps).unwrap();
+    /// assert_eq!(world.targets()[knee], goal[knee], "there, and held");
+    /// ```
+    pub fn set_targets_ramped(&mut self, goal: &Joints<f64>, seconds: f64) -> usize {
+        let steps = (seconds / self.config.timestep_s).round().max(1.0) as usize;
+        self.ramp = Some(Ramp {
+            from: self.targets(),
+            to: *goal,
+            steps,
+            done: 0,
+        });
+        steps
+    }
+
+    /// Writes servo targets, each clamped to its range.
+    fn write_targets(&mut self, targets: &Joints<f64>) {
         let range = self.robot.joint_range;
         let actuator = self.idx.actuator;
         let ctrl = self.data.ctrl_mut();
@@ -526,19 +585,15 @@ impl World {
     }
 
     /// Moves the servo targets from the current ones to `goal` linearly over
-    /// `seconds` (at least one physics step), each clamped to its joint's range.
+    /// `seconds` (at least one physics step), each clamped to its joint's range, and
+    /// runs those steps ([`World::set_targets_ramped`]).
     pub fn ramp_targets(&mut self, goal: &Joints<f64>, seconds: f64) -> Result<(), SimError> {
-        let start = self.targets();
-        let n = (seconds / self.config.timestep_s).round().max(1.0) as usize;
-        for k in 1..=n {
-            let a = k as f64 / n as f64;
-            self.set_targets_clamped(&start.map(|j, s| s + a * (goal[j] - s)));
-            self.step()?;
-        }
-        Ok(())
+        let steps = self.set_targets_ramped(goal, seconds);
+        self.step_n(steps)
     }
 
-    /// Sets one servo target, refusing a value outside the joint's range.
+    /// Sets one servo target, refusing a value outside the joint's range; it ends any
+    /// ramp under way ([`World::set_targets_ramped`]).
     pub fn set_target(&mut self, joint: JointId, angle: f64) -> Result<(), SimError> {
         let [lo, hi] = self.robot.joint_range[joint];
         if !(lo..=hi).contains(&angle) {
@@ -549,6 +604,7 @@ impl World {
                 upper_deg: hi.to_degrees(),
             });
         }
+        self.ramp = None;
         if let Some(a) = self.idx.actuator[self.robot.joints.motor_of(joint)] {
             self.data.ctrl_mut()[a] = angle;
         }
@@ -597,6 +653,12 @@ impl World {
     pub fn step_n(&mut self, n: usize) -> Result<(), SimError> {
         let dt = self.config.timestep_s;
         for _ in 0..n {
+            if let Some(mut r) = self.ramp {
+                r.done += 1;
+                let a = r.done as f64 / r.steps as f64;
+                self.write_targets(&r.from.map(|j, s| s + a * (r.to[j] - s)));
+                self.ramp = (r.done < r.steps).then_some(r);
+            }
             if let Some(p) = self.push.as_mut()
                 // Half a step early: a push that starts on a step's time includes it.
                 && self.data.time() >= p.start_s - 0.5 * dt

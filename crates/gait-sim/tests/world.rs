@@ -193,6 +193,64 @@ fn a_frozen_world_thaws_bit_for_bit_into_itself_or_a_world_built_alike() {
     assert_ne!(reading(&mut w), first.0);
 }
 
+#[test]
+fn a_ramp_goes_on_through_any_step_is_kept_by_a_freeze_and_a_snapshot_and_ended_by_targets() {
+    let knee = joint("LKneePitch");
+    let mut w = world();
+    let goal = stand_with(&w, &[(knee, 10.0)]);
+    let from = w.targets()[knee];
+    // 0.1 s of steps, taken by any call: the target moves a share a step, then holds.
+    let steps = w.set_targets_ramped(&goal, 0.1);
+    assert_eq!(steps, w.config().steps_near(0.1));
+    let mut seen = Vec::new();
+    for _ in 0..steps + 5 {
+        w.step().unwrap();
+        seen.push(w.targets()[knee]);
+    }
+    for (k, t) in seen.iter().enumerate() {
+        let share = ((k + 1) as f64 / steps as f64).min(1.0);
+        assert!(
+            (t - (from + share * (goal[knee] - from))).abs() < 1e-12,
+            "{k}: {t}"
+        );
+    }
+    // As World::ramp_targets, bit for bit.
+    let mut other = world();
+    other.ramp_targets(&goal, 0.1).unwrap();
+    other.step_n(5).unwrap();
+    assert_eq!(trace(&mut other), trace(&mut w));
+    // Half way: a freeze and a snapshot carry the rest of the ramp.
+    w.reset();
+    w.set_targets_ramped(&goal, 0.1);
+    w.step_n(steps / 2).unwrap();
+    let (frozen, snap) = (w.freeze(), w.snapshot());
+    w.step_n(steps).unwrap();
+    let end = w.targets()[knee];
+    assert_eq!(end, goal[knee]);
+    w.thaw(&frozen);
+    assert!(w.targets()[knee] < end);
+    w.step_n(steps).unwrap();
+    assert_eq!(w.targets()[knee], end);
+    w.restore(&snap);
+    w.step_n(steps).unwrap();
+    assert_eq!(w.targets()[knee], end);
+    // Targets set, or a reset, end it where it is.
+    for stop in [0, 1] {
+        w.restore(&snap);
+        let there = w.targets()[knee];
+        if stop == 0 {
+            let now = w.targets();
+            w.set_targets_clamped(&now);
+        } else {
+            w.reset();
+        }
+        let held = w.targets()[knee];
+        w.step_n(steps).unwrap();
+        assert_eq!(w.targets()[knee], held);
+        assert_eq!(held, if stop == 0 { there } else { from });
+    }
+}
+
 /// Time for `joint` to cover 63 % of a step of `step_deg` from the current target.
 fn rise_time(w: &mut World, joint: gait_robot::JointId, step_deg: f64) -> f64 {
     let q0 = w.sense().joints[joint];

@@ -78,6 +78,14 @@ pub struct WalkTaskConfig {
     /// Time the world runs after a pose is sent to the servos, seconds (a multiple of
     /// the physics step). The paper's sweep: 0.10, 0.15, 0.20, 0.25. Default 0.15.
     pub action_time_s: f64,
+    /// How long the servo targets take to move from the last pose's to the new one's,
+    /// linearly, at the start of each action, seconds (at most the action time;
+    /// [`gait_sim::World::set_targets_ramped`]), as NAOqi's angle interpolation
+    /// moves a joint over a time: a pose that asks for a large move then starts it
+    /// gently instead of with the servo's whole torque. 0 (the paper, the default):
+    /// the targets are sent at once.
+    #[serde(skip_serializing_if = "is_zero_f64")]
+    pub action_ramp_s: f64,
     /// Distance the robot must see covered for the goal (by the sonars or, with
     /// `distance_from = "odometry"`, by odometry), metres. Paper: 0.08.
     pub goal_distance_m: f64,
@@ -171,6 +179,10 @@ fn is_stand_height(v: &f64) -> bool {
 }
 
 fn is_zero(v: &f32) -> bool {
+    *v == 0.0
+}
+
+fn is_zero_f64(v: &f64) -> bool {
     *v == 0.0
 }
 
@@ -344,6 +356,7 @@ impl Default for WalkTaskConfig {
             start_pose: None,
             progress_per_stroke: 0.0,
             action_time_s: 0.15,
+            action_ramp_s: 0.0,
             goal_distance_m: 0.08,
             distance_from: DistanceFrom::Chest,
             deviation_limit_deg: 10.0,
@@ -379,6 +392,16 @@ impl WalkTaskConfig {
     fn checked(&self, sim: &SimConfig) -> Result<(usize, u32), TaskError> {
         let config = self;
         let action_steps = sim.steps_per(config.action_time_s, "walk.action_time_s")?;
+        if !(config.action_ramp_s >= 0.0 && config.action_ramp_s <= config.action_time_s) {
+            return Err(invalid(
+                "walk.action_ramp_s",
+                config.action_ramp_s,
+                format!(
+                    "must be in [0, walk.action_time_s = {}]",
+                    config.action_time_s
+                ),
+            ));
+        }
         if config.action_time_s > 2.0 {
             return Err(invalid(
                 "walk.action_time_s",
@@ -641,6 +664,17 @@ impl WalkTaskConfig {
                     format!("is not a pose of the library (it has {})", ids.join(", ")),
                 )
             })
+    }
+
+    /// Sends a pose's servo targets as these settings say: at once, or moving there
+    /// over `action_ramp_s` as the physics steps of the action run. Training and a
+    /// learned walker's gait both send their poses here, so that they act alike.
+    pub fn send_pose(&self, world: &mut World, targets: &Joints<f64>) {
+        if self.action_ramp_s > 0.0 {
+            world.set_targets_ramped(targets, self.action_ramp_s);
+        } else {
+            world.set_targets_clamped(targets);
+        }
     }
 
     /// Whether a posture or a gesture is where its goal asks, by the robot's own
@@ -1280,7 +1314,7 @@ impl Env for WalkEnv {
         }
         self.steps += 1;
         self.last_action = Some(action);
-        self.world.set_targets_clamped(&self.poses[action]);
+        self.config.send_pose(&mut self.world, &self.poses[action]);
         self.run(self.action_steps)?;
         let mut s = self.sense();
         self.read_hand(&s);

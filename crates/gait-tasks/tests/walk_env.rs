@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use gait_env::{Env, check_env};
-use gait_robot::{JointId, RobotModel};
+use gait_robot::{JointId, Joints, RobotModel};
 use gait_sim::{SimConfig, World};
 use gait_tasks::{
     Activity, DistanceFrom, FallDetection, LibraryPose, PoseLibrary, PoseRegion, Shaping, Side,
@@ -537,6 +537,43 @@ fn episode_on(
 }
 
 #[test]
+fn a_ramped_action_moves_the_targets_over_its_ramp_and_holds_them_there() {
+    let r = robot();
+    let lib = library(&r, 5.0);
+    let ramped = WalkTaskConfig {
+        action_ramp_s: 0.1,
+        ..course()
+    };
+    let mut e = env_on(&r, &lib, ramped.clone()).unwrap();
+    e.reset(Some(0)).unwrap();
+    let before = e.world().targets();
+    e.step(1).unwrap();
+    let pose = e.poses()[1];
+    // The ramp ends inside the 0.2 s action: the pose's targets, held (to the
+    // rounding of the ramp's last share).
+    let close = |a: Joints<f64>, b: Joints<f64>| a.ids().all(|j| (a[j] - b[j]).abs() < 1e-12);
+    assert!(close(e.world().targets(), r.clamped(&pose)));
+    assert!(!close(before, pose));
+    // The same actions sent at once walk otherwise; the ramp's are repeatable.
+    let actions = [1, 2, 1, 2, 1];
+    let (at_once, glided) = (
+        episode(course(), &actions),
+        episode(ramped.clone(), &actions),
+    );
+    let moved = |s: &[(WalkInfo, gait_env::Reward, bool)]| s.last().unwrap().0.truth_distance_m;
+    assert_eq!(moved(&episode(ramped.clone(), &actions)), moved(&glided));
+    assert_ne!(moved(&at_once), moved(&glided));
+    // Sent mid-ramp by hand, a pose ends the ramp where it is.
+    let mut w = World::new(&r, SimConfig::default()).unwrap();
+    ramped.send_pose(&mut w, &pose);
+    w.step_n(10).unwrap();
+    let mid = w.targets();
+    assert!(!close(mid, before) && !close(mid, r.clamped(&pose)));
+    WalkTaskConfig::default().send_pose(&mut w, &before);
+    assert_eq!(w.targets(), before);
+}
+
+#[test]
 fn a_walk_backward_counts_what_a_walk_forward_counts_the_other_way() {
     let actions = [1, 2, 1, 2, 0, 1, 2, 1];
     let forward = episode(course(), &actions);
@@ -716,6 +753,13 @@ fn activities_need_odometry_and_sane_goals() {
             ..course()
         },
         "walk.drift_cost_per_m_s = -1",
+    );
+    refused(
+        WalkTaskConfig {
+            action_ramp_s: 0.3,
+            ..course()
+        },
+        "walk.action_ramp_s = 0.3",
     );
     refused(
         WalkTaskConfig {

@@ -178,6 +178,63 @@ fn a_turn_is_learned_and_its_trials_measure_the_turn() {
 }
 
 #[test]
+fn a_ramped_activity_is_run_with_the_ramp_it_learned_with() {
+    let dir = empty_dir("activity-ramp");
+    let preset = extending(
+        dir.join("ramp.toml"),
+        &activity_preset(&dir),
+        "\n[activity.turn_left]\naction_ramp_s = 0.1\n",
+    );
+    // Two poses away from StandInit, so that the first action moves the servos
+    // whichever the walker picks.
+    let robot = nao();
+    let pose = |id: u8, name: &str, deg: f64| {
+        let mut t = robot.stand_init;
+        t[joint(name)] += deg.to_radians();
+        gait_tasks::LibraryPose {
+            joint_deg: gait_tasks::LibraryPose::joint_deg_from(&robot, &t),
+            ..stand_pose(id)
+        }
+    };
+    let lib = dir.join("poses.toml");
+    PoseLibrary {
+        robot: robot.name.clone(),
+        preset: "test".into(),
+        pose: vec![pose(1, "LKneePitch", 10.0), pose(2, "RKneePitch", 10.0)],
+        mirrored: false,
+    }
+    .save(&lib)
+    .unwrap();
+    let out = dir.join("turn");
+    learn_json(&out, &preset, &lib, "turn_left", "60");
+    let run_file = out.join("walker/walker_run.json");
+    let mut run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&run_file).unwrap()).unwrap();
+    assert_eq!(run["task"]["action_ramp_s"].as_f64(), Some(0.1));
+    let rows = |walker: &Path| {
+        let run = gaitlab()
+            .arg("eval")
+            .arg(format!("activity:{}", walker.display()))
+            .args(["--trials", "2", "--seconds", "1", "--json"])
+            .output()
+            .unwrap();
+        json_of(&run)["rows"].clone()
+    };
+    let ramped = rows(&out);
+    let commanded = ramped[0]["poses"].as_array().unwrap();
+    assert_eq!(rows(&out), ramped);
+    // The same network with the ramp taken out of its settings acts otherwise.
+    run["task"].as_object_mut().unwrap().remove("action_ramp_s");
+    std::fs::write(&run_file, serde_json::to_string(&run).unwrap()).unwrap();
+    let at_once = rows(&out);
+    assert_eq!(
+        at_once[0]["poses"].as_array().unwrap().len(),
+        commanded.len()
+    );
+    assert_ne!(at_once, ramped);
+}
+
+#[test]
 fn a_walk_backward_counts_the_distance_behind() {
     let dir = empty_dir("activity-backward");
     let (preset, lib) = (activity_preset(&dir), two_poses(&dir));
