@@ -63,6 +63,16 @@ fn physics(c: &mut Criterion) {
             w.step_n(100).unwrap();
         })
     });
+    // The same 100 steps with the servo targets ramped to StandInit over all of them
+    // (World::set_targets_ramped): the ramp's cost a step.
+    let stand = w.robot().stand_init;
+    group.bench_function("step_x100_standing_targets_ramped", |b| {
+        b.iter(|| {
+            w.reset();
+            w.set_targets_ramped(&stand, 100.0 * w.config().timestep_s);
+            w.step_n(100).unwrap();
+        })
+    });
     // The same standing on other ground: the feet on the flat start beside a ramp's
     // boxes, and on the height field of bumps (its level first lattice cell).
     for name in ["ramp-up-4", "bumps-1cm"] {
