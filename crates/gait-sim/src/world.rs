@@ -546,7 +546,10 @@ impl World {
     /// instead of at once. Setting targets, a reset or another ramp ends it; a
     /// snapshot and a freeze keep it. Returns the physics steps it takes.
     ///
-    /// ```
+    /// (Compiled, not run: a doc test's binary does not find the MuJoCo library; the
+    /// same runs in `tests/world.rs`.)
+    ///
+    /// ```no_run
     /// # let robot = gait_robot::RobotModel::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots/nao/nao.toml")).unwrap();
     /// use gait_sim::{SimConfig, World};
     /// let mut world = World::new(&robot, SimConfig::default()).unwrap();
