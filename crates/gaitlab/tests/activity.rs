@@ -28,18 +28,28 @@ fn extending(path: PathBuf, base: &Path, tables: &str) -> PathBuf {
 /// A library of StandInit (pose 1) and pose `id` at the servo targets `targets`,
 /// saved as `dir/file`.
 fn stand_and(dir: &Path, file: &str, id: u8, targets: &gait_robot::Joints<f64>) -> PathBuf {
-    let robot = nao();
-    let mut second = stand_pose(id);
-    second.joint_deg = gait_tasks::LibraryPose::joint_deg_from(&robot, targets);
+    let path = dir.join(file);
+    save_library(&path, vec![stand_pose(1), pose_at(id, targets)]);
+    path
+}
+
+/// Pose `id` of a test library at the servo targets `targets`.
+fn pose_at(id: u8, targets: &gait_robot::Joints<f64>) -> gait_tasks::LibraryPose {
+    gait_tasks::LibraryPose {
+        joint_deg: gait_tasks::LibraryPose::joint_deg_from(&nao(), targets),
+        ..stand_pose(id)
+    }
+}
+
+/// Saves a test library of the NAO holding `pose` as `path`.
+fn save_library(path: &Path, pose: Vec<gait_tasks::LibraryPose>) {
     let lib = PoseLibrary {
-        robot: robot.name.clone(),
+        robot: nao().name.clone(),
         preset: "test".into(),
-        pose: vec![stand_pose(1), second],
+        pose,
         mirrored: false,
     };
-    let path = dir.join(file);
-    lib.save(&path).unwrap();
-    path
+    lib.save(path).unwrap();
 }
 
 /// Two standing poses (StandInit, and StandInit with the left ankle pitched 2°).
@@ -187,24 +197,16 @@ fn a_ramped_activity_is_run_with_the_ramp_it_learned_with() {
     );
     // Two poses away from StandInit, so that the first action moves the servos
     // whichever the walker picks.
-    let robot = nao();
-    let pose = |id: u8, name: &str, deg: f64| {
-        let mut t = robot.stand_init;
-        t[joint(name)] += deg.to_radians();
-        gait_tasks::LibraryPose {
-            joint_deg: gait_tasks::LibraryPose::joint_deg_from(&robot, &t),
-            ..stand_pose(id)
-        }
+    let knee_bent = |id: u8, name: &str| {
+        let mut t = nao().stand_init;
+        t[joint(name)] += 10f64.to_radians();
+        pose_at(id, &t)
     };
     let lib = dir.join("poses.toml");
-    PoseLibrary {
-        robot: robot.name.clone(),
-        preset: "test".into(),
-        pose: vec![pose(1, "LKneePitch", 10.0), pose(2, "RKneePitch", 10.0)],
-        mirrored: false,
-    }
-    .save(&lib)
-    .unwrap();
+    save_library(
+        &lib,
+        vec![knee_bent(1, "LKneePitch"), knee_bent(2, "RKneePitch")],
+    );
     let out = dir.join("turn");
     learn_json(&out, &preset, &lib, "turn_left", "60");
     let run_file = out.join("walker/walker_run.json");
