@@ -476,7 +476,8 @@ enum Finished<T> {
 /// `after`, runs it as soon as the activities it needs are done. As many runs at a
 /// time as rayon has threads ([`crate::schedule::run_jobs`]): first the mirrors
 /// and `after` once they can start, then the activities `after` needs, then the
-/// rest, each in the preset's order. Each run is the same whatever runs beside it.
+/// rest, each group led by those `[reproduce] first` names, in its order, and then
+/// in the preset's. Each run is the same whatever runs beside it.
 /// The summaries, in the preset's order, and what `after` gave.
 #[allow(clippy::too_many_arguments)]
 pub fn activities_of_run<T: Send>(
@@ -495,17 +496,14 @@ pub fn activities_of_run<T: Send>(
 ) -> Result<(Vec<ActivitySummary>, Option<T>)> {
     use crate::schedule::{Job, run_jobs};
     let names = preset.activities();
-    let mirrored = &preset.reproduce.mirrored;
-    let (learned, mirrors): (Vec<Activity>, Vec<Activity>) =
-        names.iter().partition(|a| !mirrored.contains(a));
-    let needed = |a: &Activity| after.as_ref().is_some_and(|t| t.needs.contains(a));
-    let (first, rest): (Vec<Activity>, Vec<Activity>) = learned.iter().partition(|a| needed(a));
+    let needs = after.as_ref().map_or(&[][..], |t| t.needs);
+    let (mirrors, learning) = learning_order(preset, needs);
     let dir = |a: Activity| out.join(ACTIVITIES_DIR).join(a.name());
     // Each run counts its steps and trials into one stage.
     let trials = 10 + robust_trials as u64;
     progress.stage(
         "activities",
-        learned.len() as u64 * (preset.walk_dqn.total_steps + trials)
+        learning.len() as u64 * (preset.walk_dqn.total_steps + trials)
             + mirrors.len() as u64 * trials
             + after.as_ref().map_or(0, |t| t.units),
         "steps and trials",
@@ -513,7 +511,6 @@ pub fn activities_of_run<T: Send>(
     let shared = crate::progress::Shared(progress);
     let shared = &shared;
     // The jobs' order: mirrors, `after`, the activities it needs, the rest.
-    let learning: Vec<Activity> = first.iter().chain(&rest).copied().collect();
     let offset = mirrors.len() + usize::from(after.is_some());
     let index_of = |a: Activity| -> Option<usize> {
         (learning.iter().position(|&l| l == a).map(|k| offset + k))
@@ -584,6 +581,27 @@ pub fn activities_of_run<T: Send>(
     Ok((done, task))
 }
 
+/// The order [`activities_of_run`] starts `preset`'s activities in: those mirrored
+/// from their twins, and those learned, first the ones in `needs` (what the task
+/// acts with), then the rest, each group led by `[reproduce] first` in its order,
+/// and then in the preset's.
+fn learning_order(preset: &Preset, needs: &[Activity]) -> (Vec<Activity>, Vec<Activity>) {
+    let mirrored = &preset.reproduce.mirrored;
+    let (learned, mirrors): (Vec<Activity>, Vec<Activity>) = preset
+        .activities()
+        .iter()
+        .partition(|a| !mirrored.contains(a));
+    let (mut needed, mut rest): (Vec<Activity>, Vec<Activity>) =
+        learned.iter().partition(|a| needs.contains(a));
+    // A stable sort keeps the preset's order behind those listed.
+    let listed = &preset.reproduce.first;
+    let lead = |a: &Activity| listed.iter().position(|f| f == a).unwrap_or(listed.len());
+    needed.sort_by_key(lead);
+    rest.sort_by_key(lead);
+    needed.append(&mut rest);
+    (mirrors, needed)
+}
+
 /// The summaries of a reproduction's activities in `dir/activities`, by name; none
 /// when it has none.
 pub fn read_activities(dir: &Path) -> Result<Vec<ActivitySummary>> {
@@ -600,4 +618,70 @@ pub fn read_activities(dir: &Path) -> Result<Vec<ActivitySummary>> {
         .iter()
         .map(|f| crate::report::read_summary(f))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use Activity::*;
+
+    fn preset(reproduce: &str) -> Preset {
+        let tables: String = ["walk_forward", "turn_left", "turn_right", "hello"]
+            .iter()
+            .chain(&["sit_down", "stand_up"])
+            .map(|n| format!("[activity.{n}]\ndistance_from = \"odometry\"\n"))
+            .collect();
+        Preset::parse(&format!("[reproduce]\n{reproduce}\n{tables}")).unwrap()
+    }
+
+    #[test]
+    fn the_task_s_activities_start_first_and_reproduce_first_leads_each_group() {
+        let needs = [WalkForward, TurnLeft];
+        // The preset's (alphabetical) order, the task's activities ahead.
+        let (mirrors, learning) = learning_order(&preset(""), &needs);
+        assert!(mirrors.is_empty());
+        assert_eq!(
+            learning,
+            [TurnLeft, WalkForward, Hello, SitDown, StandUp, TurnRight]
+        );
+        // Listed ones lead their own group, in the list's order; a mirror is not
+        // learned.
+        let p = preset(
+            "first = [\"stand_up\", \"walk_forward\", \"sit_down\"]\nmirrored = [\"turn_right\"]",
+        );
+        let (mirrors, learning) = learning_order(&p, &needs);
+        assert_eq!(mirrors, [TurnRight]);
+        assert_eq!(learning, [WalkForward, TurnLeft, StandUp, SitDown, Hello]);
+        // Without a task, one group.
+        let (_, learning) = learning_order(&p, &[]);
+        assert_eq!(learning, [StandUp, WalkForward, SitDown, Hello, TurnLeft]);
+    }
+
+    #[test]
+    fn reproduce_first_names_learned_activities_of_the_preset_once() {
+        let refused = |first: &str| {
+            let tables = "[activity.turn_left]\ndistance_from = \"odometry\"\n\
+                          [activity.turn_right]\ndistance_from = \"odometry\"\n";
+            Preset::parse(&format!(
+                "[reproduce]\nmirrored = [\"turn_right\"]\nfirst = [{first}]\n{tables}"
+            ))
+            .unwrap_err()
+            .chain()
+            .to_string()
+        };
+        let text = refused("\"sit_down\"");
+        assert!(
+            text.contains("reproduce.first[0]") && text.contains("[activity.sit_down]"),
+            "{text}"
+        );
+        let text = refused("\"turn_left\", \"turn_right\"");
+        assert!(
+            text.contains("reproduce.first[1]") && text.contains("is mirrored"),
+            "{text}"
+        );
+        let text = refused("\"turn_left\", \"turn_left\"");
+        assert!(text.contains("appears twice"), "{text}");
+        // Left out when empty, so that a run written before it still resumes.
+        assert!(!preset("").to_toml().contains("first"));
+    }
 }

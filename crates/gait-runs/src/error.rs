@@ -166,6 +166,20 @@ pub enum RunError {
         /// Poses of its library.
         poses: usize,
     },
+    /// A walker's network reads another number of values than its settings observe
+    /// (its `walker_run.json` changed since it was learned).
+    #[error(
+        "walker {}: the network reads {inputs} values but its task observes {observed} (walker_run.json's task is not the one it learned with)",
+        dir.display()
+    )]
+    WalkerInputs {
+        /// The walker's directory.
+        dir: PathBuf,
+        /// Inputs of its Q-network.
+        inputs: usize,
+        /// Values its task's observation holds.
+        observed: usize,
+    },
     /// The fall module's data collection gave fewer balanced samples than asked for.
     #[error(
         "fall data: only {samples} balanced samples from {episodes} episodes \

@@ -33,6 +33,13 @@ pub trait Gait {
     fn start(&mut self, world: &mut World) -> Result<()>;
     /// Called once per control tick with this tick's sensor readings.
     fn tick(&mut self, world: &mut World, sensors: &Sensors) -> Result<()>;
+    /// Called with each reading taken between two ticks, every
+    /// [`gait_tasks::CHECK_EVERY_S`] of a longer tick, as a training episode's odometry
+    /// reads them within an action. Nothing (the default) for a gait that keeps no
+    /// odometry.
+    fn between_ticks(&mut self, _world: &mut World, _sensors: &Sensors) -> Result<()> {
+        Ok(())
+    }
     /// The wall distance this gait expects, metres, if it reads the sonars: a learned
     /// walker acts on what its sonars read, so it is tried before the wall it was
     /// trained with. None (the default) for gaits the wall does not affect.
@@ -845,6 +852,7 @@ fn run_trial(
             if stepped % odometry_steps == 0 && stepped < steps {
                 let reading = world.sense_aside(&mut aside);
                 odometry.update(world, &reading);
+                gait.between_ticks(world, &reading)?;
             }
         }
         truth = world.ground_truth();

@@ -535,6 +535,9 @@ impl GotoEnv {
                 if done < steps {
                     let s = self.world.sense();
                     self.odometry.update(&mut self.world, &s);
+                    walker
+                        .between_ticks(&mut self.world, &s)
+                        .map_err(|e| backend(&self.id, e.to_string()))?;
                 }
             }
             let s = self.world.sense();

@@ -416,6 +416,14 @@ pub struct ReproduceSettings {
     /// every activity is learned.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub mirrored: Vec<Activity>,
+    /// Learned activities that start before the others of their kind, in this
+    /// order: of those the task acts with, or of the rest (the postures and the
+    /// gesture), each then in the preset's order. Runs go two at a time on two
+    /// cores, so the longest started first keeps the last from running alone. It
+    /// changes when each run starts, not what it learns. Empty (the default): the
+    /// preset's order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub first: Vec<Activity>,
 }
 
 /// Every setting of a run.
@@ -727,6 +735,22 @@ impl Preset {
                 ));
             }
             if preset.reproduce.mirrored[..i].contains(a) {
+                return refuse("appears twice".to_owned());
+            }
+        }
+        for (i, a) in preset.reproduce.first.iter().enumerate() {
+            let field = format!("reproduce.first[{i}]");
+            let refuse =
+                |rule: String| Err(RunError::invalid(&field, format!("{:?}", a.name()), rule));
+            if !preset.activity.contains_key(a.name()) {
+                return refuse(format!("needs [activity.{a}]"));
+            }
+            if preset.reproduce.mirrored.contains(a) {
+                return refuse(
+                    "is mirrored, not learned: it starts when its twin is done".to_owned(),
+                );
+            }
+            if preset.reproduce.first[..i].contains(a) {
                 return refuse("appears twice".to_owned());
             }
         }

@@ -434,6 +434,10 @@ pub struct WalkerGait {
     done: bool,
     /// The library ids of the poses commanded since the trial's start.
     commanded: Vec<u8>,
+    /// The feet's odometry since the start, for a walker that observes its drift
+    /// ([`gait_tasks::WalkTaskConfig::observe_drift`]); read at each tick and between
+    /// ticks ([`Gait::between_ticks`]), as its training read it within an action.
+    odometry: Option<gait_sim::Odometry>,
 }
 
 impl WalkerGait {
@@ -460,6 +464,17 @@ impl WalkerGait {
                 poses: poses.len(),
             });
         }
+        // The observation's length does not depend on the robot's weight.
+        let observed = WalkObserver::new(robot, &w.task, 1.0, poses.len())
+            .space(robot)
+            .dim();
+        if policy.q_network().n_inputs() != observed {
+            return Err(RunError::WalkerInputs {
+                dir: dir.to_owned(),
+                inputs: policy.q_network().n_inputs(),
+                observed,
+            });
+        }
         Ok(WalkerGait {
             name: format!("walker:{}", dir.display()),
             observer: None,
@@ -474,6 +489,7 @@ impl WalkerGait {
             waves: gait_tasks::Waves::default(),
             done: false,
             commanded: Vec::new(),
+            odometry: None,
         })
     }
 }
@@ -532,6 +548,8 @@ impl Gait for WalkerGait {
         self.waves = gait_tasks::Waves::default();
         self.done = false;
         self.commanded.clear();
+        self.odometry =
+            (self.task.observe_drift).then(|| gait_sim::Odometry::about(self.task.odometry));
         Ok(())
     }
 
@@ -559,7 +577,19 @@ impl Gait for WalkerGait {
         } else {
             &offset
         };
-        let obs = observer.observe_gesture(seen, self.last_action, hand, self.waves.strokes());
+        let feet_moved_m = match &mut self.odometry {
+            Some(odometry) => {
+                odometry.update(world, sensors);
+                gait_tasks::TaskState::feet_of(odometry, self.heading_offset)
+            }
+            None => [[0.0; 2]; 2],
+        };
+        let state = gait_tasks::TaskState {
+            hand_up_out_cm: hand,
+            strokes: self.waves.strokes(),
+            feet_moved_m,
+        };
+        let obs = observer.observe_task(seen, self.last_action, &state);
         if self.task.activity.is_posture() || self.task.activity.is_gesture() {
             let weight = world.robot_weight_n();
             let load = sensors.fsr.map(|f| f.total() / weight);
@@ -577,6 +607,13 @@ impl Gait for WalkerGait {
         self.task.send_pose(world, &self.poses[a]);
         self.last_action = Some(a);
         self.commanded.push(self.library.pose[a].id);
+        Ok(())
+    }
+
+    fn between_ticks(&mut self, world: &mut World, sensors: &Sensors) -> Result<()> {
+        if let Some(odometry) = &mut self.odometry {
+            odometry.update(world, sensors);
+        }
         Ok(())
     }
 

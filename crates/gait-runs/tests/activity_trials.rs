@@ -288,3 +288,67 @@ fn a_hello_trial_counts_the_right_hands_strokes_by_ground_truth() {
     let held = run(vec![out]);
     assert_eq!((held.strokes, held.time_to_goal_s), (1, None), "{held:?}");
 }
+
+/// A gait that holds StandInit and notes the simulated time of each reading it is
+/// given: at its ticks, and between them.
+struct Reads {
+    dt_s: f64,
+    ticks: Vec<f64>,
+    between: Vec<f64>,
+}
+
+impl Gait for Reads {
+    fn name(&self) -> String {
+        "reads".into()
+    }
+    fn control_dt_s(&self) -> f64 {
+        self.dt_s
+    }
+    fn start(&mut self, _world: &mut gait_sim::World) -> gait_runs::Result<()> {
+        Ok(())
+    }
+    fn tick(
+        &mut self,
+        world: &mut gait_sim::World,
+        _sensors: &gait_sim::Sensors,
+    ) -> gait_runs::Result<()> {
+        self.ticks.push(world.time());
+        Ok(())
+    }
+    fn between_ticks(
+        &mut self,
+        world: &mut gait_sim::World,
+        _sensors: &gait_sim::Sensors,
+    ) -> gait_runs::Result<()> {
+        self.between.push(world.time());
+        Ok(())
+    }
+}
+
+#[test]
+fn a_gait_is_given_the_readings_between_its_ticks_every_20_ms_as_training_reads_them() {
+    // 0.15 s ticks, as an activity's actions: readings 20, 40, ... 140 ms into each,
+    // where a training episode's odometry reads them (`WalkEnv`), and none at a tick.
+    let mut gait = Reads {
+        dt_s: 0.15,
+        ticks: Vec::new(),
+        between: Vec::new(),
+    };
+    let config = TrialConfig {
+        trials: 1,
+        seconds: 0.6,
+        ..TrialConfig::default()
+    };
+    one_trial(&mut gait, &config);
+    assert_eq!(gait.ticks.len(), 4);
+    assert_eq!(gait.between.len(), 4 * 7, "{:?}", gait.between);
+    let start = gait.ticks[0];
+    for (k, t) in gait.between.iter().enumerate() {
+        let into = (t - start) - 0.15 * (k / 7) as f64;
+        let expected = 0.02 * (k % 7 + 1) as f64;
+        assert!(
+            (into - expected).abs() < 1e-9,
+            "reading {k} at {into} s into its tick"
+        );
+    }
+}

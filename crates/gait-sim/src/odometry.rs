@@ -192,12 +192,20 @@ impl Odometry {
     /// The farthest either foot has moved over the floor from where it stood at the
     /// first update, metres (horizontal): how far a turn in place has drifted.
     pub fn feet_drift_m(&self) -> f64 {
-        (0..2)
-            .map(|k| {
-                let (now, then) = (self.feet[k], self.first_feet[k]);
-                (now[0] - then[0]).hypot(now[1] - then[1])
-            })
+        self.each_foot_moved_m()
+            .iter()
+            .map(|d| d[0].hypot(d[1]))
             .fold(0.0, f64::max)
+    }
+
+    /// How far each foot (left, right) has moved over the floor from where it stood
+    /// at the first update, metres, `[x, y]` along the odometry frame's axes (the
+    /// world's); zero before the first update.
+    pub fn each_foot_moved_m(&self) -> [[f64; 2]; 2] {
+        std::array::from_fn(|k| {
+            let (now, then) = (self.feet[k], self.first_feet[k]);
+            [now[0] - then[0], now[1] - then[1]]
+        })
     }
 
     /// How often the stance has passed from one foot to the other.

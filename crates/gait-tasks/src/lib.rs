@@ -55,6 +55,6 @@ pub use pose::{ExtraJoint, PoseEnv, PoseInfo, PoseRegion, PoseTarget, PoseTaskCo
 pub use stepping::{PoseReading, StepGoal, heading_cm};
 pub use walk::{
     BOTH_FEET_LOAD, DistanceFrom, START_POSE_HOLD_S, START_POSE_RAMP_S, START_SETTLE_S, Shaping,
-    StartCache, WalkEnv, WalkInfo, WalkObservation, WalkObserver, WalkTaskConfig,
+    StartCache, TaskState, WalkEnv, WalkInfo, WalkObservation, WalkObserver, WalkTaskConfig,
     right_hand_up_out_cm, walk_observation, walk_state_joints,
 };

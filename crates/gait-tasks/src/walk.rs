@@ -47,6 +47,14 @@ pub struct WalkTaskConfig {
     /// they were before the limit ends its episode. 0 (the default).
     #[serde(skip_serializing_if = "is_zero")]
     pub drift_cost_per_m_s: f32,
+    /// Add to the observation where each foot stands from where it stood at the
+    /// episode's start, by odometry (four values: the left foot's `[forward, left]`,
+    /// then the right's, metres along the start's axes), so that a turn sees how far
+    /// it has drifted, as the drift limit reads it. False (the default): the
+    /// observation holds no position. Needs `distance_from = "odometry"` and an
+    /// observation other than the paper's.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub observe_drift: bool,
     /// The point of the stance foot that odometry takes to stand still
     /// ([`StancePoint`]): the ankle (the default, the estimate before the choice) or
     /// the centre of pressure of its force sensors, about which a foot that twists or
@@ -349,6 +357,7 @@ impl Default for WalkTaskConfig {
             off_course_limit_m: None,
             off_course_cost_per_m_s: 0.0,
             drift_cost_per_m_s: 0.0,
+            observe_drift: false,
             odometry: StancePoint::Ankle,
             progress_per_deg: 0.0,
             sit_height_m: 0.21,
@@ -514,6 +523,20 @@ impl WalkTaskConfig {
                 config.drift_cost_per_m_s,
                 "must be in [0, 1000]",
             ));
+        }
+        if config.observe_drift {
+            let rule = if config.distance_from != DistanceFrom::Odometry {
+                Some("is read by odometry: set walk.distance_from = \"odometry\"")
+            } else if config.observation == WalkObservation::Paper {
+                Some(
+                    "is added to an observation of a course: set walk.observation = \"gait\" or \"gait_action\"",
+                )
+            } else {
+                None
+            };
+            if let Some(rule) = rule {
+                return Err(invalid("walk.observe_drift", true, rule));
+            }
         }
         if !(config.yaw_cost_per_deg_s >= 0.0 && config.yaw_cost_per_deg_s <= 10.0) {
             return Err(invalid(
@@ -795,6 +818,34 @@ pub struct WalkObserver {
     n_actions: usize,
     /// Appends the gesture's hand and strokes (the hello gesture).
     gesture: bool,
+    /// Appends each foot's displacement ([`WalkTaskConfig::observe_drift`]).
+    drift: bool,
+}
+
+/// What an observation reads beside the sensors: the episode's own state, as the
+/// environment (or a learned walker's gait) keeps it.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TaskState {
+    /// The right hand's `[up, out]`, centimetres ([`crate::hand_up_out_cm`]; a
+    /// gesture's).
+    pub hand_up_out_cm: [f64; 2],
+    /// The gesture's strokes so far.
+    pub strokes: usize,
+    /// Each foot's displacement from where it stood at the start (left, right),
+    /// `[forward, left]` metres along the start's axes, by odometry (read with
+    /// [`WalkTaskConfig::observe_drift`]).
+    pub feet_moved_m: [[f64; 2]; 2],
+}
+
+impl TaskState {
+    /// The feet's displacement of `odometry`, whose frame has the world's axes, turned
+    /// into the axes of a start at heading `heading_rad` (0: the world's).
+    pub fn feet_of(odometry: &Odometry, heading_rad: f64) -> [[f64; 2]; 2] {
+        let (sin, cos) = (-heading_rad).sin_cos();
+        odometry
+            .each_foot_moved_m()
+            .map(|[x, y]| [cos * x - sin * y, sin * x + cos * y])
+    }
 }
 
 impl WalkObserver {
@@ -814,31 +865,44 @@ impl WalkObserver {
             weight_n,
             n_actions,
             gesture: config.activity.is_gesture(),
+            drift: config.observe_drift,
         }
     }
 
     /// The observation of `s`, the pose `last_action` last commanded (None before the
-    /// first; only `gait_action` reads it). A gesture's observer appends the
-    /// gesture's state as [`WalkObserver::observe_gesture`] with the hand at 0 and no
-    /// stroke.
+    /// first; only `gait_action` reads it). What the task's state adds reads as at the
+    /// start ([`WalkObserver::observe_task`] with [`TaskState::default`]).
     pub fn observe(&self, s: &Sensors, last_action: Option<usize>) -> Vec<f32> {
-        self.observe_gesture(s, last_action, [0.0; 2], 0)
+        self.observe_task(s, last_action, &TaskState::default())
     }
 
-    /// [`WalkObserver::observe`], and for a gesture its state: the right hand's
-    /// `[up, out]` (metres, [`crate::hand_up_out_cm`]) and the strokes made as a share
-    /// of the gesture's.
-    pub fn observe_gesture(
+    /// [`WalkObserver::observe`], and what the task's state adds: for a gesture the
+    /// right hand's `[up, out]` (metres) and the strokes made as a share of the
+    /// gesture's; with [`WalkTaskConfig::observe_drift`], each foot's displacement
+    /// (metres, within ±1).
+    pub fn observe_task(
         &self,
         s: &Sensors,
         last_action: Option<usize>,
-        hand_up_out_cm: [f64; 2],
-        strokes: usize,
+        state: &TaskState,
     ) -> Vec<f32> {
         let mut obs = self.observe_kind(s, last_action);
         if self.gesture {
-            obs.extend(hand_up_out_cm.map(|v| (v / 100.0).clamp(-1.0, 1.0) as f32));
-            obs.push((strokes as f64 / crate::HELLO_STROKES as f64).min(2.0) as f32);
+            obs.extend(
+                state
+                    .hand_up_out_cm
+                    .map(|v| (v / 100.0).clamp(-1.0, 1.0) as f32),
+            );
+            obs.push((state.strokes as f64 / crate::HELLO_STROKES as f64).min(2.0) as f32);
+        }
+        if self.drift {
+            obs.extend(
+                state
+                    .feet_moved_m
+                    .as_flattened()
+                    .iter()
+                    .map(|v| v.clamp(-1.0, 1.0) as f32),
+            );
         }
         obs
     }
@@ -880,7 +944,8 @@ impl WalkObserver {
     /// angle, signed; the inertial unit's roll, yaw and roll rate change sign, its
     /// pitch and pitch rate do not; the feet's loads change places; the pose last
     /// commanded stays (action `a` of the mirror image is the mirror image of pose
-    /// `a`). None for what has no mirror here: the paper's observation (its two
+    /// `a`); the feet's displacements change places, their leftward part its sign.
+    /// None for what has no mirror here: the paper's observation (its two
     /// sonars and deviation flag) and a gesture's (one hand's).
     ///
     /// ```
@@ -919,6 +984,16 @@ impl WalkObserver {
         if self.kind == WalkObservation::GaitAction {
             let base = map.len();
             map.extend((0..self.n_actions).map(|a| (base + a, 1.0)));
+        }
+        if self.drift {
+            // The left foot's [forward, left], then the right's.
+            let base = map.len();
+            map.extend([
+                (base + 2, 1.0),
+                (base + 3, -1.0),
+                (base, 1.0),
+                (base + 1, -1.0),
+            ]);
         }
         Some(map)
     }
@@ -962,6 +1037,10 @@ impl WalkObserver {
         if self.gesture {
             low.extend([-1.0, -1.0, 0.0]);
             high.extend([1.0, 1.0, 2.0]);
+        }
+        if self.drift {
+            low.extend([-1.0; 4]);
+            high.extend([1.0; 4]);
         }
         BoxSpace::new(low, high)
     }
@@ -1128,8 +1207,12 @@ impl WalkEnv {
     }
 
     fn observe(&self, s: &Sensors) -> Vec<f32> {
-        self.observer
-            .observe_gesture(s, self.last_action, self.hand, self.waves.strokes())
+        let state = TaskState {
+            hand_up_out_cm: self.hand,
+            strokes: self.waves.strokes(),
+            feet_moved_m: TaskState::feet_of(&self.odometry, self.heading_offset),
+        };
+        self.observer.observe_task(s, self.last_action, &state)
     }
 
     /// Reads the right hand of `s` into the gesture's waves (a gesture only).

@@ -657,6 +657,69 @@ fn a_turn_pays_degrees_costs_no_heading_and_ends_when_the_feet_drift() {
     }
 }
 
+#[test]
+fn a_turn_can_observe_where_each_foot_has_moved_as_its_drift_limit_reads_it() {
+    let turn = |observe_drift| WalkTaskConfig {
+        activity: Activity::TurnLeft,
+        progress_per_deg: 1.0,
+        drift_limit_m: 0.5,
+        observe_drift,
+        ..course()
+    };
+    let mut plain = env(5.0, turn(false));
+    let mut seeing = env(5.0, turn(true));
+    assert_eq!(seeing.observation_space().dim(), 17 + 4);
+    let (seen, without) = (
+        seeing.reset(Some(3)).unwrap(),
+        plain.reset(Some(3)).unwrap(),
+    );
+    assert_eq!(seen[..17], without[..]);
+    assert_eq!(seen[17..], [0.0; 4], "nothing has moved at the start");
+    let mut moved = 0.0f32;
+    for a in [1, 2, 1, 2, 1, 2, 1, 2] {
+        let (s, p) = (seeing.step(a).unwrap(), plain.step(a).unwrap());
+        // The same physics and the same sensors: only the observation grows.
+        assert_eq!(s.observation[..17], p.observation[..]);
+        assert_eq!(s.info.drift_m, p.info.drift_m);
+        // The farther foot is the drift the limit reads.
+        let feet = &s.observation[17..];
+        let far = feet[0].hypot(feet[1]).max(feet[2].hypot(feet[3]));
+        assert!(
+            (f64::from(far) - s.info.drift_m).abs() < 1e-6,
+            "{feet:?} {:?}",
+            s.info
+        );
+        moved = moved.max(far);
+    }
+    assert!(moved > 1e-4, "the rocking feet move: {moved}");
+    check_env(&mut seeing, 3, 40).unwrap();
+    // Only by odometry, and beside an observation of a course.
+    for (config, rule) in [
+        (
+            WalkTaskConfig {
+                distance_from: DistanceFrom::Chest,
+                observation: WalkObservation::Gait,
+                observe_drift: true,
+                ..WalkTaskConfig::default()
+            },
+            "walk.observe_drift = true is read by odometry",
+        ),
+        (
+            WalkTaskConfig {
+                observation: WalkObservation::Paper,
+                ..turn(true)
+            },
+            "walk.observe_drift = true is added to an observation of a course",
+        ),
+    ] {
+        let err = config
+            .validate(&SimConfig::default())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(rule), "{err}");
+    }
+}
+
 /// `library`'s three poses swaying sideways instead: both AnkleRolls `roll_deg` one
 /// way and both HipRolls the other (the pelvis over one foot, the feet rolling).
 fn sway_library(robot: &RobotModel, roll_deg: f64) -> PoseLibrary {
@@ -1091,6 +1154,28 @@ fn the_mirror_of_an_observation_is_what_the_mirrored_robot_observes() {
     // The paper's observation (two sonars and a deviation flag) has no mirror here.
     let paper = gait_tasks::WalkObserver::new(&robot, &WalkTaskConfig::default(), 50.0, 3);
     assert_eq!(paper.mirror(mirror), None);
+    // The feet's displacements change places, and their leftward parts sign.
+    let drift = WalkTaskConfig {
+        observe_drift: true,
+        ..config
+    };
+    let observer = gait_tasks::WalkObserver::new(&robot, &drift, 50.0, 3);
+    let state = gait_tasks::TaskState {
+        feet_moved_m: [[0.01, 0.02], [0.03, -0.04]],
+        ..Default::default()
+    };
+    let s = World::new(&robot, SimConfig::default()).unwrap().sense();
+    let seen = observer.observe_task(&s, Some(2), &state);
+    let image = gait_tasks::TaskState {
+        feet_moved_m: [[0.03, 0.04], [0.01, -0.02]],
+        ..Default::default()
+    };
+    let mirrored = observer.observe_task(&s, Some(2), &image);
+    let map = observer.mirror(mirror).unwrap();
+    assert_eq!(map.len(), seen.len());
+    for (i, &(k, sign)) in map.iter().enumerate().skip(seen.len() - 4) {
+        assert_eq!(mirrored[i], sign * seen[k], "value {i}");
+    }
 }
 
 #[test]

@@ -237,6 +237,59 @@ fn a_ramped_activity_is_run_with_the_ramp_it_learned_with() {
 }
 
 #[test]
+fn a_turn_that_observes_its_drift_is_run_and_mirrored_with_it() {
+    let dir = empty_dir("activity-drift-seen");
+    let preset = extending(
+        dir.join("drift.toml"),
+        &activity_preset(&dir),
+        "\n[activity.turn_left]\nobserve_drift = true\n",
+    );
+    let lib = two_poses(&dir);
+    let left = dir.join("turn_left");
+    learn_json(&left, &preset, &lib, "turn_left", "60");
+    let run: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(left.join("walker/walker_run.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(run["task"]["observe_drift"], true);
+    // Its gait feeds the network the 21 values it learned with, the same each time,
+    // and so does its mirror image's.
+    let rows = |dir: &Path| {
+        let run = gaitlab()
+            .arg("eval")
+            .arg(format!("activity:{}", dir.display()))
+            .args(["--trials", "2", "--seconds", "1", "--json"])
+            .output()
+            .unwrap();
+        json_of(&run)["rows"].clone()
+    };
+    let seen = rows(&left);
+    assert_eq!(seen.as_array().unwrap().len(), 2);
+    assert_eq!(rows(&left), seen);
+    let right = dir.join("turn_right");
+    let summary = json_of(&mirror_run(&left, &right, &preset));
+    assert_eq!(summary["activity"], "turn_right");
+    assert_eq!(rows(&right).as_array().unwrap().len(), 2);
+    // Its settings without the drift observe 17 values: refused, not run.
+    let run_file = left.join("walker/walker_run.json");
+    let mut run = run;
+    run["task"].as_object_mut().unwrap().remove("observe_drift");
+    std::fs::write(&run_file, serde_json::to_string(&run).unwrap()).unwrap();
+    let refused = gaitlab()
+        .arg("eval")
+        .arg(format!("activity:{}", left.display()))
+        .args(["--trials", "1", "--seconds", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("the network reads 21 values but its task observes 17"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_walk_backward_counts_the_distance_behind() {
     let dir = empty_dir("activity-backward");
     let (preset, lib) = (activity_preset(&dir), two_poses(&dir));
