@@ -80,6 +80,17 @@ fn learn_json(out: &Path, preset: &Path, lib: &Path, name: &str, steps: &str) ->
     json_of(&run)
 }
 
+/// The rows of `eval activity:DIR --trials 2 --seconds 1 --json`.
+fn eval_rows(dir: &Path) -> serde_json::Value {
+    let run = gaitlab()
+        .arg("eval")
+        .arg(format!("activity:{}", dir.display()))
+        .args(["--trials", "2", "--seconds", "1", "--json"])
+        .output()
+        .unwrap();
+    json_of(&run)["rows"].clone()
+}
+
 /// `activity learn NAME` into `out`, which must be refused (exit code 1) with
 /// nothing written; its error.
 fn refused_learn(name: &str, lib: &Path, preset: &Path, out: &Path) -> String {
@@ -213,22 +224,13 @@ fn a_ramped_activity_is_run_with_the_ramp_it_learned_with() {
     let mut run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&run_file).unwrap()).unwrap();
     assert_eq!(run["task"]["action_ramp_s"].as_f64(), Some(0.1));
-    let rows = |walker: &Path| {
-        let run = gaitlab()
-            .arg("eval")
-            .arg(format!("activity:{}", walker.display()))
-            .args(["--trials", "2", "--seconds", "1", "--json"])
-            .output()
-            .unwrap();
-        json_of(&run)["rows"].clone()
-    };
-    let ramped = rows(&out);
+    let ramped = eval_rows(&out);
     let commanded = ramped[0]["poses"].as_array().unwrap();
-    assert_eq!(rows(&out), ramped);
+    assert_eq!(eval_rows(&out), ramped);
     // The same network with the ramp taken out of its settings acts otherwise.
     run["task"].as_object_mut().unwrap().remove("action_ramp_s");
     std::fs::write(&run_file, serde_json::to_string(&run).unwrap()).unwrap();
-    let at_once = rows(&out);
+    let at_once = eval_rows(&out);
     assert_eq!(
         at_once[0]["poses"].as_array().unwrap().len(),
         commanded.len()
@@ -254,22 +256,13 @@ fn a_turn_that_observes_its_drift_is_run_and_mirrored_with_it() {
     assert_eq!(run["task"]["observe_drift"], true);
     // Its gait feeds the network the 21 values it learned with, the same each time,
     // and so does its mirror image's.
-    let rows = |dir: &Path| {
-        let run = gaitlab()
-            .arg("eval")
-            .arg(format!("activity:{}", dir.display()))
-            .args(["--trials", "2", "--seconds", "1", "--json"])
-            .output()
-            .unwrap();
-        json_of(&run)["rows"].clone()
-    };
-    let seen = rows(&left);
+    let seen = eval_rows(&left);
     assert_eq!(seen.as_array().unwrap().len(), 2);
-    assert_eq!(rows(&left), seen);
+    assert_eq!(eval_rows(&left), seen);
     let right = dir.join("turn_right");
     let summary = json_of(&mirror_run(&left, &right, &preset));
     assert_eq!(summary["activity"], "turn_right");
-    assert_eq!(rows(&right).as_array().unwrap().len(), 2);
+    assert_eq!(eval_rows(&right).as_array().unwrap().len(), 2);
     // Its settings without the drift observe 17 values: refused, not run.
     let run_file = left.join("walker/walker_run.json");
     let mut run = run;
