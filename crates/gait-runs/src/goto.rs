@@ -42,8 +42,10 @@ use crate::preset::Preset;
 use crate::replay::Replay;
 use crate::walk::WalkerGait;
 
-/// How often the task reads the sensors for odometry inside an option, seconds.
-const ODOMETRY_EVERY_S: f64 = 0.02;
+/// How often the task reads the sensors for odometry inside an option, seconds: as
+/// an activity's training episode reads them within an action, so that a walker
+/// that observes its drift (`Gait::between_ticks`) reads it here as it learned to.
+const ODOMETRY_EVERY_S: f64 = gait_tasks::CHECK_EVERY_S;
 
 /// Settings of the `goto` task (the preset's `[goto]`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
