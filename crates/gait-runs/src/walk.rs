@@ -414,6 +414,9 @@ pub struct WalkerGait {
     observer: Option<WalkObserver>,
     policy: GreedyPolicy,
     poses: Vec<Joints<f64>>,
+    /// The poses its task allows ([`gait_tasks::WalkTaskConfig::poses`]), as in
+    /// training: a masked output was never learned.
+    mask: ActionMask,
     library: PoseLibrary,
     task: WalkTaskConfig,
     wall_distance_m: Option<f64>,
@@ -457,6 +460,10 @@ impl WalkerGait {
         w.task
             .check_against(&w.library, robot)
             .with_context(|| format!("walker {}", file.display()))?;
+        let mask = w
+            .task
+            .action_mask(&w.library)
+            .with_context(|| format!("walker {}", file.display()))?;
         if policy.q_network().n_outputs() != poses.len() {
             return Err(RunError::WalkerMismatch {
                 dir: dir.to_owned(),
@@ -480,6 +487,7 @@ impl WalkerGait {
             observer: None,
             policy,
             poses,
+            mask,
             library: w.library,
             task: w.task,
             wall_distance_m: w.wall_distance_m,
@@ -603,7 +611,7 @@ impl Gait for WalkerGait {
                 return Ok(());
             }
         }
-        let a = self.policy.act(&obs, &ActionMask::all(self.poses.len()));
+        let a = self.policy.act(&obs, &self.mask);
         self.task.send_pose(world, &self.poses[a]);
         self.last_action = Some(a);
         self.commanded.push(self.library.pose[a].id);

@@ -74,6 +74,15 @@ pub struct WalkTaskConfig {
     /// (standing up only). Default 0.26: within 1 cm of the NAO's StandInit.
     #[serde(skip_serializing_if = "is_stand_height")]
     pub stand_height_m: f64,
+    /// The library poses the activity may command, by id: the others are masked out of
+    /// its actions ([`WalkTaskConfig::action_mask`]), so that its exploration tries
+    /// only the poses its motion is made of, as the paper builds an activity from the
+    /// poses it needs. The network keeps one output a pose of the library, so that
+    /// its mirror image and a level-3 task read it as any other walker. A listed pose
+    /// the library lacks (level 1 may not find every pose) is left out; a list none
+    /// of whose poses the library holds is refused. Empty (the default): every pose.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub poses: Vec<u8>,
     /// The library pose each episode starts from: commanded from StandInit over
     /// [`START_POSE_RAMP_S`] and held [`START_POSE_HOLD_S`] (standing up starts from
     /// the crouch, pose 24). None (the default): StandInit.
@@ -362,6 +371,7 @@ impl Default for WalkTaskConfig {
             progress_per_deg: 0.0,
             sit_height_m: 0.21,
             stand_height_m: 0.26,
+            poses: Vec::new(),
             start_pose: None,
             progress_per_stroke: 0.0,
             action_time_s: 0.15,
@@ -524,6 +534,11 @@ impl WalkTaskConfig {
                 "must be in [0, 1000]",
             ));
         }
+        for (i, id) in config.poses.iter().enumerate() {
+            if config.poses[..i].contains(id) {
+                return Err(invalid(format!("walk.poses[{i}]"), id, "is listed twice"));
+            }
+        }
         if config.observe_drift {
             let rule = if config.distance_from != DistanceFrom::Odometry {
                 Some("is read by odometry: set walk.distance_from = \"odometry\"")
@@ -663,6 +678,7 @@ impl WalkTaskConfig {
         library: &PoseLibrary,
         robot: &RobotModel,
     ) -> Result<Option<usize>, TaskError> {
+        self.action_mask(library)?;
         if self.activity.is_gesture() {
             crate::gesture::needs_hands(
                 robot,
@@ -687,6 +703,31 @@ impl WalkTaskConfig {
                     format!("is not a pose of the library (it has {})", ids.join(", ")),
                 )
             })
+    }
+
+    /// The actions these settings allow over `library` (action `k` commands its `k`-th
+    /// pose): those of [`WalkTaskConfig::poses`] that it holds, or every pose when the
+    /// list is empty. Refused when the list names none of the library's poses.
+    pub fn action_mask(&self, library: &PoseLibrary) -> Result<ActionMask, TaskError> {
+        if self.poses.is_empty() {
+            return Ok(ActionMask::all(library.pose.len()));
+        }
+        let mask = ActionMask::from_allowed(
+            library
+                .pose
+                .iter()
+                .map(|p| self.poses.contains(&p.id))
+                .collect(),
+        );
+        if mask.count_allowed() == 0 {
+            let ids: Vec<String> = library.pose.iter().map(|p| p.id.to_string()).collect();
+            return Err(invalid(
+                "walk.poses",
+                format!("{:?}", self.poses),
+                format!("names no pose of the library (it has {})", ids.join(", ")),
+            ));
+        }
+        Ok(mask)
     }
 
     /// Sends a pose's servo targets as these settings say: at once, or moving there
@@ -1058,6 +1099,8 @@ pub struct WalkEnv {
     base_stiffness: f64,
     config: WalkTaskConfig,
     poses: Vec<Joints<f64>>,
+    /// The poses [`WalkTaskConfig::poses`] allows, one flag a library pose.
+    mask: ActionMask,
     /// The targets of `config.start_pose`.
     start: Option<Joints<f64>>,
     /// The start pose once reached, for every later episode.
@@ -1118,6 +1161,7 @@ impl WalkEnv {
         let start = config
             .check_against(library, world.robot())?
             .map(|k| poses[k]);
+        let mask = config.action_mask(library)?;
         let observer =
             WalkObserver::new(world.robot(), &config, world.robot_weight_n(), poses.len());
         let space = observer.space(world.robot());
@@ -1133,6 +1177,7 @@ impl WalkEnv {
             world,
             config,
             poses,
+            mask,
             start,
             start_cache: StartCache::default(),
             observer,
@@ -1317,7 +1362,7 @@ impl Env for WalkEnv {
     }
 
     fn action_mask(&self) -> ActionMask {
-        ActionMask::all(self.poses.len())
+        self.mask.clone()
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
@@ -1394,6 +1439,9 @@ impl Env for WalkEnv {
                 action,
                 n_actions: self.poses.len(),
             });
+        }
+        if !self.mask.is_allowed(action) {
+            return Err(EnvError::MaskedAction { action });
         }
         self.steps += 1;
         self.last_action = Some(action);

@@ -1220,3 +1220,42 @@ fn an_episode_from_the_start_bank_begins_where_the_state_was_facing_its_way() {
         plain.world().ground_truth().torso_pos
     );
 }
+
+#[test]
+fn an_activity_commands_only_the_poses_it_lists() {
+    let turn = |poses: Vec<u8>| WalkTaskConfig {
+        activity: Activity::TurnLeft,
+        drift_limit_m: 0.5,
+        poses,
+        ..course()
+    };
+    // The library holds poses 1-3: 1 and 3 are listed, 7 is not in it (not found).
+    let mut e = env(5.0, turn(vec![3, 1, 7]));
+    assert_eq!(e.n_actions(), 3, "one output a pose of the library still");
+    assert_eq!(e.action_mask().as_slice(), [true, false, true]);
+    e.reset(Some(3)).unwrap();
+    assert!(matches!(
+        e.step(1),
+        Err(gait_env::EnvError::MaskedAction { action: 1 })
+    ));
+    e.step(2).unwrap();
+    // A masked action is refused and every other works, as check_env asks.
+    check_env(&mut e, 3, 40).unwrap();
+    // Every pose without a list.
+    assert_eq!(env(5.0, turn(vec![])).action_mask().count_allowed(), 3);
+    // A list of none of the library's poses, by its field and the poses there are.
+    let r = robot();
+    let err = env_on(&r, &library(&r, 5.0), turn(vec![7, 8]))
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        err.contains("walk.poses = [7, 8] names no pose of the library (it has 1, 2, 3)"),
+        "{err}"
+    );
+    let err = turn(vec![1, 2, 1])
+        .validate(&SimConfig::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("walk.poses[2] = 1 is listed twice"), "{err}");
+}

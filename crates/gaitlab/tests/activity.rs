@@ -283,6 +283,45 @@ fn a_turn_that_observes_its_drift_is_run_and_mirrored_with_it() {
 }
 
 #[test]
+fn a_turn_of_listed_poses_commands_only_those_and_so_does_its_mirror_image() {
+    let dir = empty_dir("activity-listed-poses");
+    let preset = extending(
+        dir.join("listed.toml"),
+        &activity_preset(&dir),
+        "\n[activity.turn_left]\nposes = [2]\n",
+    );
+    let lib = two_poses(&dir);
+    let left = dir.join("turn_left");
+    learn_json(&left, &preset, &lib, "turn_left", "60");
+    let commanded = |dir: &Path| -> Vec<u64> {
+        let rows = eval_rows(dir);
+        let mut ids: Vec<u64> = rows
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r["poses"].as_array().unwrap().clone())
+            .map(|p| p.as_u64().unwrap())
+            .collect();
+        ids.dedup();
+        ids
+    };
+    // Pose 1, StandInit, is in the library but not in the list: never commanded.
+    assert_eq!(commanded(&left), [2]);
+    let right = dir.join("turn_right");
+    mirror_run(&left, &right, &preset);
+    assert_eq!(commanded(&right), [2]);
+    // The same network told to list pose 1 alone commands pose 1 alone: it is the
+    // list, not what the network learned, that leaves the other pose out.
+    let run_file = left.join("walker/walker_run.json");
+    let mut run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&run_file).unwrap()).unwrap();
+    assert_eq!(run["task"]["poses"], serde_json::json!([2]));
+    run["task"]["poses"] = serde_json::json!([1]);
+    std::fs::write(&run_file, serde_json::to_string(&run).unwrap()).unwrap();
+    assert_eq!(commanded(&left), [1]);
+}
+
+#[test]
 fn a_walk_backward_counts_the_distance_behind() {
     let dir = empty_dir("activity-backward");
     let (preset, lib) = (activity_preset(&dir), two_poses(&dir));

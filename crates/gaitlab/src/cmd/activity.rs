@@ -120,7 +120,7 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         &mut p.walk_dqn.total_steps
     })?;
     // The activity's table is checked before anything is read or written.
-    gait_runs::activity::activity_task(&preset, activity)?;
+    let task = gait_runs::activity::activity_task(&preset, activity)?;
     let full = PoseLibrary::load(&a.poses, &robot)?;
     let (library, unfound) = walk_library(full, &preset, &a.poses)?;
     if !unfound.is_empty() && !a.run.json {
@@ -128,6 +128,15 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
             "the activity acts on the {} poses level 1 found; not found, left out: {unfound:?}",
             library.pose.len()
         );
+    }
+    if !task.poses.is_empty() && !a.run.json {
+        let listed: Vec<u8> = library
+            .pose
+            .iter()
+            .map(|p| p.id)
+            .filter(|id| task.poses.contains(id))
+            .collect();
+        eprintln!("[activity.{activity}] poses: it commands {listed:?} of them");
     }
     let out = a.run.out_dir(&format!("activity-{activity}"), &name);
     let fall_module = given_fall_module(a.run.fall_module.as_deref(), &robot)?;
