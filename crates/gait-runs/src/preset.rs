@@ -979,6 +979,10 @@ mod tests {
         // `activities` is `gait` whose reproduction learns them and the task.
         let (_, activities) = Preset::load("activities").unwrap();
         assert!(activities.reproduce.activities && !gait.reproduce.activities);
+        // Standing up starts first of the postures; the right turn is the left one's
+        // mirror image.
+        assert_eq!(activities.reproduce.first, [Activity::StandUp]);
+        assert_eq!(activities.reproduce.mirrored, [Activity::TurnRight]);
         // It has `gait`'s activities and sitting down, standing up and the hello
         // gesture beside them.
         for (name, task) in &gait.activity {
