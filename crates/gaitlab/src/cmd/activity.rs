@@ -136,7 +136,10 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
             .map(|p| p.id)
             .filter(|id| task.poses.contains(id))
             .collect();
-        eprintln!("[activity.{activity}] poses: it commands {listed:?} of them");
+        eprintln!(
+            "[activity.{activity}] poses: it commands {} of the library's poses, {listed:?}",
+            listed.len()
+        );
     }
     let out = a.run.out_dir(&format!("activity-{activity}"), &name);
     let fall_module = given_fall_module(a.run.fall_module.as_deref(), &robot)?;
