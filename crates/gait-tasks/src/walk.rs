@@ -670,7 +670,8 @@ impl WalkTaskConfig {
         }
     }
 
-    /// Checks what these settings ask of `library` and `robot`: the start pose is one
+    /// Checks what these settings ask of `library` and `robot`: the listed poses name
+    /// one of the library's ([`WalkTaskConfig::action_mask`]), the start pose is one
     /// of the library's (its index returned), and a gesture's robot names its hands.
     /// The error names the field and the value.
     pub fn check_against(

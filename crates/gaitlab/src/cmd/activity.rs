@@ -130,11 +130,10 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         );
     }
     if !task.poses.is_empty() && !a.run.json {
-        let listed: Vec<u8> = library
-            .pose
-            .iter()
-            .map(|p| p.id)
-            .filter(|id| task.poses.contains(id))
+        let listed: Vec<u8> = task
+            .action_mask(&library)?
+            .allowed()
+            .map(|k| library.pose[k].id)
             .collect();
         eprintln!(
             "[activity.{activity}] poses: it commands {} of the library's poses, {listed:?}",
