@@ -1,6 +1,6 @@
 //! Exact resume, determinism by seed, and refused checkpoints.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use gait_env::classic::cartpole_v1;
@@ -27,11 +27,12 @@ fn config() -> DqnConfig {
     c
 }
 
-fn temp_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gait-learn-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh folder, removed when dropped.
+fn temp_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("gait-learn-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn bits(dqn: &Dqn) -> Vec<u32> {
@@ -72,8 +73,9 @@ fn metrics_without_speed(dir: &Path) -> Vec<serde_json::Value> {
 
 #[test]
 fn a_run_stopped_and_resumed_equals_the_run_that_never_stopped() {
-    let (straight, stopped) = (temp_dir("straight"), temp_dir("stopped"));
-    let (a, outcome) = dqn::run(&mut cartpole_v1(), config(), 11, &straight, None).unwrap();
+    let (straight_dir, stopped_dir) = (temp_dir("straight"), temp_dir("stopped"));
+    let (straight, stopped) = (straight_dir.path(), stopped_dir.path());
+    let (a, outcome) = dqn::run(&mut cartpole_v1(), config(), 11, straight, None).unwrap();
     assert_eq!(outcome, Outcome::Finished { steps: 2_500 });
 
     // Stop at step 1 237 (mid-episode), as if the process ended there.
@@ -82,14 +84,14 @@ fn a_run_stopped_and_resumed_equals_the_run_that_never_stopped() {
         let mut b = Dqn::new(config(), 11, &env).unwrap();
         let control = TrainControl {
             until_step: Some(1_237),
-            run_dir: Some(&stopped),
+            run_dir: Some(stopped),
             stop: None,
         };
         dqn::train(&mut b, &mut env, &control).unwrap();
     }
     // A Ctrl-C right after the resume: checkpoints and says so.
     let flag = AtomicBool::new(true);
-    let (_, outcome) = dqn::run(&mut cartpole_v1(), config(), 11, &stopped, Some(&flag)).unwrap();
+    let (_, outcome) = dqn::run(&mut cartpole_v1(), config(), 11, stopped, Some(&flag)).unwrap();
     let checkpoint = stopped.join(CHECKPOINT_FILE);
     assert_eq!(
         outcome,
@@ -99,7 +101,7 @@ fn a_run_stopped_and_resumed_equals_the_run_that_never_stopped() {
         }
     );
     // Resume in a fresh environment and finish.
-    let (b, outcome) = dqn::run(&mut cartpole_v1(), config(), 11, &stopped, None).unwrap();
+    let (b, outcome) = dqn::run(&mut cartpole_v1(), config(), 11, stopped, None).unwrap();
     assert_eq!(outcome, Outcome::Finished { steps: 2_500 });
 
     assert_eq!(a.counters(), b.counters());
@@ -107,8 +109,8 @@ fn a_run_stopped_and_resumed_equals_the_run_that_never_stopped() {
     assert_eq!(bits(&a), bits(&b), "Q-network differs after resume");
     assert_eq!(a.replay(), b.replay(), "replay memory differs after resume");
     assert_eq!(
-        metrics_without_speed(&straight),
-        metrics_without_speed(&stopped)
+        metrics_without_speed(straight),
+        metrics_without_speed(stopped)
     );
     // The checkpoints of both runs hold the same state (optimiser moments,
     // random streams, target network, ...), tensor by tensor and key by key.
@@ -134,7 +136,7 @@ fn a_run_stopped_and_resumed_equals_the_run_that_never_stopped() {
     }
     // Every metadata key, the metrics file's line count and the checksum too.
     let meta = |dir: &Path| checkpoint_metadata(&std::fs::read(dir.join(CHECKPOINT_FILE)).unwrap());
-    let (ma, mb) = (meta(&straight), meta(&stopped));
+    let (ma, mb) = (meta(straight), meta(stopped));
     assert!(ma.len() > 15, "{} metadata keys", ma.len());
     assert!(ma.contains_key("metrics_lines") && !ma.contains_key("metrics_bytes"));
     for (key, value) in &ma {
@@ -169,12 +171,13 @@ fn one_seed_gives_one_run_and_another_seed_another() {
 
 #[test]
 fn corrupt_and_mismatched_checkpoints_are_refused_and_kept() {
-    let dir = temp_dir("refuse");
+    let root = temp_dir("refuse");
+    let dir = root.path();
     let short = DqnConfig {
         total_steps: 300,
         ..config()
     };
-    dqn::run(&mut cartpole_v1(), short.clone(), 1, &dir, None).unwrap();
+    dqn::run(&mut cartpole_v1(), short.clone(), 1, dir, None).unwrap();
     let path = dir.join(CHECKPOINT_FILE);
     let good = std::fs::read(&path).unwrap();
     let metrics = std::fs::read(dir.join(METRICS_FILE)).unwrap();
@@ -184,7 +187,7 @@ fn corrupt_and_mismatched_checkpoints_are_refused_and_kept() {
         gamma: 0.95,
         ..short.clone()
     };
-    let err = dqn::run(&mut cartpole_v1(), other, 1, &dir, None).unwrap_err();
+    let err = dqn::run(&mut cartpole_v1(), other, 1, dir, None).unwrap_err();
     let message = err.to_string();
     assert!(
         matches!(err, DqnError::Checkpoint { .. }) && message.contains("gamma"),
@@ -193,7 +196,7 @@ fn corrupt_and_mismatched_checkpoints_are_refused_and_kept() {
     assert!(message.contains(CHECKPOINT_FILE), "{message}");
 
     // Another seed.
-    let message = dqn::run(&mut cartpole_v1(), short.clone(), 2, &dir, None)
+    let message = dqn::run(&mut cartpole_v1(), short.clone(), 2, dir, None)
         .unwrap_err()
         .to_string();
     assert!(
@@ -205,7 +208,7 @@ fn corrupt_and_mismatched_checkpoints_are_refused_and_kept() {
     let mut damaged = good.clone();
     damaged.truncate(good.len() - 100);
     std::fs::write(&path, &damaged).unwrap();
-    let message = dqn::run(&mut cartpole_v1(), short, 1, &dir, None)
+    let message = dqn::run(&mut cartpole_v1(), short, 1, dir, None)
         .unwrap_err()
         .to_string();
     assert!(
@@ -220,19 +223,20 @@ fn corrupt_and_mismatched_checkpoints_are_refused_and_kept() {
 
 #[test]
 fn a_finished_run_can_be_extended_and_a_lost_metrics_file_is_not_padded() {
-    let dir = temp_dir("extend");
+    let root = temp_dir("extend");
+    let dir = root.path();
     let short = DqnConfig {
         total_steps: 300,
         ..config()
     };
-    dqn::run(&mut cartpole_v1(), short.clone(), 3, &dir, None).unwrap();
+    dqn::run(&mut cartpole_v1(), short.clone(), 3, dir, None).unwrap();
     std::fs::remove_file(dir.join(METRICS_FILE)).unwrap();
     let longer = DqnConfig {
         total_steps: 450,
         log_interval: 50,
         ..short
     };
-    let (d, outcome) = dqn::run(&mut cartpole_v1(), longer, 3, &dir, None).unwrap();
+    let (d, outcome) = dqn::run(&mut cartpole_v1(), longer, 3, dir, None).unwrap();
     assert_eq!(outcome, Outcome::Finished { steps: 450 });
     assert_eq!(d.counters().steps, 450);
     let text = std::fs::read_to_string(dir.join(METRICS_FILE)).unwrap();
@@ -247,7 +251,8 @@ fn identical_runs_write_identical_checkpoints_and_a_flipped_byte_is_refused() {
         total_steps: 300,
         ..config()
     };
-    let (a, b) = (temp_dir("same-a"), temp_dir("same-b"));
+    let (a_dir, b_dir) = (temp_dir("same-a"), temp_dir("same-b"));
+    let (a, b) = (a_dir.path(), b_dir.path());
     for dir in [&a, &b] {
         dqn::run(&mut cartpole_v1(), short.clone(), 3, dir, None).unwrap();
     }
@@ -263,7 +268,7 @@ fn identical_runs_write_identical_checkpoints_and_a_flipped_byte_is_refused() {
     let header = u64::from_le_bytes(good[..8].try_into().unwrap()) as usize;
     let path = a.join(CHECKPOINT_FILE);
     let resume = || {
-        dqn::run(&mut cartpole_v1(), short.clone(), 3, &a, None)
+        dqn::run(&mut cartpole_v1(), short.clone(), 3, a, None)
             .unwrap_err()
             .to_string()
     };

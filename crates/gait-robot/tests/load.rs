@@ -14,20 +14,25 @@ fn nao_toml() -> PathBuf {
 }
 
 /// Writes a copy of the NAO files into a fresh folder with `edit` applied to the TOML
-/// and `edit_xml` to the MJCF, and returns the TOML path.
+/// and `edit_xml` to the MJCF, and returns the folder (removed when dropped) and the
+/// TOML path.
 fn variant(
     name: &str,
     edit: impl Fn(String) -> String,
     edit_xml: impl Fn(String) -> String,
-) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gait-robot-test-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::Builder::new()
+        .prefix(&format!("gait-robot-test-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = root.path();
     let src = nao_toml();
     let toml = std::fs::read_to_string(&src).unwrap();
     let xml = std::fs::read_to_string(src.with_file_name("nao.xml")).unwrap();
     std::fs::write(dir.join("nao.toml"), edit(toml)).unwrap();
     std::fs::write(dir.join("nao.xml"), edit_xml(xml)).unwrap();
-    dir.join("nao.toml")
+    let toml = dir.join("nao.toml");
+    (root, toml)
 }
 
 #[test]
@@ -69,7 +74,7 @@ fn nao_loads_with_table_1_and_stand_init() {
 #[test]
 fn a_mirror_that_is_no_mirror_is_refused_by_its_field() {
     // A joint in two pairs.
-    let p = variant(
+    let (_dir, p) = variant(
         "mirror-twice",
         |t| {
             t.replace(
@@ -85,7 +90,7 @@ fn a_mirror_that_is_no_mirror_is_refused_by_its_field() {
         "{err}"
     );
     // An unknown joint.
-    let p = variant(
+    let (_dir, p) = variant(
         "mirror-unknown",
         |t| {
             t.replace(
@@ -101,7 +106,7 @@ fn a_mirror_that_is_no_mirror_is_refused_by_its_field() {
         "{err}"
     );
     // A twin whose axis is not the mirror image of its joint's.
-    let p = variant(
+    let (_dir, p) = variant(
         "mirror-axis",
         |t| {
             t.replace(
@@ -121,7 +126,7 @@ fn a_mirror_that_is_no_mirror_is_refused_by_its_field() {
         "{err}"
     );
     // Without a [mirror], the robot has none.
-    let p = variant(
+    let (_dir, p) = variant(
         "mirror-none",
         |t| t[..t.find("[mirror]").unwrap()].to_owned(),
         |x| x,
@@ -131,7 +136,7 @@ fn a_mirror_that_is_no_mirror_is_refused_by_its_field() {
 
 #[test]
 fn missing_joint_names_the_file_and_joint() {
-    let p = variant(
+    let (_dir, p) = variant(
         "missing",
         |t| t,
         |x| x.replace("name=\"LKneePitch\"", "name=\"LKnee\""),
@@ -146,7 +151,7 @@ fn missing_joint_names_the_file_and_joint() {
 
 #[test]
 fn limit_outside_the_mjcf_range_is_refused() {
-    let p = variant(
+    let (_dir, p) = variant(
         "range",
         |t| t.replacen("max_deg = 65.0", "max_deg = 130.0", 1),
         |x| x,
@@ -162,7 +167,7 @@ fn limit_outside_the_mjcf_range_is_refused() {
 
 #[test]
 fn unknown_field_is_refused_with_its_name() {
-    let p = variant(
+    let (_dir, p) = variant(
         "field",
         |t| t.replace("max_n = 25.0", "max_n = 25.0\nmax_newton = 3"),
         |x| x,
@@ -176,7 +181,7 @@ fn unknown_field_is_refused_with_its_name() {
 
 #[test]
 fn unknown_joint_and_malformed_files_are_refused() {
-    let p = variant(
+    let (_dir, p) = variant(
         "joint",
         |t| t.replacen("joint = \"LHipPitch\"", "joint = \"LHip\"", 1),
         |x| x,
@@ -187,10 +192,10 @@ fn unknown_joint_and_malformed_files_are_refused() {
         "{err}"
     );
 
-    let p = variant("toml", |t| t.replace("[fsr]", "[fsr"), |x| x);
+    let (_dir, p) = variant("toml", |t| t.replace("[fsr]", "[fsr"), |x| x);
     assert!(matches!(RobotModel::load(&p), Err(RobotError::Toml { .. })));
 
-    let p = variant("xml", |t| t, |x| x.replace("</worldbody>", ""));
+    let (_dir, p) = variant("xml", |t| t, |x| x.replace("</worldbody>", ""));
     let err = RobotModel::load(&p).unwrap_err().to_string();
     assert!(
         err.contains("invalid MJCF") && err.contains("nao.xml"),
@@ -206,7 +211,7 @@ fn unknown_joint_and_malformed_files_are_refused() {
 #[test]
 fn a_coupling_chain_is_refused() {
     // LHipYawPitch leads RHipYawPitch; making it follow another joint too is a chain.
-    let p = variant(
+    let (_dir, p) = variant(
         "chain",
         |t| {
             t.replace(
@@ -227,7 +232,7 @@ fn a_coupling_chain_is_refused() {
 fn a_leg_joint_turning_against_its_role_is_refused_by_name() {
     // The ROBOTIS data sheet's right hip pitch turns about -y; the model must turn it
     // round (and negate its range) so that a positive angle bends both legs alike.
-    let p = variant(
+    let (_dir, p) = variant(
         "axis",
         |t| t,
         |x| {
@@ -262,7 +267,7 @@ fn a_sole_of_several_boxes_and_the_pose_regions_scale_are_read() {
     assert_eq!(op3.sole_geoms[1], ["r_sole", "r_sole_wide"]);
     assert_eq!(op3.pose_region_scale, [0.886, 0.819]);
     assert!(op3.walk.is_some() && op3.joints.len() == 20);
-    let p = variant(
+    let (_dir, p) = variant(
         "scale",
         |t| {
             t.replace(

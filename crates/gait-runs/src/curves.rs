@@ -112,8 +112,11 @@ mod tests {
 
     #[test]
     fn the_success_rate_is_a_moving_share_of_goal_episodes() {
-        let dir = std::env::temp_dir().join(format!("gaitlab-curves-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let root = tempfile::Builder::new()
+            .prefix("gaitlab-curves-")
+            .tempdir()
+            .unwrap();
+        let dir = root.path();
         let metrics = dir.join("metrics.jsonl");
         let mut text = String::from("{\"kind\":\"train\",\"step\":5,\"loss\":1.0}\n");
         for k in 0..60u32 {

@@ -269,20 +269,22 @@ mod tests {
     use super::*;
     use crate::preset::Preset;
 
-    fn fresh_dir(name: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("gaitlab-unit-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+    /// A fresh folder, removed when dropped.
+    fn fresh_dir(name: &str) -> tempfile::TempDir {
+        tempfile::Builder::new()
+            .prefix(&format!("gaitlab-unit-{name}-"))
+            .tempdir()
+            .unwrap()
     }
 
     const HEADER: &str = "# gaitlab poses run\nrobot = \"NAO\"\npreset = \"paper\"\nseed = 0\n";
 
     #[test]
     fn a_run_directory_resumes_only_its_own_configuration() {
-        let dir = fresh_dir("claim");
+        let root = fresh_dir("claim");
+        let dir = root.path();
         let (_, paper) = Preset::load("paper").unwrap();
-        claim_run_dir(&dir, HEADER, &paper, POSE_TABLES).unwrap();
+        claim_run_dir(dir, HEADER, &paper, POSE_TABLES).unwrap();
         let stored = std::fs::read_to_string(dir.join("config.toml")).unwrap();
         // The same configuration again leaves the file as it is (not even
         // replaced by an equal one: a finished run's directory may be read-only).
@@ -291,19 +293,19 @@ mod tests {
             std::fs::metadata(dir.join("config.toml")).unwrap().ino()
         };
         let before = inode();
-        claim_run_dir(&dir, HEADER, &paper, POSE_TABLES).unwrap();
+        claim_run_dir(dir, HEADER, &paper, POSE_TABLES).unwrap();
         assert_eq!(inode(), before, "config.toml was rewritten");
 
         // A table a level-1 run does not read may change.
         let mut other_walk = paper.clone();
         other_walk.walk_dqn.total_steps += 1;
-        claim_run_dir(&dir, HEADER, &other_walk, POSE_TABLES).unwrap();
+        claim_run_dir(dir, HEADER, &other_walk, POSE_TABLES).unwrap();
 
         // One it reads may not, nor the header; the file stays as it was.
         std::fs::write(dir.join("config.toml"), &stored).unwrap();
         let mut other_pose = paper.clone();
         other_pose.dqn.total_steps += 1;
-        let err = claim_run_dir(&dir, HEADER, &other_pose, POSE_TABLES).unwrap_err();
+        let err = claim_run_dir(dir, HEADER, &other_pose, POSE_TABLES).unwrap_err();
         assert!(
             err.chain()
                 .to_string()
@@ -312,7 +314,7 @@ mod tests {
             err.chain()
         );
         let err = claim_run_dir(
-            &dir,
+            dir,
             &HEADER.replace("seed = 0", "seed = 1"),
             &paper,
             POSE_TABLES,
@@ -331,9 +333,10 @@ mod tests {
 
     #[test]
     fn a_run_written_before_a_field_existed_resumes() {
-        let dir = fresh_dir("claim-old");
+        let root = fresh_dir("claim-old");
+        let dir = root.path();
         let (_, paper) = Preset::load("paper").unwrap();
-        claim_run_dir(&dir, HEADER, &paper, WALK_TABLES).unwrap();
+        claim_run_dir(dir, HEADER, &paper, WALK_TABLES).unwrap();
         // As written by a gaitlab without `walk_learning.use_unfound_poses`.
         let stored = std::fs::read_to_string(dir.join("config.toml")).unwrap();
         let older: String = stored
@@ -343,6 +346,6 @@ mod tests {
             .collect();
         assert_ne!(older, stored);
         std::fs::write(dir.join("config.toml"), older).unwrap();
-        claim_run_dir(&dir, HEADER, &paper, WALK_TABLES).unwrap();
+        claim_run_dir(dir, HEADER, &paper, WALK_TABLES).unwrap();
     }
 }

@@ -105,10 +105,14 @@ fn plan(config: &DqnConfig) -> LevelPlan<'_> {
     }
 }
 
-fn fresh(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gait-runs-level-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A path with nothing there, inside a fresh folder that is removed when dropped.
+fn fresh(name: &str) -> (tempfile::TempDir, PathBuf) {
+    let root = tempfile::Builder::new()
+        .prefix(&format!("gait-runs-level-{name}-"))
+        .tempdir()
+        .unwrap();
+    let dir = root.path().join(name);
+    (root, dir)
 }
 
 /// Sets the stop flag once `after` environment steps have been reported.
@@ -140,7 +144,7 @@ fn run(
 
 #[test]
 fn a_best_kept_before_a_stop_survives_the_resume() {
-    let (straight, stopped) = (fresh("straight"), fresh("stopped"));
+    let ((_a, straight), (_b, stopped)) = (fresh("straight"), fresh("stopped"));
     let mut level = Balance {
         keep: Keep::Best,
         goal_steps: 30,
@@ -181,7 +185,7 @@ fn a_best_kept_before_a_stop_survives_the_resume() {
 
 #[test]
 fn keep_first_stops_at_the_first_success() {
-    let dir = fresh("first");
+    let (_root, dir) = fresh("first");
     let mut level = Balance {
         keep: Keep::First,
         goal_steps: 30,

@@ -362,8 +362,11 @@ fn impossible_settings_are_refused_by_name() {
 
 #[test]
 fn a_model_the_engine_refuses_is_an_error_naming_the_file() {
-    let dir = std::env::temp_dir().join(format!("gait-sim-badmodel-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let root = tempfile::Builder::new()
+        .prefix("gait-sim-badmodel-")
+        .tempdir()
+        .unwrap();
+    let dir = root.path();
     let src = common::nao_toml();
     std::fs::copy(&src, dir.join("nao.toml")).unwrap();
     let xml = std::fs::read_to_string(src.with_file_name("nao.xml")).unwrap();

@@ -10,8 +10,7 @@ use common::{absent_dir, assert_ran, gaitlab};
 
 #[test]
 fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
-    let out = std::env::temp_dir().join(format!("gaitlab-test-{}-reproduce", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = absent_dir("reproduce");
     let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/smoke.toml");
     let run = gaitlab()
         .args([

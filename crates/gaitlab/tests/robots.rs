@@ -112,12 +112,13 @@ fn the_test_biped_runs_a_smoke_level_1_and_level_2() {
 
 #[test]
 fn the_walking_engine_refuses_a_robot_without_a_walking_body() {
+    let dir = empty_dir("biped12-baseline");
     let out = gaitlab()
         .arg("--robot")
         .arg(biped12())
         .args(["baseline", "--trials", "1"])
         .arg("--out")
-        .arg(empty_dir("biped12-baseline"))
+        .arg(&dir)
         .output()
         .unwrap();
     assert!(!out.status.success());

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use gait_tasks::{LibraryPose, PoseLibrary, PoseRegion, Side};
 
 mod common;
-use common::{assert_ran, edited_smoke_preset, empty_dir, gaitlab, joint, nao};
+use common::{TestDir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, joint, nao};
 
 /// A library of three StandInit variants; `found[i]` marks pose `i + 1` as found.
 fn library(found: [bool; 3]) -> PoseLibrary {
@@ -42,7 +42,7 @@ fn library(found: [bool; 3]) -> PoseLibrary {
 }
 
 /// A scratch directory named `name` holding `poses.toml`, the library of `found`.
-fn with_library(name: &str, found: [bool; 3]) -> (PathBuf, PathBuf) {
+fn with_library(name: &str, found: [bool; 3]) -> (TestDir, PathBuf) {
     let dir = empty_dir(name);
     let lib = dir.join("poses.toml");
     library(found).save(&lib).unwrap();

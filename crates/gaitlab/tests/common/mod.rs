@@ -48,17 +48,66 @@ pub fn edited_smoke_preset(path: &Path, edits: &[(&str, &str)]) -> PathBuf {
     path.to_owned()
 }
 
-/// A path in the temporary directory for this test process, with nothing there.
-pub fn absent_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitlab-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
+/// A scratch path of one test, `name` inside a fresh directory of the temporary
+/// directory. The directory and all in it are removed when this is dropped, unless the
+/// test is failing: then they are kept for a look and the path is printed.
+pub struct TestDir {
+    root: Option<tempfile::TempDir>,
+    path: PathBuf,
 }
 
-/// An empty directory in the temporary directory for this test process.
-pub fn empty_dir(name: &str) -> PathBuf {
-    let dir = absent_dir(name);
-    std::fs::create_dir_all(&dir).unwrap();
+impl TestDir {
+    fn new(name: &str) -> TestDir {
+        let root = tempfile::Builder::new()
+            .prefix(&format!("gaitlab-test-{name}-"))
+            .tempdir()
+            .unwrap();
+        let path = root.path().join(name);
+        TestDir {
+            root: Some(root),
+            path,
+        }
+    }
+}
+
+impl Drop for TestDir {
+    fn drop(&mut self) {
+        if std::thread::panicking()
+            && let Some(root) = self.root.take()
+        {
+            eprintln!("kept for a look: {}", root.keep().display());
+        }
+    }
+}
+
+impl std::ops::Deref for TestDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for TestDir {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for TestDir {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.path.as_os_str()
+    }
+}
+
+/// A path of this test's own, with nothing there (see [`TestDir`]).
+pub fn absent_dir(name: &str) -> TestDir {
+    TestDir::new(name)
+}
+
+/// An empty directory of this test's own (see [`TestDir`]).
+pub fn empty_dir(name: &str) -> TestDir {
+    let dir = TestDir::new(name);
+    std::fs::create_dir(&dir.path).unwrap();
     dir
 }
 
