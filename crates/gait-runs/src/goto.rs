@@ -8,7 +8,8 @@
 //! its poses, as it learned to, from a heading it takes for its own start. An action
 //! that changes the activity first holds its start posture (StandInit for the walks,
 //! turns and side steps) for [`GotoConfig::settle_s`], so
-//! that the next activity begins near where it learned to begin. The state
+//! that the next activity begins near where it learned to begin; so does an action
+//! that goes on with an activity that has run [`GotoConfig::resettle_after_s`]. The state
 //! is where the marker is relative to the robot by the robot's own account (odometry
 //! of the feet and the inertial unit's yaw) and how far its heading is from the one
 //! to face. The episode ends when the robot believes it stands within
@@ -63,6 +64,14 @@ pub struct GotoConfig {
     /// action's time. Default 0 (no hold: the next activity takes over at once).
     #[serde(skip_serializing_if = "is_zero")]
     pub settle_s: f64,
+    /// Before an action whose activity is the last action's too, and which has run
+    /// this many seconds since it began (at the episode's start or after a hold), the
+    /// robot holds its start posture `settle_s` again: an activity learned to go its
+    /// own course from standing (a side step 0.3 m in some 3 s, a turn 90° in some 3 s)
+    /// and is not run on far past it. Default 0 (never: an activity goes on as long as
+    /// the task chooses it). Needs `settle_s` above 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub resettle_after_s: f64,
     /// The marker's distance from the start, metres, drawn uniformly. Default
     /// [0.5, 2.0].
     pub marker_distance_m: [f64; 2],
@@ -125,6 +134,7 @@ impl Default for GotoConfig {
             activities: Activity::MOVES.to_vec(),
             option_s: 1.2,
             settle_s: 0.0,
+            resettle_after_s: 0.0,
             marker_distance_m: [0.5, 2.0],
             marker_bearing_deg: [-180.0, 180.0],
             goal_heading_deg: [-180.0, 180.0],
@@ -178,6 +188,20 @@ impl GotoConfig {
         }
         if !(0.0..=5.0).contains(&self.settle_s) {
             return bad("settle_s", self.settle_s.to_string(), "must be in [0, 5] s");
+        }
+        if !(0.0..=60.0).contains(&self.resettle_after_s) {
+            return bad(
+                "resettle_after_s",
+                self.resettle_after_s.to_string(),
+                "must be in [0, 60] s",
+            );
+        }
+        if self.resettle_after_s > 0.0 && self.settle_s == 0.0 {
+            return bad(
+                "resettle_after_s",
+                self.resettle_after_s.to_string(),
+                "needs a hold to make (goto.settle_s above 0)",
+            );
         }
         let [near, far] = self.marker_distance_m;
         if !(near >= 0.0 && near <= far && far <= 20.0) {
@@ -333,6 +357,8 @@ pub struct GotoEnv {
     next_seed: u64,
     /// The action of the episode's last step, if it has stepped.
     last_action: Option<usize>,
+    /// How long the last action's activity has run since it began, seconds.
+    run_s: f64,
 }
 
 impl GotoEnv {
@@ -383,6 +409,7 @@ impl GotoEnv {
             running: false,
             next_seed: 0,
             last_action: None,
+            run_s: 0.0,
         })
     }
 
@@ -496,12 +523,18 @@ impl GotoEnv {
             message: e,
         };
         let switched = self.last_action.is_some_and(|last| last != action);
+        let c = &self.config;
+        let run_long =
+            !switched && c.resettle_after_s > 0.0 && self.run_s >= c.resettle_after_s - 1e-9;
         self.last_action = Some(action);
-        let settled_s = if switched && self.config.settle_s > 0.0 {
-            self.config.settle_s
+        let settled_s = if (switched || run_long) && c.settle_s > 0.0 {
+            c.settle_s
         } else {
             0.0
         };
+        if switched || settled_s > 0.0 {
+            self.run_s = 0.0;
+        }
         let mut fell = settled_s > 0.0
             && self
                 .settle(action, settled_s, on_frame)
@@ -520,6 +553,7 @@ impl GotoEnv {
         } else {
             (self.config.option_s / dt).round().max(1.0) as usize
         };
+        self.run_s += ticks as f64 * dt;
         'option: for _ in 0..ticks {
             let s = self.world.sense();
             self.odometry.update(&mut self.world, &s);
@@ -638,6 +672,7 @@ impl Env for GotoEnv {
         self.potential = self.potential_of(s.imu.yaw);
         self.running = true;
         self.last_action = None;
+        self.run_s = 0.0;
         Ok(self.observe(s.imu.yaw))
     }
 
@@ -1178,6 +1213,10 @@ pub struct TaskRunSummary {
     /// ([`GotoConfig::settle_s`]; absent, 0, in a summary written before the hold).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub settle_s: f64,
+    /// How long an activity runs before it holds StandInit again when the task goes on
+    /// choosing it, seconds ([`GotoConfig::resettle_after_s`]; absent, 0: never).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub resettle_after_s: f64,
     /// Markers the kept check reached, of those it tried.
     pub kept_reached: Option<[usize; 2]>,
     /// Environment steps until a check first reached a marker.
@@ -1266,6 +1305,7 @@ pub fn run_task(
         actions: file.config.activities.clone(),
         option_s: file.config.option_s,
         settle_s: file.config.settle_s,
+        resettle_after_s: file.config.resettle_after_s,
         kept_reached: file.kept.as_ref().map(|k| [k.reached, k.tried]),
         iterations_to_converge: file.iterations_to_converge,
         env_steps: file.steps,
@@ -1319,6 +1359,22 @@ mod tests {
             };
             c.validate().unwrap();
         }
+        let held = |settle_s, resettle_after_s| GotoConfig {
+            settle_s,
+            resettle_after_s,
+            ..GotoConfig::default()
+        };
+        for bad in [-1.0, 61.0, f64::NAN] {
+            let err = held(0.8, bad).validate().unwrap_err().to_string();
+            assert!(err.contains("goto.resettle_after_s"), "{err}");
+        }
+        let err = held(0.0, 1.2).validate().unwrap_err().to_string();
+        assert!(
+            err.contains("goto.resettle_after_s = 1.2") && err.contains("goto.settle_s"),
+            "{err}"
+        );
+        held(0.8, 1.2).validate().unwrap();
+        held(0.0, 0.0).validate().unwrap();
     }
 
     #[test]

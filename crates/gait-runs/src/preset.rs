@@ -962,7 +962,9 @@ mod tests {
         assert_eq!(turn.off_course_limit_m, None);
         assert_eq!(gait.goto.odometry, gait_sim::StancePoint::Pressure);
         assert_eq!(gait.goto.settle_s, 0.8);
-        assert_eq!(Preset::load("paper").unwrap().1.goto.settle_s, 0.0);
+        assert_eq!(gait.goto.resettle_after_s, 2.4);
+        let paper = Preset::load("paper").unwrap().1.goto;
+        assert_eq!((paper.settle_s, paper.resettle_after_s), (0.0, 0.0));
         // A preset without the table says so, and what it has.
         let (_, tuned) = Preset::load("tuned").unwrap();
         let err = tuned

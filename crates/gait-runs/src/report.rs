@@ -297,13 +297,17 @@ pub fn task_table(s: &crate::goto::TaskRunSummary) -> String {
         100.0 * t.mean_final_distance_m,
         t.mean_heading_error_deg,
         s.option_s,
-        if s.settle_s > 0.0 {
-            format!(
+        match (s.settle_s > 0.0, s.resettle_after_s > 0.0) {
+            (false, _) => String::new(),
+            (true, false) => format!(
                 ", after holding StandInit {} s when it changes the activity",
                 s.settle_s
-            )
-        } else {
-            String::new()
+            ),
+            (true, true) => format!(
+                ", after holding StandInit {} s when it changes the activity or the \
+                 activity has run {} s",
+                s.settle_s, s.resettle_after_s
+            ),
         },
     )
 }

@@ -694,6 +694,26 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
     assert!((other.info.time_s - again.info.time_s - 1.7).abs() < 0.02);
     let time_cost = |s: &gait_env::Step<gait_runs::goto::GotoInfo>| s.reward.term("time").unwrap();
     assert!((time_cost(&other) / time_cost(&again) - 1.7 / 1.2).abs() < 1e-5);
+    // With `resettle_after_s`, an activity that has run that long since it began holds
+    // StandInit again before it goes on, and runs on from there.
+    task.file.config.resettle_after_s = 2.4;
+    let mut env = task_env(&task, 0.0);
+    gait_env::Env::reset(&mut env, Some(7)).unwrap();
+    let mut before = 0.0;
+    for (k, took) in [1.2, 1.2, 1.7, 1.2].into_iter().enumerate() {
+        let (s, held) = step(&mut env, 0);
+        assert!(!s.done(), "action {k}: {:?}", s.info);
+        assert!(
+            (s.info.time_s - before - took).abs() < 0.02,
+            "action {k} took {} s: {:?}",
+            s.info.time_s - before,
+            s.info
+        );
+        if took > 1.2 {
+            assert!(held >= 25, "action {k} held StandInit {held} frames");
+        }
+        before = s.info.time_s;
+    }
 
     // A missing activity is named before anything is written.
     let refused = gaitlab()
