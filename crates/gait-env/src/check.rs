@@ -1,9 +1,9 @@
 //! `check_env`: the contract, verified (after Gymnasium's `env_checker.py`).
 
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::{Env, EnvError, EnvId};
+use crate::{ActionSpace, Env, EnvError, EnvId, Mask};
 
 /// What [`check_env`] exercised.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -12,7 +12,9 @@ pub struct CheckReport {
     pub episodes: usize,
     /// Steps taken (in the reference run).
     pub steps: usize,
-    /// Masked or out-of-range actions that were tried and refused.
+    /// Actions the space refuses (masked or out-of-range indices; box actions
+    /// of the wrong length, with a NaN or past a bound) that were tried and
+    /// refused.
     pub refused_actions: usize,
 }
 
@@ -53,31 +55,40 @@ pub enum CheckError {
         /// What differs.
         what: &'static str,
     },
-    /// A masked or out-of-range action was accepted.
+    /// An action the space refuses was accepted.
     #[error("{id}: action {action} should have been refused at step {step}")]
     AcceptedRefusedAction {
         /// The environment.
         id: EnvId,
         /// The step index.
         step: usize,
-        /// The action.
-        action: usize,
+        /// The action, as written by `Debug` (`3`, `[NaN, 0.0]`).
+        action: String,
+    },
+    /// A refused action was refused with an error that does not say so (a
+    /// backend failure, say), or changed the state.
+    #[error(
+        "{id}: action {action} at step {step} was refused with {source}, not as an invalid action"
+    )]
+    WrongRefusal {
+        /// The environment.
+        id: EnvId,
+        /// The step index.
+        step: usize,
+        /// The action, as written by `Debug`.
+        action: String,
+        /// The error returned.
+        source: EnvError,
     },
     /// The mask has the wrong length or allows nothing.
-    #[error(
-        "{id}: bad action mask at step {step}: {len} flags for {n_actions} actions, {allowed} allowed"
-    )]
+    #[error("{id}: bad action mask at step {step}: {problem}")]
     BadMask {
         /// The environment.
         id: EnvId,
         /// The step index.
         step: usize,
-        /// Flags in the mask.
-        len: usize,
-        /// Actions in the space.
-        n_actions: usize,
-        /// Allowed actions.
-        allowed: usize,
+        /// What is wrong with it.
+        problem: String,
     },
     /// A reward is not finite, or its total is not the sum of its terms.
     #[error("{id}: reward {total} at step {step} is not finite")]
@@ -93,20 +104,24 @@ pub enum CheckError {
 
 /// One recorded transition, compared between the two runs.
 #[derive(PartialEq)]
-struct Record {
+struct Record<M> {
     observation: Vec<u32>,
     reward: u32,
     terminated: bool,
     truncated: bool,
-    mask: Vec<bool>,
+    mask: M,
 }
 
 /// Runs `env` for `n_steps` steps twice from `reset(Some(seed))` with the same
-/// random allowed actions and checks the contract (see [`Env`]).
+/// random valid actions and checks the contract (see [`Env`]), whatever its
+/// action space.
 ///
-/// The second run also tries every masked action and one out-of-range action
-/// before each step: they must be refused, and (since the two runs must still
-/// agree) must leave the state unchanged.
+/// The second run also tries, before each step, every action the space
+/// refuses ([`ActionSpace::invalid_actions`]: for a discrete space every masked
+/// action and one out of range; for a box a wrong length, a NaN in each
+/// component and a value past each finite bound): they must be refused as
+/// invalid actions, and (since the two runs must still agree) must leave the
+/// state unchanged.
 pub fn check_env<E: Env>(
     env: &mut E,
     seed: u64,
@@ -163,14 +178,11 @@ pub fn check_env<E: Env>(
     })
 }
 
-fn run<E: Env>(
-    env: &mut E,
-    seed: u64,
-    n_steps: usize,
-    probe: bool,
-) -> Result<(Vec<Record>, usize, usize), CheckError> {
+type Run<E> = (Vec<Record<Mask<E>>>, usize, usize);
+
+fn run<E: Env>(env: &mut E, seed: u64, n_steps: usize, probe: bool) -> Result<Run<E>, CheckError> {
     let id = env.id().clone();
-    let n_actions = env.n_actions();
+    let space = env.action_space().clone();
     let mut actions = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let env_err = |step, source| CheckError::Env {
         id: id.clone(),
@@ -186,39 +198,43 @@ fn run<E: Env>(
     for step in 0..=n_steps {
         in_space(env, &observation, step)?;
         let mask = env.action_mask();
-        let allowed: Vec<usize> = mask.allowed().collect();
-        if mask.len() != n_actions || allowed.is_empty() {
-            return Err(CheckError::BadMask {
-                id,
-                step,
-                len: mask.len(),
-                n_actions,
-                allowed: allowed.len(),
-            });
+        if let Some(problem) = space.mask_problem(&mask) {
+            return Err(CheckError::BadMask { id, step, problem });
         }
         records.push(Record {
             observation: bits(&observation),
             reward: reward.to_bits(),
             terminated,
             truncated,
-            mask: mask.as_slice().to_vec(),
+            mask: mask.clone(),
         });
         if step == n_steps {
             break;
         }
         if probe {
-            let masked = (0..n_actions).filter(|&a| !mask.is_allowed(a));
-            for action in masked.chain([n_actions]) {
+            for action in space.invalid_actions(&mask) {
+                let shown = format!("{action:?}");
                 match env.step(action) {
-                    Err(EnvError::MaskedAction { .. } | EnvError::ActionOutOfRange { .. }) => {
-                        refused += 1
+                    Err(e) if is_invalid_action(&e) => refused += 1,
+                    Err(source) => {
+                        return Err(CheckError::WrongRefusal {
+                            id,
+                            step,
+                            action: shown,
+                            source,
+                        });
                     }
-                    Err(e) => return Err(env_err(step, e)),
-                    Ok(_) => return Err(CheckError::AcceptedRefusedAction { id, step, action }),
+                    Ok(_) => {
+                        return Err(CheckError::AcceptedRefusedAction {
+                            id,
+                            step,
+                            action: shown,
+                        });
+                    }
                 }
             }
         }
-        let action = allowed[actions.random_range(0..allowed.len())];
+        let action = space.sample(&mask, &mut actions);
         let s = env.step(action).map_err(|e| env_err(step + 1, e))?;
         if !s.reward.total().is_finite() {
             let total = s.reward.total();
@@ -239,6 +255,18 @@ fn run<E: Env>(
         }
     }
     Ok((records, episodes, refused))
+}
+
+/// Whether `error` is the refusal of an action the space does not allow.
+fn is_invalid_action(error: &EnvError) -> bool {
+    matches!(
+        error,
+        EnvError::MaskedAction { .. }
+            | EnvError::ActionOutOfRange { .. }
+            | EnvError::ActionShape { .. }
+            | EnvError::ActionNotFinite { .. }
+            | EnvError::ActionOutsideBox { .. }
+    )
 }
 
 fn in_space<E: Env>(env: &E, observation: &[f32], step: usize) -> Result<(), CheckError> {

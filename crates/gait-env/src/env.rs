@@ -1,6 +1,13 @@
 //! The trait every environment implements.
 
-use crate::{ActionMask, BoxSpace, EnvError, EnvId, Reward};
+use crate::{ActionSpace, BoxSpace, EnvError, EnvId, Reward};
+
+/// One action of environment `E`: an index for a discrete space, a vector
+/// for a box.
+pub type Action<E> = <<E as Env>::Space as ActionSpace>::Action;
+
+/// The mask type of environment `E`'s action space.
+pub type Mask<E> = <<E as Env>::Space as ActionSpace>::Mask;
 
 /// What one call to [`Env::step`] returns.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,7 +32,8 @@ impl<I> Step<I> {
     }
 }
 
-/// A discrete-action environment with a box observation space.
+/// An environment with a box observation space and the action space it names
+/// ([`Env::Space`]: [`crate::Discrete`] or a [`BoxSpace`]).
 ///
 /// Contract (checked by [`crate::check_env`]):
 /// * `reset(Some(seed))` twice gives the same observation, and the same actions
@@ -33,9 +41,9 @@ impl<I> Step<I> {
 ///   and the actions.
 /// * `reset(None)` continues the environment's own random stream.
 /// * every observation is finite and inside [`Env::observation_space`];
-/// * `step` with an action outside [`Env::action_mask`] returns
-///   [`EnvError::MaskedAction`] (or [`EnvError::ActionOutOfRange`]) and leaves
-///   the state unchanged;
+/// * `step` with an action the space refuses ([`ActionSpace::validate`]: a
+///   masked or out-of-range index; a box action of the wrong length, with a NaN
+///   or outside its bounds) returns that error and leaves the state unchanged;
 /// * after a step with `terminated` or `truncated`, `step` needs a `reset`.
 pub trait Env {
     /// The typed information attached to each step.
@@ -47,17 +55,23 @@ pub trait Env {
     /// The observation space.
     fn observation_space(&self) -> &BoxSpace;
 
-    /// The number of discrete actions.
-    fn n_actions(&self) -> usize;
+    /// The action space: [`crate::Discrete`] or a [`BoxSpace`].
+    type Space: ActionSpace;
 
-    /// The actions allowed in the current state.
-    fn action_mask(&self) -> ActionMask;
+    /// The action space.
+    fn action_space(&self) -> &Self::Space;
+
+    /// The actions allowed in the current state (a discrete space's
+    /// [`crate::ActionMask`]; a box allows every action inside it).
+    fn action_mask(&self) -> Mask<Self> {
+        self.action_space().full_mask()
+    }
 
     /// Starts an episode; `Some(seed)` re-seeds the environment's random stream.
     fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError>;
 
     /// Applies `action` and advances one control step.
-    fn step(&mut self, action: usize) -> Result<Step<Self::Info>, EnvError>;
+    fn step(&mut self, action: Action<Self>) -> Result<Step<Self::Info>, EnvError>;
 }
 
 /// Checks an observation for non-finite values, as environments must before

@@ -8,7 +8,7 @@ use crate::EnvId;
 /// went wrong without a debugger.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EnvError {
-    /// The action index is not in `0..n_actions`.
+    /// The action index is not in `0..n_actions` of a discrete space.
     #[error("action {action} is out of range: the action space has {n_actions} actions")]
     ActionOutOfRange {
         /// The action that was asked for.
@@ -21,6 +21,34 @@ pub enum EnvError {
     MaskedAction {
         /// The action that was asked for.
         action: usize,
+    },
+    /// A box action has the wrong number of components.
+    #[error("action has {len} components: the action space is a box of {dim}")]
+    ActionShape {
+        /// Components given.
+        len: usize,
+        /// Components of the box.
+        dim: usize,
+    },
+    /// A box action holds a NaN or an infinity.
+    #[error("action component {index} is {value}, not a finite number")]
+    ActionNotFinite {
+        /// The component.
+        index: usize,
+        /// Its value.
+        value: f32,
+    },
+    /// A box action lies outside the box.
+    #[error("action component {index} = {value} is outside the box [{low}, {high}]")]
+    ActionOutsideBox {
+        /// The component.
+        index: usize,
+        /// Its value.
+        value: f32,
+        /// The component's lower bound.
+        low: f32,
+        /// The component's upper bound.
+        high: f32,
     },
     /// `step` was called before `reset`, or after the episode ended.
     #[error("step called on {id} with no episode running (call reset first)")]

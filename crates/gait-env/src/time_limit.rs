@@ -1,6 +1,6 @@
 //! The time limit as a wrapper: truncation is not part of any task.
 
-use crate::{ActionMask, BoxSpace, Env, EnvError, EnvId, Step};
+use crate::{Action, BoxSpace, Env, EnvError, EnvId, Mask, Step};
 
 /// The info of a [`TimeLimit`] step: the inner info and the elapsed steps.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,11 +59,13 @@ impl<E: Env> Env for TimeLimit<E> {
         self.inner.observation_space()
     }
 
-    fn n_actions(&self) -> usize {
-        self.inner.n_actions()
+    type Space = E::Space;
+
+    fn action_space(&self) -> &E::Space {
+        self.inner.action_space()
     }
 
-    fn action_mask(&self) -> ActionMask {
+    fn action_mask(&self) -> Mask<E> {
         self.inner.action_mask()
     }
 
@@ -73,7 +75,7 @@ impl<E: Env> Env for TimeLimit<E> {
         self.inner.reset(seed)
     }
 
-    fn step(&mut self, action: usize) -> Result<Step<Self::Info>, EnvError> {
+    fn step(&mut self, action: Action<E>) -> Result<Step<Self::Info>, EnvError> {
         if self.truncated {
             return Err(EnvError::NeedsReset {
                 id: self.inner.id().clone(),

@@ -1,9 +1,10 @@
 //! Every environment of this crate passes `check_env`, and `check_env` catches
 //! the faults it is meant to catch.
 
-use gait_env::classic::{CartPole, cartpole_v1};
+use gait_env::classic::{CartPole, Pendulum, cartpole_v1, pendulum_v1};
 use gait_env::{
-    ActionMask, BoxSpace, CheckError, Env, EnvError, EnvId, Reward, Step, TimeLimit, check_env,
+    ActionMask, BoxSpace, CheckError, Discrete, Env, EnvError, EnvId, Reward, Step, TimeLimit,
+    check_env,
 };
 
 #[test]
@@ -23,12 +24,22 @@ fn bare_cartpole_passes_check_env() {
     check_env(&mut CartPole::new(), 1, 200).unwrap();
 }
 
+#[test]
+fn pendulum_v1_passes_check_env() {
+    let report = check_env(&mut pendulum_v1(), 5, 450).unwrap();
+    assert_eq!(report.episodes, 3, "200-step episodes: {report:?}");
+    // Each step probes a wrong length, a NaN and both bounds passed.
+    assert_eq!(report.refused_actions, 450 * 4);
+    check_env(&mut Pendulum::new(), 6, 100).unwrap();
+}
+
 /// A counter on a line whose right end is masked; faults are switched on to
 /// show that `check_env` notices each of them.
 #[derive(Clone)]
 struct Line {
     id: EnvId,
     space: BoxSpace,
+    actions: Discrete,
     pos: i32,
     fault: Fault,
     calls: u64,
@@ -47,6 +58,7 @@ impl Line {
         Self {
             id: EnvId::new("Line", 0),
             space: BoxSpace::new(vec![0.0], vec![5.0]),
+            actions: Discrete::new(2),
             pos: 0,
             fault,
             calls: 0,
@@ -62,8 +74,9 @@ impl Env for Line {
     fn observation_space(&self) -> &BoxSpace {
         &self.space
     }
-    fn n_actions(&self) -> usize {
-        2
+    type Space = Discrete;
+    fn action_space(&self) -> &Discrete {
+        &self.actions
     }
     fn action_mask(&self) -> ActionMask {
         ActionMask::from_allowed(vec![self.pos > 0, self.pos < 5])
@@ -116,7 +129,7 @@ fn a_correct_masked_env_passes() {
 fn accepting_a_masked_action_is_caught() {
     let err = check_env(&mut Line::new(Fault::AcceptsMasked), 3, 300).unwrap_err();
     assert!(
-        matches!(err, CheckError::AcceptedRefusedAction { action: 0, .. }),
+        matches!(err, CheckError::AcceptedRefusedAction { ref action, .. } if action == "0"),
         "{err}"
     );
 }

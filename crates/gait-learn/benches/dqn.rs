@@ -5,7 +5,7 @@
 //! matrix kernel (`gaitlab --deterministic`).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
+use gait_env::{ActionMask, BoxSpace, Discrete, Env, EnvError, EnvId, Reward, Step};
 use gait_learn::dqn::{Dqn, DqnConfig, TrainControl, train};
 use gait_learn::nn::{Activation, Kernel, OptimizerConfig};
 
@@ -14,7 +14,7 @@ use gait_learn::nn::{Activation, Kernel, OptimizerConfig};
 struct Sized {
     id: EnvId,
     space: BoxSpace,
-    n_actions: usize,
+    n_actions: Discrete,
     t: u32,
 }
 
@@ -23,7 +23,7 @@ impl Sized {
         Self {
             id: EnvId::new("Sized", 0),
             space: BoxSpace::new(vec![-1.0; obs], vec![1.0; obs]),
-            n_actions,
+            n_actions: Discrete::new(n_actions),
             t: 0,
         }
     }
@@ -42,11 +42,12 @@ impl Env for Sized {
     fn observation_space(&self) -> &BoxSpace {
         &self.space
     }
-    fn n_actions(&self) -> usize {
-        self.n_actions
+    type Space = Discrete;
+    fn action_space(&self) -> &Discrete {
+        &self.n_actions
     }
     fn action_mask(&self) -> ActionMask {
-        ActionMask::all(self.n_actions)
+        ActionMask::all(self.n_actions.n())
     }
     fn reset(&mut self, _seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
         Ok(self.observation())

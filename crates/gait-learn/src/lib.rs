@@ -14,19 +14,35 @@
 //!   for bit; see `docs/dqn.md` for every implementation detail and deviation.
 //! * [`supervised`]: minibatch fitting of an MLP on a loss (the fall module's
 //!   binary cross-entropy).
-//! * [`Learner`] and [`Policy`]: the algorithm and its greedy policy as a level
-//!   runner drives them ([`open_learner`] by the preset's [`LearnerKind`]).
+//! * [`cem`]: the cross-entropy method over a small network, the reference
+//!   learner of box action spaces.
+//! * [`ppo`]: proximal policy optimisation with a Gaussian policy for box
+//!   action spaces, after CleanRL's `ppo_continuous_action.py`: parallel
+//!   environments on rayon, GAE, clipped surrogate and value losses,
+//!   normalised observations and rewards, exact resume at episode-sync
+//!   boundaries.
+//! * [`Learner`] and [`Policy`]: the algorithm and the policy it learned as a
+//!   level runner drives them, generic over the environment's action space
+//!   ([`open_learner`] by the preset's [`LearnerConfig`], refused where the
+//!   learner does not fit the space); [`BoxPolicy`], the one saved form of a
+//!   box action space's policy whatever learned it.
 //! * [`derive_seed`]: one root seed per run, every random stream derived from
 //!   it by label.
 
+mod box_policy;
+pub mod cem;
 pub mod dqn;
 mod error;
 mod learner;
 pub mod nn;
+pub mod ppo;
 mod store;
 pub mod supervised;
 
-pub use error::NnError;
+pub use box_policy::{BOX_POLICY_FORMAT, BoxPolicy, OBS_CLIP, ObsNormalizer};
+pub use error::{LearnError, NnError};
 /// The seed derivation every crate shares (its home is `gait-env`).
 pub use gait_env::{derive_rng, derive_seed, derive_seed_indexed};
-pub use learner::{Learner, LearnerKind, Policy, Trained, open_learner};
+pub use learner::{
+    Learner, LearnerConfig, LearnerKind, OpenLearner, Policy, Trained, open_learner,
+};

@@ -161,8 +161,7 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
     progress.stage(job.activity.name(), preset.walk_dqn.total_steps, "steps");
     let mut level = WalkLevel::with_task(robot, preset, job.library, &fall, task.clone());
     let plan = LevelPlan {
-        learner: preset.walk_learning.learner,
-        config: &preset.walk_dqn,
+        learner: preset.walk_learner(),
         check_every_steps: preset.walk_learning.eval_every_steps,
         restart_every_steps: 0,
         seed: derive_seed_indexed(job.seed, job.activity.name(), 0),

@@ -252,6 +252,9 @@ pub enum RunError {
     /// A network or its weights file failed.
     #[error(transparent)]
     Nn(#[from] NnError),
+    /// A learner other than the DQN could not start, continue or save.
+    #[error(transparent)]
+    Learn(gait_learn::LearnError),
     /// A robot description could not be loaded.
     #[error(transparent)]
     Robot(#[from] RobotError),
@@ -368,6 +371,18 @@ pub(crate) fn parse<E: fmt::Display>(
         what,
         path: path.to_owned(),
         message: e.to_string(),
+    }
+}
+
+impl From<gait_learn::LearnError> for RunError {
+    /// The DQN's and the networks' errors keep their own variants (and
+    /// messages); the other learners' come as [`RunError::Learn`].
+    fn from(error: gait_learn::LearnError) -> Self {
+        match error {
+            gait_learn::LearnError::Dqn(e) => RunError::Dqn(e),
+            gait_learn::LearnError::Nn(e) => RunError::Nn(e),
+            other => RunError::Learn(other),
+        }
     }
 }
 

@@ -25,7 +25,7 @@
 
 use std::path::{Path, PathBuf};
 
-use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
+use gait_env::{ActionMask, BoxSpace, Discrete, Env, EnvError, EnvId, Reward, Step};
 use gait_learn::Policy;
 use gait_learn::dqn::GreedyPolicy;
 use gait_robot::RobotModel;
@@ -345,6 +345,7 @@ pub struct GotoEnv {
     walkers: Vec<WalkerGait>,
     fall: FallDetection,
     space: BoxSpace,
+    actions: Discrete,
     start_perturbation_deg: f64,
     odometry: Odometry,
     marker: Marker,
@@ -393,6 +394,7 @@ impl GotoEnv {
             id: EnvId::new("NaoGoto", 1),
             world,
             config,
+            actions: Discrete::new(walkers.len()),
             walkers,
             fall,
             space,
@@ -634,8 +636,10 @@ impl Env for GotoEnv {
         &self.space
     }
 
-    fn n_actions(&self) -> usize {
-        self.walkers.len()
+    type Space = Discrete;
+
+    fn action_space(&self) -> &Discrete {
+        &self.actions
     }
 
     fn action_mask(&self) -> ActionMask {
@@ -1262,13 +1266,13 @@ pub fn run_task(
         progress,
     )?;
     let start = std::time::Instant::now();
-    let mut dqn = preset.walk_dqn.clone();
-    dqn.total_steps = preset.goto.total_steps;
-    progress.stage("goto", dqn.total_steps, "steps");
+    let learner = preset
+        .walk_learner()
+        .with_total_steps(preset.goto.total_steps);
+    progress.stage("goto", learner.total_steps(), "steps");
     let mut level = GotoLevel::new(robot, preset, job.activities, &fall);
     let plan = crate::level::LevelPlan {
-        learner: preset.walk_learning.learner,
-        config: &dqn,
+        learner,
         check_every_steps: preset.goto.eval_every_steps,
         restart_every_steps: 0,
         seed: gait_learn::derive_seed_indexed(job.seed, "goto", 0),

@@ -18,8 +18,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use gait_env::Env;
-use gait_learn::dqn::DqnConfig;
-use gait_learn::{LearnerKind, Policy, Trained, derive_seed_indexed, open_learner};
+use gait_learn::{LearnerConfig, OpenLearner, Policy, Trained, derive_seed_indexed, open_learner};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -62,7 +61,7 @@ pub enum Purpose {
 /// A level of the hierarchy, as the runner sees it: poses, an activity, a task.
 pub trait Level {
     /// Its environment.
-    type Env: Env + 'static;
+    type Env: Env<Space: OpenLearner> + Send + 'static;
     /// What a greedy check keeps of its episode.
     type Outcome: Clone + Serialize + DeserializeOwned;
     /// Its typed result, written to [`Level::result_file`] and read back on resume.
@@ -84,7 +83,7 @@ pub trait Level {
     /// One greedy episode of `policy` in `env`, reset with `seed`, and its verdict.
     fn check(
         &mut self,
-        policy: &mut dyn Policy,
+        policy: &mut dyn Policy<<Self::Env as Env>::Space>,
         env: &mut Self::Env,
         seed: u64,
     ) -> Result<Check<Self::Outcome>>;
@@ -100,11 +99,10 @@ pub trait Level {
 
 /// How a level is learned: the learner, its budget and the rhythm of the checks.
 #[derive(Debug, Clone)]
-pub struct LevelPlan<'a> {
-    /// The algorithm.
-    pub learner: LearnerKind,
-    /// Its configuration; `total_steps` is the budget of the whole run.
-    pub config: &'a DqnConfig,
+pub struct LevelPlan {
+    /// The algorithm with its configuration; its `total_steps` is the budget of
+    /// the whole run.
+    pub learner: LearnerConfig,
     /// Environment steps between greedy checks.
     pub check_every_steps: u64,
     /// Steps after which a learner that has kept nothing makes way for a fresh one;
@@ -236,12 +234,12 @@ pub fn metrics_files(dir: &Path) -> Vec<(PathBuf, u64)> {
 /// back).
 pub fn run_level<L: Level>(
     level: &mut L,
-    plan: &LevelPlan<'_>,
+    plan: &LevelPlan,
     dir: &Path,
     stop: Option<&AtomicBool>,
     progress: &dyn Progress,
 ) -> Result<LevelRun<L::Result>> {
-    let total = plan.config.total_steps;
+    let total = plan.learner.total_steps();
     let result_file = dir.join(level.result_file());
     if result_file.exists() {
         let text = std::fs::read_to_string(&result_file).map_err(io("reading", &result_file))?;
@@ -351,24 +349,25 @@ const STATE_FILE: &str = "level_state.json";
 /// success.
 fn run_attempt<L: Level>(
     level: &mut L,
-    plan: &LevelPlan<'_>,
+    plan: &LevelPlan,
     seed: u64,
     budget: u64,
     dir: &Path,
     stop: Option<&AtomicBool>,
     progress: &dyn Progress,
 ) -> Result<Attempt<L::Outcome>> {
-    let mut env = level.make_env(Purpose::Train)?;
+    let mut envs = vec![level.make_env(Purpose::Train)?];
     let mut check_env = level.make_env(Purpose::Check)?;
-    let config = DqnConfig {
-        total_steps: budget,
-        ..plan.config.clone()
-    };
-    let mut learner = open_learner(plan.learner, config, seed, &env, dir)?;
+    let config = plan.learner.with_total_steps(budget);
+    let mut learner = open_learner(&config, seed, &envs[0], dir)?;
+    // A learner that steps several environments side by side gets them all.
+    while envs.len() < learner.parallel_envs() {
+        envs.push(level.make_env(Purpose::Train)?);
+    }
     let header = format!(
         "# {} run\nseed = {seed}\nenv_id = {:?}\n\n",
         level.describe(),
-        env.id().to_string()
+        envs[0].id().to_string()
     );
     write_atomic(
         &dir.join("config.toml"),
@@ -406,7 +405,7 @@ fn run_attempt<L: Level>(
         if checked || !check_point {
             let next = ((steps / every + 1) * every).min(budget);
             let before = counted();
-            let trained = learner.train_until(&mut env, next, dir, stop)?;
+            let trained = learner.train_until(&mut envs, next, dir, stop)?;
             physics.training += counted() - before;
             if let Trained::Stopped { checkpoint } = trained {
                 return Err(RunError::Interrupted {

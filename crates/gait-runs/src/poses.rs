@@ -295,10 +295,9 @@ impl Level for PoseLevel<'_> {
 const HOLD_TICK_S: f64 = 0.1;
 
 /// The plan of a pose run from the preset.
-fn plan(preset: &Preset, seed: u64) -> LevelPlan<'_> {
+fn plan(preset: &Preset, seed: u64) -> LevelPlan {
     LevelPlan {
-        learner: preset.pose_learning.learner,
-        config: &preset.dqn,
+        learner: preset.pose_learner(),
         check_every_steps: preset.pose_learning.eval_every_steps,
         restart_every_steps: preset.pose_learning.restart_every_steps,
         seed,

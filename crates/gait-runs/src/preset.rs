@@ -866,7 +866,31 @@ impl Preset {
             ));
         }
         preset.pose_learning.validate_starts()?;
+        for (field, kind) in [
+            ("pose_learning.learner", preset.pose_learning.learner),
+            ("walk_learning.learner", preset.walk_learning.learner),
+        ] {
+            if kind != gait_learn::LearnerKind::Dqn {
+                return Err(RunError::invalid(
+                    field,
+                    kind.name(),
+                    "learns box actions: the poses', activities' and goto's actions are \
+                     discrete, learned by dqn",
+                ));
+            }
+        }
         Ok(preset)
+    }
+
+    /// The learner of level 1 (the poses) with its table (`[dqn]`).
+    pub fn pose_learner(&self) -> gait_learn::LearnerConfig {
+        gait_learn::LearnerConfig::Dqn(self.dqn.clone())
+    }
+
+    /// The learner of the discrete walks, activities and goto with its table
+    /// (`[walk_dqn]`).
+    pub fn walk_learner(&self) -> gait_learn::LearnerConfig {
+        gait_learn::LearnerConfig::Dqn(self.walk_dqn.clone())
     }
 
     /// The level-1 task settings of `target`: `turning_pose` for a turning pose,

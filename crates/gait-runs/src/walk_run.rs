@@ -472,8 +472,7 @@ pub fn learn_walker(
 ) -> Result<LevelRun<WalkerFile>> {
     let mut level = WalkLevel::new(job.robot, job.preset, job.library, fall, action_time_s);
     let plan = LevelPlan {
-        learner: job.preset.walk_learning.learner,
-        config: &job.preset.walk_dqn,
+        learner: job.preset.walk_learner(),
         check_every_steps: job.preset.walk_learning.eval_every_steps,
         restart_every_steps: 0,
         seed,

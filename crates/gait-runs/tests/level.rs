@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use gait_env::classic::cartpole_v1;
 use gait_env::{Env, TimeLimit};
 use gait_learn::dqn::DqnConfig;
-use gait_learn::{LearnerKind, Policy};
+use gait_learn::{LearnerConfig, Policy};
 use gait_runs::Result;
 use gait_runs::level::{Check, Keep, Learned, Level, LevelPlan, LevelRun, Purpose, run_level};
 use gait_runs::progress::{Progress, Quiet};
@@ -95,10 +95,9 @@ fn config() -> DqnConfig {
     c
 }
 
-fn plan(config: &DqnConfig) -> LevelPlan<'_> {
+fn plan(config: &DqnConfig) -> LevelPlan {
     LevelPlan {
-        learner: LearnerKind::Dqn,
-        config,
+        learner: LearnerConfig::Dqn(config.clone()),
         check_every_steps: 100,
         restart_every_steps: 0,
         seed: 5,

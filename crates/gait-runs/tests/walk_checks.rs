@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use gait_env::ActionMask;
-use gait_learn::{NnError, Policy};
+use gait_learn::{LearnError, Policy};
 use gait_robot::RobotModel;
 use gait_runs::fall::FallChoice;
 use gait_runs::level::{Level, Purpose};
@@ -65,7 +65,7 @@ impl Policy for SquatOnce {
         self.calls = self.calls.saturating_sub(1);
         usize::from(squat)
     }
-    fn save(&self, _path: &Path) -> Result<(), NnError> {
+    fn save(&self, _path: &Path) -> Result<(), LearnError> {
         Ok(())
     }
 }
@@ -77,7 +77,7 @@ impl Policy for Squat {
     fn act(&mut self, _observation: &[f32], _mask: &ActionMask) -> usize {
         1
     }
-    fn save(&self, _path: &Path) -> Result<(), NnError> {
+    fn save(&self, _path: &Path) -> Result<(), LearnError> {
         Ok(())
     }
 }

@@ -81,7 +81,7 @@ fn main() {
                 let mut best = f64::NEG_INFINITY;
                 loop {
                     let step = env
-                        .step(rng.random_range(0..env.n_actions()))
+                        .step(rng.random_range(0..env.action_space().n()))
                         .expect("step");
                     best = best.max(step.info.distance_m);
                     if step.reward.term("goal").is_some_and(|g| g > 0.0) {

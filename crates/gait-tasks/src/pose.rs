@@ -1,7 +1,7 @@
 //! Level 1: learn a pose that puts one foot's ZMP into a region of its sole
 //! (paper section 3.3, figures 5-6).
 
-use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
+use gait_env::{ActionMask, BoxSpace, Discrete, Env, EnvError, EnvId, Reward, Step};
 use gait_robot::{ControlledJoint, Joints, RobotModel, Side};
 use gait_sim::{Sensors, SimConfig, World};
 use serde::{Deserialize, Serialize};
@@ -356,6 +356,7 @@ pub struct PoseEnv {
     modules: BaseModules,
     fall: FallDetection,
     space: BoxSpace,
+    actions: Discrete,
     targets: Joints<f64>,
     module_steps: usize,
     settle_checks: usize,
@@ -437,6 +438,7 @@ impl PoseEnv {
             high.extend(std::iter::repeat_n(1.0f32, n));
         }
         let targets = world.robot().stand_init;
+        let actions = Discrete::new(modules.len());
         Ok(PoseEnv {
             id: EnvId::new(format!("NaoPose{}", target.id), 1),
             world,
@@ -445,6 +447,7 @@ impl PoseEnv {
             modules,
             fall,
             space: BoxSpace::new(low, high),
+            actions,
             targets,
             module_steps,
             settle_checks,
@@ -606,8 +609,10 @@ impl Env for PoseEnv {
         &self.space
     }
 
-    fn n_actions(&self) -> usize {
-        self.modules.len()
+    type Space = Discrete;
+
+    fn action_space(&self) -> &Discrete {
+        &self.actions
     }
 
     fn action_mask(&self) -> ActionMask {

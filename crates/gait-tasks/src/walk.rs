@@ -2,7 +2,7 @@
 //! and beyond the paper a course of metres measured by odometry, with an observation
 //! that holds no distance, so that what is learned is a policy that repeats.
 
-use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
+use gait_env::{ActionMask, BoxSpace, Discrete, Env, EnvError, EnvId, Reward, Step};
 use gait_robot::{JointId, Joints, RobotModel};
 use gait_sim::{Odometry, Sensors, SimConfig, Snapshot, StancePoint, World};
 use rand::Rng;
@@ -1111,6 +1111,7 @@ pub struct WalkEnv {
     max_steps: u32,
     fall: FallDetection,
     space: BoxSpace,
+    actions: Discrete,
     action_steps: usize,
     running: bool,
     steps: u32,
@@ -1172,6 +1173,7 @@ impl WalkEnv {
             WalkObservation::GaitAction => EnvId::new("NaoWalkCourseAction", 1),
         };
         let odometry = Odometry::about(config.odometry);
+        let actions = Discrete::new(poses.len());
         Ok(WalkEnv {
             id,
             base_stiffness: world.config().servo_stiffness_scale,
@@ -1186,6 +1188,7 @@ impl WalkEnv {
             max_steps,
             fall,
             space,
+            actions,
             action_steps,
             running: false,
             steps: 0,
@@ -1358,8 +1361,10 @@ impl Env for WalkEnv {
         &self.space
     }
 
-    fn n_actions(&self) -> usize {
-        self.poses.len()
+    type Space = Discrete;
+
+    fn action_space(&self) -> &Discrete {
+        &self.actions
     }
 
     fn action_mask(&self) -> ActionMask {

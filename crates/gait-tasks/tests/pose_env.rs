@@ -37,7 +37,7 @@ fn pose_env_passes_check_env() {
             ..PoseTaskConfig::default()
         },
     );
-    assert_eq!(e.n_actions(), 20);
+    assert_eq!(e.action_space().n(), 20);
     assert_eq!(e.observation_space().dim(), 4);
     let report = check_env(&mut e, 11, 60).unwrap();
     println!("{report:?}");
@@ -105,7 +105,7 @@ fn leaning_too_far_forward_is_a_fall_with_the_fall_reward() {
         ..PoseTaskConfig::default()
     };
     let mut e = env_for(PoseTarget::paper(4).unwrap(), config);
-    assert_eq!(e.n_actions(), 20);
+    assert_eq!(e.action_space().n(), 20);
     e.reset(Some(0)).unwrap();
     // Actions 8/9 are LAnklePitch's modules (the fifth joint of Table 1), 9 past -45°.
     let mut last = None;
@@ -154,7 +154,7 @@ fn tuned_options_add_the_lean_modules_the_targets_and_a_progress_term() {
         ..PoseTaskConfig::default()
     };
     let mut e = env(2, config);
-    assert_eq!(e.n_actions(), 22);
+    assert_eq!(e.action_space().n(), 22);
     // 4 ZMP values and 11 scaled targets (10 Table 1 joints, the lean's lead joint).
     assert_eq!(e.observation_space().dim(), 15);
     let obs = e.reset(Some(0)).unwrap();
@@ -235,7 +235,7 @@ fn stepping_config() -> PoseTaskConfig {
 fn a_stepping_pose_observes_both_loads_and_the_swing_foot() {
     let mut e = env_for(PoseTarget::stepping(17).unwrap(), stepping_config());
     assert_eq!(e.observation_space().dim(), 8);
-    assert_eq!(e.n_actions(), 22);
+    assert_eq!(e.action_space().n(), 22);
     let obs = e.reset(Some(0)).unwrap();
     // StandInit: the weight split about evenly, the feet side by side on the floor.
     assert!(

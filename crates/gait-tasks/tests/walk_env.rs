@@ -79,7 +79,7 @@ fn walk_env_passes_check_env() {
         },
     );
     assert_eq!(e.observation_space().dim(), 11);
-    assert_eq!(e.n_actions(), 3);
+    assert_eq!(e.action_space().n(), 3);
     check_env(&mut e, 3, 40).unwrap();
 }
 
@@ -1231,7 +1231,11 @@ fn an_activity_commands_only_the_poses_it_lists() {
     };
     // The library holds poses 1-3: 1 and 3 are listed, 7 is not in it (not found).
     let mut e = env(5.0, turn(vec![3, 1, 7]));
-    assert_eq!(e.n_actions(), 3, "one output a pose of the library still");
+    assert_eq!(
+        e.action_space().n(),
+        3,
+        "one output a pose of the library still"
+    );
     assert_eq!(e.action_mask().as_slice(), [true, false, true]);
     e.reset(Some(3)).unwrap();
     assert!(matches!(

@@ -9,7 +9,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use gait_env::{BoxSpace, Env};
+use gait_env::{BoxSpace, Discrete, Env};
 use gait_learn::nn::{Mlp, Network, Tape, load_mlp};
 use gait_robot::RobotModel;
 use gait_runs::fall::{FallChoice, given_fall_module};
@@ -71,7 +71,7 @@ struct Stepped {
     mask: Vec<bool>,
 }
 
-fn stepped<E: Env>(
+fn stepped<E: Env<Space = Discrete>>(
     env: &mut E,
     action: usize,
     info: fn(E::Info) -> Info,
@@ -80,7 +80,11 @@ fn stepped<E: Env>(
     Ok(gathered(env, step, info))
 }
 
-fn gathered<E: Env>(env: &E, step: gait_env::Step<E::Info>, info: fn(E::Info) -> Info) -> Stepped {
+fn gathered<E: Env<Space = Discrete>>(
+    env: &E,
+    step: gait_env::Step<E::Info>,
+    info: fn(E::Info) -> Info,
+) -> Stepped {
     Stepped {
         observation: step.observation,
         reward: step.reward.total(),
@@ -163,7 +167,7 @@ trait EnvView {
     fn mask(&self) -> Vec<bool>;
 }
 
-impl<E: Env> EnvView for E {
+impl<E: Env<Space = Discrete>> EnvView for E {
     fn id(&self) -> String {
         Env::id(self).to_string()
     }
@@ -171,7 +175,7 @@ impl<E: Env> EnvView for E {
         self.observation_space()
     }
     fn actions(&self) -> usize {
-        self.n_actions()
+        self.action_space().n()
     }
     fn mask(&self) -> Vec<bool> {
         self.action_mask().as_slice().to_vec()

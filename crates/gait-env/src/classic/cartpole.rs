@@ -8,7 +8,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::env::check_finite;
-use crate::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step, TimeLimit};
+use crate::{ActionSpace, BoxSpace, Discrete, Env, EnvError, EnvId, Reward, Step, TimeLimit};
 
 /// Gravity (m/s²).
 const GRAVITY: f64 = 9.8;
@@ -51,6 +51,7 @@ pub struct CartPoleInfo {
 pub struct CartPole {
     id: EnvId,
     space: BoxSpace,
+    actions: Discrete,
     state: [f64; 4],
     rng: ChaCha8Rng,
     running: bool,
@@ -82,6 +83,7 @@ impl CartPole {
         Self {
             id: EnvId::new("CartPole", 1),
             space: BoxSpace::new(low, high),
+            actions: Discrete::new(2),
             state: [0.0; 4],
             rng: ChaCha8Rng::seed_from_u64(0),
             running: false,
@@ -123,12 +125,10 @@ impl Env for CartPole {
         &self.space
     }
 
-    fn n_actions(&self) -> usize {
-        2
-    }
+    type Space = Discrete;
 
-    fn action_mask(&self) -> ActionMask {
-        ActionMask::all(2)
+    fn action_space(&self) -> &Discrete {
+        &self.actions
     }
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
@@ -143,12 +143,7 @@ impl Env for CartPole {
     }
 
     fn step(&mut self, action: usize) -> Result<Step<CartPoleInfo>, EnvError> {
-        if action >= 2 {
-            return Err(EnvError::ActionOutOfRange {
-                action,
-                n_actions: 2,
-            });
-        }
+        self.actions.validate(&action, &self.actions.full_mask())?;
         if !self.running {
             return Err(EnvError::NeedsReset {
                 id: self.id.clone(),

@@ -1,7 +1,7 @@
 //! The DQN's state, its construction, epsilon-greedy action selection and
 //! target syncs; one update is in `update.rs`, the loop in `train.rs`.
 
-use gait_env::{ActionMask, Env};
+use gait_env::{ActionMask, Discrete, Env};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -102,16 +102,24 @@ impl Dqn {
     /// A fresh agent for `env`'s observation and action sizes. All random
     /// streams derive from `seed`: `"init"` (weights), `"explore"`, `"replay"`
     /// and `"env"` (the reset seed of each episode).
-    pub fn new<E: Env>(config: DqnConfig, seed: u64, env: &E) -> Result<Self, DqnError> {
+    pub fn new<E: Env<Space = Discrete>>(
+        config: DqnConfig,
+        seed: u64,
+        env: &E,
+    ) -> Result<Self, DqnError> {
         config.validate()?;
-        let net = q_network_config(&config, env.observation_space().dim(), env.n_actions());
+        let net = q_network_config(
+            &config,
+            env.observation_space().dim(),
+            env.action_space().n(),
+        );
         let q_network = Mlp::new(net, &mut derive_rng(seed, "init"))?;
         let target_network = config.target_network.map(|_| q_network.clone());
         let optimizer = Optimizer::new(config.optimizer, q_network.params().len());
         let replay = ReplayBuffer::new(
             config.buffer_capacity,
             env.observation_space().dim(),
-            env.n_actions(),
+            env.action_space().n(),
         );
         Ok(Self {
             seed,

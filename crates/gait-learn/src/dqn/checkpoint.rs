@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use gait_env::Env;
+use gait_env::{Discrete, Env};
 use rand_chacha::ChaCha8Rng;
 
 use super::agent::{Counters, Dqn, Episode, Window};
@@ -126,7 +126,7 @@ impl Dqn {
     /// Rebuilds an agent from a checkpoint written for the same `config`,
     /// `seed` and environment; any difference or corruption is an error
     /// naming the file, and nothing is written.
-    pub fn load_checkpoint<E: Env>(
+    pub fn load_checkpoint<E: Env<Space = Discrete>>(
         path: &Path,
         config: DqnConfig,
         seed: u64,

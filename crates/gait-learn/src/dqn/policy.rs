@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use gait_env::{ActionMask, Env, EnvError};
+use gait_env::{ActionMask, Discrete, Env, EnvError};
 
 use super::update::masked_argmax;
 use crate::NnError;
@@ -49,7 +49,7 @@ impl GreedyPolicy {
 
     /// Mean undiscounted return over `episodes` greedy episodes, episode `k`
     /// reset with seed `seed + k`.
-    pub fn evaluate<E: Env>(
+    pub fn evaluate<E: Env<Space = Discrete>>(
         &mut self,
         env: &mut E,
         episodes: u64,

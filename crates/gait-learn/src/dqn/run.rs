@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-use gait_env::Env;
+use gait_env::{Discrete, Env};
 use rayon::prelude::*;
 
 use super::checkpoint::CHECKPOINT_FILE;
@@ -32,7 +32,7 @@ pub const CONFIG_FILE: &str = "config.toml";
 ///     (dqn, Outcome::Finished { .. }) => dqn.policy().save(&run_dir.join("policy.safetensors"))?,
 /// }
 /// ```
-pub fn run<E: Env>(
+pub fn run<E: Env<Space = Discrete>>(
     env: &mut E,
     config: DqnConfig,
     seed: u64,
@@ -75,7 +75,7 @@ pub fn train_many<E, F>(
     stop: Option<&AtomicBool>,
 ) -> Vec<Result<(Dqn, Outcome), DqnError>>
 where
-    E: Env,
+    E: Env<Space = Discrete>,
     F: Fn(u64) -> E + Sync,
 {
     seeds

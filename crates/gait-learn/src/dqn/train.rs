@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use gait_env::Env;
+use gait_env::{Discrete, Env};
 use serde_json::json;
 
 use super::agent::{Dqn, Episode};
@@ -52,7 +52,7 @@ pub enum Outcome {
 /// episode in progress; pass the same `env`). After [`Dqn::load_checkpoint`]
 /// the environment is rebuilt by a seeded reset and a replay of the episode's
 /// actions, which [`gait_env::check_env`] guarantees to be deterministic.
-pub fn train<E: Env>(
+pub fn train<E: Env<Space = Discrete>>(
     dqn: &mut Dqn,
     env: &mut E,
     control: &TrainControl<'_>,
@@ -189,7 +189,7 @@ pub fn train<E: Env>(
 }
 
 /// Starts the next episode with its derived reset seed.
-fn start_episode<E: Env>(dqn: &mut Dqn, env: &mut E) -> Result<(), DqnError> {
+fn start_episode<E: Env<Space = Discrete>>(dqn: &mut Dqn, env: &mut E) -> Result<(), DqnError> {
     let seed = derive_seed_indexed(dqn.seed, "env", dqn.counters.episodes);
     let observation = env.reset(Some(seed)).map_err(|source| DqnError::Env {
         step: dqn.counters.steps,
@@ -207,7 +207,7 @@ fn start_episode<E: Env>(dqn: &mut Dqn, env: &mut E) -> Result<(), DqnError> {
 
 /// Brings `env` into the agent's episode state: a first reset, or after a
 /// resume a seeded reset and a replay of the episode's actions.
-fn sync_env<E: Env>(dqn: &mut Dqn, env: &mut E) -> Result<(), DqnError> {
+fn sync_env<E: Env<Space = Discrete>>(dqn: &mut Dqn, env: &mut E) -> Result<(), DqnError> {
     if dqn.env_in_sync {
         return Ok(());
     }

@@ -1,7 +1,7 @@
 //! Small environments for the DQN tests.
 #![allow(dead_code)]
 
-use gait_env::{ActionMask, BoxSpace, Env, EnvError, EnvId, Reward, Step};
+use gait_env::{ActionMask, BoxSpace, Discrete, Env, EnvError, EnvId, Reward, Step};
 
 /// One-step episodes: reward 1, then the episode ends by `terminated` or, if
 /// `truncate` is set, only by truncation. The optimal Q-value is therefore
@@ -31,8 +31,10 @@ impl Env for OneStep {
     fn observation_space(&self) -> &BoxSpace {
         &self.space
     }
-    fn n_actions(&self) -> usize {
-        2
+    type Space = Discrete;
+    fn action_space(&self) -> &Discrete {
+        const SPACE: Discrete = Discrete::new(2);
+        &SPACE
     }
     fn action_mask(&self) -> ActionMask {
         ActionMask::all(2)
@@ -88,8 +90,10 @@ impl Env for Joints {
     fn observation_space(&self) -> &BoxSpace {
         &self.space
     }
-    fn n_actions(&self) -> usize {
-        20
+    type Space = Discrete;
+    fn action_space(&self) -> &Discrete {
+        const SPACE: Discrete = Discrete::new(20);
+        &SPACE
     }
     fn action_mask(&self) -> ActionMask {
         let allowed = (0..20).map(|a| {

@@ -1,0 +1,304 @@
+//! PPO on the classic box tasks: a smoke run that must learn something, the
+//! bit-exact resume, refused configurations and checkpoints; the learning
+//! checks against CleanRL's published scores are `#[ignore]`d (run them with
+//! `cargo test --release -p gait-learn --test ppo -- --ignored --nocapture`).
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use gait_env::classic::{cartpole_continuous_v1, pendulum_v1};
+use gait_env::{BoxSpace, Env, NoMask};
+use gait_learn::nn::Network;
+use gait_learn::ppo::{PPO_CHECKPOINT_FILE, PPO_METRICS_FILE, Ppo, PpoConfig};
+use gait_learn::{LearnError, Learner, LearnerConfig, Policy, Trained, open_learner};
+
+/// The mean return of `policy` over `episodes` episodes from fixed seeds.
+fn greedy_return<E: Env<Space = BoxSpace>>(
+    policy: &mut dyn Policy<BoxSpace>,
+    env: &mut E,
+    episodes: u64,
+) -> f64 {
+    let mut total = 0.0;
+    for e in 0..episodes {
+        let mut obs = env.reset(Some(10_000 + e)).unwrap();
+        loop {
+            let step = env.step(policy.act(&obs, &NoMask)).unwrap();
+            total += f64::from(step.reward.total());
+            if step.done() {
+                break;
+            }
+            obs = step.observation;
+        }
+    }
+    total / episodes as f64
+}
+
+/// A small PPO for tests of the machinery (not of learning).
+fn tiny() -> PpoConfig {
+    PpoConfig {
+        total_steps: 2_000,
+        num_envs: 3,
+        rollout_steps: 16,
+        minibatches: 4,
+        update_epochs: 2,
+        hidden: vec![8],
+        episode_sync_iterations: 2,
+        ..PpoConfig::default()
+    }
+}
+
+fn train<E: Env<Space = BoxSpace> + Send>(
+    ppo: &mut Ppo,
+    make: fn() -> E,
+    until: u64,
+    dir: &Path,
+) -> Trained {
+    let mut envs: Vec<E> = (0..ppo.config().num_envs).map(|_| make()).collect();
+    ppo.train_until(&mut envs, until, dir, None).unwrap()
+}
+
+#[test]
+fn a_short_run_updates_its_networks_and_improves_the_cartpole_return() {
+    let config = PpoConfig {
+        total_steps: 12_288,
+        num_envs: 4,
+        rollout_steps: 128,
+        minibatches: 8,
+        ..PpoConfig::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mut env = cartpole_continuous_v1();
+    let mut ppo = Ppo::new(config, 1, &env).unwrap();
+    let before = greedy_return(&mut ppo.policy(), &mut env, 5);
+    let initial = ppo.networks().0.params().to_vec();
+    let started = Instant::now();
+    assert_eq!(
+        train(&mut ppo, cartpole_continuous_v1, 12_288, dir.path()),
+        Trained::Reached
+    );
+    let after = greedy_return(&mut ppo.policy(), &mut env, 5);
+    println!("cartpole: {before} -> {after} in {:?}", started.elapsed());
+    assert_eq!(
+        ppo.grad_steps(),
+        24 * 10 * 8,
+        "every minibatch of every epoch is a step"
+    );
+    assert_ne!(ppo.networks().0.params(), &initial[..]);
+    assert!(after > before + 50.0, "greedy return {before} -> {after}");
+    let metrics = std::fs::read_to_string(dir.path().join(PPO_METRICS_FILE)).unwrap();
+    assert_eq!(metrics.lines().count(), 24);
+    let last: serde_json::Value = serde_json::from_str(metrics.lines().last().unwrap()).unwrap();
+    assert_eq!(last["steps"], 12_288);
+    assert!(last["approx_kl"].as_f64().unwrap().is_finite());
+}
+
+/// Pendulum from about -1 200 (random torques) to better than -500 (-164 measured) with
+/// CleanRL's settings in 49 iterations (a few seconds in the test profile).
+#[test]
+fn a_short_pendulum_run_starts_the_swing_up() {
+    let config = PpoConfig {
+        total_steps: 100_352,
+        ..PpoConfig::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mut env = pendulum_v1();
+    let mut ppo = Ppo::new(config.clone(), 3, &env).unwrap();
+    let started = Instant::now();
+    train(&mut ppo, pendulum_v1, config.total_steps, dir.path());
+    let score = greedy_return(&mut ppo.policy(), &mut env, 10);
+    println!(
+        "pendulum after {} steps: {score} in {:?}",
+        ppo.steps_taken(),
+        started.elapsed()
+    );
+    assert!(score > -500.0, "greedy return {score}");
+}
+
+/// Uninterrupted, stopped and resumed in a fresh learner, or resumed through
+/// the runner's `open_learner`: the same networks, to the bit. (Within a
+/// process a learner keeps its environments from call to call.)
+#[test]
+fn a_resumed_run_is_bit_identical_to_an_uninterrupted_one() {
+    let until = 7 * 48; // seven iterations of 3 x 16 steps
+    let envs = || -> Vec<_> { (0..3).map(|_| pendulum_v1()).collect() };
+    let env = pendulum_v1();
+    let straight_dir = tempfile::tempdir().unwrap();
+    let (mut straight, mut straight_envs) = (Ppo::new(tiny(), 5, &env).unwrap(), envs());
+    straight
+        .train_until(&mut straight_envs, until, straight_dir.path(), None)
+        .unwrap();
+
+    let dir = tempfile::tempdir().unwrap();
+    let (mut first, mut first_envs) = (Ppo::new(tiny(), 5, &env).unwrap(), envs());
+    first
+        .train_until(&mut first_envs, 3 * 48, dir.path(), None)
+        .unwrap();
+    // The stop waits for the boundary at iteration 4.
+    let stop = AtomicBool::new(true);
+    let stopped = first
+        .train_until(&mut first_envs, u64::MAX, dir.path(), Some(&stop))
+        .unwrap();
+    let checkpoint = dir.path().join(PPO_CHECKPOINT_FILE);
+    assert_eq!(
+        stopped,
+        Trained::Stopped {
+            checkpoint: Some(checkpoint.clone())
+        }
+    );
+    assert_eq!(first.iteration(), 4);
+    let mut resumed = Ppo::load_checkpoint(&checkpoint, tiny(), 5, &env).unwrap();
+    assert_eq!((resumed.iteration(), resumed.steps_taken()), (4, 4 * 48));
+    train(&mut resumed, pendulum_v1, until, dir.path());
+    let bits = |p: &Ppo| {
+        let (actor, log_std, critic) = p.networks();
+        let all = actor.params().iter().chain(log_std).chain(critic.params());
+        all.map(|x| x.to_bits()).collect::<Vec<u32>>()
+    };
+    assert_eq!(bits(&resumed), bits(&straight));
+    assert_eq!(resumed.grad_steps(), straight.grad_steps());
+
+    // Through the runner's door, from the boundary the resumed run
+    // checkpointed at iteration 6.
+    let mut opened = open_learner(&LearnerConfig::Ppo(tiny()), 5, &env, dir.path()).unwrap();
+    assert_eq!(opened.steps(), 6 * 48);
+    let mut opened_envs: Vec<_> = (0..opened.parallel_envs()).map(|_| pendulum_v1()).collect();
+    opened
+        .train_until(&mut opened_envs, 9 * 48, dir.path(), None)
+        .unwrap();
+    straight
+        .train_until(&mut straight_envs, 9 * 48, straight_dir.path(), None)
+        .unwrap();
+    let (mut a, mut b) = (opened.greedy_policy(), straight.policy());
+    for obs in [[1.0, 0.0, 0.0], [-0.6, 0.8, 3.0], [0.0, -1.0, -7.5]] {
+        assert_eq!(a.act(&obs, &NoMask)[0].to_bits(), b.act(&obs)[0].to_bits());
+    }
+}
+
+#[test]
+fn a_bad_config_names_the_field() {
+    let config = PpoConfig {
+        minibatches: 5,
+        ..tiny()
+    };
+    let err = Ppo::new(config, 0, &pendulum_v1()).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LearnError::BadConfig {
+                field: "minibatches",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().starts_with("ppo.minibatches = 5"), "{err}");
+    let err = Ppo::new(
+        PpoConfig {
+            gae_lambda: 1.5,
+            ..tiny()
+        },
+        0,
+        &pendulum_v1(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LearnError::BadConfig {
+                field: "gae_lambda",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let typo = toml::from_str::<PpoConfig>("learning_rat = 0.1").unwrap_err();
+    assert!(typo.to_string().contains("learning_rat"), "{typo}");
+    let parsed: PpoConfig = toml::from_str("num_envs = 4\ntarget_kl = 0.02").unwrap();
+    assert_eq!((parsed.num_envs, parsed.target_kl), (4, Some(0.02)));
+}
+
+#[test]
+fn a_mismatched_or_corrupt_checkpoint_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let env = pendulum_v1();
+    let mut ppo = Ppo::new(tiny(), 7, &env).unwrap();
+    train(&mut ppo, pendulum_v1, 48, dir.path());
+    let path = dir.path().join(PPO_CHECKPOINT_FILE);
+    Ppo::load_checkpoint(&path, tiny(), 7, &env).unwrap();
+    let refused = |result: Result<Ppo, LearnError>, what: &str| match result {
+        Err(LearnError::Checkpoint { what: found, .. }) => assert!(found.contains(what), "{found}"),
+        other => panic!("expected a refusal naming {what}, got {other:?}"),
+    };
+    refused(Ppo::load_checkpoint(&path, tiny(), 8, &env), "seed");
+    refused(
+        Ppo::load_checkpoint(
+            &path,
+            PpoConfig {
+                gamma: 0.9,
+                ..tiny()
+            },
+            7,
+            &env,
+        ),
+        "written with",
+    );
+    refused(
+        Ppo::load_checkpoint(&path, tiny(), 7, &cartpole_continuous_v1()),
+        "written with",
+    );
+    let mut bytes = std::fs::read(&path).unwrap();
+    let last = bytes.len() - 1;
+    bytes[last] ^= 0x40;
+    std::fs::write(&path, bytes).unwrap();
+    refused(Ppo::load_checkpoint(&path, tiny(), 7, &env), "corrupt");
+}
+
+/// CleanRL's PPO reaches about -200 on Pendulum-v1 after 1M steps; with its
+/// settings and a bootstrapped time limit, 150k steps are enough here.
+#[test]
+#[ignore = "a learning check of seconds in release, more in the test profile"]
+fn pendulum_is_swung_up_and_held() {
+    let config = PpoConfig {
+        total_steps: 150_000,
+        ..PpoConfig::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mut env = pendulum_v1();
+    let mut ppo = Ppo::new(config.clone(), 1, &env).unwrap();
+    let started = Instant::now();
+    train(&mut ppo, pendulum_v1, config.total_steps, dir.path());
+    let score = greedy_return(&mut ppo.policy(), &mut env, 10);
+    println!(
+        "pendulum: {score} after {} steps in {:?}",
+        ppo.steps_taken(),
+        started.elapsed()
+    );
+    assert!(score >= -250.0, "greedy return {score}");
+}
+
+#[test]
+#[ignore = "a learning check of seconds in release, more in the test profile"]
+fn continuous_cartpole_is_balanced_to_the_time_limit() {
+    let config = PpoConfig {
+        total_steps: 100_000,
+        ..PpoConfig::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let mut env = cartpole_continuous_v1();
+    let mut ppo = Ppo::new(config.clone(), 1, &env).unwrap();
+    let started = Instant::now();
+    train(
+        &mut ppo,
+        cartpole_continuous_v1,
+        config.total_steps,
+        dir.path(),
+    );
+    let score = greedy_return(&mut ppo.policy(), &mut env, 10);
+    println!(
+        "cartpole: {score} after {} steps in {:?}",
+        ppo.steps_taken(),
+        started.elapsed()
+    );
+    assert!(score >= 475.0, "greedy return {score}");
+}
