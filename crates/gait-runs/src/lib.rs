@@ -38,6 +38,7 @@ pub mod eval;
 pub mod fall;
 pub mod gaits;
 pub mod goto;
+pub mod joint_walk;
 pub mod level;
 pub mod paper;
 pub mod picture;

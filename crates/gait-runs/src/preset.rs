@@ -489,6 +489,10 @@ pub struct Preset {
     /// What a reproduction adds.
     #[serde(default)]
     pub reproduce: ReproduceSettings,
+    /// The walk by continuous control (`gaitlab walk continuous`), if the preset
+    /// has one: its learner, budget, goal and environment.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_walk: Option<crate::joint_walk::JointWalkSettings>,
 }
 
 /// The file as written: `walk_dqn` is merged onto its own defaults, not the
@@ -530,6 +534,8 @@ struct RawPreset {
     goto: crate::goto::GotoConfig,
     #[serde(default)]
     reproduce: ReproduceSettings,
+    #[serde(default)]
+    joint_walk: Option<crate::joint_walk::JointWalkSettings>,
 }
 
 /// Overlays `over` onto `base`, table by table. A table with a `kind` tag (the
@@ -713,8 +719,17 @@ impl Preset {
             activity,
             goto: raw.goto,
             reproduce: raw.reproduce,
+            joint_walk: raw.joint_walk,
         };
         preset.goto.validate()?;
+        if let Some(joint) = &preset.joint_walk {
+            joint.validate()?;
+            joint
+                .task
+                .validate(&preset.sim)
+                .map_err(RunError::from)
+                .context("[joint_walk.task]")?;
+        }
         for (i, a) in preset.reproduce.mirrored.iter().enumerate() {
             let twin = a.mirrored();
             let field = format!("reproduce.mirrored[{i}]");
@@ -930,10 +945,11 @@ mod tests {
 
     #[test]
     fn shipped_presets_load() {
-        for name in ["paper", "tuned", "gait", "activities"] {
+        for name in ["paper", "tuned", "gait", "activities", "joint_walk"] {
             let (n, p) = Preset::load(name).unwrap();
             assert_eq!(n, name);
             assert!(p.dqn.total_steps > 0);
+            assert_eq!(p.joint_walk.is_some(), name == "joint_walk");
         }
         let (_, paper) = Preset::load("paper").unwrap();
         assert_eq!(paper.dqn.buffer_capacity, 60);

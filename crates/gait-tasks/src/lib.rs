@@ -15,7 +15,12 @@
 //! - [`PoseLibrary`]: the poses learned at level 1, the actions of level 2;
 //! - **level 2** ([`WalkEnv`], section 3.4): cover 8 cm as a sequence of poses,
 //!   without falling and without turning more than 10 degrees; beyond the paper, a
-//!   course of metres by odometry with an observation that holds no distance.
+//!   course of metres by odometry with an observation that holds no distance;
+//! - beyond the paper, **a walk by continuous control** ([`JointWalkEnv`],
+//!   `NaoJointWalk-v0`, [`joint_walk_v0`]): one target offset in [-1, 1] per motorised
+//!   leg joint every 20 ms, observed through the robot's own sensors and a phase
+//!   clock, paid for tracking a forward speed (B-Human's learned walk, MuJoCo
+//!   Playground's OP3 joystick).
 //!
 //! The simulator knows nothing of rewards; the environments here own time (the
 //! module time, the settle time) and the reward terms (`goal`, `fall`).
@@ -25,6 +30,7 @@ mod base;
 mod error;
 mod fall;
 mod gesture;
+pub mod joint_walk;
 mod library;
 mod pose;
 mod side;
@@ -42,6 +48,7 @@ fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvErro
 pub use activity::{Activity, wrap_deg, wrap_rad};
 pub use base::{BaseModule, BaseModules};
 pub use gesture::{HELLO_STROKES, HandGoal, IN_CM, OUT_CM, RAISED_CM, Waves, hand_up_out_cm};
+pub use joint_walk::{JointWalkConfig, JointWalkEnv, JointWalkInfo, joint_walk_v0};
 
 /// How often a level checks that the robot stays up while it holds a pose (the
 /// pose's settle time, the walk's goal hold), seconds: 20 ms, a whole number of

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use gait_runs::fall::given_fall_module;
 use gait_runs::rundir::default_dir;
@@ -23,9 +23,33 @@ pub struct WalkArgs {
 enum WalkStep {
     /// Learn to walk with the poses of a library, one walker per action time.
     Learn(LearnArgs),
+    /// Learn a walk by continuous control of the leg joints (beyond the paper): a
+    /// policy every 20 ms sends each motorised leg joint a target around a bent-knee
+    /// posture, learned by PPO (the preset's `[joint_walk]`; `joint_walk` ships one).
+    Continuous(ContinuousArgs),
     /// Extract a learned walker's repeating cycle (poses, period, stride, duty
     /// factor, speed) into a cycle file that `eval` and `view` run as `cycle:FILE`.
     Cycle(CycleArgs),
+}
+
+#[derive(Args, Debug)]
+struct ContinuousArgs {
+    /// Preset with a `[joint_walk]` table (name in presets/ or a path).
+    #[arg(long, default_value = "joint_walk")]
+    preset: String,
+    /// Root seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run directory (default runs/joint-walk-<preset>-seed<seed>); an existing one
+    /// resumes.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Environment (control) steps to learn for (overrides joint_walk.total_steps).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Print the result as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args, Debug)]
@@ -92,6 +116,7 @@ struct LearnArgs {
 pub fn run(robot_path: &Path, args: &WalkArgs) -> Result<()> {
     match &args.step {
         WalkStep::Learn(a) => learn(robot_path, a),
+        WalkStep::Continuous(a) => continuous(robot_path, a),
         WalkStep::Cycle(a) => cycle(robot_path, a),
     }
 }
@@ -149,6 +174,63 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         return Ok(());
     }
     print_summary(&run, &out);
+    Ok(())
+}
+
+fn continuous(robot_path: &Path, a: &ContinuousArgs) -> Result<()> {
+    use gait_runs::joint_walk::{JointWalkCheck, JointWalkJob, learn_joint_walk};
+    let robot = super::load_robot(robot_path)?;
+    let (name, preset) = gait_runs::preset::Preset::load(&a.preset)?;
+    let Some(mut settings) = preset.joint_walk.clone() else {
+        anyhow::bail!(
+            "preset {name} has no [joint_walk] table: `walk continuous` needs one (the preset joint_walk has it)"
+        );
+    };
+    if let Some(steps) = a.steps {
+        settings.total_steps = steps;
+        settings
+            .validate()
+            .with_context(|| format!("--steps {steps}"))?;
+    }
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| default_dir("joint-walk", &name, a.seed));
+    let stop = super::stop_flag();
+    let job = JointWalkJob {
+        robot: &robot,
+        preset: &preset,
+        preset_name: &name,
+        settings: &settings,
+        seed: a.seed,
+        out: &out,
+    };
+    let run = learn_joint_walk(&job, Some(&stop), &Bars::new(a.json))?;
+    let result = run.result();
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(result)?);
+        return Ok(());
+    }
+    let line = |c: &JointWalkCheck| {
+        format!(
+            "{:.2} m in {:.1} s ({:.1} cm/s){}, return {:.1}",
+            c.forward_m,
+            c.seconds,
+            100.0 * c.speed_m_s,
+            if c.fell { ", fell" } else { "" },
+            c.episode_return
+        )
+    };
+    match &result.kept {
+        Some(k) => outln!("kept: {}", line(k)),
+        None => outln!("no check covered {} m without a fall", settings.goal_m),
+    }
+    outln!("last check: {}", line(&result.last));
+    outln!(
+        "{} environment steps; wrote {w}/policy.safetensors (the kept policy), {w}/result.json and {w}/ppo_metrics.jsonl (a line an iteration)",
+        result.steps,
+        w = out.join(gait_runs::joint_walk::JOINT_WALKER_DIR).display(),
+    );
     Ok(())
 }
 

@@ -1,0 +1,345 @@
+//! The settings of [`super::JointWalkEnv`]: time, posture, command, rewards,
+//! randomisation. Every field has its unit and default; [`JointWalkConfig::validate`]
+//! checks them once and names the first that breaks its rule.
+
+use gait_sim::SimConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::TaskError;
+use crate::error::invalid;
+
+/// Settings of the continuous-control walk ([`super::JointWalkEnv`]).
+///
+/// The defaults follow B-Human's learned NAO walk (20 ms control, 1.5 Hz gait)
+/// and MuJoCo Playground's OP3 joystick task (bent-knee pose plus a scaled action);
+/// see `/work/shared/SPEC.md`, "A walk by continuous control".
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JointWalkConfig {
+    /// Control period, seconds: one action every `control_dt_s`, a whole number of
+    /// physics steps (checked against `SimConfig::timestep_s`). Default 0.02 (50 Hz).
+    pub control_dt_s: f64,
+    /// Radians of target per unit of action: target = default posture +
+    /// `action_scale_rad` x action, action in [-1, 1]. Default 0.25.
+    pub action_scale_rad: f64,
+    /// Added to StandInit's hip pitch on both legs for the default posture, radians.
+    /// Default 0.0: the NAO's StandInit (hip -20, knee 50, ankle -30 degrees) is
+    /// already more bent than B-Human's walk posture (-11.5, 23, -14 degrees). With
+    /// zero actions both stand 5 s (measured: StandInit upright, torso 0.313 m high;
+    /// B-Human's 0.328 m, 3.6 degrees forward; `tests/joint_walk.rs`).
+    pub hip_pitch_offset_rad: f64,
+    /// Added to StandInit's knee pitch on both legs, radians. Default 0.0.
+    pub knee_offset_rad: f64,
+    /// Added to StandInit's ankle pitch on both legs, radians. Default 0.0.
+    pub ankle_pitch_offset_rad: f64,
+    /// Time to move the servo targets from StandInit to the default posture when the
+    /// start state is made, seconds. Default 0.5.
+    pub start_ramp_s: f64,
+    /// Time the default posture is held before the start state is saved, seconds.
+    /// Default 1.0.
+    pub start_hold_s: f64,
+    /// Frequency of the phase clock (a full cycle: a left and a right step), hertz.
+    /// Default 1.5.
+    pub gait_frequency_hz: f64,
+    /// Forward speed command, m/s, in the start heading's frame. Within [-1, 1].
+    /// Default 0.2.
+    pub target_speed_m_s: f64,
+    /// Episode length before truncation ([`gait_env::TimeLimit`]), seconds. Default 20.
+    pub episode_s: f64,
+    /// A fall: the torso origin's height above the terrain below this fraction of its
+    /// height at the episode's start (ground truth). Default 0.6.
+    pub fall_height_fraction: f64,
+    /// A fall: the torso's tilt from the vertical above this, degrees (ground truth).
+    /// Default 45.
+    pub fall_tilt_deg: f64,
+    /// The reward terms' weights.
+    pub rewards: JointWalkRewards,
+    /// Domain randomisation, per episode (all off by default).
+    pub randomise: JointWalkRandomisation,
+    /// Gaussian noise added to the observation (all off by default).
+    pub observation_noise: ObservationNoise,
+}
+
+/// Weights of the named reward terms ([`super::JointWalkEnv`]'s `step`), each term
+/// paid per control step. Penalties are written as positive weights; their terms are
+/// negative. A good walking step earns about 1.5.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JointWalkRewards {
+    /// `velocity`: weight of `exp(-(v_x - target)^2 / sigma^2)`. Default 1.0.
+    pub velocity: f32,
+    /// The tracking kernel's width sigma, m/s. Narrow, so that standing still
+    /// (0.2 m/s off) earns exp(-4) = 0.02 only (MuJoCo Playground issue 361: a wide
+    /// kernel pays standing). Default 0.1.
+    pub velocity_sigma_m_s: f64,
+    /// `lateral`: penalty per (m/s)^2 of sideways torso speed. Default 2.0.
+    pub lateral: f32,
+    /// `yaw_rate`: penalty per (rad/s)^2 of torso yaw rate. Default 0.2.
+    pub yaw_rate: f32,
+    /// `upright`: penalty per rad^2 of torso tilt from the vertical. Default 1.0.
+    pub upright: f32,
+    /// `height`: penalty per m^2 of torso height off its start height. Default 50.
+    pub height: f32,
+    /// `gait`: weight of the phase clock's swing/stance term, the stance foot's load
+    /// minus the swing foot's (FSR sums over the body weight, clamped to [-1, 1]).
+    /// Default 0.3.
+    pub gait: f32,
+    /// `clearance`: weight of the swing foot's rise over its start height, paid up to
+    /// `clearance_target_m` (ground truth). Default 0.2.
+    pub clearance: f32,
+    /// The swing foot's rise that earns the full `clearance`, metres. Default 0.02.
+    pub clearance_target_m: f64,
+    /// `action_rate`: penalty per unit of `|a_t - a_{t-1}|^2` (actions in [-1, 1]).
+    /// Default 0.01.
+    pub action_rate: f32,
+    /// `work`: penalty per joule of the actuators' positive work. Default 0.5 (10 W
+    /// of positive work costs 0.1 a control step).
+    pub work: f32,
+    /// `alive`: paid every step the robot is up. Default 0.1.
+    pub alive: f32,
+    /// `fall`: penalty on the step that ends in a fall. Default 5.0.
+    pub fall: f32,
+}
+
+/// Per-episode domain randomisation; every draw from a stream of its own, derived
+/// from the reset seed. All off by default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct JointWalkRandomisation {
+    /// Servo stiffness drawn uniformly within ± this percentage of the world's
+    /// (`SimConfig::servo_stiffness_scale`; the world is rebuilt). Within [0, 50].
+    /// Default 0.
+    pub stiffness_spread_pct: f64,
+    /// Ground friction drawn uniformly in `[low, high]` (`Terrain::friction`; the
+    /// world is rebuilt). Within [0.01, 5]. Default none: the terrain's own.
+    pub friction_range: Option<[f64; 2]>,
+    /// Every joint's start target offset by up to this, degrees, held for
+    /// [`crate::START_SETTLE_S`] ([`gait_sim::World::hold_perturbed`]). Within
+    /// [0, 10]. Default 0.
+    pub start_perturbation_deg: f64,
+    /// Action latency drawn uniformly in `0..=max_action_latency_steps`: a target
+    /// reaches the servos that many control steps late. At most 5. Default 0.
+    pub max_action_latency_steps: u32,
+}
+
+/// Standard deviations of Gaussian noise on the observation, drawn from the
+/// environment's own stream (the world's `SimConfig::noise` adds to it if set).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObservationNoise {
+    /// On each leg joint's encoder, radians. Default 0.
+    pub encoder_rad: f64,
+    /// On the inertial unit's roll and pitch (TorsoAngleX/Y), radians. Default 0.
+    pub imu_angle_rad: f64,
+    /// On each gyro axis, rad/s. Default 0.
+    pub gyro_rad_s: f64,
+}
+
+impl Default for JointWalkConfig {
+    fn default() -> Self {
+        JointWalkConfig {
+            control_dt_s: 0.02,
+            action_scale_rad: 0.25,
+            hip_pitch_offset_rad: 0.0,
+            knee_offset_rad: 0.0,
+            ankle_pitch_offset_rad: 0.0,
+            start_ramp_s: 0.5,
+            start_hold_s: 1.0,
+            gait_frequency_hz: 1.5,
+            target_speed_m_s: 0.2,
+            episode_s: 20.0,
+            fall_height_fraction: 0.6,
+            fall_tilt_deg: 45.0,
+            rewards: JointWalkRewards::default(),
+            randomise: JointWalkRandomisation::default(),
+            observation_noise: ObservationNoise::default(),
+        }
+    }
+}
+
+impl Default for JointWalkRewards {
+    fn default() -> Self {
+        JointWalkRewards {
+            velocity: 1.0,
+            velocity_sigma_m_s: 0.1,
+            lateral: 2.0,
+            yaw_rate: 0.2,
+            upright: 1.0,
+            height: 50.0,
+            gait: 0.3,
+            clearance: 0.2,
+            clearance_target_m: 0.02,
+            action_rate: 0.01,
+            work: 0.5,
+            alive: 0.1,
+            fall: 5.0,
+        }
+    }
+}
+
+impl Default for JointWalkRandomisation {
+    fn default() -> Self {
+        JointWalkRandomisation {
+            stiffness_spread_pct: 0.0,
+            friction_range: None,
+            start_perturbation_deg: 0.0,
+            max_action_latency_steps: 0,
+        }
+    }
+}
+
+/// `Err` naming `field` unless `value` lies in `[low, high]` (and is finite).
+fn within(field: &str, value: f64, low: f64, high: f64, unit: &str) -> Result<(), TaskError> {
+    if value.is_finite() && (low..=high).contains(&value) {
+        Ok(())
+    } else {
+        Err(invalid(
+            format!("joint_walk.{field}"),
+            value,
+            format!("must be in [{low}, {high}] {unit}"),
+        ))
+    }
+}
+
+impl JointWalkConfig {
+    /// Checks every setting once, and the control period against `sim`'s physics
+    /// step; the error names the field and its value.
+    pub fn validate(&self, sim: &SimConfig) -> Result<(), TaskError> {
+        self.physics_steps_per_control(sim).map(|_| ())
+    }
+
+    /// The physics steps of one control step, after [`JointWalkConfig::validate`]'s
+    /// checks: `control_dt_s` must be a whole multiple of `sim.timestep_s`.
+    pub fn physics_steps_per_control(&self, sim: &SimConfig) -> Result<usize, TaskError> {
+        sim.validate()?;
+        let steps = sim.steps_per(self.control_dt_s, "joint_walk.control_dt_s")?;
+        within("control_dt_s", self.control_dt_s, 1e-3, 0.1, "s")?;
+        within("action_scale_rad", self.action_scale_rad, 0.0, 1.0, "rad")?;
+        within(
+            "hip_pitch_offset_rad",
+            self.hip_pitch_offset_rad,
+            -0.5,
+            0.5,
+            "rad",
+        )?;
+        within("knee_offset_rad", self.knee_offset_rad, -0.5, 0.5, "rad")?;
+        within(
+            "ankle_pitch_offset_rad",
+            self.ankle_pitch_offset_rad,
+            -0.5,
+            0.5,
+            "rad",
+        )?;
+        within("start_ramp_s", self.start_ramp_s, 0.0, 5.0, "s")?;
+        within("start_hold_s", self.start_hold_s, 0.0, 10.0, "s")?;
+        within("gait_frequency_hz", self.gait_frequency_hz, 0.1, 5.0, "Hz")?;
+        within("target_speed_m_s", self.target_speed_m_s, -1.0, 1.0, "m/s")?;
+        within("episode_s", self.episode_s, self.control_dt_s, 3600.0, "s")?;
+        within(
+            "fall_height_fraction",
+            self.fall_height_fraction,
+            0.1,
+            0.95,
+            "",
+        )?;
+        within("fall_tilt_deg", self.fall_tilt_deg, 5.0, 90.0, "degrees")?;
+        self.rewards.validate()?;
+        self.randomise.validate()?;
+        let n = &self.observation_noise;
+        within(
+            "observation_noise.encoder_rad",
+            n.encoder_rad,
+            0.0,
+            0.5,
+            "rad",
+        )?;
+        within(
+            "observation_noise.imu_angle_rad",
+            n.imu_angle_rad,
+            0.0,
+            0.5,
+            "rad",
+        )?;
+        within(
+            "observation_noise.gyro_rad_s",
+            n.gyro_rad_s,
+            0.0,
+            5.0,
+            "rad/s",
+        )?;
+        Ok(steps)
+    }
+
+    /// Control steps of an episode before the time limit: `episode_s` over
+    /// `control_dt_s`, rounded, at least one.
+    pub fn max_episode_steps(&self) -> u32 {
+        ((self.episode_s / self.control_dt_s).round() as u32).max(1)
+    }
+}
+
+impl JointWalkRewards {
+    fn validate(&self) -> Result<(), TaskError> {
+        let weights = [
+            ("velocity", self.velocity),
+            ("lateral", self.lateral),
+            ("yaw_rate", self.yaw_rate),
+            ("upright", self.upright),
+            ("height", self.height),
+            ("gait", self.gait),
+            ("clearance", self.clearance),
+            ("action_rate", self.action_rate),
+            ("work", self.work),
+            ("alive", self.alive),
+            ("fall", self.fall),
+        ];
+        for (name, w) in weights {
+            within(&format!("rewards.{name}"), f64::from(w), 0.0, 1e3, "")?;
+        }
+        let sigma = self.velocity_sigma_m_s;
+        within("rewards.velocity_sigma_m_s", sigma, 1e-3, 10.0, "m/s")?;
+        within(
+            "rewards.clearance_target_m",
+            self.clearance_target_m,
+            1e-3,
+            0.2,
+            "m",
+        )
+    }
+}
+
+impl JointWalkRandomisation {
+    fn validate(&self) -> Result<(), TaskError> {
+        within(
+            "randomise.stiffness_spread_pct",
+            self.stiffness_spread_pct,
+            0.0,
+            50.0,
+            "%",
+        )?;
+        if let Some([low, high]) = self.friction_range {
+            within("randomise.friction_range", low, 0.01, 5.0, "")?;
+            within("randomise.friction_range", high, low, 5.0, "")?;
+        }
+        let deg = self.start_perturbation_deg;
+        within(
+            "randomise.start_perturbation_deg",
+            deg,
+            0.0,
+            10.0,
+            "degrees",
+        )?;
+        let latency = f64::from(self.max_action_latency_steps);
+        within(
+            "randomise.max_action_latency_steps",
+            latency,
+            0.0,
+            5.0,
+            "control steps",
+        )
+    }
+
+    /// Whether an episode may need a world built with other physics settings.
+    pub(crate) fn rebuilds_world(&self) -> bool {
+        self.stiffness_spread_pct > 0.0 || self.friction_range.is_some()
+    }
+}

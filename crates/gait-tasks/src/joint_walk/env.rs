@@ -1,0 +1,318 @@
+//! [`JointWalkEnv`]: the environment contract over the legs' joint targets.
+
+use std::collections::VecDeque;
+
+use gait_env::{BoxSpace, Env, EnvError, EnvId, Step};
+use gait_robot::{Joints, RobotModel};
+use gait_sim::{GroundTruth, SimConfig, World};
+
+use super::JointWalkConfig;
+use super::episode::{EpisodeDraws, EpisodeWorld};
+use super::legs::LegLayout;
+use super::observation::{Observer, Reading};
+use super::reward::{Motion, reward};
+use crate::{TaskError, backend, wrap_rad};
+
+/// The environment's name; its id is `NaoJointWalk-v0`.
+pub const JOINT_WALK_NAME: &str = "NaoJointWalk";
+
+/// The environment's version: bumped by any change of reward, observation or
+/// termination.
+pub const JOINT_WALK_VERSION: u32 = 0;
+
+/// What one step did, by ground truth (for logs and evaluation, never observed).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointWalkInfo {
+    /// The step's torso motion, posture and feet, as the rewards read them.
+    pub motion: Motion,
+    /// The phase clock after the step, in [0, 1).
+    pub phase: f64,
+    /// Torso height above the terrain, metres.
+    pub torso_height_m: f64,
+    /// Distance walked along the start heading since the episode began, metres.
+    pub forward_m: f64,
+    /// Simulated time since the world's reset, seconds.
+    pub sim_time_s: f64,
+    /// The episode's randomised settings.
+    pub draws: EpisodeDraws,
+}
+
+/// Ground truth at the start of an episode or of a step, to measure the step by.
+#[derive(Debug, Clone, Copy)]
+struct Mark {
+    torso_pos: [f64; 3],
+    yaw: f64,
+    work_j: f64,
+}
+
+/// A walk learned by continuous control of the legs' joint targets (B-Human's
+/// learned NAO walk, MuJoCo Playground's OP3 joystick): one action in [-1, 1] per
+/// motorised leg joint every `control_dt_s`, the target the default posture plus
+/// `action_scale_rad` x action; observed through the robot's own sensors and a
+/// phase clock ([`super::observation`]); paid by named terms ([`super::reward`]);
+/// terminated by a fall (ground truth), truncated by [`gait_env::TimeLimit`]
+/// ([`super::joint_walk_v0`]).
+pub struct JointWalkEnv {
+    id: EnvId,
+    config: JointWalkConfig,
+    physics: EpisodeWorld,
+    legs: LegLayout,
+    observer: Observer,
+    actions: BoxSpace,
+    physics_steps: usize,
+    next_seed: u64,
+    running: bool,
+    // The episode so far.
+    draws: EpisodeDraws,
+    steps: u32,
+    last_action: Vec<f32>,
+    last_reading: Option<Reading>,
+    pending: VecDeque<Joints<f64>>,
+    heading: f64,
+    start: Mark,
+    last: Mark,
+    start_height_m: f64,
+    start_foot_z: [f64; 2],
+}
+
+impl JointWalkEnv {
+    /// The walk of `robot` in a world built with `sim`; the config is checked first
+    /// ([`JointWalkConfig::validate`]).
+    pub fn new(
+        robot: &RobotModel,
+        sim: SimConfig,
+        config: JointWalkConfig,
+    ) -> Result<Self, TaskError> {
+        let physics_steps = config.physics_steps_per_control(&sim)?;
+        let legs = LegLayout::new(robot, &config);
+        let physics = EpisodeWorld::new(robot, sim, &legs, &config)?;
+        let weight = physics.world().robot_weight_n();
+        let observer = Observer::new(&legs, config.observation_noise, weight, robot.fsr_max_n);
+        let n = legs.actuated().len();
+        let mark = Mark {
+            torso_pos: [0.0; 3],
+            yaw: 0.0,
+            work_j: 0.0,
+        };
+        Ok(JointWalkEnv {
+            id: EnvId::new(JOINT_WALK_NAME, JOINT_WALK_VERSION),
+            actions: BoxSpace::new(vec![-1.0; n], vec![1.0; n]),
+            draws: EpisodeDraws {
+                stiffness_scale: physics.world().config().servo_stiffness_scale,
+                friction: None,
+                latency_steps: 0,
+            },
+            config,
+            physics,
+            legs,
+            observer,
+            physics_steps,
+            next_seed: 0,
+            running: false,
+            steps: 0,
+            last_action: vec![0.0; n],
+            last_reading: None,
+            pending: VecDeque::new(),
+            heading: 0.0,
+            start: mark,
+            last: mark,
+            start_height_m: 0.0,
+            start_foot_z: [0.0; 2],
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &JointWalkConfig {
+        &self.config
+    }
+
+    /// The legs: the joints observed and moved, and the default posture.
+    pub fn legs(&self) -> &LegLayout {
+        &self.legs
+    }
+
+    /// The world (for evaluation and viewers; the observation never reads its truth).
+    pub fn world(&self) -> &World {
+        self.physics.world()
+    }
+
+    /// The phase clock after `steps` control steps, in [0, 1).
+    fn phase(&self, steps: u32) -> f64 {
+        let cycles = f64::from(steps) * self.config.control_dt_s * self.config.gait_frequency_hz;
+        cycles.fract()
+    }
+
+    fn mark(&self, truth: &GroundTruth) -> Mark {
+        Mark {
+            torso_pos: truth.torso_pos,
+            yaw: truth.yaw,
+            work_j: self.world().positive_work_j(),
+        }
+    }
+
+    /// The observation of `now`, checked finite (a diverging simulation is an error).
+    fn observe(&self, now: &Reading) -> Result<Vec<f32>, EnvError> {
+        let before = self.last_reading.as_ref().unwrap_or(now);
+        let phase = self.phase(self.steps);
+        let (dt, command) = (self.config.control_dt_s, self.config.target_speed_m_s);
+        let x = (self.observer).observe(
+            &self.legs,
+            now,
+            before,
+            dt,
+            &self.last_action,
+            phase,
+            command,
+        );
+        match x.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(EnvError::Diverged {
+                id: self.id.clone(),
+                index,
+                value: x[index],
+            }),
+            None => Ok(x),
+        }
+    }
+
+    /// What the step from `self.last` to `truth` did.
+    fn motion(&self, truth: &GroundTruth, load: [f64; 2], action: &[f32]) -> Motion {
+        let dt = self.config.control_dt_s;
+        let (dx, dy) = (
+            truth.torso_pos[0] - self.last.torso_pos[0],
+            truth.torso_pos[1] - self.last.torso_pos[1],
+        );
+        let (s, c) = self.heading.sin_cos();
+        let change = action
+            .iter()
+            .zip(&self.last_action)
+            .map(|(a, b)| f64::from(a - b).powi(2));
+        Motion {
+            forward_m_s: (c * dx + s * dy) / dt,
+            lateral_m_s: (-s * dx + c * dy) / dt,
+            yaw_rate_rad_s: wrap_rad(truth.yaw - self.last.yaw) / dt,
+            tilt_rad: truth.tilt,
+            height_change_m: truth.torso_height_m - self.start_height_m,
+            foot_rise_m: [0, 1].map(|k| truth.foot_pos[k][2] - self.start_foot_z[k]),
+            load,
+            work_j: self.world().positive_work_j() - self.last.work_j,
+            action_change_sq: change.sum(),
+            fell: self.fell(truth),
+        }
+    }
+
+    /// The fall rule: the torso below a fraction of its start height, or tilted
+    /// past the limit (ground truth).
+    fn fell(&self, truth: &GroundTruth) -> bool {
+        truth.torso_height_m < self.config.fall_height_fraction * self.start_height_m
+            || truth.tilt > self.config.fall_tilt_deg.to_radians()
+    }
+}
+
+impl Env for JointWalkEnv {
+    type Info = JointWalkInfo;
+
+    fn id(&self) -> &EnvId {
+        &self.id
+    }
+
+    fn observation_space(&self) -> &BoxSpace {
+        self.observer.space()
+    }
+
+    type Space = BoxSpace;
+
+    fn action_space(&self) -> &BoxSpace {
+        &self.actions
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Vec<f32>, EnvError> {
+        let seed = seed.unwrap_or(self.next_seed);
+        self.next_seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        self.running = false;
+        self.draws = (self.physics)
+            .begin(seed, &self.legs, &self.config)
+            .map_err(|e| backend(&self.id, e))?;
+        self.observer
+            .reseed(gait_env::derive_seed(seed, "observation noise"));
+        let default = *self.legs.default_posture();
+        self.pending = std::iter::repeat_n(default, self.draws.latency_steps).collect();
+        self.steps = 0;
+        self.last_action.fill(0.0);
+        let truth = self.world().ground_truth();
+        self.heading = truth.yaw;
+        self.start = self.mark(&truth);
+        self.last = self.start;
+        self.start_height_m = truth.torso_height_m;
+        self.start_foot_z = truth.foot_pos.map(|p| p[2]);
+        let s = self.physics.world_mut().sense();
+        let reading = self.observer.read(&s, &self.legs);
+        self.last_reading = None;
+        let x = self.observe(&reading)?;
+        self.last_reading = Some(reading);
+        self.running = true;
+        Ok(x)
+    }
+
+    fn step(&mut self, action: Vec<f32>) -> Result<Step<JointWalkInfo>, EnvError> {
+        if !self.running {
+            return Err(EnvError::NeedsReset {
+                id: self.id.clone(),
+            });
+        }
+        // Refused before anything changes.
+        self.actions.check_action(&action)?;
+        let robot = self.world().robot();
+        let targets = self
+            .legs
+            .targets(robot, &action, self.config.action_scale_rad);
+        // Latency: a target waits `latency_steps` control steps in the queue.
+        self.pending.push_back(targets);
+        let sent = self.pending.pop_front().expect("the target just queued");
+        let world = self.physics.world_mut();
+        world.set_targets_clamped(&sent);
+        let stepped = world.step_n(self.physics_steps);
+        if let Err(e) = stepped {
+            self.running = false;
+            return Err(backend(&self.id, e));
+        }
+        self.steps += 1;
+        let s = self.physics.world_mut().sense();
+        let truth = self.world().ground_truth();
+        let weight = self.world().robot_weight_n();
+        let load = s.fsr.map(|f| f.total() / weight);
+        let motion = self.motion(&truth, load, &action);
+        let phase = self.phase(self.steps);
+        let reward = reward(
+            &self.config.rewards,
+            self.config.target_speed_m_s,
+            phase,
+            &motion,
+        );
+        let reading = self.observer.read(&s, &self.legs);
+        self.last_action = action;
+        let observation = self.observe(&reading);
+        self.last_reading = Some(reading);
+        self.last = self.mark(&truth);
+        let observation = observation.inspect_err(|_| self.running = false)?;
+        let (dx, dy) = (
+            truth.torso_pos[0] - self.start.torso_pos[0],
+            truth.torso_pos[1] - self.start.torso_pos[1],
+        );
+        let info = JointWalkInfo {
+            motion,
+            phase,
+            torso_height_m: truth.torso_height_m,
+            forward_m: self.heading.cos() * dx + self.heading.sin() * dy,
+            sim_time_s: self.world().time(),
+            draws: self.draws,
+        };
+        self.running = !motion.fell;
+        Ok(Step {
+            observation,
+            reward,
+            terminated: motion.fell,
+            truncated: false,
+            info,
+        })
+    }
+}

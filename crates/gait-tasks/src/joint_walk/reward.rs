@@ -1,0 +1,148 @@
+//! The walk's reward as named terms, from what one control step did.
+//!
+//! | term | value per control step | reads |
+//! | --- | --- | --- |
+//! | `velocity` | `w exp(-(v_x - target)^2 / sigma^2)` | ground truth torso displacement |
+//! | `lateral` | `-w v_y^2` | ground truth |
+//! | `yaw_rate` | `-w (d yaw / dt)^2` | ground truth |
+//! | `upright` | `-w tilt^2` | ground truth |
+//! | `height` | `-w (h - h_start)^2` | ground truth |
+//! | `gait` | `w clamp(load_stance - load_swing, -1, 1)` | the FSRs, the phase clock |
+//! | `clearance` | `w clamp(rise_swing / target, 0, 1)` | ground truth foot height |
+//! | `action_rate` | `-w abs(a_t - a_{t-1})^2` | the actions |
+//! | `work` | `-w` x positive actuator work, J | the simulator's work counter |
+//! | `alive` | `w` while up | |
+//! | `fall` | `-w` on the step that falls | ground truth |
+//!
+//! The phase clock puts the left foot in swing in the first half of each cycle and
+//! the right foot in the second ([`swing_foot`]).
+
+use gait_env::Reward;
+use gait_robot::Side;
+
+use super::JointWalkRewards;
+
+/// What one control step did, as the rewards read it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// Torso speed along the start heading, m/s (displacement over the step).
+    pub forward_m_s: f64,
+    /// Torso speed across the start heading (left +), m/s.
+    pub lateral_m_s: f64,
+    /// Torso yaw rate (left +), rad/s.
+    pub yaw_rate_rad_s: f64,
+    /// Torso tilt from the vertical, radians.
+    pub tilt_rad: f64,
+    /// Torso height minus its height at the episode's start, metres.
+    pub height_change_m: f64,
+    /// Each foot's (left, right) rise over its height at the episode's start, metres.
+    pub foot_rise_m: [f64; 2],
+    /// Each foot's FSR sum over the body weight (what the robot senses).
+    pub load: [f64; 2],
+    /// The actuators' positive work during the step, joules.
+    pub work_j: f64,
+    /// `|a_t - a_{t-1}|^2` of the actions.
+    pub action_change_sq: f64,
+    /// The robot fell in this step.
+    pub fell: bool,
+}
+
+/// The foot the phase clock puts in swing at `phase` (in [0, 1)): the left in the
+/// first half of the cycle, the right in the second.
+///
+/// ```
+/// use gait_tasks::Side;
+/// use gait_tasks::joint_walk::reward::swing_foot;
+/// assert_eq!(swing_foot(0.25), Side::Left);
+/// assert_eq!(swing_foot(0.5), Side::Right);
+/// ```
+pub fn swing_foot(phase: f64) -> Side {
+    if phase < 0.5 { Side::Left } else { Side::Right }
+}
+
+/// The named terms of one step with weights `w`, command `target_m_s` and the
+/// phase clock at `phase`.
+pub fn reward(w: &JointWalkRewards, target_m_s: f64, phase: f64, m: &Motion) -> Reward {
+    let sq = |x: f64| (x * x) as f32;
+    let speed_error = (m.forward_m_s - target_m_s) / w.velocity_sigma_m_s;
+    let swing = swing_foot(phase);
+    let (sw, st) = (swing.index(), swing.other().index());
+    let gait = (m.load[st] - m.load[sw]).clamp(-1.0, 1.0) as f32;
+    let clearance = (m.foot_rise_m[sw] / w.clearance_target_m).clamp(0.0, 1.0) as f32;
+    Reward::new()
+        .with(
+            "velocity",
+            w.velocity * (-speed_error * speed_error).exp() as f32,
+        )
+        .with("lateral", -w.lateral * sq(m.lateral_m_s))
+        .with("yaw_rate", -w.yaw_rate * sq(m.yaw_rate_rad_s))
+        .with("upright", -w.upright * sq(m.tilt_rad))
+        .with("height", -w.height * sq(m.height_change_m))
+        .with("gait", w.gait * gait)
+        .with("clearance", w.clearance * clearance)
+        .with("action_rate", -w.action_rate * m.action_change_sq as f32)
+        .with("work", -w.work * m.work_j as f32)
+        .with("alive", if m.fell { 0.0 } else { w.alive })
+        .with("fall", if m.fell { -w.fall } else { 0.0 })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn still() -> Motion {
+        Motion {
+            forward_m_s: 0.0,
+            lateral_m_s: 0.0,
+            yaw_rate_rad_s: 0.0,
+            tilt_rad: 0.0,
+            height_change_m: 0.0,
+            foot_rise_m: [0.0; 2],
+            load: [0.5; 2],
+            work_j: 0.0,
+            action_change_sq: 0.0,
+            fell: false,
+        }
+    }
+
+    #[test]
+    fn standing_still_earns_little_of_the_velocity_term() {
+        let w = JointWalkRewards::default();
+        let r = reward(&w, 0.2, 0.1, &still());
+        assert!(r.term("velocity").unwrap() < 0.02, "{r:?}");
+        let walking = Motion {
+            forward_m_s: 0.2,
+            ..still()
+        };
+        assert_eq!(reward(&w, 0.2, 0.1, &walking).term("velocity"), Some(1.0));
+    }
+
+    #[test]
+    fn the_swing_foot_is_paid_for_being_unloaded_and_lifted() {
+        let w = JointWalkRewards::default();
+        let left_swing = Motion {
+            load: [0.0, 1.0],
+            foot_rise_m: [0.03, 0.0],
+            ..still()
+        };
+        let r = reward(&w, 0.2, 0.25, &left_swing);
+        assert_eq!(r.term("gait"), Some(w.gait));
+        assert_eq!(r.term("clearance"), Some(w.clearance));
+        // The same feet in the other half of the cycle: the wrong foot is up.
+        let r = reward(&w, 0.2, 0.75, &left_swing);
+        assert_eq!(r.term("gait"), Some(-w.gait));
+        assert_eq!(r.term("clearance"), Some(0.0));
+    }
+
+    #[test]
+    fn a_fall_pays_the_fall_term_and_no_alive_bonus() {
+        let w = JointWalkRewards::default();
+        let fell = Motion {
+            fell: true,
+            ..still()
+        };
+        let r = reward(&w, 0.2, 0.0, &fell);
+        assert_eq!(r.term("fall"), Some(-w.fall));
+        assert_eq!(r.term("alive"), Some(0.0));
+    }
+}

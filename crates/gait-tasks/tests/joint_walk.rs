@@ -1,0 +1,235 @@
+//! The continuous-control walk (`NaoJointWalk-v0`) against the contract: seeded
+//! determinism, refused actions, a stand with zero actions, a fall, its config's
+//! errors, and an observation that holds no ground truth.
+
+use std::path::Path;
+
+use gait_env::{Env, EnvError, check_env};
+use gait_robot::RobotModel;
+use gait_sim::SimConfig;
+use gait_tasks::joint_walk::{JointWalkRandomisation, ObservationNoise};
+use gait_tasks::{JointWalkConfig, JointWalkEnv, TaskError, joint_walk_v0};
+
+fn robot() -> RobotModel {
+    RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
+        .unwrap()
+}
+
+fn env(config: JointWalkConfig) -> JointWalkEnv {
+    JointWalkEnv::new(&robot(), SimConfig::default(), config).unwrap()
+}
+
+#[test]
+fn the_walk_passes_check_env() {
+    let mut walk =
+        joint_walk_v0(&robot(), SimConfig::default(), JointWalkConfig::default()).unwrap();
+    assert_eq!(walk.id().to_string(), "NaoJointWalk-v0");
+    assert_eq!(walk.max_episode_steps(), 1000, "20 s at 50 Hz");
+    let report = check_env(&mut walk, 7, 60).unwrap();
+    assert_eq!(report.steps, 61);
+    assert!(report.refused_actions > 60, "{report:?}");
+}
+
+#[test]
+fn the_walk_passes_check_env_with_every_randomisation_on() {
+    let config = JointWalkConfig {
+        randomise: JointWalkRandomisation {
+            stiffness_spread_pct: 10.0,
+            friction_range: Some([0.5, 1.0]),
+            start_perturbation_deg: 2.0,
+            max_action_latency_steps: 2,
+        },
+        observation_noise: ObservationNoise {
+            encoder_rad: 0.002,
+            imu_angle_rad: 0.01,
+            gyro_rad_s: 0.05,
+        },
+        ..JointWalkConfig::default()
+    };
+    let mut walk = env(config);
+    check_env(&mut walk, 3, 20).unwrap();
+    // Two seeds draw two worlds.
+    walk.reset(Some(1)).unwrap();
+    let first = walk.world().config().clone();
+    walk.reset(Some(2)).unwrap();
+    assert_ne!(&first, walk.world().config());
+}
+
+#[test]
+fn one_action_per_motorised_leg_joint_and_a_bounded_observation() {
+    let walk = env(JointWalkConfig::default());
+    let r = robot();
+    // Twelve leg joints by role; RHipYawPitch follows LHipYawPitch's motor.
+    assert_eq!(walk.legs().sensed().len(), 12);
+    assert_eq!(walk.action_space().dim(), 11);
+    let follower = r.joint("RHipYawPitch").unwrap();
+    assert!(!walk.legs().actuated().contains(&follower));
+    // 3 gravity + 3 gyro + 12 angles + 12 speeds + 8 FSRs + 11 actions + 2 phase + 1 command.
+    assert_eq!(walk.observation_space().dim(), 52);
+}
+
+#[test]
+fn zero_actions_stand_for_five_seconds() {
+    let mut walk = env(JointWalkConfig::default());
+    let first = walk.reset(Some(11)).unwrap();
+    let n = walk.action_space().dim();
+    let h0 = walk.world().ground_truth().torso_height_m;
+    for k in 0..250 {
+        let step = walk.step(vec![0.0; n]).unwrap();
+        assert!(!step.terminated, "fell at step {k}: {:?}", step.info);
+        assert!(step.reward.term("alive").unwrap() > 0.0);
+    }
+    let truth = walk.world().ground_truth();
+    assert!(
+        (truth.torso_height_m - h0).abs() < 0.01,
+        "{h0} -> {}",
+        truth.torso_height_m
+    );
+    assert!(truth.tilt < 0.1, "tilt {}", truth.tilt);
+    // The observation starts at the default posture, with no speed and the phase at 0.
+    let d = walk.observation_space().dim();
+    assert_eq!(&first[d - 3..], &[1.0, 0.0, 0.2]);
+}
+
+#[test]
+fn b_humans_walk_posture_stands_too() {
+    // B-Human's learned walk adds its actions to hip pitch -0.2, knee 0.4 and ankle
+    // pitch -0.25 rad: as offsets from StandInit by role, that posture stands 5 s
+    // (leaning 3.6 degrees forward; StandInit, the default, stands upright).
+    let r = robot();
+    let leg = r.legs[0];
+    let config = JointWalkConfig {
+        hip_pitch_offset_rad: -0.2 - r.stand_init[leg.hip_pitch],
+        knee_offset_rad: 0.4 - r.stand_init[leg.knee_pitch],
+        ankle_pitch_offset_rad: -0.25 - r.stand_init[leg.ankle_pitch],
+        ..JointWalkConfig::default()
+    };
+    let mut walk = env(config);
+    walk.reset(Some(1)).unwrap();
+    let n = walk.action_space().dim();
+    for k in 0..250 {
+        assert!(
+            !walk.step(vec![0.0; n]).unwrap().terminated,
+            "fell at step {k}"
+        );
+    }
+    assert!(walk.world().ground_truth().tilt < 0.1);
+}
+
+#[test]
+fn a_wild_action_sequence_falls_and_pays_the_fall_term() {
+    let mut walk = env(JointWalkConfig::default());
+    walk.reset(Some(5)).unwrap();
+    let n = walk.action_space().dim();
+    for k in 0..1000 {
+        // All joints to one end of the box and back every 0.2 s.
+        let a = if (k / 10) % 2 == 0 { 1.0 } else { -1.0 };
+        let step = walk.step(vec![a; n]).unwrap();
+        if step.terminated {
+            assert!(!step.truncated);
+            assert_eq!(step.reward.term("fall"), Some(-walk.config().rewards.fall));
+            assert!(matches!(
+                walk.step(vec![0.0; n]),
+                Err(EnvError::NeedsReset { .. })
+            ));
+            return;
+        }
+        assert_eq!(step.reward.term("fall"), Some(0.0));
+    }
+    panic!("20 s of wild actions and no fall");
+}
+
+#[test]
+fn invalid_actions_are_refused_and_change_nothing() {
+    let mut walk = env(JointWalkConfig::default());
+    let mut twin = env(JointWalkConfig::default());
+    walk.reset(Some(9)).unwrap();
+    twin.reset(Some(9)).unwrap();
+    let n = walk.action_space().dim();
+    let before = (walk.world().time(), walk.world().ground_truth());
+    let mut nan = vec![0.0; n];
+    nan[3] = f32::NAN;
+    let mut outside = vec![0.0; n];
+    outside[0] = 1.5;
+    assert!(matches!(
+        walk.step(nan),
+        Err(EnvError::ActionNotFinite { index: 3, .. })
+    ));
+    assert!(matches!(
+        walk.step(outside),
+        Err(EnvError::ActionOutsideBox { index: 0, .. })
+    ));
+    assert!(matches!(
+        walk.step(vec![0.0; n + 1]),
+        Err(EnvError::ActionShape { .. })
+    ));
+    assert_eq!((walk.world().time(), walk.world().ground_truth()), before);
+    let action = vec![0.3; n];
+    assert_eq!(
+        walk.step(action.clone()).unwrap(),
+        twin.step(action).unwrap()
+    );
+}
+
+#[test]
+fn a_config_error_names_the_field_and_the_value() {
+    let typo = toml::from_str::<JointWalkConfig>("action_scale = 0.3").unwrap_err();
+    assert!(typo.to_string().contains("action_scale"), "{typo}");
+    let config: JointWalkConfig = toml::from_str("[rewards]\nvelocity = 2.0").unwrap();
+    assert_eq!(config.rewards.velocity, 2.0);
+
+    let sim = SimConfig::default();
+    let bad = |config: JointWalkConfig| config.validate(&sim).unwrap_err().to_string();
+    let off_step = bad(JointWalkConfig {
+        control_dt_s: 0.021,
+        ..JointWalkConfig::default()
+    });
+    assert!(
+        off_step.contains("joint_walk.control_dt_s") && off_step.contains("0.021"),
+        "{off_step}"
+    );
+    assert!(
+        off_step.contains("0.002"),
+        "names the physics step: {off_step}"
+    );
+    let mut config = JointWalkConfig::default();
+    config.randomise.stiffness_spread_pct = 80.0;
+    match config.validate(&sim) {
+        Err(TaskError::InvalidField { field, value, .. }) => {
+            assert_eq!(field, "joint_walk.randomise.stiffness_spread_pct");
+            assert_eq!(value, "80");
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(JointWalkEnv::new(&robot(), sim, config).is_err());
+}
+
+#[test]
+fn the_observation_holds_no_ground_truth() {
+    // The wall is in the ground truth (and the sonars see it), not in the walk's
+    // observation: moving it moves nothing the policy reads.
+    let near = SimConfig {
+        wall_distance_m: 0.5,
+        ..SimConfig::default()
+    };
+    let far = SimConfig {
+        wall_distance_m: 3.0,
+        ..SimConfig::default()
+    };
+    let config = JointWalkConfig::default();
+    let mut a = JointWalkEnv::new(&robot(), near, config.clone()).unwrap();
+    let mut b = JointWalkEnv::new(&robot(), far, config).unwrap();
+    assert_eq!(a.reset(Some(4)).unwrap(), b.reset(Some(4)).unwrap());
+    let n = a.action_space().dim();
+    for k in 0..25 {
+        let action: Vec<f32> = (0..n).map(|i| (0.1 * (k + i) as f32).sin() * 0.2).collect();
+        let (sa, sb) = (a.step(action.clone()).unwrap(), b.step(action).unwrap());
+        assert_eq!(sa.observation, sb.observation, "step {k}");
+        assert_eq!(sa.terminated, sb.terminated, "step {k}");
+        if sa.terminated {
+            break;
+        }
+    }
+    let (ta, tb) = (a.world().ground_truth(), b.world().ground_truth());
+    assert!((tb.wall_distance_m - ta.wall_distance_m - 2.5).abs() < 1e-9);
+}

@@ -1,0 +1,101 @@
+//! `gaitlab walk continuous`: the walk by continuous control learned end to end
+//! through the level runner, read back when finished, and its bad input refused
+//! before anything is written.
+
+mod common;
+use common::{absent_dir, assert_ran, gaitlab};
+
+/// A preset of the smallest PPO that learns at all: 2 environments of 64 steps
+/// an iteration, a check every 1 024 steps.
+const TINY: &str = r#"
+[joint_walk]
+learner = "ppo"
+total_steps = 2048
+check_every_steps = 1024
+goal_m = 2.0
+
+[joint_walk.task]
+episode_s = 2.0
+
+[joint_walk.ppo]
+num_envs = 2
+rollout_steps = 64
+minibatches = 4
+update_epochs = 2
+episode_sync_iterations = 4
+"#;
+
+#[test]
+fn a_tiny_continuous_walk_is_learned_checked_and_read_back() {
+    let dir = absent_dir("walk-continuous");
+    let preset = dir.with_extension("toml");
+    std::fs::write(&preset, TINY).unwrap();
+    let args = |json: bool| {
+        let mut cmd = gaitlab();
+        cmd.args(["walk", "continuous", "--preset"])
+            .arg(&preset)
+            .arg("--out")
+            .arg(&*dir);
+        if json {
+            cmd.arg("--json");
+        }
+        cmd.output().unwrap()
+    };
+    let out = args(true);
+    assert_ran(&out);
+    let result: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(result["steps"].as_u64().unwrap() >= 2048, "{result}");
+    // A nominal 2 s episode of a barely trained policy: it stood or fell, and
+    // the check says which by ground truth.
+    let last = &result["last"];
+    assert!(last["seconds"].as_f64().unwrap() > 0.0, "{result}");
+    assert!(dir.join("config.toml").exists());
+    for file in [
+        "policy.safetensors",
+        "result.json",
+        "ppo_metrics.jsonl",
+        "config.toml",
+    ] {
+        assert!(
+            dir.join("walker").join(file).exists(),
+            "walker/{file} missing"
+        );
+    }
+    let kept = gait_learn::BoxPolicy::load(&dir.join("walker/policy.safetensors")).unwrap();
+    assert_eq!(
+        kept.action_bounds().0.len(),
+        11,
+        "one action per NAO leg motor"
+    );
+    // Run again: read back, the same result.
+    let again = args(true);
+    assert_ran(&again);
+    assert_eq!(again.stdout, out.stdout);
+}
+
+#[test]
+fn a_preset_without_the_table_and_a_bad_budget_are_refused_before_writing() {
+    let dir = absent_dir("walk-continuous-bad");
+    let out = gaitlab()
+        .args(["walk", "continuous", "--preset", "paper", "--out"])
+        .arg(&*dir)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("preset paper has no [joint_walk] table"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "nothing written");
+
+    let out = gaitlab()
+        .args(["walk", "continuous", "--steps", "99999999999999", "--out"])
+        .arg(&*dir)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("joint_walk.total_steps"), "{err}");
+    assert!(!dir.exists(), "nothing written");
+}
