@@ -222,6 +222,9 @@ pub fn build(
             )?))
         }
         GaitSpec::Baseline(mode) => Ok(Box::new(BaselineGait::preset(mode, robot, seconds)?)),
+        GaitSpec::Walker(dir) if crate::joint_walker::joint_walker_dir(dir).is_some() => {
+            <crate::joint_walk::JointWalkLevel as Level>::gait(dir, robot)
+        }
         GaitSpec::Walker(dir) => <crate::walk::WalkLevel as Level>::gait(dir, robot),
         GaitSpec::Pose(dir) => <crate::poses::PoseLevel as Level>::gait(dir, robot),
         GaitSpec::Cycle(file) => crate::cycle::Cycle::load(file)?.gait(text, robot),

@@ -1,4 +1,4 @@
-//! The walk by continuous control as a level: `NaoJointWalk-v0` learned by a box
+//! The walk by continuous control as a level: `NaoJointWalk-v1` learned by a box
 //! learner (PPO by default) through the one level runner, its greedy checks a
 //! nominal episode each, the fastest walk that covers the goal kept.
 //!
@@ -16,7 +16,7 @@ use gait_learn::ppo::PpoConfig;
 use gait_learn::{LearnerConfig, LearnerKind, Policy};
 use gait_robot::RobotModel;
 use gait_sim::SimConfig;
-use gait_tasks::{JointWalkConfig, JointWalkEnv, joint_walk_v0};
+use gait_tasks::{JointWalkConfig, JointWalkEnv, joint_walk_v1};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, RunError};
@@ -177,7 +177,7 @@ impl Level for JointWalkLevel<'_> {
             // The checks run the nominal task: no randomised physics.
             task.randomise = Default::default();
         }
-        Ok(joint_walk_v0(self.robot, self.sim.clone(), task)?)
+        Ok(joint_walk_v1(self.robot, self.sim.clone(), task)?)
     }
     fn check(
         &mut self,
@@ -221,10 +221,10 @@ impl Level for JointWalkLevel<'_> {
             steps: learned.steps,
         }
     }
-    fn gait(_dir: &Path, _robot: &RobotModel) -> Result<Box<dyn crate::eval::Gait>> {
-        Err(RunError::Internal {
-            what: "a joint walker is evaluated by its own checks; eval walker:DIR does not run it yet",
-        })
+    fn gait(dir: &Path, robot: &RobotModel) -> Result<Box<dyn crate::eval::Gait>> {
+        Ok(Box::new(crate::joint_walker::JointWalkerGait::load(
+            dir, robot,
+        )?))
     }
 }
 
@@ -274,12 +274,8 @@ pub fn learn_joint_walk(
         sim,
         settings,
     };
+    let walker = job.out.join(JOINT_WALKER_DIR);
+    crate::joint_walker::write_joint_walker_config(&walker, &settings.task)?;
     progress.stage("joint walk", settings.total_steps, "steps");
-    run_level(
-        &mut level,
-        &plan,
-        &job.out.join(JOINT_WALKER_DIR),
-        stop,
-        progress,
-    )
+    run_level(&mut level, &plan, &walker, stop, progress)
 }

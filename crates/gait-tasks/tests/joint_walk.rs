@@ -1,4 +1,4 @@
-//! The continuous-control walk (`NaoJointWalk-v0`) against the contract: seeded
+//! The continuous-control walk (`NaoJointWalk-v1`) against the contract: seeded
 //! determinism, refused actions, a stand with zero actions, a fall, its config's
 //! errors, and an observation that holds no ground truth.
 
@@ -8,7 +8,7 @@ use gait_env::{Env, EnvError, check_env};
 use gait_robot::RobotModel;
 use gait_sim::SimConfig;
 use gait_tasks::joint_walk::{JointWalkRandomisation, ObservationNoise};
-use gait_tasks::{JointWalkConfig, JointWalkEnv, TaskError, joint_walk_v0};
+use gait_tasks::{JointWalkConfig, JointWalkEnv, TaskError, joint_walk_v1};
 
 fn robot() -> RobotModel {
     RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
@@ -22,8 +22,8 @@ fn env(config: JointWalkConfig) -> JointWalkEnv {
 #[test]
 fn the_walk_passes_check_env() {
     let mut walk =
-        joint_walk_v0(&robot(), SimConfig::default(), JointWalkConfig::default()).unwrap();
-    assert_eq!(walk.id().to_string(), "NaoJointWalk-v0");
+        joint_walk_v1(&robot(), SimConfig::default(), JointWalkConfig::default()).unwrap();
+    assert_eq!(walk.id().to_string(), "NaoJointWalk-v1");
     assert_eq!(walk.max_episode_steps(), 1000, "20 s at 50 Hz");
     let report = check_env(&mut walk, 7, 60).unwrap();
     assert_eq!(report.steps, 61);

@@ -71,6 +71,17 @@ fn a_tiny_continuous_walk_is_learned_checked_and_read_back() {
     let again = args(true);
     assert_ran(&again);
     assert_eq!(again.stdout, out.stdout);
+    // The walker is a gait: `eval walker:DIR` runs it closed loop on the
+    // trial's own sensors.
+    let eval = gaitlab()
+        .args(["eval", &format!("walker:{}", dir.display())])
+        .args(["--trials", "2", "--seconds", "2", "--json"])
+        .output()
+        .unwrap();
+    assert_ran(&eval);
+    let trials: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
+    assert_eq!(trials["summary"]["trials"].as_u64(), Some(2), "{trials}");
+    assert_eq!(trials["rows"].as_array().map(Vec::len), Some(2), "{trials}");
 }
 
 #[test]

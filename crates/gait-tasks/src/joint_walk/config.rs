@@ -12,7 +12,7 @@ use crate::error::invalid;
 ///
 /// The defaults follow B-Human's learned NAO walk (20 ms control, 1.5 Hz gait)
 /// and MuJoCo Playground's OP3 joystick task (bent-knee pose plus a scaled action);
-/// see `/work/shared/SPEC.md`, "A walk by continuous control".
+/// see `docs/levels.md`, "The walk by continuous control".
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct JointWalkConfig {
@@ -66,7 +66,11 @@ pub struct JointWalkConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct JointWalkRewards {
-    /// `velocity`: weight of `exp(-(v_x - target)^2 / sigma^2)`. Default 1.0.
+    /// `progress`: weight of `clamp(v_x / target, -1, 1)`, the speed along the
+    /// start heading as a share of the command: paid from the first shuffle on.
+    /// Default 1.0.
+    pub progress: f32,
+    /// `velocity`: weight of `exp(-(v_x - target)^2 / sigma^2)`. Default 0.5.
     pub velocity: f32,
     /// The tracking kernel's width sigma, m/s. Narrow, so that standing still
     /// (0.2 m/s off) earns exp(-4) = 0.02 only (MuJoCo Playground issue 361: a wide
@@ -97,7 +101,8 @@ pub struct JointWalkRewards {
     pub work: f32,
     /// `alive`: paid every step the robot is up. Default 0.1.
     pub alive: f32,
-    /// `fall`: penalty on the step that ends in a fall. Default 5.0.
+    /// `fall`: penalty on the step that ends in a fall. Default 10.0 (more than a
+    /// lunge's progress before it falls).
     pub fall: f32,
 }
 
@@ -160,7 +165,8 @@ impl Default for JointWalkConfig {
 impl Default for JointWalkRewards {
     fn default() -> Self {
         JointWalkRewards {
-            velocity: 1.0,
+            progress: 1.0,
+            velocity: 0.5,
             velocity_sigma_m_s: 0.1,
             lateral: 2.0,
             yaw_rate: 0.2,
@@ -172,7 +178,7 @@ impl Default for JointWalkRewards {
             action_rate: 0.01,
             work: 0.5,
             alive: 0.1,
-            fall: 5.0,
+            fall: 10.0,
         }
     }
 }
@@ -280,6 +286,7 @@ impl JointWalkConfig {
 impl JointWalkRewards {
     fn validate(&self) -> Result<(), TaskError> {
         let weights = [
+            ("progress", self.progress),
             ("velocity", self.velocity),
             ("lateral", self.lateral),
             ("yaw_rate", self.yaw_rate),

@@ -13,12 +13,12 @@ use super::observation::{Observer, Reading};
 use super::reward::{Motion, reward};
 use crate::{TaskError, backend, wrap_rad};
 
-/// The environment's name; its id is `NaoJointWalk-v0`.
+/// The environment's name; its id is `NaoJointWalk-v1`.
 pub const JOINT_WALK_NAME: &str = "NaoJointWalk";
 
 /// The environment's version: bumped by any change of reward, observation or
 /// termination.
-pub const JOINT_WALK_VERSION: u32 = 0;
+pub const JOINT_WALK_VERSION: u32 = 1;
 
 /// What one step did, by ground truth (for logs and evaluation, never observed).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,7 +51,7 @@ struct Mark {
 /// `action_scale_rad` x action; observed through the robot's own sensors and a
 /// phase clock ([`super::observation`]); paid by named terms ([`super::reward`]);
 /// terminated by a fall (ground truth), truncated by [`gait_env::TimeLimit`]
-/// ([`super::joint_walk_v0`]).
+/// ([`super::joint_walk_v1`]).
 pub struct JointWalkEnv {
     id: EnvId,
     config: JointWalkConfig,

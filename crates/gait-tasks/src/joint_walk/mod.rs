@@ -2,7 +2,7 @@
 //! the paper's: B-Human's learned NAO walk (20 ms control, leg targets as offsets
 //! from a bent-knee posture, a phase clock at 1.5 Hz) and MuJoCo Playground's OP3
 //! joystick task (target = default pose + scale x action; velocity tracking, posture
-//! and smoothness terms; randomised physics). See `/work/shared/SPEC.md`, "A walk by
+//! and smoothness terms; randomised physics). See `docs/levels.md`, "The walk by
 //! continuous control".
 //!
 //! - [`JointWalkConfig`]: time, posture, command, reward weights, randomisation;
@@ -12,7 +12,14 @@
 //!   the command (table in the module);
 //! - [`reward`]: the named terms (table in the module);
 //! - [`JointWalkEnv`]: the environment, terminated by a fall (ground truth), and
-//!   [`joint_walk_v0`], the environment inside its time limit.
+//!   [`joint_walk_v1`], the environment inside its time limit.
+//!
+//! ## Versions
+//! - v1: the `progress` term (speed along the start heading as a share of the
+//!   command, from the first shuffle on), the `velocity` kernel's weight 0.5 and
+//!   `fall` 10. Under v0 (the kernel alone, `fall` 5) PPO learned to stand:
+//!   0.42 m in a 20 s check after 300 000 steps.
+//! - v0: the first version.
 //!
 //! ## Limitations
 //! - One command, forward speed; no sideways or turning command yet.
@@ -40,9 +47,9 @@ use gait_sim::SimConfig;
 
 use crate::TaskError;
 
-/// `NaoJointWalk-v0`: [`JointWalkEnv`] of `robot` in a world built with `sim`,
+/// `NaoJointWalk-v1`: [`JointWalkEnv`] of `robot` in a world built with `sim`,
 /// truncated after `config.episode_s` ([`JointWalkConfig::max_episode_steps`]).
-pub fn joint_walk_v0(
+pub fn joint_walk_v1(
     robot: &RobotModel,
     sim: SimConfig,
     config: JointWalkConfig,

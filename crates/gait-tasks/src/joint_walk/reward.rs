@@ -2,6 +2,7 @@
 //!
 //! | term | value per control step | reads |
 //! | --- | --- | --- |
+//! | `progress` | `w clamp(v_x / target, -1, 1)` | ground truth torso displacement |
 //! | `velocity` | `w exp(-(v_x - target)^2 / sigma^2)` | ground truth torso displacement |
 //! | `lateral` | `-w v_y^2` | ground truth |
 //! | `yaw_rate` | `-w (d yaw / dt)^2` | ground truth |
@@ -69,7 +70,13 @@ pub fn reward(w: &JointWalkRewards, target_m_s: f64, phase: f64, m: &Motion) -> 
     let (sw, st) = (swing.index(), swing.other().index());
     let gait = (m.load[st] - m.load[sw]).clamp(-1.0, 1.0) as f32;
     let clearance = (m.foot_rise_m[sw] / w.clearance_target_m).clamp(0.0, 1.0) as f32;
+    // Progress pays every bit of speed up to the command, so that the first
+    // shuffles forward are paid (the narrow kernel alone pays standing 0.02 and a
+    // shuffle at 5 cm/s 0.1: NaoJointWalk-v0 learned to stand, 0.42 m in 20 s
+    // after 300 000 steps); the kernel then pays matching the command.
+    let progress = (m.forward_m_s / target_m_s).clamp(-1.0, 1.0) as f32;
     Reward::new()
+        .with("progress", w.progress * progress)
         .with(
             "velocity",
             w.velocity * (-speed_error * speed_error).exp() as f32,
@@ -114,7 +121,25 @@ mod tests {
             forward_m_s: 0.2,
             ..still()
         };
-        assert_eq!(reward(&w, 0.2, 0.1, &walking).term("velocity"), Some(1.0));
+        assert_eq!(
+            reward(&w, 0.2, 0.1, &walking).term("velocity"),
+            Some(w.velocity)
+        );
+        assert_eq!(reward(&w, 0.2, 0.1, &still()).term("progress"), Some(0.0));
+        assert_eq!(
+            reward(&w, 0.2, 0.1, &walking).term("progress"),
+            Some(w.progress)
+        );
+        let shuffle = Motion {
+            forward_m_s: 0.05,
+            ..still()
+        };
+        let paid = reward(&w, 0.2, 0.1, &shuffle).term("progress").unwrap();
+        assert_eq!(
+            paid,
+            0.25 * w.progress,
+            "a quarter of the command, a quarter of the pay"
+        );
     }
 
     #[test]

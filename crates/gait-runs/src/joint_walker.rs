@@ -1,0 +1,151 @@
+//! A learned joint walker as a gait (`walker:DIR` of a `walk continuous` run):
+//! its kept [`BoxPolicy`] run every control tick on the trial's own sensor
+//! readings, observed exactly as its training environment observes them
+//! (`gait_tasks::joint_walk::observation`), its targets sent as the environment
+//! sends a zero-latency action.
+
+use std::path::{Path, PathBuf};
+
+use gait_learn::BoxPolicy;
+use gait_robot::{Joints, RobotModel};
+use gait_sim::{Sensors, World};
+use gait_tasks::JointWalkConfig;
+use gait_tasks::joint_walk::LegLayout;
+use gait_tasks::joint_walk::observation::{Observer, Reading};
+
+use crate::error::{Result, RunError, io, parse};
+use crate::eval::Gait;
+use crate::joint_walk::{JOINT_WALKER_DIR, JOINT_WALKER_FILE};
+
+/// The environment settings a joint walker was learned with, beside its policy.
+pub const JOINT_WALKER_CONFIG: &str = "joint_walker.json";
+
+/// The walker folder of `dir`: `dir` itself when it holds a joint walker's
+/// settings, else its `walker/` (a run directory); None when neither does.
+pub fn joint_walker_dir(dir: &Path) -> Option<PathBuf> {
+    [dir.to_path_buf(), dir.join(JOINT_WALKER_DIR)]
+        .into_iter()
+        .find(|d| d.join(JOINT_WALKER_CONFIG).is_file())
+}
+
+/// Writes the settings a walker is learned with into its folder.
+pub fn write_joint_walker_config(dir: &Path, config: &JointWalkConfig) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(io("creating", dir))?;
+    crate::rundir::write_json(&dir.join(JOINT_WALKER_CONFIG), config)
+}
+
+/// A joint walker run as a gait.
+pub struct JointWalkerGait {
+    name: String,
+    config: JointWalkConfig,
+    robot: RobotModel,
+    legs: LegLayout,
+    observer: Observer,
+    policy: BoxPolicy,
+    steps: u32,
+    last_action: Vec<f32>,
+    before: Option<Reading>,
+}
+
+impl JointWalkerGait {
+    /// Loads the walker of `dir` (a walker folder or its run directory) for `robot`.
+    pub fn load(dir: &Path, robot: &RobotModel) -> Result<JointWalkerGait> {
+        let walker = joint_walker_dir(dir).ok_or_else(|| {
+            RunError::argument(
+                "gait",
+                dir.display(),
+                format!("holds no {JOINT_WALKER_CONFIG}: not a `walk continuous` run"),
+            )
+        })?;
+        let file = walker.join(JOINT_WALKER_CONFIG);
+        let text = std::fs::read_to_string(&file).map_err(io("reading", &file))?;
+        let config: JointWalkConfig =
+            serde_json::from_str(&text).map_err(parse("reading", &file))?;
+        let policy = BoxPolicy::load(&walker.join(JOINT_WALKER_FILE))?;
+        let legs = LegLayout::new(robot, &config);
+        // The FSRs are read over the world's weight, known at `start`; the
+        // observation's shape does not depend on it.
+        let observer = Observer::new(&legs, Default::default(), 1.0, robot.fsr_max_n);
+        let (inputs, outputs) = (
+            policy.obs_normalizer().0.len(),
+            policy.action_bounds().0.len(),
+        );
+        if inputs != observer.space().dim() || outputs != legs.actuated().len() {
+            return Err(RunError::argument(
+                "gait",
+                walker.display(),
+                format!(
+                    "its policy takes {inputs} observations and gives {outputs} actions; {} observes {} and moves {} joints",
+                    robot.name,
+                    observer.space().dim(),
+                    legs.actuated().len()
+                ),
+            ));
+        }
+        Ok(JointWalkerGait {
+            name: format!("walker:{}", dir.display()),
+            last_action: vec![0.0; outputs],
+            config,
+            robot: robot.clone(),
+            legs,
+            observer,
+            policy,
+            steps: 0,
+            before: None,
+        })
+    }
+
+    /// The phase clock after `steps` control steps, in [0, 1) (as the
+    /// environment's).
+    fn phase(&self) -> f64 {
+        let cycles =
+            f64::from(self.steps) * self.config.control_dt_s * self.config.gait_frequency_hz;
+        cycles.fract()
+    }
+}
+
+impl Gait for JointWalkerGait {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn control_dt_s(&self) -> f64 {
+        self.config.control_dt_s
+    }
+
+    fn start(&mut self, world: &mut World) -> Result<()> {
+        let weight = world.robot_weight_n();
+        self.observer = Observer::new(&self.legs, Default::default(), weight, self.robot.fsr_max_n);
+        self.steps = 0;
+        self.last_action.fill(0.0);
+        self.before = None;
+        Ok(())
+    }
+
+    fn tick(&mut self, world: &mut World, sensors: &Sensors) -> Result<()> {
+        let now = self.observer.read(sensors, &self.legs);
+        let before = self.before.unwrap_or(now);
+        let observation = self.observer.observe(
+            &self.legs,
+            &now,
+            &before,
+            self.config.control_dt_s,
+            &self.last_action,
+            self.phase(),
+            self.config.target_speed_m_s,
+        );
+        let action = self.policy.act(&observation);
+        let targets = self
+            .legs
+            .targets(&self.robot, &action, self.config.action_scale_rad);
+        world.set_targets_clamped(&targets);
+        self.last_action = action;
+        self.before = Some(now);
+        self.steps += 1;
+        Ok(())
+    }
+
+    fn start_posture(&self) -> Option<Joints<f64>> {
+        Some(*self.legs.default_posture())
+    }
+}
