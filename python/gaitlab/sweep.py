@@ -77,9 +77,10 @@ def load_spec(path: Path) -> dict:
     for s in grid.get("seed", [0]):
         if not isinstance(s, int) or not 0 <= s < 2**63:
             raise SpecError(f"{path}: [grid] seed {s!r}: a whole number from 0")
+    # gait_tasks::check_action_time's rule, checked before any run starts.
     for t in grid.get("action_time", []):
-        if not isinstance(t, (int, float)) or not 0 < t <= 2:
-            raise SpecError(f"{path}: [grid] action_time {t!r}: in (0, 2] s")
+        if not isinstance(t, (int, float)) or not 0.02 <= t <= 2:
+            raise SpecError(f"{path}: [grid] action_time {t!r}: an action time is in [0.02, 2] s")
     args = sweep.get("trial_args", [])
     if not isinstance(args, list) or not all(isinstance(a, str) for a in args):
         raise SpecError(f"{path}: [sweep] trial_args {args!r}: a list of strings")

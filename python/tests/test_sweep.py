@@ -51,7 +51,7 @@ def test_a_four_trial_sweep_on_local_ray_gathers_four_rows(tmp_path):
         ("[grid]\nseed = []\n", "[grid] seed = []: a non-empty list"),
         ("[grid]\nspeed = [1]\n", "'speed' is not one of"),
         ("[grid]\nseed = [0, 0]\n", "a value is given twice"),
-        ("[grid]\naction_time = [5.0]\n", "action_time 5.0: in (0, 2] s"),
+        ("[grid]\naction_time = [5.0]\n", "action_time 5.0: an action time is in [0.02, 2] s"),
         ('[sweep]\ntrial_args = ["--seed", "3"]\n[grid]\nseed = [1]\n', "--seed is set by the sweep"),
         ("[sweep]\nname = 'x'\n", "[grid] is missing"),
         ("[grid\n", "not TOML"),

@@ -7,6 +7,7 @@
 //! clip `obs_clip` in the metadata) and the action box (`action_low`,
 //! `action_high`). The action for an observation `o` is
 //! `clip(net(clip((o - obs_mean) / obs_std, ±obs_clip)), action_low, action_high)`.
+//! [`BoxPolicy::save_onnx`] writes that whole formula as one ONNX graph.
 
 use std::path::Path;
 
@@ -175,6 +176,14 @@ impl BoxPolicy {
             what,
         })?;
         write_atomic(path, &bytes).map_err(|source| NnError::Io {
+            file: path.into(),
+            source,
+        })
+    }
+
+    /// Writes [`BoxPolicy::to_onnx`] of the policy to `path`, atomically.
+    pub fn save_onnx(&self, path: &Path, doc: &str) -> Result<(), NnError> {
+        write_atomic(path, &self.to_onnx(doc)).map_err(|source| NnError::Io {
             file: path.into(),
             source,
         })

@@ -422,13 +422,15 @@ impl Cycle {
         let cycle: Cycle =
             serde_json::from_str(&text).map_err(parse("invalid cycle file", path))?;
         let t = cycle.action_time_s;
-        if cycle.poses.is_empty() || !(t.is_finite() && t > 0.0 && t <= 2.0) {
+        let rule = gait_tasks::check_action_time(t).err();
+        if cycle.poses.is_empty() || rule.is_some() {
             return Err(RunError::Parse {
                 what: "invalid cycle file",
                 path: path.to_owned(),
                 message: format!(
-                    "{} poses at action_time_s = {t}: give at least one pose and an action time in (0, 2] s",
-                    cycle.poses.len()
+                    "{} poses at action_time_s = {t}: give at least one pose; {}",
+                    cycle.poses.len(),
+                    rule.unwrap_or_else(|| "its action time is".to_owned())
                 ),
             });
         }

@@ -52,12 +52,8 @@ pub fn set_up_gait(
     let action_time = options.action_time_s;
     // A trial runs whole ticks of a gait; a tick longer than the trial would run on
     // past `--seconds` (an action time of 1e9 s would never end).
-    if !(action_time.is_finite() && action_time > 0.0 && action_time <= 2.0) {
-        return Err(RunError::argument(
-            "--action-time",
-            action_time,
-            "must be a number of seconds in (0, 2]",
-        ));
+    if let Err(rule) = gait_tasks::check_action_time(action_time) {
+        return Err(RunError::argument("--action-time", action_time, rule));
     }
     if matches!(spec, GaitSpec::Poses { .. }) {
         preset.sim.steps_per(action_time, "--action-time")?;

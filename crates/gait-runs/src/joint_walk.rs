@@ -47,6 +47,10 @@ pub struct JointWalkSettings {
     pub goal_m: f64,
     /// The environment.
     pub task: JointWalkConfig,
+    /// The ZMP engine walk whose joint targets the `imitation` term pays the
+    /// walk for following (`[joint_walk.teacher]`); none: no teacher.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub teacher: Option<crate::teacher::TeacherSettings>,
     /// PPO's table (with `learner = "ppo"`).
     pub ppo: PpoConfig,
     /// The cross-entropy method's table (with `learner = "cem"`).
@@ -61,6 +65,7 @@ impl Default for JointWalkSettings {
             check_every_steps: 100_000,
             goal_m: 2.0,
             task: JointWalkConfig::default(),
+            teacher: None,
             ppo: PpoConfig::default(),
             cem: CemConfig::default(),
         }
@@ -255,8 +260,16 @@ pub fn learn_joint_walk(
     stop: Option<&AtomicBool>,
     progress: &dyn Progress,
 ) -> Result<LevelRun<JointWalkResult>> {
-    let (settings, sim) = (job.settings, &job.preset.sim);
-    settings.validate()?;
+    let sim = &job.preset.sim;
+    job.settings.validate()?;
+    // The teacher's cycle is part of the task the walker learns (and is kept with it).
+    let mut settings = job.settings.clone();
+    if let Some(teacher) = &job.settings.teacher {
+        let cycle = crate::teacher::teacher_cycle(job.robot, teacher, settings.task.control_dt_s)?;
+        crate::teacher::fit_posture(&mut settings.task, &cycle, job.robot)?;
+        settings.task.reference = Some(cycle);
+    }
+    let settings = &settings;
     settings.task.validate(sim)?;
     let plan = LevelPlan {
         learner: settings.learner_config()?,

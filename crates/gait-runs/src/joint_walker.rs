@@ -98,8 +98,7 @@ impl JointWalkerGait {
     /// The phase clock after `steps` control steps, in [0, 1) (as the
     /// environment's).
     fn phase(&self) -> f64 {
-        let cycles =
-            f64::from(self.steps) * self.config.control_dt_s * self.config.gait_frequency_hz;
+        let cycles = f64::from(self.steps) * self.config.control_dt_s * self.config.clock_hz();
         cycles.fract()
     }
 }

@@ -54,6 +54,7 @@ pub mod robust_poses;
 pub mod robustness;
 pub mod rundir;
 pub mod schedule;
+pub mod teacher;
 pub mod walk;
 pub mod walk_run;
 

@@ -111,10 +111,24 @@ pub struct WalkerFile {
 
 impl WalkerFile {
     /// The walker description of the walker directory `dir` (its [`WALKER_FILE`]).
+    /// Its task's action time is held to the one rule
+    /// ([`gait_tasks::check_action_time`]): a file edited by hand to an action
+    /// time of 1e9 s is refused, not run for ever.
     pub fn read(dir: &Path) -> Result<WalkerFile> {
         let file = dir.join(WALKER_FILE);
-        serde_json::from_str(&std::fs::read_to_string(&file).map_err(io("reading walker", &file))?)
-            .map_err(parse("invalid walker file", &file))
+        let walker: WalkerFile = serde_json::from_str(
+            &std::fs::read_to_string(&file).map_err(io("reading walker", &file))?,
+        )
+        .map_err(parse("invalid walker file", &file))?;
+        let t = walker.task.action_time_s;
+        if let Err(rule) = gait_tasks::check_action_time(t) {
+            return Err(RunError::Parse {
+                what: "invalid walker file",
+                path: file,
+                message: format!("task.action_time_s = {t}: {rule}"),
+            });
+        }
+        Ok(walker)
     }
 }
 

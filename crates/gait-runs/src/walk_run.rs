@@ -199,12 +199,8 @@ pub fn check_action_times(preset: &Preset, times: &[f64], name: &'static str) ->
             .sim
             .steps_per(t, name)
             .with_context(|| format!("{name} {t}"))?;
-        if !(0.02..=2.0).contains(&t) {
-            return Err(RunError::argument(
-                name,
-                t,
-                "give action times between 0.02 and 2 s",
-            ));
+        if let Err(rule) = gait_tasks::check_action_time(t) {
+            return Err(RunError::argument(name, t, rule));
         }
     }
     Ok(())

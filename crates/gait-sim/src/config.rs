@@ -33,7 +33,34 @@ impl SensorNoise {
     }
 }
 
+/// The shape of the friction cone of every contact (MuJoCo's `opt.cone`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionCone {
+    /// MuJoCo's default: the cone approximated by a pyramid of four edges.
+    Pyramidal,
+    /// The exact (elliptic) cone: slower to solve, no pyramid's anisotropy.
+    Elliptic,
+}
+
+/// `skip_serializing_if` of a scale whose default is 1: a config file written
+/// before the field existed keeps its text.
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
+}
+
+/// `skip_serializing_if` of an amount whose default is 0.
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
 /// Settings of a [`crate::World`].
+///
+/// The physics fields after `servo_stiffness_scale` (damping, masses, armature,
+/// joint friction, contact softness, friction cone) are for domain randomisation and
+/// robustness tests; each leaves the model as its file writes it at its default, and
+/// is left out of the serialised text there, so that configs written before it
+/// existed read and write the same.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimConfig {
@@ -50,6 +77,40 @@ pub struct SimConfig {
     /// Factor on every servo's stiffness (the position gain kp of the MJCF), for
     /// robustness tests: 1.1 is 10 % stiffer. Default 1.0, the model as written.
     pub servo_stiffness_scale: f64,
+    /// Factor on every servo's damping (the velocity gain kv of the MJCF), as
+    /// `servo_stiffness_scale` is on its stiffness: 1.1 is 10 % more damped. Within
+    /// [0.5, 2]. Default 1.0, the model as written.
+    #[serde(skip_serializing_if = "is_one")]
+    pub servo_damping_scale: f64,
+    /// Factor on the mass and the rotational inertia of every body of the robot (a
+    /// denser robot of the same shape and centres of mass): 1.1 is 10 % heavier.
+    /// Within [0.5, 2]. Default 1.0, the model as written.
+    #[serde(skip_serializing_if = "is_one")]
+    pub link_mass_scale: f64,
+    /// Factor on the torso body's own mass and inertia, on top of `link_mass_scale`
+    /// (the arms, head and legs are bodies of their own). Within [0.5, 2]. Default 1.0.
+    #[serde(skip_serializing_if = "is_one")]
+    pub torso_mass_scale: f64,
+    /// Added to the armature (the rotor's reflected inertia) of every joint of the
+    /// robot's joint table, kg·m². Within [0, 0.1]. Default 0 (the NAO's file: 0.03
+    /// on a leg joint, 0.005 on an arm's).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub joint_armature_add: f64,
+    /// Dry friction (MuJoCo's `frictionloss`) of every joint of the robot's joint
+    /// table, N·m, in place of the file's. Within [0, 1]. Default none: the file's
+    /// (the NAO's: 0.02, 0 on the hands).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint_friction_loss: Option<f64>,
+    /// Time constant of every contact (MuJoCo's `solref[0]` on every geom, the
+    /// damping ratio kept), seconds: larger is softer. At least two physics steps
+    /// (below, MuJoCo would quietly clamp it) and at most 0.1. Default none: the
+    /// file's (MuJoCo's 0.02 in every shipped robot).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_timeconst_s: Option<f64>,
+    /// The friction cone of every contact (MuJoCo's `opt.cone`). Default none: the
+    /// file's (pyramidal in every shipped robot).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction_cone: Option<FrictionCone>,
     /// What the robot walks on. Default the robot file's flat floor.
     pub terrain: Terrain,
 }
@@ -63,6 +124,13 @@ impl Default for SimConfig {
             noise: SensorNoise::default(),
             seed: 0,
             servo_stiffness_scale: 1.0,
+            servo_damping_scale: 1.0,
+            link_mass_scale: 1.0,
+            torso_mass_scale: 1.0,
+            joint_armature_add: 0.0,
+            joint_friction_loss: None,
+            contact_timeconst_s: None,
+            friction_cone: None,
             terrain: Terrain::default(),
         }
     }
@@ -93,6 +161,7 @@ impl SimConfig {
         if !(k.is_finite() && (0.5..=2.0).contains(&k)) {
             return bad("servo_stiffness_scale", k, "must be in [0.5, 2]");
         }
+        self.validate_physics()?;
         if let Some((field, v)) = self.noise.invalid_field() {
             let field = match field {
                 "joint_rad" => "noise.joint_rad",
@@ -104,6 +173,49 @@ impl SimConfig {
             return bad(field, v, "must be a non-negative standard deviation");
         }
         self.terrain.validate()
+    }
+
+    /// The checks of the fields after `servo_stiffness_scale`.
+    fn validate_physics(&self) -> Result<(), SimError> {
+        let bad = SimError::config;
+        let within = |field, v: f64, low: f64, high: f64, reason| {
+            if v.is_finite() && (low..=high).contains(&v) {
+                Ok(())
+            } else {
+                bad(field, v, reason)
+            }
+        };
+        let d = self.servo_damping_scale;
+        within("servo_damping_scale", d, 0.5, 2.0, "must be in [0.5, 2]")?;
+        let m = self.link_mass_scale;
+        within("link_mass_scale", m, 0.5, 2.0, "must be in [0.5, 2]")?;
+        let m = self.torso_mass_scale;
+        within("torso_mass_scale", m, 0.5, 2.0, "must be in [0.5, 2]")?;
+        let a = self.joint_armature_add;
+        within(
+            "joint_armature_add",
+            a,
+            0.0,
+            0.1,
+            "must be in [0, 0.1] kg·m²",
+        )?;
+        if let Some(f) = self.joint_friction_loss {
+            within("joint_friction_loss", f, 0.0, 1.0, "must be in [0, 1] N·m")?;
+        }
+        if let Some(t) = self.contact_timeconst_s {
+            let low = 2.0 * self.timestep_s;
+            if !(t.is_finite() && t >= low && t <= 0.1) {
+                return Err(SimError::Config {
+                    field: "contact_timeconst_s",
+                    value: t.to_string(),
+                    reason: format!(
+                        "must be in [{low}, 0.1] s: at least two physics steps of {} s",
+                        self.timestep_s
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The whole number of physics steps nearest to `seconds`, at least one: for

@@ -40,12 +40,13 @@
 mod config;
 mod error;
 mod odometry;
+mod randomise;
 mod scene;
 mod sensors;
 mod terrain;
 mod world;
 
-pub use config::{SensorNoise, SimConfig};
+pub use config::{FrictionCone, SensorNoise, SimConfig};
 pub use error::SimError;
 pub use odometry::{Odometry, StancePoint};
 pub use scene::{Pose, Shape};

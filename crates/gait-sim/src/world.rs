@@ -251,16 +251,20 @@ impl World {
             message: e.to_string(),
         };
         let ground = Ground::new(&config.terrain);
-        let mut model = if config.servo_stiffness_scale == 1.0 && config.terrain.is_plain() {
+        let gains_as_written =
+            config.servo_stiffness_scale == 1.0 && config.servo_damping_scale == 1.0;
+        let mut model = if gains_as_written && config.terrain.is_plain() {
             MjModel::from_xml(&robot.mjcf_path).map_err(|e| load(&e))?
         } else {
             // Through the model-editing API: every position actuator's kp (its gain and
-            // the matching bias term) scaled, the terrain added, then compiled.
+            // the matching bias term) and kv (its velocity bias term) scaled, the
+            // terrain added, then compiled.
             let mut spec = MjSpec::from_xml(&robot.mjcf_path).map_err(|e| load(&e))?;
-            let k = config.servo_stiffness_scale;
+            let (k, d) = (config.servo_stiffness_scale, config.servo_damping_scale);
             for actuator in spec.actuator_iter_mut() {
                 actuator.gainprm_mut()[0] *= k;
                 actuator.biasprm_mut()[1] *= k;
+                actuator.biasprm_mut()[2] *= d;
             }
             ground
                 .build(&config.terrain, &mut spec)
@@ -269,6 +273,7 @@ impl World {
         };
         model.opt_mut().timestep = config.timestep_s;
         let idx = indices(&model, robot)?;
+        crate::randomise::apply(&mut model, &config, robot, idx.torso_body)?;
         let model = Arc::new(model);
         let data = MjData::new(model.clone());
         let kin = MjData::new(model.clone());
@@ -740,7 +745,16 @@ impl World {
         Some(self.data.model().actuator_gainprm()[a][0])
     }
 
-    /// Total mass of the robot (the wall is a static body), kilograms.
+    /// The velocity gain (damping, N·m·s/rad) of the servo that drives `joint`: its
+    /// own, or its leader's for a joint that follows another's motor.
+    pub fn servo_damping(&self, joint: JointId) -> Option<f64> {
+        let a = self.idx.actuator[self.robot.joints.motor_of(joint)]?;
+        Some(-self.data.model().actuator_biasprm()[a][2])
+    }
+
+    /// Total mass of the robot (the wall is a static body), kilograms: the file's,
+    /// times `SimConfig::link_mass_scale` (and the torso's share times
+    /// `torso_mass_scale`).
     pub fn robot_mass_kg(&self) -> f64 {
         self.data.model().body_subtreemass()[self.idx.torso_body]
     }

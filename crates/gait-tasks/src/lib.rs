@@ -54,6 +54,35 @@ pub use joint_walk::{JointWalkConfig, JointWalkEnv, JointWalkInfo, joint_walk_v1
 /// pose's settle time, the walk's goal hold), seconds: 20 ms, a whole number of
 /// physics steps at any step that divides it.
 pub const CHECK_EVERY_S: f64 = 0.02;
+
+/// The longest action time, seconds: a level-2 action, a pose of a sequence or
+/// a cycle, a goto option's activity tick.
+pub const MAX_ACTION_TIME_S: f64 = 2.0;
+
+/// The one rule of an action time, wherever one is given (a preset, a flag, a
+/// cycle file, the Python package): from one odometry reading
+/// ([`CHECK_EVERY_S`], 0.02 s) to [`MAX_ACTION_TIME_S`]; `Err` says the rule.
+/// Whether it is a whole number of physics steps is the physics' own check
+/// (`gait_sim::SimConfig::steps_per`).
+///
+/// ```
+/// assert!(gait_tasks::check_action_time(0.15).is_ok());
+/// assert_eq!(
+///     gait_tasks::check_action_time(0.01).unwrap_err(),
+///     "an action time is in [0.02, 2] s"
+/// );
+/// assert!(gait_tasks::check_action_time(f64::NAN).is_err());
+/// assert!(gait_tasks::check_action_time(1e9).is_err());
+/// ```
+pub fn check_action_time(seconds: f64) -> Result<(), String> {
+    if (CHECK_EVERY_S..=MAX_ACTION_TIME_S).contains(&seconds) {
+        Ok(())
+    } else {
+        Err(format!(
+            "an action time is in [{CHECK_EVERY_S}, {MAX_ACTION_TIME_S}] s"
+        ))
+    }
+}
 pub use error::TaskError;
 pub use fall::{FallClassifier, FallDetection, fall_features};
 pub use gait_robot::Side;

@@ -421,12 +421,8 @@ impl WalkTaskConfig {
                 ),
             ));
         }
-        if config.action_time_s > 2.0 {
-            return Err(invalid(
-                "walk.action_time_s",
-                config.action_time_s,
-                "must be at most 2 s",
-            ));
+        if let Err(rule) = crate::check_action_time(config.action_time_s) {
+            return Err(invalid("walk.action_time_s", config.action_time_s, rule));
         }
         // The sonars range to 2.55 m; a distance they measure must end well inside.
         let (longest, why) = match config.distance_from {

@@ -38,6 +38,12 @@ fn the_walk_passes_check_env_with_every_randomisation_on() {
             friction_range: Some([0.5, 1.0]),
             start_perturbation_deg: 2.0,
             max_action_latency_steps: 2,
+            link_mass_spread_pct: 10.0,
+            torso_mass_spread_pct: 10.0,
+            damping_spread_pct: 10.0,
+            armature_add_range: Some([0.0, 0.01]),
+            friction_loss_range: Some([0.0, 0.05]),
+            timestep_choices_s: vec![0.001, 0.002, 0.004],
         },
         observation_noise: ObservationNoise {
             encoder_rad: 0.002,
@@ -232,4 +238,244 @@ fn the_observation_holds_no_ground_truth() {
     }
     let (ta, tb) = (a.world().ground_truth(), b.world().ground_truth());
     assert!((tb.wall_distance_m - ta.wall_distance_m - 2.5).abs() < 1e-9);
+}
+
+/// Every randomisation of the physics on, each over a range of its own.
+fn physics_randomised() -> JointWalkRandomisation {
+    JointWalkRandomisation {
+        stiffness_spread_pct: 10.0,
+        link_mass_spread_pct: 10.0,
+        torso_mass_spread_pct: 20.0,
+        damping_spread_pct: 10.0,
+        armature_add_range: Some([0.0, 0.01]),
+        friction_loss_range: Some([0.0, 0.05]),
+        timestep_choices_s: vec![0.001, 0.002, 0.004],
+        ..JointWalkRandomisation::default()
+    }
+}
+
+#[test]
+fn each_episode_draws_its_physics_and_says_which() {
+    let config = JointWalkConfig {
+        randomise: physics_randomised(),
+        ..JointWalkConfig::default()
+    };
+    let mut walk = env(config);
+    let n = walk.action_space().dim();
+    let mut steps_seen = std::collections::BTreeSet::new();
+    for seed in 0..6 {
+        walk.reset(Some(seed)).unwrap();
+        let info = walk.step(vec![0.0; n]).unwrap().info;
+        let (d, sim) = (info.draws, walk.world().config().clone());
+        assert!((0.9..=1.1).contains(&d.stiffness_scale), "{d:?}");
+        assert!((0.9..=1.1).contains(&d.link_mass_scale), "{d:?}");
+        assert!((0.8..=1.2).contains(&d.torso_mass_scale), "{d:?}");
+        assert!((0.9..=1.1).contains(&d.damping_scale), "{d:?}");
+        assert!((0.0..=0.01).contains(&d.armature_add), "{d:?}");
+        assert!((0.0..=0.05).contains(&d.friction_loss.unwrap()), "{d:?}");
+        // What is recorded is what the world was built with.
+        assert_eq!(
+            (d.link_mass_scale, d.torso_mass_scale, d.damping_scale),
+            (
+                sim.link_mass_scale,
+                sim.torso_mass_scale,
+                sim.servo_damping_scale
+            )
+        );
+        assert_eq!(
+            (d.armature_add, d.friction_loss),
+            (sim.joint_armature_add, sim.joint_friction_loss)
+        );
+        assert_eq!(d.timestep_s, sim.timestep_s);
+        // A control step is 20 ms whatever the physics step.
+        assert_eq!(
+            d.physics_steps_per_control as f64 * d.timestep_s,
+            0.02,
+            "{d:?}"
+        );
+        assert!((info.sim_time_s - walk.world().time()).abs() < 1e-12);
+        steps_seen.insert(d.physics_steps_per_control);
+        // The draws of one seed are the same draws.
+        walk.reset(Some(seed)).unwrap();
+        assert_eq!(walk.step(vec![0.0; n]).unwrap().info.draws, d);
+    }
+    assert!(
+        steps_seen.len() >= 2,
+        "six seeds drew one physics step: {steps_seen:?}"
+    );
+}
+
+#[test]
+fn a_randomised_step_that_does_not_divide_the_control_step_is_refused() {
+    let sim = SimConfig::default();
+    let refused = |r: JointWalkRandomisation| {
+        let config = JointWalkConfig {
+            randomise: r,
+            ..JointWalkConfig::default()
+        };
+        match config.validate(&sim) {
+            Err(TaskError::InvalidField { field, value, .. }) => (field, value),
+            other => panic!("{other:?}"),
+        }
+    };
+    let (field, value) = refused(JointWalkRandomisation {
+        timestep_choices_s: vec![0.002, 0.003],
+        ..JointWalkRandomisation::default()
+    });
+    assert_eq!(
+        (field.as_str(), value.as_str()),
+        ("joint_walk.randomise.timestep_choices_s", "0.003")
+    );
+    let (field, value) = refused(JointWalkRandomisation {
+        link_mass_spread_pct: 40.0,
+        ..JointWalkRandomisation::default()
+    });
+    assert_eq!(
+        (field.as_str(), value.as_str()),
+        ("joint_walk.randomise.link_mass_spread_pct", "40")
+    );
+    let (field, value) = refused(JointWalkRandomisation {
+        armature_add_range: Some([0.05, 0.01]),
+        ..JointWalkRandomisation::default()
+    });
+    assert_eq!(
+        (field.as_str(), value.as_str()),
+        ("joint_walk.randomise.armature_add_range", "0.01")
+    );
+    let (field, value) = refused(JointWalkRandomisation {
+        friction_loss_range: Some([0.0, 2.0]),
+        ..JointWalkRandomisation::default()
+    });
+    assert_eq!(
+        (field.as_str(), value.as_str()),
+        ("joint_walk.randomise.friction_loss_range", "2")
+    );
+    // A default config writes none of the new fields.
+    let text = toml::to_string(&JointWalkConfig::default()).unwrap();
+    for field in [
+        "link_mass_spread_pct",
+        "armature_add_range",
+        "timestep_choices_s",
+    ] {
+        assert!(!text.contains(field), "{field}:\n{text}");
+    }
+}
+
+#[test]
+fn zero_actions_stand_five_seconds_at_every_randomisation_extreme() {
+    // The ends of each validated range: the spreads through the world's own
+    // settings (a draw within ± p lands inside them), the ranges and the physics
+    // step through the randomisation itself.
+    let (r, s) = (JointWalkRandomisation::default, SimConfig::default);
+    let cases = [
+        (
+            "link mass -30 %",
+            SimConfig {
+                link_mass_scale: 0.7,
+                ..s()
+            },
+            r(),
+        ),
+        (
+            "link mass +30 %",
+            SimConfig {
+                link_mass_scale: 1.3,
+                ..s()
+            },
+            r(),
+        ),
+        (
+            "torso mass -30 %",
+            SimConfig {
+                torso_mass_scale: 0.7,
+                ..s()
+            },
+            r(),
+        ),
+        (
+            "torso mass +30 %",
+            SimConfig {
+                torso_mass_scale: 1.3,
+                ..s()
+            },
+            r(),
+        ),
+        (
+            "damping -50 %",
+            SimConfig {
+                servo_damping_scale: 0.5,
+                ..s()
+            },
+            r(),
+        ),
+        (
+            "damping +50 %",
+            SimConfig {
+                servo_damping_scale: 1.5,
+                ..s()
+            },
+            r(),
+        ),
+        (
+            "armature +0.1",
+            s(),
+            JointWalkRandomisation {
+                armature_add_range: Some([0.1, 0.1]),
+                ..r()
+            },
+        ),
+        (
+            "friction 1 N·m",
+            s(),
+            JointWalkRandomisation {
+                friction_loss_range: Some([1.0, 1.0]),
+                ..r()
+            },
+        ),
+        (
+            "step 1 ms",
+            s(),
+            JointWalkRandomisation {
+                timestep_choices_s: vec![0.001],
+                ..r()
+            },
+        ),
+        (
+            "step 4 ms",
+            s(),
+            JointWalkRandomisation {
+                timestep_choices_s: vec![0.004],
+                ..r()
+            },
+        ),
+        (
+            "step 10 ms",
+            s(),
+            JointWalkRandomisation {
+                timestep_choices_s: vec![0.01],
+                ..r()
+            },
+        ),
+    ];
+    for (name, sim, randomise) in cases {
+        let config = JointWalkConfig {
+            randomise,
+            ..JointWalkConfig::default()
+        };
+        let mut walk = JointWalkEnv::new(&robot(), sim, config).unwrap();
+        walk.reset(Some(3)).unwrap();
+        let n = walk.action_space().dim();
+        let h0 = walk.world().ground_truth().torso_height_m;
+        for k in 0..250 {
+            let step = walk.step(vec![0.0; n]).unwrap();
+            assert!(!step.terminated, "{name}: fell at step {k}");
+        }
+        let truth = walk.world().ground_truth();
+        assert!(
+            (truth.torso_height_m - h0).abs() < 0.01,
+            "{name}: {h0} -> {}",
+            truth.torso_height_m
+        );
+        assert!(truth.tilt < 0.1, "{name}: tilt {}", truth.tilt);
+    }
 }

@@ -252,10 +252,8 @@ fn walk_task(
         }
     };
     if let Some(t) = action_time {
-        if !(t > 0.0 && t <= 2.0) {
-            return Err(bad(format!(
-                "action_time {t}: an action time is in (0, 2] s"
-            )));
+        if let Err(rule) = gait_tasks::check_action_time(t) {
+            return Err(bad(format!("action_time {t}: {rule}")));
         }
         task.action_time_s = t;
     }

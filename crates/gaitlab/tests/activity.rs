@@ -915,3 +915,34 @@ fn standing_up_starts_crouched_and_is_measured_by_the_torso_height() {
         "{err}"
     );
 }
+
+/// Issue: a walker file edited to an action time of 1e9 s made `eval` hang; it is
+/// held to the one action-time rule and refused, naming the field.
+#[test]
+fn a_walker_file_with_an_action_time_of_1e9_is_refused_not_run_for_ever() {
+    let dir = empty_dir("activity-action-time-1e9");
+    let preset = activity_preset(&dir);
+    let lib = two_poses(&dir);
+    let out = dir.join("turn");
+    learn_json(&out, &preset, &lib, "turn_left", "60");
+    let run_file = out.join("walker/walker_run.json");
+    let mut run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&run_file).unwrap()).unwrap();
+    run["task"]["action_time_s"] = serde_json::json!(1e9);
+    std::fs::write(&run_file, serde_json::to_string(&run).unwrap()).unwrap();
+    for gait in [
+        format!("activity:{}", out.display()),
+        format!("walker:{}", out.join("walker").display()),
+    ] {
+        let eval = gaitlab()
+            .args(["eval", &gait, "--trials", "1", "--seconds", "1"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&eval.stderr);
+        assert!(!eval.status.success(), "{gait} ran");
+        assert!(
+            err.contains("task.action_time_s = 1000000000") && err.contains("[0.02, 2] s"),
+            "{gait}: {err}"
+        );
+    }
+}

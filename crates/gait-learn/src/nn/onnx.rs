@@ -4,7 +4,9 @@
 //! gaitlab keeps it) followed by the layer's activation node (`Tanh`,
 //! `Relu`, `Sigmoid`; none for linear), opset 13, with a batch dimension
 //! `N`: input `state` `[N, inputs]`, output `q` `[N, outputs]` (the name is
-//! a parameter). gaitlab's tanh is a polynomial within 2e-7 of the exact one
+//! a parameter); a [`BoxPolicy`] is one graph from the raw observation to
+//! the action in its box (`BoxPolicy::to_onnx`: input `observation`, output
+//! `action`, the normaliser and both clips as nodes). gaitlab's tanh is a polynomial within 2e-7 of the exact one
 //! that ONNX runtimes compute, so the exported model agrees to about 1e-6.
 //!
 //! The protobuf encoding is written here: the five ONNX messages this needs
@@ -15,9 +17,9 @@
 
 use std::path::Path;
 
-use super::{Activation, Mlp};
-use crate::NnError;
+use super::{Activation, Mlp, Network};
 use crate::store::write_atomic;
+use crate::{BoxPolicy, NnError, OBS_CLIP};
 
 /// A protobuf message being written.
 #[derive(Default)]
@@ -102,17 +104,20 @@ fn node(op: &str, inputs: &[&str], output: &str, name: &str) -> Message {
     n
 }
 
-/// The ONNX model of `mlp`: input `state`, output `output`; `doc` goes into
-/// the model's description.
-pub fn to_onnx(mlp: &Mlp, output: &str, doc: &str) -> Vec<u8> {
+/// Appends `mlp`'s layers to `graph`: its nodes from the value `input` to the
+/// value `output`, and its weights as initializers (`{prefix}layers.{l}.weight`,
+/// `.bias`).
+fn mlp_nodes(graph: &mut Message, mlp: &Mlp, input: &str, output: &str, prefix: &str) {
     let config = mlp.config();
     let shapes = config.shapes();
-    let mut graph = Message::default();
-    let mut x = "state".to_owned();
+    let mut x = input.to_owned();
     for (l, (&(fan_in, fan_out), layer)) in shapes.iter().zip(&config.layers).enumerate() {
         let last = l + 1 == shapes.len();
         let (w, b) = mlp.layer(l);
-        let (wn, bn) = (format!("layers.{l}.weight"), format!("layers.{l}.bias"));
+        let (wn, bn) = (
+            format!("{prefix}layers.{l}.weight"),
+            format!("{prefix}layers.{l}.bias"),
+        );
         let act = match layer.activation {
             Activation::Tanh => Some("Tanh"),
             Activation::Relu => Some("Relu"),
@@ -122,7 +127,7 @@ pub fn to_onnx(mlp: &Mlp, output: &str, doc: &str) -> Vec<u8> {
         let gemm_out = if last && act.is_none() {
             output.to_owned()
         } else {
-            format!("layers.{l}.linear")
+            format!("{prefix}layers.{l}.linear")
         };
         graph.message(
             1,
@@ -130,7 +135,7 @@ pub fn to_onnx(mlp: &Mlp, output: &str, doc: &str) -> Vec<u8> {
                 "Gemm",
                 &[&x, &wn, &bn],
                 &gemm_out,
-                &format!("layer{l}_gemm"),
+                &format!("{prefix}layer{l}_gemm"),
             ),
         );
         x = gemm_out;
@@ -138,22 +143,19 @@ pub fn to_onnx(mlp: &Mlp, output: &str, doc: &str) -> Vec<u8> {
             let out = if last {
                 output.to_owned()
             } else {
-                format!("layers.{l}.out")
+                format!("{prefix}layers.{l}.out")
             };
-            graph.message(
-                1,
-                &node(op, &[&x], &out, &format!("layer{l}_{}", op.to_lowercase())),
-            );
+            let name = format!("{prefix}layer{l}_{}", op.to_lowercase());
+            graph.message(1, &node(op, &[&x], &out, &name));
             x = out;
         }
         graph.message(5, &initializer(&wn, &[fan_in, fan_out], w));
         graph.message(5, &initializer(&bn, &[fan_out], b));
     }
-    graph.text(2, "gaitlab_mlp");
-    graph.message(11, &value_info("state", config.inputs));
-    let outputs = shapes.last().map_or(0, |s| s.1);
-    graph.message(12, &value_info(output, outputs));
+}
 
+/// The model (ModelProto) of `graph`, opset 13, with `doc` as its description.
+fn model(graph: &Message, doc: &str) -> Vec<u8> {
     let mut opset = Message::default();
     opset.text(1, "").int(2, 13); // OperatorSetIdProto: domain (default), version
     let mut model = Message::default();
@@ -162,9 +164,105 @@ pub fn to_onnx(mlp: &Mlp, output: &str, doc: &str) -> Vec<u8> {
         .text(2, "gaitlab")
         .text(3, env!("CARGO_PKG_VERSION"))
         .text(6, doc) // doc_string
-        .message(7, &graph)
+        .message(7, graph)
         .message(8, &opset);
     model.0
+}
+
+/// The ONNX model of `mlp`: input `state`, output `output`; `doc` goes into
+/// the model's description.
+pub fn to_onnx(mlp: &Mlp, output: &str, doc: &str) -> Vec<u8> {
+    let mut graph = Message::default();
+    mlp_nodes(&mut graph, mlp, "state", output, "");
+    graph.text(2, "gaitlab_mlp");
+    graph.message(11, &value_info("state", mlp.n_inputs()));
+    graph.message(12, &value_info(output, mlp.n_outputs()));
+    model(&graph, doc)
+}
+
+// A box policy's graph is written here rather than in `box_policy.rs` because
+// the protobuf writer above is private to this module.
+impl BoxPolicy {
+    /// The name of the ONNX graph's input: the raw observation `[N, inputs]`.
+    pub const ONNX_INPUT: &'static str = "observation";
+    /// The name of the ONNX graph's output: the action in its box `[N, outputs]`.
+    pub const ONNX_OUTPUT: &'static str = "action";
+
+    /// The ONNX model of the whole policy, from the raw observation to the
+    /// action in its box, with the normaliser folded in as nodes of its own
+    /// (opset 13; `doc` goes into the model's description):
+    ///
+    /// ```text
+    /// observation [N, n] -> Sub obs_mean -> Div obs_std -> Clip ±OBS_CLIP
+    ///   -> Gemm (+ activation) per layer -> Max action_low -> Min action_high -> action [N, m]
+    /// ```
+    ///
+    /// Sub and Div (rather than the normaliser folded into the first layer's
+    /// weights) keep the normalisation and its clip the same f32 operations as
+    /// [`BoxPolicy::act`]'s, so the graph differs from `act` only by the
+    /// network's summation order and gaitlab's polynomial tanh (about 1e-6).
+    ///
+    /// Limitation: a NaN observation gives a NaN action here, where `act` gives
+    /// the box's middle; a runtime should refuse non-finite sensor readings.
+    pub fn to_onnx(&self, doc: &str) -> Vec<u8> {
+        let (mean, std) = self.obs_normalizer();
+        let (low, high) = self.action_bounds();
+        let (n, m) = (mean.len(), low.len());
+        let mut graph = Message::default();
+        let (input, output) = (Self::ONNX_INPUT, Self::ONNX_OUTPUT);
+        let steps: [(&str, &[&str], &str); 3] = [
+            ("Sub", &[input, "obs_mean"], "obs.centred"),
+            ("Div", &["obs.centred", "obs_std"], "obs.scaled"),
+            (
+                "Clip",
+                &["obs.scaled", "obs_clip_low", "obs_clip_high"],
+                "obs.normalised",
+            ),
+        ];
+        for (op, inputs, out) in steps {
+            graph.message(
+                1,
+                &node(op, inputs, out, &format!("{out}_{}", op.to_lowercase())),
+            );
+        }
+        mlp_nodes(
+            &mut graph,
+            self.network(),
+            "obs.normalised",
+            "action.raw",
+            "policy.",
+        );
+        // `f32::clamp(a, low, high)` is `min(max(a, low), high)` for low <= high.
+        graph.message(
+            1,
+            &node(
+                "Max",
+                &["action.raw", "action_low"],
+                "action.above_low",
+                "action_max_low",
+            ),
+        );
+        graph.message(
+            1,
+            &node(
+                "Min",
+                &["action.above_low", "action_high"],
+                output,
+                "action_min_high",
+            ),
+        );
+        graph.message(5, &initializer("obs_mean", &[n], mean));
+        graph.message(5, &initializer("obs_std", &[n], std));
+        // Opset 13's Clip takes its bounds as scalars (rank-0 tensors).
+        graph.message(5, &initializer("obs_clip_low", &[], &[-OBS_CLIP]));
+        graph.message(5, &initializer("obs_clip_high", &[], &[OBS_CLIP]));
+        graph.message(5, &initializer("action_low", &[m], low));
+        graph.message(5, &initializer("action_high", &[m], high));
+        graph.text(2, "gaitlab_box_policy");
+        graph.message(11, &value_info(input, n));
+        graph.message(12, &value_info(output, m));
+        model(&graph, doc)
+    }
 }
 
 /// Writes [`to_onnx`] of `mlp` to `path`, atomically.

@@ -58,6 +58,11 @@ pub struct JointWalkConfig {
     pub randomise: JointWalkRandomisation,
     /// Gaussian noise added to the observation (all off by default).
     pub observation_noise: ObservationNoise,
+    /// A teacher's joint targets over one gait cycle, which the `imitation`
+    /// term pays the walk for following; its period sets the phase clock in
+    /// place of `gait_frequency_hz`. Default none (no teacher).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference: Option<super::ReferenceCycle>,
 }
 
 /// Weights of the named reward terms ([`super::JointWalkEnv`]'s `step`), each term
@@ -99,6 +104,12 @@ pub struct JointWalkRewards {
     /// `work`: penalty per joule of the actuators' positive work. Default 0.5 (10 W
     /// of positive work costs 0.1 a control step).
     pub work: f32,
+    /// `imitation`: weight of `exp(-mean_j (q_j - q_ref_j)^2 / sigma^2)` over the
+    /// reference's joints at the phase clock's phase (with a `reference`; the
+    /// term is 0 without one). Default 1.0.
+    pub imitation: f32,
+    /// The imitation kernel's width sigma, radians. Default 0.15.
+    pub imitation_sigma_rad: f64,
     /// `alive`: paid every step the robot is up. Default 0.1.
     pub alive: f32,
     /// `fall`: penalty on the step that ends in a fall. Default 10.0 (more than a
@@ -125,6 +136,43 @@ pub struct JointWalkRandomisation {
     /// Action latency drawn uniformly in `0..=max_action_latency_steps`: a target
     /// reaches the servos that many control steps late. At most 5. Default 0.
     pub max_action_latency_steps: u32,
+    /// The robot's every link mass and inertia drawn uniformly within ± this
+    /// percentage of the world's (`SimConfig::link_mass_scale`; the world is
+    /// rebuilt). Within [0, 30]. Default 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub link_mass_spread_pct: f64,
+    /// The torso's own mass and inertia drawn within ± this percentage of the
+    /// world's, on top of the links' draw (`SimConfig::torso_mass_scale`; the world
+    /// is rebuilt). Within [0, 30]. Default 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub torso_mass_spread_pct: f64,
+    /// Servo damping drawn uniformly within ± this percentage of the world's
+    /// (`SimConfig::servo_damping_scale`; the world is rebuilt). Within [0, 50].
+    /// Default 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub damping_spread_pct: f64,
+    /// Armature added to every joint's, drawn uniformly in `[low, high]`, kg·m², on
+    /// top of the world's `SimConfig::joint_armature_add` (the world is rebuilt).
+    /// Within [0, 0.1]. Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub armature_add_range: Option<[f64; 2]>,
+    /// Every joint's dry friction drawn uniformly in `[low, high]`, N·m
+    /// (`SimConfig::joint_friction_loss`; the world is rebuilt). Within [0, 1].
+    /// Default none: the world's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction_loss_range: Option<[f64; 2]>,
+    /// The physics step drawn uniformly from these, seconds
+    /// (`SimConfig::timestep_s`; the world is rebuilt): `control_dt_s` must be a
+    /// whole multiple of each, so that a control step stays the same time. Each in
+    /// [1e-4, 0.01]. Default empty: the world's step.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub timestep_choices_s: Vec<f64>,
+}
+
+/// `skip_serializing_if` of a spread whose default is 0: configs written before
+/// the field existed keep their text.
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// Standard deviations of Gaussian noise on the observation, drawn from the
@@ -158,6 +206,7 @@ impl Default for JointWalkConfig {
             rewards: JointWalkRewards::default(),
             randomise: JointWalkRandomisation::default(),
             observation_noise: ObservationNoise::default(),
+            reference: None,
         }
     }
 }
@@ -177,6 +226,8 @@ impl Default for JointWalkRewards {
             clearance_target_m: 0.02,
             action_rate: 0.01,
             work: 0.5,
+            imitation: 1.0,
+            imitation_sigma_rad: 0.15,
             alive: 0.1,
             fall: 10.0,
         }
@@ -190,6 +241,12 @@ impl Default for JointWalkRandomisation {
             friction_range: None,
             start_perturbation_deg: 0.0,
             max_action_latency_steps: 0,
+            link_mass_spread_pct: 0.0,
+            torso_mass_spread_pct: 0.0,
+            damping_spread_pct: 0.0,
+            armature_add_range: None,
+            friction_loss_range: None,
+            timestep_choices_s: Vec::new(),
         }
     }
 }
@@ -250,7 +307,7 @@ impl JointWalkConfig {
         )?;
         within("fall_tilt_deg", self.fall_tilt_deg, 5.0, 90.0, "degrees")?;
         self.rewards.validate()?;
-        self.randomise.validate()?;
+        self.randomise.validate(self.control_dt_s, sim)?;
         let n = &self.observation_noise;
         within(
             "observation_noise.encoder_rad",
@@ -276,6 +333,14 @@ impl JointWalkConfig {
         Ok(steps)
     }
 
+    /// The phase clock's frequency, hertz: the reference's cycle when there is
+    /// one, else `gait_frequency_hz`.
+    pub fn clock_hz(&self) -> f64 {
+        self.reference
+            .as_ref()
+            .map_or(self.gait_frequency_hz, |r| 1.0 / r.period_s)
+    }
+
     /// Control steps of an episode before the time limit: `episode_s` over
     /// `control_dt_s`, rounded, at least one.
     pub fn max_episode_steps(&self) -> u32 {
@@ -296,12 +361,15 @@ impl JointWalkRewards {
             ("clearance", self.clearance),
             ("action_rate", self.action_rate),
             ("work", self.work),
+            ("imitation", self.imitation),
             ("alive", self.alive),
             ("fall", self.fall),
         ];
         for (name, w) in weights {
             within(&format!("rewards.{name}"), f64::from(w), 0.0, 1e3, "")?;
         }
+        let s = self.imitation_sigma_rad;
+        within("rewards.imitation_sigma_rad", s, 1e-3, 2.0, "rad")?;
         let sigma = self.velocity_sigma_m_s;
         within("rewards.velocity_sigma_m_s", sigma, 1e-3, 10.0, "m/s")?;
         within(
@@ -314,8 +382,31 @@ impl JointWalkRewards {
     }
 }
 
+/// `Err` naming `field` unless `range` is `[low, high]` with `min <= low <= high <=
+/// max`.
+fn range_within(
+    field: &str,
+    range: Option<[f64; 2]>,
+    min: f64,
+    max: f64,
+    unit: &str,
+) -> Result<(), TaskError> {
+    match range {
+        Some([low, high]) => {
+            within(field, low, min, max, unit)?;
+            within(field, high, low, max, unit)
+        }
+        None => Ok(()),
+    }
+}
+
 impl JointWalkRandomisation {
-    fn validate(&self) -> Result<(), TaskError> {
+    fn validate(&self, control_dt_s: f64, sim: &SimConfig) -> Result<(), TaskError> {
+        self.validate_spreads()?;
+        self.validate_physics(control_dt_s, sim)
+    }
+
+    fn validate_spreads(&self) -> Result<(), TaskError> {
         within(
             "randomise.stiffness_spread_pct",
             self.stiffness_spread_pct,
@@ -323,10 +414,13 @@ impl JointWalkRandomisation {
             50.0,
             "%",
         )?;
-        if let Some([low, high]) = self.friction_range {
-            within("randomise.friction_range", low, 0.01, 5.0, "")?;
-            within("randomise.friction_range", high, low, 5.0, "")?;
-        }
+        range_within(
+            "randomise.friction_range",
+            self.friction_range,
+            0.01,
+            5.0,
+            "",
+        )?;
         let deg = self.start_perturbation_deg;
         within(
             "randomise.start_perturbation_deg",
@@ -342,11 +436,54 @@ impl JointWalkRandomisation {
             0.0,
             5.0,
             "control steps",
-        )
+        )?;
+        let spreads = [
+            ("link_mass_spread_pct", self.link_mass_spread_pct, 30.0),
+            ("torso_mass_spread_pct", self.torso_mass_spread_pct, 30.0),
+            ("damping_spread_pct", self.damping_spread_pct, 50.0),
+        ];
+        for (name, pct, max) in spreads {
+            within(&format!("randomise.{name}"), pct, 0.0, max, "%")?;
+        }
+        Ok(())
+    }
+
+    /// The ranges of joint armature and friction, and the physics steps: each a
+    /// step `control_dt_s` is a whole multiple of, and one `sim` accepts.
+    fn validate_physics(&self, control_dt_s: f64, sim: &SimConfig) -> Result<(), TaskError> {
+        let armature = self.armature_add_range;
+        range_within("randomise.armature_add_range", armature, 0.0, 0.1, "kg·m²")?;
+        let friction = self.friction_loss_range;
+        range_within("randomise.friction_loss_range", friction, 0.0, 1.0, "N·m")?;
+        for &dt in &self.timestep_choices_s {
+            within("randomise.timestep_choices_s", dt, 1e-4, 0.01, "s")?;
+            let drawn = SimConfig {
+                timestep_s: dt,
+                ..sim.clone()
+            };
+            if drawn.steps_per(control_dt_s, "control_dt_s").is_err() {
+                return Err(invalid(
+                    "joint_walk.randomise.timestep_choices_s",
+                    dt,
+                    format!("control_dt_s = {control_dt_s} s must be a whole multiple of it"),
+                ));
+            }
+            // A step the rest of the world's settings refuse (a contact time
+            // constant under two steps of it) is refused here, not at a reset.
+            drawn.validate()?;
+        }
+        Ok(())
     }
 
     /// Whether an episode may need a world built with other physics settings.
     pub(crate) fn rebuilds_world(&self) -> bool {
-        self.stiffness_spread_pct > 0.0 || self.friction_range.is_some()
+        self.stiffness_spread_pct > 0.0
+            || self.friction_range.is_some()
+            || self.link_mass_spread_pct > 0.0
+            || self.torso_mass_spread_pct > 0.0
+            || self.damping_spread_pct > 0.0
+            || self.armature_add_range.is_some()
+            || self.friction_loss_range.is_some()
+            || !self.timestep_choices_s.is_empty()
     }
 }

@@ -59,7 +59,6 @@ pub struct JointWalkEnv {
     legs: LegLayout,
     observer: Observer,
     actions: BoxSpace,
-    physics_steps: usize,
     next_seed: u64,
     running: bool,
     // The episode so far.
@@ -73,6 +72,8 @@ pub struct JointWalkEnv {
     last: Mark,
     start_height_m: f64,
     start_foot_z: [f64; 2],
+    // The reference's joints, in its frames' order (empty without one).
+    reference_joints: Vec<gait_robot::JointId>,
 }
 
 impl JointWalkEnv {
@@ -83,7 +84,11 @@ impl JointWalkEnv {
         sim: SimConfig,
         config: JointWalkConfig,
     ) -> Result<Self, TaskError> {
-        let physics_steps = config.physics_steps_per_control(&sim)?;
+        config.validate(&sim)?;
+        let reference_joints = match &config.reference {
+            Some(r) => r.resolve(robot)?,
+            None => Vec::new(),
+        };
         let legs = LegLayout::new(robot, &config);
         let physics = EpisodeWorld::new(robot, sim, &legs, &config)?;
         let weight = physics.world().robot_weight_n();
@@ -97,16 +102,11 @@ impl JointWalkEnv {
         Ok(JointWalkEnv {
             id: EnvId::new(JOINT_WALK_NAME, JOINT_WALK_VERSION),
             actions: BoxSpace::new(vec![-1.0; n], vec![1.0; n]),
-            draws: EpisodeDraws {
-                stiffness_scale: physics.world().config().servo_stiffness_scale,
-                friction: None,
-                latency_steps: 0,
-            },
+            draws: EpisodeDraws::of(physics.world(), &config.randomise, 0, &config)?,
             config,
             physics,
             legs,
             observer,
-            physics_steps,
             next_seed: 0,
             running: false,
             steps: 0,
@@ -118,6 +118,7 @@ impl JointWalkEnv {
             last: mark,
             start_height_m: 0.0,
             start_foot_z: [0.0; 2],
+            reference_joints,
         })
     }
 
@@ -138,7 +139,7 @@ impl JointWalkEnv {
 
     /// The phase clock after `steps` control steps, in [0, 1).
     fn phase(&self, steps: u32) -> f64 {
-        let cycles = f64::from(steps) * self.config.control_dt_s * self.config.gait_frequency_hz;
+        let cycles = f64::from(steps) * self.config.control_dt_s * self.config.clock_hz();
         cycles.fract()
     }
 
@@ -175,7 +176,25 @@ impl JointWalkEnv {
     }
 
     /// What the step from `self.last` to `truth` did.
-    fn motion(&self, truth: &GroundTruth, load: [f64; 2], action: &[f32]) -> Motion {
+    /// The mean squared difference of `joints` (encoders) from the reference at
+    /// `phase`, rad^2; None without a reference.
+    fn imitation_error(&self, joints: &Joints<f64>, phase: f64) -> Option<f64> {
+        let reference = self.config.reference.as_ref()?;
+        let targets = reference.at(phase);
+        let sum: f64 = (self.reference_joints.iter().zip(&targets))
+            .map(|(&j, r)| (joints[j] - r).powi(2))
+            .sum();
+        Some(sum / targets.len().max(1) as f64)
+    }
+
+    fn motion(
+        &self,
+        truth: &GroundTruth,
+        load: [f64; 2],
+        action: &[f32],
+        joints: &Joints<f64>,
+        phase: f64,
+    ) -> Motion {
         let dt = self.config.control_dt_s;
         let (dx, dy) = (
             truth.torso_pos[0] - self.last.torso_pos[0],
@@ -197,6 +216,7 @@ impl JointWalkEnv {
             work_j: self.world().positive_work_j() - self.last.work_j,
             action_change_sq: change.sum(),
             fell: self.fell(truth),
+            imitation_error_rad2: self.imitation_error(joints, phase),
         }
     }
 
@@ -270,7 +290,8 @@ impl Env for JointWalkEnv {
         let sent = self.pending.pop_front().expect("the target just queued");
         let world = self.physics.world_mut();
         world.set_targets_clamped(&sent);
-        let stepped = world.step_n(self.physics_steps);
+        // The episode's physics step may be one of the randomisation's.
+        let stepped = world.step_n(self.draws.physics_steps_per_control);
         if let Err(e) = stepped {
             self.running = false;
             return Err(backend(&self.id, e));
@@ -280,8 +301,8 @@ impl Env for JointWalkEnv {
         let truth = self.world().ground_truth();
         let weight = self.world().robot_weight_n();
         let load = s.fsr.map(|f| f.total() / weight);
-        let motion = self.motion(&truth, load, &action);
         let phase = self.phase(self.steps);
+        let motion = self.motion(&truth, load, &action, &s.joints, phase);
         let reward = reward(
             &self.config.rewards,
             self.config.target_speed_m_s,

@@ -1,13 +1,14 @@
 //! The physics of an episode: the world, rebuilt when an episode randomises what
-//! is compiled into its model (servo stiffness, ground friction), and the start
-//! state it begins from, made once per world and put back bit for bit.
+//! is compiled into its model (servo stiffness and damping, ground friction, link
+//! masses, joint armature and friction, the physics step), and the start state it
+//! begins from, made once per world and put back bit for bit.
 
 use gait_robot::RobotModel;
 use gait_sim::{Frozen, SimConfig, SimError, World};
 use rand::Rng;
 
-use super::JointWalkConfig;
 use super::legs::LegLayout;
+use super::{JointWalkConfig, JointWalkRandomisation};
 
 /// What an episode's draws chose, for the step's info.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,6 +19,108 @@ pub struct EpisodeDraws {
     pub friction: Option<f64>,
     /// Control steps a target waits before it reaches the servos.
     pub latency_steps: usize,
+    /// The servos' damping scale of the episode's world.
+    pub damping_scale: f64,
+    /// The episode's world's scale on every link's mass and inertia.
+    pub link_mass_scale: f64,
+    /// The episode's world's scale on the torso's own mass and inertia, on top.
+    pub torso_mass_scale: f64,
+    /// Armature added to every joint's in the episode's world, kg·m².
+    pub armature_add: f64,
+    /// Every joint's dry friction in the episode's world, N·m; none: the file's.
+    pub friction_loss: Option<f64>,
+    /// The episode's physics step, seconds.
+    pub timestep_s: f64,
+    /// Physics steps of one control step at that physics step.
+    pub physics_steps_per_control: usize,
+}
+
+impl EpisodeDraws {
+    /// What the episodes of `world` draw, with `latency_steps`; the friction shown
+    /// only if `r` draws it.
+    pub(crate) fn of(
+        world: &World,
+        r: &JointWalkRandomisation,
+        latency_steps: usize,
+        config: &JointWalkConfig,
+    ) -> Result<Self, SimError> {
+        let sim = world.config();
+        Ok(EpisodeDraws {
+            stiffness_scale: sim.servo_stiffness_scale,
+            friction: r.friction_range.and(sim.terrain.friction),
+            latency_steps,
+            damping_scale: sim.servo_damping_scale,
+            link_mass_scale: sim.link_mass_scale,
+            torso_mass_scale: sim.torso_mass_scale,
+            armature_add: sim.joint_armature_add,
+            friction_loss: sim.joint_friction_loss,
+            timestep_s: sim.timestep_s,
+            physics_steps_per_control: sim
+                .steps_per(config.control_dt_s, "joint_walk.control_dt_s")?,
+        })
+    }
+}
+
+/// `base` times one plus a uniform draw within ± `pct` percent from `stream` of
+/// `seed`; `base` itself when `pct` is 0.
+fn spread(base: f64, pct: f64, seed: u64, stream: &str) -> f64 {
+    if pct > 0.0 {
+        let p = pct / 100.0;
+        base * (1.0 + gait_env::derive_rng(seed, stream).random_range(-p..=p))
+    } else {
+        base
+    }
+}
+
+/// A uniform draw in `[low, high]` from `stream` of `seed`.
+fn draw_in([low, high]: [f64; 2], seed: u64, stream: &str) -> f64 {
+    gait_env::derive_rng(seed, stream).random_range(low..=high)
+}
+
+/// `base` with the draws of `r` for the episode seeded by `seed`, each from a
+/// stream of its own.
+fn drawn_physics(base: &SimConfig, r: &JointWalkRandomisation, seed: u64) -> SimConfig {
+    let mut sim = base.clone();
+    // The stream labels of the first randomisations are kept, so that their draws
+    // for a seed are what they were before the others existed.
+    sim.servo_stiffness_scale = spread(
+        base.servo_stiffness_scale,
+        r.stiffness_spread_pct,
+        seed,
+        "episode stiffness",
+    );
+    if let Some(range) = r.friction_range {
+        sim.terrain.friction = Some(draw_in(range, seed, "episode friction"));
+    }
+    sim.servo_damping_scale = spread(
+        base.servo_damping_scale,
+        r.damping_spread_pct,
+        seed,
+        "episode damping",
+    );
+    sim.link_mass_scale = spread(
+        base.link_mass_scale,
+        r.link_mass_spread_pct,
+        seed,
+        "episode link mass",
+    );
+    sim.torso_mass_scale = spread(
+        base.torso_mass_scale,
+        r.torso_mass_spread_pct,
+        seed,
+        "episode torso mass",
+    );
+    if let Some(range) = r.armature_add_range {
+        sim.joint_armature_add = base.joint_armature_add + draw_in(range, seed, "episode armature");
+    }
+    if let Some(range) = r.friction_loss_range {
+        sim.joint_friction_loss = Some(draw_in(range, seed, "episode joint friction"));
+    }
+    if !r.timestep_choices_s.is_empty() {
+        let mut rng = gait_env::derive_rng(seed, "episode timestep");
+        sim.timestep_s = r.timestep_choices_s[rng.random_range(0..r.timestep_choices_s.len())];
+    }
+    sim
 }
 
 /// A world and the start state of its episodes.
@@ -81,19 +184,10 @@ impl EpisodeWorld {
     ) -> Result<EpisodeDraws, SimError> {
         let r = &config.randomise;
         if r.rebuilds_world() {
-            let mut sim = self.base.clone();
-            if r.stiffness_spread_pct > 0.0 {
-                let p = r.stiffness_spread_pct / 100.0;
-                let draw = gait_env::derive_rng(seed, "episode stiffness").random_range(-p..=p);
-                sim.servo_stiffness_scale = self.base.servo_stiffness_scale * (1.0 + draw);
-            }
-            if let Some([low, high]) = r.friction_range {
-                let mut rng = gait_env::derive_rng(seed, "episode friction");
-                sim.terrain.friction = Some(rng.random_range(low..=high));
-            }
+            let sim = drawn_physics(&self.base, r, seed);
             if &sim != self.world.config() {
-                // Stiffness and friction are compiled into the model: a world of
-                // its own, and a start state of its own.
+                // These settings are compiled into the model: a world of its own,
+                // and a start state of its own.
                 let robot = self.world.robot().clone();
                 self.world = World::new(&robot, sim)?;
                 self.start = make_start(&mut self.world, legs, config)?;
@@ -113,10 +207,6 @@ impl EpisodeWorld {
         } else {
             0
         };
-        Ok(EpisodeDraws {
-            stiffness_scale: self.world.config().servo_stiffness_scale,
-            friction: r.friction_range.and(self.world.config().terrain.friction),
-            latency_steps,
-        })
+        EpisodeDraws::of(&self.world, r, latency_steps, config)
     }
 }

@@ -34,12 +34,14 @@ mod env;
 mod episode;
 mod legs;
 pub mod observation;
+mod reference;
 pub mod reward;
 
 pub use config::{JointWalkConfig, JointWalkRandomisation, JointWalkRewards, ObservationNoise};
 pub use env::{JOINT_WALK_NAME, JOINT_WALK_VERSION, JointWalkEnv, JointWalkInfo};
 pub use episode::EpisodeDraws;
 pub use legs::LegLayout;
+pub use reference::ReferenceCycle;
 
 use gait_env::TimeLimit;
 use gait_robot::RobotModel;

@@ -12,6 +12,7 @@
 //! | `clearance` | `w clamp(rise_swing / target, 0, 1)` | ground truth foot height |
 //! | `action_rate` | `-w abs(a_t - a_{t-1})^2` | the actions |
 //! | `work` | `-w` x positive actuator work, J | the simulator's work counter |
+//! | `imitation` | `w exp(-mean_j (q_j - q_ref_j(phase))^2 / sigma^2)` | encoders, the reference |
 //! | `alive` | `w` while up | |
 //! | `fall` | `-w` on the step that falls | ground truth |
 //!
@@ -46,6 +47,9 @@ pub struct Motion {
     pub action_change_sq: f64,
     /// The robot fell in this step.
     pub fell: bool,
+    /// The mean squared difference of the joints from the reference at this
+    /// step's phase, rad^2 (None without a reference).
+    pub imitation_error_rad2: Option<f64>,
 }
 
 /// The foot the phase clock puts in swing at `phase` (in [0, 1)): the left in the
@@ -89,6 +93,12 @@ pub fn reward(w: &JointWalkRewards, target_m_s: f64, phase: f64, m: &Motion) -> 
         .with("clearance", w.clearance * clearance)
         .with("action_rate", -w.action_rate * m.action_change_sq as f32)
         .with("work", -w.work * m.work_j as f32)
+        .with(
+            "imitation",
+            m.imitation_error_rad2.map_or(0.0, |e| {
+                w.imitation * (-e / (w.imitation_sigma_rad * w.imitation_sigma_rad)).exp() as f32
+            }),
+        )
         .with("alive", if m.fell { 0.0 } else { w.alive })
         .with("fall", if m.fell { -w.fall } else { 0.0 })
 }
@@ -109,6 +119,7 @@ mod tests {
             work_j: 0.0,
             action_change_sq: 0.0,
             fell: false,
+            imitation_error_rad2: None,
         }
     }
 
@@ -157,6 +168,29 @@ mod tests {
         let r = reward(&w, 0.2, 0.75, &left_swing);
         assert_eq!(r.term("gait"), Some(-w.gait));
         assert_eq!(r.term("clearance"), Some(0.0));
+    }
+
+    #[test]
+    fn following_the_reference_is_paid_and_straying_from_it_less() {
+        let w = JointWalkRewards::default();
+        assert_eq!(reward(&w, 0.2, 0.1, &still()).term("imitation"), Some(0.0));
+        let on = Motion {
+            imitation_error_rad2: Some(0.0),
+            ..still()
+        };
+        assert_eq!(
+            reward(&w, 0.2, 0.1, &on).term("imitation"),
+            Some(w.imitation)
+        );
+        let off = Motion {
+            imitation_error_rad2: Some(w.imitation_sigma_rad.powi(2)),
+            ..still()
+        };
+        let paid = reward(&w, 0.2, 0.1, &off).term("imitation").unwrap();
+        assert!(
+            (paid - w.imitation * (-1.0f32).exp()).abs() < 1e-6,
+            "{paid}"
+        );
     }
 
     #[test]
