@@ -144,6 +144,12 @@ impl Gait for JointWalkerGait {
         Ok(())
     }
 
+    /// The wall it was trained with (far): `eval` puts it there unless
+    /// `--wall-distance` says otherwise.
+    fn wall_distance_m(&self) -> Option<f64> {
+        Some(self.config.wall_distance_m)
+    }
+
     fn start_posture(&self) -> Option<Joints<f64>> {
         Some(*self.legs.default_posture())
     }

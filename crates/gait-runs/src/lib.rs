@@ -40,6 +40,7 @@ pub mod gaits;
 pub mod goto;
 pub mod joint_walk;
 pub mod joint_walker;
+pub mod joint_walker_export;
 pub mod level;
 pub mod paper;
 pub mod picture;

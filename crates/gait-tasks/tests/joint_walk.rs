@@ -214,17 +214,16 @@ fn a_config_error_names_the_field_and_the_value() {
 fn the_observation_holds_no_ground_truth() {
     // The wall is in the ground truth (and the sonars see it), not in the walk's
     // observation: moving it moves nothing the policy reads.
-    let near = SimConfig {
+    let near = JointWalkConfig {
         wall_distance_m: 0.5,
-        ..SimConfig::default()
+        ..JointWalkConfig::default()
     };
-    let far = SimConfig {
+    let far = JointWalkConfig {
         wall_distance_m: 3.0,
-        ..SimConfig::default()
+        ..JointWalkConfig::default()
     };
-    let config = JointWalkConfig::default();
-    let mut a = JointWalkEnv::new(&robot(), near, config.clone()).unwrap();
-    let mut b = JointWalkEnv::new(&robot(), far, config).unwrap();
+    let mut a = JointWalkEnv::new(&robot(), SimConfig::default(), near).unwrap();
+    let mut b = JointWalkEnv::new(&robot(), SimConfig::default(), far).unwrap();
     assert_eq!(a.reset(Some(4)).unwrap(), b.reset(Some(4)).unwrap());
     let n = a.action_space().dim();
     for k in 0..25 {
@@ -238,6 +237,16 @@ fn the_observation_holds_no_ground_truth() {
     }
     let (ta, tb) = (a.world().ground_truth(), b.world().ground_truth());
     assert!((tb.wall_distance_m - ta.wall_distance_m - 2.5).abs() < 1e-9);
+}
+
+/// Issue: the world's default wall stands 0.5 m ahead, and every policy learned to
+/// walk into it and stop 0.42 m along. The walk's own wall is 30 m away.
+#[test]
+fn the_walk_meets_no_wall_within_its_course() {
+    let mut env =
+        JointWalkEnv::new(&robot(), SimConfig::default(), JointWalkConfig::default()).unwrap();
+    env.reset(Some(1)).unwrap();
+    assert!(env.world().ground_truth().wall_distance_m > 29.0);
 }
 
 /// Every randomisation of the physics on, each over a range of its own.

@@ -46,6 +46,11 @@ pub struct JointWalkConfig {
     pub target_speed_m_s: f64,
     /// Episode length before truncation ([`gait_env::TimeLimit`]), seconds. Default 20.
     pub episode_s: f64,
+    /// The sonars' wall ahead of the start (`SimConfig::wall_distance_m`, which this
+    /// replaces), metres: far, so that the walk meets none (the observation holds no
+    /// sonar). Default 30. (With the world's 0.5 m, every policy learned to walk into
+    /// the wall and stop there, 0.42 m along.)
+    pub wall_distance_m: f64,
     /// A fall: the torso origin's height above the terrain below this fraction of its
     /// height at the episode's start (ground truth). Default 0.6.
     pub fall_height_fraction: f64,
@@ -201,6 +206,7 @@ impl Default for JointWalkConfig {
             gait_frequency_hz: 1.5,
             target_speed_m_s: 0.2,
             episode_s: 20.0,
+            wall_distance_m: 30.0,
             fall_height_fraction: 0.6,
             fall_tilt_deg: 45.0,
             rewards: JointWalkRewards::default(),
@@ -298,6 +304,7 @@ impl JointWalkConfig {
         within("gait_frequency_hz", self.gait_frequency_hz, 0.1, 5.0, "Hz")?;
         within("target_speed_m_s", self.target_speed_m_s, -1.0, 1.0, "m/s")?;
         within("episode_s", self.episode_s, self.control_dt_s, 3600.0, "s")?;
+        within("wall_distance_m", self.wall_distance_m, 0.2, 1000.0, "m")?;
         within(
             "fall_height_fraction",
             self.fall_height_fraction,

@@ -84,6 +84,10 @@ impl JointWalkEnv {
         sim: SimConfig,
         config: JointWalkConfig,
     ) -> Result<Self, TaskError> {
+        let sim = SimConfig {
+            wall_distance_m: config.wall_distance_m,
+            ..sim
+        };
         config.validate(&sim)?;
         let reference_joints = match &config.reference {
             Some(r) => r.resolve(robot)?,
