@@ -1,4 +1,4 @@
-//! The walk by continuous control as a level: `NaoJointWalk-v1` learned by a box
+//! The walk by continuous control as a level: `NaoJointWalk-v2` learned by a box
 //! learner (PPO by default) through the one level runner, its greedy checks a
 //! nominal episode each, the fastest walk that covers the goal kept.
 //!
@@ -16,7 +16,7 @@ use gait_learn::ppo::PpoConfig;
 use gait_learn::{LearnerConfig, LearnerKind, Policy};
 use gait_robot::RobotModel;
 use gait_sim::SimConfig;
-use gait_tasks::{JointWalkConfig, JointWalkEnv, joint_walk_v1};
+use gait_tasks::{JointWalkConfig, JointWalkEnv, joint_walk_v2};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, RunError};
@@ -182,7 +182,7 @@ impl Level for JointWalkLevel<'_> {
             // The checks run the nominal task: no randomised physics.
             task.randomise = Default::default();
         }
-        Ok(joint_walk_v1(self.robot, self.sim.clone(), task)?)
+        Ok(joint_walk_v2(self.robot, self.sim.clone(), task)?)
     }
     fn check(
         &mut self,

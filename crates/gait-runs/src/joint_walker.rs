@@ -123,6 +123,9 @@ impl Gait for JointWalkerGait {
 
     fn tick(&mut self, world: &mut World, sensors: &Sensors) -> Result<()> {
         let now = self.observer.read(sensors, &self.legs);
+        if self.before.is_none() {
+            self.observer.start_episode(&now);
+        }
         let before = self.before.unwrap_or(now);
         let observation = self.observer.observe(
             &self.legs,

@@ -196,6 +196,12 @@ fn observation_components(robot: &RobotModel, legs: &LegLayout) -> Vec<Observati
         "m/s",
         "the forward speed command: see command".into(),
     ));
+    rows.push((
+        "heading".into(),
+        "rad",
+        "the inertial unit's yaw minus its yaw at the first control step, wrapped to [-pi, pi)"
+            .into(),
+    ));
     rows.into_iter()
         .enumerate()
         .map(|(index, (name, unit, source))| ObservationComponent {

@@ -1,4 +1,4 @@
-//! How fast does `NaoJointWalk-v1` step? Control steps per second on one thread,
+//! How fast does `NaoJointWalk-v2` step? Control steps per second on one thread,
 //! with zero actions (the robot standing) and with small random actions, and what a
 //! reset costs.
 //!

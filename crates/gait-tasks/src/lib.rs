@@ -17,7 +17,7 @@
 //!   without falling and without turning more than 10 degrees; beyond the paper, a
 //!   course of metres by odometry with an observation that holds no distance;
 //! - beyond the paper, **a walk by continuous control** ([`JointWalkEnv`],
-//!   `NaoJointWalk-v1`, [`joint_walk_v1`]): one target offset in [-1, 1] per motorised
+//!   `NaoJointWalk-v2`, [`joint_walk_v2`]): one target offset in [-1, 1] per motorised
 //!   leg joint every 20 ms, observed through the robot's own sensors and a phase
 //!   clock, paid for tracking a forward speed (B-Human's learned walk, MuJoCo
 //!   Playground's OP3 joystick).
@@ -48,7 +48,7 @@ fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvErro
 pub use activity::{Activity, wrap_deg, wrap_rad};
 pub use base::{BaseModule, BaseModules};
 pub use gesture::{HELLO_STROKES, HandGoal, IN_CM, OUT_CM, RAISED_CM, Waves, hand_up_out_cm};
-pub use joint_walk::{JointWalkConfig, JointWalkEnv, JointWalkInfo, joint_walk_v1};
+pub use joint_walk::{JointWalkConfig, JointWalkEnv, JointWalkInfo, joint_walk_v2};
 
 /// How often a level checks that the robot stays up while it holds a pose (the
 /// pose's settle time, the walk's goal hold), seconds: 20 ms, a whole number of

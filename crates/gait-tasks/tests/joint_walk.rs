@@ -1,4 +1,4 @@
-//! The continuous-control walk (`NaoJointWalk-v1`) against the contract: seeded
+//! The continuous-control walk (`NaoJointWalk-v2`) against the contract: seeded
 //! determinism, refused actions, a stand with zero actions, a fall, its config's
 //! errors, and an observation that holds no ground truth.
 
@@ -8,7 +8,7 @@ use gait_env::{Env, EnvError, check_env};
 use gait_robot::RobotModel;
 use gait_sim::SimConfig;
 use gait_tasks::joint_walk::{JointWalkRandomisation, ObservationNoise};
-use gait_tasks::{JointWalkConfig, JointWalkEnv, TaskError, joint_walk_v1};
+use gait_tasks::{JointWalkConfig, JointWalkEnv, TaskError, joint_walk_v2};
 
 fn robot() -> RobotModel {
     RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
@@ -22,8 +22,8 @@ fn env(config: JointWalkConfig) -> JointWalkEnv {
 #[test]
 fn the_walk_passes_check_env() {
     let mut walk =
-        joint_walk_v1(&robot(), SimConfig::default(), JointWalkConfig::default()).unwrap();
-    assert_eq!(walk.id().to_string(), "NaoJointWalk-v1");
+        joint_walk_v2(&robot(), SimConfig::default(), JointWalkConfig::default()).unwrap();
+    assert_eq!(walk.id().to_string(), "NaoJointWalk-v2");
     assert_eq!(walk.max_episode_steps(), 1000, "20 s at 50 Hz");
     let report = check_env(&mut walk, 7, 60).unwrap();
     assert_eq!(report.steps, 61);
@@ -70,8 +70,9 @@ fn one_action_per_motorised_leg_joint_and_a_bounded_observation() {
     assert_eq!(walk.action_space().dim(), 11);
     let follower = r.joint("RHipYawPitch").unwrap();
     assert!(!walk.legs().actuated().contains(&follower));
-    // 3 gravity + 3 gyro + 12 angles + 12 speeds + 8 FSRs + 11 actions + 2 phase + 1 command.
-    assert_eq!(walk.observation_space().dim(), 52);
+    // 3 gravity + 3 gyro + 12 angles + 12 speeds + 8 FSRs + 11 actions + 2 phase + 1 command
+    // + 1 heading.
+    assert_eq!(walk.observation_space().dim(), 53);
 }
 
 #[test]
@@ -92,9 +93,9 @@ fn zero_actions_stand_for_five_seconds() {
         truth.torso_height_m
     );
     assert!(truth.tilt < 0.1, "tilt {}", truth.tilt);
-    // The observation starts at the default posture, with no speed and the phase at 0.
+    // The observation starts with the phase at 0, the command, and no heading.
     let d = walk.observation_space().dim();
-    assert_eq!(&first[d - 3..], &[1.0, 0.0, 0.2]);
+    assert_eq!(&first[d - 4..], &[1.0, 0.0, 0.2, 0.0]);
 }
 
 #[test]
@@ -487,4 +488,19 @@ fn zero_actions_stand_five_seconds_at_every_randomisation_extreme() {
         );
         assert!(truth.tilt < 0.1, "{name}: tilt {}", truth.tilt);
     }
+}
+
+/// The heading is observed from the inertial unit, 0 at the start, and a turn
+/// away from it costs the `heading` term.
+#[test]
+fn the_heading_since_the_start_is_observed_and_a_turn_away_is_paid_for() {
+    let mut walk = env(JointWalkConfig::default());
+    let first = walk.reset(Some(3)).unwrap();
+    assert_eq!(*first.last().unwrap(), 0.0, "the heading starts at 0");
+    let n = walk.action_space().dim();
+    let s = walk.step(vec![0.0; n]).unwrap();
+    assert_eq!(
+        s.reward.term("heading"),
+        Some(-(s.info.motion.heading_error_rad.powi(2) as f32))
+    );
 }

@@ -236,7 +236,7 @@ fn a_continuous_walker_exports_as_onnx_with_a_spec_that_names_every_input_and_ou
     }
     // 3 gravity + 3 gyro + 12 encoders + 12 speeds + 8 FSRs + 11 last actions
     // + cos, sin + command on the NAO, whose RHipYawPitch follows LHipYawPitch.
-    assert_eq!((inputs, outputs), (52, 11));
+    assert_eq!((inputs, outputs), (53, 11));
     assert_eq!(observation[6]["name"], "LHipYawPitch_angle_minus_default");
     assert_eq!(observation[49]["name"], "phase_cos");
     assert_eq!(spec["followers"][0]["joint"], "RHipYawPitch");
@@ -303,7 +303,7 @@ fn a_continuous_walker_for_another_robot_or_file_is_refused_and_nothing_written(
                 "--out",
                 "w.onnx",
             ],
-            "its policy takes 52 observations and gives 11 actions",
+            "its policy takes 53 observations and gives 11 actions",
         ),
     ] {
         let out = gaitlab().current_dir(&dir).args(&args).output().unwrap();

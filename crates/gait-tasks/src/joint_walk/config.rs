@@ -90,6 +90,9 @@ pub struct JointWalkRewards {
     pub lateral: f32,
     /// `yaw_rate`: penalty per (rad/s)^2 of torso yaw rate. Default 0.2.
     pub yaw_rate: f32,
+    /// `heading`: penalty per rad^2 of the torso's yaw from its start heading (the
+    /// walk goes straight on). Default 1.0.
+    pub heading: f32,
     /// `upright`: penalty per rad^2 of torso tilt from the vertical. Default 1.0.
     pub upright: f32,
     /// `height`: penalty per m^2 of torso height off its start height. Default 50.
@@ -225,6 +228,7 @@ impl Default for JointWalkRewards {
             velocity_sigma_m_s: 0.1,
             lateral: 2.0,
             yaw_rate: 0.2,
+            heading: 1.0,
             upright: 1.0,
             height: 50.0,
             gait: 0.3,
@@ -362,6 +366,7 @@ impl JointWalkRewards {
             ("velocity", self.velocity),
             ("lateral", self.lateral),
             ("yaw_rate", self.yaw_rate),
+            ("heading", self.heading),
             ("upright", self.upright),
             ("height", self.height),
             ("gait", self.gait),

@@ -13,12 +13,12 @@ use super::observation::{Observer, Reading};
 use super::reward::{Motion, reward};
 use crate::{TaskError, backend, wrap_rad};
 
-/// The environment's name; its id is `NaoJointWalk-v1`.
+/// The environment's name; its id is `NaoJointWalk-v2`.
 pub const JOINT_WALK_NAME: &str = "NaoJointWalk";
 
 /// The environment's version: bumped by any change of reward, observation or
 /// termination.
-pub const JOINT_WALK_VERSION: u32 = 1;
+pub const JOINT_WALK_VERSION: u32 = 2;
 
 /// What one step did, by ground truth (for logs and evaluation, never observed).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,7 +51,7 @@ struct Mark {
 /// `action_scale_rad` x action; observed through the robot's own sensors and a
 /// phase clock ([`super::observation`]); paid by named terms ([`super::reward`]);
 /// terminated by a fall (ground truth), truncated by [`gait_env::TimeLimit`]
-/// ([`super::joint_walk_v1`]).
+/// ([`super::joint_walk_v2`]).
 pub struct JointWalkEnv {
     id: EnvId,
     config: JointWalkConfig,
@@ -221,6 +221,7 @@ impl JointWalkEnv {
             action_change_sq: change.sum(),
             fell: self.fell(truth),
             imitation_error_rad2: self.imitation_error(joints, phase),
+            heading_error_rad: wrap_rad(truth.yaw - self.heading),
         }
     }
 
@@ -270,6 +271,7 @@ impl Env for JointWalkEnv {
         self.start_foot_z = truth.foot_pos.map(|p| p[2]);
         let s = self.physics.world_mut().sense();
         let reading = self.observer.read(&s, &self.legs);
+        self.observer.start_episode(&reading);
         self.last_reading = None;
         let x = self.observe(&reading)?;
         self.last_reading = Some(reading);

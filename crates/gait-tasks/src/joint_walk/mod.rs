@@ -12,13 +12,17 @@
 //!   the command (table in the module);
 //! - [`reward`]: the named terms (table in the module);
 //! - [`JointWalkEnv`]: the environment, terminated by a fall (ground truth), and
-//!   [`joint_walk_v1`], the environment inside its time limit.
+//!   [`joint_walk_v2`], the environment inside its time limit.
 //!
 //! ## Versions
+//! - v2: the inertial unit's heading since the start observed (one value more,
+//!   last), a `heading` term (-(yaw - yaw_start)^2). Under v1 a walker learned with
+//!   the teacher drifted 21-99 degrees off its heading in 30 s trials.
 //! - v1: the `progress` term (speed along the start heading as a share of the
 //!   command, from the first shuffle on), the `velocity` kernel's weight 0.5 and
-//!   `fall` 10. Under v0 (the kernel alone, `fall` 5) PPO learned to stand:
-//!   0.42 m in a 20 s check after 300 000 steps.
+//!   `fall` 10, and the walk's own wall 30 m ahead (`wall_distance_m`). Under v0
+//!   a check read 0.42 m in 20 s after 300 000 steps: the world's wall, 0.5 m
+//!   ahead, stopped it, so that v0 measured no reward.
 //! - v0: the first version.
 //!
 //! ## Limitations
@@ -49,9 +53,9 @@ use gait_sim::SimConfig;
 
 use crate::TaskError;
 
-/// `NaoJointWalk-v1`: [`JointWalkEnv`] of `robot` in a world built with `sim`,
+/// `NaoJointWalk-v2`: [`JointWalkEnv`] of `robot` in a world built with `sim`,
 /// truncated after `config.episode_s` ([`JointWalkConfig::max_episode_steps`]).
-pub fn joint_walk_v1(
+pub fn joint_walk_v2(
     robot: &RobotModel,
     sim: SimConfig,
     config: JointWalkConfig,

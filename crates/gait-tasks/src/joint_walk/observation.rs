@@ -34,6 +34,8 @@ pub struct Reading {
     pub gyro: [f64; 3],
     /// The 8 FSRs over the body weight.
     pub fsr: [f64; 8],
+    /// The inertial unit's yaw, radians.
+    pub yaw: f64,
 }
 
 /// Builds observations, and draws their noise from a stream of its own.
@@ -43,6 +45,7 @@ pub struct Observer {
     noise: ObservationNoise,
     stream: NoiseStream,
     weight_n: f64,
+    start_yaw: f64,
 }
 
 /// Gaussian draws from a counter: the `k`-th uniform of an episode is
@@ -101,17 +104,25 @@ impl Observer {
         push(3 + 2 * l, -inf, inf);
         push(8, 0.0, fsr_high);
         push(a + 2 + 1, -1.0, 1.0);
+        let pi = std::f32::consts::PI;
+        push(1, -pi, pi);
         Observer {
             space: BoxSpace::new(low, high),
             noise,
             stream: NoiseStream { seed: 0, drawn: 0 },
             weight_n,
+            start_yaw: 0.0,
         }
     }
 
     /// The observation space.
     pub fn space(&self) -> &BoxSpace {
         &self.space
+    }
+
+    /// Takes `first`, an episode's first reading, as the heading's origin.
+    pub fn start_episode(&mut self, first: &Reading) {
+        self.start_yaw = first.yaw;
     }
 
     /// Restarts the noise stream.
@@ -149,6 +160,7 @@ impl Observer {
             gravity: gravity_in_torso(roll, pitch),
             gyro,
             fsr,
+            yaw: s.imu.yaw,
         }
     }
 
@@ -184,6 +196,7 @@ impl Observer {
         x.extend_from_slice(last_action);
         let angle = std::f64::consts::TAU * phase;
         x.extend([angle.cos() as f32, angle.sin() as f32, command_m_s as f32]);
+        x.push(crate::wrap_rad(now.yaw - self.start_yaw) as f32);
         debug_assert_eq!(x.len(), self.space.dim());
         x
     }

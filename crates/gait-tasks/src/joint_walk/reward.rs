@@ -6,6 +6,7 @@
 //! | `velocity` | `w exp(-(v_x - target)^2 / sigma^2)` | ground truth torso displacement |
 //! | `lateral` | `-w v_y^2` | ground truth |
 //! | `yaw_rate` | `-w (d yaw / dt)^2` | ground truth |
+//! | `heading` | `-w (yaw - yaw_start)^2` | ground truth |
 //! | `upright` | `-w tilt^2` | ground truth |
 //! | `height` | `-w (h - h_start)^2` | ground truth |
 //! | `gait` | `w clamp(load_stance - load_swing, -1, 1)` | the FSRs, the phase clock |
@@ -47,6 +48,8 @@ pub struct Motion {
     pub action_change_sq: f64,
     /// The robot fell in this step.
     pub fell: bool,
+    /// The torso's yaw from its start heading, radians (ground truth).
+    pub heading_error_rad: f64,
     /// The mean squared difference of the joints from the reference at this
     /// step's phase, rad^2 (None without a reference).
     pub imitation_error_rad2: Option<f64>,
@@ -76,8 +79,7 @@ pub fn reward(w: &JointWalkRewards, target_m_s: f64, phase: f64, m: &Motion) -> 
     let clearance = (m.foot_rise_m[sw] / w.clearance_target_m).clamp(0.0, 1.0) as f32;
     // Progress pays every bit of speed up to the command, so that the first
     // shuffles forward are paid (the narrow kernel alone pays standing 0.02 and a
-    // shuffle at 5 cm/s 0.1: NaoJointWalk-v0 learned to stand, 0.42 m in 20 s
-    // after 300 000 steps); the kernel then pays matching the command.
+    // shuffle at 5 cm/s 0.1); the kernel then pays matching the command.
     let progress = (m.forward_m_s / target_m_s).clamp(-1.0, 1.0) as f32;
     Reward::new()
         .with("progress", w.progress * progress)
@@ -87,6 +89,7 @@ pub fn reward(w: &JointWalkRewards, target_m_s: f64, phase: f64, m: &Motion) -> 
         )
         .with("lateral", -w.lateral * sq(m.lateral_m_s))
         .with("yaw_rate", -w.yaw_rate * sq(m.yaw_rate_rad_s))
+        .with("heading", -w.heading * sq(m.heading_error_rad))
         .with("upright", -w.upright * sq(m.tilt_rad))
         .with("height", -w.height * sq(m.height_change_m))
         .with("gait", w.gait * gait)
@@ -120,6 +123,7 @@ mod tests {
             action_change_sq: 0.0,
             fell: false,
             imitation_error_rad2: None,
+            heading_error_rad: 0.0,
         }
     }
 
