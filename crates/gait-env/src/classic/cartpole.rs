@@ -27,7 +27,7 @@ pub const X_THRESHOLD: f64 = 2.4;
 /// The episode terminates when |theta| exceeds 12 degrees (rad).
 pub const THETA_THRESHOLD_RAD: f64 = 12.0 * 2.0 * std::f64::consts::PI / 360.0;
 /// Reset draws each state component uniformly in `[-RESET_BOUND, RESET_BOUND]`.
-const RESET_BOUND: f64 = 0.05;
+pub(crate) const RESET_BOUND: f64 = 0.05;
 /// CartPole-v1's time limit (steps).
 pub const MAX_EPISODE_STEPS: u32 = 500;
 
@@ -71,18 +71,9 @@ impl Default for CartPole {
 impl CartPole {
     /// A cart-pole waiting for its first `reset`.
     pub fn new() -> Self {
-        // Gymnasium's bounds: twice the thresholds, so that the terminating
-        // observation is still inside the space; velocities unbounded.
-        let high = vec![
-            (2.0 * X_THRESHOLD) as f32,
-            f32::INFINITY,
-            (2.0 * THETA_THRESHOLD_RAD) as f32,
-            f32::INFINITY,
-        ];
-        let low = high.iter().map(|h| -h).collect();
         Self {
             id: EnvId::new("CartPole", 1),
-            space: BoxSpace::new(low, high),
+            space: Self::observation_box(),
             actions: Discrete::new(2),
             state: [0.0; 4],
             rng: ChaCha8Rng::seed_from_u64(0),
@@ -96,7 +87,29 @@ impl CartPole {
 
     /// One Euler step of the cart-pole equations of motion under `force` (N).
     fn integrate(&mut self, force: f64) {
-        let [x, x_dot, theta, theta_dot] = self.state;
+        self.state = step_dynamics(self.state, force);
+    }
+
+    /// The observation space of every cart-pole: twice the thresholds (so that
+    /// the terminating observation is still inside), velocities unbounded.
+    pub(crate) fn observation_box() -> BoxSpace {
+        let high = vec![
+            (2.0 * X_THRESHOLD) as f32,
+            f32::INFINITY,
+            (2.0 * THETA_THRESHOLD_RAD) as f32,
+            f32::INFINITY,
+        ];
+        let low = high.iter().map(|h| -h).collect();
+        BoxSpace::new(low, high)
+    }
+}
+
+/// `state` after one Euler step of the cart-pole equations of motion under
+/// `force` (N), Gymnasium's arithmetic; the discrete and the continuous
+/// cart-pole share it, so that they agree to the bit.
+pub(crate) fn step_dynamics(state: [f64; 4], force: f64) -> [f64; 4] {
+    {
+        let [x, x_dot, theta, theta_dot] = state;
         let total_mass = MASS_CART + MASS_POLE;
         let pole_mass_length = MASS_POLE * HALF_LENGTH;
         let (sin, cos) = theta.sin_cos();
@@ -105,12 +118,12 @@ impl CartPole {
             / (HALF_LENGTH * (4.0 / 3.0 - MASS_POLE * cos * cos / total_mass));
         let x_acc = temp - pole_mass_length * theta_acc * cos / total_mass;
         // Gymnasium's "euler" kinematics: positions use the old velocities.
-        self.state = [
+        [
             x + TAU * x_dot,
             x_dot + TAU * x_acc,
             theta + TAU * theta_dot,
             theta_dot + TAU * theta_acc,
-        ];
+        ]
     }
 }
 

@@ -11,26 +11,14 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::cartpole::{MAX_EPISODE_STEPS, THETA_THRESHOLD_RAD, X_THRESHOLD};
+use super::cartpole::{
+    CartPole, MAX_EPISODE_STEPS, RESET_BOUND, THETA_THRESHOLD_RAD, X_THRESHOLD, step_dynamics,
+};
 use crate::env::check_finite;
 use crate::{BoxSpace, Env, EnvError, EnvId, Reward, Step, TimeLimit};
 
-// CartPole's constants, repeated because `cartpole.rs` keeps them private;
-// the test `a_full_push_is_cartpoles_action_one` pins them to its.
-/// Gravity (m/s²).
-const GRAVITY: f64 = 9.8;
-/// Cart mass (kg).
-const MASS_CART: f64 = 1.0;
-/// Pole mass (kg).
-const MASS_POLE: f64 = 0.1;
-/// Half the pole's length (m).
-const HALF_LENGTH: f64 = 0.5;
-/// The force of the action `1` (N).
+/// The force of a full push, action 1 (N): CartPole's `force_mag`.
 pub const MAX_FORCE: f64 = 10.0;
-/// Integration step (s).
-const TAU: f64 = 0.02;
-/// Reset draws each state component uniformly in `[-RESET_BOUND, RESET_BOUND]`.
-const RESET_BOUND: f64 = 0.05;
 
 /// The info of a ContinuousCartPole step: the full-precision state and the
 /// force applied.
@@ -73,17 +61,9 @@ impl Default for ContinuousCartPole {
 impl ContinuousCartPole {
     /// A cart-pole waiting for its first `reset` (`reset(None)` then uses seed 0).
     pub fn new() -> Self {
-        // CartPole's bounds: twice the thresholds, velocities unbounded.
-        let high = vec![
-            (2.0 * X_THRESHOLD) as f32,
-            f32::INFINITY,
-            (2.0 * THETA_THRESHOLD_RAD) as f32,
-            f32::INFINITY,
-        ];
-        let low = high.iter().map(|h| -h).collect();
         Self {
             id: EnvId::new("ContinuousCartPole", 1),
-            observations: BoxSpace::new(low, high),
+            observations: CartPole::observation_box(),
             actions: BoxSpace::new(vec![-1.0], vec![1.0]),
             state: [0.0; 4],
             rng: ChaCha8Rng::seed_from_u64(0),
@@ -95,23 +75,9 @@ impl ContinuousCartPole {
         self.state.iter().map(|&v| v as f32).collect()
     }
 
-    /// One Euler step of the equations of motion under `force` (N), the same
-    /// arithmetic as CartPole's so that the two agree to the bit.
+    /// One Euler step under `force` (N): CartPole's own dynamics.
     fn integrate(&mut self, force: f64) {
-        let [x, x_dot, theta, theta_dot] = self.state;
-        let total_mass = MASS_CART + MASS_POLE;
-        let pole_mass_length = MASS_POLE * HALF_LENGTH;
-        let (sin, cos) = theta.sin_cos();
-        let temp = (force + pole_mass_length * theta_dot * theta_dot * sin) / total_mass;
-        let theta_acc = (GRAVITY * sin - cos * temp)
-            / (HALF_LENGTH * (4.0 / 3.0 - MASS_POLE * cos * cos / total_mass));
-        let x_acc = temp - pole_mass_length * theta_acc * cos / total_mass;
-        self.state = [
-            x + TAU * x_dot,
-            x_dot + TAU * x_acc,
-            theta + TAU * theta_dot,
-            theta_dot + TAU * theta_acc,
-        ];
+        self.state = step_dynamics(self.state, force);
     }
 }
 
