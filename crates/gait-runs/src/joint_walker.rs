@@ -34,6 +34,52 @@ pub fn write_joint_walker_config(dir: &Path, config: &JointWalkConfig) -> Result
     crate::rundir::write_json(&dir.join(JOINT_WALKER_CONFIG), config)
 }
 
+/// A joint walker as its folder holds it: the settings it learned with, its
+/// policy, and its legs on the robot it is loaded for.
+pub struct SavedJointWalker {
+    /// The environment's settings ([`JOINT_WALKER_CONFIG`]).
+    pub config: JointWalkConfig,
+    /// The kept policy ([`JOINT_WALKER_FILE`]).
+    pub policy: BoxPolicy,
+    /// The robot's legs as the walk reads and moves them.
+    pub legs: LegLayout,
+}
+
+/// Loads the walker folder `walker` for `robot`: refused, naming both sizes, when
+/// its policy does not take the robot's observation or give its actions.
+pub fn load_joint_walker(walker: &Path, robot: &RobotModel) -> Result<SavedJointWalker> {
+    let file = walker.join(JOINT_WALKER_CONFIG);
+    let text = std::fs::read_to_string(&file).map_err(io("reading", &file))?;
+    let config: JointWalkConfig = serde_json::from_str(&text).map_err(parse("reading", &file))?;
+    let policy = BoxPolicy::load(&walker.join(JOINT_WALKER_FILE))?;
+    let legs = LegLayout::new(robot, &config);
+    // The observation's shape does not depend on the weight the FSRs are read over.
+    let observes = Observer::new(&legs, Default::default(), 1.0, robot.fsr_max_n)
+        .space()
+        .dim();
+    let (inputs, outputs) = (
+        policy.obs_normalizer().0.len(),
+        policy.action_bounds().0.len(),
+    );
+    if inputs != observes || outputs != legs.actuated().len() {
+        return Err(RunError::argument(
+            "walker",
+            walker.display(),
+            format!(
+                "its policy takes {inputs} observations and gives {outputs} actions; {} observes \
+                 {observes} and moves {} joints (is --robot the walker's?)",
+                robot.name,
+                legs.actuated().len()
+            ),
+        ));
+    }
+    Ok(SavedJointWalker {
+        config,
+        policy,
+        legs,
+    })
+}
+
 /// A joint walker run as a gait.
 pub struct JointWalkerGait {
     name: String,
@@ -57,34 +103,16 @@ impl JointWalkerGait {
                 format!("holds no {JOINT_WALKER_CONFIG}: not a `walk continuous` run"),
             )
         })?;
-        let file = walker.join(JOINT_WALKER_CONFIG);
-        let text = std::fs::read_to_string(&file).map_err(io("reading", &file))?;
-        let config: JointWalkConfig =
-            serde_json::from_str(&text).map_err(parse("reading", &file))?;
-        let policy = BoxPolicy::load(&walker.join(JOINT_WALKER_FILE))?;
-        let legs = LegLayout::new(robot, &config);
-        // The FSRs are read over the world's weight, known at `start`; the
-        // observation's shape does not depend on it.
+        let SavedJointWalker {
+            config,
+            policy,
+            legs,
+        } = load_joint_walker(&walker, robot)?;
+        // The FSRs are read over the world's weight, known at `start`.
         let observer = Observer::new(&legs, Default::default(), 1.0, robot.fsr_max_n);
-        let (inputs, outputs) = (
-            policy.obs_normalizer().0.len(),
-            policy.action_bounds().0.len(),
-        );
-        if inputs != observer.space().dim() || outputs != legs.actuated().len() {
-            return Err(RunError::argument(
-                "gait",
-                walker.display(),
-                format!(
-                    "its policy takes {inputs} observations and gives {outputs} actions; {} observes {} and moves {} joints",
-                    robot.name,
-                    observer.space().dim(),
-                    legs.actuated().len()
-                ),
-            ));
-        }
         Ok(JointWalkerGait {
             name: format!("walker:{}", dir.display()),
-            last_action: vec![0.0; outputs],
+            last_action: vec![0.0; legs.actuated().len()],
             config,
             robot: robot.clone(),
             legs,

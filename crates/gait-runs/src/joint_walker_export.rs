@@ -9,13 +9,12 @@ use gait_learn::{BoxPolicy, OBS_CLIP};
 use gait_robot::RobotModel;
 use gait_sim::{SimConfig, World};
 use gait_tasks::JointWalkConfig;
-use gait_tasks::joint_walk::observation::{JOINT_SPEED_SCALE, Observer};
+use gait_tasks::joint_walk::observation::JOINT_SPEED_SCALE;
 use gait_tasks::joint_walk::{JOINT_WALK_NAME, JOINT_WALK_VERSION, LegLayout};
 use serde::Serialize;
 
-use crate::error::{Result, RunError, io, parse};
-use crate::joint_walk::JOINT_WALKER_FILE;
-use crate::joint_walker::JOINT_WALKER_CONFIG;
+use crate::error::{Result, RunError};
+use crate::joint_walker::{SavedJointWalker, load_joint_walker};
 
 /// What an export wrote.
 #[derive(Debug, Clone, PartialEq)]
@@ -346,32 +345,16 @@ pub fn export_joint_walker(robot: &RobotModel, dir: &Path, out: &Path) -> Result
             "the model is an .onnx file",
         ));
     }
-    let file = dir.join(JOINT_WALKER_CONFIG);
-    let text = std::fs::read_to_string(&file).map_err(io("reading", &file))?;
-    let config: JointWalkConfig = serde_json::from_str(&text).map_err(parse("reading", &file))?;
-    let policy_file = dir.join(JOINT_WALKER_FILE);
-    let mut policy = BoxPolicy::load(&policy_file)?;
+    let SavedJointWalker {
+        config,
+        mut policy,
+        legs,
+    } = load_joint_walker(dir, robot)?;
     let robot = robot.clone();
-    let legs = LegLayout::new(&robot, &config);
-    let observes = Observer::new(&legs, Default::default(), 1.0, robot.fsr_max_n)
-        .space()
-        .dim();
     let (inputs, outputs) = (
         policy.obs_normalizer().0.len(),
         policy.action_bounds().0.len(),
     );
-    if inputs != observes || outputs != legs.actuated().len() {
-        return Err(RunError::argument(
-            "walker",
-            dir.display(),
-            format!(
-                "its policy takes {inputs} observations and gives {outputs} actions; {} observes \
-                 {observes} and moves {} joints (is --robot the walker's?)",
-                robot.name,
-                legs.actuated().len()
-            ),
-        ));
-    }
     let spec = walker_spec(&robot, &config, &legs, &mut policy, out, dir)?;
     if spec.observation.len() != inputs {
         return Err(RunError::Internal {
