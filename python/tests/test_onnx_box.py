@@ -3,6 +3,7 @@ onnxruntime, gives the actions gaitlab's own policy gives (the spec's `checks`,
 written by the Rust side at export), inside the spec's box."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import onnxruntime
@@ -10,24 +11,8 @@ import pytest
 
 from cli import gaitlab_cli
 
-# The smallest `walk continuous` that learns at all (crates/gaitlab/tests/walk_continuous.rs).
-TINY = """
-[joint_walk]
-learner = "ppo"
-total_steps = 2048
-check_every_steps = 1024
-goal_m = 2.0
-
-[joint_walk.task]
-episode_s = 2.0
-
-[joint_walk.ppo]
-num_envs = 2
-rollout_steps = 64
-minibatches = 4
-update_epochs = 2
-episode_sync_iterations = 4
-"""
+# The smallest `walk continuous` that learns at all, shared with the Rust tests.
+TINY = Path(__file__).resolve().parents[2] / "crates" / "gaitlab" / "tests" / "data" / "tiny_joint_walk.toml"
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +20,7 @@ def exported(tmp_path_factory):
     """A tiny continuous walker, exported: (the ONNX session, its spec)."""
     root = tmp_path_factory.mktemp("onnx_box")
     preset = root / "tiny.toml"
-    preset.write_text(TINY)
+    preset.write_text(TINY.read_text())
     gaitlab_cli("walk", "continuous", "--preset", preset, "--out", root / "run")
     model = root / "walker.onnx"
     said = gaitlab_cli("export", f"walker:{root / 'run'}", "--out", model).stdout

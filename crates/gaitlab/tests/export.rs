@@ -128,25 +128,6 @@ fn export_refuses_bad_requests_and_writes_nothing() {
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
 }
 
-/// The smallest `walk continuous` that learns at all (as in walk_continuous.rs).
-const TINY_CONTINUOUS: &str = r#"
-[joint_walk]
-learner = "ppo"
-total_steps = 2048
-check_every_steps = 1024
-goal_m = 2.0
-
-[joint_walk.task]
-episode_s = 2.0
-
-[joint_walk.ppo]
-num_envs = 2
-rollout_steps = 64
-minibatches = 4
-update_epochs = 2
-episode_sync_iterations = 4
-"#;
-
 /// The protobuf fields of `b` numbered `field` that are length-delimited (the
 /// ONNX writer's messages hold only those and varints).
 fn submessages(b: &[u8], field: u64) -> Vec<&[u8]> {
@@ -196,7 +177,7 @@ fn onnx_port(model: &[u8], field: u64) -> (String, u64) {
 fn a_continuous_walker_exports_as_onnx_with_a_spec_that_names_every_input_and_output() {
     let run = absent_dir("export-continuous");
     let preset = run.with_extension("toml");
-    std::fs::write(&preset, TINY_CONTINUOUS).unwrap();
+    std::fs::copy(common::tiny_joint_walk_preset(), &preset).unwrap();
     let learn = gaitlab()
         .args(["walk", "continuous", "--preset"])
         .arg(&preset)
@@ -277,7 +258,7 @@ fn a_continuous_walker_exports_as_onnx_with_a_spec_that_names_every_input_and_ou
 fn a_continuous_walker_for_another_robot_or_file_is_refused_and_nothing_written() {
     let run = absent_dir("export-continuous-bad");
     let preset = run.with_extension("toml");
-    std::fs::write(&preset, TINY_CONTINUOUS).unwrap();
+    std::fs::copy(common::tiny_joint_walk_preset(), &preset).unwrap();
     let learn = gaitlab()
         .args(["walk", "continuous", "--preset"])
         .arg(&preset)

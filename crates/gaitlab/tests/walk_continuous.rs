@@ -5,31 +5,11 @@
 mod common;
 use common::{absent_dir, assert_ran, gaitlab};
 
-/// A preset of the smallest PPO that learns at all: 2 environments of 64 steps
-/// an iteration, a check every 1 024 steps.
-const TINY: &str = r#"
-[joint_walk]
-learner = "ppo"
-total_steps = 2048
-check_every_steps = 1024
-goal_m = 2.0
-
-[joint_walk.task]
-episode_s = 2.0
-
-[joint_walk.ppo]
-num_envs = 2
-rollout_steps = 64
-minibatches = 4
-update_epochs = 2
-episode_sync_iterations = 4
-"#;
-
 #[test]
 fn a_tiny_continuous_walk_is_learned_checked_and_read_back() {
     let dir = absent_dir("walk-continuous");
     let preset = dir.with_extension("toml");
-    std::fs::write(&preset, TINY).unwrap();
+    std::fs::copy(common::tiny_joint_walk_preset(), &preset).unwrap();
     let args = |json: bool| {
         let mut cmd = gaitlab();
         cmd.args(["walk", "continuous", "--preset"])

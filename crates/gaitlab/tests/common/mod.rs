@@ -36,6 +36,12 @@ pub fn smoke_preset() -> String {
         .to_string()
 }
 
+/// The smallest `walk continuous` preset that learns at all (shared with the
+/// Python tests).
+pub fn tiny_joint_walk_preset() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny_joint_walk.toml")
+}
+
 /// Writes the smoke preset to `path` with each `(from, to)` replacement made, failing
 /// the test if any `from` is not in it; returns `path`.
 pub fn edited_smoke_preset(path: &Path, edits: &[(&str, &str)]) -> PathBuf {
