@@ -75,6 +75,15 @@ impl LearnerConfig {
         }
     }
 
+    /// Checks the configuration's every field, naming the first out of its range.
+    pub fn validate(&self) -> Result<(), LearnError> {
+        match self {
+            Self::Dqn(c) => Ok(c.validate()?),
+            Self::Cem(c) => c.validate(),
+            Self::Ppo(c) => c.validate(),
+        }
+    }
+
     /// The same learner with another budget (environment steps).
     pub fn with_total_steps(&self, total_steps: u64) -> Self {
         match self {

@@ -133,6 +133,7 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
     let (robot, preset, out) = (job.robot, job.preset, job.out);
     let task = activity_task(preset, job.activity)?;
     check_robust_trials(job.robust_trials)?;
+    preset.validate_learners()?;
     task.check_against(job.library, robot)?;
     // The activities its training starts from are read before anything is written.
     for (i, dir) in preset.walk_learning.train_start_from.iter().enumerate() {

@@ -1241,6 +1241,7 @@ pub fn run_task(
 ) -> Result<(TaskRunSummary, TaskReport)> {
     let (robot, preset, out) = (job.robot, job.preset, job.out);
     preset.goto.validate()?;
+    preset.validate_learners()?;
     if job.trials == 0 || job.trials > 10_000 {
         return Err(RunError::argument(
             "--trials",
@@ -1266,9 +1267,7 @@ pub fn run_task(
         progress,
     )?;
     let start = std::time::Instant::now();
-    let learner = preset
-        .walk_learner()
-        .with_total_steps(preset.goto.total_steps);
+    let learner = preset.goto_learner();
     progress.stage("goto", learner.total_steps(), "steps");
     let mut level = GotoLevel::new(robot, preset, job.activities, &fall);
     let plan = crate::level::LevelPlan {

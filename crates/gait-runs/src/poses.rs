@@ -428,8 +428,9 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         start_poses,
         stop,
     } = job;
-    // Every setting is checked before anything is written; each pose has a folder of
-    // its own.
+    // Every setting is checked before anything is written (a budget a flag set
+    // included); each pose has a folder of its own.
+    preset.validate_learners()?;
     for (k, t) in targets.iter().enumerate() {
         if targets[..k].iter().any(|o| o.id == t.id) {
             return Err(RunError::argument(

@@ -722,6 +722,10 @@ impl Preset {
             joint_walk: raw.joint_walk,
         };
         preset.goto.validate()?;
+        preset
+            .goto_learner()
+            .validate()
+            .with_context(|| format!("goto.total_steps = {}", preset.goto.total_steps))?;
         if let Some(joint) = &preset.joint_walk {
             joint.validate()?;
             joint
@@ -906,6 +910,23 @@ impl Preset {
     /// (`[walk_dqn]`).
     pub fn walk_learner(&self) -> gait_learn::LearnerConfig {
         gait_learn::LearnerConfig::Dqn(self.walk_dqn.clone())
+    }
+
+    /// The learner of level 3's goto task: `[walk_dqn]` with `goto.total_steps`.
+    pub fn goto_learner(&self) -> gait_learn::LearnerConfig {
+        self.walk_learner().with_total_steps(self.goto.total_steps)
+    }
+
+    /// Checks each level's learner with its budget (`[dqn]`, `[walk_dqn]`, and
+    /// `[walk_dqn]` with `goto.total_steps`). A preset is checked so when it is read;
+    /// a run checks it again, before it writes anything, for a budget a flag set.
+    pub fn validate_learners(&self) -> Result<()> {
+        self.pose_learner().validate().context("[dqn]")?;
+        self.walk_learner().validate().context("[walk_dqn]")?;
+        self.goto_learner()
+            .validate()
+            .with_context(|| format!("goto.total_steps = {}", self.goto.total_steps))?;
+        Ok(())
     }
 
     /// The level-1 task settings of `target`: `turning_pose` for a turning pose,

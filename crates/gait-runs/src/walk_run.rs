@@ -286,8 +286,9 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
     let (robot, preset, out, times) = (job.robot, job.preset, job.out, job.action_times_s);
     check_action_times(preset, times, "action time")?;
     check_robust_trials(job.robust_trials)?;
-    // Every setting is checked before anything is written; each walker has a folder
-    // of its own.
+    // Every setting is checked before anything is written (a budget a flag set
+    // included); each walker has a folder of its own.
+    preset.validate_learners()?;
     for (k, &t) in times.iter().enumerate() {
         if times[..k].contains(&t) {
             return Err(RunError::argument(

@@ -401,6 +401,52 @@ fn bad_activities_are_refused_before_anything_is_written() {
     assert!(err.contains("holds no learned activity"), "{err}");
 }
 
+#[test]
+fn steps_99999999999999_are_refused_before_the_run_directory_is_written() {
+    let dir = empty_dir("huge-steps");
+    let (preset, lib) = (activity_preset(&dir), two_poses(&dir));
+    let commands: [&[&str]; 3] = [
+        &["poses", "learn", "--pose", "1"],
+        &["walk", "learn", "--robust-trials", "1", "--poses"],
+        &[
+            "activity",
+            "learn",
+            "turn_left",
+            "--robust-trials",
+            "1",
+            "--poses",
+        ],
+    ];
+    for command in commands {
+        let out = dir.join(command[0]);
+        let run = |steps: &str| {
+            let mut c = gaitlab();
+            c.args(command);
+            if command[0] != "poses" {
+                c.arg(&lib);
+            }
+            c.arg("--preset")
+                .arg(&preset)
+                .args(["--steps", steps, "--out"])
+                .arg(&out)
+                .output()
+                .unwrap()
+        };
+        let refused = run("99999999999999");
+        assert_eq!(refused.status.code(), Some(1), "{command:?}");
+        let err = String::from_utf8_lossy(&refused.stderr);
+        assert!(
+            err.contains("--steps 99999999999999") && err.contains("total_steps"),
+            "{command:?}: {err}"
+        );
+        assert!(!out.exists(), "{command:?}: {} was written", out.display());
+        if command[0] == "activity" {
+            // The directory was not claimed: the corrected command runs there.
+            assert_ran(&run("60"));
+        }
+    }
+}
+
 /// `activity mirror FROM --out OUT --json`.
 fn mirror_run(from: &Path, out: &Path, preset: &Path) -> std::process::Output {
     gaitlab()

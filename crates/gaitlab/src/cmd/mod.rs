@@ -76,6 +76,10 @@ pub fn preset_with_steps(
             bail!("{flag} 0: give at least one environment step");
         }
         *field(&mut preset) = steps;
+        // Checked with the learner it budgets, before anything is written.
+        preset
+            .validate_learners()
+            .with_context(|| format!("{flag} {steps}"))?;
     }
     Ok((name, preset))
 }

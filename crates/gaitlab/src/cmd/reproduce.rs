@@ -7,7 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::Args;
 use gait_runs::reproduce::{Event, ReproduceJob, reproduce};
 use gait_runs::rundir::default_dir;
@@ -72,6 +72,9 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
             bail!("--walk-steps 0: give at least one environment step");
         }
         preset.walk_dqn.total_steps = n;
+        preset
+            .validate_learners()
+            .with_context(|| format!("--walk-steps {n}"))?;
     }
     if a.robust_trials > 10_000 {
         bail!("--robust-trials {}: at most 10000", a.robust_trials);
