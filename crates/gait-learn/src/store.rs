@@ -135,6 +135,21 @@ pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     written
 }
 
+/// `Ok` if every value of the tensor `name` is finite, else the first that is not.
+fn finite<T: Copy + std::fmt::Display>(
+    name: &str,
+    values: &[T],
+    is_finite: impl Fn(T) -> bool,
+) -> Result<(), String> {
+    match values.iter().position(|&x| !is_finite(x)) {
+        None => Ok(()),
+        Some(i) => Err(format!(
+            "tensor `{name}` holds {} at index {i}; only finite values are read back",
+            values[i]
+        )),
+    }
+}
+
 /// A parsed tensor file with checked accessors; errors are plain strings that
 /// callers wrap with the file name.
 pub(crate) struct TensorReader<'a> {
@@ -207,6 +222,22 @@ impl<'a> TensorReader<'a> {
             .chunks_exact(4)
             .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
             .collect())
+    }
+
+    /// An `f32` tensor that must hold finite values only (weights, Adam moments,
+    /// observations, rewards): a NaN or an infinity, which a correct checksum does not
+    /// rule out, is refused by the tensor's name and the value's index.
+    pub fn finite_f32(&self, name: &str, shape: &[usize]) -> Result<Vec<f32>, String> {
+        let values = self.f32(name, shape)?;
+        finite(name, &values, |x| x.is_finite())?;
+        Ok(values)
+    }
+
+    /// An `f64` tensor that must hold finite values only, as [`Self::finite_f32`].
+    pub fn finite_f64(&self, name: &str, len: usize) -> Result<Vec<f64>, String> {
+        let values = self.f64(name, len)?;
+        finite(name, &values, |x| x.is_finite())?;
+        Ok(values)
     }
 
     pub fn f64(&self, name: &str, len: usize) -> Result<Vec<f64>, String> {

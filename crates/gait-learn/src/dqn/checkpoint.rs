@@ -223,8 +223,8 @@ impl Dqn {
             self.target_network = Some(read_mlp(r, "target_network.", &net)?);
         }
         let o = &mut self.optimizer;
-        o.m = r.f32("optimizer.m", &[o.m.len()])?;
-        o.v = r.f32("optimizer.v", &[o.v.len()])?;
+        o.m = r.finite_f32("optimizer.m", &[o.m.len()])?;
+        o.v = r.finite_f32("optimizer.v", &[o.v.len()])?;
         o.t = parse(r, "optimizer.t")?;
         let b = &mut self.replay;
         let (cap, d) = (b.capacity, b.obs_dim);
@@ -236,17 +236,17 @@ impl Dqn {
                 b.next, b.len
             ));
         }
-        b.observations = r.f32("replay.observations", &[cap, d])?;
-        b.next_observations = r.f32("replay.next_observations", &[cap, d])?;
+        b.observations = r.finite_f32("replay.observations", &[cap, d])?;
+        b.next_observations = r.finite_f32("replay.next_observations", &[cap, d])?;
         b.actions = r.u32("replay.actions", cap)?;
-        b.rewards = r.f32("replay.rewards", &[cap])?;
+        b.rewards = r.finite_f32("replay.rewards", &[cap])?;
         b.terminated = r.u8("replay.terminated", cap)?;
         b.next_masks = r.u8("replay.next_masks", cap * b.n_actions)?;
         self.explore_rng = read_rng(r, "explore")?;
         self.replay_rng = read_rng(r, "replay")?;
         let names: Vec<String> = serde_json::from_str(r.meta("episode.term_names")?)
             .map_err(|e| format!("metadata `episode.term_names` unreadable ({e})"))?;
-        let sums = r.f64("sums", 3 + names.len())?;
+        let sums = r.finite_f64("sums", 3 + names.len())?;
         let started: bool = r
             .meta("episode.started")?
             .parse()
@@ -254,7 +254,7 @@ impl Dqn {
         let seed = parse(r, "episode.seed")?;
         let actions = self.read_episode_actions(r)?;
         let observation = if started {
-            r.f32("episode.observation", &[d])?
+            r.finite_f32("episode.observation", &[d])?
         } else {
             Vec::new()
         };
@@ -304,4 +304,45 @@ fn diff_fields(a: &DqnConfig, b: &DqnConfig) -> String {
         .map(|(k, v)| format!("`{k}` {v} vs {}", b.get(k).cloned().unwrap_or_default()))
         .collect();
     fields.join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use gait_env::classic::cartpole_v1;
+
+    use super::*;
+    use crate::nn::{Network, load_mlp, save_mlp};
+
+    #[test]
+    fn a_checkpoint_whose_weights_hold_a_nan_under_a_correct_checksum_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let env = cartpole_v1();
+        let config = DqnConfig {
+            total_steps: 100,
+            ..DqnConfig::tuned()
+        };
+        let mut dqn = Dqn::new(config.clone(), 7, &env).unwrap();
+        dqn.q_network.params_mut()[3] = f32::NAN;
+        // Written as a checkpoint is, so its checksum is right.
+        let path = dir.path().join(CHECKPOINT_FILE);
+        dqn.save_checkpoint(&path).unwrap();
+        let message = Dqn::load_checkpoint(&path, config, 7, &env)
+            .err()
+            .expect("a NaN weight is refused")
+            .to_string();
+        assert!(
+            message.contains(CHECKPOINT_FILE)
+                && message.contains("`q_network.layers.0.weight` holds NaN at index 3"),
+            "{message}"
+        );
+
+        // A saved network (a greedy policy, a fall module) likewise.
+        let net = dir.path().join("net.safetensors");
+        save_mlp(&net, &dqn.q_network).unwrap();
+        let message = load_mlp(&net, None).unwrap_err().to_string();
+        assert!(
+            message.contains("net.safetensors") && message.contains("holds NaN at index 3"),
+            "{message}"
+        );
+    }
 }

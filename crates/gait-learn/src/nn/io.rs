@@ -28,7 +28,8 @@ pub(crate) fn write_mlp(w: &mut TensorWriter, prefix: &str, mlp: &Mlp) {
     }
 }
 
-/// Reads an MLP of configuration `config` from tensors under `prefix`.
+/// Reads an MLP of configuration `config` from tensors under `prefix`; a weight that
+/// is not finite is refused.
 pub(crate) fn read_mlp(
     r: &TensorReader<'_>,
     prefix: &str,
@@ -36,8 +37,12 @@ pub(crate) fn read_mlp(
 ) -> Result<Mlp, String> {
     let mut params = Vec::with_capacity(config.n_params());
     for (l, (fan_in, fan_out)) in config.shapes().into_iter().enumerate() {
-        params.extend(r.f32(&format!("{prefix}layers.{l}.weight"), &[fan_in, fan_out])?);
-        params.extend(r.f32(&format!("{prefix}layers.{l}.bias"), &[fan_out])?);
+        let (weight, bias) = (
+            format!("{prefix}layers.{l}.weight"),
+            format!("{prefix}layers.{l}.bias"),
+        );
+        params.extend(r.finite_f32(&weight, &[fan_in, fan_out])?);
+        params.extend(r.finite_f32(&bias, &[fan_out])?);
     }
     Mlp::from_params(config.clone(), params).map_err(|e| e.to_string())
 }
