@@ -389,6 +389,7 @@ impl GotoEnv {
         }
         let far = (config.marker_distance_m[1] + 3.0) as f32;
         let space = BoxSpace::new(vec![-far, -far, -1.0, -1.0], vec![far, far, 1.0, 1.0]);
+        debug_assert_eq!(space.low.len(), GOTO_OBSERVATION_SIZE);
         let odometry = Odometry::about(config.odometry);
         Ok(GotoEnv {
             id: EnvId::new("NaoGoto", 1),
@@ -766,6 +767,10 @@ pub struct TaskFile {
     pub physics: PhysicsSteps,
 }
 
+/// The size of the goto task's observation: the marker ahead and to the left by the
+/// robot's estimate (metres), and the sine and cosine of the heading error.
+pub const GOTO_OBSERVATION_SIZE: usize = 4;
+
 /// The task file's name in its run directory.
 pub const TASK_FILE: &str = "task_run.json";
 /// The task's network.
@@ -975,7 +980,32 @@ impl LearnedTask {
         let text = std::fs::read_to_string(&file).map_err(io("reading", &file))?;
         let task: TaskFile =
             serde_json::from_str(&text).map_err(parse("invalid task file", &file))?;
-        let policy = GreedyPolicy::load(&dir.join(TASK_DIR).join(TASK_NET), None)?;
+        // Read back as its settings were checked when it was learned, and against its
+        // network: a network acts once per activity, on the task's observation.
+        let invalid = |message: String| parse("invalid task file", &file)(message);
+        task.config
+            .validate()
+            .map_err(|e| invalid(format!("config: {}", e.chain())))?;
+        let net_file = dir.join(TASK_DIR).join(TASK_NET);
+        let policy = GreedyPolicy::load(&net_file, None)?;
+        let net = policy.q_network().config();
+        let activities = &task.config.activities;
+        if net.outputs() != activities.len() {
+            return Err(invalid(format!(
+                "config.activities = {:?}: its network {} has {} outputs, one an activity, not {}",
+                activities.iter().map(|a| a.name()).collect::<Vec<_>>(),
+                net_file.display(),
+                net.outputs(),
+                activities.len(),
+            )));
+        }
+        if net.inputs != GOTO_OBSERVATION_SIZE {
+            return Err(invalid(format!(
+                "its network {} takes {} inputs, not the {GOTO_OBSERVATION_SIZE} values the task observes",
+                net_file.display(),
+                net.inputs,
+            )));
+        }
         Ok(LearnedTask {
             file: task,
             policy,
@@ -1343,6 +1373,63 @@ mod tests {
             "{err}"
         );
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_task_file_whose_activities_are_cut_to_one_is_refused_at_load() {
+        use gait_learn::nn::{Activation, Init, Mlp, MlpConfig};
+        use rand::SeedableRng;
+        let root = tempfile::tempdir().unwrap();
+        let task_dir = root.path().join(TASK_DIR);
+        std::fs::create_dir_all(&task_dir).unwrap();
+        // A network of the six moves, as `task learn goto` saves it.
+        let net = MlpConfig::new(
+            GOTO_OBSERVATION_SIZE,
+            &[(8, Activation::Tanh), (6, Activation::Linear)],
+            Init::TorchDefault,
+        );
+        let mlp = Mlp::new(net, &mut rand_chacha::ChaCha8Rng::seed_from_u64(0)).unwrap();
+        GreedyPolicy::new(mlp).save(&task_dir.join(TASK_NET)).unwrap();
+        let task = |activities: Vec<Activity>| TaskFile {
+            config: GotoConfig {
+                activities,
+                ..GotoConfig::default()
+            },
+            activities_dir: root.path().join("acts"),
+            kept: None,
+            iterations_to_converge: None,
+            steps: 0,
+            wall_s: 0.0,
+            physics: PhysicsSteps::default(),
+        };
+        let file = task_dir.join(TASK_FILE);
+        crate::rundir::write_json(&file, &task(Activity::MOVES.to_vec())).unwrap();
+        assert!(LearnedTask::load(root.path()).is_ok());
+        crate::rundir::write_json(&file, &task(vec![Activity::WalkForward])).unwrap();
+        let err = LearnedTask::load(root.path()).err().unwrap().to_string();
+        assert!(
+            err.contains("invalid task file")
+                && err.contains(TASK_FILE)
+                && err.contains("config.activities = [\"walk_forward\"]")
+                && err.contains("6 outputs"),
+            "{err}"
+        );
+        crate::rundir::write_json(
+            &file,
+            &TaskFile {
+                config: GotoConfig {
+                    option_s: 1e9,
+                    ..GotoConfig::default()
+                },
+                ..task(Activity::MOVES.to_vec())
+            },
+        )
+        .unwrap();
+        let err = LearnedTask::load(root.path()).err().unwrap().to_string();
+        assert!(
+            err.contains(TASK_FILE) && err.contains("goto.option_s") && err.contains("1000000000"),
+            "{err}"
+        );
     }
 
     #[test]
