@@ -1389,7 +1389,9 @@ mod tests {
             Init::TorchDefault,
         );
         let mlp = Mlp::new(net, &mut rand_chacha::ChaCha8Rng::seed_from_u64(0)).unwrap();
-        GreedyPolicy::new(mlp).save(&task_dir.join(TASK_NET)).unwrap();
+        GreedyPolicy::new(mlp)
+            .save(&task_dir.join(TASK_NET))
+            .unwrap();
         let task = |activities: Vec<Activity>| TaskFile {
             config: GotoConfig {
                 activities,
