@@ -415,9 +415,10 @@ fn modal_cycle(span: &[usize], period: usize) -> Vec<usize> {
 }
 
 impl Cycle {
-    /// Reads a cycle file; one without poses or with an impossible action time is
-    /// refused, naming the file.
-    pub fn load(path: &Path) -> Result<Cycle> {
+    /// Reads a cycle file of `robot`; one without poses, with an impossible action
+    /// time or with a pose whose joint is missing, not finite or outside its range (as
+    /// a pose library is checked) is refused, naming the file, the field and the value.
+    pub fn load(path: &Path, robot: &RobotModel) -> Result<Cycle> {
         let text = std::fs::read_to_string(path).map_err(io("reading cycle", path))?;
         let cycle: Cycle =
             serde_json::from_str(&text).map_err(parse("invalid cycle file", path))?;
@@ -433,6 +434,13 @@ impl Cycle {
                     rule.unwrap_or_else(|| "its action time is".to_owned())
                 ),
             });
+        }
+        for (i, p) in cycle.poses.iter().enumerate() {
+            p.targets_in_range(robot).map_err(|e| RunError::Parse {
+                what: "invalid cycle file",
+                path: path.to_owned(),
+                message: format!("poses[{i}]: {e}"),
+            })?;
         }
         Ok(cycle)
     }

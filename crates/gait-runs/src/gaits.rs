@@ -223,7 +223,7 @@ pub fn build(
         }
         GaitSpec::Walker(dir) => <crate::walk::WalkLevel as Level>::gait(dir, robot),
         GaitSpec::Pose(dir) => <crate::poses::PoseLevel as Level>::gait(dir, robot),
-        GaitSpec::Cycle(file) => crate::cycle::Cycle::load(file)?.gait(text, robot),
+        GaitSpec::Cycle(file) => crate::cycle::Cycle::load(file, robot)?.gait(text, robot),
         GaitSpec::Activity(dir) => Ok(Box::new(crate::activity::load_activity(dir, robot)?)),
         GaitSpec::Poses { library, ids } => {
             let lib = PoseLibrary::load(library, robot)?;

@@ -32,6 +32,22 @@ pub enum TaskError {
         /// The joint's name.
         joint: String,
     },
+    /// A pose gives a joint a value outside the joint's range.
+    #[error("pose {pose}: joint_deg.{joint} = {value:.3} is outside [{low:.3}, {high:.3}] {unit}")]
+    JointOutOfRange {
+        /// The pose id.
+        pose: u8,
+        /// The joint's name.
+        joint: String,
+        /// The value as written (degrees, or a hand's opening).
+        value: f64,
+        /// The range's low end, in the value's unit.
+        low: f64,
+        /// The range's high end, in the value's unit.
+        high: f64,
+        /// The unit: `deg`, or `(an opening from 0 to 1)` for a normalised joint.
+        unit: &'static str,
+    },
     /// A pose gives a joint a value that is not a finite number.
     #[error("pose {pose}: joint {joint} = {value} is not a finite number")]
     NonFiniteJoint {

@@ -57,6 +57,33 @@ impl LibraryPose {
         LibraryPose::targets_from_deg(robot, self.id, &self.joint_deg)
     }
 
+    /// The joint targets in radians, each checked against its joint's range (as a
+    /// pose library is read); errors name the pose, the joint and the value.
+    pub fn targets_in_range(&self, robot: &RobotModel) -> Result<Joints<f64>, TaskError> {
+        let t = self.targets(robot)?;
+        for (j, v) in t.iter() {
+            let [lo, hi] = robot.joint_range[j];
+            if v < lo - 1e-6 || v > hi + 1e-6 {
+                // A normalised joint (a hand's opening) is written as it is, an
+                // angle in degrees.
+                let (shown, unit) = if robot.joints.is_normalised(j) {
+                    ([v, lo, hi], "(an opening from 0 to 1)")
+                } else {
+                    ([v, lo, hi].map(f64::to_degrees), "deg")
+                };
+                return Err(TaskError::JointOutOfRange {
+                    pose: self.id,
+                    joint: robot.joint_name(j).to_owned(),
+                    value: shown[0],
+                    low: shown[1],
+                    high: shown[2],
+                    unit,
+                });
+            }
+        }
+        Ok(t)
+    }
+
     /// The servo targets (radians; hands as written) of pose `id`'s `joint_deg` map;
     /// refused, naming the pose and joint, if a joint is unknown, missing or not a
     /// finite number.
@@ -208,28 +235,8 @@ impl PoseLibrary {
             if lib.pose[..i].iter().any(|q| q.id == p.id) {
                 return Err(invalid(format!("pose[{i}].id = {} appears twice", p.id)));
             }
-            let t = p
-                .targets(robot)
+            p.targets_in_range(robot)
                 .map_err(|m| invalid(format!("pose[{i}]: {m}")))?;
-            for (j, v) in t.iter() {
-                let [lo, hi] = robot.joint_range[j];
-                if v < lo - 1e-6 || v > hi + 1e-6 {
-                    // A normalised joint (a hand's opening) is written as it is, an
-                    // angle in degrees.
-                    let (shown, unit) = if robot.joints.is_normalised(j) {
-                        ([v, lo, hi], "(an opening from 0 to 1)")
-                    } else {
-                        ([v, lo, hi].map(f64::to_degrees), "deg")
-                    };
-                    return Err(invalid(format!(
-                        "pose[{i}].joint_deg.{} = {:.3} is outside [{:.3}, {:.3}] {unit}",
-                        robot.joint_name(j),
-                        shown[0],
-                        shown[1],
-                        shown[2]
-                    )));
-                }
-            }
         }
         Ok(lib)
     }

@@ -90,6 +90,43 @@ fn a_cycle_becomes_keyframes_repeated_at_its_action_time() {
 }
 
 #[test]
+fn a_cycle_with_a_knee_at_1e6_degrees_is_refused_by_eval_and_export() {
+    let dir = empty_dir("cycle-knee");
+    let lib = PoseLibrary::load(&library(), &nao()).unwrap();
+    let mut pose = lib.pose[1].clone();
+    pose.joint_deg.insert("LKneePitch".into(), 1e6);
+    let cycle = Cycle {
+        walker: "test".into(),
+        action_time_s: 0.25,
+        poses: vec![lib.pose[2].clone(), pose],
+        period_s: 0.5,
+        stride_m: 0.0,
+        duty_factor: [0.5, 0.5],
+        speed_cm_s: 0.0,
+        run_s: 1.0,
+        repeat_share: 1.0,
+        method: Default::default(),
+    };
+    let file = dir.join("cycle.json");
+    std::fs::write(&file, serde_json::to_string(&cycle).unwrap()).unwrap();
+    let spec = format!("cycle:{}", file.display());
+    let out = dir.join("keys.json");
+    let eval = ["eval", &spec, "--trials", "1", "--seconds", "1"];
+    let export = ["export", &spec, "--out", &out.display().to_string()];
+    for args in [&eval[..], &export[..]] {
+        let run = gaitlab().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            run.status.code() == Some(1)
+                && err.contains(&format!("invalid cycle file {}", file.display()))
+                && err.contains("poses[1]: pose 2: joint_deg.LKneePitch = 1000000.000 is outside"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(!out.exists());
+}
+
+#[test]
 fn export_refuses_bad_requests_and_writes_nothing() {
     let dir = empty_dir("keyframes-bad");
     let spec = format!("poses:{}", library().display());

@@ -99,7 +99,8 @@ fn export_keyframes(robot_path: &Path, args: &ExportArgs, spec: &str) -> Result<
         if !(1..=1000).contains(&args.repeat) {
             bail!("--repeat {}: from 1 to 1000", args.repeat);
         }
-        let cycle = Cycle::load(Path::new(file))?;
+        let robot = super::load_robot(robot_path)?;
+        let cycle = Cycle::load(Path::new(file), &robot)?;
         if cycle.poses.is_empty() {
             bail!("{file} holds an empty cycle");
         }
