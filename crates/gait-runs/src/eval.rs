@@ -205,6 +205,13 @@ pub struct TrialConfig {
     /// when the hold ends, seconds. Default 1.
     #[serde(default = "one")]
     pub hold_s: f64,
+    /// If set, each trial's physics is drawn as a training episode's of the walk by
+    /// continuous control draws it (servos, masses, ground friction, joints, the
+    /// physics step, the contacts: [`gait_tasks::joint_walk::JointWalkRandomisation::drawn_physics`]),
+    /// from a stream of the trial's seed; a drawn friction replaces the terrain's.
+    /// Default none: the preset's physics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub physics: Option<gait_tasks::joint_walk::JointWalkRandomisation>,
 }
 
 fn sit_height() -> f64 {
@@ -262,6 +269,7 @@ impl Default for TrialConfig {
             sit_height_m: sit_height(),
             stand_height_m: stand_height(),
             hold_s: one(),
+            physics: None,
         }
     }
 }
@@ -589,9 +597,17 @@ fn run_trials(
         noise: config.noise,
         ..sim.clone()
     };
-    let steps = sim
-        .steps_per(gait.control_dt_s(), "control_dt_s")
-        .with_context(|| format!("gait {}", gait.name()))?;
+    let (control_dt_s, name) = (gait.control_dt_s(), gait.name());
+    let steps_of = |sim: &SimConfig| {
+        sim.steps_per(control_dt_s, "control_dt_s")
+            .with_context(|| format!("gait {name}"))
+    };
+    let steps = steps_of(&sim)?;
+    if let Some(r) = &config.physics {
+        r.validate(control_dt_s, &sim)
+            .map_err(RunError::from)
+            .context("--randomise")?;
+    }
     let build = |sim: SimConfig| World::new(robot, sim).context("building the simulated world");
     // One world for every trial, unless each trial draws servos of its own; the
     // shared one reaches a start pose once.
@@ -603,15 +619,16 @@ fn run_trials(
         let seed = derive_seed_indexed(config.seed, "trial", k as u64);
         let mut own;
         let mut own_start = gait_tasks::StartCache::default();
-        let (world, start) = if let Some(sim) = trial_sim(&sim, config, seed) {
+        let (world, start, steps) = if let Some(sim) = trial_sim(&sim, config, seed) {
+            let steps = steps_of(&sim)?;
             own = build(sim)?;
-            (&mut own, &mut own_start)
+            (&mut own, &mut own_start, steps)
         } else {
             let world = match &mut shared {
                 Some(w) => w,
                 none => none.insert(build(sim.clone())?),
             };
-            (world, &mut shared_start)
+            (world, &mut shared_start, steps)
         };
         let row = if record && k == 0 {
             let mut r = Replay::new(&gait.name(), world);
@@ -645,19 +662,26 @@ fn run_trials(
     Ok((report, replay))
 }
 
-/// The simulation of a trial that needs a world of its own, from its `seed`: servos of
-/// its own stiffness (`stiffness_spread_pct`), bumps of their own
-/// ([`reseeded_terrain`]). None when every trial can share one world.
+/// The simulation of a trial that needs a world of its own, from its `seed`: physics
+/// drawn of its own (`physics`), servos of its own stiffness (`stiffness_spread_pct`,
+/// on top), bumps of their own ([`reseeded_terrain`]). None when every trial can
+/// share one world.
 fn trial_sim(sim: &SimConfig, config: &TrialConfig, seed: u64) -> Option<SimConfig> {
     let own_bumps = matches!(sim.terrain.surface, gait_sim::Surface::Bumps { .. });
-    (config.stiffness_spread_pct > 0.0 || own_bumps).then(|| SimConfig {
-        servo_stiffness_scale: if config.stiffness_spread_pct > 0.0 {
-            drawn_stiffness(sim.servo_stiffness_scale, config.stiffness_spread_pct, seed)
-        } else {
-            sim.servo_stiffness_scale
-        },
-        terrain: reseeded_terrain(&sim.terrain, seed),
-        ..sim.clone()
+    let drawn =
+        (config.physics.as_ref()).map(|r| r.drawn_physics(sim, derive_seed(seed, "trial physics")));
+    let own = drawn.is_some() || config.stiffness_spread_pct > 0.0 || own_bumps;
+    own.then(|| {
+        let sim = drawn.unwrap_or_else(|| sim.clone());
+        SimConfig {
+            servo_stiffness_scale: if config.stiffness_spread_pct > 0.0 {
+                drawn_stiffness(sim.servo_stiffness_scale, config.stiffness_spread_pct, seed)
+            } else {
+                sim.servo_stiffness_scale
+            },
+            terrain: reseeded_terrain(&sim.terrain, seed),
+            ..sim
+        }
     })
 }
 

@@ -19,7 +19,7 @@ use gait_sim::SimConfig;
 use gait_tasks::{JointWalkConfig, JointWalkEnv, joint_walk_v2};
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, RunError};
+use crate::error::{Result, ResultExt, RunError};
 use crate::level::{Check, Keep, Learned, Level, LevelPlan, LevelRun, Purpose, run_level};
 use crate::progress::Progress;
 
@@ -45,6 +45,11 @@ pub struct JointWalkSettings {
     /// A check is a success when the robot covers this far along its start
     /// heading without a fall, metres. Default 2 (the course of `eval`).
     pub goal_m: f64,
+    /// Terrains the training episodes walk on, by name or file as `--terrain`
+    /// takes them (`ramp-up-4`, `bumps-1cm`, ...), one drawn per episode (the
+    /// task's `randomise.terrains`). Default empty: the `[sim]` terrain.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub train_terrains: Vec<String>,
     /// The environment.
     pub task: JointWalkConfig,
     /// The ZMP engine walk whose joint targets the `imitation` term pays the
@@ -64,6 +69,7 @@ impl Default for JointWalkSettings {
             total_steps: 2_000_000,
             check_every_steps: 100_000,
             goal_m: 2.0,
+            train_terrains: Vec::new(),
             task: JointWalkConfig::default(),
             teacher: None,
             ppo: PpoConfig::default(),
@@ -114,7 +120,14 @@ impl JointWalkSettings {
                 "a distance above 0 m",
             ));
         }
-        Ok(())
+        self.terrains().map(|_| ())
+    }
+
+    /// The training terrains, read.
+    pub fn terrains(&self) -> Result<Vec<gait_sim::Terrain>> {
+        (self.train_terrains.iter())
+            .map(|t| crate::data::load_terrain(t).context("joint_walk.train_terrains"))
+            .collect()
     }
 }
 
@@ -269,6 +282,7 @@ pub fn learn_joint_walk(
         crate::teacher::fit_posture(&mut settings.task, &cycle, job.robot)?;
         settings.task.reference = Some(cycle);
     }
+    (settings.task.randomise.terrains).extend(job.settings.terrains()?);
     let settings = &settings;
     settings.task.validate(sim)?;
     let plan = LevelPlan {

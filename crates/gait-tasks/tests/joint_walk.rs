@@ -6,13 +6,30 @@ use std::path::Path;
 
 use gait_env::{Env, EnvError, check_env};
 use gait_robot::RobotModel;
-use gait_sim::SimConfig;
+use gait_sim::{FrictionCone, SimConfig, Surface, Terrain};
 use gait_tasks::joint_walk::{JointWalkRandomisation, ObservationNoise};
 use gait_tasks::{JointWalkConfig, JointWalkEnv, TaskError, joint_walk_v2};
 
 fn robot() -> RobotModel {
     RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
         .unwrap()
+}
+
+fn flat() -> Terrain {
+    Terrain::default()
+}
+
+fn bumps() -> Terrain {
+    Terrain {
+        name: "bumps".into(),
+        surface: Surface::Bumps {
+            max_height_m: 0.01,
+            start_m: 0.2,
+            spacing_m: 0.05,
+            seed: 0,
+        },
+        ..Terrain::default()
+    }
 }
 
 fn env(config: JointWalkConfig) -> JointWalkEnv {
@@ -44,6 +61,12 @@ fn the_walk_passes_check_env_with_every_randomisation_on() {
             armature_add_range: Some([0.0, 0.01]),
             friction_loss_range: Some([0.0, 0.05]),
             timestep_choices_s: vec![0.001, 0.002, 0.004],
+            terrains: vec![flat(), bumps()],
+            contact_timeconst_range_s: Some([0.01, 0.03]),
+            friction_cones: vec![FrictionCone::Pyramidal, FrictionCone::Elliptic],
+            push_impulse_range_n_s: Some([0.5, 1.5]),
+            push_interval_s: [0.1, 0.2],
+            max_imu_latency_steps: 2,
         },
         observation_noise: ObservationNoise {
             encoder_rad: 0.002,
@@ -503,4 +526,134 @@ fn the_heading_since_the_start_is_observed_and_a_turn_away_is_paid_for() {
         s.reward.term("heading"),
         Some(-(s.info.motion.heading_error_rad.powi(2) as f32))
     );
+}
+
+#[test]
+fn episodes_draw_their_terrain_and_contact_softness_and_the_friction_range_overrides() {
+    let config = JointWalkConfig {
+        randomise: JointWalkRandomisation {
+            terrains: vec![flat(), bumps()],
+            friction_range: Some([0.4, 0.6]),
+            contact_timeconst_range_s: Some([0.01, 0.03]),
+            friction_cones: vec![FrictionCone::Pyramidal, FrictionCone::Elliptic],
+            ..JointWalkRandomisation::default()
+        },
+        ..JointWalkConfig::default()
+    };
+    let mut walk = env(config);
+    let (mut names, mut bump_seeds, mut cones) = (Vec::new(), Vec::new(), Vec::new());
+    for seed in 0..8 {
+        walk.reset(Some(seed)).unwrap();
+        let sim = walk.world().config();
+        let friction = sim.terrain.friction.unwrap();
+        assert!((0.4..=0.6).contains(&friction), "{friction}");
+        let softness = sim.contact_timeconst_s.unwrap();
+        assert!((0.01..=0.03).contains(&softness), "{softness}");
+        names.push(sim.terrain.name.clone());
+        cones.push(sim.friction_cone.unwrap());
+        if let Surface::Bumps { seed, .. } = sim.terrain.surface {
+            bump_seeds.push(seed);
+        }
+    }
+    assert!(
+        names.iter().any(|n| n == "flat") && names.iter().any(|n| n == "bumps"),
+        "{names:?}"
+    );
+    assert!(cones.contains(&FrictionCone::Elliptic) && cones.contains(&FrictionCone::Pyramidal));
+    bump_seeds.dedup();
+    assert!(
+        bump_seeds.len() >= 2,
+        "each episode draws its bumps: {bump_seeds:?}"
+    );
+    // One seed, one world.
+    walk.reset(Some(3)).unwrap();
+    let again = walk.world().config().clone();
+    walk.reset(Some(3)).unwrap();
+    assert_eq!(&again, walk.world().config());
+}
+
+/// The torso's horizontal speed after `steps` zero-action steps of an episode of
+/// `seed`, by ground truth.
+fn torso_speed_after(walk: &mut JointWalkEnv, seed: u64, steps: usize) -> f64 {
+    let n = walk.action_space().dim();
+    walk.reset(Some(seed)).unwrap();
+    let mut before = walk.world().ground_truth().torso_pos;
+    let mut speed = 0.0;
+    for _ in 0..steps {
+        walk.step(vec![0.0; n]).unwrap();
+        let now = walk.world().ground_truth().torso_pos;
+        speed = (now[0] - before[0]).hypot(now[1] - before[1]) / 0.02;
+        before = now;
+    }
+    speed
+}
+
+#[test]
+fn pushes_come_at_their_drawn_times_and_move_the_torso() {
+    let pushed = |range: Option<[f64; 2]>| JointWalkConfig {
+        randomise: JointWalkRandomisation {
+            push_impulse_range_n_s: range,
+            push_interval_s: [0.5, 0.5],
+            ..JointWalkRandomisation::default()
+        },
+        ..JointWalkConfig::default()
+    };
+    let (mut calm, mut pushed_env) = (env(pushed(None)), env(pushed(Some([2.0, 2.0]))));
+    // Before the first push (at 0.5 s) the two stand alike, bit for bit.
+    assert_eq!(
+        torso_speed_after(&mut calm, 4, 20),
+        torso_speed_after(&mut pushed_env, 4, 20)
+    );
+    // Just after it, 2 N·s on a 5.3 kg robot moves its torso at a few cm/s.
+    let (still, moved) = (
+        torso_speed_after(&mut calm, 4, 30),
+        torso_speed_after(&mut pushed_env, 4, 30),
+    );
+    assert!(still < 0.02, "standing: {still} m/s");
+    assert!(moved > 0.05, "pushed: {moved} m/s");
+    // The pushes of a seed are the same pushes.
+    assert_eq!(moved, torso_speed_after(&mut pushed_env, 4, 30));
+}
+
+#[test]
+fn a_late_inertial_unit_shows_the_readings_of_steps_before() {
+    let late = JointWalkConfig {
+        randomise: JointWalkRandomisation {
+            max_imu_latency_steps: 2,
+            ..JointWalkRandomisation::default()
+        },
+        ..JointWalkConfig::default()
+    };
+    let (mut on_time, mut late) = (env(JointWalkConfig::default()), env(late));
+    let n = on_time.action_space().dim();
+    // A seed that draws a latency of 2 steps.
+    let seed = (0..64)
+        .find(|&s| {
+            late.reset(Some(s)).unwrap();
+            late.step(vec![0.0; n])
+                .unwrap()
+                .info
+                .draws
+                .imu_latency_steps
+                == 2
+        })
+        .expect("a seed of 64 draws the largest latency");
+    let wave = |k: usize| {
+        (0..n)
+            .map(|j| 0.6 * ((k + j) as f32 * 0.7).sin())
+            .collect::<Vec<f32>>()
+    };
+    let imu = |x: &[f32]| x[..6].to_vec();
+    let mut seen = vec![imu(&on_time.reset(Some(seed)).unwrap())];
+    let first_late = late.reset(Some(seed)).unwrap();
+    assert_eq!(imu(&first_late), seen[0], "at the start the first reading");
+    for k in 0..10 {
+        let now = on_time.step(wave(k)).unwrap().observation;
+        seen.push(imu(&now));
+        let x = late.step(wave(k)).unwrap().observation;
+        let expected = &seen[seen.len().saturating_sub(3)];
+        assert_eq!(&imu(&x), expected, "step {k}: two steps late");
+        // The physics is the same, and the rest of the observation on time.
+        assert_eq!(x[6..], now[6..], "step {k}");
+    }
 }

@@ -175,3 +175,75 @@ fn bad_terrains_and_pushes_are_refused_by_name() {
         );
     }
 }
+
+#[test]
+fn eval_randomise_draws_each_trials_physics_from_its_seed_for_any_gait() {
+    let robot = nao();
+    let mut gait = BaselineGait::preset("normal", &robot, 30.0).unwrap();
+    let sim = SimConfig {
+        wall_distance_m: 3.0,
+        ..SimConfig::default()
+    };
+    let physics = gait_tasks::joint_walk::JointWalkRandomisation {
+        stiffness_spread_pct: 10.0,
+        friction_range: Some([0.3, 1.0]),
+        link_mass_spread_pct: 10.0,
+        timestep_choices_s: vec![0.001, 0.002],
+        ..Default::default()
+    };
+    let config = |physics| TrialConfig {
+        trials: 4,
+        seconds: 1.0,
+        physics,
+        ..TrialConfig::default()
+    };
+    let mut run = |c: &TrialConfig| evaluate(&mut gait, &robot, &sim, c, &mut |_| {}).unwrap();
+    let nominal = run(&config(None));
+    let drawn = run(&config(Some(physics.clone())));
+    assert_eq!(
+        drawn.config.physics.as_ref(),
+        Some(&physics),
+        "the report says so"
+    );
+    // With no start perturbation the nominal trials are one trial; drawn physics
+    // makes each its own, and the same seed draws the same again.
+    let distance =
+        |r: &gait_runs::eval::EvalReport| r.rows.iter().map(|t| t.distance_m).collect::<Vec<_>>();
+    assert!(
+        distance(&nominal).windows(2).all(|w| w[0] == w[1]),
+        "{:?}",
+        distance(&nominal)
+    );
+    assert!(
+        distance(&drawn).windows(2).any(|w| w[0] != w[1]),
+        "{:?}",
+        distance(&drawn)
+    );
+    assert_eq!(distance(&drawn), distance(&run(&config(Some(physics)))));
+    // From the command line: a preset that has the table, and one that has not.
+    let out = gaitlab()
+        .args([
+            "eval",
+            "baseline:normal",
+            "--trials",
+            "2",
+            "--seconds",
+            "0.5",
+        ])
+        .args(["--randomise", "joint_walk", "--json"])
+        .output()
+        .unwrap();
+    assert_ran(&out);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["config"]["physics"]["stiffness_spread_pct"], 10.0);
+    let paper = gaitlab()
+        .args(["eval", "baseline:normal", "--randomise", "paper"])
+        .output()
+        .unwrap();
+    assert_eq!(paper.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&paper.stderr);
+    assert!(
+        err.contains("--randomise paper") && err.contains("[joint_walk]"),
+        "{err}"
+    );
+}

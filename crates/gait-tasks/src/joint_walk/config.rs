@@ -2,7 +2,7 @@
 //! randomisation. Every field has its unit and default; [`JointWalkConfig::validate`]
 //! checks them once and names the first that breaks its rule.
 
-use gait_sim::SimConfig;
+use gait_sim::{FrictionCone, SimConfig, Terrain};
 use serde::{Deserialize, Serialize};
 
 use crate::TaskError;
@@ -175,6 +175,49 @@ pub struct JointWalkRandomisation {
     /// [1e-4, 0.01]. Default empty: the world's step.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub timestep_choices_s: Vec<f64>,
+    /// The terrains an episode walks on, one drawn uniformly per episode, its bumps
+    /// drawn from the episode's seed (the world is rebuilt); `friction_range`, if
+    /// set, overrides a terrain's friction. Default empty: the world's terrain.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub terrains: Vec<Terrain>,
+    /// The contact time constant (contact softness) drawn uniformly in `[low,
+    /// high]`, seconds (`SimConfig::contact_timeconst_s`; the world is rebuilt).
+    /// Within [0.002, 0.1], and each at least two of every physics step drawn.
+    /// Default none: the world's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_timeconst_range_s: Option<[f64; 2]>,
+    /// The friction cone drawn uniformly from these (`SimConfig::friction_cone`;
+    /// the world is rebuilt). Default empty: the world's.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub friction_cones: Vec<FrictionCone>,
+    /// Pushes on the torso's centre of mass: each an impulse drawn uniformly in
+    /// `[low, high]` newton-seconds, horizontal, its direction drawn uniformly,
+    /// spread over [`PUSH_DURATION_S`]. Within [0, 10]. Default none: no pushes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub push_impulse_range_n_s: Option<[f64; 2]>,
+    /// Seconds from an episode's start to its first push and between pushes, drawn
+    /// uniformly in `[low, high]`. Within [0.1, 600]. Default [2, 5].
+    #[serde(skip_serializing_if = "is_default_push_interval")]
+    pub push_interval_s: [f64; 2],
+    /// Inertial unit latency drawn uniformly in `0..=max_imu_latency_steps`: the
+    /// gravity direction and gyro observed are that many control steps old. At most
+    /// 5. Default 0.
+    #[serde(skip_serializing_if = "is_zero_u32")]
+    pub max_imu_latency_steps: u32,
+}
+
+/// How long a training push lasts, seconds (as `eval`'s pushes).
+pub const PUSH_DURATION_S: f64 = 0.1;
+
+/// The seconds between pushes unless set.
+const DEFAULT_PUSH_INTERVAL_S: [f64; 2] = [2.0, 5.0];
+
+fn is_default_push_interval(v: &[f64; 2]) -> bool {
+    *v == DEFAULT_PUSH_INTERVAL_S
+}
+
+fn is_zero_u32(v: &u32) -> bool {
+    *v == 0
 }
 
 /// `skip_serializing_if` of a spread whose default is 0: configs written before
@@ -257,6 +300,12 @@ impl Default for JointWalkRandomisation {
             armature_add_range: None,
             friction_loss_range: None,
             timestep_choices_s: Vec::new(),
+            terrains: Vec::new(),
+            contact_timeconst_range_s: None,
+            friction_cones: Vec::new(),
+            push_impulse_range_n_s: None,
+            push_interval_s: DEFAULT_PUSH_INTERVAL_S,
+            max_imu_latency_steps: 0,
         }
     }
 }
@@ -413,7 +462,9 @@ fn range_within(
 }
 
 impl JointWalkRandomisation {
-    fn validate(&self, control_dt_s: f64, sim: &SimConfig) -> Result<(), TaskError> {
+    /// Checks every range once, and each physics step drawn against `control_dt_s`
+    /// and `sim`'s other settings; the error names the field and its value.
+    pub fn validate(&self, control_dt_s: f64, sim: &SimConfig) -> Result<(), TaskError> {
         self.validate_spreads()?;
         self.validate_physics(control_dt_s, sim)
     }
@@ -441,14 +492,23 @@ impl JointWalkRandomisation {
             10.0,
             "degrees",
         )?;
-        let latency = f64::from(self.max_action_latency_steps);
-        within(
-            "randomise.max_action_latency_steps",
-            latency,
+        for (name, steps) in [
+            ("max_action_latency_steps", self.max_action_latency_steps),
+            ("max_imu_latency_steps", self.max_imu_latency_steps),
+        ] {
+            let field = format!("randomise.{name}");
+            within(&field, f64::from(steps), 0.0, 5.0, "control steps")?;
+        }
+        let impulse = self.push_impulse_range_n_s;
+        range_within(
+            "randomise.push_impulse_range_n_s",
+            impulse,
             0.0,
-            5.0,
-            "control steps",
+            10.0,
+            "N·s",
         )?;
+        let interval = Some(self.push_interval_s);
+        range_within("randomise.push_interval_s", interval, 0.1, 600.0, "s")?;
         let spreads = [
             ("link_mass_spread_pct", self.link_mass_spread_pct, 30.0),
             ("torso_mass_spread_pct", self.torso_mass_spread_pct, 30.0),
@@ -484,6 +544,33 @@ impl JointWalkRandomisation {
             // constant under two steps of it) is refused here, not at a reset.
             drawn.validate()?;
         }
+        let softness = self.contact_timeconst_range_s;
+        range_within(
+            "randomise.contact_timeconst_range_s",
+            softness,
+            0.002,
+            0.1,
+            "s",
+        )?;
+        if let Some([low, _]) = softness {
+            let longest = (self.timestep_choices_s.iter().copied()).fold(sim.timestep_s, f64::max);
+            if low < 2.0 * longest {
+                return Err(invalid(
+                    "joint_walk.randomise.contact_timeconst_range_s",
+                    low,
+                    format!("must be at least two physics steps ({longest} s each)"),
+                ));
+            }
+        }
+        for (k, terrain) in self.terrains.iter().enumerate() {
+            terrain.validate().map_err(|e| {
+                invalid(
+                    format!("joint_walk.randomise.terrains[{k}]"),
+                    &terrain.name,
+                    e.to_string(),
+                )
+            })?;
+        }
         Ok(())
     }
 
@@ -497,5 +584,8 @@ impl JointWalkRandomisation {
             || self.armature_add_range.is_some()
             || self.friction_loss_range.is_some()
             || !self.timestep_choices_s.is_empty()
+            || !self.terrains.is_empty()
+            || self.contact_timeconst_range_s.is_some()
+            || !self.friction_cones.is_empty()
     }
 }

@@ -7,7 +7,7 @@ use gait_robot::{Joints, RobotModel};
 use gait_sim::{GroundTruth, SimConfig, World};
 
 use super::JointWalkConfig;
-use super::episode::{EpisodeDraws, EpisodeWorld};
+use super::episode::{EpisodeDraws, EpisodeWorld, Pushes};
 use super::legs::LegLayout;
 use super::observation::{Observer, Reading};
 use super::reward::{Motion, reward};
@@ -67,6 +67,9 @@ pub struct JointWalkEnv {
     last_action: Vec<f32>,
     last_reading: Option<Reading>,
     pending: VecDeque<Joints<f64>>,
+    // The inertial unit's last readings (gravity, gyro), oldest first: latency.
+    imu_history: VecDeque<([f64; 3], [f64; 3])>,
+    pushes: Pushes,
     heading: f64,
     start: Mark,
     last: Mark,
@@ -106,7 +109,7 @@ impl JointWalkEnv {
         Ok(JointWalkEnv {
             id: EnvId::new(JOINT_WALK_NAME, JOINT_WALK_VERSION),
             actions: BoxSpace::new(vec![-1.0; n], vec![1.0; n]),
-            draws: EpisodeDraws::of(physics.world(), &config.randomise, 0, &config)?,
+            draws: EpisodeDraws::of(physics.world(), &config.randomise, [0, 0], &config)?,
             config,
             physics,
             legs,
@@ -117,6 +120,8 @@ impl JointWalkEnv {
             last_action: vec![0.0; n],
             last_reading: None,
             pending: VecDeque::new(),
+            imu_history: VecDeque::new(),
+            pushes: Pushes::none(),
             heading: 0.0,
             start: mark,
             last: mark,
@@ -139,6 +144,24 @@ impl JointWalkEnv {
     /// The world (for evaluation and viewers; the observation never reads its truth).
     pub fn world(&self) -> &World {
         self.physics.world()
+    }
+
+    /// `reading` as the observation sees it: its inertial unit's values those of
+    /// `imu_latency_steps` control steps before (the episode's first at its start).
+    fn delayed(&mut self, mut reading: Reading) -> Reading {
+        let latency = self.draws.imu_latency_steps;
+        if latency == 0 {
+            return reading;
+        }
+        if self.imu_history.is_empty() {
+            let first = (reading.gravity, reading.gyro);
+            self.imu_history = std::iter::repeat_n(first, latency).collect();
+        }
+        self.imu_history.push_back((reading.gravity, reading.gyro));
+        let (gravity, gyro) = self.imu_history.pop_front().expect("a reading just queued");
+        reading.gravity = gravity;
+        reading.gyro = gyro;
+        reading
     }
 
     /// The phase clock after `steps` control steps, in [0, 1).
@@ -269,8 +292,11 @@ impl Env for JointWalkEnv {
         self.last = self.start;
         self.start_height_m = truth.torso_height_m;
         self.start_foot_z = truth.foot_pos.map(|p| p[2]);
+        self.pushes = Pushes::new(&self.config.randomise, seed, self.world().time());
+        self.imu_history.clear();
         let s = self.physics.world_mut().sense();
         let reading = self.observer.read(&s, &self.legs);
+        let reading = self.delayed(reading);
         self.observer.start_episode(&reading);
         self.last_reading = None;
         let x = self.observe(&reading)?;
@@ -297,7 +323,9 @@ impl Env for JointWalkEnv {
         let world = self.physics.world_mut();
         world.set_targets_clamped(&sent);
         // The episode's physics step may be one of the randomisation's.
-        let stepped = world.step_n(self.draws.physics_steps_per_control);
+        let stepped = (self.pushes)
+            .apply_due(world, &self.config.randomise)
+            .and_then(|()| world.step_n(self.draws.physics_steps_per_control));
         if let Err(e) = stepped {
             self.running = false;
             return Err(backend(&self.id, e));
@@ -316,6 +344,7 @@ impl Env for JointWalkEnv {
             &motion,
         );
         let reading = self.observer.read(&s, &self.legs);
+        let reading = self.delayed(reading);
         self.last_action = action;
         let observation = self.observe(&reading);
         self.last_reading = Some(reading);

@@ -4,11 +4,11 @@
 //! begins from, made once per world and put back bit for bit.
 
 use gait_robot::RobotModel;
-use gait_sim::{Frozen, SimConfig, SimError, World};
+use gait_sim::{Frozen, Push, SimConfig, SimError, World};
 use rand::Rng;
 
 use super::legs::LegLayout;
-use super::{JointWalkConfig, JointWalkRandomisation};
+use super::{JointWalkConfig, JointWalkRandomisation, PUSH_DURATION_S};
 
 /// What an episode's draws chose, for the step's info.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +33,8 @@ pub struct EpisodeDraws {
     pub timestep_s: f64,
     /// Physics steps of one control step at that physics step.
     pub physics_steps_per_control: usize,
+    /// Control steps the inertial unit's readings are late.
+    pub imu_latency_steps: usize,
 }
 
 impl EpisodeDraws {
@@ -41,7 +43,7 @@ impl EpisodeDraws {
     pub(crate) fn of(
         world: &World,
         r: &JointWalkRandomisation,
-        latency_steps: usize,
+        [latency_steps, imu_latency_steps]: [usize; 2],
         config: &JointWalkConfig,
     ) -> Result<Self, SimError> {
         let sim = world.config();
@@ -57,6 +59,7 @@ impl EpisodeDraws {
             timestep_s: sim.timestep_s,
             physics_steps_per_control: sim
                 .steps_per(config.control_dt_s, "joint_walk.control_dt_s")?,
+            imu_latency_steps,
         })
     }
 }
@@ -77,8 +80,30 @@ fn draw_in([low, high]: [f64; 2], seed: u64, stream: &str) -> f64 {
     gait_env::derive_rng(seed, stream).random_range(low..=high)
 }
 
-/// `base` with the draws of `r` for the episode seeded by `seed`, each from a
-/// stream of its own.
+impl JointWalkRandomisation {
+    /// The physics settings the episode seeded by `seed` walks in: `base` with each
+    /// of the draws, from a stream of its own, and its terrain if `terrains` is set.
+    pub fn drawn_sim(&self, base: &SimConfig, seed: u64) -> SimConfig {
+        let mut sim = base.clone();
+        if !self.terrains.is_empty() {
+            let k =
+                gait_env::derive_rng(seed, "episode terrain").random_range(0..self.terrains.len());
+            sim.terrain = self.terrains[k].with_bump_seed(gait_env::derive_seed(seed, "bumps"));
+        }
+        drawn_physics(&sim, self, seed)
+    }
+
+    /// `base` with the draws of the episode seeded by `seed` that are compiled into
+    /// the model (servos, masses, ground friction, joints, the physics step, the
+    /// contacts), each from a stream of its own; the terrain's shape, the pushes and
+    /// the latencies aside. `eval --randomise` draws a trial's physics so.
+    pub fn drawn_physics(&self, base: &SimConfig, seed: u64) -> SimConfig {
+        drawn_physics(base, self, seed)
+    }
+}
+
+/// `base` with the physics draws of `r` for the episode seeded by `seed`, each
+/// from a stream of its own (a drawn friction overrides the terrain's).
 fn drawn_physics(base: &SimConfig, r: &JointWalkRandomisation, seed: u64) -> SimConfig {
     let mut sim = base.clone();
     // The stream labels of the first randomisations are kept, so that their draws
@@ -120,7 +145,90 @@ fn drawn_physics(base: &SimConfig, r: &JointWalkRandomisation, seed: u64) -> Sim
         let mut rng = gait_env::derive_rng(seed, "episode timestep");
         sim.timestep_s = r.timestep_choices_s[rng.random_range(0..r.timestep_choices_s.len())];
     }
+    if let Some(range) = r.contact_timeconst_range_s {
+        sim.contact_timeconst_s = Some(draw_in(range, seed, "episode contact softness"));
+    }
+    if !r.friction_cones.is_empty() {
+        let k = gait_env::derive_rng(seed, "episode friction cone")
+            .random_range(0..r.friction_cones.len());
+        sim.friction_cone = Some(r.friction_cones[k]);
+    }
     sim
+}
+
+/// The draw in `0..=max` from `stream` of `seed`; 0 without drawing when `max` is 0.
+fn draw_steps(max: u32, seed: u64, stream: &str) -> usize {
+    if max > 0 {
+        gait_env::derive_rng(seed, stream).random_range(0..=max as usize)
+    } else {
+        0
+    }
+}
+
+/// The pushes of an episode: the `k`-th from the stream `derive_seed_indexed(seed,
+/// "push", k)`, so that they are a function of the reset seed alone.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Pushes {
+    seed: u64,
+    drawn: u64,
+    /// World time of the next push, seconds; none without pushes.
+    next_s: Option<f64>,
+}
+
+impl Pushes {
+    /// No pushes.
+    pub(crate) fn none() -> Self {
+        Pushes {
+            seed: 0,
+            drawn: 0,
+            next_s: None,
+        }
+    }
+
+    /// The pushes of the episode seeded by `seed` that starts at world time
+    /// `now_s`: the first one interval after it.
+    pub(crate) fn new(r: &JointWalkRandomisation, seed: u64, now_s: f64) -> Self {
+        let seed = gait_env::derive_seed(seed, "pushes");
+        let mut pushes = Pushes {
+            seed,
+            drawn: 0,
+            next_s: None,
+        };
+        if r.push_impulse_range_n_s.is_some() {
+            let first = draw_in(r.push_interval_s, seed, "first push");
+            pushes.next_s = Some(now_s + first);
+        }
+        pushes
+    }
+
+    /// Schedules the push that is due by `world`'s time, if any, and draws when the
+    /// next comes.
+    pub(crate) fn apply_due(
+        &mut self,
+        world: &mut World,
+        r: &JointWalkRandomisation,
+    ) -> Result<(), SimError> {
+        let (Some(next), Some(impulse)) = (self.next_s, r.push_impulse_range_n_s) else {
+            return Ok(());
+        };
+        let now = world.time();
+        if now + 1e-9 < next {
+            return Ok(());
+        }
+        let stream = gait_env::derive_seed_indexed(self.seed, "push", self.drawn);
+        self.drawn += 1;
+        let mut rng = gait_env::derive_rng(stream, "push");
+        let size = rng.random_range(impulse[0]..=impulse[1]);
+        let angle = rng.random_range(0.0..std::f64::consts::TAU);
+        world.schedule_push(Push {
+            start_s: now,
+            duration_s: PUSH_DURATION_S,
+            impulse_n_s: [size * angle.cos(), size * angle.sin(), 0.0],
+        })?;
+        let [low, high] = r.push_interval_s;
+        self.next_s = Some(next + rng.random_range(low..=high));
+        Ok(())
+    }
 }
 
 /// A world and the start state of its episodes.
@@ -184,7 +292,7 @@ impl EpisodeWorld {
     ) -> Result<EpisodeDraws, SimError> {
         let r = &config.randomise;
         if r.rebuilds_world() {
-            let sim = drawn_physics(&self.base, r, seed);
+            let sim = r.drawn_sim(&self.base, seed);
             if &sim != self.world.config() {
                 // These settings are compiled into the model: a world of its own,
                 // and a start state of its own.
@@ -201,12 +309,10 @@ impl EpisodeWorld {
             self.world
                 .hold_perturbed(posture, deg, stream, crate::START_SETTLE_S)?;
         }
-        let max = r.max_action_latency_steps as usize;
-        let latency_steps = if max > 0 {
-            gait_env::derive_rng(seed, "episode latency").random_range(0..=max)
-        } else {
-            0
-        };
-        EpisodeDraws::of(&self.world, r, latency_steps, config)
+        let latency = [
+            draw_steps(r.max_action_latency_steps, seed, "episode latency"),
+            draw_steps(r.max_imu_latency_steps, seed, "episode imu latency"),
+        ];
+        EpisodeDraws::of(&self.world, r, latency, config)
     }
 }

@@ -41,7 +41,9 @@ pub mod observation;
 mod reference;
 pub mod reward;
 
-pub use config::{JointWalkConfig, JointWalkRandomisation, JointWalkRewards, ObservationNoise};
+pub use config::{
+    JointWalkConfig, JointWalkRandomisation, JointWalkRewards, ObservationNoise, PUSH_DURATION_S,
+};
 pub use env::{JOINT_WALK_NAME, JOINT_WALK_VERSION, JointWalkEnv, JointWalkInfo};
 pub use episode::EpisodeDraws;
 pub use legs::LegLayout;

@@ -173,6 +173,12 @@ pub struct EvalArgs {
     /// own `off_course_limit_m`, if it has one; no limit otherwise).
     #[arg(long, value_name = "M")]
     off_course: Option<f64>,
+    /// Draw each trial's physics as a training episode of PRESET's walk by
+    /// continuous control draws it (its `[joint_walk.task.randomise]`: servos,
+    /// masses, friction, joints, physics step, contacts; not its terrains, pushes or
+    /// latencies), from the trial's seed. Any gait.
+    #[arg(long, value_name = "PRESET")]
+    randomise: Option<String>,
     /// Print the whole report as JSON.
     #[arg(long)]
     json: bool,
@@ -257,10 +263,13 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
         mut gait,
     } = args.gait.set_up(robot_path)?;
     // The preset's sensor noise, if any, applies to the trials too.
-    let config = off_course(
-        args.gait
-            .trials_of(gait.as_ref(), args.trials, args.goal, sim.noise),
-    );
+    let config = TrialConfig {
+        physics: randomised_physics(args.randomise.as_deref())?,
+        ..off_course(
+            args.gait
+                .trials_of(gait.as_ref(), args.trials, args.goal, sim.noise),
+        )
+    };
     let bar = bar(config.trials as u64, "eval", "trials", args.json);
     let report = evaluate(gait.as_mut(), &robot, &sim, &config, &mut |_| bar.inc(1))?;
     bar.finish_and_clear();
@@ -270,6 +279,23 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
         print_report(&report);
     }
     Ok(())
+}
+
+/// The randomisation of `--randomise PRESET`'s walk by continuous control.
+fn randomised_physics(
+    preset: Option<&str>,
+) -> Result<Option<gait_tasks::joint_walk::JointWalkRandomisation>> {
+    let Some(name) = preset else {
+        return Ok(None);
+    };
+    let (_, p) = Preset::load(name).context("--randomise")?;
+    match p.joint_walk {
+        Some(j) => Ok(Some(j.task.randomise)),
+        None => anyhow::bail!(
+            "--randomise {name}: the preset has no [joint_walk] table to draw physics from \
+             (joint_walk has one)"
+        ),
+    }
 }
 
 fn print_report(r: &EvalReport) {
@@ -288,6 +314,11 @@ fn print_report(r: &EvalReport) {
         format!(", a push of {} N·s each", r.config.push_n_s)
     } else {
         String::new()
+    };
+    let push = if r.config.physics.is_some() {
+        format!("{push}, physics drawn a trial")
+    } else {
+        push
     };
     outln!(
         "{}: {} trials of {} s{terrain}{push} (ground truth; sonar beside it{wall})",
