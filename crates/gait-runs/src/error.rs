@@ -118,6 +118,18 @@ pub enum RunError {
         /// One of the entries found in it.
         first: String,
     },
+    /// A directory given as a `reproduce` run that holds none of its summaries;
+    /// nothing was touched.
+    #[error(
+        "{} is not a `gaitlab reproduce` run directory: it holds none of {sections}",
+        dir.display()
+    )]
+    NotAReproduceRun {
+        /// The directory.
+        dir: PathBuf,
+        /// The summaries looked for, comma separated.
+        sections: String,
+    },
     /// Another process holds the run directory.
     #[error(
         "run directory {} is in use by another gaitlab process (pid {holder}); wait for it to end or give another --out",

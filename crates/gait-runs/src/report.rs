@@ -18,6 +18,15 @@ use crate::poses::PosesSummary;
 use crate::robust_poses::RobustVerify;
 use crate::walk_run::WalkSummary;
 
+/// The summaries the report's main sections read, one of which every `reproduce`
+/// run directory holds once its first step is done (the fall module's report).
+pub const SECTION_FILES: [&str; 4] = [
+    "fall/report.json",
+    "poses/summary.json",
+    "walk/summary.json",
+    "baseline/summary.json",
+];
+
 /// Words for what a walk run measured its distance from, as its tables say it.
 pub fn measured_from(from: DistanceFrom) -> &'static str {
     match from {
@@ -54,12 +63,12 @@ pub fn render(dir: &Path) -> Result<String> {
         dir.display()
     )?;
     writeln!(md, "## Fall module (section 4.2.2)\n")?;
-    match read_summary(&dir.join("fall/report.json")) {
+    match read_summary(&dir.join(SECTION_FILES[0])) {
         Ok(r) => md.push_str(&fall_table(&r)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
     writeln!(md, "## Level 1: the poses (section 4.3)\n")?;
-    match read_summary(&dir.join("poses/summary.json")) {
+    match read_summary(&dir.join(SECTION_FILES[1])) {
         Ok(s) => md.push_str(&pose_tables(&s)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }
@@ -70,7 +79,7 @@ pub fn render(dir: &Path) -> Result<String> {
         writeln!(md, "### The poses under randomised servos and noise\n")?;
         md.push_str(&robust_table(&read_summary(&robust)?));
     }
-    let walk: Result<WalkSummary> = read_summary(&dir.join("walk/summary.json"));
+    let walk: Result<WalkSummary> = read_summary(&dir.join(SECTION_FILES[2]));
     let course = walk
         .as_ref()
         .is_ok_and(|s| s.distance_from == Some(DistanceFrom::Odometry));
@@ -97,7 +106,7 @@ pub fn render(dir: &Path) -> Result<String> {
         md,
         "## Table 4: the ZMP walking engine (stand-in for NAO's built-in walk)\n"
     )?;
-    match read_summary::<Vec<ModeSummary>>(&dir.join("baseline/summary.json")) {
+    match read_summary::<Vec<ModeSummary>>(&dir.join(SECTION_FILES[3])) {
         Ok(modes) => md.push_str(&table_4(&modes)),
         Err(e) => writeln!(md, "missing: {}\n", e.chain())?,
     }

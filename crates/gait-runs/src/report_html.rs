@@ -31,6 +31,22 @@ pub fn write_reports(dir: &Path) -> Result<String> {
     Ok(md)
 }
 
+/// `gaitlab report DIR`: writes both reports of the `reproduce` run directory `dir`
+/// under its run lock, and returns the Markdown. A directory that is not such a run
+/// (none of [`crate::report::SECTION_FILES`] in it: an empty or a foreign one) or
+/// that another process holds is refused, and nothing is written.
+pub fn write_run_reports(dir: &Path) -> Result<String> {
+    let sections = crate::report::SECTION_FILES;
+    if !dir.is_dir() || !sections.iter().any(|f| dir.join(f).is_file()) {
+        return Err(RunError::NotAReproduceRun {
+            dir: dir.to_owned(),
+            sections: sections.join(", "),
+        });
+    }
+    let _lock = crate::rundir::lock_run_dir(dir)?;
+    write_reports(dir)
+}
+
 /// The report of run directory `dir` as a page, from its Markdown report `md`.
 pub fn render_html(dir: &Path, md: &str) -> Result<String> {
     let body = markdown_html(dir, md);

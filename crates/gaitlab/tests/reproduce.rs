@@ -6,7 +6,7 @@ use std::path::Path;
 use serde_json::{Value, json};
 
 mod common;
-use common::{absent_dir, assert_ran, gaitlab};
+use common::{absent_dir, assert_ran, empty_dir, gaitlab};
 
 #[test]
 fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
@@ -184,6 +184,54 @@ fn reproduce_smoke_run_writes_the_report_with_tables_2_3_4() {
         std::fs::read_to_string(out.join("report.md")).unwrap(),
         report
     );
+}
+
+#[test]
+fn report_refuses_a_directory_another_process_holds_and_one_that_is_no_run() {
+    let entries = |dir: &Path| -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    let report = |dir: &Path| gaitlab().arg("report").arg(dir).output().unwrap();
+    let refused = |dir: &Path, says: &str| {
+        let run = report(dir);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            run.status.code() == Some(1) && err.contains(says),
+            "{}: {err}",
+            dir.display()
+        );
+    };
+    // An empty directory and a foreign one: no run, left as they were.
+    let empty = empty_dir("report-empty");
+    refused(&empty, "is not a `gaitlab reproduce` run directory");
+    assert!(entries(&empty).is_empty());
+    let foreign = empty_dir("report-foreign");
+    std::fs::write(foreign.join("notes.txt"), "mine").unwrap();
+    refused(&foreign, "holds none of fall/report.json");
+    assert_eq!(entries(&foreign), ["notes.txt"]);
+
+    // A run another process holds is refused, and its report left unwritten.
+    let run = empty_dir("report-locked");
+    std::fs::create_dir(run.join("fall")).unwrap();
+    std::fs::write(run.join("fall/report.json"), "{}").unwrap();
+    let lock = gait_runs::rundir::lock_run_dir(&run).unwrap();
+    refused(
+        &run,
+        &format!(
+            "in use by another gaitlab process (pid {})",
+            std::process::id()
+        ),
+    );
+    assert_eq!(entries(&run), [".gaitlab.lock", "fall"]);
+    // Once it is free, the report is written (the unreadable section as missing).
+    drop(lock);
+    assert_ran(&report(&run));
+    assert!(run.join("report.md").is_file() && run.join("report.html").is_file());
 }
 
 /// The smoke reproduction's results, pinned: what each level learned and what its

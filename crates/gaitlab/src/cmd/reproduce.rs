@@ -197,10 +197,7 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
 
 /// Runs `gaitlab report DIR`.
 pub fn report(a: &ReportArgs) -> Result<()> {
-    if !a.dir.is_dir() {
-        bail!("{} is not a run directory", a.dir.display());
-    }
-    let md = gait_runs::report_html::write_reports(&a.dir)?;
+    let md = gait_runs::report_html::write_run_reports(&a.dir)?;
     outln!("{md}");
     outln!(
         "wrote {} and {}",
