@@ -17,6 +17,16 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gaitlab import _native
 
 
+def _discrete(action: Any, n: int) -> int:
+    """``action`` as the index of one of ``n`` discrete actions: an integer, a NumPy
+    integer or a 0-d integer array, as ``spaces.Discrete`` holds them. Anything
+    else (``1.7``, ``1.0``, ``True``, ``"1"``) is refused rather than truncated."""
+    a = np.asarray(action)
+    if a.shape != () or not np.issubdtype(a.dtype, np.integer):
+        raise ValueError(f"action {action!r}: give an integer, the actions are 0 to {n - 1}")
+    return int(a)
+
+
 class _NaoEnv(gymnasium.Env):
     """What the pose and walk environments share.
 
@@ -60,7 +70,7 @@ class _NaoEnv(gymnasium.Env):
         return self._env.reset(seed)
 
     def step(self, action):
-        return self._env.step(int(action))
+        return self._env.step(_discrete(action, self.action_space.n))
 
     def action_masks(self) -> np.ndarray:
         """The actions allowed now (also in ``info["action_mask"]``)."""
@@ -179,7 +189,13 @@ class NaoVecEnv(VectorEnv):
         return self._env.reset(seed)
 
     def step(self, actions):
-        return self._env.step(np.asarray(actions, dtype=np.int64))
+        a = np.asarray(actions)
+        if not np.issubdtype(a.dtype, np.integer):
+            raise ValueError(
+                f"actions {actions!r}: give integers, the actions are 0 to "
+                f"{self.single_action_space.n - 1}"
+            )
+        return self._env.step(a.astype(np.int64))
 
 
 def make_vec(kind: str, num_envs: int, **kwargs) -> NaoVecEnv:

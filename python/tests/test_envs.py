@@ -173,6 +173,31 @@ def test_bad_arguments_are_refused_with_what_was_wrong(tmp_path):
         gaitlab.NaoPoseEnv(pose=1, render_mode="human")
 
 
+def test_pose_999_a_missing_library_and_action_1_7_are_refused_by_name(tmp_path):
+    # A pose past a byte is a pose that does not exist, not an integer overflow.
+    for pose in (999, -1):
+        with pytest.raises(ValueError, match=rf"pose {pose}: there are poses 1-12"):
+            make_pose(pose=pose)
+    with pytest.raises(ValueError, match="pose 999: there are poses 1-12"):
+        gaitlab.make_vec("pose", 2, pose=999)
+    # A library that is not there is said to be missing.
+    missing = tmp_path / "nope.toml"
+    with pytest.raises(FileNotFoundError, match=r"poses .*nope.toml.*: no such file"):
+        gymnasium.make("gaitlab/NaoWalk-v1", poses=str(missing))
+    # An action is an integer: 1.7 (or 1.0, True) is not taken as action 1.
+    env = make_pose(pose=1).unwrapped
+    env.reset(seed=0)
+    for action in (1.7, 1.0, True, "1", np.array([1])):
+        with pytest.raises(ValueError, match="give an integer, the actions are 0 to 19"):
+            env.step(action)
+    assert env.step(np.int64(1))[4]["action_mask"].shape == (20,)
+    envs = gaitlab.make_vec("pose", 2, pose=1)
+    envs.reset(seed=0)
+    with pytest.raises(ValueError, match="give integers, the actions are 0 to 19"):
+        envs.step(np.array([1.7, 0.0]))
+    envs.step(np.array([1, 0]))
+
+
 def test_the_html_render_mode_writes_the_episode_as_a_replay_page(tmp_path):
     page = tmp_path / "walk.html"
     env = make_walk(action_time=0.15, render_mode="html", html_path=str(page))

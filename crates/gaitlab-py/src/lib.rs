@@ -20,7 +20,7 @@ use gait_runs::walk_run::walk_library;
 use gait_sim::World;
 use gait_tasks::{PoseEnv, PoseInfo, PoseLibrary, PoseTarget, WalkEnv, WalkInfo};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
@@ -201,14 +201,19 @@ fn setting(
     Ok((preset, robot, fall))
 }
 
-fn pose_task(pose: u8, preset: &str, robot: &str, fall_module: Option<&Path>) -> PyResult<Task> {
+/// The pose task of pose `pose`: taken as any Python integer, so that one past the
+/// ids is refused by name (a `ValueError` naming the ids), not as an overflow.
+fn pose_task(pose: i64, preset: &str, robot: &str, fall_module: Option<&Path>) -> PyResult<Task> {
     let (preset, robot, fall) = setting(preset, robot, fall_module)?;
-    let target = PoseTarget::for_robot(pose, &robot).ok_or_else(|| {
-        bad(format!(
-            "pose {pose}: there are poses {}",
-            PoseTarget::ID_RANGES
-        ))
-    })?;
+    let target = u8::try_from(pose)
+        .ok()
+        .and_then(|id| PoseTarget::for_robot(id, &robot))
+        .ok_or_else(|| {
+            bad(format!(
+                "pose {pose}: there are poses {}",
+                PoseTarget::ID_RANGES
+            ))
+        })?;
     let task = preset.pose_task(&target).clone();
     task.validate(&robot, &preset.sim).map_err(bad)?;
     let world = World::new(&robot, preset.sim.clone()).map_err(bad)?;
@@ -235,6 +240,12 @@ fn walk_task(
     let (mut preset, robot, fall) = setting(preset, robot, fall_module)?;
     if let Some(t) = terrain {
         preset.sim.terrain = gait_runs::data::load_terrain(t).map_err(|e| bad(e.chain()))?;
+    }
+    if !poses.is_file() {
+        return Err(PyFileNotFoundError::new_err(format!(
+            "poses {:?}: no such file; give a pose library (poses.toml, as `gaitlab poses learn` writes it)",
+            poses.display().to_string()
+        )));
     }
     let library = PoseLibrary::load(poses, &robot).map_err(bad)?;
     let (library, _) = walk_library(library, &preset, poses).map_err(|e| bad(e.chain()))?;
@@ -421,7 +432,7 @@ impl PyEnv {
     /// Level 1: learn pose `pose` (1-20) of the preset's task.
     #[staticmethod]
     #[pyo3(signature = (pose, preset = "paper", robot = "nao", fall_module = None))]
-    fn pose(pose: u8, preset: &str, robot: &str, fall_module: Option<PathBuf>) -> PyResult<Self> {
+    fn pose(pose: i64, preset: &str, robot: &str, fall_module: Option<PathBuf>) -> PyResult<Self> {
         pose_task(pose, preset, robot, fall_module.as_deref()).map(Self::new)
     }
 
@@ -616,7 +627,7 @@ impl PyVecEnv {
     #[pyo3(signature = (num_envs, pose, preset = "paper", robot = "nao", fall_module = None))]
     fn pose(
         num_envs: usize,
-        pose: u8,
+        pose: i64,
         preset: &str,
         robot: &str,
         fall_module: Option<PathBuf>,
