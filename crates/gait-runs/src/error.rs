@@ -81,7 +81,7 @@ pub enum RunError {
     },
     /// A preset named by name or path does not exist.
     #[error(
-        "preset {name:?} not found (looked for {}); shipped presets: paper, tuned, gait",
+        "preset {name:?} not found (looked for {}); shipped presets: {shipped}",
         path.display()
     )]
     PresetNotFound {
@@ -89,6 +89,8 @@ pub enum RunError {
         name: String,
         /// The file looked for.
         path: PathBuf,
+        /// The presets of the data folder, comma separated, sorted.
+        shipped: String,
     },
     /// A baseline mode that is not one of the engine's presets.
     #[error("unknown baseline mode {mode:?}: the modes are normal, fast")]

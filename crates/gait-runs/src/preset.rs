@@ -576,6 +576,7 @@ fn preset_table(path: &Path, name: &str, depth: usize) -> Result<toml::Table> {
         return Err(RunError::PresetNotFound {
             name: name.to_owned(),
             path: path.to_owned(),
+            shipped: crate::data::shipped().1.join(", "),
         });
     }
     let text = std::fs::read_to_string(path).map_err(io("reading preset", path))?;
@@ -788,6 +789,16 @@ impl Preset {
                 "robustness.pushes_n_s",
                 j,
                 "each impulse in [0, 50] N·s",
+            ));
+        }
+        let (pushes, terrains) = (&r.pushes_n_s, &r.terrains);
+        if (1..pushes.len()).any(|k| pushes[..k].contains(&pushes[k]))
+            || (1..terrains.len()).any(|k| terrains[..k].contains(&terrains[k]))
+        {
+            return Err(RunError::invalid(
+                "robustness.pushes_n_s/terrains",
+                format!("{pushes:?}/{terrains:?}"),
+                "name each impulse and terrain once: each is one row of the table",
             ));
         }
         if preset.walk_learning.action_times_s.is_empty() {
@@ -1266,10 +1277,23 @@ mod tests {
     }
 
     #[test]
-    fn a_missing_preset_says_where_it_looked() {
+    fn a_robustness_push_or_terrain_named_twice_is_refused() {
+        for table in ["pushes_n_s = [1.0, 1.0]", "terrains = [\"flat\", \"flat\"]"] {
+            let err = Preset::parse(&format!("[robustness]\n{table}\n"))
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains("robustness.pushes_n_s/terrains"), "{err}");
+        }
+    }
+
+    #[test]
+    fn a_missing_preset_says_where_it_looked_and_lists_every_shipped_one() {
         let err = Preset::load("papr").unwrap_err().to_string();
+        assert!(err.contains("papr"), "{err}");
+        let shipped = crate::data::shipped().1;
+        assert!(shipped.contains(&"activities".to_owned()), "{shipped:?}");
         assert!(
-            err.contains("papr") && err.contains("paper, tuned, gait"),
+            err.contains(&format!("shipped presets: {}", shipped.join(", "))),
             "{err}"
         );
     }

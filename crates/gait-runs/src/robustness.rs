@@ -11,7 +11,7 @@ use gait_sim::{SimConfig, Terrain};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, ResultExt};
+use crate::error::{Result, ResultExt, RunError};
 use crate::eval::{EvalReport, TrialConfig, evaluate};
 use crate::gaits::{GaitOptions, set_up_gait};
 use crate::preset::Preset;
@@ -122,6 +122,32 @@ impl RobustnessTable {
 }
 
 impl RobustnessPlan {
+    /// Checks the plan before any trial: its trials, and no gait, terrain or push
+    /// given twice (the same cell would be computed twice, and the table's rows and
+    /// columns are found by name).
+    pub fn validate(&self) -> Result<()> {
+        self.trials.validate()?;
+        let twice = |what: &str, value: String, one: &str| {
+            Err(RunError::argument(
+                what,
+                value,
+                format!("given twice; each {what} is one {one} of the table"),
+            ))
+        };
+        if let Some(k) = (1..self.gaits.len()).find(|&k| self.gaits[..k].contains(&self.gaits[k])) {
+            return twice("gait", self.gaits[k].clone(), "column");
+        }
+        let names: Vec<&str> = self.terrains.iter().map(|t| t.name.as_str()).collect();
+        if let Some(k) = (1..names.len()).find(|&k| names[..k].contains(&names[k])) {
+            return twice("terrain", names[k].to_owned(), "row");
+        }
+        let pushes = &self.pushes_n_s;
+        if let Some(k) = (1..pushes.len()).find(|&k| pushes[..k].contains(&pushes[k])) {
+            return twice("push", format!("{} N·s", pushes[k]), "row");
+        }
+        Ok(())
+    }
+
     /// The conditions: every terrain, then every push on the first flat terrain (or
     /// the robot file's floor when the plan has none).
     pub fn conditions(&self) -> Vec<Condition> {
@@ -157,7 +183,7 @@ pub fn run_robustness(
     plan: &RobustnessPlan,
     progress: &(dyn Fn(&Cell) + Sync),
 ) -> Result<RobustnessTable> {
-    plan.trials.validate()?;
+    plan.validate()?;
     let conditions = plan.conditions();
     let options = GaitOptions {
         seconds: plan.trials.seconds,

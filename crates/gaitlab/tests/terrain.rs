@@ -134,6 +134,43 @@ fn robustness_runs_every_gait_on_every_condition() {
 }
 
 #[test]
+fn robustness_refuses_terrain_flat_twice_and_preset_nope_lists_every_shipped_preset() {
+    let refused = |args: &[&str], says: &str| {
+        let started = std::time::Instant::now();
+        let run = gaitlab()
+            .args(["robustness", "--trials", "1", "--seconds", "1"])
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(
+            run.status.code() == Some(1) && err.contains(says),
+            "{args:?}: {err}"
+        );
+        // Refused before any trial.
+        assert!(started.elapsed().as_secs() < 20, "{args:?}");
+        assert!(run.stdout.is_empty(), "{args:?}");
+    };
+    let twice = ": given twice; each";
+    refused(
+        &["baseline:normal", "--terrain", "flat", "--terrain", "flat"],
+        &format!("terrain flat{twice} terrain is one row"),
+    );
+    refused(
+        &["baseline:normal", "--push", "1", "--push", "1"],
+        &format!("push 1 N·s{twice} push is one row"),
+    );
+    refused(
+        &["baseline:normal", "baseline:normal", "--terrain", "flat"],
+        &format!("gait baseline:normal{twice} gait is one column"),
+    );
+    refused(
+        &["baseline:normal", "--preset", "nope"],
+        "shipped presets: activities, gait,",
+    );
+}
+
+#[test]
 fn bad_terrains_and_pushes_are_refused_by_name() {
     let moon = gaitlab()
         .args(["eval", "baseline:normal", "--terrain", "moon"])

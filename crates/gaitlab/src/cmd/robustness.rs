@@ -82,6 +82,7 @@ pub fn run(robot_path: &Path, args: &RobustnessArgs) -> Result<()> {
         wall_distance_m: args.wall_distance,
         action_time_s: args.action_time,
     };
+    plan.validate()?;
     let cells = plan.gaits.len() * plan.conditions().len();
     let bar = bar(cells as u64, "robustness", "cells", args.json);
     let table = run_robustness(&robot, &preset, &plan, &|_| bar.inc(1))?;
