@@ -39,6 +39,7 @@ pub mod fall;
 pub mod gaits;
 pub mod goto;
 pub mod joint_walk;
+pub mod joint_walk_run;
 pub mod joint_walker;
 pub mod joint_walker_export;
 pub mod level;

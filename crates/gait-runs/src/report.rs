@@ -135,6 +135,18 @@ pub fn render(dir: &Path) -> Result<String> {
         writeln!(md, "## Level 3: the task goto (beyond the paper)\n")?;
         md.push_str(&task_table(&read_summary(&task)?));
     }
+    let joint_walk = dir
+        .join(crate::joint_walk_run::JOINT_WALK_RUN_DIR)
+        .join(crate::rundir::SUMMARY_FILE);
+    if joint_walk.is_file() {
+        writeln!(
+            md,
+            "## Level 2: the walk by continuous control (beyond the paper)\n"
+        )?;
+        md.push_str(&crate::joint_walk_run::joint_walk_md(&read_summary(
+            &joint_walk,
+        )?));
+    }
     update_cost_md(&mut md, dir)?;
     curves_and_replays(&mut md, dir)?;
     Ok(md)

@@ -72,6 +72,9 @@ pub struct ReproduceRun {
     pub activities: Vec<crate::activity::ActivitySummary>,
     /// The level-3 task over them, when every activity it acts with was learned.
     pub task: Option<crate::goto::TaskRunSummary>,
+    /// The walk by continuous control (for a preset with a `[joint_walk]` table),
+    /// and whether it was read back.
+    pub joint_walk: Option<(crate::joint_walk_run::JointWalkRunSummary, bool)>,
     /// The report's Markdown.
     pub report: String,
     /// Where it was written.
@@ -114,6 +117,9 @@ pub enum Event<'a> {
     Activities(&'a [crate::activity::ActivitySummary]),
     /// The level-3 task is learned and tried.
     Task(&'a crate::goto::TaskRunSummary),
+    /// The walk by continuous control is learned and tried (and whether it was read
+    /// back).
+    JointWalk(&'a crate::joint_walk_run::JointWalkRunSummary, bool),
 }
 
 /// Where a reproduction keeps its level-3 task.
@@ -359,6 +365,28 @@ pub fn reproduce(
         (Vec::new(), None)
     };
 
+    let joint_walk = match &preset.joint_walk {
+        Some(settings) => {
+            on(Event::Begin("level 2: the walk by continuous control"));
+            let done = crate::joint_walk_run::reproduce_joint_walk(
+                out,
+                robot,
+                preset,
+                job.preset_name,
+                settings,
+                job.seed,
+                job.robust_trials.max(1),
+                job.stop,
+                progress,
+            )
+            .with_context(|| again("the walk by continuous control"))?;
+            on(Event::JointWalk(&done.0, done.1));
+            stopped()?;
+            Some(done)
+        }
+        None => None,
+    };
+
     let report = crate::report_html::write_reports(out)?;
     let report_file = out.join(REPORT_FILE);
     let mut replays: Vec<PathBuf> = crate::walk_run::walker_dirs(&out.join("walk"))?
@@ -387,6 +415,7 @@ pub fn reproduce(
         robustness,
         activities,
         task,
+        joint_walk,
         report,
         report_file,
         replays,

@@ -90,3 +90,64 @@ fn a_preset_without_the_table_and_a_bad_budget_are_refused_before_writing() {
     assert!(err.contains("joint_walk.total_steps"), "{err}");
     assert!(!dir.exists(), "nothing written");
 }
+
+#[test]
+fn reproduce_learns_a_presets_continuous_walk_tries_it_and_reports_it() {
+    let out = absent_dir("reproduce-joint-walk");
+    // The smoke reproduction with the tiny [joint_walk] table added.
+    let preset = out.with_extension("toml");
+    let text = std::fs::read_to_string(common::smoke_preset()).unwrap()
+        + "\n"
+        + &std::fs::read_to_string(common::tiny_joint_walk_preset()).unwrap();
+    std::fs::write(&preset, text).unwrap();
+    let reproduce = || {
+        gaitlab()
+            .args([
+                "reproduce",
+                "--robust-trials",
+                "2",
+                "--baseline-trials",
+                "1",
+            ])
+            .arg("--preset")
+            .arg(&preset)
+            .arg("--out")
+            .arg(&*out)
+            .output()
+            .unwrap()
+    };
+    let run = reproduce();
+    assert_ran(&run);
+    let dir = out.join("joint_walk");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        summary["trials"]["trials"], 2,
+        "the protocol's trials: {summary}"
+    );
+    assert_eq!(summary["protocol"]["seconds"], 30.0);
+    assert_eq!(summary["protocol"]["goal_distance_m"], 2.0);
+    assert!(summary["result"]["steps"].as_u64().unwrap() >= 2048);
+    let curve = summary["curve"].as_array().unwrap();
+    assert!(!curve.is_empty() && curve.len() <= 8, "{summary}");
+    let trials: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("trials.json")).unwrap()).unwrap();
+    assert_eq!(trials["rows"].as_array().map(Vec::len), Some(2));
+    assert_eq!(trials["wall_distance_m"], 3.0, "the protocol's wall");
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("## Level 2: the walk by continuous control (beyond the paper)")
+            && report.contains("| steps | wall time (s) |"),
+        "{report}"
+    );
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.contains("walk by continuous control: "), "{stdout}");
+    // Run again: every step read back, the joint walk's too.
+    let again = reproduce();
+    assert_ran(&again);
+    let stdout = String::from_utf8_lossy(&again.stdout);
+    assert!(
+        stdout.contains("falls, ") && stdout.contains("(read back); wrote"),
+        "{stdout}"
+    );
+}

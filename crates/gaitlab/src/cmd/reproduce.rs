@@ -166,6 +166,19 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
             s.trials.falls,
             out.join(gait_runs::reproduce::TASK_RUN_DIR).display()
         ),
+        Event::JointWalk(s, read_back) => outln!(
+            "walk by continuous control: {}/{} trials reached 2 m, {} falls, {} cm/s, max yaw {:.1}°{}; wrote {}",
+            s.trials.reached_goal,
+            s.trials.trials,
+            s.trials.falls,
+            s.trials
+                .goal_speed_cm_s
+                .map_or("-".to_owned(), |v| format!("{v:.1}")),
+            s.trials.max_yaw_deg,
+            if read_back { " (read back)" } else { "" },
+            out.join(gait_runs::joint_walk_run::JOINT_WALK_RUN_DIR)
+                .display()
+        ),
     })?;
     outln!("{}", run.report);
     // The steps' folders this run has (the robustness table only where the preset asks).
@@ -177,6 +190,7 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
         "robustness",
         "activities",
         "goto",
+        "joint_walk",
     ]
     .into_iter()
     .filter(|d| out.join(d).is_dir())

@@ -1,0 +1,222 @@
+//! The walk by continuous control in a reproduction: learned into
+//! `DIR/joint_walk/` ([`crate::joint_walk::learn_joint_walk`]), then tried by the
+//! protocol its targets are measured with (`eval walker:DIR --trials N --seconds 30
+//! --goal 2.0 --wall-distance 3 --perturb-deg 2`), and summarised with its learning
+//! curve for the report. An interrupted step resumes: the learning from its last
+//! checkpoint, the trials from scratch (they are written once, whole).
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use gait_robot::RobotModel;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, ResultExt};
+use crate::eval::{EvalSummary, TrialConfig, evaluate};
+use crate::joint_walk::{JointWalkJob, JointWalkResult, JointWalkSettings, learn_joint_walk};
+use crate::joint_walker::JointWalkerGait;
+use crate::progress::Progress;
+use crate::rundir::{SUMMARY_FILE, write_json};
+
+/// Where a reproduction keeps the walk by continuous control.
+pub const JOINT_WALK_RUN_DIR: &str = "joint_walk";
+
+/// The protocol's trials in that folder (an `EvalReport`).
+pub const PROTOCOL_TRIALS_FILE: &str = "trials.json";
+
+/// The wall of the protocol, metres ahead of the start.
+pub const PROTOCOL_WALL_M: f64 = 3.0;
+
+/// Rows of the learning curve a summary keeps (evenly spaced over the run).
+const CURVE_ROWS: usize = 8;
+
+/// The protocol's trials: `trials` of 30 s over 2 m, the start perturbed by up to
+/// 2 degrees a joint, from `seed`.
+pub fn protocol_trials(trials: usize, seed: u64) -> TrialConfig {
+    TrialConfig {
+        trials,
+        seconds: 30.0,
+        goal_distance_m: 2.0,
+        start_perturbation_deg: 2.0,
+        seed,
+        ..TrialConfig::default()
+    }
+}
+
+/// One row of the learning curve: where PPO stood after `steps` (its
+/// `ppo_metrics.jsonl` line).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CurvePoint {
+    /// Environment steps so far.
+    pub steps: u64,
+    /// Wall time of the learning so far, seconds.
+    pub wall_s: f64,
+    /// Mean length of the training episodes that ended in the iteration, control
+    /// steps (none if none ended).
+    pub mean_length: Option<f64>,
+    /// Their mean return.
+    pub mean_return: Option<f64>,
+}
+
+/// What the step measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointWalkRunSummary {
+    /// The learning's result (its checks, the kept one).
+    pub result: JointWalkResult,
+    /// Wall time of the learning, seconds (its metrics' last line; none without one).
+    pub learn_wall_s: Option<f64>,
+    /// The protocol's trials as run.
+    pub protocol: TrialConfig,
+    /// Their summary (ground truth).
+    pub trials: EvalSummary,
+    /// The learning curve, a few rows.
+    pub curve: Vec<CurvePoint>,
+}
+
+/// The learning curve of the PPO metrics in `walker` (none for another learner),
+/// [`CURVE_ROWS`] rows evenly spaced, the last included.
+pub fn learning_curve(walker: &Path) -> Result<Vec<CurvePoint>> {
+    let path = walker.join(gait_learn::ppo::PPO_METRICS_FILE);
+    if !path.is_file() {
+        return Ok(Vec::new());
+    }
+    let text = std::fs::read_to_string(&path).map_err(crate::error::io("reading", &path))?;
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let row: CurvePoint = serde_json::from_str(line).map_err(|e| crate::RunError::Parse {
+            what: "invalid PPO metrics line",
+            path: path.clone(),
+            message: format!("line {}: {e}", k + 1),
+        })?;
+        rows.push(row);
+    }
+    let n = rows.len();
+    if n <= CURVE_ROWS {
+        return Ok(rows);
+    }
+    Ok((1..=CURVE_ROWS)
+        .map(|i| rows[i * n / CURVE_ROWS - 1].clone())
+        .collect())
+}
+
+/// Learns the joint walk of `job` (or reads it back), runs the protocol's `trials`
+/// on it, and writes its trials and summary beside the walker.
+pub fn joint_walk_of_run(
+    job: &JointWalkJob<'_>,
+    trials: usize,
+    stop: Option<&AtomicBool>,
+    progress: &dyn Progress,
+) -> Result<JointWalkRunSummary> {
+    let result = learn_joint_walk(job, stop, progress)?.into_result();
+    let walker = job.out.join(crate::joint_walk::JOINT_WALKER_DIR);
+    let mut gait = JointWalkerGait::load(&walker, job.robot)?;
+    let sim = gait_sim::SimConfig {
+        wall_distance_m: PROTOCOL_WALL_M,
+        ..job.preset.sim.clone()
+    };
+    let protocol = protocol_trials(trials, job.seed);
+    progress.stage("joint walk: the protocol's trials", trials as u64, "trials");
+    let report = evaluate(&mut gait, job.robot, &sim, &protocol, &mut |_| {
+        progress.inc(1)
+    })
+    .context("the walk by continuous control's trials")?;
+    progress.finish();
+    write_json(&job.out.join(PROTOCOL_TRIALS_FILE), &report)?;
+    let curve = learning_curve(&walker)?;
+    let summary = JointWalkRunSummary {
+        result,
+        learn_wall_s: curve.last().map(|c| c.wall_s),
+        protocol,
+        trials: report.summary,
+        curve,
+    };
+    write_json(&job.out.join(SUMMARY_FILE), &summary)?;
+    Ok(summary)
+}
+
+/// The reproduction's step: the preset's `[joint_walk]` learned in `out/joint_walk/`
+/// and tried; the summary read back when an earlier run wrote it with the same
+/// protocol.
+#[allow(clippy::too_many_arguments)]
+pub fn reproduce_joint_walk(
+    out: &Path,
+    robot: &RobotModel,
+    preset: &crate::preset::Preset,
+    preset_name: &str,
+    settings: &JointWalkSettings,
+    seed: u64,
+    trials: usize,
+    stop: Option<&AtomicBool>,
+    progress: &dyn Progress,
+) -> Result<(JointWalkRunSummary, bool)> {
+    let dir = out.join(JOINT_WALK_RUN_DIR);
+    let file = dir.join(SUMMARY_FILE);
+    if file.is_file() {
+        let done: JointWalkRunSummary = crate::report::read_summary(&file)?;
+        if done.protocol == protocol_trials(trials, seed) {
+            return Ok((done, true));
+        }
+    }
+    let job = JointWalkJob {
+        robot,
+        preset,
+        preset_name,
+        settings,
+        seed,
+        out: &dir,
+    };
+    Ok((joint_walk_of_run(&job, trials, stop, progress)?, false))
+}
+
+/// The report's section of a run directory's walk by continuous control.
+pub fn joint_walk_md(s: &JointWalkRunSummary) -> String {
+    let mut md = String::new();
+    let t = &s.trials;
+    let p = &s.protocol;
+    let opt = |v: Option<f64>, digits: usize| v.map_or("-".to_owned(), |v| format!("{v:.digits$}"));
+    md.push_str(&format!(
+        "A policy every 20 ms sending each leg joint a target, learned by PPO in {} environment steps ({} s of wall time). Its kept check: {}. The protocol's trials: {} of {} s over {} m, the wall {} m ahead, the start perturbed by up to {}° a joint (ground truth):\n\n",
+        s.result.steps,
+        opt(s.learn_wall_s, 0),
+        s.result.kept.map_or("none covered the goal".to_owned(), |k| format!(
+            "{:.2} m in {:.1} s ({:.1} cm/s)",
+            k.forward_m,
+            k.seconds,
+            100.0 * k.speed_m_s
+        )),
+        t.trials,
+        p.seconds,
+        p.goal_distance_m,
+        PROTOCOL_WALL_M,
+        p.start_perturbation_deg
+    ));
+    md.push_str(
+        "| reached 2 m | falls | speed to the goal (cm/s) | max yaw (°) | cost of transport |\n",
+    );
+    md.push_str("| --- | --- | --- | --- | --- |\n");
+    md.push_str(&format!(
+        "| {}/{} | {} | {} | {:.1} | {} |\n\n",
+        t.reached_goal,
+        t.trials,
+        t.falls,
+        opt(t.goal_speed_cm_s, 1),
+        t.max_yaw_deg,
+        opt(t.cost_of_transport, 2)
+    ));
+    if !s.curve.is_empty() {
+        md.push_str("The learning curve (training episodes on randomised physics):\n\n");
+        md.push_str("| steps | wall time (s) | mean episode length | mean return |\n");
+        md.push_str("| --- | --- | --- | --- |\n");
+        for c in &s.curve {
+            md.push_str(&format!(
+                "| {} | {:.0} | {} | {} |\n",
+                c.steps,
+                c.wall_s,
+                opt(c.mean_length, 0),
+                opt(c.mean_return, 0)
+            ));
+        }
+        md.push('\n');
+    }
+    md
+}
