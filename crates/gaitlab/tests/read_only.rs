@@ -58,6 +58,21 @@ fn a_finished_run_reads_back_on_a_read_only_file_system_and_writes_nothing() {
 }
 
 #[test]
+fn a_read_only_finished_run_does_not_say_it_wrote_the_files_it_kept() {
+    let out = absent_dir("read-only-said");
+    assert_ran(&learn_pose_1(&out).output().unwrap());
+    let again = learn_read_only(&out);
+    assert_ran(&again);
+    let said = String::from_utf8_lossy(&again.stdout);
+    assert!(
+        said.contains("read back (read-only file system, nothing written):")
+            && !said.contains("wrote"),
+        "{said}"
+    );
+    let _ = std::fs::remove_dir_all(out);
+}
+
+#[test]
 fn a_new_run_on_a_read_only_file_system_is_an_error_naming_the_file() {
     let out = empty_dir("read-only-new");
     let run = learn_read_only(&out);

@@ -244,7 +244,8 @@ pub fn print_summary(s: &ActivitySummary, out: &Path) {
     outln!("{}", trials_line(from, &s.trials, s.activity));
     outln!("{}", trials_line("harder trials", &s.robust, s.activity));
     outln!(
-        "wrote {}/summary.json, trials.json, trials_robust.json, replay.html and walker/ (run it with `gaitlab eval activity:{}`)",
+        "{} {}/summary.json, trials.json, trials_robust.json, replay.html and walker/ (run it with `gaitlab eval activity:{}`)",
+        super::wrote(),
         out.display(),
         out.display()
     );

@@ -84,6 +84,17 @@ pub fn preset_with_steps(
     Ok((name, preset))
 }
 
+/// How a run's last line opens the list of its files: "wrote", or, for a finished run
+/// read back from a read-only file system (whose files were kept as they were),
+/// "read back (read-only file system, nothing written):".
+pub fn wrote() -> &'static str {
+    if gait_runs::rundir::kept_read_only() {
+        "read back (read-only file system, nothing written):"
+    } else {
+        "wrote"
+    }
+}
+
 /// A flag that Ctrl-C sets; long runs checkpoint and stop when they see it.
 pub fn stop_flag() -> Arc<AtomicBool> {
     let flag = Arc::new(AtomicBool::new(false));

@@ -159,7 +159,8 @@ pub fn print_summary(run: &PosesRun, out: &Path) {
         100.0 * s.physics.checks as f64 / s.physics.total().max(1) as f64,
     );
     outln!(
-        "wrote {} (pose library), {}/summary.json, {}/pose-NN.png (pictures), {}/{} (learning curves), {}/pose-NN/ (networks, metrics)",
+        "{} {} (pose library), {}/summary.json, {}/pose-NN.png (pictures), {}/{} (learning curves), {}/pose-NN/ (networks, metrics)",
+        super::wrote(),
         run.library_file.display(),
         out.display(),
         out.display(),

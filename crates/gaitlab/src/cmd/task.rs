@@ -98,7 +98,8 @@ fn print_summary(s: &TaskRunSummary, r: &TaskReport, out: &Path) {
     }
     print_task_summary(r);
     outln!(
-        "wrote {}/summary.json, trials.json, replay.html and task/ (run it with `gaitlab eval task:{}`)",
+        "{} {}/summary.json, trials.json, replay.html and task/ (run it with `gaitlab eval task:{}`)",
+        super::wrote(),
         out.display(),
         out.display()
     );

@@ -227,8 +227,9 @@ fn continuous(robot_path: &Path, a: &ContinuousArgs) -> Result<()> {
     }
     outln!("last check: {}", line(&result.last));
     outln!(
-        "{} environment steps; wrote {w}/policy.safetensors (the kept policy), {w}/result.json and {w}/ppo_metrics.jsonl (a line an iteration)",
+        "{} environment steps; {} {w}/policy.safetensors (the kept policy), {w}/result.json and {w}/ppo_metrics.jsonl (a line an iteration)",
         result.steps,
+        super::wrote(),
         w = out.join(gait_runs::joint_walk::JOINT_WALKER_DIR).display(),
     );
     Ok(())
@@ -260,7 +261,8 @@ pub fn print_summary(run: &WalkRun, out: &Path) {
         s.wall_seconds - s.train_wall_seconds
     );
     outln!(
-        "wrote {}/summary.json, {}/{} (learning curves) and {}/at-T/ (walker, metrics, trials, replay.html)",
+        "{} {}/summary.json, {}/{} (learning curves) and {}/at-T/ (walker, metrics, trials, replay.html)",
+        super::wrote(),
         out.display(),
         out.display(),
         gait_runs::curves::FILE,
