@@ -123,6 +123,24 @@ impl JointWalkSettings {
         self.terrains().map(|_| ())
     }
 
+    /// The environment's settings as the walker learns them, for `robot` in `sim`:
+    /// the table's checked, the teacher's cycle and the default posture fitted to
+    /// it (they are part of the task, and kept with the walker), the training
+    /// terrains read in. The environment of `gaitlab walk continuous` is
+    /// `joint_walk_v2(robot, sim, this)`.
+    pub fn resolved_task(&self, robot: &RobotModel, sim: &SimConfig) -> Result<JointWalkConfig> {
+        self.validate()?;
+        let mut task = self.task.clone();
+        if let Some(teacher) = &self.teacher {
+            let cycle = crate::teacher::teacher_cycle(robot, teacher, task.control_dt_s)?;
+            crate::teacher::fit_posture(&mut task, &cycle, robot)?;
+            task.reference = Some(cycle);
+        }
+        task.randomise.terrains.extend(self.terrains()?);
+        task.validate(sim)?;
+        Ok(task)
+    }
+
     /// The training terrains, read.
     pub fn terrains(&self) -> Result<Vec<gait_sim::Terrain>> {
         (self.train_terrains.iter())
@@ -274,17 +292,10 @@ pub fn learn_joint_walk(
     progress: &dyn Progress,
 ) -> Result<LevelRun<JointWalkResult>> {
     let sim = &job.preset.sim;
-    job.settings.validate()?;
-    // The teacher's cycle is part of the task the walker learns (and is kept with it).
-    let mut settings = job.settings.clone();
-    if let Some(teacher) = &job.settings.teacher {
-        let cycle = crate::teacher::teacher_cycle(job.robot, teacher, settings.task.control_dt_s)?;
-        crate::teacher::fit_posture(&mut settings.task, &cycle, job.robot)?;
-        settings.task.reference = Some(cycle);
-    }
-    (settings.task.randomise.terrains).extend(job.settings.terrains()?);
-    let settings = &settings;
-    settings.task.validate(sim)?;
+    let settings = &JointWalkSettings {
+        task: job.settings.resolved_task(job.robot, sim)?,
+        ..job.settings.clone()
+    };
     let plan = LevelPlan {
         learner: settings.learner_config()?,
         check_every_steps: settings.check_every_steps,
