@@ -126,9 +126,11 @@ pub struct Learned<O> {
     pub steps: u64,
     /// Checks whose success the level rejected, over all attempts.
     pub rejected: u32,
-    /// Wall time of this invocation's part of the run, seconds.
+    /// Wall time of the run, over all attempts and every invocation that worked on
+    /// it (a resumed run adds to what the interrupted one had spent), seconds.
     pub wall_s: f64,
-    /// Physics steps this invocation's part of the run simulated.
+    /// Physics steps the run simulated, over all attempts and every invocation that
+    /// worked on it (steps after the last record of a killed process are lost).
     pub physics: PhysicsSteps,
 }
 
@@ -184,7 +186,8 @@ impl<R> LevelRun<R> {
 }
 
 /// What a set of level runs of one invocation adds up to: how many were read back,
-/// and the physics steps of those learned now (`physics` picks them out of a result).
+/// and the physics steps of them all, read back or learned now, each over its whole
+/// run (`physics` picks them out of a result).
 pub fn tally<R>(
     runs: &[LevelRun<R>],
     physics: impl Fn(&R) -> PhysicsSteps,
@@ -192,7 +195,7 @@ pub fn tally<R>(
     runs.iter()
         .fold((0, PhysicsSteps::default()), |(back, sum), run| match run {
             LevelRun::Learned(r) => (back, sum + physics(r)),
-            LevelRun::ReadBack(_) => (back + 1, sum),
+            LevelRun::ReadBack(r) => (back + 1, sum + physics(r)),
         })
 }
 
@@ -202,6 +205,12 @@ struct AttemptRecord {
     seed: u64,
     steps: u64,
     rejected: u32,
+    /// Its physics steps (absent in records written before they were kept: 0).
+    #[serde(default)]
+    physics: PhysicsSteps,
+    /// Its wall time, seconds (absent in records written before: 0).
+    #[serde(default)]
+    wall_s: f64,
 }
 
 /// The record file of an archived attempt.
@@ -247,7 +256,6 @@ pub fn run_level<L: Level>(
         progress.inc(total);
         return Ok(LevelRun::ReadBack(r));
     }
-    let start = Instant::now();
     std::fs::create_dir_all(dir).map_err(io("creating", dir))?;
     let share = match plan.restart_every_steps {
         0 => total,
@@ -255,7 +263,7 @@ pub fn run_level<L: Level>(
     };
     // Attempts archived by an earlier invocation count as spent.
     let (mut spent, mut rejected, mut k) = (0, 0, 0);
-    let mut physics = PhysicsSteps::default();
+    let (mut physics, mut wall_s) = (PhysicsSteps::default(), 0.0);
     while let Ok(text) = std::fs::read_to_string(attempt_dir(dir, k + 1).join(ATTEMPT_FILE)) {
         let record: AttemptRecord = serde_json::from_str(&text).map_err(parse(
             "reading",
@@ -263,6 +271,8 @@ pub fn run_level<L: Level>(
         ))?;
         spent += record.steps;
         rejected += record.rejected;
+        physics = physics + record.physics;
+        wall_s += record.wall_s;
         k += 1;
     }
     progress.inc(spent);
@@ -278,6 +288,7 @@ pub fn run_level<L: Level>(
         let out = run_attempt(level, plan, seed, budget, dir, stop, progress)?;
         rejected += out.rejected;
         physics = physics + out.physics;
+        wall_s += out.wall_s;
         let attempt_steps = out.steps;
         if out.kept.is_some() || last {
             break (out, attempt_steps);
@@ -291,6 +302,8 @@ pub fn run_level<L: Level>(
                 seed,
                 steps: out.steps,
                 rejected: out.rejected,
+                physics: out.physics,
+                wall_s: out.wall_s,
             },
         )?;
     };
@@ -305,7 +318,7 @@ pub fn run_level<L: Level>(
         steps_to_first_success: attempt.first_success.map(|s| spent + s),
         steps,
         rejected,
-        wall_s: start.elapsed().as_secs_f64(),
+        wall_s,
         physics,
     };
     let result = level.result(learned);
@@ -320,7 +333,10 @@ struct Attempt<O> {
     first_success: Option<u64>,
     steps: u64,
     rejected: u32,
+    /// Over every invocation that worked on it.
     physics: PhysicsSteps,
+    /// Over every invocation that worked on it, seconds.
+    wall_s: f64,
 }
 
 /// What an attempt in progress has checked and kept, written after every check
@@ -339,6 +355,13 @@ struct AttemptState<O> {
     kept: Option<Check<O>>,
     /// The last check.
     last: Option<Check<O>>,
+    /// The attempt's physics steps until this state was written, over every
+    /// invocation (absent in files written before they were kept: 0).
+    #[serde(default)]
+    physics: PhysicsSteps,
+    /// The attempt's wall time until this state was written, seconds, likewise.
+    #[serde(default)]
+    wall_s: f64,
 }
 
 /// The state file of an attempt in progress.
@@ -382,15 +405,19 @@ fn run_attempt<L: Level>(
             rejected: 0,
             kept: None,
             last: None,
+            physics: PhysicsSteps::default(),
+            wall_s: 0.0,
         },
     };
+    // What earlier invocations spent on this attempt, to which this one adds.
+    let (spent_physics, spent_wall_s, start) = (state.physics, state.wall_s, Instant::now());
     let check_seed = derive_seed_indexed(seed, &format!("{}-eval", level.seed_label()), 0);
     let every = plan.check_every_steps;
     let keep = level.keep();
     let policy_file = dir.join(level.policy_file());
     // This thread's physics steps, counted apart for training and checks (a level
-    // run keeps to one thread).
-    let mut physics = PhysicsSteps::default();
+    // run keeps to one thread), over every invocation.
+    let mut physics = spent_physics;
     let counted = gait_sim::thread_physics_steps;
     progress.inc(learner.steps());
     loop {
@@ -408,6 +435,11 @@ fn run_attempt<L: Level>(
             let trained = learner.train_until(&mut envs, next, dir, stop)?;
             physics.training += counted() - before;
             if let Trained::Stopped { checkpoint } = trained {
+                // The resumed run goes on from the learner's checkpoint at this step:
+                // what was spent up to it is recorded for it to add to.
+                state.physics = physics;
+                state.wall_s = spent_wall_s + start.elapsed().as_secs_f64();
+                write_json(&state_file, &state)?;
                 return Err(RunError::Interrupted {
                     steps: learner.steps(),
                     checkpoint,
@@ -432,6 +464,8 @@ fn run_attempt<L: Level>(
         }
         state.last = Some(check);
         state.checked_at = Some(steps);
+        state.physics = physics;
+        state.wall_s = spent_wall_s + start.elapsed().as_secs_f64();
         write_json(&state_file, &state)?;
     }
     if state.kept.is_none() {
@@ -446,6 +480,7 @@ fn run_attempt<L: Level>(
         steps: learner.steps(),
         rejected: state.rejected,
         physics,
+        wall_s: spent_wall_s + start.elapsed().as_secs_f64(),
     })
 }
 

@@ -41,10 +41,11 @@ pub struct PoseResult {
     /// (`pose_learning.verify_found`), so that training went on.
     #[serde(default)]
     pub rejected: u32,
-    /// Wall time of the run, seconds.
+    /// Wall time of the run, over every invocation that worked on it, seconds.
     pub wall_s: f64,
-    /// Physics steps the run simulated (the last invocation's part of it, if it was
-    /// resumed); zero in runs written before they were counted.
+    /// Physics steps the run simulated, over every invocation that worked on it (a
+    /// resumed run adds to what the interrupted one spent); zero in runs written
+    /// before they were counted.
     #[serde(default)]
     pub physics: PhysicsSteps,
 }
@@ -362,15 +363,17 @@ pub struct PosesSummary {
     /// Poses read back from an earlier invocation.
     #[serde(default)]
     pub poses_read_back: usize,
-    /// Each pose run's own wall time, summed, seconds (true across resumes).
+    /// Each pose run's own wall time over every invocation that worked on it,
+    /// summed, seconds (true across resumes).
     pub pose_run_seconds: f64,
     /// Environment steps over all poses.
     pub env_steps: u64,
-    /// Physics steps this invocation simulated over all poses (training, greedy checks
-    /// and direct-command checks); 0 in runs written before it was counted.
+    /// Physics steps over all poses (training, greedy checks and direct-command
+    /// checks), each over every invocation that worked on it (a resumed run counts
+    /// what the interrupted one simulated); 0 in runs written before it was counted.
     #[serde(default)]
     pub physics_steps: u64,
-    /// The pose runs' physics steps, by what for (runs read back count zero).
+    /// The pose runs' physics steps, by what for, likewise.
     #[serde(default)]
     pub physics: PhysicsSteps,
     /// The robot's factors `[across, along]` on the pose regions (its
@@ -474,7 +477,6 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
         "steps",
     );
     let start = std::time::Instant::now();
-    let physics_before = gait_sim::physics_steps();
     let learn = |wave: &[PoseTarget],
                  starts: Vec<Option<StartPosture>>|
      -> Result<Vec<LevelRun<PoseResult>>> {
@@ -519,7 +521,8 @@ pub fn run_poses(job: PosesJob<'_>, progress: &dyn Progress) -> Result<PosesRun>
     progress.finish();
     let (read_back, physics) = tally(&runs, |r| r.physics);
     let results: Vec<PoseResult> = runs.into_iter().map(LevelRun::into_result).collect();
-    let physics_steps = gait_sim::physics_steps() - physics_before;
+    // Each run's own count, over its whole run: a resumed one adds to what was spent.
+    let physics_steps = physics.total();
     // The library holds every pose the directory has learned: an earlier run's poses
     // stay beside this run's (ordered by id).
     let mut all = results.clone();

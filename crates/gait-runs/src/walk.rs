@@ -45,10 +45,11 @@ pub struct WalkerResult {
     pub time_to_goal_s: Option<f64>,
     /// Its ground-truth distance when the sonars said "covered", metres.
     pub truth_distance_m: Option<f64>,
-    /// Wall time of the run, seconds.
+    /// Wall time of the run, over every invocation that worked on it, seconds.
     pub wall_s: f64,
-    /// Physics steps the run simulated (the last invocation's part of it, if it was
-    /// resumed); zero in runs written before they were counted.
+    /// Physics steps the run simulated, over every invocation that worked on it (a
+    /// resumed run adds to what the interrupted one spent); zero in runs written
+    /// before they were counted.
     #[serde(default)]
     pub physics: PhysicsSteps,
 }

@@ -126,17 +126,19 @@ pub struct WalkSummary {
     /// Walkers read back from an earlier invocation.
     #[serde(default)]
     pub walkers_read_back: usize,
-    /// Each walker run's own wall time, summed, seconds.
+    /// Each walker run's own wall time over every invocation that worked on it,
+    /// summed, seconds.
     pub walker_run_seconds: f64,
     /// Wall time of this invocation, trials included, seconds.
     pub wall_seconds: f64,
     /// Environment steps over all walkers.
     pub env_steps: u64,
-    /// Physics steps this invocation simulated in training (greedy checks included),
-    /// over all walkers; 0 in runs written before it was counted.
+    /// Physics steps of training (greedy checks included) over all walkers, each over
+    /// every invocation that worked on it (a resumed run counts what the interrupted
+    /// one simulated); 0 in runs written before it was counted.
     #[serde(default)]
     pub physics_steps: u64,
-    /// The walker runs' physics steps, by what for (runs read back count zero).
+    /// The walker runs' physics steps, by what for, likewise.
     #[serde(default)]
     pub physics: PhysicsSteps,
     /// What the sonars' distance was measured from (absent before it was recorded).
@@ -327,7 +329,6 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
         "steps",
     );
     let start = std::time::Instant::now();
-    let physics_before = gait_sim::physics_steps();
     let runs: Vec<Result<LevelRun<_>>> = times
         .par_iter()
         .enumerate()
@@ -343,7 +344,8 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
     let (read_back, physics) = tally(&runs, |w| w.result.physics);
     let results: Vec<WalkerResult> = runs.into_iter().map(|r| r.into_result().result).collect();
     let train_wall = start.elapsed().as_secs_f64();
-    let physics_steps = gait_sim::physics_steps() - physics_before;
+    // Each run's own count, over its whole run: a resumed one adds to what was spent.
+    let physics_steps = physics.total();
 
     progress.stage(
         "trials",

@@ -194,3 +194,100 @@ fn keep_first_stops_at_the_first_success() {
     assert_eq!(kept, Some(last));
     assert!(last >= 30);
 }
+
+/// [`Balance`] whose checks also step a simulated world, one physics step a balanced
+/// step, so that the runner has physics steps to count.
+struct Counted {
+    inner: Balance,
+    world: gait_sim::World,
+}
+
+impl Level for Counted {
+    type Env = CartPoleEnv;
+    type Outcome = usize;
+    type Result = (gait_runs::level::PhysicsSteps, f64);
+
+    fn seed_label(&self) -> &'static str {
+        self.inner.seed_label()
+    }
+    fn result_file(&self) -> &'static str {
+        self.inner.result_file()
+    }
+    fn policy_file(&self) -> &'static str {
+        self.inner.policy_file()
+    }
+    fn keep(&self) -> Keep {
+        self.inner.keep()
+    }
+    fn describe(&self) -> String {
+        self.inner.describe()
+    }
+    fn make_env(&self, purpose: Purpose) -> Result<CartPoleEnv> {
+        self.inner.make_env(purpose)
+    }
+    fn check(
+        &mut self,
+        policy: &mut dyn Policy,
+        env: &mut CartPoleEnv,
+        seed: u64,
+    ) -> Result<Check<usize>> {
+        let check = self.inner.check(policy, env, seed)?;
+        for _ in 0..check.outcome {
+            self.world.step()?;
+        }
+        Ok(check)
+    }
+    fn gait(dir: &Path, robot: &gait_robot::RobotModel) -> Result<Box<dyn gait_runs::eval::Gait>> {
+        Balance::gait(dir, robot)
+    }
+    fn result(&self, learned: Learned<usize>) -> Self::Result {
+        (learned.physics, learned.wall_s)
+    }
+}
+
+#[test]
+fn a_resumed_run_counts_the_physics_steps_and_wall_time_of_the_whole_run() {
+    let robot = gait_robot::RobotModel::load(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"),
+    )
+    .unwrap();
+    let mut level = || Counted {
+        inner: Balance {
+            keep: Keep::Best,
+            goal_steps: 30,
+        },
+        world: gait_sim::World::new(&robot, gait_sim::SimConfig::default()).unwrap(),
+    };
+    let ((_a, straight), (_b, stopped)) = (fresh("counted"), fresh("counted-stopped"));
+    let (physics, _) = run_level(&mut level(), &plan(&config()), &straight, None, &Quiet)
+        .unwrap()
+        .into_result();
+    assert!(physics.checks > 0, "{physics:?}");
+
+    let stop = AtomicBool::new(false);
+    let stopper = StopAfter {
+        after: 1_500,
+        seen: AtomicU64::new(0),
+        stop: &stop,
+    };
+    let plan = plan(&config());
+    run_level(&mut level(), &plan, &stopped, Some(&stop), &stopper)
+        .err()
+        .expect("stopped");
+    let state: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(stopped.join("level_state.json")).unwrap())
+            .unwrap();
+    let spent_s = state["wall_s"].as_f64().unwrap();
+    // The resumed run counts what the stopped one simulated and spent too.
+    let (resumed, wall_s) = run_level(&mut level(), &plan, &stopped, None, &Quiet)
+        .unwrap()
+        .into_result();
+    assert_eq!(resumed, physics);
+    assert!(spent_s > 0.0 && wall_s > spent_s, "{spent_s} then {wall_s}");
+    // A run read back counts its whole run as well.
+    let (read_back, physics_of) = gait_runs::level::tally(
+        &[run_level(&mut level(), &plan, &stopped, None, &Quiet).unwrap()],
+        |r| r.0,
+    );
+    assert_eq!((read_back, physics_of), (1, physics));
+}
