@@ -251,7 +251,7 @@ fn a_resumed_run_counts_the_physics_steps_and_wall_time_of_the_whole_run() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"),
     )
     .unwrap();
-    let mut level = || Counted {
+    let level = || Counted {
         inner: Balance {
             keep: Keep::Best,
             goal_steps: 30,

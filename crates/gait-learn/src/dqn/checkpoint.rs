@@ -326,10 +326,10 @@ mod tests {
         // Written as a checkpoint is, so its checksum is right.
         let path = dir.path().join(CHECKPOINT_FILE);
         dqn.save_checkpoint(&path).unwrap();
-        let message = Dqn::load_checkpoint(&path, config, 7, &env)
-            .err()
-            .expect("a NaN weight is refused")
-            .to_string();
+        let Err(err) = Dqn::load_checkpoint(&path, config, 7, &env) else {
+            panic!("a NaN weight is refused");
+        };
+        let message = err.to_string();
         assert!(
             message.contains(CHECKPOINT_FILE)
                 && message.contains("`q_network.layers.0.weight` holds NaN at index 3"),
