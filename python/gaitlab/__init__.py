@@ -1,6 +1,7 @@
 """gaitlab's environments for Python: a simulated NAO H25 in MuJoCo that learns
 poses (level 1), walks and other activities (level 2) and a task made of
-activities (level 3, ``goto``), stepped in Rust.
+activities (level 3, ``goto``), and walks by continuous control of its leg joints
+(``NaoJointWalk-v2``, a ``Box`` action space), stepped in Rust.
 
 The Gymnasium environments are registered on import::
 
@@ -10,6 +11,7 @@ The Gymnasium environments are registered on import::
     env = gymnasium.make("gaitlab/NaoPose-v1", pose=3)
     env = gymnasium.make("gaitlab/NaoWalk-v1", poses="runs/x/poses/poses.toml", action_time=0.15)
     envs = gaitlab.make_vec("pose", num_envs=8, pose=3)
+    env = gymnasium.make("gaitlab/NaoJointWalk-v2")  # the preset joint_walk's [joint_walk]
 
 See docs/python.md in the source tree.
 """
@@ -30,7 +32,14 @@ if (_here / "data").is_dir() and not os.environ.get("GAITLAB_DATA"):
     os.environ["GAITLAB_DATA"] = str(_here / "data")
 
 from gaitlab import _native  # noqa: E402
-from gaitlab.envs import NaoGotoEnv, NaoPoseEnv, NaoVecEnv, NaoWalkEnv, make_vec  # noqa: E402
+from gaitlab.envs import (  # noqa: E402
+    NaoGotoEnv,
+    NaoJointWalkEnv,
+    NaoPoseEnv,
+    NaoVecEnv,
+    NaoWalkEnv,
+    make_vec,
+)
 from gaitlab._native import Network  # noqa: E402
 
 import gymnasium  # noqa: E402
@@ -40,6 +49,7 @@ __all__ = [
     "NaoPoseEnv",
     "NaoWalkEnv",
     "NaoGotoEnv",
+    "NaoJointWalkEnv",
     "NaoVecEnv",
     "Network",
     "make_vec",
@@ -73,6 +83,8 @@ for _id, _entry in [
     ("gaitlab/NaoPose-v1", "NaoPoseEnv"),
     ("gaitlab/NaoWalk-v1", "NaoWalkEnv"),
     ("gaitlab/NaoGoto-v1", "NaoGotoEnv"),
+    # Its time limit is the Rust environment's (the preset's episode_s), not a wrapper's.
+    ("gaitlab/NaoJointWalk-v2", "NaoJointWalkEnv"),
 ]:
     if _id not in gymnasium.registry:
         gymnasium.register(id=_id, entry_point=f"gaitlab.envs:{_entry}")

@@ -27,8 +27,25 @@ def _discrete(action: Any, n: int) -> int:
     return int(a)
 
 
-class _NaoEnv(gymnasium.Env):
-    """What the pose and walk environments share.
+def _box(action: Any, space: spaces.Box) -> np.ndarray:
+    """``action`` as the float32 vector the Rust environment steps: an array (or a
+    sequence) of real numbers of the box's shape. Its values are not touched: one
+    that is NaN or outside the box is refused by the Rust environment, not clipped."""
+    a = np.asarray(action)
+    if a.dtype.kind not in "iuf":
+        raise ValueError(
+            f"action {action!r}: give real numbers, {space.shape[0]} values in the box"
+        )
+    if a.shape != space.shape:
+        raise ValueError(
+            f"action of shape {a.shape}: the action space is a box of shape {space.shape}"
+        )
+    return np.ascontiguousarray(a, dtype=np.float32)
+
+
+class _Recorded(gymnasium.Env):
+    """What every environment here shares: a reset that re-seeds the Rust
+    environment, and the replay of its episodes.
 
     ``render_mode="html"`` records each episode (a frame per step) and
     ``render()`` returns it as gaitlab's 3D replay page, one self-contained
@@ -48,9 +65,6 @@ class _NaoEnv(gymnasium.Env):
         self.html_path = html_path
         if render_mode == "html":
             native.record_replay()
-        self.rust_id, low, high, n_actions = native.spec
-        self.observation_space = spaces.Box(low, high, dtype=np.float32)
-        self.action_space = spaces.Discrete(n_actions)
 
     def render(self):
         if self.render_mode != "html":
@@ -68,6 +82,17 @@ class _NaoEnv(gymnasium.Env):
         if seed is not None and not 0 <= seed < 2**64:
             raise ValueError(f"seed {seed}: from 0 to 2**64 - 1")
         return self._env.reset(seed)
+
+
+class _NaoEnv(_Recorded):
+    """What the pose, walk and goto environments share: discrete actions, some
+    masked in some states."""
+
+    def __init__(self, native: Any, render_mode: str | None = None, html_path: str | None = None):
+        super().__init__(native, render_mode, html_path)
+        self.rust_id, low, high, n_actions = native.spec
+        self.observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.action_space = spaces.Discrete(n_actions)
 
     def step(self, action):
         return self._env.step(_discrete(action, self.action_space.n))
@@ -161,6 +186,44 @@ class NaoGotoEnv(_NaoEnv):
     ):
         native = _native.Env.goto(str(activities), training, preset, robot, fall_module)
         super().__init__(native, render_mode, html_path)
+
+
+class NaoJointWalkEnv(_Recorded):
+    """The walk by continuous control (Rust id ``NaoJointWalk-v2``): every 20 ms
+    the action, one value in [-1, 1] per motorised leg joint (11 on the NAO),
+    offsets that joint's target from the walk's default posture; the observation
+    (53 values on the NAO) is what the robot senses, its last action, a phase
+    clock, the command and its heading. It is the environment ``gaitlab walk
+    continuous`` learns, built from the ``[joint_walk]`` table of ``preset`` (a
+    shipped preset's name, ``joint_walk`` by default, or a file): its teacher's
+    cycle fitted, its training terrains read, its settings checked.
+
+    With ``training`` (the default) the episodes are randomised as that learning
+    draws them (physics, pushes, terrains, latency); ``training=False`` gives the
+    nominal task of its greedy checks. The Rust environment ends an episode by a
+    fall (``terminated``) or after ``[joint_walk.task] episode_s``
+    (``truncated``; ``max_episode_steps`` steps). An action is refused with a
+    ``ValueError`` when it has the wrong shape or holds a NaN or a value outside
+    [-1, 1], never clipped. ``info`` holds the reward terms and what the step
+    measured by ground truth (``forward_m``, ``torso_height_m``, ``phase``, ...).
+    """
+
+    def __init__(
+        self,
+        preset: str = "joint_walk",
+        robot: str = "nao",
+        training: bool = True,
+        render_mode: str | None = None,
+        html_path: str | None = None,
+    ):
+        super().__init__(_native.JointWalkEnv(str(preset), robot, training), render_mode, html_path)
+        self.rust_id, obs_low, obs_high, act_low, act_high = self._env.spec
+        self.observation_space = spaces.Box(obs_low, obs_high, dtype=np.float32)
+        self.action_space = spaces.Box(act_low, act_high, dtype=np.float32)
+        self.max_episode_steps: int = self._env.max_episode_steps
+
+    def step(self, action):
+        return self._env.step(_box(action, self.action_space))
 
 
 class NaoVecEnv(VectorEnv):

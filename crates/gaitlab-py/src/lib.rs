@@ -25,6 +25,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
 
+mod joint_walk;
+
 /// A configuration error (bad preset, robot, pose, library): `ValueError`.
 fn bad(what: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(what.to_string())
@@ -190,15 +192,20 @@ fn setting(
     fall_module: Option<&Path>,
 ) -> PyResult<(Preset, RobotModel, FallChoice)> {
     let (_, preset) = Preset::load(preset).map_err(|e| bad(e.chain()))?;
-    let path = gait_runs::data::resolve_robot(robot);
-    let robot =
-        RobotModel::load(&path).map_err(|e| bad(format!("robot {}: {e}", path.display())))?;
+    let robot = load_robot(robot)?;
     let module = given_fall_module(fall_module, &robot).map_err(|e| bad(e.chain()))?;
     let fall = match module {
         Some(m) => FallChoice::Learned(m, preset.fall.threshold),
         None => FallChoice::GroundTruth,
     };
     Ok((preset, robot, fall))
+}
+
+/// The robot `robot`: a robot of the data folder by name (`nao`, `op3`) or a
+/// robot TOML's path.
+fn load_robot(robot: &str) -> PyResult<RobotModel> {
+    let path = gait_runs::data::resolve_robot(robot);
+    RobotModel::load(&path).map_err(|e| bad(format!("robot {}: {e}", path.display())))
 }
 
 /// The pose task of pose `pose`: taken as any Python integer, so that one past the
@@ -853,6 +860,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyEnv>()?;
     m.add_class::<PyVecEnv>()?;
     m.add_class::<PyNetwork>()?;
+    m.add_class::<joint_walk::PyJointWalkEnv>()?;
     m.add_function(wrap_pyfunction!(data_dir, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
