@@ -37,8 +37,9 @@ python: setup
 bench: setup
 	$(CARGO) bench --workspace
 
-# Python against Rust, and Stable-Baselines3's DQN against gaitlab's, in their own
-# .venv-bench (PyTorch is large; it stays out of `make test`).
+# Python against Rust, Stable-Baselines3's DQN against gaitlab's, SB3's PPO as a
+# client of NaoJointWalk-v2 and one PPO iteration of SB3's against gaitlab's, in their
+# own .venv-bench (PyTorch is large; it stays out of `make test`).
 bench-python: setup
 	PROFILE=release bash scripts/python.sh setup
 	test -x .venv-bench/bin/python || python3 -m venv .venv-bench
@@ -46,3 +47,5 @@ bench-python: setup
 	.venv-bench/bin/python -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps target/wheels/gaitlab-*.whl
 	.venv-bench/bin/python python/bench/step_overhead.py
 	.venv-bench/bin/python python/bench/sb3_vs_gaitlab.py
+	.venv-bench/bin/python python/bench/sb3_ppo_joint_walk.py
+	.venv-bench/bin/python python/bench/sb3_vs_gaitlab_ppo.py
