@@ -74,7 +74,7 @@ pub struct JointWalkRunSummary {
 }
 
 /// The learning curve of the PPO metrics in `walker` (none for another learner),
-/// [`CURVE_ROWS`] rows evenly spaced, the last included.
+/// a few rows evenly spaced (eight), the last included.
 pub fn learning_curve(walker: &Path) -> Result<Vec<CurvePoint>> {
     let path = walker.join(gait_learn::ppo::PPO_METRICS_FILE);
     if !path.is_file() {

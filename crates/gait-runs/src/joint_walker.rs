@@ -10,8 +10,8 @@ use gait_learn::BoxPolicy;
 use gait_robot::{Joints, RobotModel};
 use gait_sim::{Sensors, World};
 use gait_tasks::JointWalkConfig;
-use gait_tasks::joint_walk::LegLayout;
 use gait_tasks::joint_walk::observation::{Observer, Reading};
+use gait_tasks::joint_walk::{Command, LegLayout};
 
 use crate::error::{Result, RunError, io, parse};
 use crate::eval::Gait;
@@ -54,9 +54,15 @@ pub fn load_joint_walker(walker: &Path, robot: &RobotModel) -> Result<SavedJoint
     let policy = BoxPolicy::load(&walker.join(JOINT_WALKER_FILE))?;
     let legs = LegLayout::new(robot, &config);
     // The observation's shape does not depend on the weight the FSRs are read over.
-    let observes = Observer::new(&legs, Default::default(), 1.0, robot.fsr_max_n)
-        .space()
-        .dim();
+    let observes = Observer::new(
+        &legs,
+        Default::default(),
+        1.0,
+        robot.fsr_max_n,
+        config.command_dims(),
+    )
+    .space()
+    .dim();
     let (inputs, outputs) = (
         policy.obs_normalizer().0.len(),
         policy.action_bounds().0.len(),
@@ -91,6 +97,8 @@ pub struct JointWalkerGait {
     steps: u32,
     last_action: Vec<f32>,
     before: Option<Reading>,
+    /// The heading the command's yaw rate has turned since the start, radians.
+    turned_rad: f64,
 }
 
 impl JointWalkerGait {
@@ -109,7 +117,13 @@ impl JointWalkerGait {
             legs,
         } = load_joint_walker(&walker, robot)?;
         // The FSRs are read over the world's weight, known at `start`.
-        let observer = Observer::new(&legs, Default::default(), 1.0, robot.fsr_max_n);
+        let observer = Observer::new(
+            &legs,
+            Default::default(),
+            1.0,
+            robot.fsr_max_n,
+            config.command_dims(),
+        );
         Ok(JointWalkerGait {
             name: format!("walker:{}", dir.display()),
             last_action: vec![0.0; legs.actuated().len()],
@@ -120,7 +134,23 @@ impl JointWalkerGait {
             policy,
             steps: 0,
             before: None,
+            turned_rad: 0.0,
         })
+    }
+
+    /// The command it follows: a command walker's held command (or, without one,
+    /// the walk's forward speed as a command); the forward speed of a walk straight
+    /// on.
+    fn command(&self) -> Vec<f64> {
+        if self.config.commands.is_some() {
+            let held = self.config.held_command.unwrap_or(Command {
+                vx_m_s: self.config.target_speed_m_s,
+                ..Command::default()
+            });
+            held.parts().to_vec()
+        } else {
+            vec![self.config.target_speed_m_s]
+        }
     }
 
     /// The phase clock after `steps` control steps, in [0, 1) (as the
@@ -142,8 +172,15 @@ impl Gait for JointWalkerGait {
 
     fn start(&mut self, world: &mut World) -> Result<()> {
         let weight = world.robot_weight_n();
-        self.observer = Observer::new(&self.legs, Default::default(), weight, self.robot.fsr_max_n);
+        self.observer = Observer::new(
+            &self.legs,
+            Default::default(),
+            weight,
+            self.robot.fsr_max_n,
+            self.config.command_dims(),
+        );
         self.steps = 0;
+        self.turned_rad = 0.0;
         self.last_action.fill(0.0);
         self.before = None;
         Ok(())
@@ -155,6 +192,7 @@ impl Gait for JointWalkerGait {
             self.observer.start_episode(&now);
         }
         let before = self.before.unwrap_or(now);
+        let command = self.command();
         let observation = self.observer.observe(
             &self.legs,
             &now,
@@ -162,8 +200,12 @@ impl Gait for JointWalkerGait {
             self.config.control_dt_s,
             &self.last_action,
             self.phase(),
-            self.config.target_speed_m_s,
+            &command,
+            self.turned_rad,
         );
+        if let [_, _, yaw_rate] = command[..] {
+            self.turned_rad += yaw_rate * self.config.control_dt_s;
+        }
         let action = self.policy.act(&observation);
         let targets = self
             .legs

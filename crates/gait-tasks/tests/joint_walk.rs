@@ -7,7 +7,7 @@ use std::path::Path;
 use gait_env::{Env, EnvError, check_env};
 use gait_robot::RobotModel;
 use gait_sim::{FrictionCone, SimConfig, Surface, Terrain};
-use gait_tasks::joint_walk::{JointWalkRandomisation, ObservationNoise};
+use gait_tasks::joint_walk::{Command, CommandSampling, JointWalkRandomisation, ObservationNoise};
 use gait_tasks::{JointWalkConfig, JointWalkEnv, TaskError, joint_walk_v2};
 
 fn robot() -> RobotModel {
@@ -656,4 +656,85 @@ fn a_late_inertial_unit_shows_the_readings_of_steps_before() {
         // The physics is the same, and the rest of the observation on time.
         assert_eq!(x[6..], now[6..], "step {k}");
     }
+}
+
+fn command_walker(held: Option<Command>, hold_s: [f64; 2]) -> JointWalkEnv {
+    env(JointWalkConfig {
+        commands: Some(CommandSampling {
+            hold_s,
+            ..CommandSampling::default()
+        }),
+        held_command: held,
+        ..JointWalkConfig::default()
+    })
+}
+
+#[test]
+fn the_command_walker_passes_check_env_and_observes_three_parts_of_command() {
+    let mut walk = command_walker(None, [0.5, 1.0]);
+    assert_eq!(walk.id().to_string(), "NaoCommandWalk-v1");
+    let straight = env(JointWalkConfig::default());
+    assert_eq!(
+        walk.observation_space().dim(),
+        straight.observation_space().dim() + 2
+    );
+    check_env(&mut walk, 5, 60).unwrap();
+}
+
+#[test]
+fn commands_are_redrawn_within_an_episode_from_its_seed() {
+    let mut walk = command_walker(None, [0.5, 0.5]);
+    let n = walk.action_space().dim();
+    let commands = |walk: &mut JointWalkEnv, seed| {
+        walk.reset(Some(seed)).unwrap();
+        (0..80)
+            .map(|_| walk.step(vec![0.0; n]).unwrap().info.command.unwrap())
+            .collect::<Vec<Command>>()
+    };
+    let first = commands(&mut walk, 11);
+    // A command holds 0.5 s (25 control steps), then the next is drawn.
+    assert!(
+        first[..25].iter().all(|c| *c == first[0]),
+        "{:?}",
+        &first[..26]
+    );
+    let changes = first.windows(2).filter(|w| w[0] != w[1]).count();
+    assert!((1..=3).contains(&changes), "{changes} changes in 1.6 s");
+    assert_eq!(first, commands(&mut walk, 11), "one seed, one sequence");
+    assert_ne!(first, commands(&mut walk, 12));
+    // The observation shows the command in force.
+    let x = walk.reset(Some(11)).unwrap();
+    let k = x.len() - 4;
+    assert_eq!(x[k..k + 3], first[0].parts().map(|v| v as f32));
+}
+
+#[test]
+fn a_held_yaw_rate_turns_the_observed_heading_target_and_the_heading_term() {
+    let turn = Command {
+        yaw_rate_rad_s: 0.5,
+        ..Command::default()
+    };
+    let mut walk = command_walker(Some(turn), [4.0, 10.0]);
+    let n = walk.action_space().dim();
+    walk.reset(Some(3)).unwrap();
+    let mut last = (0.0, 0.0);
+    for _ in 0..50 {
+        let step = walk.step(vec![0.0; n]).unwrap();
+        assert_eq!(step.info.command, Some(turn), "held");
+        let heading = *step.observation.last().unwrap();
+        last = (heading, step.reward.term("heading").unwrap());
+    }
+    // Standing 1 s under 0.5 rad/s: about 0.5 rad behind the commanded heading.
+    assert!((last.0 + 0.5).abs() < 0.05, "observed {}", last.0);
+    assert!(last.1 < -0.2, "the heading term pays for it: {}", last.1);
+    // A held command needs the command walker.
+    let bad = JointWalkConfig {
+        held_command: Some(turn),
+        ..JointWalkConfig::default()
+    };
+    let e = JointWalkEnv::new(&robot(), SimConfig::default(), bad)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("joint_walk.held_command"), "{e}");
 }

@@ -68,6 +68,16 @@ pub struct JointWalkConfig {
     /// place of `gait_frequency_hz`. Default none (no teacher).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<super::ReferenceCycle>,
+    /// Velocity commands drawn per episode and within it: the environment becomes
+    /// the command walker (`NaoCommandWalk-v1`), observing the command's three parts
+    /// and paid for following it in the robot's frame (`target_speed_m_s` unused).
+    /// Default none: the walk straight on at `target_speed_m_s` (`NaoJointWalk-v2`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub commands: Option<super::CommandSampling>,
+    /// With `commands`: this command held in every episode in place of drawn
+    /// ones (what `eval walker:DIR --command VX,VY,WZ` asks). Default none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub held_command: Option<super::Command>,
 }
 
 /// Weights of the named reward terms ([`super::JointWalkEnv`]'s `step`), each term
@@ -118,6 +128,14 @@ pub struct JointWalkRewards {
     pub imitation: f32,
     /// The imitation kernel's width sigma, radians. Default 0.15.
     pub imitation_sigma_rad: f64,
+    /// `turn` (command walker only): weight of `exp(-(yaw rate - command)^2 /
+    /// sigma^2)`. Default 0.5.
+    #[serde(skip_serializing_if = "is_default_turn")]
+    pub turn: f32,
+    /// The turn kernel's width sigma, rad/s: narrow, so that standing under a
+    /// 0.3 rad/s command earns exp(-2.25) = 0.1 of it. Default 0.2.
+    #[serde(skip_serializing_if = "is_default_turn_sigma")]
+    pub turn_sigma_rad_s: f64,
     /// `alive`: paid every step the robot is up. Default 0.1.
     pub alive: f32,
     /// `fall`: penalty on the step that ends in a fall. Default 10.0 (more than a
@@ -206,6 +224,17 @@ pub struct JointWalkRandomisation {
     pub max_imu_latency_steps: u32,
 }
 
+const DEFAULT_TURN: f32 = 0.5;
+const DEFAULT_TURN_SIGMA_RAD_S: f64 = 0.2;
+
+fn is_default_turn(v: &f32) -> bool {
+    *v == DEFAULT_TURN
+}
+
+fn is_default_turn_sigma(v: &f64) -> bool {
+    *v == DEFAULT_TURN_SIGMA_RAD_S
+}
+
 /// How long a training push lasts, seconds (as `eval`'s pushes).
 pub const PUSH_DURATION_S: f64 = 0.1;
 
@@ -259,6 +288,8 @@ impl Default for JointWalkConfig {
             randomise: JointWalkRandomisation::default(),
             observation_noise: ObservationNoise::default(),
             reference: None,
+            commands: None,
+            held_command: None,
         }
     }
 }
@@ -281,6 +312,8 @@ impl Default for JointWalkRewards {
             work: 0.5,
             imitation: 1.0,
             imitation_sigma_rad: 0.15,
+            turn: DEFAULT_TURN,
+            turn_sigma_rad_s: DEFAULT_TURN_SIGMA_RAD_S,
             alive: 0.1,
             fall: 10.0,
         }
@@ -368,6 +401,22 @@ impl JointWalkConfig {
         within("fall_tilt_deg", self.fall_tilt_deg, 5.0, 90.0, "degrees")?;
         self.rewards.validate()?;
         self.randomise.validate(self.control_dt_s, sim)?;
+        if let Some(c) = &self.commands {
+            c.validate()?;
+        }
+        if let Some(c) = self.held_command {
+            if self.commands.is_none() {
+                return Err(invalid(
+                    "joint_walk.held_command",
+                    format!("{:?}", c.parts()),
+                    "holds a command of the command walker: set [joint_walk.task.commands] too",
+                ));
+            }
+            let [vx, vy, wz] = c.parts();
+            within("held_command.vx_m_s", vx, -1.0, 1.0, "m/s")?;
+            within("held_command.vy_m_s", vy, -1.0, 1.0, "m/s")?;
+            within("held_command.yaw_rate_rad_s", wz, -2.0, 2.0, "rad/s")?;
+        }
         let n = &self.observation_noise;
         within(
             "observation_noise.encoder_rad",
@@ -401,6 +450,12 @@ impl JointWalkConfig {
             .map_or(self.gait_frequency_hz, |r| 1.0 / r.period_s)
     }
 
+    /// Components of command in the observation: 3 for the command walker (forward
+    /// and sideways speeds, yaw rate), else 1 (the forward speed).
+    pub fn command_dims(&self) -> usize {
+        if self.commands.is_some() { 3 } else { 1 }
+    }
+
     /// Control steps of an episode before the time limit: `episode_s` over
     /// `control_dt_s`, rounded, at least one.
     pub fn max_episode_steps(&self) -> u32 {
@@ -423,6 +478,7 @@ impl JointWalkRewards {
             ("action_rate", self.action_rate),
             ("work", self.work),
             ("imitation", self.imitation),
+            ("turn", self.turn),
             ("alive", self.alive),
             ("fall", self.fall),
         ];
@@ -433,6 +489,8 @@ impl JointWalkRewards {
         within("rewards.imitation_sigma_rad", s, 1e-3, 2.0, "rad")?;
         let sigma = self.velocity_sigma_m_s;
         within("rewards.velocity_sigma_m_s", sigma, 1e-3, 10.0, "m/s")?;
+        let sigma = self.turn_sigma_rad_s;
+        within("rewards.turn_sigma_rad_s", sigma, 1e-3, 10.0, "rad/s")?;
         within(
             "rewards.clearance_target_m",
             self.clearance_target_m,

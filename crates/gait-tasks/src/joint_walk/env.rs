@@ -7,10 +7,11 @@ use gait_robot::{Joints, RobotModel};
 use gait_sim::{GroundTruth, SimConfig, World};
 
 use super::JointWalkConfig;
+use super::command::{Command, CommandClock};
 use super::episode::{EpisodeDraws, EpisodeWorld, Pushes};
 use super::legs::LegLayout;
 use super::observation::{Observer, Reading};
-use super::reward::{Motion, reward};
+use super::reward::{Motion, command_reward, reward};
 use crate::{TaskError, backend, wrap_rad};
 
 /// The environment's name; its id is `NaoJointWalk-v2`.
@@ -19,6 +20,13 @@ pub const JOINT_WALK_NAME: &str = "NaoJointWalk";
 /// The environment's version: bumped by any change of reward, observation or
 /// termination.
 pub const JOINT_WALK_VERSION: u32 = 2;
+
+/// The command walker's name (the environment with `commands` set); its id is
+/// `NaoCommandWalk-v1`.
+pub const COMMAND_WALK_NAME: &str = "NaoCommandWalk";
+
+/// The command walker's version.
+pub const COMMAND_WALK_VERSION: u32 = 1;
 
 /// What one step did, by ground truth (for logs and evaluation, never observed).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,6 +43,9 @@ pub struct JointWalkInfo {
     pub sim_time_s: f64,
     /// The episode's randomised settings.
     pub draws: EpisodeDraws,
+    /// The command in force during the step (the command walker's; none for the
+    /// walk straight on).
+    pub command: Option<Command>,
 }
 
 /// Ground truth at the start of an episode or of a step, to measure the step by.
@@ -70,6 +81,7 @@ pub struct JointWalkEnv {
     // The inertial unit's last readings (gravity, gyro), oldest first: latency.
     imu_history: VecDeque<([f64; 3], [f64; 3])>,
     pushes: Pushes,
+    commands: Option<CommandClock>,
     heading: f64,
     start: Mark,
     last: Mark,
@@ -99,15 +111,26 @@ impl JointWalkEnv {
         let legs = LegLayout::new(robot, &config);
         let physics = EpisodeWorld::new(robot, sim, &legs, &config)?;
         let weight = physics.world().robot_weight_n();
-        let observer = Observer::new(&legs, config.observation_noise, weight, robot.fsr_max_n);
+        let observer = Observer::new(
+            &legs,
+            config.observation_noise,
+            weight,
+            robot.fsr_max_n,
+            config.command_dims(),
+        );
         let n = legs.actuated().len();
         let mark = Mark {
             torso_pos: [0.0; 3],
             yaw: 0.0,
             work_j: 0.0,
         };
+        let id = if config.commands.is_some() {
+            EnvId::new(COMMAND_WALK_NAME, COMMAND_WALK_VERSION)
+        } else {
+            EnvId::new(JOINT_WALK_NAME, JOINT_WALK_VERSION)
+        };
         Ok(JointWalkEnv {
-            id: EnvId::new(JOINT_WALK_NAME, JOINT_WALK_VERSION),
+            id,
             actions: BoxSpace::new(vec![-1.0; n], vec![1.0; n]),
             draws: EpisodeDraws::of(physics.world(), &config.randomise, [0, 0], &config)?,
             config,
@@ -122,6 +145,7 @@ impl JointWalkEnv {
             pending: VecDeque::new(),
             imu_history: VecDeque::new(),
             pushes: Pushes::none(),
+            commands: None,
             heading: 0.0,
             start: mark,
             last: mark,
@@ -182,7 +206,11 @@ impl JointWalkEnv {
     fn observe(&self, now: &Reading) -> Result<Vec<f32>, EnvError> {
         let before = self.last_reading.as_ref().unwrap_or(now);
         let phase = self.phase(self.steps);
-        let (dt, command) = (self.config.control_dt_s, self.config.target_speed_m_s);
+        let dt = self.config.control_dt_s;
+        let (command, turned) = match &self.commands {
+            Some(c) => (c.now.parts().to_vec(), c.turned_rad),
+            None => (vec![self.config.target_speed_m_s], 0.0),
+        };
         let x = (self.observer).observe(
             &self.legs,
             now,
@@ -190,7 +218,8 @@ impl JointWalkEnv {
             dt,
             &self.last_action,
             phase,
-            command,
+            &command,
+            turned,
         );
         match x.iter().position(|v| !v.is_finite()) {
             Some(index) => Err(EnvError::Diverged {
@@ -227,7 +256,14 @@ impl JointWalkEnv {
             truth.torso_pos[0] - self.last.torso_pos[0],
             truth.torso_pos[1] - self.last.torso_pos[1],
         );
-        let (s, c) = self.heading.sin_cos();
+        // The walk straight on reads its speeds along the start heading; the
+        // command walker in the robot's frame, and its heading error from the
+        // heading its commands have turned to.
+        let (frame, target_heading) = match &self.commands {
+            Some(c) => (truth.yaw, self.heading + c.turned_rad),
+            None => (self.heading, self.heading),
+        };
+        let (s, c) = frame.sin_cos();
         let change = action
             .iter()
             .zip(&self.last_action)
@@ -244,7 +280,7 @@ impl JointWalkEnv {
             action_change_sq: change.sum(),
             fell: self.fell(truth),
             imitation_error_rad2: self.imitation_error(joints, phase),
-            heading_error_rad: wrap_rad(truth.yaw - self.heading),
+            heading_error_rad: wrap_rad(truth.yaw - target_heading),
         }
     }
 
@@ -293,6 +329,14 @@ impl Env for JointWalkEnv {
         self.start_height_m = truth.torso_height_m;
         self.start_foot_z = truth.foot_pos.map(|p| p[2]);
         self.pushes = Pushes::new(&self.config.randomise, seed, self.world().time());
+        self.commands = (self.config.commands.as_ref()).map(|sampling| {
+            CommandClock::new(
+                sampling,
+                self.config.held_command,
+                seed,
+                self.world().time(),
+            )
+        });
         self.imu_history.clear();
         let s = self.physics.world_mut().sense();
         let reading = self.observer.read(&s, &self.legs);
@@ -336,13 +380,19 @@ impl Env for JointWalkEnv {
         let weight = self.world().robot_weight_n();
         let load = s.fsr.map(|f| f.total() / weight);
         let phase = self.phase(self.steps);
+        let command = self.commands.map(|c| c.now);
+        if let Some(c) = &mut self.commands {
+            c.turn(self.config.control_dt_s);
+        }
         let motion = self.motion(&truth, load, &action, &s.joints, phase);
-        let reward = reward(
-            &self.config.rewards,
-            self.config.target_speed_m_s,
-            phase,
-            &motion,
-        );
+        let w = &self.config.rewards;
+        let reward = match &command {
+            Some(c) => command_reward(w, c, phase, &motion),
+            None => reward(w, self.config.target_speed_m_s, phase, &motion),
+        };
+        if let (Some(c), Some(sampling)) = (&mut self.commands, &self.config.commands) {
+            c.redraw_if_due(sampling, self.physics.world().time());
+        }
         let reading = self.observer.read(&s, &self.legs);
         let reading = self.delayed(reading);
         self.last_action = action;
@@ -361,6 +411,7 @@ impl Env for JointWalkEnv {
             forward_m: self.heading.cos() * dx + self.heading.sin() * dy,
             sim_time_s: self.world().time(),
             draws: self.draws,
+            command,
         };
         self.running = !motion.fell;
         Ok(Step {

@@ -11,7 +11,8 @@
 //! | 8 | the FSRs (left f1..f4, right f1..f4) over the body weight | 1 | [0, range / weight] |
 //! | A | the last action (A = 11 on the NAO: RHipYawPitch follows) | 1 | [-1, 1] |
 //! | 2 | the phase clock, cos and sin of 2 pi phase | 1 | [-1, 1] |
-//! | 1 | the forward speed command | m/s | [-1, 1] |
+//! | C | the command: the forward speed (C = 1), or the command walker's forward and sideways speeds and yaw rate (C = 3) | m/s, rad/s | [-1, 1] |
+//! | 1 | the inertial unit's yaw since the episode's first step, less the heading the commands have turned (the command walker) | rad | [-pi, pi] |
 
 use gait_env::BoxSpace;
 use gait_robot::Joints;
@@ -90,7 +91,14 @@ pub fn gravity_in_torso(roll: f64, pitch: f64) -> [f64; 3] {
 impl Observer {
     /// The observer of `legs` for a robot of `weight_n` newtons whose FSRs read up
     /// to `fsr_max_n` each.
-    pub fn new(legs: &LegLayout, noise: ObservationNoise, weight_n: f64, fsr_max_n: f64) -> Self {
+    /// `command_dims` components of command (1, or 3 for the command walker).
+    pub fn new(
+        legs: &LegLayout,
+        noise: ObservationNoise,
+        weight_n: f64,
+        fsr_max_n: f64,
+        command_dims: usize,
+    ) -> Self {
         let (l, a) = (legs.sensed().len(), legs.actuated().len());
         let inf = f32::INFINITY;
         let fsr_high = (fsr_max_n / weight_n) as f32;
@@ -103,7 +111,7 @@ impl Observer {
         push(3, -1.0, 1.0);
         push(3 + 2 * l, -inf, inf);
         push(8, 0.0, fsr_high);
-        push(a + 2 + 1, -1.0, 1.0);
+        push(a + 2 + command_dims, -1.0, 1.0);
         let pi = std::f32::consts::PI;
         push(1, -pi, pi);
         Observer {
@@ -166,7 +174,8 @@ impl Observer {
 
     /// The observation of `now`, given the reading one control step before
     /// (`before`, `dt_s` earlier; the same reading at an episode's start, for zero
-    /// speeds), the last action, the phase (in [0, 1)) and the command.
+    /// speeds), the last action, the phase (in [0, 1)), the command and the heading
+    /// the commands have turned since the episode began (0 for the walk straight on).
     #[allow(clippy::too_many_arguments)]
     pub fn observe(
         &self,
@@ -176,7 +185,8 @@ impl Observer {
         dt_s: f64,
         last_action: &[f32],
         phase: f64,
-        command_m_s: f64,
+        command: &[f64],
+        turned_rad: f64,
     ) -> Vec<f32> {
         let mut x = Vec::with_capacity(self.space.dim());
         x.extend(now.gravity.map(|v| v as f32));
@@ -195,8 +205,9 @@ impl Observer {
         x.extend(now.fsr.map(|v| v as f32));
         x.extend_from_slice(last_action);
         let angle = std::f64::consts::TAU * phase;
-        x.extend([angle.cos() as f32, angle.sin() as f32, command_m_s as f32]);
-        x.push(crate::wrap_rad(now.yaw - self.start_yaw) as f32);
+        x.extend([angle.cos() as f32, angle.sin() as f32]);
+        x.extend(command.iter().map(|&c| c as f32));
+        x.push(crate::wrap_rad(now.yaw - self.start_yaw - turned_rad) as f32);
         debug_assert_eq!(x.len(), self.space.dim());
         x
     }

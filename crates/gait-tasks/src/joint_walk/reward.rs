@@ -3,6 +3,7 @@
 //! | term | value per control step | reads |
 //! | --- | --- | --- |
 //! | `progress` | `w clamp(v_x / target, -1, 1)` | ground truth torso displacement |
+//! | `turn` | command walker only: `w exp(-(yaw rate - command)^2 / sigma^2)` | ground truth |
 //! | `velocity` | `w exp(-(v_x - target)^2 / sigma^2)` | ground truth torso displacement |
 //! | `lateral` | `-w v_y^2` | ground truth |
 //! | `yaw_rate` | `-w (d yaw / dt)^2` | ground truth |
@@ -17,6 +18,11 @@
 //! | `alive` | `w` while up | |
 //! | `fall` | `-w` on the step that falls | ground truth |
 //!
+//! The command walker ([`command_reward`]) reads the speeds in the robot's frame
+//! against the command's: `progress` along the command's direction, `velocity` the
+//! kernel on both speeds, `lateral` and `yaw_rate` off the command, and `heading`
+//! off the heading its yaw rates have turned to.
+//!
 //! The phase clock puts the left foot in swing in the first half of each cycle and
 //! the right foot in the second ([`swing_foot`]).
 
@@ -24,6 +30,7 @@ use gait_env::Reward;
 use gait_robot::Side;
 
 use super::JointWalkRewards;
+use super::command::{Command, STILL_M_S};
 
 /// What one control step did, as the rewards read it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,20 +75,19 @@ pub fn swing_foot(phase: f64) -> Side {
     if phase < 0.5 { Side::Left } else { Side::Right }
 }
 
+fn sq(x: f64) -> f32 {
+    (x * x) as f32
+}
+
 /// The named terms of one step with weights `w`, command `target_m_s` and the
 /// phase clock at `phase`.
 pub fn reward(w: &JointWalkRewards, target_m_s: f64, phase: f64, m: &Motion) -> Reward {
-    let sq = |x: f64| (x * x) as f32;
     let speed_error = (m.forward_m_s - target_m_s) / w.velocity_sigma_m_s;
-    let swing = swing_foot(phase);
-    let (sw, st) = (swing.index(), swing.other().index());
-    let gait = (m.load[st] - m.load[sw]).clamp(-1.0, 1.0) as f32;
-    let clearance = (m.foot_rise_m[sw] / w.clearance_target_m).clamp(0.0, 1.0) as f32;
     // Progress pays every bit of speed up to the command, so that the first
     // shuffles forward are paid (the narrow kernel alone pays standing 0.02 and a
     // shuffle at 5 cm/s 0.1); the kernel then pays matching the command.
     let progress = (m.forward_m_s / target_m_s).clamp(-1.0, 1.0) as f32;
-    Reward::new()
+    let tracking = Reward::new()
         .with("progress", w.progress * progress)
         .with(
             "velocity",
@@ -89,7 +95,62 @@ pub fn reward(w: &JointWalkRewards, target_m_s: f64, phase: f64, m: &Motion) -> 
         )
         .with("lateral", -w.lateral * sq(m.lateral_m_s))
         .with("yaw_rate", -w.yaw_rate * sq(m.yaw_rate_rad_s))
-        .with("heading", -w.heading * sq(m.heading_error_rad))
+        .with("heading", -w.heading * sq(m.heading_error_rad));
+    body_terms(tracking, w, phase, m, true)
+}
+
+/// The command walker's terms of one step: `command` followed in the robot's
+/// frame (`m`'s speeds are in it, its heading error from the heading the
+/// commands have turned to).
+///
+/// The trap of a tracking kernel is a policy that stands under small commands
+/// because standing is paid nearly as well as walking. Guarded three ways: the
+/// kernels are narrow (by default 0.1 m/s and 0.2 rad/s: standing under a 0.1 m/s
+/// command earns exp(-1) = 0.37 of `velocity`, walking it 1); `progress` pays the
+/// share of the command's speed made good along it, from the first shuffle, and
+/// nothing to standing; and under a zero command `gait` and `clearance` are off,
+/// so that standing still is what pays.
+pub fn command_reward(w: &JointWalkRewards, command: &Command, phase: f64, m: &Motion) -> Reward {
+    let [cx, cy, cw] = command.parts();
+    let c2 = cx * cx + cy * cy;
+    let progress = if c2.sqrt() >= STILL_M_S {
+        ((m.forward_m_s * cx + m.lateral_m_s * cy) / c2).clamp(-1.0, 1.0) as f32
+    } else {
+        0.0
+    };
+    let speed_error2 = ((m.forward_m_s - cx).powi(2) + (m.lateral_m_s - cy).powi(2))
+        / (w.velocity_sigma_m_s * w.velocity_sigma_m_s);
+    let turn_error2 = (m.yaw_rate_rad_s - cw).powi(2) / (w.turn_sigma_rad_s * w.turn_sigma_rad_s);
+    let tracking = Reward::new()
+        .with("progress", w.progress * progress)
+        .with("velocity", w.velocity * (-speed_error2).exp() as f32)
+        .with("lateral", -w.lateral * sq(m.lateral_m_s - cy))
+        .with("yaw_rate", -w.yaw_rate * sq(m.yaw_rate_rad_s - cw))
+        .with("turn", w.turn * (-turn_error2).exp() as f32)
+        .with("heading", -w.heading * sq(m.heading_error_rad));
+    body_terms(tracking, w, phase, m, !command.is_still())
+}
+
+/// The terms on posture, the gait's rhythm, effort and falls, after `tracking`'s;
+/// `gait` and `clearance` only when `stepping`.
+fn body_terms(
+    tracking: Reward,
+    w: &JointWalkRewards,
+    phase: f64,
+    m: &Motion,
+    stepping: bool,
+) -> Reward {
+    let swing = swing_foot(phase);
+    let (sw, st) = (swing.index(), swing.other().index());
+    let (gait, clearance) = if stepping {
+        (
+            (m.load[st] - m.load[sw]).clamp(-1.0, 1.0) as f32,
+            (m.foot_rise_m[sw] / w.clearance_target_m).clamp(0.0, 1.0) as f32,
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    tracking
         .with("upright", -w.upright * sq(m.tilt_rad))
         .with("height", -w.height * sq(m.height_change_m))
         .with("gait", w.gait * gait)
@@ -207,5 +268,48 @@ mod tests {
         let r = reward(&w, 0.2, 0.0, &fell);
         assert_eq!(r.term("fall"), Some(-w.fall));
         assert_eq!(r.term("alive"), Some(0.0));
+    }
+
+    #[test]
+    fn the_command_walker_is_paid_for_following_and_not_for_standing_under_a_command() {
+        let w = JointWalkRewards::default();
+        let side = Command {
+            vy_m_s: 0.08,
+            ..Command::default()
+        };
+        let total = |m: &Motion, c: &Command| command_reward(&w, c, 0.25, m).total();
+        let stepping_left = Motion {
+            lateral_m_s: 0.08,
+            ..still()
+        };
+        assert!(total(&stepping_left, &side) > total(&still(), &side) + 0.5);
+        let r = command_reward(&w, &side, 0.25, &still());
+        assert_eq!(r.term("progress"), Some(0.0), "standing makes no progress");
+        assert!(r.term("velocity").unwrap() < 0.6 * w.velocity, "{r:?}");
+        // Under a zero command standing is what pays: no stepping terms.
+        let stand = Command::default();
+        let r = command_reward(&w, &stand, 0.25, &still());
+        assert_eq!(r.term("velocity"), Some(w.velocity));
+        assert_eq!(
+            (r.term("gait"), r.term("clearance")),
+            (Some(0.0), Some(0.0))
+        );
+        // A turn in place: the turn kernel pays the commanded rate.
+        let turn = Command {
+            yaw_rate_rad_s: 0.5,
+            ..Command::default()
+        };
+        let turning = Motion {
+            yaw_rate_rad_s: 0.5,
+            ..still()
+        };
+        let r = command_reward(&w, &turn, 0.25, &turning);
+        assert_eq!(r.term("turn"), Some(w.turn));
+        assert!(
+            command_reward(&w, &turn, 0.25, &still())
+                .term("turn")
+                .unwrap()
+                < 0.01
+        );
     }
 }
