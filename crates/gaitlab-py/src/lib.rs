@@ -3,8 +3,9 @@
 //! The environments run here, in Rust; this layer only converts. Each step
 //! runs with the GIL released, observations go to numpy without a copy (a
 //! `Vec` handed over as the array's buffer), and `VecEnv` steps N
-//! environments in parallel on rayon's threads. The Gymnasium classes that
-//! wrap these are in `python/gaitlab/envs.py`.
+//! environments in parallel on rayon's threads. The walk by continuous
+//! control, whose actions are a box, is its own class ([`joint_walk`]). The
+//! Gymnasium classes that wrap these are in `python/gaitlab/envs.py`.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
