@@ -4,7 +4,7 @@
 //! runs with the GIL released, observations go to numpy without a copy (a
 //! `Vec` handed over as the array's buffer), and `VecEnv` steps N
 //! environments in parallel on rayon's threads. The walk by continuous
-//! control, whose actions are a box, is its own class ([`joint_walk`]). The
+//! control, whose actions are a box, is its own class (`joint_walk.rs`). The
 //! Gymnasium classes that wrap these are in `python/gaitlab/envs.py`.
 
 use std::path::{Path, PathBuf};
