@@ -38,6 +38,10 @@ pub struct GaitOptions {
     pub action_time_s: f64,
     /// The wall's distance, metres; None: the gait's own, else the default.
     pub wall_distance_m: Option<f64>,
+    /// The command a command walker holds (`--command VX,VY,WZ`: m/s forward, m/s
+    /// to the left, rad/s turning left); refused for any other gait. None: the
+    /// walker's own.
+    pub command: Option<[f64; 3]>,
 }
 
 /// Parses `text`, builds its gait for `robot` and the simulation it runs in. The
@@ -58,7 +62,24 @@ pub fn set_up_gait(
     if matches!(spec, GaitSpec::Poses { .. }) {
         preset.sim.steps_per(action_time, "--action-time")?;
     }
-    let gait = build(&spec, text, robot, options.seconds, action_time)?;
+    let gait = match (options.command, &spec) {
+        (None, _) => build(&spec, text, robot, options.seconds, action_time)?,
+        (Some(command), GaitSpec::Walker(dir))
+            if crate::joint_walker::joint_walker_dir(dir).is_some() =>
+        {
+            let walker = crate::joint_walker::JointWalkerGait::load(dir, robot)?;
+            Box::new(walker.with_command(command)?)
+        }
+        (Some(command), _) => {
+            return Err(RunError::argument(
+                "--command",
+                format!("{command:?}"),
+                format!(
+                    "{text} follows no command: give a command walker, walker:DIR of `gaitlab walk continuous` with [joint_walk.task.commands]"
+                ),
+            ));
+        }
+    };
     let (wall_distance_m, source) = match (options.wall_distance_m, gait.wall_distance_m()) {
         (Some(d), _) => (d, "--wall-distance".to_owned()),
         (None, Some(d)) => (d, format!("the wall {text} was trained with")),

@@ -153,6 +153,31 @@ impl JointWalkerGait {
         }
     }
 
+    /// This walker holding `[vx, vy, yaw_rate]` (m/s, m/s, rad/s) as its command;
+    /// refused unless it is a command walker, or outside the command's bounds.
+    pub fn with_command(mut self, command: [f64; 3]) -> Result<JointWalkerGait> {
+        let [vx_m_s, vy_m_s, yaw_rate_rad_s] = command;
+        self.config.held_command = Some(Command {
+            vx_m_s,
+            vy_m_s,
+            yaw_rate_rad_s,
+        });
+        if self.config.commands.is_none() {
+            return Err(RunError::argument(
+                "--command",
+                format!("{command:?}"),
+                format!(
+                    "{} walks straight on at {} m/s and follows no command (learned without [joint_walk.task.commands])",
+                    self.name, self.config.target_speed_m_s
+                ),
+            ));
+        }
+        let held = self.config.held_command.expect("just set");
+        held.validate()
+            .map_err(|e| RunError::argument("--command", format!("{command:?}"), e.to_string()))?;
+        Ok(self)
+    }
+
     /// The phase clock after `steps` control steps, in [0, 1) (as the
     /// environment's).
     fn phase(&self) -> f64 {

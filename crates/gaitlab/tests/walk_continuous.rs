@@ -151,3 +151,46 @@ fn reproduce_learns_a_presets_continuous_walk_tries_it_and_reports_it() {
         "{stdout}"
     );
 }
+
+#[test]
+fn a_command_walker_is_learned_and_eval_holds_the_command_asked() {
+    let dir = absent_dir("command-walker");
+    let preset = dir.with_extension("toml");
+    let text = std::fs::read_to_string(common::tiny_joint_walk_preset()).unwrap()
+        + "\n[joint_walk.task.commands]\nhold_s = [0.5, 1.0]\n";
+    std::fs::write(&preset, text).unwrap();
+    let learn = gaitlab()
+        .args(["walk", "continuous", "--preset"])
+        .arg(&preset)
+        .arg("--out")
+        .arg(&*dir)
+        .output()
+        .unwrap();
+    assert_ran(&learn);
+    let eval = |gait: &str, command: &str| {
+        gaitlab()
+            .args(["eval", gait, "--trials", "1", "--seconds", "1", "--json"])
+            .arg(format!("--command={command}"))
+            .output()
+            .unwrap()
+    };
+    let walker = format!("walker:{}", dir.display());
+    assert_ran(&eval(&walker, "0,0.05,-0.5"));
+    for (gait, command, says) in [
+        (walker.as_str(), "1,2", "give three numbers VX,VY,WZ"),
+        (walker.as_str(), "0,0,5", "yaw_rate_rad_s"),
+        ("baseline:normal", "0.1,0,0", "follows no command"),
+    ] {
+        let out = eval(gait, command);
+        assert_eq!(
+            out.status.code(),
+            Some(if says.contains("three") { 2 } else { 1 }),
+            "{command}"
+        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("--command") && err.contains(says),
+            "{command}: {err}"
+        );
+    }
+}

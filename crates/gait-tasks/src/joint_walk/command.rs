@@ -34,6 +34,26 @@ impl Command {
         self.vx_m_s.hypot(self.vy_m_s) < STILL_M_S && self.yaw_rate_rad_s.abs() < STILL_RAD_S
     }
 
+    /// Checks each part: speeds within [-1, 1] m/s, the yaw rate within [-2, 2]
+    /// rad/s; the error names the part and its value.
+    pub fn validate(&self) -> Result<(), TaskError> {
+        let parts = [
+            ("vx_m_s", self.vx_m_s, 1.0, "m/s"),
+            ("vy_m_s", self.vy_m_s, 1.0, "m/s"),
+            ("yaw_rate_rad_s", self.yaw_rate_rad_s, 2.0, "rad/s"),
+        ];
+        for (name, v, max, unit) in parts {
+            if !(v.is_finite() && v.abs() <= max) {
+                return Err(invalid(
+                    format!("joint_walk.held_command.{name}"),
+                    v,
+                    format!("must be in [-{max}, {max}] {unit}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The three parts in the observation's order.
     pub fn parts(&self) -> [f64; 3] {
         [self.vx_m_s, self.vy_m_s, self.yaw_rate_rad_s]

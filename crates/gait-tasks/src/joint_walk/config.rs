@@ -412,10 +412,7 @@ impl JointWalkConfig {
                     "holds a command of the command walker: set [joint_walk.task.commands] too",
                 ));
             }
-            let [vx, vy, wz] = c.parts();
-            within("held_command.vx_m_s", vx, -1.0, 1.0, "m/s")?;
-            within("held_command.vy_m_s", vy, -1.0, 1.0, "m/s")?;
-            within("held_command.yaw_rate_rad_s", wz, -2.0, 2.0, "rad/s")?;
+            c.validate()?;
         }
         let n = &self.observation_noise;
         within(

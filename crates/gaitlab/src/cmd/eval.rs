@@ -62,6 +62,24 @@ pub struct GaitArgs {
     /// random time, forward, backward or sideways).
     #[arg(long, default_value_t = 0.0)]
     pub push: f64,
+    /// The command a command walker holds: forward m/s, leftward m/s, turning
+    /// rad/s (`--command=0.1,0,0.5`; a leading minus needs the `=`).
+    #[arg(long, value_name = "VX,VY,WZ", value_parser = parse_command)]
+    pub command: Option<[f64; 3]>,
+}
+
+/// `VX,VY,WZ` as three numbers.
+fn parse_command(text: &str) -> std::result::Result<[f64; 3], String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let numbers: Vec<f64> = parts.iter().filter_map(|p| p.parse().ok()).collect();
+    match numbers[..] {
+        [vx, vy, wz] if parts.len() == 3 && numbers.iter().all(|v| v.is_finite()) => {
+            Ok([vx, vy, wz])
+        }
+        _ => Err(format!(
+            "{text:?}: give three numbers VX,VY,WZ (forward m/s, leftward m/s, turning rad/s)"
+        )),
+    }
 }
 
 /// What trials of a gait run on, from [`GaitArgs`].
@@ -107,6 +125,7 @@ impl GaitArgs {
             seconds: self.seconds,
             action_time_s: self.action_time,
             wall_distance_m: self.wall_distance,
+            command: self.command,
         };
         let setup = set_up_gait(&self.gait, &robot, &preset, &options)?;
         let sim = gait_sim::SimConfig {
