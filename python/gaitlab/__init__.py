@@ -35,6 +35,7 @@ from gaitlab import _native  # noqa: E402
 from gaitlab.envs import (  # noqa: E402
     NaoGotoEnv,
     NaoJointWalkEnv,
+    NaoCommandWalkEnv,
     NaoPoseEnv,
     NaoVecEnv,
     NaoWalkEnv,
@@ -50,6 +51,7 @@ __all__ = [
     "NaoWalkEnv",
     "NaoGotoEnv",
     "NaoJointWalkEnv",
+    "NaoCommandWalkEnv",
     "NaoVecEnv",
     "Network",
     "make_vec",
@@ -85,6 +87,7 @@ for _id, _entry in [
     ("gaitlab/NaoGoto-v1", "NaoGotoEnv"),
     # Its time limit is the Rust environment's (the preset's episode_s), not a wrapper's.
     ("gaitlab/NaoJointWalk-v2", "NaoJointWalkEnv"),
+    ("gaitlab/NaoCommandWalk-v1", "NaoCommandWalkEnv"),
 ]:
     if _id not in gymnasium.registry:
         gymnasium.register(id=_id, entry_point=f"gaitlab.envs:{_entry}")

@@ -218,12 +218,29 @@ class NaoJointWalkEnv(_Recorded):
     ):
         super().__init__(_native.JointWalkEnv(str(preset), robot, training), render_mode, html_path)
         self.rust_id, obs_low, obs_high, act_low, act_high = self._env.spec
+        if self.rust_id != self.RUST_ID:
+            raise ValueError(
+                f"preset {str(preset)!r} makes {self.rust_id}, not {self.RUST_ID}: "
+                f"make gaitlab/{self.rust_id} for it"
+            )
         self.observation_space = spaces.Box(obs_low, obs_high, dtype=np.float32)
         self.action_space = spaces.Box(act_low, act_high, dtype=np.float32)
         self.max_episode_steps: int = self._env.max_episode_steps
 
+    RUST_ID = "NaoJointWalk-v2"
+
     def step(self, action):
         return self._env.step(_box(action, self.action_space))
+
+
+class NaoCommandWalkEnv(NaoJointWalkEnv):
+    """The command walker (Rust id ``NaoCommandWalk-v1``): the walk by continuous
+    control of a preset whose ``[joint_walk.task.commands]`` draws velocity
+    commands (forward, leftward, turning); the observation holds the command's
+    three parts (55 values on the NAO), ``info["command"]`` the command in force.
+    No shipped preset has the table: ``preset`` is a file that adds it."""
+
+    RUST_ID = "NaoCommandWalk-v1"
 
 
 class NaoVecEnv(VectorEnv):

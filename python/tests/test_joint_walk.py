@@ -171,3 +171,20 @@ def test_stable_baselines3_ppo_learns_on_it():
     assert model.num_timesteps == 128
     action, _ = model.predict(env.reset(seed=0)[0], deterministic=True)
     assert env.action_space.contains(action)
+
+
+def test_a_command_walker_preset_is_its_own_environment(tmp_path):
+    preset = tmp_path / "commands.toml"
+    preset.write_text(TINY.read_text() + "\n[joint_walk.task.commands]\nhold_s = [0.5, 1.0]\n")
+    env = gymnasium.make("gaitlab/NaoCommandWalk-v1", preset=str(preset))
+    assert env.unwrapped.rust_id == "NaoCommandWalk-v1"
+    assert env.observation_space.shape == (55,)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.reset(seed=3)
+    _, _, _, _, info = env.step(np.zeros(11, dtype=np.float32))
+    assert len(info["command"]) == 3 and "turn" in info["reward_terms"]
+    # Each registration takes its own presets only.
+    with pytest.raises(ValueError, match="makes NaoCommandWalk-v1.*gaitlab/NaoCommandWalk-v1"):
+        gymnasium.make("gaitlab/NaoJointWalk-v2", preset=str(preset))
+    with pytest.raises(ValueError, match="makes NaoJointWalk-v2"):
+        gymnasium.make("gaitlab/NaoCommandWalk-v1", preset=str(TINY))

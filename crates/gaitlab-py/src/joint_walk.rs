@@ -86,6 +86,10 @@ fn info_dict<'py>(py: Python<'py>, s: &Stepped, dt_s: f64) -> PyResult<Bound<'py
     d.set_item("elapsed_steps", s.info.elapsed_steps)?;
     d.set_item("episode_s", f64::from(s.info.elapsed_steps) * dt_s)?;
     d.set_item("sim_time_s", i.sim_time_s)?;
+    if let Some(c) = i.command {
+        // The command walker's command in force: [forward m/s, leftward m/s, rad/s].
+        d.set_item("command", c.parts())?;
+    }
     Ok(d)
 }
 
