@@ -43,16 +43,18 @@ pub fn protocol_trials(trials: usize, seed: u64) -> TrialConfig {
     }
 }
 
-/// One row of the learning curve: where PPO stood after `steps` (its
-/// `ppo_metrics.jsonl` line).
+/// One row of the learning curve: where PPO stood after `steps`, over the
+/// training episodes that ended since the row before.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CurvePoint {
     /// Environment steps so far.
     pub steps: u64,
     /// Wall time of the learning so far, seconds.
     pub wall_s: f64,
-    /// Mean length of the training episodes that ended in the iteration, control
-    /// steps (none if none ended).
+    /// Training episodes that ended since the row before.
+    #[serde(default)]
+    pub episodes: u64,
+    /// Their mean length, control steps (none if none ended).
     pub mean_length: Option<f64>,
     /// Their mean return.
     pub mean_return: Option<f64>,
@@ -73,8 +75,9 @@ pub struct JointWalkRunSummary {
     pub curve: Vec<CurvePoint>,
 }
 
-/// The learning curve of the PPO metrics in `walker` (none for another learner),
-/// a few rows evenly spaced (eight), the last included.
+/// The learning curve of the PPO metrics in `walker` (none for another learner):
+/// eight rows, each over an eighth of the iterations, its episodes' means
+/// weighted by how many ended in each iteration (an iteration ends a few).
 pub fn learning_curve(walker: &Path) -> Result<Vec<CurvePoint>> {
     let path = walker.join(gait_learn::ppo::PPO_METRICS_FILE);
     if !path.is_file() {
@@ -91,11 +94,29 @@ pub fn learning_curve(walker: &Path) -> Result<Vec<CurvePoint>> {
         rows.push(row);
     }
     let n = rows.len();
-    if n <= CURVE_ROWS {
-        return Ok(rows);
-    }
-    Ok((1..=CURVE_ROWS)
-        .map(|i| rows[i * n / CURVE_ROWS - 1].clone())
+    let segments = CURVE_ROWS.min(n);
+    Ok((1..=segments)
+        .map(|i| {
+            let part = &rows[(i - 1) * n / segments..i * n / segments];
+            let last = part.last().expect("a segment holds a row");
+            let episodes: u64 = part.iter().map(|r| r.episodes).sum();
+            let mean = |f: fn(&CurvePoint) -> Option<f64>| {
+                (episodes > 0).then(|| {
+                    let sum: f64 = part
+                        .iter()
+                        .map(|r| f(r).unwrap_or(0.0) * r.episodes as f64)
+                        .sum();
+                    sum / episodes as f64
+                })
+            };
+            CurvePoint {
+                steps: last.steps,
+                wall_s: last.wall_s,
+                episodes,
+                mean_length: mean(|r| r.mean_length),
+                mean_return: mean(|r| r.mean_return),
+            }
+        })
         .collect())
 }
 
@@ -205,13 +226,16 @@ pub fn joint_walk_md(s: &JointWalkRunSummary) -> String {
     ));
     if !s.curve.is_empty() {
         md.push_str("The learning curve (training episodes on randomised physics):\n\n");
-        md.push_str("| steps | wall time (s) | mean episode length | mean return |\n");
-        md.push_str("| --- | --- | --- | --- |\n");
+        md.push_str(
+            "| steps | wall time (s) | episodes ended | mean episode length | mean return |\n",
+        );
+        md.push_str("| --- | --- | --- | --- | --- |\n");
         for c in &s.curve {
             md.push_str(&format!(
-                "| {} | {:.0} | {} | {} |\n",
+                "| {} | {:.0} | {} | {} | {} |\n",
                 c.steps,
                 c.wall_s,
+                c.episodes,
                 opt(c.mean_length, 0),
                 opt(c.mean_return, 0)
             ));

@@ -137,7 +137,7 @@ fn reproduce_learns_a_presets_continuous_walk_tries_it_and_reports_it() {
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         report.contains("## Level 2: the walk by continuous control (beyond the paper)")
-            && report.contains("| steps | wall time (s) |"),
+            && report.contains("| steps | wall time (s) | episodes ended |"),
         "{report}"
     );
     let stdout = String::from_utf8_lossy(&run.stdout);
