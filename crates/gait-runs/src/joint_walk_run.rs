@@ -194,7 +194,7 @@ pub fn joint_walk_md(s: &JointWalkRunSummary) -> String {
     let mut md = String::new();
     let t = &s.trials;
     let p = &s.protocol;
-    let opt = |v: Option<f64>, digits: usize| v.map_or("-".to_owned(), |v| format!("{v:.digits$}"));
+    let opt = crate::report::opt;
     md.push_str(&format!(
         "A policy every 20 ms sending each leg joint a target, learned by PPO in {} environment steps ({} s of wall time). Its kept check: {}. The protocol's trials: {} of {} s over {} m, the wall {} m ahead, the start perturbed by up to {}° a joint (ground truth):\n\n",
         s.result.steps,

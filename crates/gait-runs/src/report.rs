@@ -43,7 +43,7 @@ pub fn read_summary<T: DeserializeOwned>(path: &Path) -> Result<T> {
 }
 
 /// A number with `digits` decimals, or "-".
-fn opt(v: Option<f64>, digits: usize) -> String {
+pub(crate) fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".to_owned(), |x| format!("{x:.digits$}"))
 }
 

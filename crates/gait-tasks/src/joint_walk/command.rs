@@ -6,6 +6,7 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::config::within;
 use crate::TaskError;
 use crate::error::invalid;
 
@@ -37,21 +38,10 @@ impl Command {
     /// Checks each part: speeds within [-1, 1] m/s, the yaw rate within [-2, 2]
     /// rad/s; the error names the part and its value.
     pub fn validate(&self) -> Result<(), TaskError> {
-        let parts = [
-            ("vx_m_s", self.vx_m_s, 1.0, "m/s"),
-            ("vy_m_s", self.vy_m_s, 1.0, "m/s"),
-            ("yaw_rate_rad_s", self.yaw_rate_rad_s, 2.0, "rad/s"),
-        ];
-        for (name, v, max, unit) in parts {
-            if !(v.is_finite() && v.abs() <= max) {
-                return Err(invalid(
-                    format!("joint_walk.held_command.{name}"),
-                    v,
-                    format!("must be in [-{max}, {max}] {unit}"),
-                ));
-            }
-        }
-        Ok(())
+        within("held_command.vx_m_s", self.vx_m_s, -1.0, 1.0, "m/s")?;
+        within("held_command.vy_m_s", self.vy_m_s, -1.0, 1.0, "m/s")?;
+        let wz = self.yaw_rate_rad_s;
+        within("held_command.yaw_rate_rad_s", wz, -2.0, 2.0, "rad/s")
     }
 
     /// The three parts in the observation's order.
@@ -117,18 +107,8 @@ impl CommandSampling {
         range("vy_range_m_s", self.vy_range_m_s, -1.0, 1.0)?;
         range("yaw_rate_range_rad_s", self.yaw_rate_range_rad_s, -2.0, 2.0)?;
         range("hold_s", self.hold_s, 0.5, 600.0)?;
-        for (field, share) in [
-            ("still_share", self.still_share),
-            ("single_share", self.single_share),
-        ] {
-            if !(share.is_finite() && (0.0..=1.0).contains(&share)) {
-                return Err(invalid(
-                    format!("joint_walk.commands.{field}"),
-                    share,
-                    "must be in [0, 1]",
-                ));
-            }
-        }
+        within("commands.still_share", self.still_share, 0.0, 1.0, "")?;
+        within("commands.single_share", self.single_share, 0.0, 1.0, "")?;
         if self.still_share + self.single_share > 1.0 {
             return Err(invalid(
                 "joint_walk.commands.single_share",

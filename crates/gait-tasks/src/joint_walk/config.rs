@@ -344,7 +344,13 @@ impl Default for JointWalkRandomisation {
 }
 
 /// `Err` naming `field` unless `value` lies in `[low, high]` (and is finite).
-fn within(field: &str, value: f64, low: f64, high: f64, unit: &str) -> Result<(), TaskError> {
+pub(super) fn within(
+    field: &str,
+    value: f64,
+    low: f64,
+    high: f64,
+    unit: &str,
+) -> Result<(), TaskError> {
     if value.is_finite() && (low..=high).contains(&value) {
         Ok(())
     } else {

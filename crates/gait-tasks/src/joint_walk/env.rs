@@ -207,9 +207,13 @@ impl JointWalkEnv {
         let before = self.last_reading.as_ref().unwrap_or(now);
         let phase = self.phase(self.steps);
         let dt = self.config.control_dt_s;
-        let (command, turned) = match &self.commands {
-            Some(c) => (c.now.parts().to_vec(), c.turned_rad),
-            None => (vec![self.config.target_speed_m_s], 0.0),
+        let parts;
+        let (command, turned): (&[f64], f64) = match &self.commands {
+            Some(c) => {
+                parts = c.now.parts();
+                (&parts, c.turned_rad)
+            }
+            None => (std::slice::from_ref(&self.config.target_speed_m_s), 0.0),
         };
         let x = (self.observer).observe(
             &self.legs,
@@ -218,7 +222,7 @@ impl JointWalkEnv {
             dt,
             &self.last_action,
             phase,
-            &command,
+            command,
             turned,
         );
         match x.iter().position(|v| !v.is_finite()) {

@@ -90,70 +90,67 @@ impl JointWalkRandomisation {
                 gait_env::derive_rng(seed, "episode terrain").random_range(0..self.terrains.len());
             sim.terrain = self.terrains[k].with_bump_seed(gait_env::derive_seed(seed, "bumps"));
         }
-        drawn_physics(&sim, self, seed)
+        self.drawn_physics(&sim, seed)
     }
 
     /// `base` with the draws of the episode seeded by `seed` that are compiled into
     /// the model (servos, masses, ground friction, joints, the physics step, the
-    /// contacts), each from a stream of its own; the terrain's shape, the pushes and
-    /// the latencies aside. `eval --randomise` draws a trial's physics so.
+    /// contacts), each from a stream of its own (a drawn friction overrides the
+    /// terrain's); the terrain's shape, the pushes and the latencies aside. `eval
+    /// --randomise` draws a trial's physics so.
     pub fn drawn_physics(&self, base: &SimConfig, seed: u64) -> SimConfig {
-        drawn_physics(base, self, seed)
+        let mut sim = base.clone();
+        // The stream labels of the first randomisations are kept, so that their draws
+        // for a seed are what they were before the others existed.
+        sim.servo_stiffness_scale = spread(
+            base.servo_stiffness_scale,
+            self.stiffness_spread_pct,
+            seed,
+            "episode stiffness",
+        );
+        if let Some(range) = self.friction_range {
+            sim.terrain.friction = Some(draw_in(range, seed, "episode friction"));
+        }
+        sim.servo_damping_scale = spread(
+            base.servo_damping_scale,
+            self.damping_spread_pct,
+            seed,
+            "episode damping",
+        );
+        sim.link_mass_scale = spread(
+            base.link_mass_scale,
+            self.link_mass_spread_pct,
+            seed,
+            "episode link mass",
+        );
+        sim.torso_mass_scale = spread(
+            base.torso_mass_scale,
+            self.torso_mass_spread_pct,
+            seed,
+            "episode torso mass",
+        );
+        if let Some(range) = self.armature_add_range {
+            sim.joint_armature_add =
+                base.joint_armature_add + draw_in(range, seed, "episode armature");
+        }
+        if let Some(range) = self.friction_loss_range {
+            sim.joint_friction_loss = Some(draw_in(range, seed, "episode joint friction"));
+        }
+        if !self.timestep_choices_s.is_empty() {
+            let mut rng = gait_env::derive_rng(seed, "episode timestep");
+            sim.timestep_s =
+                self.timestep_choices_s[rng.random_range(0..self.timestep_choices_s.len())];
+        }
+        if let Some(range) = self.contact_timeconst_range_s {
+            sim.contact_timeconst_s = Some(draw_in(range, seed, "episode contact softness"));
+        }
+        if !self.friction_cones.is_empty() {
+            let k = gait_env::derive_rng(seed, "episode friction cone")
+                .random_range(0..self.friction_cones.len());
+            sim.friction_cone = Some(self.friction_cones[k]);
+        }
+        sim
     }
-}
-
-/// `base` with the physics draws of `r` for the episode seeded by `seed`, each
-/// from a stream of its own (a drawn friction overrides the terrain's).
-fn drawn_physics(base: &SimConfig, r: &JointWalkRandomisation, seed: u64) -> SimConfig {
-    let mut sim = base.clone();
-    // The stream labels of the first randomisations are kept, so that their draws
-    // for a seed are what they were before the others existed.
-    sim.servo_stiffness_scale = spread(
-        base.servo_stiffness_scale,
-        r.stiffness_spread_pct,
-        seed,
-        "episode stiffness",
-    );
-    if let Some(range) = r.friction_range {
-        sim.terrain.friction = Some(draw_in(range, seed, "episode friction"));
-    }
-    sim.servo_damping_scale = spread(
-        base.servo_damping_scale,
-        r.damping_spread_pct,
-        seed,
-        "episode damping",
-    );
-    sim.link_mass_scale = spread(
-        base.link_mass_scale,
-        r.link_mass_spread_pct,
-        seed,
-        "episode link mass",
-    );
-    sim.torso_mass_scale = spread(
-        base.torso_mass_scale,
-        r.torso_mass_spread_pct,
-        seed,
-        "episode torso mass",
-    );
-    if let Some(range) = r.armature_add_range {
-        sim.joint_armature_add = base.joint_armature_add + draw_in(range, seed, "episode armature");
-    }
-    if let Some(range) = r.friction_loss_range {
-        sim.joint_friction_loss = Some(draw_in(range, seed, "episode joint friction"));
-    }
-    if !r.timestep_choices_s.is_empty() {
-        let mut rng = gait_env::derive_rng(seed, "episode timestep");
-        sim.timestep_s = r.timestep_choices_s[rng.random_range(0..r.timestep_choices_s.len())];
-    }
-    if let Some(range) = r.contact_timeconst_range_s {
-        sim.contact_timeconst_s = Some(draw_in(range, seed, "episode contact softness"));
-    }
-    if !r.friction_cones.is_empty() {
-        let k = gait_env::derive_rng(seed, "episode friction cone")
-            .random_range(0..r.friction_cones.len());
-        sim.friction_cone = Some(r.friction_cones[k]);
-    }
-    sim
 }
 
 /// The draw in `0..=max` from `stream` of `seed`; 0 without drawing when `max` is 0.
