@@ -143,13 +143,17 @@ pub fn run_activity(job: ActivityJob<'_>, progress: &dyn Progress) -> Result<Act
     std::fs::create_dir_all(out).map_err(io("creating", out))?;
     let extra = [
         format!("learns = {:?}", job.activity.name()),
-        format!("poses = {:?}", job.library_path.display().to_string()),
         format!("task = {}", toml::Value::try_from(&task)?),
     ];
     let header = run_header("activity", robot, job.preset_name, job.seed, &extra);
-    let _lock = claim_run_dir(out, &header, preset, ACTIVITY_TABLES)?;
-    let file = out.join("poses.toml");
-    write_atomic(&file, job.library.to_toml(&file)?.as_bytes())?;
+    let _lock = crate::walk_run::claim_with_poses(
+        out,
+        &header,
+        preset,
+        ACTIVITY_TABLES,
+        job.library,
+        job.library_path,
+    )?;
     let fall = fall_choice(
         out,
         robot,
@@ -361,7 +365,7 @@ fn measure(
         activity: m.activity,
         preset: m.preset_name.to_owned(),
         seed: m.seed,
-        poses: m.poses.display().to_string(),
+        poses: crate::rundir::absolute(m.poses).display().to_string(),
         action_time_s: task.action_time_s,
         goal: match m.activity {
             Activity::SitDown => task.sit_height_m,

@@ -145,6 +145,80 @@ pub fn claim_run_dir(
     preset: &crate::preset::Preset,
     relevant: &[&str],
 ) -> Result<RunLock> {
+    claim_run_dir_with_inputs(out, header, preset, relevant, &[])
+}
+
+/// A file a run reads and learns on (a pose library), recorded in its `config.toml` by
+/// content: `KEY = "PATH"` (where it was read from, made absolute: for the reader, not
+/// compared) and `KEY_sha256 = "..."`, the SHA-256 of the content as the run uses it.
+/// A run resumed over another content is refused, naming the file; the same content
+/// read from another path or spelling of it resumes.
+pub struct RunInput<'a> {
+    /// Its key in the run's header (`poses`).
+    pub key: &'static str,
+    /// Where it was read from.
+    pub path: &'a Path,
+    /// Its content as the run uses it.
+    pub content: &'a [u8],
+    /// What differs between the run's copy of it (a file in the run directory) and
+    /// this content, for the message; None: the copy's name and nothing more.
+    pub explain: Option<&'a dyn Fn() -> Option<String>>,
+}
+
+impl RunInput<'_> {
+    /// Its two header lines.
+    fn header_lines(&self) -> String {
+        format!(
+            "{} = {:?}\n{}{HASH_SUFFIX} = {:?}\n",
+            self.key,
+            absolute(self.path).display().to_string(),
+            self.key,
+            sha256_hex(self.content)
+        )
+    }
+}
+
+/// The suffix of a header key that records an input by content.
+const HASH_SUFFIX: &str = "_sha256";
+
+/// The SHA-256 of `bytes`, as 64 lowercase hex digits.
+///
+/// ```
+/// assert_eq!(
+///     gait_runs::rundir::sha256_hex(b"abc"),
+///     "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+/// );
+/// ```
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    use sha2::Digest;
+    sha2::Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// `path` made absolute against the working directory (`.` components dropped,
+/// symbolic links kept), so that a run directory records the same path whatever
+/// directory it was started from; `path` itself if that fails.
+pub fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_owned())
+}
+
+/// [`claim_run_dir`] for a run that learns on `inputs`: their paths and hashes are
+/// added to `header`, and a directory that recorded another content for one of them
+/// is refused, naming the file, the run's copy and what differs.
+pub fn claim_run_dir_with_inputs(
+    out: &Path,
+    header: &str,
+    preset: &crate::preset::Preset,
+    relevant: &[&str],
+    inputs: &[RunInput<'_>],
+) -> Result<RunLock> {
+    let mut header = header.to_owned();
+    for input in inputs {
+        header.push_str(&input.header_lines());
+    }
+    let header = header.as_str();
     let lock = lock_run_dir(out)?;
     let config_file = out.join("config.toml");
     let text = format!("{header}\n{}", preset.to_toml());
@@ -164,6 +238,19 @@ pub fn claim_run_dir(
     if config_file.exists() {
         let old = std::fs::read_to_string(&config_file).map_err(io("reading", &config_file))?;
         if let Some(why) = config_difference(&old, header, preset, relevant) {
+            let why = match inputs
+                .iter()
+                .find(|i| why.starts_with(&input_differs(i.key)))
+            {
+                Some(RunInput {
+                    explain: Some(explain),
+                    ..
+                }) => match explain() {
+                    Some(what) => format!("{why}: {what}"),
+                    None => why,
+                },
+                _ => why,
+            };
             return Err(RunError::RunDir {
                 dir: out.to_owned(),
                 why,
@@ -201,18 +288,95 @@ fn config_difference(
     let old_preset = old.lines().skip(split).collect::<Vec<_>>().join("\n");
     let keys = |text: &str| text.parse::<toml::Table>().map_err(|e| e.to_string());
     match (keys(&old_header), keys(header)) {
-        (Ok(a), Ok(b)) if a == b => {}
-        (Ok(a), Ok(b)) => {
+        (Ok(mut a), Ok(mut b)) => {
+            if let Some(why) = inputs_difference(&mut a, &mut b) {
+                return Some(why);
+            }
+            if a == b {
+                return preset_difference(&old_preset, preset, relevant);
+            }
             let key = b
                 .iter()
                 .find(|(k, v)| a.get(*k) != Some(*v))
                 .map(|(k, _)| k.clone())
                 .or_else(|| a.keys().find(|k| !b.contains_key(*k)).cloned());
-            return Some(format!("{} differs", key.unwrap_or_default()));
+            Some(format!("{} differs", key.unwrap_or_default()))
         }
-        (Err(e), _) | (_, Err(e)) => return Some(format!("unreadable header: {e}")),
+        (Err(e), _) | (_, Err(e)) => Some(format!("unreadable header: {e}")),
     }
-    let old_preset = match crate::preset::Preset::parse(&old_preset) {
+}
+
+/// The start of the message of an input whose content differs.
+fn input_differs(key: &str) -> String {
+    format!("{key} differs: ")
+}
+
+/// Compares the inputs a new header records by content (`KEY_sha256`) with an old
+/// header's, and takes them out of both (the path beside a hash is not compared): what
+/// differs, if an input does. An old header without the hash (a run written before
+/// inputs were hashed) compares the path, as it did then.
+fn inputs_difference(old: &mut toml::Table, new: &mut toml::Table) -> Option<String> {
+    let hashed: Vec<String> = new
+        .keys()
+        .filter_map(|k| k.strip_suffix(HASH_SUFFIX).map(str::to_owned))
+        .collect();
+    for key in hashed {
+        let hash_key = format!("{key}{HASH_SUFFIX}");
+        let (Some(new_hash), new_path) = (new.remove(&hash_key), new.remove(&key)) else {
+            continue;
+        };
+        let (old_hash, old_path) = (old.remove(&hash_key), old.remove(&key));
+        let shown = |v: &Option<toml::Value>| {
+            v.as_ref()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_else(|| "(none)".into())
+        };
+        let short = |v: &toml::Value| {
+            v.as_str()
+                .map_or(String::new(), |h| h.chars().take(12).collect())
+        };
+        match old_hash {
+            Some(old_hash) if old_hash != new_hash => {
+                return Some(format!(
+                    "{}{} (sha256 {}…) is not the {key} this run learned on (sha256 {}…, read from {})",
+                    input_differs(&key),
+                    shown(&new_path),
+                    short(&new_hash),
+                    short(&old_hash),
+                    shown(&old_path),
+                ));
+            }
+            Some(_) => {}
+            None if old_path
+                .as_ref()
+                .and_then(|p| p.as_str())
+                .map(|p| absolute(Path::new(p)))
+                != new_path
+                    .as_ref()
+                    .and_then(|p| p.as_str())
+                    .map(PathBuf::from) =>
+            {
+                return Some(format!(
+                    "{}{} is not the file this run learned on ({})",
+                    input_differs(&key),
+                    shown(&new_path),
+                    shown(&old_path),
+                ));
+            }
+            None => {}
+        }
+    }
+    None
+}
+
+/// What differs between the old preset's text and `preset` in the tables of
+/// `relevant`, the old one read with today's defaults.
+fn preset_difference(
+    old_preset: &str,
+    preset: &crate::preset::Preset,
+    relevant: &[&str],
+) -> Option<String> {
+    let old_preset = match crate::preset::Preset::parse(old_preset) {
         Ok(p) => p,
         Err(e) => return Some(format!("its preset no longer reads: {}", e.chain())),
     };
@@ -277,6 +441,16 @@ mod tests {
             .unwrap()
     }
 
+    /// The pose library `path` of `content`, as a run's input.
+    fn input<'a>(path: &'a Path, content: &'a [u8]) -> RunInput<'a> {
+        RunInput {
+            key: "poses",
+            path,
+            content,
+            explain: None,
+        }
+    }
+
     const HEADER: &str = "# gaitlab poses run\nrobot = \"NAO\"\npreset = \"paper\"\nseed = 0\n";
 
     #[test]
@@ -328,6 +502,85 @@ mod tests {
         assert_eq!(
             std::fs::read_to_string(dir.join("config.toml")).unwrap(),
             stored
+        );
+    }
+
+    #[test]
+    fn a_run_resumes_only_over_the_inputs_it_learned_on_wherever_they_are_read_from() {
+        let root = fresh_dir("inputs");
+        let out = root.path().join("run");
+        let (_, paper) = Preset::load("paper").unwrap();
+        let lib = root.path().join("lib.toml");
+        claim_run_dir_with_inputs(&out, HEADER, &paper, WALK_TABLES, &[input(&lib, b"one")])
+            .unwrap();
+        let stored = std::fs::read_to_string(out.join("config.toml")).unwrap();
+        assert!(
+            stored.contains(&format!("poses_sha256 = {:?}", sha256_hex(b"one"))),
+            "{stored}"
+        );
+        // The same content read from another spelling of the path, or another file.
+        let respelled = root.path().join(".").join("lib.toml");
+        claim_run_dir_with_inputs(
+            &out,
+            HEADER,
+            &paper,
+            WALK_TABLES,
+            &[input(&respelled, b"one")],
+        )
+        .unwrap();
+        let moved = root.path().join("elsewhere.toml");
+        claim_run_dir_with_inputs(&out, HEADER, &paper, WALK_TABLES, &[input(&moved, b"one")])
+            .unwrap();
+        // Another content is refused, naming the file, and told what differs.
+        let before = std::fs::read_to_string(out.join("config.toml")).unwrap();
+        let explain = || Some("pose 3 moved".to_owned());
+        let edited = RunInput {
+            explain: Some(&explain),
+            ..input(&lib, b"two")
+        };
+        let err = claim_run_dir_with_inputs(&out, HEADER, &paper, WALK_TABLES, &[edited])
+            .unwrap_err()
+            .chain()
+            .to_string();
+        assert!(
+            err.contains("poses differs")
+                && err.contains(&lib.display().to_string())
+                && err.contains(&sha256_hex(b"two")[..12])
+                && err.contains(&sha256_hex(b"one")[..12])
+                && err.ends_with("pose 3 moved); give another --out or remove it"),
+            "{err}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(out.join("config.toml")).unwrap(),
+            before
+        );
+    }
+
+    #[test]
+    fn a_run_that_recorded_its_poses_by_path_only_resumes_from_that_path() {
+        let root = fresh_dir("inputs-old");
+        let out = root.path().join("run");
+        let (_, paper) = Preset::load("paper").unwrap();
+        let lib = root.path().join("lib.toml");
+        // As written before inputs were hashed: the path alone.
+        let old_header = format!("{HEADER}poses = {:?}\n", lib.display().to_string());
+        claim_run_dir(&out, &old_header, &paper, WALK_TABLES).unwrap();
+        claim_run_dir_with_inputs(&out, HEADER, &paper, WALK_TABLES, &[input(&lib, b"one")])
+            .unwrap();
+        std::fs::write(
+            out.join("config.toml"),
+            format!("{old_header}\n{}", paper.to_toml()),
+        )
+        .unwrap();
+        let other = root.path().join("other.toml");
+        let err =
+            claim_run_dir_with_inputs(&out, HEADER, &paper, WALK_TABLES, &[input(&other, b"one")])
+                .unwrap_err()
+                .chain()
+                .to_string();
+        assert!(
+            err.contains("poses differs") && err.contains("other.toml"),
+            "{err}"
         );
     }
 

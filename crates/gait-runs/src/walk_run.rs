@@ -19,7 +19,10 @@ use crate::level::LevelRun;
 use crate::level::{LevelPlan, PhysicsSteps, run_level, tally};
 use crate::preset::Preset;
 use crate::progress::Progress;
-use crate::rundir::{WALK_TABLES, claim_run_dir, run_header, write_atomic, write_json};
+use crate::rundir::{
+    RunInput, WALK_TABLES, absolute, claim_run_dir_with_inputs, run_header, write_atomic,
+    write_json,
+};
 use crate::walk::{WALKER_FILE, WalkLevel, WalkerFile, WalkerGait, WalkerResult, walker_dir};
 
 /// A `walk learn` run.
@@ -193,6 +196,39 @@ pub fn walk_library(
     Ok((library, unfound))
 }
 
+/// The file in a walk or activity run directory that holds the poses it learns on.
+pub const RUN_POSES_FILE: &str = "poses.toml";
+
+/// Claims `out` ([`claim_run_dir_with_inputs`]) for a run that learns on `library`
+/// (read from `path`), recorded by content, and writes the run's copy of it
+/// ([`RUN_POSES_FILE`]). A directory that learned on other poses is refused, naming
+/// `path` and the poses that differ from its copy; nothing is written.
+pub fn claim_with_poses(
+    out: &Path,
+    header: &str,
+    preset: &Preset,
+    tables: &[&str],
+    library: &PoseLibrary,
+    path: &Path,
+) -> Result<crate::rundir::RunLock> {
+    let copy = out.join(RUN_POSES_FILE);
+    let text = library.to_toml(&copy)?;
+    let explain = || {
+        let old: PoseLibrary = toml::from_str(&std::fs::read_to_string(&copy).ok()?).ok()?;
+        let what = old.difference(library)?;
+        Some(format!("from its copy {} to now, {what}", copy.display()))
+    };
+    let poses = RunInput {
+        key: "poses",
+        path,
+        content: text.as_bytes(),
+        explain: Some(&explain),
+    };
+    let lock = claim_run_dir_with_inputs(out, header, preset, tables, &[poses])?;
+    write_atomic(&copy, text.as_bytes())?;
+    Ok(lock)
+}
+
 /// Checks the action times of a run against the physics step; the error names
 /// `name` (the flag or preset field they came from) and the value.
 pub fn check_action_times(preset: &Preset, times: &[f64], name: &'static str) -> Result<()> {
@@ -307,14 +343,16 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
         .with_context(|| format!("action time {t} s"))?;
     }
     std::fs::create_dir_all(out).map_err(io("creating", out))?;
-    let extra = [
-        format!("action_times_s = {times:?}"),
-        format!("poses = {:?}", job.library_path.display().to_string()),
-    ];
+    let extra = [format!("action_times_s = {times:?}")];
     let header = run_header("walk", robot, job.preset_name, job.seed, &extra);
-    let _lock = claim_run_dir(out, &header, preset, WALK_TABLES)?;
-    let file = out.join("poses.toml");
-    crate::rundir::write_atomic(&file, job.library.to_toml(&file)?.as_bytes())?;
+    let _lock = claim_with_poses(
+        out,
+        &header,
+        preset,
+        WALK_TABLES,
+        job.library,
+        job.library_path,
+    )?;
     let fall = fall_choice(
         out,
         robot,
@@ -368,7 +406,7 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
     let summary = WalkSummary {
         preset: job.preset_name.to_owned(),
         seed: job.seed,
-        poses: job.library_path.display().to_string(),
+        poses: absolute(job.library_path).display().to_string(),
         train_wall_seconds: train_wall,
         walkers_read_back: read_back,
         walker_run_seconds: results.iter().map(|r| r.wall_s).sum(),

@@ -266,6 +266,107 @@ impl PoseLibrary {
         })
     }
 
+    /// What differs from `self` (an older library) to `new`, in words, the first few
+    /// differences: poses left out or added, and per pose the joints whose targets
+    /// moved (the old and new degrees) or the other fields that changed; None when
+    /// both are equal.
+    ///
+    /// ```
+    /// # use gait_tasks::PoseLibrary;
+    /// # let lib: PoseLibrary = toml::from_str(r#"
+    /// # robot = "r"
+    /// # preset = "p"
+    /// # [[pose]]
+    /// # id = 3
+    /// # foot = "right"
+    /// # region = { x_cm = [0.0, 1.0], y_cm = [0.0, 1.0] }
+    /// # found = true
+    /// # iterations = 10
+    /// # joint_deg = { LKneePitch = 20.0 }
+    /// # "#).unwrap();
+    /// let mut edited = lib.clone();
+    /// edited.pose[0].joint_deg.insert("LKneePitch".into(), 25.0);
+    /// assert_eq!(
+    ///     lib.difference(&edited).unwrap(),
+    ///     "pose 3: LKneePitch 20° → 25°"
+    /// );
+    /// assert_eq!(lib.difference(&lib), None);
+    /// ```
+    pub fn difference(&self, new: &PoseLibrary) -> Option<String> {
+        let mut what = Vec::new();
+        for key in ["robot", "preset"] {
+            let (a, b) = match key {
+                "robot" => (&self.robot, &new.robot),
+                _ => (&self.preset, &new.preset),
+            };
+            if a != b {
+                what.push(format!("{key} {a:?} → {b:?}"));
+            }
+        }
+        if self.mirrored != new.mirrored {
+            what.push(format!("mirrored {} → {}", self.mirrored, new.mirrored));
+        }
+        let ids = |l: &PoseLibrary| l.pose.iter().map(|p| p.id).collect::<Vec<_>>();
+        let (old_ids, new_ids) = (ids(self), ids(new));
+        let gone: Vec<u8> = old_ids
+            .iter()
+            .filter(|i| !new_ids.contains(i))
+            .copied()
+            .collect();
+        let added: Vec<u8> = new_ids
+            .iter()
+            .filter(|i| !old_ids.contains(i))
+            .copied()
+            .collect();
+        if !gone.is_empty() {
+            what.push(format!("poses {gone:?} left out"));
+        }
+        if !added.is_empty() {
+            what.push(format!("poses {added:?} added"));
+        }
+        if gone.is_empty() && added.is_empty() && old_ids != new_ids {
+            what.push(format!("the poses' order {old_ids:?} → {new_ids:?}"));
+        }
+        for old in &self.pose {
+            let Some(p) = new.get(old.id) else { continue };
+            if p == old {
+                continue;
+            }
+            let mut moved: Vec<String> = old
+                .joint_deg
+                .iter()
+                .filter(|(j, v)| p.joint_deg.get(*j) != Some(*v))
+                .map(|(j, v)| match p.joint_deg.get(j) {
+                    Some(w) => format!("{j} {v}° → {w}°"),
+                    None => format!("{j} left out"),
+                })
+                .collect();
+            moved.extend(
+                p.joint_deg
+                    .keys()
+                    .filter(|j| !old.joint_deg.contains_key(*j))
+                    .map(|j| format!("{j} added")),
+            );
+            let rest = LibraryPose {
+                joint_deg: p.joint_deg.clone(),
+                ..old.clone()
+            };
+            if rest != *p {
+                moved.push("its target, found, iterations or ZMP".into());
+            }
+            what.push(format!("pose {}: {}", old.id, moved.join(", ")));
+        }
+        if what.is_empty() {
+            return None;
+        }
+        let more = what.len().saturating_sub(4);
+        what.truncate(4);
+        if more > 0 {
+            what.push(format!("and {more} more"));
+        }
+        Some(what.join("; "))
+    }
+
     /// The pose of an id.
     pub fn get(&self, id: u8) -> Option<&LibraryPose> {
         self.pose.iter().find(|p| p.id == id)

@@ -285,3 +285,35 @@ fn a_bad_action_time_is_named_by_where_it_came_from() {
         "{err}"
     );
 }
+
+#[test]
+fn a_walk_run_resumed_over_edited_poses_is_refused_naming_them() {
+    let (dir, lib) = with_library("walk-edited-poses", [true; 3]);
+    let out = dir.join("run");
+    let preset = PathBuf::from(common::smoke_preset());
+    assert_ran(&walk_learn(&dir, &lib, &preset, &out));
+    let read = |file: &str| std::fs::read_to_string(out.join(file)).unwrap();
+    let files = ["config.toml", "poses.toml", "at-0.15/trials.json"];
+    // The same poses by another spelling of the same paths resume (read back).
+    let respelled = walk_learn(&dir, Path::new("./poses.toml"), &preset, Path::new("run"));
+    assert_ran(&respelled);
+    let kept = files.map(read);
+
+    // Edited after the walker learned on them: refused, the file and the pose named,
+    // nothing written.
+    let mut edited = library([true; 3]);
+    *edited.pose[1].joint_deg.get_mut("LKneePitch").unwrap() += 5.0;
+    edited.save(&lib).unwrap();
+    let run = walk_learn(&dir, &lib, &preset, &out);
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("poses differs")
+            && err.contains(&lib.display().to_string())
+            && err.contains("pose 2: LKneePitch"),
+        "{err}"
+    );
+    for (file, before) in files.iter().zip(&kept) {
+        assert!(read(file) == *before, "{file} was written");
+    }
+}
