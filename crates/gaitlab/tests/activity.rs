@@ -607,6 +607,7 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
         "[goto]\nactivities = [\"turn_left\", \"walk_backward\"]\ntotal_steps = 12\neval_every_steps = 6\ncheck_markers = 2\nmax_episode_s = 3.0\n",
     );
     let out = dir.join("goto");
+    // Learned from the test's folder with relative paths; run below from another.
     let learn = gaitlab()
         .args([
             "task",
@@ -616,14 +617,15 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
             "2",
             "--json",
             "--activities",
+            "activities",
         ])
-        .arg(&activities)
         .arg("--preset")
         .arg(&task_preset)
-        .arg("--out")
-        .arg(&out)
+        .args(["--out", "goto"])
+        .current_dir(&dir)
         .output()
         .unwrap();
+    assert!(!std::env::current_dir().unwrap().starts_with(&*dir));
     let summary = json_of(&learn);
     assert_eq!(
         summary["actions"],
@@ -869,6 +871,32 @@ fn a_reproduction_that_asks_learns_the_activities_and_the_task_and_reports_them(
         "report.html",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
+    }
+    // Other spellings of the same --out resume it: every step is read back (where the
+    // poses and the activities' folder were refused as differing).
+    for spelling in ["./run", "run"] {
+        let again = gaitlab()
+            .args([
+                "reproduce",
+                "--robust-trials",
+                "1",
+                "--baseline-trials",
+                "1",
+                "--verify-trials",
+                "2",
+                "--preset",
+            ])
+            .arg(&asks)
+            .args(["--out", spelling])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert_ran(&again);
+        assert_eq!(
+            std::fs::read_to_string(out.join("report.md")).unwrap(),
+            report,
+            "{spelling}"
+        );
     }
 }
 

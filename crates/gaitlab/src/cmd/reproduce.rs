@@ -85,10 +85,13 @@ pub fn run(robot_path: &Path, a: &ReproduceArgs) -> Result<()> {
             a.baseline_trials
         );
     }
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| default_dir("reproduce", &name, a.seed));
+    // Absolute, so that every step's directory and the paths its files record are
+    // the same whatever spelling of it (`out`, `./out`, `/abs/out`) resumes the run.
+    let out = gait_runs::rundir::absolute(
+        &a.out
+            .clone()
+            .unwrap_or_else(|| default_dir("reproduce", &name, a.seed)),
+    );
     let stop = super::stop_flag();
     let job = ReproduceJob {
         robot: &robot,

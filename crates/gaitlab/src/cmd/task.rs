@@ -64,7 +64,9 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
             robot: &robot,
             preset: &preset,
             preset_name: &name,
-            activities: &a.activities,
+            // Recorded absolute in the task's files: a task learned from a relative
+            // path is run by `eval task:DIR` from any directory.
+            activities: &gait_runs::rundir::absolute(&a.activities),
             seed: a.run.seed,
             out: &out,
             fall_module,
