@@ -55,6 +55,12 @@ pub trait Gait {
     fn activity(&self) -> Option<ActivityGoal> {
         None
     }
+    /// The velocity command this gait follows (forward m/s, leftward m/s, turning
+    /// left rad/s), if it follows one (a command walker): its trials then measure
+    /// the velocity achieved ([`TrialVelocity`]). None (the default).
+    fn command(&self) -> Option<[f64; 3]> {
+        None
+    }
     /// The posture this gait's trials start from (servo targets; standing up starts
     /// crouched), reached from StandInit as a training episode's start pose is
     /// ([`gait_tasks::StartCache::start`]). None (the default): StandInit.
@@ -452,6 +458,95 @@ pub struct TrialResult {
     /// learned walker's: which poses it chose from this start); empty for other gaits.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub poses: Vec<u8>,
+    /// The velocity achieved, for a gait that follows a command
+    /// ([`Gait::command`]); None for the others.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<TrialVelocity>,
+}
+
+/// The velocity a trial achieved, in the robot's frame (ground truth): the centre
+/// of mass's displacement each tick turned into the torso's heading at the tick,
+/// and the torso's yaw turned (unwrapped), summed from [`VELOCITY_SETTLE_S`] after
+/// the gait's start (the walk gathering pace) to the trial's end, over that time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrialVelocity {
+    /// The command the gait followed: forward m/s, leftward m/s, turning rad/s.
+    pub command: [f64; 3],
+    /// Forward, m/s.
+    pub vx_m_s: f64,
+    /// Leftward, m/s.
+    pub vy_m_s: f64,
+    /// Turning left, rad/s.
+    pub yaw_rate_rad_s: f64,
+    /// The seconds the means are over (0 when the trial ended before
+    /// [`VELOCITY_SETTLE_S`]; the means are 0 then).
+    pub over_s: f64,
+    /// The torso's yaw turned over the whole trial, unwrapped, degrees (left +).
+    pub turned_total_deg: f64,
+    /// How far the centre of mass ended from where it started, horizontal, metres.
+    pub displacement_m: f64,
+}
+
+/// The seconds from a trial's start before [`TrialVelocity`] is measured.
+pub const VELOCITY_SETTLE_S: f64 = 1.0;
+
+/// Sums a [`TrialVelocity`] tick by tick.
+struct VelocityMeter {
+    command: [f64; 3],
+    sum: [f64; 3],
+    over_s: f64,
+    turned_rad: f64,
+}
+
+impl VelocityMeter {
+    fn new(command: [f64; 3]) -> Self {
+        VelocityMeter {
+            command,
+            sum: [0.0; 3],
+            over_s: 0.0,
+            turned_rad: 0.0,
+        }
+    }
+
+    /// A tick of `dt` seconds ending at `t`, from `before` to `after`.
+    fn tick(
+        &mut self,
+        before: &gait_sim::GroundTruth,
+        after: &gait_sim::GroundTruth,
+        t: f64,
+        dt: f64,
+    ) {
+        let turn = wrap(after.yaw - before.yaw);
+        self.turned_rad += turn;
+        if t < VELOCITY_SETTLE_S + dt / 2.0 {
+            return;
+        }
+        let (dx, dy) = (after.com[0] - before.com[0], after.com[1] - before.com[1]);
+        let (s, c) = (before.yaw + turn / 2.0).sin_cos();
+        self.sum[0] += c * dx + s * dy;
+        self.sum[1] += -s * dx + c * dy;
+        self.sum[2] += turn;
+        self.over_s += dt;
+    }
+
+    fn finish(&self, start: &gait_sim::GroundTruth, end: &gait_sim::GroundTruth) -> TrialVelocity {
+        let per_s = |v: f64| {
+            if self.over_s > 0.0 {
+                v / self.over_s
+            } else {
+                0.0
+            }
+        };
+        TrialVelocity {
+            command: self.command,
+            vx_m_s: per_s(self.sum[0]),
+            vy_m_s: per_s(self.sum[1]),
+            yaw_rate_rad_s: per_s(self.sum[2]),
+            over_s: self.over_s,
+            turned_total_deg: self.turned_rad.to_degrees(),
+            displacement_m: (end.com[0] - start.com[0]).hypot(end.com[1] - start.com[1]),
+        }
+    }
 }
 
 /// When and where a trial pushed the torso.
@@ -850,6 +945,7 @@ fn run_trial(
         })
     };
     let mut truth = start;
+    let mut velocity = gait.command().map(VelocityMeter::new);
     // Time counted in ticks and rounded to the nanosecond: a sum of float steps would
     // print 1.2560000000000011 s.
     let at = |k: usize| (k as f64 * dt * 1e9).round() / 1e9;
@@ -879,8 +975,12 @@ fn run_trial(
                 gait.between_ticks(world, &reading)?;
             }
         }
+        let before = truth;
         truth = world.ground_truth();
         let t = at(k);
+        if let Some(v) = velocity.as_mut() {
+            v.tick(&before, &truth, t, dt);
+        }
         let yaw = wrap(truth.yaw - start.yaw).to_degrees().abs();
         max_yaw = max_yaw.max(yaw);
         if time_to_goal.is_none() {
@@ -977,6 +1077,7 @@ fn run_trial(
             .poses_commanded()
             .map(<[u8]>::to_vec)
             .unwrap_or_default(),
+        velocity: velocity.map(|v| v.finish(&start, &truth)),
     })
 }
 

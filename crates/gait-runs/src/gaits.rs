@@ -42,6 +42,10 @@ pub struct GaitOptions {
     /// to the left, rad/s turning left); refused for any other gait. None: the
     /// walker's own.
     pub command: Option<[f64; 3]>,
+    /// The activity a command walker does (`--activity NAME`): its command (unless
+    /// `command` gives one) and its trials' goal ([`crate::command_walker::MOVES`]);
+    /// refused for any other gait. None: the walker's own walk.
+    pub activity: Option<gait_tasks::Activity>,
 }
 
 /// Parses `text`, builds its gait for `robot` and the simulation it runs in. The
@@ -62,15 +66,32 @@ pub fn set_up_gait(
     if matches!(spec, GaitSpec::Poses { .. }) {
         preset.sim.steps_per(action_time, "--action-time")?;
     }
-    let gait = match (options.command, &spec) {
-        (None, _) => build(&spec, text, robot, options.seconds, action_time)?,
-        (Some(command), GaitSpec::Walker(dir))
+    let gait = match (options.command, options.activity, &spec) {
+        (None, None, _) => build(&spec, text, robot, options.seconds, action_time)?,
+        (command, Some(activity), GaitSpec::Walker(dir))
+            if crate::joint_walker::joint_walker_dir(dir).is_some() =>
+        {
+            let goal = crate::command_walker::move_goal(activity)?;
+            let (own, _) = crate::command_walker::move_of(activity).expect("a move");
+            let walker = crate::joint_walker::JointWalkerGait::load(dir, robot)?;
+            Box::new(walker.with_activity(goal, command.unwrap_or(own))?)
+        }
+        (Some(command), None, GaitSpec::Walker(dir))
             if crate::joint_walker::joint_walker_dir(dir).is_some() =>
         {
             let walker = crate::joint_walker::JointWalkerGait::load(dir, robot)?;
             Box::new(walker.with_command(command)?)
         }
-        (Some(command), _) => {
+        (None, Some(activity), _) => {
+            return Err(RunError::argument(
+                "--activity",
+                activity.name(),
+                format!(
+                    "{text} is no command walker: --activity measures walker:DIR of `gaitlab walk continuous` with [joint_walk.task.commands] (a DQN activity is activity:DIR)"
+                ),
+            ));
+        }
+        (Some(command), _, _) => {
             return Err(RunError::argument(
                 "--command",
                 format!("{command:?}"),

@@ -16,6 +16,7 @@ use gait_learn::ppo::PpoConfig;
 use gait_learn::{LearnerConfig, LearnerKind, Policy};
 use gait_robot::RobotModel;
 use gait_sim::SimConfig;
+use gait_tasks::joint_walk::Command;
 use gait_tasks::{JointWalkConfig, JointWalkEnv, joint_walk_v2};
 use serde::{Deserialize, Serialize};
 
@@ -162,6 +163,76 @@ pub struct JointWalkCheck {
     pub fell: bool,
     /// The episode's return (the sum of its reward terms).
     pub episode_return: f64,
+    /// The command walker's: the mean over the episode's commands of how far
+    /// the achieved velocity was from the command (see [`TrackingError`]);
+    /// none for the walk straight on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracking_error: Option<f64>,
+}
+
+/// How far a command walker's achieved velocity is from its commands, over one
+/// episode: for each command held, its first second left out (the walk changes
+/// pace), the distance of the mean achieved (vx, vy, yaw rate) from the command,
+/// each part over the reward's kernel width (0.1 m/s, 0.2 rad/s by default); the
+/// mean over the commands.
+#[derive(Debug, Clone, Default)]
+pub struct TrackingError {
+    current: Option<(Command, [f64; 3], u32, u32)>,
+    errors: Vec<f64>,
+    sigma: [f64; 3],
+    settle_steps: u32,
+}
+
+impl TrackingError {
+    /// Errors over kernel widths `sigma_m_s` and `sigma_rad_s`, each command's
+    /// first `settle_steps` left out.
+    pub fn new(sigma_m_s: f64, sigma_rad_s: f64, settle_steps: u32) -> Self {
+        TrackingError {
+            sigma: [sigma_m_s, sigma_m_s, sigma_rad_s],
+            settle_steps,
+            ..Default::default()
+        }
+    }
+
+    /// Adds one step under `command` with the achieved `motion`.
+    pub fn add(&mut self, command: Command, motion: &gait_tasks::joint_walk::reward::Motion) {
+        if self.current.as_ref().is_some_and(|(c, ..)| *c != command) {
+            self.close();
+        }
+        let (_, sum, seen, kept) = self.current.get_or_insert((command, [0.0; 3], 0, 0));
+        *seen += 1;
+        if *seen > self.settle_steps {
+            *kept += 1;
+            let achieved = [
+                motion.forward_m_s,
+                motion.lateral_m_s,
+                motion.yaw_rate_rad_s,
+            ];
+            for (s, a) in sum.iter_mut().zip(achieved) {
+                *s += a;
+            }
+        }
+    }
+
+    fn close(&mut self) {
+        if let Some((command, sum, _, kept)) = self.current.take() {
+            if kept > 0 {
+                let n = f64::from(kept);
+                let e2: f64 = (command.parts().iter().zip(sum).zip(self.sigma))
+                    .map(|((c, s), w)| ((s / n - c) / w).powi(2))
+                    .sum();
+                self.errors.push(e2.sqrt());
+            }
+        }
+    }
+
+    /// The mean error over the commands so far (none before a command was
+    /// held past its first second).
+    pub fn finish(mut self) -> Option<f64> {
+        self.close();
+        let n = self.errors.len();
+        (n > 0).then(|| self.errors.iter().sum::<f64>() / n as f64)
+    }
 }
 
 /// The result of a joint-walk run.
@@ -223,9 +294,19 @@ impl Level for JointWalkLevel<'_> {
     ) -> Result<Check<JointWalkCheck>> {
         let mut observation = env.reset(Some(seed))?;
         let mut episode_return = 0.0;
+        let config = env.inner().config();
+        let settle = (1.0 / config.control_dt_s).round() as u32;
+        let mut tracking = TrackingError::new(
+            config.rewards.velocity_sigma_m_s,
+            config.rewards.turn_sigma_rad_s,
+            settle,
+        );
         let (forward_m, seconds, fell) = loop {
             let step = env.step(policy.act(&observation, &NoMask))?;
             episode_return += f64::from(step.reward.total());
+            if let Some(command) = step.info.inner.command {
+                tracking.add(command, &step.info.inner.motion);
+            }
             if step.done() {
                 let seconds =
                     f64::from(step.info.elapsed_steps) * env.inner().config().control_dt_s;
@@ -234,19 +315,31 @@ impl Level for JointWalkLevel<'_> {
             observation = step.observation;
         };
         let speed_m_s = forward_m / seconds.max(1e-9);
+        let tracking_error = tracking.finish();
         let outcome = JointWalkCheck {
             forward_m,
             seconds,
             speed_m_s,
             fell,
             episode_return,
+            tracking_error,
         };
-        Ok(Check {
-            success: !fell && forward_m >= self.settings.goal_m,
-            rejected: false,
+        Ok(match tracking_error {
+            // A command walker succeeds when it stays up through its commands;
+            // the one that follows them best is kept.
+            Some(error) => Check {
+                success: !fell,
+                rejected: false,
+                score: error,
+                outcome,
+            },
             // The fastest success is kept.
-            score: -speed_m_s,
-            outcome,
+            None => Check {
+                success: !fell && forward_m >= self.settings.goal_m,
+                rejected: false,
+                score: -speed_m_s,
+                outcome,
+            },
         })
     }
     fn result(&self, learned: Learned<JointWalkCheck>) -> JointWalkResult {

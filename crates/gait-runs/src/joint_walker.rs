@@ -14,7 +14,7 @@ use gait_tasks::joint_walk::observation::{Observer, Reading};
 use gait_tasks::joint_walk::{Command, LegLayout};
 
 use crate::error::{Result, RunError, io, parse};
-use crate::eval::Gait;
+use crate::eval::{ActivityGoal, Gait};
 use crate::joint_walk::{JOINT_WALKER_DIR, JOINT_WALKER_FILE};
 
 /// The environment settings a joint walker was learned with, beside its policy.
@@ -99,6 +99,8 @@ pub struct JointWalkerGait {
     before: Option<Reading>,
     /// The heading the command's yaw rate has turned since the start, radians.
     turned_rad: f64,
+    /// The activity its trials measure, if one.
+    activity: Option<ActivityGoal>,
 }
 
 impl JointWalkerGait {
@@ -135,22 +137,37 @@ impl JointWalkerGait {
             steps: 0,
             before: None,
             turned_rad: 0.0,
+            activity: None,
         })
     }
 
-    /// The command it follows: a command walker's held command (or, without one,
-    /// the walk's forward speed as a command); the forward speed of a walk straight
-    /// on.
-    fn command(&self) -> Vec<f64> {
-        if self.config.commands.is_some() {
-            let held = self.config.held_command.unwrap_or(Command {
-                vx_m_s: self.config.target_speed_m_s,
-                ..Command::default()
-            });
-            held.parts().to_vec()
-        } else {
-            vec![self.config.target_speed_m_s]
+    /// A command walker's held command (or, without one, the walk's forward
+    /// speed as a command); None for a walk straight on.
+    fn held(&self) -> Option<Command> {
+        self.config.commands.as_ref()?;
+        Some(self.config.held_command.unwrap_or(Command {
+            vx_m_s: self.config.target_speed_m_s,
+            ..Command::default()
+        }))
+    }
+
+    /// The command as the policy observes it: a command walker's three parts, the
+    /// forward speed of a walk straight on.
+    fn observed_command(&self) -> Vec<f64> {
+        match self.held() {
+            Some(held) => held.parts().to_vec(),
+            None => vec![self.config.target_speed_m_s],
         }
+    }
+
+    /// This command walker measured as `goal`'s activity (its trials stop at the
+    /// activity's goal and measure it as the activity's are measured), holding
+    /// `command`.
+    pub fn with_activity(self, goal: ActivityGoal, command: [f64; 3]) -> Result<JointWalkerGait> {
+        let mut walker = self.with_command(command)?;
+        walker.name = format!("{} ({})", walker.name, goal.activity.name());
+        walker.activity = Some(goal);
+        Ok(walker)
     }
 
     /// This walker holding `[vx, vy, yaw_rate]` (m/s, m/s, rad/s) as its command;
@@ -176,6 +193,28 @@ impl JointWalkerGait {
         held.validate()
             .map_err(|e| RunError::argument("--command", format!("{command:?}"), e.to_string()))?;
         Ok(self)
+    }
+
+    /// Holds `[vx, vy, yaw_rate]` from the next tick on (a level-3 controller's
+    /// command); refused as [`Self::with_command`] refuses.
+    pub fn set_command(&mut self, command: [f64; 3]) -> Result<()> {
+        if self.config.commands.is_none() {
+            return Err(RunError::argument(
+                "command",
+                format!("{command:?}"),
+                format!("{} follows no command", self.name),
+            ));
+        }
+        let [vx_m_s, vy_m_s, yaw_rate_rad_s] = command;
+        let held = Command {
+            vx_m_s,
+            vy_m_s,
+            yaw_rate_rad_s,
+        };
+        held.validate()
+            .map_err(|e| RunError::argument("command", format!("{command:?}"), e.to_string()))?;
+        self.config.held_command = Some(held);
+        Ok(())
     }
 
     /// The phase clock after `steps` control steps, in [0, 1) (as the
@@ -217,7 +256,12 @@ impl Gait for JointWalkerGait {
             self.observer.start_episode(&now);
         }
         let before = self.before.unwrap_or(now);
-        let command = self.command();
+        if self.config.commands.is_some() {
+            // As the environment keeps it.
+            self.turned_rad =
+                gait_tasks::joint_walk::leash_rad(self.turned_rad, self.observer.heading_rad(&now));
+        }
+        let command = self.observed_command();
         let observation = self.observer.observe(
             &self.legs,
             &now,
@@ -250,5 +294,13 @@ impl Gait for JointWalkerGait {
 
     fn start_posture(&self) -> Option<Joints<f64>> {
         Some(*self.legs.default_posture())
+    }
+
+    fn activity(&self) -> Option<ActivityGoal> {
+        self.activity
+    }
+
+    fn command(&self) -> Option<[f64; 3]> {
+        self.held().map(|c| c.parts())
     }
 }

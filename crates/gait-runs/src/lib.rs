@@ -30,6 +30,8 @@
 pub mod ablation;
 pub mod activity;
 pub mod baseline;
+pub mod command_goto;
+pub mod command_walker;
 pub mod curves;
 pub mod cycle;
 pub mod data;

@@ -977,12 +977,23 @@ mod tests {
 
     #[test]
     fn shipped_presets_load() {
-        for name in ["paper", "tuned", "gait", "activities", "joint_walk"] {
+        for name in [
+            "paper",
+            "tuned",
+            "gait",
+            "activities",
+            "joint_walk",
+            "command_walk",
+        ] {
             let (n, p) = Preset::load(name).unwrap();
             assert_eq!(n, name);
             assert!(p.dqn.total_steps > 0);
-            assert_eq!(p.joint_walk.is_some(), name == "joint_walk");
+            assert_eq!(p.joint_walk.is_some(), name.ends_with("_walk"));
         }
+        let (_, command) = Preset::load("command_walk").unwrap();
+        let task = &command.joint_walk.unwrap().task;
+        assert!(task.commands.is_some());
+        assert_eq!(task.rewards.imitation, 0.0);
         let (_, paper) = Preset::load("paper").unwrap();
         assert_eq!(paper.dqn.buffer_capacity, 60);
         assert_eq!(paper.dqn.batch_size, 30);

@@ -190,6 +190,7 @@ pub fn run_robustness(
         action_time_s: plan.action_time_s,
         wall_distance_m: plan.wall_distance_m,
         command: None,
+        activity: None,
     };
     // Every gait is built once up front, so that a bad name fails before any trial.
     for g in &plan.gaits {

@@ -164,6 +164,7 @@ fn trial_row() -> TrialResult {
         servo_stiffness_scale: 1.0,
         push: None,
         poses: Vec::new(),
+        velocity: None,
     }
 }
 

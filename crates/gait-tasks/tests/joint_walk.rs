@@ -7,7 +7,9 @@ use std::path::Path;
 use gait_env::{Env, EnvError, check_env};
 use gait_robot::RobotModel;
 use gait_sim::{FrictionCone, SimConfig, Surface, Terrain};
-use gait_tasks::joint_walk::{Command, CommandSampling, JointWalkRandomisation, ObservationNoise};
+use gait_tasks::joint_walk::{
+    Command, CommandSampling, HEADING_LEASH_RAD, JointWalkRandomisation, ObservationNoise,
+};
 use gait_tasks::{JointWalkConfig, JointWalkEnv, TaskError, joint_walk_v2};
 
 fn robot() -> RobotModel {
@@ -727,6 +729,25 @@ fn a_held_yaw_rate_turns_the_observed_heading_target_and_the_heading_term() {
     // Standing 1 s under 0.5 rad/s: about 0.5 rad behind the commanded heading.
     assert!((last.0 + 0.5).abs() < 0.05, "observed {}", last.0);
     assert!(last.1 < -0.2, "the heading term pays for it: {}", last.1);
+    // Standing on for 5 s more: the commanded heading is held on its leash, 0.5
+    // rad ahead of the heading sensed, and the heading term costs no more.
+    let w = JointWalkConfig::default().rewards.heading;
+    for _ in 0..250 {
+        let step = walk.step(vec![0.0; n]).unwrap();
+        last = (
+            *step.observation.last().unwrap(),
+            step.reward.term("heading").unwrap(),
+        );
+        let leash = HEADING_LEASH_RAD as f32;
+        assert!(last.0 >= -leash - 1e-4, "observed {}", last.0);
+        let most = w * (leash + 0.05).powi(2);
+        assert!(last.1 >= -most, "the heading term {} past {most}", last.1);
+    }
+    assert!(
+        (last.0 + HEADING_LEASH_RAD as f32).abs() < 0.01,
+        "{}",
+        last.0
+    );
     // A held command needs the command walker.
     let bad = JointWalkConfig {
         held_command: Some(turn),

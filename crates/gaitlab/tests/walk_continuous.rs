@@ -193,4 +193,77 @@ fn a_command_walker_is_learned_and_eval_holds_the_command_asked() {
             "{command}: {err}"
         );
     }
+    // A move: the activity's command held, its trials stopped at its goal, the
+    // velocity achieved measured.
+    let turn = gaitlab()
+        .args(["eval", &walker, "--trials", "1", "--seconds", "1", "--json"])
+        .args(["--activity", "turn_left"])
+        .output()
+        .unwrap();
+    assert_ran(&turn);
+    let report: serde_json::Value = serde_json::from_slice(&turn.stdout).unwrap();
+    assert_eq!(report["config"]["activity"], "turn_left");
+    assert_eq!(report["config"]["stop_at_goal"], true);
+    assert_eq!(report["config"]["goal_turn_deg"], 90.0);
+    let velocity = &report["rows"][0]["velocity"];
+    assert_eq!(velocity["command"], serde_json::json!([0.0, 0.0, 0.5]));
+    for (gait, activity, says) in [
+        ("baseline:normal", "turn_left", "no command walker"),
+        (walker.as_str(), "sit_down", "walks and turns only"),
+        (walker.as_str(), "dance", "not an activity"),
+    ] {
+        let out = gaitlab()
+            .args(["eval", gait, "--activity", activity])
+            .output()
+            .unwrap();
+        assert_ne!(out.status.code(), Some(0), "{gait} {activity}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says), "{gait} {activity}: {err}");
+    }
+    // The moves and the tracking table, written into the run directory.
+    let measured = gaitlab()
+        .args(["walk", "commands"])
+        .arg(&*dir)
+        .args(["--trials", "1", "--seconds", "1", "--still-seconds", "2"])
+        .output()
+        .unwrap();
+    assert_ran(&measured);
+    let stdout = String::from_utf8_lossy(&measured.stdout);
+    assert!(
+        stdout.contains("| turn_right |") && stdout.contains("Tracking"),
+        "{stdout}"
+    );
+    let file = dir.join("commands.json");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(report["moves"].as_array().unwrap().len(), 6);
+    assert_eq!(report["tracking"].as_array().unwrap().len(), 15);
+    assert_eq!(
+        report["tracking"][0]["command"],
+        serde_json::json!([0.0, 0.0, 0.0])
+    );
+    assert_eq!(report["still_seconds"], 2.0);
+    // goto over it: the DQN task's markers, trial for trial.
+    let goto = gaitlab()
+        .arg("eval")
+        .arg(format!("goto:{}", dir.display()))
+        .args(["--trials", "2", "--json"])
+        .output()
+        .unwrap();
+    assert_ran(&goto);
+    let report: serde_json::Value = serde_json::from_slice(&goto.stdout).unwrap();
+    let config = gait_runs::goto::GotoConfig::default();
+    for k in 0..2 {
+        let seed = gait_learn::derive_seed_indexed(0, "task-trial", k);
+        let marker = gait_runs::goto::Marker::draw(&config, seed);
+        let row = &report["rows"][k as usize];
+        assert_eq!(row["seed"], seed);
+        assert_eq!(row["marker_m"], serde_json::json!(marker.xy_m));
+    }
+    let out = gaitlab()
+        .args(["eval", "goto:/nonexistent-walker", "--trials", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not a `walk continuous` run"));
 }

@@ -160,6 +160,30 @@ impl CommandSampling {
     }
 }
 
+/// How far the heading the commands have turned to may lead or trail the heading
+/// the robot senses, radians: beyond it the commanded heading is pulled along
+/// ([`leash_rad`]). Without it a walker that could not yet turn at 1.2 rad/s
+/// fell behind its commanded heading by up to pi and paid `heading` 3 x pi^2 = 30
+/// a step, a hundred times standing's `alive`, so that falling at once paid best;
+/// with it `heading` costs at most 3 x 0.5^2 = 0.75 a step, and `turn` pays the
+/// turn's rate.
+pub const HEADING_LEASH_RAD: f64 = 0.5;
+
+/// `turned_rad` (the heading the commands have turned since the start) pulled to
+/// within [`HEADING_LEASH_RAD`] of `sensed_rad` (the heading the robot senses
+/// since the start); both unwrapped or not, the difference is wrapped.
+///
+/// ```
+/// use gait_tasks::joint_walk::command::{HEADING_LEASH_RAD, leash_rad};
+/// assert_eq!(leash_rad(0.3, 0.0), 0.3);
+/// assert!((leash_rad(2.0, 0.0) - HEADING_LEASH_RAD).abs() < 1e-12);
+/// assert!((leash_rad(-2.0, 0.1) - (0.1 - HEADING_LEASH_RAD)).abs() < 1e-12);
+/// ```
+pub fn leash_rad(turned_rad: f64, sensed_rad: f64) -> f64 {
+    let lead = crate::wrap_rad(turned_rad - sensed_rad);
+    turned_rad - lead + lead.clamp(-HEADING_LEASH_RAD, HEADING_LEASH_RAD)
+}
+
 /// The commands of one episode: the one in force, when the next is drawn, and
 /// the heading the yaw-rate commands have turned so far.
 #[derive(Debug, Clone, Copy)]
@@ -199,6 +223,12 @@ impl CommandClock {
     /// The commanded heading turned on over a control step of `dt_s`.
     pub(crate) fn turn(&mut self, dt_s: f64) {
         self.turned_rad += self.now.yaw_rate_rad_s * dt_s;
+    }
+
+    /// The commanded heading kept on its leash of the heading sensed since the
+    /// start ([`leash_rad`]).
+    pub(crate) fn leash(&mut self, sensed_rad: f64) {
+        self.turned_rad = leash_rad(self.turned_rad, sensed_rad);
     }
 
     /// The next command drawn if it is due by world time `now_s`.

@@ -399,6 +399,9 @@ impl Env for JointWalkEnv {
         }
         let reading = self.observer.read(&s, &self.legs);
         let reading = self.delayed(reading);
+        if let Some(c) = &mut self.commands {
+            c.leash(self.observer.heading_rad(&reading));
+        }
         self.last_action = action;
         let observation = self.observe(&reading);
         self.last_reading = Some(reading);

@@ -33,7 +33,7 @@
 //!   bits depend on how much work the world did before the episode, so two runs of
 //!   one seed may differ in the last bit of that term (about one step in 10^6).
 
-mod command;
+pub mod command;
 mod config;
 mod env;
 mod episode;
@@ -42,7 +42,7 @@ pub mod observation;
 mod reference;
 pub mod reward;
 
-pub use command::{Command, CommandSampling, STILL_M_S, STILL_RAD_S};
+pub use command::{Command, CommandSampling, HEADING_LEASH_RAD, STILL_M_S, STILL_RAD_S, leash_rad};
 pub use config::{
     JointWalkConfig, JointWalkRandomisation, JointWalkRewards, ObservationNoise, PUSH_DURATION_S,
 };

@@ -133,6 +133,12 @@ impl Observer {
         self.start_yaw = first.yaw;
     }
 
+    /// The heading `now` senses since the episode's first reading, radians
+    /// (unwrapped as the inertial unit reads it).
+    pub fn heading_rad(&self, now: &Reading) -> f64 {
+        now.yaw - self.start_yaw
+    }
+
     /// Restarts the noise stream.
     pub fn reseed(&mut self, seed: u64) {
         self.stream = NoiseStream { seed, drawn: 0 };
@@ -207,7 +213,7 @@ impl Observer {
         let angle = std::f64::consts::TAU * phase;
         x.extend([angle.cos() as f32, angle.sin() as f32]);
         x.extend(command.iter().map(|&c| c as f32));
-        x.push(crate::wrap_rad(now.yaw - self.start_yaw - turned_rad) as f32);
+        x.push(crate::wrap_rad(self.heading_rad(now) - turned_rad) as f32);
         debug_assert_eq!(x.len(), self.space.dim());
         x
     }

@@ -23,7 +23,9 @@ const DEFAULT_GOAL_M: f64 = 0.08;
 #[derive(clap::Args, Debug)]
 pub struct GaitArgs {
     /// The gait: baseline:normal, baseline:fast, baseline:FILE.toml, poses:FILE:1,3,4,7,
-    /// walker:DIR, pose:DIR, cycle:FILE, activity:DIR, or a level-3 task, task:DIR.
+    /// walker:DIR, pose:DIR, cycle:FILE, activity:DIR, or a level-3 task: task:DIR
+    /// (learned over DQN activities), goto:DIR (the `goto` markers reached by the
+    /// command walker in DIR under a geometric controller; `--preset`'s [goto]).
     pub gait: String,
     /// Simulated seconds per trial.
     #[arg(long, default_value_t = 5.0)]
@@ -66,6 +68,22 @@ pub struct GaitArgs {
     /// rad/s (`--command=0.1,0,0.5`; a leading minus needs the `=`).
     #[arg(long, value_name = "VX,VY,WZ", value_parser = parse_command)]
     pub command: Option<[f64; 3]>,
+    /// A command walker measured as this activity (walk_forward, walk_backward,
+    /// side_left, side_right, turn_left, turn_right): it holds the activity's
+    /// command (or `--command`'s) and its trials stop at the activity's goal, as
+    /// the DQN activities' (`presets/gait.toml`'s `[activity.NAME]`).
+    #[arg(long, value_name = "NAME", value_parser = parse_activity)]
+    pub activity: Option<gait_tasks::Activity>,
+}
+
+/// An activity by name.
+fn parse_activity(text: &str) -> std::result::Result<gait_tasks::Activity, String> {
+    gait_tasks::Activity::parse(text).ok_or_else(|| {
+        format!(
+            "{text:?}: not an activity (one of {})",
+            gait_tasks::Activity::names()
+        )
+    })
 }
 
 /// `VX,VY,WZ` as three numbers.
@@ -126,6 +144,7 @@ impl GaitArgs {
             action_time_s: self.action_time,
             wall_distance_m: self.wall_distance,
             command: self.command,
+            activity: self.activity,
         };
         let setup = set_up_gait(&self.gait, &robot, &preset, &options)?;
         let sim = gait_sim::SimConfig {
@@ -221,8 +240,13 @@ fn run_task(robot_path: &Path, args: &EvalArgs, dir: &Path) -> Result<()> {
         &mut |_| bar.inc(1),
     )?;
     bar.finish_and_clear();
-    if args.json {
-        outln!("{}", serde_json::to_string_pretty(&report)?);
+    print_task_report(&report, args.json)
+}
+
+/// A level-3 task's report: as JSON, or a line a trial and the summary.
+fn print_task_report(report: &gait_runs::goto::TaskReport, json: bool) -> Result<()> {
+    if json {
+        outln!("{}", serde_json::to_string_pretty(report)?);
         return Ok(());
     }
     outln!(
@@ -254,14 +278,53 @@ fn run_task(robot_path: &Path, args: &EvalArgs, dir: &Path) -> Result<()> {
             t.activities.len()
         );
     }
-    super::task::print_task_summary(&report);
+    super::task::print_task_summary(report);
     Ok(())
+}
+
+/// The `goto` task over a command walker (`goto:DIR`): the geometric controller's
+/// commands, `--preset`'s `[goto]` markers and reach.
+fn run_command_goto(robot_path: &Path, args: &EvalArgs, dir: &Path) -> Result<()> {
+    let g = &args.gait;
+    let robot = super::load_robot(robot_path)?;
+    let (_, preset) = Preset::load(&g.preset)?;
+    let walker = gait_runs::joint_walker::JointWalkerGait::load(dir, &robot)?;
+    let sim = gait_sim::SimConfig {
+        terrain: gait_runs::data::load_terrain(&g.terrain)?,
+        wall_distance_m: g
+            .wall_distance
+            .or(gait_runs::eval::Gait::wall_distance_m(&walker))
+            .unwrap_or(preset.sim.wall_distance_m),
+        ..preset.sim.clone()
+    };
+    let bar = bar(args.trials as u64, "goto", "trials", args.json);
+    let report = gait_runs::command_goto::evaluate_command_goto(
+        dir,
+        &robot,
+        &sim,
+        &preset.goto,
+        &Default::default(),
+        args.trials,
+        g.seed,
+        g.perturb_deg,
+        &mut |_| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    print_task_report(&report, args.json)
 }
 
 /// Runs `gaitlab eval`.
 pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
     if let Some(dir) = args.gait.task_dir() {
         return run_task(robot_path, args, &dir);
+    }
+    if let Some(dir) = args
+        .gait
+        .gait
+        .strip_prefix("goto:")
+        .filter(|d| !d.is_empty())
+    {
+        return run_command_goto(robot_path, args, Path::new(dir));
     }
     // `--off-course`, if given, in place of the gait's own line.
     let off_course = |c: TrialConfig| TrialConfig {
@@ -450,6 +513,19 @@ fn print_report(r: &EvalReport) {
         outln!(
             "  odometry: the feet's midpoint by the robot's own estimate {:.1} cm from where it stood at the end, on average",
             100.0 * e
+        );
+    }
+    let velocities: Vec<_> = r.rows.iter().filter_map(|t| t.velocity).collect();
+    if let Some(v) = velocities.first() {
+        let row = gait_runs::command_walker::tracking_row(v.command, &r.rows);
+        let [cx, cy, cw] = row.command;
+        let ([mx, my, mw], [sx, sy, sw]) = (row.mean, row.spread);
+        outln!(
+            "  command {cx:+.3} m/s forward, {cy:+.3} m/s left, {cw:+.2} rad/s: achieved {mx:+.3} ± {sx:.3}, {my:+.3} ± {sy:.3}, {mw:+.2} ± {sw:.2} (from {} s after the start, the {} trials that stayed up); the centre of mass ended {:.1} cm from its start, the torso turned {:+.0}°",
+            gait_runs::eval::VELOCITY_SETTLE_S,
+            r.rows.len() - row.falls,
+            100.0 * row.displacement_m,
+            row.turned_deg
         );
     }
     let counts = gait_runs::eval::pose_counts(&r.rows);

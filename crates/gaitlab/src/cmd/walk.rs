@@ -27,6 +27,11 @@ enum WalkStep {
     /// policy every 20 ms sends each motorised leg joint a target around a bent-knee
     /// posture, learned by PPO (the preset's `[joint_walk]`; `joint_walk` ships one).
     Continuous(ContinuousArgs),
+    /// Measure a command walker (`walk continuous` with [joint_walk.task.commands]):
+    /// its six moves (walk forward and backward, side steps, turns in place) by the
+    /// DQN activities' goals, and its tracking of commands over its range; writes
+    /// commands.json into the run directory.
+    Commands(CommandsArgs),
     /// Extract a learned walker's repeating cycle (poses, period, stride, duty
     /// factor, speed) into a cycle file that `eval` and `view` run as `cycle:FILE`.
     Cycle(CycleArgs),
@@ -48,6 +53,36 @@ struct ContinuousArgs {
     #[arg(long)]
     steps: Option<u64>,
     /// Print the result as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args, Debug)]
+struct CommandsArgs {
+    /// The command walker's run directory (or its walker/ folder).
+    walker: PathBuf,
+    /// Trials of each move and of each tracking row.
+    #[arg(long, default_value_t = 100)]
+    trials: usize,
+    /// Seconds of each tracking row's trials (the zero command's: --still-seconds).
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    /// Seconds of the zero command's trials (its drift is measured over them).
+    #[arg(long, default_value_t = gait_runs::command_walker::STILL_SECONDS)]
+    still_seconds: f64,
+    /// Root seed of the trials.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Largest random offset of each joint's target at the start, degrees.
+    #[arg(long, default_value_t = 2.0)]
+    perturb_deg: f64,
+    /// Preset whose simulation settings to use.
+    #[arg(long, default_value = "paper")]
+    preset: String,
+    /// The file to write (default: commands.json in the run directory).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Print the report as JSON.
     #[arg(long)]
     json: bool,
 }
@@ -117,6 +152,7 @@ pub fn run(robot_path: &Path, args: &WalkArgs) -> Result<()> {
     match &args.step {
         WalkStep::Learn(a) => learn(robot_path, a),
         WalkStep::Continuous(a) => continuous(robot_path, a),
+        WalkStep::Commands(a) => commands(robot_path, a),
         WalkStep::Cycle(a) => cycle(robot_path, a),
     }
 }
@@ -211,18 +247,28 @@ fn continuous(robot_path: &Path, a: &ContinuousArgs) -> Result<()> {
         outln!("{}", serde_json::to_string_pretty(result)?);
         return Ok(());
     }
-    let line = |c: &JointWalkCheck| {
-        format!(
+    let line = |c: &JointWalkCheck| match c.tracking_error {
+        // A command walker's check: its commands followed, or a fall.
+        Some(e) => format!(
+            "{:.1} s of drawn commands{}, tracking error {e:.2} (kernel widths), return {:.1}",
+            c.seconds,
+            if c.fell { ", fell" } else { "" },
+            c.episode_return
+        ),
+        None => format!(
             "{:.2} m in {:.1} s ({:.1} cm/s){}, return {:.1}",
             c.forward_m,
             c.seconds,
             100.0 * c.speed_m_s,
             if c.fell { ", fell" } else { "" },
             c.episode_return
-        )
+        ),
     };
     match &result.kept {
         Some(k) => outln!("kept: {}", line(k)),
+        None if settings.task.commands.is_some() => {
+            outln!("no check followed its commands without a fall")
+        }
         None => outln!("no check covered {} m without a fall", settings.goal_m),
     }
     outln!("last check: {}", line(&result.last));
@@ -232,6 +278,70 @@ fn continuous(robot_path: &Path, a: &ContinuousArgs) -> Result<()> {
         super::wrote(),
         w = out.join(gait_runs::joint_walk::JOINT_WALKER_DIR).display(),
     );
+    Ok(())
+}
+
+fn commands(robot_path: &Path, a: &CommandsArgs) -> Result<()> {
+    use gait_runs::command_walker::{COMMANDS_FILE, commands_trials, measure_commands};
+    let robot = super::load_robot(robot_path)?;
+    let (_, preset) = gait_runs::preset::Preset::load(&a.preset)?;
+    use gait_runs::eval::TrialConfig;
+    let base = TrialConfig {
+        trials: a.trials,
+        seconds: a.seconds,
+        seed: a.seed,
+        start_perturbation_deg: a.perturb_deg,
+        ..Default::default()
+    };
+    base.validate()?;
+    TrialConfig {
+        seconds: a.still_seconds,
+        ..base.clone()
+    }
+    .validate()
+    .context("--still-seconds")?;
+    let out = match &a.out {
+        Some(out) => out.clone(),
+        None => {
+            let dir = gait_runs::joint_walker::joint_walker_dir(&a.walker).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{}: holds no joint_walker.json: not a `walk continuous` run",
+                    a.walker.display()
+                )
+            })?;
+            let run = if dir.ends_with(gait_runs::joint_walk::JOINT_WALKER_DIR) {
+                dir.parent().unwrap_or(&dir).to_path_buf()
+            } else {
+                dir
+            };
+            run.join(COMMANDS_FILE)
+        }
+    };
+    // The walker's own wall, far: the moves and the tracking do not read it.
+    let walker = gait_runs::joint_walker::JointWalkerGait::load(&a.walker, &robot)?;
+    let sim = gait_sim::SimConfig {
+        wall_distance_m: gait_runs::eval::Gait::wall_distance_m(&walker)
+            .unwrap_or(preset.sim.wall_distance_m),
+        ..preset.sim
+    };
+    let bar = crate::progress::bar(commands_trials(&base) as u64, "commands", "trials", a.json);
+    let report = measure_commands(
+        &a.walker,
+        &robot,
+        &sim,
+        &base,
+        a.seconds,
+        a.still_seconds,
+        &|| bar.inc(1),
+    )?;
+    bar.finish_and_clear();
+    gait_runs::rundir::write_json(&out, &report)?;
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    out!("{}", gait_runs::command_walker::commands_md(&report));
+    outln!("{} {}", super::wrote(), out.display());
     Ok(())
 }
 
