@@ -229,6 +229,26 @@ pub fn claim_with_poses(
     Ok(lock)
 }
 
+/// The seed of the walker at `action_time_s` in a run of `preset` from the root seed
+/// `root`: a walker is seeded by what it is, not by its place among the action times
+/// a command names, so that `walk learn --action-time 0.25` alone learns the 0.25 s
+/// walker of the preset's sweep (a row of Table 3 reruns alone). An action time of the
+/// preset's `walk_learning.action_times_s` (Table 3's rows) draws the stream labelled
+/// `walker` at its place in that list, the seed it has always had in the sweep: the
+/// `paper` preset's results are pinned, and a seed of the time alone would move them.
+/// An action time the preset does not list draws the stream labelled `walker-us` at
+/// the time in microseconds.
+pub fn walker_seed(preset: &Preset, root: u64, action_time_s: f64) -> u64 {
+    let listed = &preset.walk_learning.action_times_s;
+    match listed
+        .iter()
+        .position(|&t| (t - action_time_s).abs() < 1e-9)
+    {
+        Some(row) => derive_seed_indexed(root, "walker", row as u64),
+        None => derive_seed_indexed(root, "walker-us", (action_time_s * 1e6).round() as u64),
+    }
+}
+
 /// Checks the action times of a run against the physics step; the error names
 /// `name` (the flag or preset field they came from) and the value.
 pub fn check_action_times(preset: &Preset, times: &[f64], name: &'static str) -> Result<()> {
@@ -369,9 +389,8 @@ pub fn run_walk(job: WalkJob<'_>, progress: &dyn Progress) -> Result<WalkRun> {
     let start = std::time::Instant::now();
     let runs: Vec<Result<LevelRun<_>>> = times
         .par_iter()
-        .enumerate()
-        .map(|(k, &t)| {
-            let seed = derive_seed_indexed(job.seed, "walker", k as u64);
+        .map(|&t| {
+            let seed = walker_seed(preset, job.seed, t);
             let dir = walker_dir(out, t);
             learn_walker(&job, &fall, t, seed, &dir, job.stop, progress)
                 .with_context(|| format!("action time {t} s"))
@@ -534,4 +553,35 @@ pub fn walker_dirs(out: &Path) -> Result<Vec<PathBuf>> {
     }
     dirs.sort();
     Ok(dirs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_walker_is_seeded_by_its_action_time_not_its_place_in_the_command() {
+        let (_, tuned) = Preset::load("tuned").unwrap();
+        let sweep = &tuned.walk_learning.action_times_s;
+        assert_eq!(sweep, &[0.10, 0.15, 0.20, 0.25]);
+        // The sweep's seeds are what they were (the row in the preset's list), and the
+        // same for a time given alone or in another order.
+        for (row, &t) in sweep.iter().enumerate() {
+            assert_eq!(
+                walker_seed(&tuned, 7, t),
+                derive_seed_indexed(7, "walker", row as u64)
+            );
+        }
+        assert_ne!(walker_seed(&tuned, 7, 0.25), walker_seed(&tuned, 8, 0.25));
+        // A time the preset does not list has a seed of its own, the same wherever
+        // it is asked for.
+        let other = walker_seed(&tuned, 7, 0.30);
+        assert!(sweep.iter().all(|&t| walker_seed(&tuned, 7, t) != other));
+        assert_eq!(other, derive_seed_indexed(7, "walker-us", 300_000));
+        let (_, gait) = Preset::load("gait").unwrap();
+        assert_eq!(
+            walker_seed(&gait, 0, 0.15),
+            derive_seed_indexed(0, "walker", 0)
+        );
+    }
 }

@@ -317,3 +317,62 @@ fn a_walk_run_resumed_over_edited_poses_is_refused_naming_them() {
         assert!(read(file) == *before, "{file} was written");
     }
 }
+
+#[test]
+fn one_row_of_the_sweep_learned_alone_is_the_sweeps_walker() {
+    let (dir, lib) = with_library("walk-one-row", [true; 3]);
+    let learn = |times: &str, out: &str| {
+        let run = gaitlab()
+            .args([
+                "walk",
+                "learn",
+                "--robust-trials",
+                "1",
+                "--action-time",
+                times,
+            ])
+            .arg("--poses")
+            .arg(&lib)
+            .args(["--preset", &common::smoke_preset(), "--out", out])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert_ran(&run);
+    };
+    // The smoke preset's sweep is 0.15 and 0.25 s.
+    learn("0.15,0.25", "sweep");
+    learn("0.25", "alone");
+    learn("0.25,0.15", "reversed");
+    let file =
+        |run: &str, name: &str| std::fs::read(dir.join(run).join("at-0.25").join(name)).unwrap();
+    let net = "walker.safetensors";
+    assert!(file("alone", net) == file("sweep", net));
+    assert!(file("reversed", net) == file("sweep", net));
+    // The same trials (the file names its walker's folder).
+    let trials = |run: &str| {
+        let mut t: serde_json::Value = serde_json::from_slice(&file(run, "trials.json")).unwrap();
+        t.as_object_mut().unwrap().remove("gait");
+        t
+    };
+    assert_eq!(trials("alone"), trials("sweep"));
+    // Another root seed learns another walker.
+    let run = gaitlab()
+        .args([
+            "walk",
+            "learn",
+            "--robust-trials",
+            "1",
+            "--action-time",
+            "0.25",
+            "--seed",
+            "1",
+        ])
+        .arg("--poses")
+        .arg(&lib)
+        .args(["--preset", &common::smoke_preset(), "--out", "seed1"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_ran(&run);
+    assert!(file("seed1", net) != file("sweep", net));
+}
