@@ -8,7 +8,7 @@ CARGO ?= cargo
 # Where `make install` puts bin/gaitlab, lib/libmujoco.so.3.17.0 and share/gaitlab.
 PREFIX ?= $(HOME)/.local
 
-.PHONY: setup run test lint bench bench-python install python
+.PHONY: setup run test test-long lint bench bench-python install python
 
 setup:
 	bash scripts/setup.sh
@@ -21,6 +21,11 @@ test: setup
 	$(CARGO) test --workspace
 	bash scripts/web.sh test
 	bash scripts/python.sh test
+
+# The long pins, not part of `make test`: a whole `tuned` reproduction checked against
+# its pinned poses, walkers and trial counts (15-25 minutes on 2 cores).
+test-long: setup
+	$(CARGO) test --release -p gaitlab --test tuned_pinned -- --ignored
 
 lint: setup
 	$(CARGO) fmt --check
