@@ -267,7 +267,9 @@ impl OpenLearner for BoxSpace {
                 let ppo = if checkpoint.exists() {
                     Ppo::load_checkpoint(&checkpoint, config.clone(), seed, env)?
                 } else {
-                    Ppo::new(config.clone(), seed, env)?
+                    let mut ppo = Ppo::new(config.clone(), seed, env)?;
+                    ppo.warm_start()?;
+                    ppo
                 };
                 Ok(Box::new(ppo))
             }

@@ -302,3 +302,63 @@ fn continuous_cartpole_is_balanced_to_the_time_limit() {
     );
     assert!(score >= 475.0, "greedy return {score}");
 }
+
+/// A warm start takes the source run's networks and normalisers: opened
+/// through the runner's door with the identity map, the policy acts as the
+/// source's to the bit; with a component dropped from the map, as the source's
+/// with that component zeroed out of the first layer; and a map of the wrong
+/// size, or another width, is refused naming the checkpoint.
+#[test]
+fn a_warm_start_begins_from_the_source_runs_policy() {
+    let env = pendulum_v1();
+    let source_dir = tempfile::tempdir().unwrap();
+    let mut source = Ppo::new(tiny(), 5, &env).unwrap();
+    train(&mut source, pendulum_v1, 4 * 48, source_dir.path());
+    let checkpoint = source_dir.path().join(PPO_CHECKPOINT_FILE);
+    let warm = |map: Vec<Option<usize>>, hidden: Vec<usize>| PpoConfig {
+        warm_start: Some(gait_learn::ppo::WarmStart {
+            checkpoint: checkpoint.clone(),
+            source_inputs: 3,
+            inputs: map.len(),
+            inputs_from: (map.iter().enumerate())
+                .filter_map(|(to, from)| Some([to, (*from)?]))
+                .collect(),
+        }),
+        hidden,
+        ..tiny()
+    };
+    let mut from = Ppo::load_checkpoint(&checkpoint, tiny(), 5, &env)
+        .unwrap()
+        .policy();
+    let open = |config: PpoConfig| {
+        let dir = tempfile::tempdir().unwrap();
+        open_learner(&LearnerConfig::Ppo(config), 9, &env, dir.path())
+    };
+    let mut same = open(warm(vec![Some(0), Some(1), Some(2)], vec![8]))
+        .unwrap()
+        .greedy_policy();
+    let mut blind = open(warm(vec![Some(0), Some(1), None], vec![8]))
+        .unwrap()
+        .greedy_policy();
+    let mut moved = 0;
+    for obs in [[1.0, 0.0, 0.0], [-0.6, 0.8, 3.0], [0.0, -1.0, -7.5]] {
+        let a = from.act(&obs);
+        assert_eq!(same.act(&obs, &NoMask)[0].to_bits(), a[0].to_bits());
+        // Blind to the speed: the same action whatever it is.
+        let [c, s, _] = obs;
+        let b = blind.act(&obs, &NoMask);
+        assert_eq!(b, blind.act(&[c, s, 0.25], &NoMask));
+        moved += usize::from(b != a);
+    }
+    assert!(moved > 0, "the speed moved the source's actions");
+    for (config, says) in [
+        (
+            warm(vec![Some(0), Some(1)], vec![8]),
+            "maps 2 observation components",
+        ),
+        (warm(vec![Some(0), Some(1), Some(2)], vec![16]), "wide"),
+    ] {
+        let e = open(config).err().unwrap().to_string();
+        assert!(e.contains("warm start") && e.contains(says), "{e}");
+    }
+}

@@ -61,6 +61,12 @@ pub struct JointWalkSettings {
     pub ppo: PpoConfig,
     /// The cross-entropy method's table (with `learner = "cem"`).
     pub cem: CemConfig,
+    /// Begin from the policy of another `walk continuous` run (its directory or
+    /// walker folder) instead of fresh networks, with PPO (a warm start,
+    /// [`warm_start_from`]): the command walker learned from the walk straight
+    /// on. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub init_from: Option<std::path::PathBuf>,
 }
 
 impl Default for JointWalkSettings {
@@ -75,6 +81,7 @@ impl Default for JointWalkSettings {
             teacher: None,
             ppo: PpoConfig::default(),
             cem: CemConfig::default(),
+            init_from: None,
         }
     }
 }
@@ -148,6 +155,83 @@ impl JointWalkSettings {
             .map(|t| crate::data::load_terrain(t).context("joint_walk.train_terrains"))
             .collect()
     }
+}
+
+/// The warm start of a run of `task` for `robot` from the walker in `dir` (a
+/// `walk continuous` run or its walker folder): its PPO checkpoint, and its
+/// observation laid onto `task`'s component by component; the command's parts
+/// are new components when the two commands differ (the walk straight on's
+/// forward speed, a constant it learned to ignore, gives way to the command
+/// walker's three parts), all else is the same. Refused, naming `dir`, when it
+/// holds no PPO run, or the two walks move other joints, step at another rate,
+/// scale their actions otherwise or observe otherwise.
+pub fn warm_start_from(
+    dir: &Path,
+    robot: &RobotModel,
+    task: &JointWalkConfig,
+) -> Result<gait_learn::ppo::WarmStart> {
+    use gait_tasks::joint_walk::LegLayout;
+    use gait_tasks::joint_walk::observation::Observer;
+    let refuse = |why: String| RunError::argument("joint_walk.init_from", dir.display(), why);
+    let walker = crate::joint_walker::joint_walker_dir(dir).ok_or_else(|| {
+        refuse("holds no joint_walker.json: not a `walk continuous` run".to_owned())
+    })?;
+    let checkpoint = walker.join(gait_learn::ppo::PPO_CHECKPOINT_FILE);
+    if !checkpoint.is_file() {
+        return Err(refuse(format!(
+            "holds no {}: not a run learned by ppo",
+            gait_learn::ppo::PPO_CHECKPOINT_FILE
+        )));
+    }
+    let source = crate::joint_walker::load_joint_walker(&walker, robot)?.config;
+    let same = [
+        ("control_dt_s", source.control_dt_s, task.control_dt_s),
+        (
+            "action_scale_rad",
+            source.action_scale_rad,
+            task.action_scale_rad,
+        ),
+        ("clock_hz", source.clock_hz(), task.clock_hz()),
+    ];
+    if let Some((field, a, b)) = same.iter().find(|(_, a, b)| a != b) {
+        return Err(refuse(format!("its {field} is {a}, this run's {b}")));
+    }
+    let dim = |config: &JointWalkConfig| {
+        let legs = LegLayout::new(robot, config);
+        Observer::new(
+            &legs,
+            Default::default(),
+            1.0,
+            robot.fsr_max_n,
+            config.command_dims(),
+        )
+        .space()
+        .dim()
+    };
+    let (n, m) = (dim(&source), dim(task));
+    let (c_old, c_new) = (source.command_dims(), task.command_dims());
+    // The layout ends [..., command (C), heading (1)].
+    let body = n - c_old - 1;
+    if m - c_new - 1 != body {
+        return Err(refuse(format!(
+            "it observes {n} components, this run {m}: they differ beyond the command"
+        )));
+    }
+    let mut inputs: Vec<Option<usize>> = (0..body).map(Some).collect();
+    if c_old == c_new {
+        inputs.extend((body..body + c_new).map(Some));
+    } else {
+        inputs.extend(std::iter::repeat_n(None, c_new));
+    }
+    inputs.push(Some(n - 1));
+    Ok(gait_learn::ppo::WarmStart {
+        checkpoint: std::path::absolute(&checkpoint).unwrap_or(checkpoint),
+        source_inputs: n,
+        inputs: m,
+        inputs_from: (inputs.iter().enumerate())
+            .filter_map(|(to, from)| Some([to, (*from)?]))
+            .collect(),
+    })
 }
 
 /// What a greedy check measured of its episode (ground truth).
@@ -389,14 +473,32 @@ pub fn learn_joint_walk(
         task: job.settings.resolved_task(job.robot, sim)?,
         ..job.settings.clone()
     };
+    let mut learner = settings.learner_config()?;
+    if let Some(dir) = &settings.init_from {
+        match &mut learner {
+            LearnerConfig::Ppo(ppo) => {
+                ppo.warm_start = Some(warm_start_from(dir, job.robot, &settings.task)?)
+            }
+            _ => {
+                return Err(RunError::invalid(
+                    "joint_walk.init_from",
+                    dir.display(),
+                    "a warm start is PPO's: set learner = \"ppo\"",
+                ));
+            }
+        }
+    }
     let plan = LevelPlan {
-        learner: settings.learner_config()?,
+        learner,
         check_every_steps: settings.check_every_steps,
         restart_every_steps: 0,
         seed: job.seed,
     };
     std::fs::create_dir_all(job.out).map_err(crate::error::io("creating", job.out))?;
-    let extra = [format!("total_steps = {}", settings.total_steps)];
+    let mut extra = vec![format!("total_steps = {}", settings.total_steps)];
+    if let Some(dir) = &settings.init_from {
+        extra.push(format!("init_from = {:?}", dir.display().to_string()));
+    }
     let header =
         crate::rundir::run_header("joint-walk", job.robot, job.preset_name, job.seed, &extra);
     let _lock = crate::rundir::claim_run_dir(job.out, &header, job.preset, &["sim", "joint_walk"])?;

@@ -111,6 +111,44 @@ impl Mlp {
         (&self.params[w..w + i * o], &self.params[b..b + o])
     }
 
+    /// This network for `map.len()` inputs: input `i` feeds the first layer as
+    /// this network's input `map[i]` did, or not at all (a zero row) for none.
+    /// Refused when `map` names an input this network does not have.
+    ///
+    /// ```
+    /// use gait_learn::nn::{Activation, Init, Mlp, MlpConfig};
+    /// use rand::SeedableRng;
+    /// let layers = [(4, Activation::Tanh), (2, Activation::Linear)];
+    /// let config = MlpConfig::new(2, &layers, Init::GlorotUniform);
+    /// let net = Mlp::new(config, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1)).unwrap();
+    /// let wider = net.with_inputs_from(&[Some(0), None, Some(1)]).unwrap();
+    /// assert_eq!(wider.predict(&[0.3, 5.0, -0.7]), net.predict(&[0.3, -0.7]));
+    /// ```
+    pub fn with_inputs_from(&self, map: &[Option<usize>]) -> Result<Mlp, NnError> {
+        let inputs = self.config.inputs;
+        if let Some(&bad) = map.iter().flatten().find(|&&k| k >= inputs) {
+            return Err(NnError::BadConfig(format!(
+                "input {bad} mapped, but the network has {inputs} inputs"
+            )));
+        }
+        let mut config = self.config.clone();
+        config.inputs = map.len();
+        let mut out = Mlp::zeros(config)?;
+        let (_, _, _, fan_out) = self.layout[0];
+        let (w_old, _) = self.layer(0);
+        let (w, b, ..) = out.layout[0];
+        for (i, k) in map.iter().enumerate() {
+            if let Some(k) = k {
+                out.params[w + i * fan_out..w + (i + 1) * fan_out]
+                    .copy_from_slice(&w_old[k * fan_out..(k + 1) * fan_out]);
+            }
+        }
+        // The first bias and every later layer as they are.
+        let (_, b_old, ..) = self.layout[0];
+        out.params[b..].copy_from_slice(&self.params[b_old..]);
+        Ok(out)
+    }
+
     /// The same network fed its inputs through a signed permutation: the returned
     /// network's output for `x` is this one's for `y`, `y[i] = sign_i * x[k_i]` with
     /// `map[i] = (k_i, sign_i)`. Only the first layer's weights move (row `k_i` of

@@ -17,6 +17,10 @@ use crate::store::{TensorReader, TensorWriter, write_atomic};
 
 /// The checkpoint's file in a run directory.
 pub const PPO_CHECKPOINT_FILE: &str = "ppo_checkpoint.safetensors";
+/// The most observations a warm start's normalisers count their source's
+/// statistics as (five iterations of 8 x 256 steps).
+pub const WARM_START_COUNT: f64 = 10_240.0;
+
 /// The format tag.
 const FORMAT: &str = "gaitlab-ppo-checkpoint-1";
 
@@ -157,6 +161,81 @@ impl Ppo {
         ppo.check_finite()
             .map_err(|what| bad(format!("holds a non-finite {what}")))?;
         Ok(ppo)
+    }
+
+    /// Takes the networks, log-std and normalisers of the run whose
+    /// checkpoint `warm.checkpoint` is, its observation mapped onto this one's
+    /// by `warm.inputs` (a new component gets zero weights and a normaliser of
+    /// mean 0, variance 1); the optimisers, counters and schedule stay fresh.
+    /// The normalisers' counts are capped at [`WARM_START_COUNT`], so that
+    /// their statistics follow this run's observations within a few
+    /// iterations. Refused when the source was written by another format or
+    /// with other hidden widths, or does not have `warm.source_inputs`
+    /// observations and this run's actions.
+    pub(crate) fn warm_start(&mut self) -> Result<(), LearnError> {
+        let Some(warm) = self.config.warm_start.clone() else {
+            return Ok(());
+        };
+        let path = &warm.checkpoint;
+        let bad = |what: String| LearnError::Checkpoint {
+            file: path.clone(),
+            what: format!("as a warm start: {what}"),
+        };
+        let map = warm.map();
+        let beyond = warm.inputs_from.iter().find(|[to, _]| *to >= warm.inputs);
+        if warm.inputs != self.obs_norm.mean.len() || beyond.is_some() {
+            return Err(bad(format!(
+                "maps {} observation components, this run observes {}",
+                warm.inputs.max(beyond.map_or(0, |[to, _]| to + 1)),
+                self.obs_norm.mean.len()
+            )));
+        }
+        let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
+        let r = TensorReader::parse(&bytes).map_err(bad)?;
+        let meta = |key: &str| r.meta(key).map(str::to_owned).map_err(bad);
+        let format = meta("format")?;
+        if format != FORMAT {
+            return Err(bad(format!("format {format:?} is not {FORMAT:?}")));
+        }
+        let source: PpoConfig =
+            serde_json::from_str(&meta("config")?).map_err(|e| bad(format!("bad config: {e}")))?;
+        if source.hidden != self.config.hidden {
+            return Err(bad(format!(
+                "its networks are {:?} wide, this run's {:?}",
+                source.hidden, self.config.hidden
+            )));
+        }
+        let n = warm.source_inputs;
+        let outputs = self.agent.log_std.len();
+        let actor = read_mlp(&r, "actor.", &source.network(n, outputs)).map_err(bad)?;
+        let critic = read_mlp(&r, "critic.", &source.network(n, 1)).map_err(bad)?;
+        let log_std = r.f32("log_std", &[outputs]).map_err(bad)?;
+        let read_norm = |name: &str, dim: usize| -> Result<ObsNormalizer, LearnError> {
+            Ok(ObsNormalizer {
+                mean: r.f64(&format!("{name}.mean"), dim).map_err(bad)?,
+                var: r.f64(&format!("{name}.var"), dim).map_err(bad)?,
+                count: r.f64(&format!("{name}.count"), 1).map_err(bad)?[0],
+            })
+        };
+        let obs = read_norm("obs_norm", n)?;
+        let returns = read_norm("return_norm", 1)?;
+        let agent = &mut self.agent;
+        agent.actor = actor.with_inputs_from(&map)?;
+        agent.critic = critic.with_inputs_from(&map)?;
+        agent.log_std = log_std;
+        for (j, k) in map.iter().enumerate() {
+            if let Some(k) = *k {
+                self.obs_norm.mean[j] = obs.mean[k];
+                self.obs_norm.var[j] = obs.var[k];
+            }
+        }
+        self.obs_norm.count = obs.count.min(WARM_START_COUNT);
+        self.reward_norm.stats = ObsNormalizer {
+            count: returns.count.min(WARM_START_COUNT),
+            ..returns
+        };
+        self.check_finite()
+            .map_err(|what| bad(format!("holds a non-finite {what}")))
     }
 
     /// The first state component that is not finite, by name.

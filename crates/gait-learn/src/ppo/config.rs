@@ -67,6 +67,42 @@ pub struct PpoConfig {
     /// seeds and a checkpoint is written (environments cannot be saved, so
     /// this is where a run stops and resumes bit for bit); default 8.
     pub episode_sync_iterations: u64,
+    /// Start from another run's networks instead of fresh ones (fine-tuning:
+    /// the command walker from the walk straight on); default none. Set by
+    /// the runner, which knows how the two observations line up.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<WarmStart>,
+}
+
+/// Where a warm start's networks come from, and how its observation maps onto
+/// this run's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WarmStart {
+    /// The source run's PPO checkpoint ([`super::PPO_CHECKPOINT_FILE`]).
+    pub checkpoint: std::path::PathBuf,
+    /// The source's observation size.
+    pub source_inputs: usize,
+    /// This run's observation size.
+    pub inputs: usize,
+    /// Pairs `[this run's component, the source's component it is]` (its
+    /// weights, normaliser statistics); a component in no pair is new (zero
+    /// weights: the warm-started networks ignore it until they learn to use it).
+    pub inputs_from: Vec<[usize; 2]>,
+}
+
+impl WarmStart {
+    /// For each of this run's components, the source's it is, if any (the
+    /// last pair naming a component wins).
+    pub fn map(&self) -> Vec<Option<usize>> {
+        let mut map = vec![None; self.inputs];
+        for &[to, from] in &self.inputs_from {
+            if let Some(m) = map.get_mut(to) {
+                *m = Some(from);
+            }
+        }
+        map
+    }
 }
 
 impl Default for PpoConfig {
@@ -94,6 +130,7 @@ impl Default for PpoConfig {
             reward_clip: 10.0,
             target_kl: None,
             episode_sync_iterations: 8,
+            warm_start: None,
         }
     }
 }

@@ -50,7 +50,7 @@ use gait_env::{BoxSpace, Env, derive_rng, derive_seed_indexed};
 
 pub use checkpoint::PPO_CHECKPOINT_FILE;
 use collect::StepAll;
-pub use config::PpoConfig;
+pub use config::{PpoConfig, WarmStart};
 pub use metrics::{IterationMetrics, PPO_METRICS_FILE};
 
 use self::agent::Agent;

@@ -52,6 +52,11 @@ struct ContinuousArgs {
     /// Environment (control) steps to learn for (overrides joint_walk.total_steps).
     #[arg(long)]
     steps: Option<u64>,
+    /// Begin from the policy of another `walk continuous` run (its directory):
+    /// PPO's networks and normalisers, the command's parts new inputs (overrides
+    /// joint_walk.init_from).
+    #[arg(long, value_name = "DIR")]
+    init_from: Option<PathBuf>,
     /// Print the result as JSON.
     #[arg(long)]
     json: bool,
@@ -222,6 +227,9 @@ fn continuous(robot_path: &Path, a: &ContinuousArgs) -> Result<()> {
             "preset {name} has no [joint_walk] table: `walk continuous` needs one (the preset joint_walk has it)"
         );
     };
+    if let Some(dir) = &a.init_from {
+        settings.init_from = Some(std::path::absolute(dir).unwrap_or_else(|_| dir.clone()));
+    }
     if let Some(steps) = a.steps {
         settings.total_steps = steps;
         settings
