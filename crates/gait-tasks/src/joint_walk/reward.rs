@@ -109,12 +109,17 @@ pub fn reward(w: &JointWalkRewards, target_m_s: f64, phase: f64, m: &Motion) -> 
 /// command earns exp(-1) = 0.37 of `velocity`, walking it 1); `progress` pays the
 /// share of the command's speed made good along it, from the first shuffle, and
 /// nothing to standing; and under a zero command `gait` and `clearance` are off,
-/// so that standing still is what pays.
+/// so that standing still is what pays. `progress` is never below 0: every term
+/// that can cost is bounded (the heading's by its leash), so that staying up
+/// pays more than falling whatever the command.
 pub fn command_reward(w: &JointWalkRewards, command: &Command, phase: f64, m: &Motion) -> Reward {
     let [cx, cy, cw] = command.parts();
     let c2 = cx * cx + cy * cy;
+    // Progress the wrong way earns nothing rather than a cost: at -1 a step, a
+    // walker told to go back that could only walk forward paid 200-500 over a
+    // command's 4-10 s against `fall`'s 10, and learned to fall.
     let progress = if c2.sqrt() >= STILL_M_S {
-        ((m.forward_m_s * cx + m.lateral_m_s * cy) / c2).clamp(-1.0, 1.0) as f32
+        ((m.forward_m_s * cx + m.lateral_m_s * cy) / c2).clamp(0.0, 1.0) as f32
     } else {
         0.0
     };
@@ -311,5 +316,20 @@ mod tests {
                 .unwrap()
                 < 0.01
         );
+        // Walking forward when told to go back earns no progress, and costs
+        // nothing for it: a fall must not pay better.
+        let back = Command {
+            vx_m_s: -0.1,
+            ..Command::default()
+        };
+        let forward = Motion {
+            forward_m_s: 0.2,
+            ..still()
+        };
+        assert_eq!(
+            command_reward(&w, &back, 0.25, &forward).term("progress"),
+            Some(0.0)
+        );
+        assert!(command_reward(&w, &back, 0.25, &forward).total() > 0.0);
     }
 }
