@@ -366,9 +366,9 @@ mod tests {
     fn within_is_twenty_percent_or_the_absolute_tolerance() {
         let t = TRACKING_TOLERANCE;
         assert_eq!(row([0.25, 0.0, 0.0], [0.21, 0.0, 0.0]).within(t), [true; 3]);
-        assert_eq!(row([0.25, 0.0, 0.0], [0.19, 0.0, 0.0]).within(t)[0], false);
+        assert!(!row([0.25, 0.0, 0.0], [0.19, 0.0, 0.0]).within(t)[0]);
         // 20 % of 0.05 is 0.01: 2 cm/s applies.
-        assert_eq!(row([0.05, 0.0, 0.0], [0.031, 0.0, 0.0]).within(t)[0], true);
+        assert!(row([0.05, 0.0, 0.0], [0.031, 0.0, 0.0]).within(t)[0]);
         assert_eq!(
             row([0.0, 0.0, 1.0], [0.0, 0.03, 0.7]).within(t),
             [true, false, false]

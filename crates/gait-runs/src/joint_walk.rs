@@ -299,14 +299,14 @@ impl TrackingError {
     }
 
     fn close(&mut self) {
-        if let Some((command, sum, _, kept)) = self.current.take() {
-            if kept > 0 {
-                let n = f64::from(kept);
-                let e2: f64 = (command.parts().iter().zip(sum).zip(self.sigma))
-                    .map(|((c, s), w)| ((s / n - c) / w).powi(2))
-                    .sum();
-                self.errors.push(e2.sqrt());
-            }
+        if let Some((command, sum, _, kept)) = self.current.take()
+            && kept > 0
+        {
+            let n = f64::from(kept);
+            let e2: f64 = (command.parts().iter().zip(sum).zip(self.sigma))
+                .map(|((c, s), w)| ((s / n - c) / w).powi(2))
+                .sum();
+            self.errors.push(e2.sqrt());
         }
     }
 
