@@ -116,8 +116,8 @@ pub fn command_reward(w: &JointWalkRewards, command: &Command, phase: f64, m: &M
     let [cx, cy, cw] = command.parts();
     let c2 = cx * cx + cy * cy;
     // Progress the wrong way earns nothing rather than a cost: at -1 a step, a
-    // walker told to go back that could only walk forward paid 200-500 over a
-    // command's 4-10 s against `fall`'s 10, and learned to fall.
+    // walker told to go back that could only walk forward would pay 200-500 over
+    // a command's 4-10 s, where `fall` costs 10.
     let progress = if c2.sqrt() >= STILL_M_S {
         ((m.forward_m_s * cx + m.lateral_m_s * cy) / c2).clamp(0.0, 1.0) as f32
     } else {
