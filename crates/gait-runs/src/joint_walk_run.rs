@@ -12,7 +12,7 @@ use gait_robot::RobotModel;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, ResultExt};
-use crate::eval::{EvalSummary, TrialConfig, evaluate};
+use crate::eval::{EvalSummary, Gait, TrialConfig, evaluate};
 use crate::joint_walk::{JointWalkJob, JointWalkResult, JointWalkSettings, learn_joint_walk};
 use crate::joint_walker::JointWalkerGait;
 use crate::progress::Progress;
@@ -73,7 +73,18 @@ pub struct JointWalkRunSummary {
     pub trials: EvalSummary,
     /// The learning curve, a few rows.
     pub curve: Vec<CurvePoint>,
+    /// A command walker's moves and tracking table (`walk commands`, the
+    /// protocol's count of trials each); none for the walk straight on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub commands: Option<crate::command_walker::CommandsReport>,
+    /// A command walker's `goto` under the geometric controller (the preset's
+    /// `[goto]`, the protocol's count of markers); none for the walk straight on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goto: Option<crate::goto::TaskSummary>,
 }
+
+/// A command walker's `goto` trials in its folder (a `TaskReport`).
+pub const GOTO_TRIALS_FILE: &str = "goto.json";
 
 /// The learning curve of the PPO metrics in `walker` (none for another learner):
 /// eight rows, each over an eighth of the iterations, its episodes' means
@@ -144,15 +155,79 @@ pub fn joint_walk_of_run(
     progress.finish();
     write_json(&job.out.join(PROTOCOL_TRIALS_FILE), &report)?;
     let curve = learning_curve(&walker)?;
+    let (commands, goto) = if job.settings.task.commands.is_some() {
+        let (commands, goto) = command_measures(job, &walker, trials, progress)?;
+        (Some(commands), Some(goto))
+    } else {
+        (None, None)
+    };
     let summary = JointWalkRunSummary {
         result,
         learn_wall_s: curve.last().map(|c| c.wall_s),
         protocol,
         trials: report.summary,
         curve,
+        commands,
+        goto,
     };
     write_json(&job.out.join(SUMMARY_FILE), &summary)?;
     Ok(summary)
+}
+
+/// A command walker's measures: its moves and tracking table
+/// ([`crate::command_walker::measure_commands`], `trials` each, 10 s a tracking
+/// row, the zero command 30 s) written to `commands.json`, and `goto` over it
+/// (`trials` markers, the preset's `[goto]`) to [`GOTO_TRIALS_FILE`].
+fn command_measures(
+    job: &JointWalkJob<'_>,
+    walker: &Path,
+    trials: usize,
+    progress: &dyn Progress,
+) -> Result<(
+    crate::command_walker::CommandsReport,
+    crate::goto::TaskSummary,
+)> {
+    use crate::command_walker::{COMMANDS_FILE, STILL_SECONDS, commands_trials, measure_commands};
+    let sim = gait_sim::SimConfig {
+        wall_distance_m: JointWalkerGait::load(walker, job.robot)?
+            .wall_distance_m()
+            .unwrap_or(job.preset.sim.wall_distance_m),
+        ..job.preset.sim.clone()
+    };
+    let base = TrialConfig {
+        trials,
+        seconds: 10.0,
+        seed: job.seed,
+        start_perturbation_deg: 2.0,
+        ..TrialConfig::default()
+    };
+    progress.stage(
+        "command walker: the moves and the tracking",
+        commands_trials(&base) as u64,
+        "trials",
+    );
+    let commands = measure_commands(walker, job.robot, &sim, &base, 10.0, STILL_SECONDS, &|| {
+        progress.inc(1)
+    })
+    .context("the command walker's moves and tracking")?;
+    progress.finish();
+    write_json(&job.out.join(COMMANDS_FILE), &commands)?;
+    progress.stage("command walker: goto", trials as u64, "markers");
+    let goto = crate::command_goto::evaluate_command_goto(
+        walker,
+        job.robot,
+        &sim,
+        &job.preset.goto,
+        &Default::default(),
+        trials,
+        job.seed,
+        base.start_perturbation_deg,
+        &mut |_| progress.inc(1),
+    )
+    .context("goto over the command walker")?;
+    progress.finish();
+    write_json(&job.out.join(GOTO_TRIALS_FILE), &goto)?;
+    Ok((commands, goto.summary))
 }
 
 /// The reproduction's step: the preset's `[joint_walk]` learned in `out/joint_walk/`
@@ -241,6 +316,22 @@ pub fn joint_walk_md(s: &JointWalkRunSummary) -> String {
             ));
         }
         md.push('\n');
+    }
+    if let Some(c) = &s.commands {
+        md.push_str("As a command walker:\n\n");
+        md.push_str(&crate::command_walker::commands_md(c));
+        md.push('\n');
+    }
+    if let Some(g) = &s.goto {
+        md.push_str(&format!(
+            "The `goto` task over it, a geometric controller choosing its commands (the DQN task's markers): {}/{} markers reached by ground truth, {} falls, {} s a success on average, {:.1} cm and {:.1}° off at the end on average.\n\n",
+            g.successes,
+            g.trials,
+            g.falls,
+            opt(g.mean_time_s, 1),
+            100.0 * g.mean_final_distance_m,
+            g.mean_heading_error_deg
+        ));
     }
     md
 }

@@ -94,11 +94,13 @@ fn a_preset_without_the_table_and_a_bad_budget_are_refused_before_writing() {
 #[test]
 fn reproduce_learns_a_presets_continuous_walk_tries_it_and_reports_it() {
     let out = absent_dir("reproduce-joint-walk");
-    // The smoke reproduction with the tiny [joint_walk] table added.
+    // The smoke reproduction with the tiny [joint_walk] table added, a command
+    // walker's.
     let preset = out.with_extension("toml");
     let text = std::fs::read_to_string(common::smoke_preset()).unwrap()
         + "\n"
-        + &std::fs::read_to_string(common::tiny_joint_walk_preset()).unwrap();
+        + &std::fs::read_to_string(common::tiny_joint_walk_preset()).unwrap()
+        + "\n[joint_walk.task.commands]\nhold_s = [0.5, 1.0]\n";
     std::fs::write(&preset, text).unwrap();
     let reproduce = || {
         gaitlab()
@@ -134,10 +136,19 @@ fn reproduce_learns_a_presets_continuous_walk_tries_it_and_reports_it() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("trials.json")).unwrap()).unwrap();
     assert_eq!(trials["rows"].as_array().map(Vec::len), Some(2));
     assert_eq!(trials["wall_distance_m"], 3.0, "the protocol's wall");
+    // The command walker's moves, tracking and goto, two trials each.
+    assert_eq!(summary["commands"]["moves"].as_array().map(Vec::len), Some(6));
+    assert_eq!(summary["commands"]["tracking"][0]["trials"], 2);
+    assert_eq!(summary["goto"]["trials"], 2);
+    for file in ["commands.json", "goto.json"] {
+        assert!(dir.join(file).is_file(), "{file}");
+    }
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         report.contains("## Level 2: the walk by continuous control (beyond the paper)")
-            && report.contains("| steps | wall time (s) | episodes ended |"),
+            && report.contains("| steps | wall time (s) | episodes ended |")
+            && report.contains("| walk_backward |")
+            && report.contains("The `goto` task over it"),
         "{report}"
     );
     let stdout = String::from_utf8_lossy(&run.stdout);
