@@ -1,7 +1,7 @@
 //! The command walker's moves and tracking: the activities of level 2 done by one
 //! learned walker holding one velocity command each (`eval walker:DIR --activity
 //! NAME`), measured by the activities' own goals, and how closely it follows
-//! commands over its range (`walk tracking DIR`).
+//! commands over its range (`walk commands DIR`).
 
 use gait_robot::RobotModel;
 use gait_sim::SimConfig;

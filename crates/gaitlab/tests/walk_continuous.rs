@@ -137,7 +137,10 @@ fn reproduce_learns_a_presets_continuous_walk_tries_it_and_reports_it() {
     assert_eq!(trials["rows"].as_array().map(Vec::len), Some(2));
     assert_eq!(trials["wall_distance_m"], 3.0, "the protocol's wall");
     // The command walker's moves, tracking and goto, two trials each.
-    assert_eq!(summary["commands"]["moves"].as_array().map(Vec::len), Some(6));
+    assert_eq!(
+        summary["commands"]["moves"].as_array().map(Vec::len),
+        Some(6)
+    );
     assert_eq!(summary["commands"]["tracking"][0]["trials"], 2);
     assert_eq!(summary["goto"]["trials"], 2);
     for file in ["commands.json", "goto.json"] {
