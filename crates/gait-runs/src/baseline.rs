@@ -14,8 +14,42 @@ use crate::error::{Result, ResultExt, RunError};
 use crate::eval::{EvalReport, Gait, TrialConfig, TrialResult, evaluate_recorded};
 use crate::replay::Replay;
 
-/// The walking modes of Table 4.
+pub mod load;
+
+/// Sonar distance at which a walk by velocity ends at its next step, metres: one
+/// step and the end double support (about 1 s, 0.16 m at `quick`'s pace) then
+/// leave the chest about 0.2 m from the obstacle, the sonars' shortest range.
+pub const STOP_AT_OBSTACLE_M: f64 = 0.4;
+
+/// The walking modes of Table 4 (the paper's comparison: NAOqi's two walks).
 pub const MODES: [&str; 2] = ["normal", "fast"];
+
+/// Every walking mode: Table 4's, then the closed-loop walks by velocity
+/// ([`WalkSettings::preset`] documents each).
+pub const ALL_MODES: [&str; 6] = ["normal", "fast", "steady", "quick", "side", "turn"];
+
+/// The modes that walk a forward course, which a reproduction's robustness table
+/// runs: Table 4's and the closed-loop `steady` and `quick`.
+pub const COURSE_MODES: [&str; 4] = ["normal", "fast", "steady", "quick"];
+
+/// A baseline gait by name: a mode of [`ALL_MODES`] or a settings file
+/// (`FILE.toml`, [`settings_from_toml`]), for trials of `seconds`.
+pub fn gait_named(name: &str, robot: &RobotModel, seconds: f64) -> Result<BaselineGait> {
+    if !name.ends_with(".toml") {
+        if !ALL_MODES.contains(&name) {
+            return Err(RunError::UnknownMode {
+                mode: name.to_owned(),
+            });
+        }
+        return BaselineGait::preset(name, robot, seconds);
+    }
+    let path = std::path::Path::new(name);
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| RunError::invalid(name, "(unreadable)", e.to_string()))?;
+    let settings = settings_from_toml(&text, robot)
+        .map_err(|e| RunError::invalid(name, "(invalid walk settings)", e))?;
+    BaselineGait::for_seconds(name, settings, robot, seconds)
+}
 
 pub use crate::paper::{PaperRow, table_4 as paper_row};
 
@@ -26,7 +60,7 @@ pub struct BaselineGait {
     mode: String,
     settings: WalkSettings,
     robot: RobotModel,
-    distance_m: f64,
+    walk: WalkCommand,
     engine: Option<WalkEngine>,
 }
 
@@ -46,9 +80,30 @@ impl BaselineGait {
             mode: mode.to_owned(),
             settings,
             robot: robot.clone(),
-            distance_m,
+            walk: WalkCommand::Distance(distance_m),
             engine: None,
         })
+    }
+
+    /// A baseline walk with these settings for trials of `seconds`: a walk by
+    /// velocity (the settings' `velocity`) planned a little longer than the trial, or
+    /// a straight walk of `seconds` times its planned speed.
+    pub fn for_seconds(
+        mode: &str,
+        settings: WalkSettings,
+        robot: &RobotModel,
+        seconds: f64,
+    ) -> Result<BaselineGait> {
+        let velocity = settings.velocity;
+        let plan_s = seconds + settings.start_double_support_s + settings.end_double_support_s;
+        let period = settings.step_period_s;
+        let mut gait = BaselineGait::new(mode, settings, robot, 0.0)?;
+        gait.walk = match velocity {
+            // One step more than the trial, so that the plan never ends before it.
+            Some(v) => WalkCommand::Velocity(v, plan_s + period),
+            None => WalkCommand::Distance(seconds * gait.settings.expected_speed()),
+        };
+        Ok(gait)
     }
 
     /// The preset mode (`normal`, `fast`) on the robot's walking body (its file's
@@ -59,6 +114,9 @@ impl BaselineGait {
             mode: mode.to_owned(),
         })?;
         let settings = settings.with_body(walk_body(robot)?);
+        if settings.velocity.is_some() {
+            return BaselineGait::for_seconds(mode, settings, robot, seconds);
+        }
         let distance = (seconds * settings.expected_speed()).max(settings.step_length_m);
         BaselineGait::new(mode, settings, robot, distance)
     }
@@ -118,6 +176,8 @@ pub fn measured_from(sensors: &Sensors, robot: &RobotModel) -> Measured {
         torso_angle_x: sensors.imu.angle_x,
         torso_angle_y: sensors.imu.angle_y,
         feet,
+        yaw: sensors.imu.yaw,
+        gyro: sensors.imu.gyro,
     }
 }
 
@@ -132,7 +192,7 @@ impl Gait for BaselineGait {
 
     fn start(&mut self, world: &mut World) -> Result<()> {
         let mut engine = WalkEngine::new(self.settings.clone(), &self.robot)?;
-        engine.command(WalkCommand::Distance(self.distance_m))?;
+        engine.command(self.walk)?;
         world.set_targets_clamped(&self.robot.stand_init);
         self.engine = Some(engine);
         Ok(())
@@ -144,9 +204,15 @@ impl Gait for BaselineGait {
         })?;
         let measured = self
             .settings
-            .stabilizer
-            .enabled
+            .needs_measured()
             .then(|| measured_from(sensors, &self.robot));
+        // A walk by velocity stops before an obstacle its sonars see (the wall of
+        // the trials); NAOqi's walk stops before obstacles too. Straight walks
+        // (`normal`, `fast`) walk their plan as before.
+        if self.settings.velocity.is_some() && sensors.sonar.iter().any(|d| *d < STOP_AT_OBSTACLE_M)
+        {
+            engine.stop();
+        }
         let out = engine.tick(measured.as_ref());
         world.set_targets_clamped(&out.joints);
         Ok(())

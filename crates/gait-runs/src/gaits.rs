@@ -147,12 +147,13 @@ impl GaitSpec {
             .split_once(':')
             .ok_or_else(|| refused(format!("expected one of {FORMS}")))?;
         match kind {
-            "baseline" if rest == "normal" || rest == "fast" || rest.ends_with(".toml") => {
+            "baseline" if crate::baseline::ALL_MODES.contains(&rest) || rest.ends_with(".toml") => {
                 Ok(GaitSpec::Baseline(rest.to_owned()))
             }
-            "baseline" => Err(refused(
-                "baseline modes are normal, fast, or a FILE.toml of walk settings".to_owned(),
-            )),
+            "baseline" => Err(refused(format!(
+                "baseline modes are {}, or a FILE.toml of walk settings",
+                crate::baseline::ALL_MODES.join(", ")
+            ))),
             "poses" => {
                 let (file, list) = rest
                     .rsplit_once(':')
@@ -254,9 +255,8 @@ pub fn build(
             let body = std::fs::read_to_string(path).map_err(io("reading walk settings", path))?;
             let settings = crate::baseline::settings_from_toml(&body, robot)
                 .map_err(parse("invalid walk settings", path))?;
-            let distance = seconds * settings.expected_speed();
-            Ok(Box::new(BaselineGait::new(
-                mode, settings, robot, distance,
+            Ok(Box::new(BaselineGait::for_seconds(
+                mode, settings, robot, seconds,
             )?))
         }
         GaitSpec::Baseline(mode) => Ok(Box::new(BaselineGait::preset(mode, robot, seconds)?)),

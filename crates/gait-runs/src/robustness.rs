@@ -275,10 +275,10 @@ pub const ROBUSTNESS_DIR: &str = "robustness";
 /// The table, as JSON.
 pub const ROBUSTNESS_FILE: &str = "robustness.json";
 
-/// The gaits a reproduction's table runs: the baseline's modes, every walker of
+/// The gaits a reproduction's table runs: the baseline's forward modes, every walker of
 /// `walk_dir` and every cycle extracted from one.
 pub fn gaits_of_run(walk_dir: &std::path::Path) -> Result<Vec<String>> {
-    let mut gaits: Vec<String> = crate::baseline::MODES
+    let mut gaits: Vec<String> = crate::baseline::COURSE_MODES
         .iter()
         .map(|m| format!("baseline:{m}"))
         .collect();

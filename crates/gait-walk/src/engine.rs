@@ -46,6 +46,10 @@ pub enum WalkCommand {
     /// Straight ahead with full steps, as many as fit, with start and end double
     /// support, in this time, seconds (the StandInit transition comes before it).
     Duration(f64),
+    /// By velocity (forward, sideways, turning) for this time, seconds: as many
+    /// steps as fit, as [`Duration`](Self::Duration); the path the feet follow is
+    /// steered by the heading feedback when it is on.
+    Velocity(crate::path::Velocity, f64),
 }
 
 /// One tick's output: the servo targets and the plan, for logging.
@@ -97,6 +101,12 @@ pub struct WalkEngine {
     /// Tick at which the transition (if any) began and the plan begins.
     transition_start: u64,
     plan_start: u64,
+    /// The next step the heading feedback steers at its start.
+    next_steer: usize,
+    /// The gyro, low-pass filtered, rad/s.
+    gyro: [f64; 3],
+    /// The last tick's joint targets before the servo lead (for its extrapolation).
+    last_joints: Option<Joints<f64>>,
 }
 
 impl WalkEngine {
@@ -162,6 +172,9 @@ impl WalkEngine {
             plan: None,
             transition_start: 0,
             plan_start: 0,
+            next_steer: 0,
+            gyro: [0.0; 3],
+            last_joints: None,
         })
     }
 
@@ -205,6 +218,19 @@ impl WalkEngine {
             });
         }
         let s = &self.settings;
+        if let WalkCommand::Velocity(v, seconds) = cmd {
+            let probe = WalkSettings {
+                velocity: Some(v),
+                ..s.clone()
+            };
+            probe.validate()?;
+            let plan =
+                FootstepPlan::omni(s, self.feet, v, seconds).ok_or(WalkError::BadCommand {
+                    reason: "too short for one step and the closing step",
+                    value: seconds,
+                })?;
+            return Ok(self.begin(plan));
+        }
         let distance = match cmd {
             WalkCommand::Distance(d) if d.is_finite() && d >= 0.0 => d,
             WalkCommand::Distance(d) => {
@@ -213,6 +239,7 @@ impl WalkEngine {
                     value: d,
                 });
             }
+            WalkCommand::Velocity(..) => unreachable!("planned above"),
             WalkCommand::Duration(t) => {
                 let fit = ((t - s.start_double_support_s - s.end_double_support_s)
                     / s.step_period_s
@@ -229,6 +256,13 @@ impl WalkEngine {
             }
         };
         let plan = FootstepPlan::straight(s, self.feet, distance);
+        Ok(self.begin(plan))
+    }
+
+    /// Starts a plan: after the transition when standing, else at once.
+    fn begin(&mut self, plan: FootstepPlan) -> &FootstepPlan {
+        let s = &self.settings;
+        self.next_steer = 0;
         if self.phase == Phase::Standing {
             self.phase = Phase::Transition;
             self.transition_start = self.tick;
@@ -240,7 +274,47 @@ impl WalkEngine {
             self.phase = Phase::Walking;
             self.plan_start = self.tick;
         }
-        Ok(self.plan.insert(plan))
+        self.plan.insert(plan)
+    }
+
+    /// Ends a walk by velocity at the next step: the step after the one under way
+    /// closes the feet, then the end double support. Returns whether the plan
+    /// changed (not for a straight walk, nor a walk already closing or stopped).
+    pub fn stop(&mut self) -> bool {
+        if self.phase != Phase::Walking {
+            return false;
+        }
+        let t = (self.tick as f64 - self.plan_start as f64) * self.settings.dt_s;
+        self.plan.as_mut().is_some_and(|p| p.stop(t))
+    }
+
+    /// The feedback of a walk by velocity before this tick's plan is read: the gyro
+    /// filtered, and at the start of each step the heading steered.
+    fn feed_back(&mut self, measured: Option<&Measured>) {
+        let f = &self.settings.feedback;
+        let Some(m) = measured.filter(|_| f.enabled()) else {
+            return;
+        };
+        let a = f.gyro_filter;
+        self.gyro = [0, 1, 2].map(|k| a * self.gyro[k] + (1.0 - a) * m.gyro[k]);
+        if f.heading_gain == 0.0 || !matches!(self.phase, Phase::Walking) {
+            return;
+        }
+        let t = (self.tick as f64 - self.plan_start as f64) * self.settings.dt_s;
+        let (gain, max) = (f.heading_gain, f.max_heading_step_rad);
+        let Some(plan) = self.plan.as_mut() else {
+            return;
+        };
+        if plan.step_begun(t).is_some_and(|i| i >= self.next_steer) {
+            // The turn at the step's start, not the mean over the step before it:
+            // averaged, 1 cm bumps fell in 4 of 100 `steady` trials instead of 2
+            // (docs/baseline.md).
+            let i = self.next_steer;
+            let feet = plan.feet_at(t);
+            let planned = 0.5 * (feet[0].place.yaw + feet[1].place.yaw);
+            plan.steer(i, t, m.yaw - planned, gain, max);
+            self.next_steer = i + 1;
+        }
     }
 
     /// One control tick: the joint targets for now, then time moves on by `dt`.
@@ -250,6 +324,7 @@ impl WalkEngine {
         if self.phase == Phase::Transition && self.tick >= self.plan_start {
             self.phase = Phase::Walking;
         }
+        self.feed_back(measured);
         let phase = self.phase;
         // The preview controller runs through the transition too: the first weight
         // shift needs the CoM to start swinging a few pendulum time constants
@@ -290,7 +365,19 @@ impl WalkEngine {
         };
         torso.position[0] += fix.torso_shift[0];
         torso.position[1] += fix.torso_shift[1];
-        let (joints, reachable, clamped) = self.joint_targets(phase, &torso, &soles, &feet, &fix);
+        let (mut joints, reachable, mut clamped) =
+            self.joint_targets(phase, &torso, &soles, &feet, &fix);
+        if self.settings.servo_lead_s > 0.0 {
+            let now = joints;
+            if let Some(last) = self.last_joints {
+                let k = self.settings.servo_lead_s / self.settings.dt_s;
+                for j in joints.ids() {
+                    joints[j] = now[j] + k * (now[j] - last[j]);
+                }
+                clamped = self.clamp(&mut joints);
+            }
+            self.last_joints = Some(now);
+        }
         self.tick += 1;
         WalkTick {
             time_s,
@@ -340,11 +427,26 @@ impl WalkEngine {
         } else {
             self.solve(torso, soles)
         };
+        let f = &self.settings.feedback;
+        let gyro = if phase == Phase::Standing {
+            [0.0; 3]
+        } else {
+            self.gyro
+        };
         for (i, side) in [Side::Left, Side::Right].into_iter().enumerate() {
             if !feet[i].swinging {
                 let leg = &self.legs[side.index()];
                 joints[leg.ankle_pitch] += fix.ankle_pitch;
                 joints[leg.ankle_roll] += fix.ankle_roll;
+                // Gyro balance (B-Human's): a forward pitch rate turns the ankle and
+                // the hip back, a rightward roll rate the ankle and hip roll left.
+                // Zero gains add exactly nothing, so `normal` and `fast` are as before.
+                if f.enabled() {
+                    joints[leg.ankle_pitch] += f.gyro_ankle_pitch * gyro[1];
+                    joints[leg.hip_pitch] += f.gyro_hip_pitch * gyro[1];
+                    joints[leg.ankle_roll] += f.gyro_ankle_roll * gyro[0];
+                    joints[leg.hip_roll] += f.gyro_hip_roll * gyro[0];
+                }
             }
         }
         let clamped = self.clamp(&mut joints);

@@ -11,7 +11,9 @@
 //! shortened to end exactly on the distance, and a closing step brings the other
 //! foot alongside.
 
+use crate::path::{PathSegment, Velocity};
 use crate::settings::WalkSettings;
+use crate::swing::SwingProfile;
 use gait_robot::Side;
 
 /// Where a foot rests: the ankle projected on the floor and its yaw.
@@ -63,6 +65,24 @@ pub struct FootstepPlan {
     zmp_offset_x: f64,
     step_height: f64,
     step_length: f64,
+    profile: SwingProfile,
+    /// For a walk by velocity: the path its feet follow.
+    path: Option<OmniPath>,
+}
+
+/// The path of a walk by velocity: what was commanded and what the feet now follow.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct OmniPath {
+    /// The commanded path (never changed).
+    commanded: PathSegment,
+    /// The path the remaining steps follow (the commanded one, turned by feedback).
+    current: PathSegment,
+    /// Half the foot separation, metres.
+    half: f64,
+    /// The steps that follow the path; the one after them is the closing step.
+    advancing: usize,
+    /// The foot that steps first.
+    first: Side,
 }
 
 fn index(side: Side) -> usize {
@@ -125,7 +145,175 @@ impl FootstepPlan {
             zmp_offset_x: settings.zmp_offset_x_m,
             step_height: settings.step_height_m,
             step_length: s,
+            profile: settings.swing_profile,
+            path: None,
         }
+    }
+
+    /// A walk by velocity from the feet `start` (left, right): as many steps as fit in
+    /// `seconds` with the start and end double support (at least one step and the
+    /// closing step), each foot landing where the path is at the end of its step, to
+    /// its side by half the foot separation plus half the step's sideways share (so
+    /// that the foot that leads sideways steps out and the other closes to the
+    /// separation). The foot that leads sideways (or into the turn) steps first.
+    /// `None` when not even one step and the closing step fit.
+    pub fn omni(
+        settings: &WalkSettings,
+        start: [FootPlace; 2],
+        velocity: Velocity,
+        seconds: f64,
+    ) -> Option<FootstepPlan> {
+        let t = settings.step_period_s;
+        let fit = ((seconds - settings.start_double_support_s - settings.end_double_support_s) / t
+            + 1e-9)
+            .floor();
+        if fit.is_nan() || fit < 2.0 {
+            return None;
+        }
+        let first =
+            if velocity.left_m_s > 0.0 || (velocity.left_m_s == 0.0 && velocity.turn_rad_s > 0.0) {
+                Side::Left
+            } else {
+                Side::Right
+            };
+        let yaw = 0.5 * (start[0].yaw + start[1].yaw);
+        let pose = [
+            0.5 * (start[0].x + start[1].x),
+            0.5 * (start[0].y + start[1].y),
+            yaw,
+        ];
+        let segment = PathSegment {
+            t0_s: 0.0,
+            pose,
+            velocity,
+        };
+        let mut plan = FootstepPlan {
+            steps: Vec::new(),
+            start,
+            period: t,
+            double_support: settings.double_support_ratio * t,
+            start_ds: settings.start_double_support_s,
+            end_ds: settings.end_double_support_s,
+            zmp_offset_x: settings.zmp_offset_x_m,
+            step_height: settings.step_height_m,
+            step_length: velocity.forward_m_s * t,
+            profile: settings.swing_profile,
+            path: Some(OmniPath {
+                commanded: segment,
+                current: segment,
+                half: 0.5 * settings.foot_separation_m,
+                advancing: fit as usize - 1,
+                first,
+            }),
+        };
+        plan.plan_steps_from(0);
+        Some(plan)
+    }
+
+    /// (Re)plans steps `from..` of a walk by velocity along its current path.
+    fn plan_steps_from(&mut self, from: usize) {
+        let Some(path) = self.path else { return };
+        let mut feet = self.feet_before(from.min(self.steps.len()));
+        self.steps.truncate(from);
+        let t = self.period;
+        let extra = 0.5 * (path.current.velocity.left_m_s * t).abs();
+        let lateral = |side: Side| match side {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        };
+        let place = |pose: [f64; 3], offset: f64| {
+            let (s, c) = pose[2].sin_cos();
+            FootPlace {
+                x: pose[0] - s * offset,
+                y: pose[1] + c * offset,
+                yaw: pose[2],
+            }
+        };
+        let side_of = |k: usize| {
+            if k.is_multiple_of(2) {
+                path.first
+            } else {
+                path.first.other()
+            }
+        };
+        for k in from..=path.advancing {
+            let foot = side_of(k);
+            let to = if k < path.advancing {
+                let pose = path.current.at((k + 1) as f64 * t);
+                place(pose, lateral(foot) * (path.half + extra))
+            } else {
+                // The closing step: beside the last foot at the separation.
+                let pose = path.current.at(path.advancing as f64 * t);
+                let last = lateral(foot.other()) * (path.half + extra);
+                place(pose, last - lateral(foot.other()) * 2.0 * path.half)
+            };
+            self.steps.push(Footstep {
+                foot,
+                from: feet[index(foot)],
+                to,
+                start_s: self.start_ds + k as f64 * t,
+            });
+            feet[index(foot)] = to;
+        }
+    }
+
+    /// Heading feedback for a walk by velocity, at plan time `t_s`: `yaw_to_world`
+    /// (radians) is how far the world is turned from the plan's frame (the measured
+    /// torso yaw minus the planned one). Compares the path's heading, in the world,
+    /// with the commanded one and turns the path of step `from` on by `gain` of the
+    /// difference, at most `max_turn_rad`; returns the turn (radians, 0 for a
+    /// straight plan or past the last step).
+    pub fn steer(
+        &mut self,
+        from: usize,
+        t_s: f64,
+        yaw_to_world: f64,
+        gain: f64,
+        max_turn_rad: f64,
+    ) -> f64 {
+        let Some(mut path) = self.path else {
+            return 0.0;
+        };
+        if from > path.advancing || from >= self.steps.len() {
+            return 0.0;
+        }
+        let tau = (t_s - self.start_ds).max(0.0);
+        let now = path.current.at(tau);
+        let error = now[2] + yaw_to_world - path.commanded.at(tau)[2];
+        let turn = (-gain * error).clamp(-max_turn_rad, max_turn_rad);
+        path.current = PathSegment {
+            t0_s: tau,
+            pose: [now[0], now[1], now[2] + turn],
+            velocity: path.current.velocity,
+        };
+        self.path = Some(path);
+        self.plan_steps_from(from);
+        turn
+    }
+
+    /// Ends a walk by velocity early: the first step not begun at plan time `t_s`
+    /// becomes the closing step, beside the last foot at the separation. Returns
+    /// whether the plan changed (a straight plan, or one already closing, does not).
+    pub fn stop(&mut self, t_s: f64) -> bool {
+        let Some(mut path) = self.path else {
+            return false;
+        };
+        let next = self.steps.iter().position(|st| st.start_s > t_s);
+        match next {
+            Some(i) if i >= 1 && i < path.advancing => {
+                path.advancing = i;
+                self.path = Some(path);
+                self.plan_steps_from(i);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The index of the step that starts at or before plan time `t` and after all
+    /// others that do (the step under way, or the last begun), if any has begun.
+    pub fn step_begun(&self, t: f64) -> Option<usize> {
+        self.steps.iter().rposition(|st| st.start_s <= t)
     }
 
     /// Total length of the plan, seconds.
@@ -246,7 +434,7 @@ impl FootstepPlan {
         let mut out = self.feet_before(i).map(rest);
         let s = (t - st.start_s - self.double_support) / (self.period - self.double_support);
         if s > 0.0 {
-            let (p, yaw) = crate::swing::swing_foot(&st.from, &st.to, self.step_height, s);
+            let (p, yaw) = self.profile.foot(&st.from, &st.to, self.step_height, s);
             out[index(st.foot)] = FootState {
                 place: FootPlace {
                     x: p[0],

@@ -59,15 +59,18 @@
 //!   legs' own motion moves the real CoM, which the plan ignores.
 //! - The pendulum height is constant and the torso upright; no torso sway
 //!   (NAOqi's `TorsoWx`/`TorsoWy` = 0 defaults).
-//! - Straight walks only: the plan has no turning or side steps, though feet carry a
-//!   yaw and the IK handles it. With one HipYawPitch for both legs, turned feet at
-//!   different positions get a small foot-yaw error (reported; below 3° for feet
-//!   within ±0.175 rad of the torso).
+//! - `normal` and `fast` walk straight; a walk by velocity ([`path`],
+//!   [`FootstepPlan::omni`]) turns and steps sideways. With one HipYawPitch for both
+//!   legs, turned feet at different positions get a small foot-yaw error (reported;
+//!   below 3° for feet within ±0.175 rad of the torso).
 //! - Kajita's LQ preview, not Wieber's constrained QP: the ZMP is not kept inside the
 //!   support polygon by constraint, only by tracking (error below 5 mm in the model).
 //! - The step period (0.4 s) is our choice: NAOqi's absolute step frequency was not
 //!   found. The stabiliser is untuned and off by default.
-//! - Open loop by default: nothing here knows whether the simulated robot follows.
+//! - Open loop by default. A walk by velocity can steer its path by the inertial
+//!   unit's heading and balance on the gyro ([`FeedbackSettings`]) and be stopped at
+//!   its next step; steps are not timed by the FSRs and the swing foot does not know
+//!   the ground's height.
 
 #![deny(unsafe_code)]
 
@@ -76,6 +79,7 @@ pub mod error;
 pub mod footstep;
 pub mod frame;
 pub mod kinematics;
+pub mod path;
 pub mod pendulum;
 pub mod preview;
 pub mod settings;
@@ -85,5 +89,7 @@ pub mod swing;
 pub use engine::{Phase, WalkCommand, WalkEngine, WalkTick};
 pub use error::{SettingsError, WalkError};
 pub use footstep::FootstepPlan;
-pub use settings::{StabilizerSettings, WalkSettings};
+pub use path::Velocity;
+pub use settings::{FeedbackSettings, StabilizerSettings, WalkSettings};
 pub use stabilizer::{FootPressure, Measured};
+pub use swing::SwingProfile;

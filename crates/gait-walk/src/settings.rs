@@ -8,6 +8,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::SettingsError;
+use crate::path::Velocity;
+use crate::swing::SwingProfile;
 
 /// Physics step the control tick must be a multiple of, seconds (gait-sim's step).
 pub const PHYSICS_STEP_S: f64 = 0.002;
@@ -74,6 +76,83 @@ pub struct WalkSettings {
     pub transition_s: f64,
     /// The optional feedback from the foot sensors and the inertial unit.
     pub stabilizer: StabilizerSettings,
+    /// How the swing foot moves between lift-off and touch-down. Default
+    /// `minimum_jerk` (the `normal` and `fast` walks).
+    pub swing_profile: SwingProfile,
+    /// Heading and gyro feedback (B-Human's kind; off by default, see
+    /// [`FeedbackSettings`]).
+    pub feedback: FeedbackSettings,
+    /// The walk's velocity, when it walks by velocity (omnidirectional: forward,
+    /// sideways, turning) instead of straight ahead by step length. Default none:
+    /// straight ahead, `step_length_m` a step. With it, `step_length_m` is unused and
+    /// each foot lands where the commanded path is at the end of its step.
+    pub velocity: Option<Velocity>,
+    /// Phase lead of the servo targets, seconds: each leg target is sent as its
+    /// value extrapolated this far ahead along its last tick's change, to make up for
+    /// the servos' lag (about 0.08 s to 63 % of a step in our simulator, the paper's
+    /// motor response). Default 0 (none).
+    pub servo_lead_s: f64,
+}
+
+/// Closed-loop feedback of a walk by velocity (all gains 0 by default: open loop).
+///
+/// - **Heading**: at the start of each step the inertial unit's yaw is compared with
+///   the yaw the path commands for now; `heading_gain` of the difference (at most
+///   `max_heading_step_rad`) turns the path that the next footsteps follow, so the
+///   walk follows the commanded path, not dead reckoning.
+/// - **Gyro balance** (B-Human's walk: `WalkingEngine`'s gyro balance factors; HULKs
+///   the same values): the gyro filtered as `gyro_filter · old + (1 − gyro_filter) ·
+///   new` is added, times a gain, to the ankle and hip of the feet on the floor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeedbackSettings {
+    /// Fraction of the heading error taken out at each step (no unit, 0 to 1).
+    /// Default 0 (off).
+    pub heading_gain: f64,
+    /// Largest heading correction of one step, radians. Default 0.1.
+    pub max_heading_step_rad: f64,
+    /// Weight of the old value in the gyro's low-pass filter (no unit). Default 0.6
+    /// (B-Human: 0.6 old + 0.4 new, shared/SPEC.md).
+    pub gyro_filter: f64,
+    /// Support AnklePitch per rad/s of filtered pitch rate, rad/(rad/s). Default 0;
+    /// B-Human and HULKs use 0.05 (shared/SPEC.md).
+    pub gyro_ankle_pitch: f64,
+    /// Support HipPitch per rad/s of filtered pitch rate, rad/(rad/s). Default 0;
+    /// B-Human and HULKs use 0.01 (shared/SPEC.md).
+    pub gyro_hip_pitch: f64,
+    /// Support AnkleRoll per rad/s of filtered roll rate, rad/(rad/s). Default 0.
+    pub gyro_ankle_roll: f64,
+    /// Support HipRoll per rad/s of filtered roll rate, rad/(rad/s). Default 0.
+    pub gyro_hip_roll: f64,
+}
+
+impl Default for FeedbackSettings {
+    fn default() -> Self {
+        FeedbackSettings {
+            heading_gain: 0.0,
+            max_heading_step_rad: 0.1,
+            gyro_filter: 0.6,
+            gyro_ankle_pitch: 0.0,
+            gyro_hip_pitch: 0.0,
+            gyro_ankle_roll: 0.0,
+            gyro_hip_roll: 0.0,
+        }
+    }
+}
+
+impl FeedbackSettings {
+    /// Whether any gain is on (the engine then needs measured values).
+    pub fn enabled(&self) -> bool {
+        [
+            self.heading_gain,
+            self.gyro_ankle_pitch,
+            self.gyro_hip_pitch,
+            self.gyro_ankle_roll,
+            self.gyro_hip_roll,
+        ]
+        .iter()
+        .any(|g| *g != 0.0)
+    }
 }
 
 /// The light stabiliser (off by default; see [`crate::stabilizer`]).
@@ -132,6 +211,10 @@ impl WalkSettings {
             zmp_offset_x_m: 0.020,
             transition_s: 0.1,
             stabilizer: StabilizerSettings::default(),
+            swing_profile: SwingProfile::MinimumJerk,
+            feedback: FeedbackSettings::default(),
+            velocity: None,
+            servo_lead_s: 0.0,
         }
     }
 
@@ -167,16 +250,93 @@ impl WalkSettings {
         }
     }
 
-    /// The preset of that name (`normal`, `fast`).
+    /// The preset of that name: `normal`, `fast` (NAOqi's two walks, open loop,
+    /// Table 4) and the closed-loop walks by velocity `steady`, `quick`, `side` and
+    /// `turn`.
     pub fn preset(name: &str) -> Option<WalkSettings> {
         match name {
             "normal" => Some(WalkSettings::normal()),
             "fast" => Some(WalkSettings::fast()),
+            "steady" => Some(WalkSettings::steady()),
+            "quick" => Some(WalkSettings::quick()),
+            "side" => Some(WalkSettings::side()),
+            "turn" => Some(WalkSettings::turn()),
             _ => None,
         }
     }
 
-    /// Steady walking speed of the plan, m/s: one step length per step period.
+    /// The closed loop of the walks by velocity: heading feedback (half the error a
+    /// step) and B-Human's gyro balance on the support ankle and hip pitch (0.05 and
+    /// 0.01 rad per rad/s, the gyro filtered 0.6 old + 0.4 new; shared/SPEC.md).
+    pub fn closed_loop() -> FeedbackSettings {
+        FeedbackSettings {
+            heading_gain: 0.5,
+            gyro_ankle_pitch: 0.05,
+            gyro_hip_pitch: 0.01,
+            ..FeedbackSettings::default()
+        }
+    }
+
+    /// `normal`'s pace (0.10 m/s planned, 0.4 s steps) as a walk by velocity with
+    /// the [`closed_loop`](Self::closed_loop) feedback.
+    pub fn steady() -> WalkSettings {
+        WalkSettings {
+            feedback: WalkSettings::closed_loop(),
+            velocity: Some(Velocity {
+                forward_m_s: 0.10,
+                ..Velocity::default()
+            }),
+            ..WalkSettings::normal()
+        }
+    }
+
+    /// The fastest walk found within the servos' torque (docs/baseline.md, "The
+    /// speed limit"): 0.08 m steps of 0.4 s (0.20 m/s planned), a double support of
+    /// a quarter of the step and the [`SwingProfile::Cubic`] swing, closed loop.
+    pub fn quick() -> WalkSettings {
+        WalkSettings {
+            double_support_ratio: 0.25,
+            swing_profile: SwingProfile::Cubic,
+            feedback: WalkSettings::closed_loop(),
+            velocity: Some(Velocity {
+                forward_m_s: 0.20,
+                ..Velocity::default()
+            }),
+            ..WalkSettings::normal()
+        }
+    }
+
+    /// Sideways to the left at 0.12 m/s planned (0.4 s steps), closed loop.
+    pub fn side() -> WalkSettings {
+        WalkSettings {
+            feedback: WalkSettings::closed_loop(),
+            velocity: Some(Velocity {
+                left_m_s: 0.12,
+                ..Velocity::default()
+            }),
+            ..WalkSettings::normal()
+        }
+    }
+
+    /// Turning left in place at 0.6 rad/s planned (0.4 s steps), closed loop.
+    pub fn turn() -> WalkSettings {
+        WalkSettings {
+            feedback: WalkSettings::closed_loop(),
+            velocity: Some(Velocity {
+                turn_rad_s: 0.6,
+                ..Velocity::default()
+            }),
+            ..WalkSettings::normal()
+        }
+    }
+
+    /// Whether the engine needs measured values each tick (stabiliser or feedback).
+    pub fn needs_measured(&self) -> bool {
+        self.stabilizer.enabled || self.feedback.enabled()
+    }
+
+    /// Steady walking speed of the plan, m/s: one step length per step period, or
+    /// the forward speed of a walk by velocity.
     ///
     /// ```
     /// use gait_walk::WalkSettings;
@@ -184,7 +344,10 @@ impl WalkSettings {
     /// assert!((WalkSettings::fast().expected_speed() - 0.15).abs() < 1e-12);
     /// ```
     pub fn expected_speed(&self) -> f64 {
-        self.step_length_m / self.step_period_s
+        match self.velocity {
+            Some(v) => v.forward_m_s,
+            None => self.step_length_m / self.step_period_s,
+        }
     }
 
     /// CoM height of the pendulum, metres: torso height plus the CoM offset.
@@ -261,7 +424,40 @@ impl WalkSettings {
                 0.05,
             ),
         ];
-        for (field, value, min, max) in checks.into_iter().chain(more) {
+        let f = &self.feedback;
+        let t = self.step_period_s;
+        let v = self.velocity.unwrap_or_default();
+        let feedback: [(&'static str, f64, f64, f64); 11] = [
+            ("servo_lead_s", self.servo_lead_s, 0.0, 0.2),
+            ("feedback.heading_gain", f.heading_gain, 0.0, 1.0),
+            (
+                "feedback.max_heading_step_rad",
+                f.max_heading_step_rad,
+                0.0,
+                0.5,
+            ),
+            ("feedback.gyro_filter", f.gyro_filter, 0.0, 0.99),
+            ("feedback.gyro_ankle_pitch", f.gyro_ankle_pitch, -0.5, 0.5),
+            ("feedback.gyro_hip_pitch", f.gyro_hip_pitch, -0.5, 0.5),
+            ("feedback.gyro_ankle_roll", f.gyro_ankle_roll, -0.5, 0.5),
+            ("feedback.gyro_hip_roll", f.gyro_hip_roll, -0.5, 0.5),
+            // A step's share of the path: as far as `step_length_m` allows forward
+            // and sideways, and a turn of at most 0.5 rad (HULKs' largest, SPEC.md).
+            (
+                "velocity.forward_m_s",
+                v.forward_m_s,
+                -0.08 / t - 1e-9,
+                0.08 / t + 1e-9,
+            ),
+            (
+                "velocity.left_m_s",
+                v.left_m_s,
+                -0.08 / t - 1e-9,
+                0.08 / t + 1e-9,
+            ),
+            ("velocity.turn_rad_s", v.turn_rad_s, -0.5 / t, 0.5 / t),
+        ];
+        for (field, value, min, max) in checks.into_iter().chain(more).chain(feedback) {
             // `!(..)` so that NaN fails too.
             if !(value >= min && value <= max) {
                 return Err(SettingsError::OutOfRange {

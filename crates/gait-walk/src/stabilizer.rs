@@ -40,6 +40,12 @@ pub struct Measured {
     pub torso_angle_y: f64,
     /// Left and right foot pressure; `None` for a foot off the floor.
     pub feet: [Option<FootPressure>; 2],
+    /// Torso yaw from the inertial unit since the start heading, radians (positive:
+    /// turned left). Read by the heading feedback.
+    pub yaw: f64,
+    /// Angular velocity of the torso in its own frame from the gyro, rad/s (x: rolling
+    /// to the right positive, y: pitching forward positive). Read by the gyro balance.
+    pub gyro: [f64; 3],
 }
 
 /// What the stabiliser changes this tick.

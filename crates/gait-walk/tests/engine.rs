@@ -305,6 +305,7 @@ fn stabilizer_is_off_by_default_and_acts_when_enabled() {
             }),
             None,
         ],
+        ..Measured::default()
     };
     let mut runs = Vec::new();
     for enabled in [false, true] {

@@ -3,7 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use gait_runs::baseline::{BaselineJob, BaselineRun, MODES, ModeSummary, run_baseline};
+use gait_runs::baseline::load::{LoadReport, joint_load};
+use gait_runs::baseline::{BaselineJob, BaselineRun, MODES, ModeSummary, gait_named, run_baseline};
 use gait_runs::eval::TrialConfig;
 use gait_runs::preset::Preset;
 use gait_runs::rundir::default_dir;
@@ -13,9 +14,24 @@ use crate::progress::Bars;
 /// Options of `gaitlab baseline`.
 #[derive(clap::Args, Debug)]
 pub struct BaselineArgs {
-    /// Walking mode; both when absent.
-    #[arg(long, value_parser = ["normal", "fast"])]
+    /// Walking mode of Table 4; both when absent. (The closed-loop modes, which
+    /// have no row in the paper, run through `eval baseline:MODE` and --joint-load.)
+    #[arg(long, value_parser = MODES)]
     mode: Option<String>,
+    /// Instead of Table 4: what the walk asks of each leg motor over steady steps
+    /// (commanded and measured speed, servo torque, against the ratings); a mode
+    /// (normal, fast, steady, quick, side, turn) or a FILE.toml of walk settings,
+    /// given once or more.
+    #[arg(long, value_name = "MODE|FILE.toml")]
+    joint_load: Vec<String>,
+    /// The window of --joint-load, seconds after the command: FROM,TO.
+    #[arg(
+        long,
+        value_name = "FROM,TO",
+        default_value = "2,4.4",
+        requires = "joint_load"
+    )]
+    window: String,
     /// Trials per mode (the paper: 10).
     #[arg(long, default_value_t = 10)]
     trials: usize,
@@ -45,6 +61,9 @@ pub struct BaselineArgs {
 
 /// Runs `gaitlab baseline`.
 pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
+    if !args.joint_load.is_empty() {
+        return run_joint_load(robot_path, args);
+    }
     let mut trials = TrialConfig {
         trials: args.trials,
         seconds: args.seconds,
@@ -104,4 +123,72 @@ pub fn print_summary(run: &BaselineRun, out: &Path) {
         out.display(),
         run.replays.len()
     );
+}
+
+/// `gaitlab baseline --joint-load`: each walk's leg motor load, as a table or JSON.
+fn run_joint_load(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
+    let robot = super::load_robot(robot_path)?;
+    let (_, preset) = Preset::load(&args.preset)?;
+    let window: Vec<f64> = args
+        .window
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .ok()
+        .filter(|w: &Vec<f64>| w.len() == 2 && w[0] >= 0.0 && w[1] > w[0])
+        .with_context(|| {
+            format!(
+                "--window {:?}: expected FROM,TO seconds, FROM < TO",
+                args.window
+            )
+        })?;
+    let sim = gait_sim::SimConfig {
+        wall_distance_m: args.wall_distance.max(3.0),
+        ..preset.sim
+    };
+    let mut reports = Vec::new();
+    for name in &args.joint_load {
+        let mut gait = gait_named(name, &robot, window[1] + 1.0)
+            .with_context(|| format!("--joint-load {name}"))?;
+        reports.push(joint_load(&mut gait, &robot, &sim, window[0], window[1])?);
+    }
+    if args.json {
+        outln!("{}", serde_json::to_string_pretty(&reports)?);
+    } else {
+        for r in &reports {
+            print_load(r);
+        }
+    }
+    Ok(())
+}
+
+/// One walk's load table.
+fn print_load(r: &LoadReport) {
+    outln!(
+        "{}: leg motors from {:.1} to {:.1} s after the command{}",
+        r.gait,
+        r.window_s[0],
+        r.window_s[1],
+        if r.fell { " (fell before the end)" } else { "" }
+    );
+    outln!(
+        "  joint             commanded  measured  rating   torque  rms     rating  at limit  lag\n                    rad/s      rad/s     rad/s    N·m     N·m     N·m     %         deg"
+    );
+    for j in &r.joints {
+        let rating = j
+            .speed_rating_rad_s
+            .map_or_else(|| "-".to_owned(), |v| format!("{v:.2}"));
+        outln!(
+            "  {:<16}  {:>9.2}  {:>8.2}  {:>6}  {:>7.2}  {:>6.2}  {:>6.2}  {:>8.1}  {:>5.1}",
+            j.joint,
+            j.commanded_rad_s,
+            j.measured_rad_s,
+            rating,
+            j.torque_nm,
+            j.torque_rms_nm,
+            j.torque_rating_nm,
+            j.saturated_pct,
+            j.lag_rad.to_degrees()
+        );
+    }
 }
