@@ -146,32 +146,9 @@ pub fn evaluate_command_goto(
         task: format!("goto-geometric:{}", walker.display()),
         perturb_deg,
         seed,
-        summary: summarise(&rows),
+        summary: TaskSummary::of(&rows),
         rows,
     })
-}
-
-/// The summary of a task's rows (as [`crate::goto::evaluate_task`]'s).
-pub fn summarise(rows: &[TaskTrial]) -> TaskSummary {
-    let n = rows.len().max(1) as f64;
-    let times: Vec<f64> = rows
-        .iter()
-        .filter(|r| r.success)
-        .map(|r| r.time_s)
-        .collect();
-    TaskSummary {
-        trials: rows.len(),
-        successes: times.len(),
-        reached_by_estimate: rows.iter().filter(|r| r.reached_by_estimate).count(),
-        falls: rows.iter().filter(|r| r.fell).count(),
-        mean_time_s: (!times.is_empty()).then(|| times.iter().sum::<f64>() / times.len() as f64),
-        mean_final_distance_m: rows.iter().map(|r| r.final_distance_m).sum::<f64>() / n,
-        mean_heading_error_deg: rows
-            .iter()
-            .map(|r| r.final_heading_error_deg.abs())
-            .sum::<f64>()
-            / n,
-    }
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -1074,6 +1074,32 @@ pub struct TaskSummary {
     pub mean_heading_error_deg: f64,
 }
 
+impl TaskSummary {
+    /// The summary of a task's trials.
+    pub fn of(rows: &[TaskTrial]) -> TaskSummary {
+        let n = rows.len().max(1) as f64;
+        let times: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.success)
+            .map(|r| r.time_s)
+            .collect();
+        TaskSummary {
+            trials: rows.len(),
+            successes: times.len(),
+            reached_by_estimate: rows.iter().filter(|r| r.reached_by_estimate).count(),
+            falls: rows.iter().filter(|r| r.fell).count(),
+            mean_time_s: (!times.is_empty())
+                .then(|| times.iter().sum::<f64>() / times.len() as f64),
+            mean_final_distance_m: rows.iter().map(|r| r.final_distance_m).sum::<f64>() / n,
+            mean_heading_error_deg: rows
+                .iter()
+                .map(|r| r.final_heading_error_deg.abs())
+                .sum::<f64>()
+                / n,
+        }
+    }
+}
+
 /// A task's whole evaluation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TaskReport {
@@ -1169,25 +1195,7 @@ pub fn evaluate_task(
         progress(&row);
         rows.push(row);
     }
-    let n = rows.len() as f64;
-    let times: Vec<f64> = rows
-        .iter()
-        .filter(|r| r.success)
-        .map(|r| r.time_s)
-        .collect();
-    let summary = TaskSummary {
-        trials: rows.len(),
-        successes: times.len(),
-        reached_by_estimate: rows.iter().filter(|r| r.reached_by_estimate).count(),
-        falls: rows.iter().filter(|r| r.fell).count(),
-        mean_time_s: (!times.is_empty()).then(|| times.iter().sum::<f64>() / times.len() as f64),
-        mean_final_distance_m: rows.iter().map(|r| r.final_distance_m).sum::<f64>() / n,
-        mean_heading_error_deg: rows
-            .iter()
-            .map(|r| r.final_heading_error_deg.abs())
-            .sum::<f64>()
-            / n,
-    };
+    let summary = TaskSummary::of(&rows);
     Ok((
         TaskReport {
             task: name,

@@ -170,8 +170,6 @@ pub fn warm_start_from(
     robot: &RobotModel,
     task: &JointWalkConfig,
 ) -> Result<gait_learn::ppo::WarmStart> {
-    use gait_tasks::joint_walk::LegLayout;
-    use gait_tasks::joint_walk::observation::Observer;
     let refuse = |why: String| RunError::argument("joint_walk.init_from", dir.display(), why);
     let walker = crate::joint_walker::joint_walker_dir(dir).ok_or_else(|| {
         refuse("holds no joint_walker.json: not a `walk continuous` run".to_owned())
@@ -196,18 +194,7 @@ pub fn warm_start_from(
     if let Some((field, a, b)) = same.iter().find(|(_, a, b)| a != b) {
         return Err(refuse(format!("its {field} is {a}, this run's {b}")));
     }
-    let dim = |config: &JointWalkConfig| {
-        let legs = LegLayout::new(robot, config);
-        Observer::new(
-            &legs,
-            Default::default(),
-            1.0,
-            robot.fsr_max_n,
-            config.command_dims(),
-        )
-        .space()
-        .dim()
-    };
+    let dim = |config| crate::joint_walker::observation_dim(robot, config);
     let (n, m) = (dim(&source), dim(task));
     let (c_old, c_new) = (source.command_dims(), task.command_dims());
     // The layout ends [..., command (C), heading (1)].

@@ -45,6 +45,21 @@ pub struct SavedJointWalker {
     pub legs: LegLayout,
 }
 
+/// How many values the walk of `config` observes on `robot`.
+pub fn observation_dim(robot: &RobotModel, config: &JointWalkConfig) -> usize {
+    let legs = LegLayout::new(robot, config);
+    // The observation's shape does not depend on the weight the FSRs are read over.
+    Observer::new(
+        &legs,
+        Default::default(),
+        1.0,
+        robot.fsr_max_n,
+        config.command_dims(),
+    )
+    .space()
+    .dim()
+}
+
 /// Loads the walker folder `walker` for `robot`: refused, naming both sizes, when
 /// its policy does not take the robot's observation or give its actions.
 pub fn load_joint_walker(walker: &Path, robot: &RobotModel) -> Result<SavedJointWalker> {
@@ -53,16 +68,7 @@ pub fn load_joint_walker(walker: &Path, robot: &RobotModel) -> Result<SavedJoint
     let config: JointWalkConfig = serde_json::from_str(&text).map_err(parse("reading", &file))?;
     let policy = BoxPolicy::load(&walker.join(JOINT_WALKER_FILE))?;
     let legs = LegLayout::new(robot, &config);
-    // The observation's shape does not depend on the weight the FSRs are read over.
-    let observes = Observer::new(
-        &legs,
-        Default::default(),
-        1.0,
-        robot.fsr_max_n,
-        config.command_dims(),
-    )
-    .space()
-    .dim();
+    let observes = observation_dim(robot, &config);
     let (inputs, outputs) = (
         policy.obs_normalizer().0.len(),
         policy.action_bounds().0.len(),

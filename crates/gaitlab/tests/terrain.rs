@@ -166,7 +166,7 @@ fn robustness_refuses_terrain_flat_twice_and_preset_nope_lists_every_shipped_pre
     );
     refused(
         &["baseline:normal", "--preset", "nope"],
-        "shipped presets: activities, gait,",
+        "shipped presets: activities, command_walk, gait, joint_walk, paper, tuned",
     );
 }
 
