@@ -120,7 +120,9 @@ pub fn evaluate_command_goto(
         ));
     }
     config.validate()?;
-    let mut gait = JointWalkerGait::load(walker, robot)?.with_command([0.0; 3])?;
+    let mut gait = JointWalkerGait::load(walker, robot)?
+        .command_walker("`eval goto:DIR`")?
+        .with_command([0.0; 3])?;
     let mut world = World::new(robot, sim.clone()).context("building the simulated world")?;
     let steps = (world.config()).steps_per(gait.control_dt_s(), "the walker's control step")?;
     let mut start = gait_tasks::StartCache::default();

@@ -204,7 +204,7 @@ pub fn measure_commands(
 ) -> Result<CommandsReport> {
     use rayon::prelude::*;
     // A bad walker or goal fails before any trial.
-    JointWalkerGait::load(dir, robot)?.with_command([0.0; 3])?;
+    JointWalkerGait::load(dir, robot)?.command_walker("`walk commands`")?;
     let goals = (MOVES.iter())
         .map(|(a, ..)| move_goal(*a))
         .collect::<Result<Vec<_>>>()?;

@@ -201,6 +201,22 @@ impl JointWalkerGait {
         Ok(self)
     }
 
+    /// This walker, refused unless it follows commands (learned with
+    /// `[joint_walk.task.commands]`), the refusal naming `what` needs one.
+    pub fn command_walker(self, what: &str) -> Result<JointWalkerGait> {
+        if self.config.commands.is_none() {
+            return Err(RunError::argument(
+                "walker",
+                self.name.trim_start_matches("walker:"),
+                format!(
+                    "walks straight on at {} m/s and follows no command: {what} measures a command walker (learned with [joint_walk.task.commands], presets/command_walk.toml)",
+                    self.config.target_speed_m_s
+                ),
+            ));
+        }
+        Ok(self)
+    }
+
     /// Holds `[vx, vy, yaw_rate]` from the next tick on (a level-3 controller's
     /// command); refused as [`Self::with_command`] refuses.
     pub fn set_command(&mut self, command: [f64; 3]) -> Result<()> {

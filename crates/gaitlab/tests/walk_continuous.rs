@@ -62,6 +62,21 @@ fn a_tiny_continuous_walk_is_learned_checked_and_read_back() {
     let trials: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
     assert_eq!(trials["summary"]["trials"].as_u64(), Some(2), "{trials}");
     assert_eq!(trials["rows"].as_array().map(Vec::len), Some(2), "{trials}");
+    // A walk straight on follows no command: the command walker's measures refuse it.
+    for args in [
+        vec![
+            "walk".to_owned(),
+            "commands".to_owned(),
+            dir.display().to_string(),
+        ],
+        vec!["eval".to_owned(), format!("goto:{}", dir.display())],
+    ] {
+        let out = gaitlab().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("follows no command"), "{args:?}: {err}");
+        assert!(!dir.join("commands.json").exists(), "nothing written");
+    }
 }
 
 #[test]
