@@ -179,26 +179,29 @@ impl JointWalkerGait {
     /// This walker holding `[vx, vy, yaw_rate]` (m/s, m/s, rad/s) as its command;
     /// refused unless it is a command walker, or outside the command's bounds.
     pub fn with_command(mut self, command: [f64; 3]) -> Result<JointWalkerGait> {
+        self.hold(command, "--command")?;
+        Ok(self)
+    }
+
+    /// Holds `command` from the next tick on, refused (naming `field`) unless this
+    /// is a command walker and the command within its bounds.
+    fn hold(&mut self, command: [f64; 3], field: &str) -> Result<()> {
+        let refuse = |why: String| RunError::argument(field, format!("{command:?}"), why);
+        if self.config.commands.is_none() {
+            return Err(refuse(format!(
+                "{} walks straight on at {} m/s and follows no command (learned without [joint_walk.task.commands])",
+                self.name, self.config.target_speed_m_s
+            )));
+        }
         let [vx_m_s, vy_m_s, yaw_rate_rad_s] = command;
-        self.config.held_command = Some(Command {
+        let held = Command {
             vx_m_s,
             vy_m_s,
             yaw_rate_rad_s,
-        });
-        if self.config.commands.is_none() {
-            return Err(RunError::argument(
-                "--command",
-                format!("{command:?}"),
-                format!(
-                    "{} walks straight on at {} m/s and follows no command (learned without [joint_walk.task.commands])",
-                    self.name, self.config.target_speed_m_s
-                ),
-            ));
-        }
-        let held = self.config.held_command.expect("just set");
-        held.validate()
-            .map_err(|e| RunError::argument("--command", format!("{command:?}"), e.to_string()))?;
-        Ok(self)
+        };
+        held.validate().map_err(|e| refuse(e.to_string()))?;
+        self.config.held_command = Some(held);
+        Ok(())
     }
 
     /// This walker, refused unless it follows commands (learned with
@@ -220,23 +223,7 @@ impl JointWalkerGait {
     /// Holds `[vx, vy, yaw_rate]` from the next tick on (a level-3 controller's
     /// command); refused as [`Self::with_command`] refuses.
     pub fn set_command(&mut self, command: [f64; 3]) -> Result<()> {
-        if self.config.commands.is_none() {
-            return Err(RunError::argument(
-                "command",
-                format!("{command:?}"),
-                format!("{} follows no command", self.name),
-            ));
-        }
-        let [vx_m_s, vy_m_s, yaw_rate_rad_s] = command;
-        let held = Command {
-            vx_m_s,
-            vy_m_s,
-            yaw_rate_rad_s,
-        };
-        held.validate()
-            .map_err(|e| RunError::argument("command", format!("{command:?}"), e.to_string()))?;
-        self.config.held_command = Some(held);
-        Ok(())
+        self.hold(command, "command")
     }
 
     /// The phase clock after `steps` control steps, in [0, 1) (as the

@@ -36,6 +36,33 @@ fn write_normalizer(w: &mut TensorWriter, name: &str, norm: &ObsNormalizer) {
         .f64(&format!("{name}.count"), &[norm.count]);
 }
 
+/// A checkpoint's configuration, refused unless it is of this format.
+fn read_config(
+    r: &TensorReader<'_>,
+    bad: &impl Fn(String) -> LearnError,
+) -> Result<PpoConfig, LearnError> {
+    let meta = |key: &str| r.meta(key).map(str::to_owned).map_err(bad);
+    let format = meta("format")?;
+    if format != FORMAT {
+        return Err(bad(format!("format {format:?} is not {FORMAT:?}")));
+    }
+    serde_json::from_str(&meta("config")?).map_err(|e| bad(format!("bad config: {e}")))
+}
+
+/// A normaliser of `dim` components as [`write_normalizer`] wrote it.
+fn read_normalizer(
+    r: &TensorReader<'_>,
+    name: &str,
+    dim: usize,
+    bad: &impl Fn(String) -> LearnError,
+) -> Result<ObsNormalizer, LearnError> {
+    Ok(ObsNormalizer {
+        mean: r.f64(&format!("{name}.mean"), dim).map_err(bad)?,
+        var: r.f64(&format!("{name}.var"), dim).map_err(bad)?,
+        count: r.f64(&format!("{name}.count"), 1).map_err(bad)?[0],
+    })
+}
+
 impl Ppo {
     /// Writes the checkpoint into `run_dir` atomically; returns its path.
     pub(super) fn save_checkpoint(&self, run_dir: &Path) -> Result<PathBuf, LearnError> {
@@ -93,12 +120,7 @@ impl Ppo {
         let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
         let r = TensorReader::parse(&bytes).map_err(bad)?;
         let meta = |key: &str| r.meta(key).map(str::to_owned).map_err(bad);
-        let format = meta("format")?;
-        if format != FORMAT {
-            return Err(bad(format!("format {format:?} is not {FORMAT:?}")));
-        }
-        let saved: PpoConfig =
-            serde_json::from_str(&meta("config")?).map_err(|e| bad(format!("bad config: {e}")))?;
+        let saved = read_config(&r, &bad)?;
         if saved != ppo.config {
             return Err(bad(format!("written with {saved:?}, not {:?}", ppo.config)));
         }
@@ -147,16 +169,8 @@ impl Ppo {
             opt.v = r.f32(&format!("{name}.v"), &[opt.v.len()]).map_err(bad)?;
             opt.t = number(&format!("{name}.t"))?;
         }
-        for (name, norm) in [
-            ("obs_norm", &mut ppo.obs_norm),
-            ("return_norm", &mut ppo.reward_norm.stats),
-        ] {
-            norm.mean = r
-                .f64(&format!("{name}.mean"), norm.mean.len())
-                .map_err(bad)?;
-            norm.var = r.f64(&format!("{name}.var"), norm.var.len()).map_err(bad)?;
-            norm.count = r.f64(&format!("{name}.count"), 1).map_err(bad)?[0];
-        }
+        ppo.obs_norm = read_normalizer(&r, "obs_norm", ppo.obs_norm.mean.len(), &bad)?;
+        ppo.reward_norm.stats = read_normalizer(&r, "return_norm", 1, &bad)?;
         ppo.reward_norm.returns = r.f64("env_returns", ppo.config.num_envs).map_err(bad)?;
         ppo.check_finite()
             .map_err(|what| bad(format!("holds a non-finite {what}")))?;
@@ -192,13 +206,7 @@ impl Ppo {
         }
         let bytes = std::fs::read(path).map_err(|e| bad(e.to_string()))?;
         let r = TensorReader::parse(&bytes).map_err(bad)?;
-        let meta = |key: &str| r.meta(key).map(str::to_owned).map_err(bad);
-        let format = meta("format")?;
-        if format != FORMAT {
-            return Err(bad(format!("format {format:?} is not {FORMAT:?}")));
-        }
-        let source: PpoConfig =
-            serde_json::from_str(&meta("config")?).map_err(|e| bad(format!("bad config: {e}")))?;
+        let source = read_config(&r, &bad)?;
         if source.hidden != self.config.hidden {
             return Err(bad(format!(
                 "its networks are {:?} wide, this run's {:?}",
@@ -210,15 +218,8 @@ impl Ppo {
         let actor = read_mlp(&r, "actor.", &source.network(n, outputs)).map_err(bad)?;
         let critic = read_mlp(&r, "critic.", &source.network(n, 1)).map_err(bad)?;
         let log_std = r.f32("log_std", &[outputs]).map_err(bad)?;
-        let read_norm = |name: &str, dim: usize| -> Result<ObsNormalizer, LearnError> {
-            Ok(ObsNormalizer {
-                mean: r.f64(&format!("{name}.mean"), dim).map_err(bad)?,
-                var: r.f64(&format!("{name}.var"), dim).map_err(bad)?,
-                count: r.f64(&format!("{name}.count"), 1).map_err(bad)?[0],
-            })
-        };
-        let obs = read_norm("obs_norm", n)?;
-        let returns = read_norm("return_norm", 1)?;
+        let obs = read_normalizer(&r, "obs_norm", n, &bad)?;
+        let returns = read_normalizer(&r, "return_norm", 1, &bad)?;
         let agent = &mut self.agent;
         agent.actor = actor.with_inputs_from(&map)?;
         agent.critic = critic.with_inputs_from(&map)?;
