@@ -141,6 +141,13 @@ pub struct JointWalkRewards {
     /// `fall`: penalty on the step that ends in a fall. Default 10.0 (more than a
     /// lunge's progress before it falls).
     pub fall: f32,
+    /// Floor each step's reward, before `fall`, at zero (a term `floor` makes up
+    /// the difference), as legged_gym's `only_positive_rewards`
+    /// (`legged_robot_config.py`): a step up never pays less than a fall, so that
+    /// a walker not yet able to follow a command is not paid to end its episode.
+    /// Default false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub positive_only: bool,
 }
 
 /// Per-episode domain randomisation; every draw from a stream of its own, derived
@@ -316,6 +323,7 @@ impl Default for JointWalkRewards {
             turn_sigma_rad_s: DEFAULT_TURN_SIGMA_RAD_S,
             alive: 0.1,
             fall: 10.0,
+            positive_only: false,
         }
     }
 }

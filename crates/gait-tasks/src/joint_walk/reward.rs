@@ -16,6 +16,7 @@
 //! | `work` | `-w` x positive actuator work, J | the simulator's work counter |
 //! | `imitation` | `w exp(-mean_j (q_j - q_ref_j(phase))^2 / sigma^2)` | encoders, the reference |
 //! | `alive` | `w` while up | |
+//! | `floor` | with `positive_only`: what lifts the step's sum of the terms above to 0 | |
 //! | `fall` | `-w` on the step that falls | ground truth |
 //!
 //! The command walker ([`command_reward`]) reads the speeds in the robot's frame
@@ -155,7 +156,7 @@ fn body_terms(
     } else {
         (0.0, 0.0)
     };
-    tracking
+    let terms = tracking
         .with("upright", -w.upright * sq(m.tilt_rad))
         .with("height", -w.height * sq(m.height_change_m))
         .with("gait", w.gait * gait)
@@ -168,8 +169,16 @@ fn body_terms(
                 w.imitation * (-e / (w.imitation_sigma_rad * w.imitation_sigma_rad)).exp() as f32
             }),
         )
-        .with("alive", if m.fell { 0.0 } else { w.alive })
-        .with("fall", if m.fell { -w.fall } else { 0.0 })
+        .with("alive", if m.fell { 0.0 } else { w.alive });
+    // legged_gym's `only_positive_rewards`: the floor at zero comes before the
+    // fall's penalty, so that the fall still costs.
+    let terms = if w.positive_only {
+        let floor = (-terms.total()).max(0.0);
+        terms.with("floor", floor)
+    } else {
+        terms
+    };
+    terms.with("fall", if m.fell { -w.fall } else { 0.0 })
 }
 
 #[cfg(test)]
@@ -331,5 +340,48 @@ mod tests {
             Some(0.0)
         );
         assert!(command_reward(&w, &back, 0.25, &forward).total() > 0.0);
+    }
+
+    #[test]
+    fn positive_only_floors_a_step_at_zero_and_a_fall_still_costs() {
+        // Standing under a walk and a turn it cannot follow: the yaw-rate and
+        // heading costs outweigh `alive`, so without the floor ending the
+        // episode pays.
+        let mut w = JointWalkRewards {
+            heading: 2.0,
+            alive: 0.5,
+            ..JointWalkRewards::default()
+        };
+        let turn = Command {
+            vx_m_s: 0.3,
+            yaw_rate_rad_s: 1.2,
+            ..Command::default()
+        };
+        let behind = Motion {
+            heading_error_rad: 0.5,
+            ..still()
+        };
+        let unfloored = command_reward(&w, &turn, 0.25, &behind);
+        assert!(unfloored.total() < -0.2, "{unfloored:?}");
+        assert_eq!(unfloored.term("floor"), None);
+        w.positive_only = true;
+        let floored = command_reward(&w, &turn, 0.25, &behind);
+        assert!(floored.total().abs() < 1e-6, "{floored:?}");
+        assert!(floored.term("floor").unwrap() > 0.2);
+        // A step that pays already is left alone.
+        let turning = Motion {
+            yaw_rate_rad_s: 1.2,
+            ..still()
+        };
+        let paid = command_reward(&w, &turn, 0.25, &turning);
+        assert_eq!(paid.term("floor"), Some(0.0));
+        assert!(paid.total() > 0.0);
+        // The fall's penalty comes after the floor.
+        let fell = Motion {
+            fell: true,
+            ..behind
+        };
+        let r = command_reward(&w, &turn, 0.25, &fell);
+        assert!((r.total() + w.fall).abs() < 1e-5, "{r:?}");
     }
 }
