@@ -49,7 +49,10 @@ fn env_error(e: EnvError) -> PyErr {
 /// the nominal task of its greedy checks.
 fn joint_walk(preset: &str, robot: &str, training: bool) -> PyResult<Walk> {
     let (name, preset) = Preset::load(preset).map_err(|e| bad(e.chain()))?;
-    let Some(settings) = &preset.joint_walk else {
+    let settings = preset
+        .table_if::<gait_runs::joint_walk::JointWalkSettings>()
+        .map_err(|e| bad(e.chain()))?;
+    let Some(settings) = &settings else {
         return Err(bad(format!(
             "preset {name} has no [joint_walk] table: NaoJointWalk-v2 needs one (the preset joint_walk has it)"
         )));

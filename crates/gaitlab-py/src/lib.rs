@@ -203,10 +203,9 @@ fn setting(
 }
 
 /// The robot `robot`: a robot of the data folder by name (`nao`, `op3`) or a
-/// robot TOML's path.
+/// robot TOML's path ([`gait_runs::load_robot`]).
 fn load_robot(robot: &str) -> PyResult<RobotModel> {
-    let path = gait_runs::data::resolve_robot(robot);
-    RobotModel::load(&path).map_err(|e| bad(format!("robot {}: {e}", path.display())))
+    gait_runs::load_robot(robot).map_err(|e| bad(e.chain()))
 }
 
 /// The pose task of pose `pose`: taken as any Python integer, so that one past the
@@ -302,15 +301,16 @@ fn goto_task(
     fall_module: Option<&Path>,
 ) -> PyResult<Task> {
     let (preset, robot, fall) = setting(preset, robot, fall_module)?;
+    let goto: gait_runs::goto::GotoConfig = preset.table().map_err(|e| bad(e.chain()))?;
     let perturb = if training {
-        preset.goto.train_start_perturbation_deg
+        goto.train_start_perturbation_deg
     } else {
         0.0
     };
     let env = goto_env(
         &robot,
         &preset.sim,
-        &preset.goto,
+        &goto,
         activities,
         fall.detection(),
         perturb,

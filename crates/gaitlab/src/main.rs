@@ -105,7 +105,7 @@ fn main() -> ExitCode {
             eprintln!("gaitlab: error: --deterministic: cannot restart with a fixed libm: {err}");
             return ExitCode::FAILURE;
         }
-        gait_learn::nn::Kernel::Portable.select();
+        gait_runs::prelude::Kernel::Portable.select();
     }
     let robot: PathBuf = gait_runs::data::resolve_robot(&cli.robot);
     let result = match &cli.command {

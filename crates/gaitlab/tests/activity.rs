@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use gait_tasks::PoseLibrary;
+use gait_runs::prelude::PoseLibrary;
 
 mod common;
 use common::{absent_dir, assert_ran, empty_dir, gaitlab, joint, nao, stand_pose};
@@ -27,22 +27,22 @@ fn extending(path: PathBuf, base: &Path, tables: &str) -> PathBuf {
 
 /// A library of StandInit (pose 1) and pose `id` at the servo targets `targets`,
 /// saved as `dir/file`.
-fn stand_and(dir: &Path, file: &str, id: u8, targets: &gait_robot::Joints<f64>) -> PathBuf {
+fn stand_and(dir: &Path, file: &str, id: u8, targets: &gait_runs::prelude::Joints<f64>) -> PathBuf {
     let path = dir.join(file);
     save_library(&path, vec![stand_pose(1), pose_at(id, targets)]);
     path
 }
 
 /// Pose `id` of a test library at the servo targets `targets`.
-fn pose_at(id: u8, targets: &gait_robot::Joints<f64>) -> gait_tasks::LibraryPose {
-    gait_tasks::LibraryPose {
-        joint_deg: gait_tasks::LibraryPose::joint_deg_from(&nao(), targets),
+fn pose_at(id: u8, targets: &gait_runs::prelude::Joints<f64>) -> gait_runs::prelude::LibraryPose {
+    gait_runs::prelude::LibraryPose {
+        joint_deg: gait_runs::prelude::LibraryPose::joint_deg_from(&nao(), targets),
         ..stand_pose(id)
     }
 }
 
 /// Saves a test library of the NAO holding `pose` as `path`.
-fn save_library(path: &Path, pose: Vec<gait_tasks::LibraryPose>) {
+fn save_library(path: &Path, pose: Vec<gait_runs::prelude::LibraryPose>) {
     let lib = PoseLibrary {
         robot: nao().name.clone(),
         preset: "test".into(),
@@ -586,8 +586,8 @@ fn learn_activity(dir: &Path, preset: &Path, lib: &Path, name: &str, steps: &str
 fn task_env(task: &gait_runs::goto::LearnedTask, perturb_deg: f64) -> gait_runs::goto::GotoEnv {
     task.env(
         &nao(),
-        &gait_sim::SimConfig::default(),
-        gait_tasks::FallDetection::GroundTruth,
+        &gait_runs::prelude::SimConfig::default(),
+        gait_runs::prelude::FallDetection::GroundTruth,
         perturb_deg,
     )
     .unwrap()
@@ -687,7 +687,7 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
     // The task's environment keeps the contract every level keeps.
     let task = gait_runs::goto::LearnedTask::load(&out).unwrap();
     let mut env = task_env(&task, 2.0);
-    gait_env::check_env(&mut env, 3, 8).unwrap();
+    gait_runs::prelude::check_env(&mut env, 3, 8).unwrap();
     // It stops once it believes it is within the reach less the margin: with a reach
     // past every marker the first action arrives, and with a margin it does not.
     let first_step = |reach_m: f64, stop_margin_m: f64| {
@@ -697,8 +697,8 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
         task.file.config.heading_tolerance_deg = 180.0;
         task.file.config.stop_margin_m = stop_margin_m;
         let mut env = task_env(&task, 0.0);
-        gait_env::Env::reset(&mut env, Some(7)).unwrap();
-        gait_env::Env::step(&mut env, 0).unwrap()
+        gait_runs::prelude::Env::reset(&mut env, Some(7)).unwrap();
+        gait_runs::prelude::Env::step(&mut env, 0).unwrap()
     };
     let wide = first_step(1.0, 0.0);
     assert!(wide.info.distance_m > 0.1, "{:?}", wide.info);
@@ -730,7 +730,7 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
             .unwrap();
         (step, held)
     };
-    gait_env::Env::reset(&mut env, Some(7)).unwrap();
+    gait_runs::prelude::Env::reset(&mut env, Some(7)).unwrap();
     let (first, _) = step(&mut env, 0);
     assert!(!first.done(), "{:?}", first.info);
     assert!((first.info.time_s - 1.2).abs() < 0.02, "{:?}", first.info);
@@ -740,13 +740,14 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
     let (other, held) = step(&mut env, 1);
     assert!(held >= 25, "held StandInit {held} frames: {:?}", other.info);
     assert!((other.info.time_s - again.info.time_s - 1.7).abs() < 0.02);
-    let time_cost = |s: &gait_env::Step<gait_runs::goto::GotoInfo>| s.reward.term("time").unwrap();
+    let time_cost =
+        |s: &gait_runs::prelude::Step<gait_runs::goto::GotoInfo>| s.reward.term("time").unwrap();
     assert!((time_cost(&other) / time_cost(&again) - 1.7 / 1.2).abs() < 1e-5);
     // With `resettle_after_s`, an activity that has run that long since it began holds
     // StandInit again before it goes on, and runs on from there.
     task.file.config.resettle_after_s = 2.4;
     let mut env = task_env(&task, 0.0);
-    gait_env::Env::reset(&mut env, Some(7)).unwrap();
+    gait_runs::prelude::Env::reset(&mut env, Some(7)).unwrap();
     let mut before = 0.0;
     for (k, took) in [1.2, 1.2, 1.7, 1.2].into_iter().enumerate() {
         let (s, held) = step(&mut env, 0);

@@ -4,9 +4,9 @@
 use gait_runs::Result;
 use gait_runs::baseline::BaselineGait;
 use gait_runs::eval::{EvalReport, Gait, TrialConfig, evaluate};
-use gait_sim::{Sensors, SimConfig, World};
-use gait_tasks::{LibraryPose, PoseLibrary, PoseRegion, Side};
-use gait_walk::WalkSettings;
+use gait_runs::prelude::WalkSettings;
+use gait_runs::prelude::{LibraryPose, PoseLibrary, PoseRegion, Side};
+use gait_runs::prelude::{Sensors, SimConfig, World};
 
 mod common;
 use common::{assert_ran, empty_dir, gaitlab, nao};

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use common::{absent_dir, assert_ran, empty_dir, gaitlab, nao};
 use gait_runs::cycle::Cycle;
-use gait_tasks::PoseLibrary;
+use gait_runs::prelude::PoseLibrary;
 
 fn library() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../python/tests/data/poses.toml")

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use gait_tasks::PoseLibrary;
+use gait_runs::prelude::PoseLibrary;
 
 mod common;
 use common::{
@@ -342,10 +342,10 @@ fn a_pose_run_that_restarts_archives_each_attempt_and_spends_the_whole_budget() 
 
 #[test]
 fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_one() {
-    use gait_tasks::{PoseRegion, PoseTarget, Side};
+    use gait_runs::prelude::{PoseRegion, PoseTarget, Side};
     let robot = nao();
     let (_, preset) = gait_runs::preset::Preset::load("paper").unwrap();
-    let mut world = gait_sim::World::new(&robot, preset.sim.clone()).unwrap();
+    let mut world = gait_runs::prelude::World::new(&robot, preset.sim.clone()).unwrap();
     let stand = world.targets();
     let target = |x: [f64; 2], y: [f64; 2]| PoseTarget {
         id: 1,
@@ -355,7 +355,7 @@ fn the_direct_command_check_passes_a_region_around_the_zmp_and_fails_a_shifted_o
         torso_cm: None,
         hand: None,
     };
-    let check = |world: &mut gait_sim::World, t| {
+    let check = |world: &mut gait_runs::prelude::World, t| {
         gait_runs::poses::verify_pose(world, &stand, t, 0.5, 2.0).unwrap()
     };
     let row = check(&mut world, target([-9.0, 9.0], [-9.0, 9.0]));

@@ -133,10 +133,7 @@ fn the_walking_engine_refuses_a_robot_without_a_walking_body() {
 fn shipped_robots() -> Vec<PathBuf> {
     let (robots, _) = gait_runs::data::shipped();
     assert!(robots.len() >= 2, "{robots:?}");
-    robots
-        .iter()
-        .map(|name| gait_runs::data::resolve_robot(name))
-        .collect()
+    robots.iter().map(gait_runs::data::resolve_robot).collect()
 }
 
 #[test]
@@ -184,5 +181,5 @@ fn every_shipped_robot_learns_a_smoke_pose_and_walks_with_the_engine() {
 }
 
 fn robot_joints(toml: &Path) -> usize {
-    gait_robot::RobotModel::load(toml).unwrap().joints.len()
+    gait_runs::load_robot(toml).unwrap().joints.len()
 }

@@ -4,12 +4,12 @@
 
 use gait_runs::baseline::BaselineGait;
 use gait_runs::eval::{TrialConfig, evaluate};
-use gait_sim::SimConfig;
+use gait_runs::prelude::SimConfig;
 
 mod common;
 use common::{assert_ran, empty_dir, gaitlab, nao};
 
-fn terrain(name: &str) -> gait_sim::Terrain {
+fn terrain(name: &str) -> gait_runs::prelude::Terrain {
     gait_runs::data::load_terrain(name).unwrap()
 }
 
@@ -51,7 +51,7 @@ fn the_baseline_walks_two_metres_down_and_up_ramps_and_its_odometry_holds() {
     // 2.5 m down 4°: the torso ends 15 cm below the start's floor, which an absolute
     // fall height would have called a fall. The run above stood; the ground under it:
     let ground = terrain("ramp-down-4");
-    let drop = gait_sim::Ground::new(&ground).height_at(2.5, 0.0);
+    let drop = gait_runs::prelude::Ground::new(&ground).height_at(2.5, 0.0);
     assert!(drop < -0.15, "{drop}");
 }
 
@@ -221,7 +221,7 @@ fn eval_randomise_draws_each_trials_physics_from_its_seed_for_any_gait() {
         wall_distance_m: 3.0,
         ..SimConfig::default()
     };
-    let physics = gait_tasks::joint_walk::JointWalkRandomisation {
+    let physics = gait_runs::prelude::JointWalkRandomisation {
         stiffness_spread_pct: 10.0,
         friction_range: Some([0.3, 1.0]),
         link_mass_spread_pct: 10.0,

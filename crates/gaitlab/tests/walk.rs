@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use gait_tasks::{LibraryPose, PoseLibrary, PoseRegion, Side};
+use gait_runs::prelude::{LibraryPose, PoseLibrary, PoseRegion, Side};
 
 mod common;
 use common::{TestDir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, joint, nao};

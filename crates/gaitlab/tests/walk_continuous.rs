@@ -41,7 +41,7 @@ fn a_tiny_continuous_walk_is_learned_checked_and_read_back() {
             "walker/{file} missing"
         );
     }
-    let kept = gait_learn::BoxPolicy::load(&dir.join("walker/policy.safetensors")).unwrap();
+    let kept = gait_runs::prelude::BoxPolicy::load(&dir.join("walker/policy.safetensors")).unwrap();
     assert_eq!(
         kept.action_bounds().0.len(),
         11,
@@ -283,7 +283,7 @@ fn a_command_walker_is_learned_and_eval_holds_the_command_asked() {
     let report: serde_json::Value = serde_json::from_slice(&goto.stdout).unwrap();
     let config = gait_runs::goto::GotoConfig::default();
     for k in 0..2 {
-        let seed = gait_learn::derive_seed_indexed(0, "task-trial", k);
+        let seed = gait_runs::prelude::derive_seed_indexed(0, "task-trial", k);
         let marker = gait_runs::goto::Marker::draw(&config, seed);
         let row = &report["rows"][k as usize];
         assert_eq!(row["seed"], seed);

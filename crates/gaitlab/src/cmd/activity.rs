@@ -10,8 +10,8 @@ use clap::{Args, Subcommand};
 use gait_runs::activity::{ActivityJob, ActivitySummary, MirrorJob, mirror_activity, run_activity};
 use gait_runs::eval::EvalSummary;
 use gait_runs::fall::given_fall_module;
+use gait_runs::prelude::{Activity, PoseLibrary};
 use gait_runs::walk_run::walk_library;
-use gait_tasks::{Activity, PoseLibrary};
 
 use crate::progress::Bars;
 

@@ -78,7 +78,7 @@ pub fn run(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
     let (preset_name, preset) = Preset::load(&args.preset)?;
     // The preset's sensor noise, if any, applies to the trials too.
     trials.noise = preset.sim.noise;
-    let sim = gait_sim::SimConfig {
+    let sim = gait_runs::prelude::SimConfig {
         wall_distance_m: args.wall_distance,
         ..preset.sim
     };
@@ -142,7 +142,7 @@ fn run_joint_load(robot_path: &Path, args: &BaselineArgs) -> Result<()> {
                 args.window
             )
         })?;
-    let sim = gait_sim::SimConfig {
+    let sim = gait_runs::prelude::SimConfig {
         wall_distance_m: args.wall_distance.max(3.0),
         ..preset.sim
     };

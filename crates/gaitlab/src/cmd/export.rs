@@ -8,14 +8,14 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use gait_learn::nn::{Network, load_mlp, save_onnx};
 use gait_runs::cycle::Cycle;
 use gait_runs::fall::MODULE_FILE;
 use gait_runs::joint_walk::JOINT_WALKER_FILE;
 use gait_runs::joint_walker::{JOINT_WALKER_CONFIG, joint_walker_dir};
 use gait_runs::poses::POLICY_FILE;
+use gait_runs::prelude::{LibraryPose, PoseLibrary};
+use gait_runs::prelude::{Network, load_mlp, save_onnx};
 use gait_runs::walk::WALKER_NET;
-use gait_tasks::{LibraryPose, PoseLibrary};
 use serde::Serialize;
 
 /// Options of `gaitlab export`.

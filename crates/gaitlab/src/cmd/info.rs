@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
-use gait_learn::nn::Kernel;
 use gait_runs::data::{self, DATA_ENV};
+use gait_runs::prelude::Kernel;
 use serde::Serialize;
 
 /// Options of `gaitlab info`.
@@ -61,7 +61,7 @@ pub fn run(robot: &Path, args: &InfoArgs) -> Result<()> {
         robots,
         presets,
         terrains: data::shipped_terrains(),
-        mujoco_version: gait_sim::mujoco_version(),
+        mujoco_version: gait_runs::prelude::mujoco_version(),
         mujoco_library: mujoco_library(),
         kernel: Kernel::current().label(),
         glibc_tunables: std::env::var("GLIBC_TUNABLES").ok(),

@@ -20,7 +20,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result, bail};
-use gait_robot::RobotModel;
+use gait_runs::prelude::RobotModel;
 use gait_runs::preset::Preset;
 
 /// The options of the learning commands above level 1's (`activity learn`, `task
@@ -58,9 +58,10 @@ impl LearnOptions {
     }
 }
 
-/// Loads the robot description, with the file in the error.
+/// Loads the robot description ([`gait_runs::load_robot`]), with the file in the
+/// error.
 pub fn load_robot(path: &Path) -> Result<RobotModel> {
-    RobotModel::load(path).with_context(|| format!("loading robot {}", path.display()))
+    Ok(gait_runs::load_robot(path)?)
 }
 
 /// Loads a preset and applies a `--steps` override to the step budget `field` picks.

@@ -6,9 +6,9 @@ use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use gait_runs::fall::given_fall_module;
 use gait_runs::poses::{self, PosesJob, PosesRun, StartPoses};
+use gait_runs::prelude::PoseLibrary;
 use gait_runs::preset::Preset;
 use gait_runs::rundir::default_dir;
-use gait_tasks::PoseLibrary;
 
 use crate::progress::Bars;
 
@@ -225,7 +225,7 @@ fn verify(robot_path: &Path, a: &VerifyArgs) -> Result<()> {
 const AFTER_RUN_S: f64 = 30.0;
 
 fn verify_robust(
-    robot: &gait_robot::RobotModel,
+    robot: &gait_runs::prelude::RobotModel,
     preset: &Preset,
     lib: &PoseLibrary,
     trials: usize,

@@ -4,9 +4,9 @@ use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use gait_runs::eval::TrialConfig;
+use gait_runs::prelude::SensorNoise;
 use gait_runs::preset::Preset;
 use gait_runs::robustness::{RobustnessPlan, RobustnessTable, load_terrains, run_robustness};
-use gait_sim::SensorNoise;
 
 use crate::progress::bar;
 

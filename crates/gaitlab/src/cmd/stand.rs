@@ -4,8 +4,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
-use gait_robot::RobotModel;
-use gait_sim::{SimConfig, World};
+use gait_runs::prelude::{SimConfig, World};
 use serde::Serialize;
 
 /// Options of `gaitlab stand`.
@@ -54,8 +53,7 @@ pub fn run(robot_path: &Path, args: &StandArgs) -> Result<()> {
             args.seconds
         );
     }
-    let robot = RobotModel::load(robot_path)
-        .with_context(|| format!("loading robot {}", robot_path.display()))?;
+    let robot = super::load_robot(robot_path)?;
     let config = SimConfig {
         wall_distance_m: args.wall_distance,
         ..SimConfig::default()

@@ -32,7 +32,7 @@ pub fn run(robot_path: &Path, args: &ViewArgs) -> Result<()> {
             &dir,
             &robot,
             &args.gait.task_sim(&dir)?,
-            gait_tasks::FallDetection::GroundTruth,
+            gait_runs::prelude::FallDetection::GroundTruth,
             1,
             args.gait.seed,
             args.gait.perturb_deg,

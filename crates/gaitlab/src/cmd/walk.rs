@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use gait_runs::fall::given_fall_module;
+use gait_runs::prelude::PoseLibrary;
 use gait_runs::rundir::default_dir;
 use gait_runs::walk_run::{self as walk, WalkJob, WalkRun};
-use gait_tasks::PoseLibrary;
 
 use crate::progress::Bars;
 
@@ -222,7 +222,7 @@ fn continuous(robot_path: &Path, a: &ContinuousArgs) -> Result<()> {
     use gait_runs::joint_walk::{JointWalkCheck, JointWalkJob, learn_joint_walk};
     let robot = super::load_robot(robot_path)?;
     let (name, preset) = gait_runs::preset::Preset::load(&a.preset)?;
-    let Some(mut settings) = preset.joint_walk.clone() else {
+    let Some(mut settings) = preset.table_if::<gait_runs::joint_walk::JointWalkSettings>()? else {
         anyhow::bail!(
             "preset {name} has no [joint_walk] table: `walk continuous` needs one (the preset joint_walk has it)"
         );
@@ -327,7 +327,7 @@ fn commands(robot_path: &Path, a: &CommandsArgs) -> Result<()> {
     };
     // The walker's own wall, far: the moves and the tracking do not read it.
     let walker = gait_runs::joint_walker::JointWalkerGait::load(&a.walker, &robot)?;
-    let sim = gait_sim::SimConfig {
+    let sim = gait_runs::prelude::SimConfig {
         wall_distance_m: gait_runs::eval::Gait::wall_distance_m(&walker)
             .unwrap_or(preset.sim.wall_distance_m),
         ..preset.sim
@@ -356,7 +356,7 @@ fn commands(robot_path: &Path, a: &CommandsArgs) -> Result<()> {
 /// Prints Table 3 of a `walk learn` run and where its files went.
 pub fn print_summary(run: &WalkRun, out: &Path) {
     let s = &run.summary;
-    if s.distance_from == Some(gait_tasks::DistanceFrom::Odometry) {
+    if s.distance_from == Some(gait_runs::prelude::DistanceFrom::Odometry) {
         outln!(
             "Level 2: a {} m course by odometry (beyond the paper)\n",
             s.goal_distance_m

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use gait_robot::{JointId, RobotModel};
+use gait_runs::prelude::{JointId, RobotModel};
 
 /// The `gaitlab` binary under test.
 pub fn gaitlab() -> Command {
@@ -24,7 +24,7 @@ pub fn assert_ran(out: &Output) {
 
 /// The shipped NAO.
 pub fn nao() -> RobotModel {
-    RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
+    gait_runs::load_robot(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
         .unwrap()
 }
 
@@ -126,12 +126,12 @@ pub fn joint(name: &str) -> JointId {
 }
 
 /// A pose of the shipped NAO's library: StandInit, found, judged on the right foot.
-pub fn stand_pose(id: u8) -> gait_tasks::LibraryPose {
+pub fn stand_pose(id: u8) -> gait_runs::prelude::LibraryPose {
     let robot = nao();
-    gait_tasks::LibraryPose {
+    gait_runs::prelude::LibraryPose {
         id,
-        foot: gait_tasks::Side::Right,
-        region: gait_tasks::PoseRegion {
+        foot: gait_runs::prelude::Side::Right,
+        region: gait_runs::prelude::PoseRegion {
             x_cm: [-1.0, 1.0],
             y_cm: [-1.0, 1.0],
         },
@@ -141,7 +141,7 @@ pub fn stand_pose(id: u8) -> gait_tasks::LibraryPose {
         found: true,
         iterations: 0,
         zmp_cm: None,
-        joint_deg: gait_tasks::LibraryPose::joint_deg_from(&robot, &robot.stand_init),
+        joint_deg: gait_runs::prelude::LibraryPose::joint_deg_from(&robot, &robot.stand_init),
     }
 }
 
