@@ -136,6 +136,13 @@ pub struct JointWalkRewards {
     /// 0.3 rad/s command earns exp(-2.25) = 0.1 of it. Default 0.2.
     #[serde(skip_serializing_if = "is_default_turn_sigma")]
     pub turn_sigma_rad_s: f64,
+    /// `turn_progress` (command walker only): weight of `clamp(yaw rate /
+    /// command, 0, 1)`, the share of the commanded yaw rate made good, as
+    /// `progress` is of the speed: paid from the first bit of turning the right
+    /// way, where the narrow `turn` kernel pays nearly nothing until the rate is
+    /// within a few tenths of the command. Default 0.
+    #[serde(skip_serializing_if = "is_zero_f32")]
+    pub turn_progress: f32,
     /// `alive`: paid every step the robot is up. Default 0.1.
     pub alive: f32,
     /// `fall`: penalty on the step that ends in a fall. Default 10.0 (more than a
@@ -238,6 +245,10 @@ fn is_default_turn(v: &f32) -> bool {
     *v == DEFAULT_TURN
 }
 
+fn is_zero_f32(v: &f32) -> bool {
+    *v == 0.0
+}
+
 fn is_default_turn_sigma(v: &f64) -> bool {
     *v == DEFAULT_TURN_SIGMA_RAD_S
 }
@@ -321,6 +332,7 @@ impl Default for JointWalkRewards {
             imitation_sigma_rad: 0.15,
             turn: DEFAULT_TURN,
             turn_sigma_rad_s: DEFAULT_TURN_SIGMA_RAD_S,
+            turn_progress: 0.0,
             alive: 0.1,
             fall: 10.0,
             positive_only: false,
@@ -490,6 +502,7 @@ impl JointWalkRewards {
             ("work", self.work),
             ("imitation", self.imitation),
             ("turn", self.turn),
+            ("turn_progress", self.turn_progress),
             ("alive", self.alive),
             ("fall", self.fall),
         ];

@@ -4,6 +4,7 @@
 //! | --- | --- | --- |
 //! | `progress` | `w clamp(v_x / target, -1, 1)` | ground truth torso displacement |
 //! | `turn` | command walker only: `w exp(-(yaw rate - command)^2 / sigma^2)` | ground truth |
+//! | `turn_progress` | command walker only: `w clamp(yaw rate / command, 0, 1)` | ground truth |
 //! | `velocity` | `w exp(-(v_x - target)^2 / sigma^2)` | ground truth torso displacement |
 //! | `lateral` | `-w v_y^2` | ground truth |
 //! | `yaw_rate` | `-w (d yaw / dt)^2` | ground truth |
@@ -31,7 +32,7 @@ use gait_env::Reward;
 use gait_robot::Side;
 
 use super::JointWalkRewards;
-use super::command::{Command, STILL_M_S};
+use super::command::{Command, STILL_M_S, STILL_RAD_S};
 
 /// What one control step did, as the rewards read it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -124,6 +125,11 @@ pub fn command_reward(w: &JointWalkRewards, command: &Command, phase: f64, m: &M
     } else {
         0.0
     };
+    let turn_progress = if cw.abs() >= STILL_RAD_S {
+        (m.yaw_rate_rad_s / cw).clamp(0.0, 1.0) as f32
+    } else {
+        0.0
+    };
     let speed_error2 = ((m.forward_m_s - cx).powi(2) + (m.lateral_m_s - cy).powi(2))
         / (w.velocity_sigma_m_s * w.velocity_sigma_m_s);
     let turn_error2 = (m.yaw_rate_rad_s - cw).powi(2) / (w.turn_sigma_rad_s * w.turn_sigma_rad_s);
@@ -133,6 +139,7 @@ pub fn command_reward(w: &JointWalkRewards, command: &Command, phase: f64, m: &M
         .with("lateral", -w.lateral * sq(m.lateral_m_s - cy))
         .with("yaw_rate", -w.yaw_rate * sq(m.yaw_rate_rad_s - cw))
         .with("turn", w.turn * (-turn_error2).exp() as f32)
+        .with("turn_progress", w.turn_progress * turn_progress)
         .with("heading", -w.heading * sq(m.heading_error_rad));
     body_terms(tracking, w, phase, m, !command.is_still())
 }
@@ -319,6 +326,28 @@ mod tests {
         };
         let r = command_reward(&w, &turn, 0.25, &turning);
         assert_eq!(r.term("turn"), Some(w.turn));
+        // `turn_progress` pays the share of the rate made good, the right way only.
+        let w = JointWalkRewards {
+            turn_progress: 1.0,
+            ..w
+        };
+        let slow = Motion {
+            yaw_rate_rad_s: 0.1,
+            ..still()
+        };
+        let r = command_reward(&w, &turn, 0.25, &slow);
+        assert!(
+            (r.term("turn_progress").unwrap() - 0.2).abs() < 1e-6,
+            "{r:?}"
+        );
+        let wrong_way = Motion {
+            yaw_rate_rad_s: -0.3,
+            ..still()
+        };
+        let r = command_reward(&w, &turn, 0.25, &wrong_way);
+        assert_eq!(r.term("turn_progress"), Some(0.0));
+        let r = command_reward(&w, &Command::default(), 0.25, &slow);
+        assert_eq!(r.term("turn_progress"), Some(0.0), "no turn commanded");
         assert!(
             command_reward(&w, &turn, 0.25, &still())
                 .term("turn")
