@@ -1423,6 +1423,20 @@ total_steps = 0
             .chain()
             .to_string();
         assert!(err.contains("goto.total_steps"), "{err}");
+        // A preset read from a file names the file.
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("bad.toml");
+        std::fs::write(&file, "[goto]\noption_s = 0.0\n").unwrap();
+        let (_, from_file) = Preset::load(file.to_str().unwrap()).unwrap();
+        let err = from_file
+            .table::<GotoConfig>()
+            .unwrap_err()
+            .chain()
+            .to_string();
+        assert!(
+            err.contains("bad.toml") && err.contains("goto.option_s"),
+            "{err}"
+        );
     }
 
     #[test]

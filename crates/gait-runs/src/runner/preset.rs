@@ -499,6 +499,20 @@ pub struct Preset {
     /// run's preset the same way when a resume compares them.
     #[serde(skip)]
     readers: Readers,
+    /// The file the preset was read from, named in a level table's error.
+    #[serde(skip)]
+    origin: Origin,
+}
+
+/// The file a preset was read from; two presets are the same wherever they were
+/// read from.
+#[derive(Debug, Clone, Default)]
+struct Origin(Option<PathBuf>);
+
+impl PartialEq for Origin {
+    fn eq(&self, _: &Origin) -> bool {
+        true
+    }
 }
 
 /// How a level's table is read whole: with its type's defaults, written back.
@@ -707,8 +721,9 @@ impl Preset {
     pub fn load(name_or_path: &str) -> Result<(String, Preset)> {
         let path = resolve(name_or_path);
         let table = preset_table(&path, name_or_path, 0)?;
-        let preset = Preset::from_table(table)
+        let mut preset = Preset::from_table(table)
             .with_context(|| format!("invalid preset {}", path.display()))?;
+        preset.origin = Origin(Some(path.clone()));
         let name = path
             .file_stem()
             .and_then(|s| s.to_str())
@@ -776,6 +791,7 @@ impl Preset {
             reproduce: raw.reproduce,
             joint_walk: raw.joint_walk,
             readers: Readers::default(),
+            origin: Origin::default(),
         };
         for (i, a) in preset.reproduce.mirrored.iter().enumerate() {
             let twin = a.mirrored();
@@ -1001,12 +1017,18 @@ impl Preset {
         let Some(raw) = self.level_table(T::NAME).cloned() else {
             return Ok(None);
         };
-        let table: T = toml::Value::Table(raw)
-            .try_into()
-            .map_err(RunError::from)
-            .with_context(|| format!("[{}]", T::NAME))?;
-        table.check(self)?;
-        Ok(Some(table))
+        let read = || -> Result<T> {
+            let table: T = toml::Value::Table(raw)
+                .try_into()
+                .map_err(RunError::from)
+                .with_context(|| format!("[{}]", T::NAME))?;
+            table.check(self)?;
+            Ok(table)
+        };
+        match (read(), &self.origin.0) {
+            (Err(e), Some(path)) => Err(e.context(format!("invalid preset {}", path.display()))),
+            (read, _) => read.map(Some),
+        }
     }
 
     /// This preset with the level's table `T` read and written back whole, every
