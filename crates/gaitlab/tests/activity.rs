@@ -794,6 +794,30 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
     assert_eq!(refused.status.code(), Some(1));
     let err = String::from_utf8_lossy(&refused.stderr);
     assert!(err.contains("goto.option_s") && err.contains('0'), "{err}");
+    // And a budget its learner refuses, or none, given as --steps.
+    for (steps, says) in [("99999999999999", "total_steps"), ("0", "at least one")] {
+        let out = dir.join(format!("steps-{steps}"));
+        let refused = gaitlab()
+            .args(["task", "learn", "goto", "--activities"])
+            .arg(&activities)
+            .arg("--preset")
+            .arg(&task_preset)
+            .args(["--steps", steps, "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(refused.status.code(), Some(1), "--steps {steps}");
+        let err = String::from_utf8_lossy(&refused.stderr);
+        assert!(
+            err.contains(&format!("--steps {steps}")) && err.contains(says),
+            "{err}"
+        );
+        assert!(
+            !out.exists(),
+            "--steps {steps}: {} was written",
+            out.display()
+        );
+    }
 }
 
 #[test]

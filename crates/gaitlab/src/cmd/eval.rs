@@ -10,8 +10,10 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use gait_runs::eval::{EvalReport, Gait, TrialConfig, evaluate};
 use gait_runs::gaits::{GaitOptions, set_up_gait};
-use gait_runs::prelude::RobotModel;
-use gait_runs::prelude::SensorNoise;
+use gait_runs::prelude::{
+    Activity, FallDetection, HELLO_STROKES, JointWalkRandomisation, RobotModel, SensorNoise,
+    SimConfig,
+};
 use gait_runs::preset::Preset;
 
 use crate::progress::bar;
@@ -73,17 +75,13 @@ pub struct GaitArgs {
     /// command (or `--command`'s) and its trials stop at the activity's goal, as
     /// the DQN activities' (`presets/gait.toml`'s `[activity.NAME]`).
     #[arg(long, value_name = "NAME", value_parser = parse_activity)]
-    pub activity: Option<gait_runs::prelude::Activity>,
+    pub activity: Option<Activity>,
 }
 
 /// An activity by name.
-fn parse_activity(text: &str) -> std::result::Result<gait_runs::prelude::Activity, String> {
-    gait_runs::prelude::Activity::parse(text).ok_or_else(|| {
-        format!(
-            "{text:?}: not an activity (one of {})",
-            gait_runs::prelude::Activity::names()
-        )
-    })
+fn parse_activity(text: &str) -> std::result::Result<Activity, String> {
+    Activity::parse(text)
+        .ok_or_else(|| format!("{text:?}: not an activity (one of {})", Activity::names()))
 }
 
 /// `VX,VY,WZ` as three numbers.
@@ -106,7 +104,7 @@ pub struct GaitSetup {
     pub robot: RobotModel,
     /// The preset's simulation settings with the wall of `--wall-distance` (or the
     /// gait's own, [`Gait::wall_distance_m`]).
-    pub sim: gait_runs::prelude::SimConfig,
+    pub sim: SimConfig,
     /// The gait, built.
     pub gait: Box<dyn Gait>,
 }
@@ -122,13 +120,13 @@ impl GaitArgs {
 
     /// The simulation a task's trials in `dir` run in: the preset's, on `--terrain`,
     /// with the wall of `--wall-distance` or else the one the task learned with.
-    pub fn task_sim(&self, dir: &Path) -> Result<gait_runs::prelude::SimConfig> {
+    pub fn task_sim(&self, dir: &Path) -> Result<SimConfig> {
         let (_, preset) = Preset::load(&self.preset)?;
         let wall_distance_m = match self.wall_distance {
             Some(d) => d,
             None => gait_runs::goto::trained_wall_m(dir)?.unwrap_or(preset.sim.wall_distance_m),
         };
-        Ok(gait_runs::prelude::SimConfig {
+        Ok(SimConfig {
             terrain: gait_runs::data::load_terrain(&self.terrain)?,
             wall_distance_m,
             ..preset.sim
@@ -147,7 +145,7 @@ impl GaitArgs {
             activity: self.activity,
         };
         let setup = set_up_gait(&self.gait, &robot, &preset, &options)?;
-        let sim = gait_runs::prelude::SimConfig {
+        let sim = SimConfig {
             terrain: gait_runs::data::load_terrain(&self.terrain)?,
             ..setup.sim
         };
@@ -232,7 +230,7 @@ fn run_task(robot_path: &Path, args: &EvalArgs, dir: &Path) -> Result<()> {
         dir,
         &robot,
         &sim,
-        gait_runs::prelude::FallDetection::GroundTruth,
+        FallDetection::GroundTruth,
         args.trials,
         g.seed,
         g.perturb_deg,
@@ -289,7 +287,7 @@ fn run_command_goto(robot_path: &Path, args: &EvalArgs, dir: &Path) -> Result<()
     let robot = super::load_robot(robot_path)?;
     let (_, preset) = Preset::load(&g.preset)?;
     let walker = gait_runs::joint_walker::JointWalkerGait::load(dir, &robot)?;
-    let sim = gait_runs::prelude::SimConfig {
+    let sim = SimConfig {
         terrain: gait_runs::data::load_terrain(&g.terrain)?,
         wall_distance_m: g
             .wall_distance
@@ -364,9 +362,7 @@ pub fn run(robot_path: &Path, args: &EvalArgs) -> Result<()> {
 }
 
 /// The randomisation of `--randomise PRESET`'s walk by continuous control.
-fn randomised_physics(
-    preset: Option<&str>,
-) -> Result<Option<gait_runs::prelude::JointWalkRandomisation>> {
+fn randomised_physics(preset: Option<&str>) -> Result<Option<JointWalkRandomisation>> {
     let Some(name) = preset else {
         return Ok(None);
     };
@@ -452,7 +448,7 @@ fn print_report(r: &EvalReport) {
         outln!(
             "  {}: {} strokes of a wave with both feet down within {:.0} cm of drift in {}/{} trials (mean time {}); {:.1} strokes on average, the feet drifted up to {:.1} cm",
             c.activity,
-            gait_runs::prelude::HELLO_STROKES,
+            HELLO_STROKES,
             100.0 * c.drift_limit_m,
             s.reached_goal,
             s.trials,
@@ -461,7 +457,7 @@ fn print_report(r: &EvalReport) {
             100.0 * s.max_drift_m
         );
     } else if c.activity.is_posture() {
-        let (words, goal) = if c.activity == gait_runs::prelude::Activity::SitDown {
+        let (words, goal) = if c.activity == Activity::SitDown {
             ("at most", c.sit_height_m)
         } else {
             ("at least", c.stand_height_m)
@@ -490,7 +486,7 @@ fn print_report(r: &EvalReport) {
             s.mean_turned_deg,
             100.0 * s.max_drift_m
         );
-    } else if c.activity != gait_runs::prelude::Activity::WalkForward {
+    } else if c.activity != Activity::WalkForward {
         outln!(
             "  {}: distances are the centre of mass's {}",
             c.activity,

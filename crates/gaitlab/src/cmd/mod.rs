@@ -21,7 +21,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, Result, bail};
 use gait_runs::prelude::RobotModel;
-use gait_runs::preset::Preset;
+use gait_runs::preset::{LevelTable, Preset};
 
 /// The options of the learning commands above level 1's (`activity learn`, `task
 /// learn`), which start from the `gait` preset.
@@ -72,10 +72,7 @@ pub fn preset_with_steps(
     field: impl Fn(&mut Preset) -> &mut u64,
 ) -> Result<(String, Preset)> {
     let (name, mut preset) = Preset::load(name)?;
-    if let Some(steps) = steps {
-        if steps == 0 {
-            bail!("{flag} 0: give at least one environment step");
-        }
+    if let Some(steps) = given_steps(steps, flag)? {
         *field(&mut preset) = steps;
         // Checked with the learner it budgets, before anything is written.
         preset
@@ -83,6 +80,35 @@ pub fn preset_with_steps(
             .with_context(|| format!("{flag} {steps}"))?;
     }
     Ok((name, preset))
+}
+
+/// Loads a preset and applies a `--steps` override to the step budget `field` picks
+/// in the level's own table `T` (`[goto]`), checked as the level checks its table.
+pub fn preset_with_table_steps<T: LevelTable>(
+    name: &str,
+    steps: Option<u64>,
+    flag: &str,
+    field: impl Fn(&mut T) -> &mut u64,
+) -> Result<(String, Preset)> {
+    let (name, mut preset) = Preset::load(name)?;
+    if let Some(steps) = given_steps(steps, flag)? {
+        let mut table: T = preset.table()?;
+        *field(&mut table) = steps;
+        preset.set_table(&table);
+        // Checked with the learner it budgets, before anything is written.
+        preset
+            .table::<T>()
+            .with_context(|| format!("{flag} {steps}"))?;
+    }
+    Ok((name, preset))
+}
+
+/// A step budget given as `flag`, refused at 0.
+fn given_steps(steps: Option<u64>, flag: &str) -> Result<Option<u64>> {
+    if steps == Some(0) {
+        bail!("{flag} 0: give at least one environment step");
+    }
+    Ok(steps)
 }
 
 /// How a run's last line opens the list of its files: "wrote", or, for a finished run

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, Subcommand};
 use gait_runs::fall::given_fall_module;
 use gait_runs::goto::{GotoConfig, TaskJob, TaskReport, TaskRunSummary, run_task};
@@ -53,19 +53,12 @@ fn learn(robot_path: &Path, a: &LearnArgs) -> Result<()> {
         anyhow::bail!("task {:?}: unknown; the tasks are: goto", a.name);
     }
     let robot = super::load_robot(robot_path)?;
-    let (name, mut preset) = gait_runs::preset::Preset::load(&a.run.preset)?;
-    if let Some(steps) = a.run.steps {
-        if steps == 0 {
-            anyhow::bail!("--steps 0: give at least one environment step");
-        }
-        let mut goto: GotoConfig = preset.table()?;
-        goto.total_steps = steps;
-        preset.set_table(&goto);
-        // Checked with the learner it budgets, before anything is written.
-        preset
-            .table::<GotoConfig>()
-            .with_context(|| format!("--steps {steps}"))?;
-    }
+    let (name, preset) = super::preset_with_table_steps(
+        &a.run.preset,
+        a.run.steps,
+        "--steps",
+        |g: &mut GotoConfig| &mut g.total_steps,
+    )?;
     let out = a.run.out_dir("task-goto", &name);
     let fall_module = given_fall_module(a.run.fall_module.as_deref(), &robot)?;
     let stop = super::stop_flag();
