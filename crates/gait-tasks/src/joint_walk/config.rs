@@ -155,6 +155,13 @@ pub struct JointWalkRewards {
     /// Default false.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub positive_only: bool,
+    /// The command walker's `progress` and `turn_progress` peak at the command: a
+    /// share `r` of it made good pays `min(r, 2 - r)` (floored at 0) instead of
+    /// `min(r, 1)`, so that going past the command is paid less, and going twice
+    /// as fast nothing. Without it a walker that walks fast under every forward
+    /// command loses only the narrow `velocity` kernel's pay. Default false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub progress_tent: bool,
 }
 
 /// Per-episode domain randomisation; every draw from a stream of its own, derived
@@ -336,6 +343,7 @@ impl Default for JointWalkRewards {
             alive: 0.1,
             fall: 10.0,
             positive_only: false,
+            progress_tent: false,
         }
     }
 }

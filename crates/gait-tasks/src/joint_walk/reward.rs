@@ -5,6 +5,7 @@
 //! | `progress` | `w clamp(v_x / target, -1, 1)` | ground truth torso displacement |
 //! | `turn` | command walker only: `w exp(-(yaw rate - command)^2 / sigma^2)` | ground truth |
 //! | `turn_progress` | command walker only: `w clamp(yaw rate / command, 0, 1)` | ground truth |
+//! | | with `progress_tent`, the command walker's two shares `r` pay `clamp(min(r, 2 - r), 0, 1)` | |
 //! | `velocity` | `w exp(-(v_x - target)^2 / sigma^2)` | ground truth torso displacement |
 //! | `lateral` | `-w v_y^2` | ground truth |
 //! | `yaw_rate` | `-w (d yaw / dt)^2` | ground truth |
@@ -120,13 +121,19 @@ pub fn command_reward(w: &JointWalkRewards, command: &Command, phase: f64, m: &M
     // Progress the wrong way earns nothing rather than a cost: at -1 a step, a
     // walker told to go back that could only walk forward would pay 200-500 over
     // a command's 4-10 s, where `fall` costs 10.
+    // The share of the command made good pays up to 1 at the command; with
+    // `progress_tent` it falls off past it as it rose.
+    let share = |r: f64| {
+        let r = if w.progress_tent { r.min(2.0 - r) } else { r };
+        r.clamp(0.0, 1.0) as f32
+    };
     let progress = if c2.sqrt() >= STILL_M_S {
-        ((m.forward_m_s * cx + m.lateral_m_s * cy) / c2).clamp(0.0, 1.0) as f32
+        share((m.forward_m_s * cx + m.lateral_m_s * cy) / c2)
     } else {
         0.0
     };
     let turn_progress = if cw.abs() >= STILL_RAD_S {
-        (m.yaw_rate_rad_s / cw).clamp(0.0, 1.0) as f32
+        share(m.yaw_rate_rad_s / cw)
     } else {
         0.0
     };
@@ -412,5 +419,49 @@ mod tests {
         };
         let r = command_reward(&w, &turn, 0.25, &fell);
         assert!((r.total() + w.fall).abs() < 1e-5, "{r:?}");
+    }
+
+    #[test]
+    fn progress_tent_pays_the_command_best_and_twice_it_nothing() {
+        let mut w = JointWalkRewards::default();
+        let slow = Command {
+            vx_m_s: 0.1,
+            ..Command::default()
+        };
+        let at = |v: f64| Motion {
+            forward_m_s: v,
+            ..still()
+        };
+        let progress = |w: &JointWalkRewards, v: f64| {
+            command_reward(w, &slow, 0.25, &at(v))
+                .term("progress")
+                .unwrap()
+        };
+        // Without it, walking at 1.5 times a slow command pays as much as walking it.
+        assert_eq!(progress(&w, 0.15), progress(&w, 0.1));
+        w.progress_tent = true;
+        assert!((progress(&w, 0.1) - w.progress).abs() < 1e-6);
+        assert!((progress(&w, 0.05) - 0.5 * w.progress).abs() < 1e-6);
+        assert!((progress(&w, 0.15) - 0.5 * w.progress).abs() < 1e-6);
+        assert_eq!(progress(&w, 0.2), 0.0);
+        assert_eq!(progress(&w, 0.3), 0.0, "never below zero");
+        // The turn's share the same way.
+        w.turn_progress = 1.0;
+        let turn = Command {
+            yaw_rate_rad_s: 0.5,
+            ..Command::default()
+        };
+        let turning = |rate: f64| Motion {
+            yaw_rate_rad_s: rate,
+            ..still()
+        };
+        let paid = |rate: f64| {
+            command_reward(&w, &turn, 0.25, &turning(rate))
+                .term("turn_progress")
+                .unwrap()
+        };
+        assert!((paid(0.5) - 1.0).abs() < 1e-6);
+        assert!((paid(0.75) - 0.5).abs() < 1e-6);
+        assert_eq!(paid(1.0), 0.0);
     }
 }
