@@ -56,17 +56,21 @@ pub use runner::data::load_robot;
 
 /// The words of the crates under this one that a caller of the runs speaks (the
 /// robot, the physics, the levels' tasks, the networks), re-exported so that the
-/// binary depends on this crate alone.
+/// binary and the Python extension depend on this crate alone.
 pub mod prelude {
-    pub use gait_env::{Env, Step, check_env};
-    pub use gait_learn::nn::{Kernel, Network, load_mlp, save_onnx};
+    pub use gait_env::{
+        BoxSpace, Discrete, Env, EnvError, Step, TimeLimit, TimeLimitInfo, check_env,
+    };
+    pub use gait_learn::nn::{Kernel, Mlp, Network, Tape, load_mlp, save_onnx};
     pub use gait_learn::{BoxPolicy, derive_seed_indexed};
     pub use gait_robot::{JointId, Joints, RobotModel};
     pub use gait_sim::{Ground, SensorNoise, Sensors, SimConfig, Terrain, World, mujoco_version};
+    pub use gait_tasks::activity::Measure;
     pub use gait_tasks::joint_walk::JointWalkRandomisation;
     pub use gait_tasks::{
-        Activity, DistanceFrom, FallDetection, HELLO_STROKES, LibraryPose, PoseLibrary, PoseRegion,
-        PoseTarget, Side,
+        Activity, DistanceFrom, FallDetection, HELLO_STROKES, JointWalkEnv, JointWalkInfo,
+        LibraryPose, PoseEnv, PoseInfo, PoseLibrary, PoseRegion, PoseTarget, Side, WalkEnv,
+        WalkInfo, check_action_time, joint_walk_v2,
     };
     pub use gait_walk::WalkSettings;
 }

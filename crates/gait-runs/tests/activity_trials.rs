@@ -9,6 +9,9 @@ use gait_runs::eval::{Gait, TrialConfig, TrialResult, evaluate, pose_counts, sum
 use gait_runs::gaits::PoseSequence;
 use gait_sim::SimConfig;
 use gait_tasks::Activity;
+use gait_tasks::activity::{
+    HELLO, SIDE_LEFT, SIT_DOWN, STAND_UP, TURN_LEFT, TURN_RIGHT, WALK_BACKWARD, WALK_FORWARD,
+};
 
 fn nao() -> RobotModel {
     RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
@@ -43,7 +46,7 @@ fn trial_within(activity: Activity, off_course_limit_m: Option<f64>) -> TrialRes
 
 #[test]
 fn one_walk_forward_measured_as_each_activity() {
-    let forward = trial(Activity::WalkForward);
+    let forward = trial(WALK_FORWARD);
     assert!(
         forward.distance_m > 0.1 && forward.time_to_goal_s.is_some(),
         "{forward:?}"
@@ -51,13 +54,13 @@ fn one_walk_forward_measured_as_each_activity() {
     assert!(!forward.left_deviation_limit);
 
     // Backward, it went the other way and never reached its goal.
-    let backward = trial(Activity::WalkBackward);
+    let backward = trial(WALK_BACKWARD);
     assert_eq!(backward.distance_m, -forward.distance_m);
     assert_eq!(backward.time_to_goal_s, None);
     assert_eq!(backward.cost_of_transport, None);
 
     // To the left, the distance is the sideways one.
-    let left = trial(Activity::SideLeft);
+    let left = trial(SIDE_LEFT);
     assert_eq!(left.distance_m, forward.lateral_m);
     assert!(
         left.distance_m.abs() < 0.05 && left.time_to_goal_s.is_none(),
@@ -66,7 +69,7 @@ fn one_walk_forward_measured_as_each_activity() {
 
     // As a turn, the feet walked away from where they stood: past the 10 cm drift, the
     // turn has left its limit, and it turned only a little.
-    let turn = trial(Activity::TurnLeft);
+    let turn = trial(TURN_LEFT);
     assert!(turn.max_drift_m > 0.1, "{turn:?}");
     assert!(turn.left_deviation_limit && turn.time_to_goal_s.is_none());
     assert!(turn.turned_deg.abs() < 5.0 && turn.turned_deg == forward.turned_deg);
@@ -79,23 +82,23 @@ fn a_walk_that_strays_from_its_line_has_left_its_limit() {
     let run = trial_within;
     // Walking forward, the engine's feet stay near the line; read as a side step, its
     // forward walk is all off the line.
-    let forward = run(Activity::WalkForward, None);
+    let forward = run(WALK_FORWARD, None);
     let stray = forward.off_course_m.unwrap();
     assert!(
         stray < 0.03 && forward.time_to_goal_s.is_some(),
         "{forward:?}"
     );
-    let left = run(Activity::SideLeft, None);
+    let left = run(SIDE_LEFT, None);
     assert!(left.off_course_m.unwrap() > 0.1, "{left:?}");
     // A limit the walk stays within changes nothing; one it passes fails it.
-    let within = run(Activity::WalkForward, Some(0.1));
+    let within = run(WALK_FORWARD, Some(0.1));
     assert_eq!(within.time_to_goal_s, forward.time_to_goal_s);
     assert!(!within.left_deviation_limit);
-    let narrow = run(Activity::WalkForward, Some(stray / 2.0));
+    let narrow = run(WALK_FORWARD, Some(stray / 2.0));
     assert!(narrow.left_deviation_limit, "{narrow:?}");
     assert_eq!(narrow.time_to_goal_s, None);
     // Turns have no line; odometry of a forward walk is within a few centimetres.
-    assert_eq!(run(Activity::TurnLeft, None).off_course_m, None);
+    assert_eq!(run(TURN_LEFT, None).off_course_m, None);
     assert!(forward.odometry_error_m.unwrap() < 0.05, "{forward:?}");
 }
 
@@ -109,7 +112,7 @@ fn a_turns_summary_gives_a_rate_and_no_walking_speed() {
     };
     let rows = [row(Some(3.0), 92.0), row(Some(5.0), 95.0), row(None, 40.0)];
     let config = TrialConfig {
-        activity: Activity::TurnRight,
+        activity: TURN_RIGHT,
         goal_turn_deg: 80.0,
         ..TrialConfig::default()
     };
@@ -232,22 +235,22 @@ fn a_posture_trial_measures_the_torso_height_held_and_can_start_crouched() {
     let robot = nao();
     let (stand, crouch) = (robot.stand_init, squat(&robot, 55.0));
     // Crouching sits down: under 0.21 m, held 1 s (the hold counts in the time).
-    let sat = posture_trial(Activity::SitDown, crouch, None);
+    let sat = posture_trial(SIT_DOWN, crouch, None);
     let t = sat.time_to_goal_s.expect("it sits");
     assert!((1.0..2.5).contains(&t), "{sat:?}");
     assert!(sat.torso_height_m <= 0.21 && !sat.fell && !sat.left_deviation_limit);
     // Standing still does not.
-    let stood = posture_trial(Activity::SitDown, stand, None);
+    let stood = posture_trial(SIT_DOWN, stand, None);
     assert_eq!(stood.time_to_goal_s, None, "{stood:?}");
     assert!((stood.torso_height_m - 0.268).abs() < 0.005, "{stood:?}");
     // Standing up from StandInit is there at once, and holds 1 s.
-    let up = posture_trial(Activity::StandUp, stand, None);
+    let up = posture_trial(STAND_UP, stand, None);
     assert!((up.time_to_goal_s.unwrap() - 1.0).abs() < 0.15, "{up:?}");
     // From the crouch, holding it does not stand up; StandInit does, later.
-    let stays = posture_trial(Activity::StandUp, crouch, Some(crouch));
+    let stays = posture_trial(STAND_UP, crouch, Some(crouch));
     assert_eq!(stays.time_to_goal_s, None, "{stays:?}");
     assert!(stays.torso_height_m < 0.21, "{stays:?}");
-    let rises = posture_trial(Activity::StandUp, stand, Some(crouch));
+    let rises = posture_trial(STAND_UP, stand, Some(crouch));
     let t = rises.time_to_goal_s.expect("it stands up");
     assert!(
         t > up.time_to_goal_s.unwrap() && rises.torso_height_m >= 0.26,
@@ -271,7 +274,7 @@ fn a_hello_trial_counts_the_right_hands_strokes_by_ground_truth() {
         let config = TrialConfig {
             trials: 1,
             seconds: 3.0,
-            activity: Activity::Hello,
+            activity: HELLO,
             stop_at_goal: true,
             hold_s: 0.0,
             ..TrialConfig::default()

@@ -11,7 +11,8 @@ use gait_runs::fall::FallChoice;
 use gait_runs::level::{Level, Purpose};
 use gait_runs::preset::Preset;
 use gait_runs::walk::WalkLevel;
-use gait_tasks::{Activity, LibraryPose, PoseLibrary, WalkTaskConfig};
+use gait_tasks::activity::SIT_DOWN;
+use gait_tasks::{LibraryPose, PoseLibrary, WalkTaskConfig};
 
 fn nao() -> RobotModel {
     RobotModel::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/nao/nao.toml"))
@@ -89,7 +90,7 @@ fn a_check_that_misses_perturbed_starts_ranks_below_one_that_does_not() {
     let (_, mut preset) = Preset::load("activities").unwrap();
     let task = WalkTaskConfig {
         max_episode_s: Some(3.0),
-        ..preset.activity_task(Activity::SitDown).unwrap()
+        ..preset.activity_task(SIT_DOWN).unwrap()
     };
     let check = |preset: &Preset, policy: &mut dyn Policy| {
         let mut level = WalkLevel::with_task(

@@ -16,6 +16,8 @@
 //! - **level 2** ([`WalkEnv`], section 3.4): cover 8 cm as a sequence of poses,
 //!   without falling and without turning more than 10 degrees; beyond the paper, a
 //!   course of metres by odometry with an observation that holds no distance;
+//! - **level 3** ([`GotoEnv`], the paper's "tasks"): reach a marker and face a
+//!   heading by a sequence of activities, each run by a learned walker ([`Walker`]);
 //! - beyond the paper, **a walk by continuous control** ([`JointWalkEnv`],
 //!   `NaoJointWalk-v2`, [`joint_walk_v2`]): one target offset in [-1, 1] per motorised
 //!   leg joint every 20 ms, observed through the robot's own sensors and a phase
@@ -25,17 +27,19 @@
 //! The simulator knows nothing of rewards; the environments here own time (the
 //! module time, the settle time) and the reward terms (`goal`, `fall`).
 
-mod activity;
+pub mod activity;
 mod base;
 mod error;
 mod fall;
 mod gesture;
+pub mod goto;
 pub mod joint_walk;
 mod library;
 mod pose;
 mod side;
 mod stepping;
 mod walk;
+mod walker;
 
 /// A simulator failure as the contract's error, naming the environment.
 fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvError {
@@ -48,6 +52,7 @@ fn backend(id: &gait_env::EnvId, e: impl std::fmt::Display) -> gait_env::EnvErro
 pub use activity::{Activity, wrap_deg, wrap_rad};
 pub use base::{BaseModule, BaseModules};
 pub use gesture::{HELLO_STROKES, HandGoal, IN_CM, OUT_CM, RAISED_CM, Waves, hand_up_out_cm};
+pub use goto::{GotoConfig, GotoEnv, GotoInfo};
 pub use joint_walk::{JointWalkConfig, JointWalkEnv, JointWalkInfo, joint_walk_v2};
 
 /// How often a level checks that the robot stays up while it holds a pose (the
@@ -94,3 +99,4 @@ pub use walk::{
     StartCache, TaskState, WalkEnv, WalkInfo, WalkObservation, WalkObserver, WalkTaskConfig,
     right_hand_up_out_cm, walk_observation, walk_state_joints,
 };
+pub use walker::{Walker, WalkerError};

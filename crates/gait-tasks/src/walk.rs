@@ -8,6 +8,7 @@ use gait_sim::{Odometry, Sensors, SimConfig, Snapshot, StancePoint, World};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use crate::activity::{Goals, ProgressWeights, Reading};
 use crate::error::{TaskError, invalid};
 use crate::{Activity, CHECK_EVERY_S, FallDetection, PoseLibrary, backend, wrap_deg};
 
@@ -360,7 +361,7 @@ impl StartCache {
 impl Default for WalkTaskConfig {
     fn default() -> Self {
         WalkTaskConfig {
-            activity: Activity::WalkForward,
+            activity: Activity::default(),
             goal_turn_deg: 90.0,
             drift_limit_m: 0.10,
             off_course_limit_m: None,
@@ -447,7 +448,7 @@ impl WalkTaskConfig {
             }
             None => config.max_episode_steps,
         };
-        if config.activity != Activity::WalkForward
+        if !config.activity.kind().may_use_sonars()
             && config.distance_from != DistanceFrom::Odometry
         {
             return Err(invalid(
@@ -632,37 +633,32 @@ impl WalkTaskConfig {
     /// (`start_height_m`), against the distance to its goal height.
     ///
     /// ```
-    /// use gait_tasks::{Activity, WalkTaskConfig};
+    /// use gait_tasks::{WalkTaskConfig, activity::{SIT_DOWN, TURN_RIGHT}};
     /// # let info = |distance_m, turned_deg| gait_tasks::WalkInfo { distance_m,
     /// #     truth_distance_m: 0.0, yaw_deg: 0.0, turned_deg, drift_m: 0.0, off_course_m: 0.0,
     /// #     torso_height_m: 0.25, load: [0.5, 0.5], strokes: 0,
     /// #     sim_time_s: 0.0, truth_fell: false, covered_at_s: None };
-    /// let turn = WalkTaskConfig { activity: Activity::TurnRight, ..WalkTaskConfig::default() };
+    /// let turn = WalkTaskConfig { activity: TURN_RIGHT, ..WalkTaskConfig::default() };
     /// assert_eq!(turn.progress(&info(0.1, -30.0), 0.0), (30.0, 90.0));
     /// assert_eq!(WalkTaskConfig::default().progress(&info(0.05, 4.0), 0.0), (0.05, 0.08));
     /// // Sitting down from 0.27 m: 2 cm lowered of the 6 cm to 0.21 m.
-    /// let sit = WalkTaskConfig { activity: Activity::SitDown, ..WalkTaskConfig::default() };
+    /// let sit = WalkTaskConfig { activity: SIT_DOWN, ..WalkTaskConfig::default() };
     /// let (done, goal) = sit.progress(&info(0.0, 0.0), 0.27);
     /// assert!((done - 0.02).abs() < 1e-12 && (goal - 0.06).abs() < 1e-12);
     /// ```
     pub fn progress(&self, info: &WalkInfo, start_height_m: f64) -> (f64, f64) {
-        if self.activity.is_gesture() {
-            return (info.strokes as f64, crate::HELLO_STROKES as f64);
-        }
-        if let Some(sign) = self.activity.rise_sign() {
-            let goal_height = if sign > 0.0 {
-                self.stand_height_m
-            } else {
-                self.sit_height_m
-            };
-            return (
-                sign * (info.torso_height_m - start_height_m),
-                sign * (goal_height - start_height_m),
-            );
-        }
-        match self.activity.turn_sign() {
-            Some(sign) => (sign * info.turned_deg, self.goal_turn_deg),
-            None => (info.distance_m, self.goal_distance_m),
+        self.activity
+            .kind()
+            .progress(&self.goals(), &info.reading(), start_height_m)
+    }
+
+    /// The goals its activity reads ([`crate::activity::Goals`]).
+    pub fn goals(&self) -> Goals {
+        Goals {
+            distance_m: self.goal_distance_m,
+            turn_deg: self.goal_turn_deg,
+            sit_height_m: self.sit_height_m,
+            stand_height_m: self.stand_height_m,
         }
     }
 
@@ -676,14 +672,7 @@ impl WalkTaskConfig {
         robot: &RobotModel,
     ) -> Result<Option<usize>, TaskError> {
         self.action_mask(library)?;
-        if self.activity.is_gesture() {
-            crate::gesture::needs_hands(
-                robot,
-                "walk.activity",
-                self.activity,
-                "needs the robot's hands",
-            )?;
-        }
+        self.activity.kind().check_robot(robot, "walk.activity")?;
         let Some(id) = self.start_pose else {
             return Ok(None);
         };
@@ -746,19 +735,19 @@ impl WalkTaskConfig {
     /// activity's gait, once there, holds its last pose too.
     ///
     /// ```
-    /// use gait_tasks::{Activity, WalkTaskConfig};
-    /// let sit = WalkTaskConfig { activity: Activity::SitDown, ..WalkTaskConfig::default() };
+    /// use gait_tasks::{WalkTaskConfig, activity::SIT_DOWN};
+    /// let sit = WalkTaskConfig { activity: SIT_DOWN, ..WalkTaskConfig::default() };
     /// assert!(sit.posture_reached(0.20, [0.5, 0.5], 0));
     /// assert!(!sit.posture_reached(0.20, [0.9, 0.1], 0), "one foot");
     /// assert!(!sit.posture_reached(0.25, [0.5, 0.5], 0));
     /// ```
     pub fn posture_reached(&self, torso_height_m: f64, load: [f64; 2], strokes: usize) -> bool {
-        let there = match self.activity {
-            Activity::SitDown => torso_height_m <= self.sit_height_m,
-            Activity::StandUp => torso_height_m >= self.stand_height_m,
-            Activity::Hello => strokes >= crate::HELLO_STROKES,
-            _ => return false,
+        let now = Reading {
+            torso_height_m,
+            strokes,
+            ..Reading::default()
         };
+        let there = self.activity.holds() && self.activity.kind().at_goal(&self.goals(), &now);
         there && load.iter().all(|&l| l >= BOTH_FEET_LOAD)
     }
 
@@ -766,13 +755,11 @@ impl WalkTaskConfig {
     /// [`WalkTaskConfig::progress`] to the unit it pays for: per centimetre of a walk
     /// or of the torso's height (100 a metre), per degree of a turn (1).
     fn progress_weight(&self) -> (f32, f64) {
-        if self.activity.is_gesture() {
-            (self.progress_per_stroke, 1.0)
-        } else if self.activity.is_turn() {
-            (self.progress_per_deg, 1.0)
-        } else {
-            (self.progress_per_cm, 100.0)
-        }
+        self.activity.kind().progress_weight(&ProgressWeights {
+            per_cm: self.progress_per_cm,
+            per_deg: self.progress_per_deg,
+            per_stroke: self.progress_per_stroke,
+        })
     }
 }
 
@@ -812,6 +799,18 @@ pub struct WalkInfo {
     /// When the sonars first said the distance was covered in this step (before any
     /// hold), seconds of episode time.
     pub covered_at_s: Option<f64>,
+}
+
+impl WalkInfo {
+    /// What its activity is judged on ([`crate::activity::Reading`]).
+    pub fn reading(&self) -> Reading {
+        Reading {
+            distance_m: self.distance_m,
+            turned_deg: self.turned_deg,
+            torso_height_m: self.torso_height_m,
+            strokes: self.strokes,
+        }
+    }
 }
 
 /// The joints of the observation, in the paper's order (section 3.4.4): hip pitch,
@@ -902,7 +901,7 @@ impl WalkObserver {
             deviation_limit_deg: config.deviation_limit_deg,
             weight_n,
             n_actions,
-            gesture: config.activity.is_gesture(),
+            gesture: config.activity.reads_hand(),
             drift: config.observe_drift,
         }
     }
@@ -1262,7 +1261,7 @@ impl WalkEnv {
 
     /// Reads the right hand of `s` into the gesture's waves (a gesture only).
     fn read_hand(&mut self, s: &Sensors) {
-        if !self.config.activity.is_gesture() {
+        if !self.config.activity.reads_hand() {
             return;
         }
         self.hand = right_hand_up_out_cm(&mut self.world, s);
@@ -1455,7 +1454,7 @@ impl Env for WalkEnv {
         let mut fell = self.fall.fallen(&s, info.truth_fell);
         let deviated = self.deviated(&s, &info);
         let (covered, goal_at) = self.config.progress(&info, self.height_start);
-        let posture = self.config.activity.is_posture() || self.config.activity.is_gesture();
+        let posture = self.config.activity.holds();
         let step_covered = covered - self.covered;
         self.covered = covered;
         let upright = |s: &Sensors, limit: f64| {
@@ -1545,7 +1544,7 @@ impl Env for WalkEnv {
             let cost = c.drift_cost_per_m_s * info.drift_m as f32 * c.action_time_s as f32;
             reward = reward.with("drift", -cost);
         }
-        if c.yaw_cost_per_deg_s > 0.0 && !c.activity.is_turn() {
+        if c.yaw_cost_per_deg_s > 0.0 && !c.activity.turns() {
             let cost = c.yaw_cost_per_deg_s * info.yaw_deg.abs() as f32 * c.action_time_s as f32;
             reward = reward.with("heading", -cost);
         }

@@ -5,6 +5,10 @@ use std::path::Path;
 use gait_env::{Env, check_env};
 use gait_robot::{JointId, Joints, RobotModel};
 use gait_sim::{SimConfig, World};
+use gait_tasks::activity::{
+    ActivityKind, Goals, HELLO, Measure, ProgressWeights, Reading, SIT_DOWN, STAND_UP, TURN_LEFT,
+    TURN_RIGHT, WALK_BACKWARD,
+};
 use gait_tasks::{
     Activity, DistanceFrom, FallDetection, LibraryPose, PoseLibrary, PoseRegion, Shaping, Side,
     WalkEnv, WalkInfo, WalkObservation, WalkTaskConfig,
@@ -579,7 +583,7 @@ fn a_walk_backward_counts_what_a_walk_forward_counts_the_other_way() {
     let forward = episode(course(), &actions);
     let backward = episode(
         WalkTaskConfig {
-            activity: Activity::WalkBackward,
+            activity: WALK_BACKWARD,
             ..course()
         },
         &actions,
@@ -605,7 +609,7 @@ fn a_walk_backward_counts_what_a_walk_forward_counts_the_other_way() {
 #[test]
 fn a_turn_pays_degrees_costs_no_heading_and_ends_when_the_feet_drift() {
     let turn = |drift_limit_m| WalkTaskConfig {
-        activity: Activity::TurnLeft,
+        activity: TURN_LEFT,
         progress_per_deg: 1.0,
         yaw_cost_per_deg_s: 0.1,
         drift_limit_m,
@@ -660,7 +664,7 @@ fn a_turn_pays_degrees_costs_no_heading_and_ends_when_the_feet_drift() {
 #[test]
 fn a_turn_can_observe_where_each_foot_has_moved_as_its_drift_limit_reads_it() {
     let turn = |observe_drift| WalkTaskConfig {
-        activity: Activity::TurnLeft,
+        activity: TURN_LEFT,
         progress_per_deg: 1.0,
         drift_limit_m: 0.5,
         observe_drift,
@@ -791,7 +795,7 @@ fn activities_need_odometry_and_sane_goals() {
     };
     refused(
         WalkTaskConfig {
-            activity: Activity::TurnRight,
+            activity: TURN_RIGHT,
             ..WalkTaskConfig::default()
         },
         "walk.activity = turn_right measures its progress by odometry",
@@ -882,7 +886,7 @@ fn posture(activity: Activity) -> WalkTaskConfig {
 #[test]
 fn sitting_down_is_the_torso_lowered_and_held_and_standing_up_starts_crouched() {
     // Standing still does not sit: StandInit's torso is 0.268 m above the ankles.
-    let mut e = posture_env(posture(Activity::SitDown)).unwrap();
+    let mut e = posture_env(posture(SIT_DOWN)).unwrap();
     e.reset(Some(0)).unwrap();
     let stand = e.step(0).unwrap();
     assert!(!stand.done(), "{:?}", stand.info);
@@ -920,7 +924,7 @@ fn sitting_down_is_the_torso_lowered_and_held_and_standing_up_starts_crouched() 
     // Standing up starts from the crouch (pose 24 held) and ends back at StandInit.
     let mut e = posture_env(WalkTaskConfig {
         start_pose: Some(24),
-        ..posture(Activity::StandUp)
+        ..posture(STAND_UP)
     })
     .unwrap();
     e.reset(Some(0)).unwrap();
@@ -961,7 +965,7 @@ fn a_start_pose_reached_once_and_put_back_is_the_pose_reached_again_bit_for_bit(
     let config = WalkTaskConfig {
         start_pose: Some(24),
         start_perturbation_deg: 2.0,
-        ..posture(Activity::StandUp)
+        ..posture(STAND_UP)
     };
     let env = || {
         WalkEnv::new(
@@ -999,7 +1003,7 @@ fn a_start_pose_reached_once_and_put_back_is_the_pose_reached_again_bit_for_bit(
 fn a_start_pose_must_be_in_the_library_and_heights_must_be_sane() {
     let err = posture_env(WalkTaskConfig {
         start_pose: Some(7),
-        ..posture(Activity::StandUp)
+        ..posture(STAND_UP)
     })
     .err()
     .unwrap()
@@ -1010,7 +1014,7 @@ fn a_start_pose_must_be_in_the_library_and_heights_must_be_sane() {
     );
     let err = WalkTaskConfig {
         sit_height_m: -0.2,
-        ..posture(Activity::SitDown)
+        ..posture(SIT_DOWN)
     }
     .validate(&SimConfig::default())
     .unwrap_err()
@@ -1045,7 +1049,7 @@ fn hello_library(robot: &RobotModel) -> PoseLibrary {
 fn the_hello_gesture_counts_strokes_of_the_raised_hand_and_observes_them() {
     let r = robot();
     let config = WalkTaskConfig {
-        activity: Activity::Hello,
+        activity: HELLO,
         // The learned out pose raises the hand to 16.2 cm, 0.2 cm over a raised
         // hand's 16, in 0.4 s.
         action_time_s: 0.4,
@@ -1185,7 +1189,7 @@ fn an_episode_from_the_start_bank_begins_where_the_state_was_facing_its_way() {
     // turned a little on its feet.
     let sway = sway_library(&r, 8.0);
     let config = WalkTaskConfig {
-        activity: Activity::TurnLeft,
+        activity: TURN_LEFT,
         progress_per_deg: 1.0,
         ..course()
     };
@@ -1224,7 +1228,7 @@ fn an_episode_from_the_start_bank_begins_where_the_state_was_facing_its_way() {
 #[test]
 fn an_activity_commands_only_the_poses_it_lists() {
     let turn = |poses: Vec<u8>| WalkTaskConfig {
-        activity: Activity::TurnLeft,
+        activity: TURN_LEFT,
         drift_limit_m: 0.5,
         poses,
         ..course()
@@ -1262,4 +1266,69 @@ fn an_activity_commands_only_the_poses_it_lists() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("walk.poses[2] = 1 is listed twice"), "{err}");
+}
+
+/// The worked example of ARCHITECTURE.md: an activity is one type implementing
+/// [`ActivityKind`]; registered by a line in `activity/mod.rs` it is found by name,
+/// and the walk environment runs it as it is, unregistered here.
+struct HalfSquat;
+
+impl ActivityKind for HalfSquat {
+    fn name(&self) -> &'static str {
+        "half_squat"
+    }
+    fn measure(&self) -> Measure {
+        Measure::Height { rises: false }
+    }
+    fn goal(&self, _: &Goals) -> f64 {
+        0.24 // metres of the torso above the feet: StandInit's 0.268 less 3 cm
+    }
+    fn progress(&self, goals: &Goals, now: &Reading, start_height_m: f64) -> (f64, f64) {
+        (
+            start_height_m - now.torso_height_m,
+            start_height_m - self.goal(goals),
+        )
+    }
+    fn holds(&self) -> bool {
+        true
+    }
+    fn at_goal(&self, goals: &Goals, now: &Reading) -> bool {
+        now.torso_height_m <= self.goal(goals)
+    }
+    fn progress_weight(&self, weights: &ProgressWeights) -> (f32, f64) {
+        (weights.per_cm, 100.0)
+    }
+}
+
+#[test]
+fn an_activity_is_one_type_and_the_walk_environment_runs_it() {
+    let half_squat = Activity::of(&HalfSquat);
+    assert_eq!(Activity::parse("half_squat"), None, "not registered here");
+    assert!(half_squat.in_place() && half_squat.holds() && !half_squat.turns());
+    let mut e = posture_env(posture(half_squat)).unwrap();
+    e.reset(Some(0)).unwrap();
+    // Standing still does not reach it.
+    let stand = e.step(0).unwrap();
+    assert!(!stand.done(), "{:?}", stand.info);
+    // The squat lowers the torso past 0.24 m; the goal is paid once it has held 1 s.
+    let mut last = None;
+    for _ in 0..20 {
+        let s = e.step(1).unwrap();
+        let done = s.done();
+        last = Some(s);
+        if done {
+            break;
+        }
+    }
+    let squat = last.unwrap();
+    assert!(
+        squat.terminated && squat.reward.term("goal") == Some(10.0),
+        "{:?}",
+        squat.info
+    );
+    let (done, goal) = e.progress(&squat.info);
+    assert!(
+        done >= goal && (goal - 0.028).abs() < 0.005,
+        "{done} {goal}"
+    );
 }

@@ -15,6 +15,7 @@ use gait_learn::{derive_seed, derive_seed_indexed};
 use gait_robot::RobotModel;
 use gait_sim::{Odometry, SensorNoise, SimConfig, StancePoint, World};
 use gait_tasks::Activity;
+use gait_tasks::activity::{Goals, Measure};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
@@ -177,7 +178,7 @@ impl Default for TrialConfig {
             stiffness_spread_pct: 0.0,
             stop_at_goal: false,
             push_n_s: 0.0,
-            activity: Activity::WalkForward,
+            activity: Activity::default(),
             goal_turn_deg: ninety(),
             drift_limit_m: ten_cm(),
             off_course_limit_m: None,
@@ -191,6 +192,16 @@ impl Default for TrialConfig {
 }
 
 impl TrialConfig {
+    /// The goals its activity reads.
+    pub fn goals(&self) -> Goals {
+        Goals {
+            distance_m: self.goal_distance_m,
+            turn_deg: self.goal_turn_deg,
+            sit_height_m: self.sit_height_m,
+            stand_height_m: self.stand_height_m,
+        }
+    }
+
     /// Checks every field once; the error names the field and the value.
     pub fn validate(&self) -> Result<()> {
         if self.trials == 0 || self.trials > 10_000 {
@@ -708,41 +719,48 @@ fn replay_summary(row: &TrialResult, config: &TrialConfig) -> String {
     let goal_distance_m = config.goal_distance_m;
     match (row.time_to_goal_s, row.fall_time_s) {
         (_, Some(t)) => format!("fell at {t:.2} s"),
-        (reached, None) if config.activity.is_gesture() => format!(
-            "{}{} strokes of a wave in {:.1} s, the feet within {:.1} cm, no fall",
-            reached.map_or(String::new(), |t| format!("hello in {t:.2} s; ")),
-            row.strokes,
-            row.duration_s,
-            100.0 * row.max_drift_m
-        ),
-        (reached, None) if config.activity.is_posture() => format!(
-            "{}the torso {:.1} cm above the feet after {:.1} s, the feet within {:.1} cm, no fall",
-            reached.map_or(String::new(), |t| format!("held in {t:.2} s; ")),
-            100.0 * row.torso_height_m,
-            row.duration_s,
-            100.0 * row.max_drift_m
-        ),
-        (reached, None) if config.activity.is_turn() => format!(
-            "{}turned {:.0}° in {:.1} s, the feet within {:.1} cm, no fall",
-            reached.map_or(String::new(), |t| format!(
-                "{:.0}° in {t:.2} s; ",
-                config.goal_turn_deg
-            )),
-            row.turned_deg,
-            row.duration_s,
-            100.0 * row.max_drift_m
-        ),
-        (Some(t), None) => format!(
-            "{:.0} cm in {t:.2} s, {:.1} cm in {:.1} s, no fall",
-            100.0 * goal_distance_m,
-            100.0 * row.distance_m,
-            row.duration_s
-        ),
-        (None, None) => format!(
-            "{:.1} cm in {:.1} s, no fall",
-            100.0 * row.distance_m,
-            row.duration_s
-        ),
+        (reached, None) => match config.activity.measure() {
+            Measure::Strokes => format!(
+                "{}{} strokes of a wave in {:.1} s, the feet within {:.1} cm, no fall",
+                reached.map_or(String::new(), |t| format!(
+                    "{} in {t:.2} s; ",
+                    config.activity
+                )),
+                row.strokes,
+                row.duration_s,
+                100.0 * row.max_drift_m
+            ),
+            Measure::Height { .. } => format!(
+                "{}the torso {:.1} cm above the feet after {:.1} s, the feet within {:.1} cm, no fall",
+                reached.map_or(String::new(), |t| format!("held in {t:.2} s; ")),
+                100.0 * row.torso_height_m,
+                row.duration_s,
+                100.0 * row.max_drift_m
+            ),
+            Measure::Angle => format!(
+                "{}turned {:.0}° in {:.1} s, the feet within {:.1} cm, no fall",
+                reached.map_or(String::new(), |t| format!(
+                    "{:.0}° in {t:.2} s; ",
+                    config.goal_turn_deg
+                )),
+                row.turned_deg,
+                row.duration_s,
+                100.0 * row.max_drift_m
+            ),
+            Measure::Distance => match reached {
+                Some(t) => format!(
+                    "{:.0} cm in {t:.2} s, {:.1} cm in {:.1} s, no fall",
+                    100.0 * goal_distance_m,
+                    100.0 * row.distance_m,
+                    row.duration_s
+                ),
+                None => format!(
+                    "{:.1} cm in {:.1} s, no fall",
+                    100.0 * row.distance_m,
+                    row.duration_s
+                ),
+            },
+        },
     }
 }
 
@@ -843,6 +861,7 @@ fn run_trial(
             .all(|c| c.is_some_and(|(_, f)| f >= gait_tasks::BOTH_FEET_LOAD * weight))
     };
     let mut held_since: Option<f64> = None;
+    let goals = config.goals();
     // A gesture's waves by ground truth: the right hand relative to the torso, in the
     // torso's heading frame, at each tick.
     let mut waves = gait_tasks::Waves::default();
@@ -902,39 +921,35 @@ fn run_trial(
                 *o = o.max(a.abs());
             }
         }
-        if config.activity.is_gesture()
+        if config.activity.reads_hand()
             && let Some(hand) = right_hand(world, &truth)
         {
             waves.update(hand);
         }
-        // A posture's height or a gesture's strokes, with both feet down and in place.
-        let at_goal_posture = match config.activity.rise_sign() {
-            _ if config.activity.is_gesture() => Some(waves.strokes() >= gait_tasks::HELLO_STROKES),
-            Some(sign) => {
-                let goal = if sign > 0.0 {
-                    config.stand_height_m
-                } else {
-                    config.sit_height_m
-                };
-                Some(sign * (height(&truth) - goal) >= 0.0)
-            }
-            None => None,
+        let now = gait_tasks::activity::Reading {
+            distance_m: moved(&truth),
+            turned_deg: wrap(truth.yaw - start.yaw).to_degrees(),
+            torso_height_m: height(&truth),
+            strokes: waves.strokes(),
         };
-        let reached = match (config.activity.turn_sign(), at_goal_posture) {
-            (Some(sign), _) => {
-                sign * wrap(truth.yaw - start.yaw).to_degrees() >= config.goal_turn_deg
-                    && max_drift <= config.drift_limit_m
-            }
-            (_, Some(at_goal)) => {
-                let there = at_goal && both_down(&truth) && max_drift <= config.drift_limit_m;
-                // The hold starts at the first tick that is there.
-                held_since = if there { held_since.or(Some(t)) } else { None };
-                held_since.is_some_and(|since| t - since >= config.hold_s - 1e-9)
-            }
-            (None, None) => {
-                moved(&truth) >= config.goal_distance_m
-                    && off_course.is_none_or(|o| o <= off_course_limit)
-            }
+        let kind = config.activity.kind();
+        let reached = if kind.holds() {
+            // A posture's height or a gesture's strokes, with both feet down and in
+            // place, held.
+            let there = kind.at_goal(&goals, &now)
+                && both_down(&truth)
+                && max_drift <= config.drift_limit_m;
+            // The hold starts at the first tick that is there.
+            held_since = if there { held_since.or(Some(t)) } else { None };
+            held_since.is_some_and(|since| t - since >= config.hold_s - 1e-9)
+        } else {
+            let (done, goal) = kind.progress(&goals, &now, 0.0);
+            done >= goal
+                && if config.activity.in_place() {
+                    max_drift <= config.drift_limit_m
+                } else {
+                    off_course.is_none_or(|o| o <= off_course_limit)
+                }
         };
         if time_to_goal.is_none() && reached {
             time_to_goal = Some(t);
@@ -1031,10 +1046,10 @@ pub fn pose_counts(rows: &[TrialResult]) -> Vec<(u8, usize)> {
 /// turning, not of walking, and a posture has none.
 pub fn summarise_activity(rows: &[TrialResult], config: &TrialConfig) -> EvalSummary {
     let mut summary = summarise(rows, config.goal_distance_m);
-    if config.activity.is_posture() || config.activity.is_gesture() {
+    if config.activity.holds() {
         summary.goal_speed_cm_s = None;
     }
-    if config.activity.is_turn() {
+    if config.activity.measure() == Measure::Angle {
         summary.turn_rate_deg_s = summary
             .mean_time_to_goal_s
             .map(|t| config.goal_turn_deg / t);

@@ -247,7 +247,7 @@ pub fn mirror_activity(job: MirrorJob<'_>, progress: &dyn Progress) -> Result<Ac
     let activity = walker.task.activity;
     let observer = WalkObserver::new(robot, &walker.task, 1.0, walker.library.pose.len());
     let map = observer.mirror(mirror).ok_or_else(|| {
-        let what = if activity.is_gesture() {
+        let what = if activity.reads_hand() {
             "a gesture of one hand".to_owned()
         } else {
             format!("the observation {:?}", walker.task.observation)
@@ -363,7 +363,6 @@ fn measure(
     write_json(&out.join("trials_robust.json"), &robust)?;
     write_atomic(&out.join(REPLAY_FILE), replay.to_html().as_bytes())?;
 
-    let turn = m.activity.is_turn();
     let summary = ActivitySummary {
         activity: m.activity,
         preset: m.preset_name.to_owned(),
@@ -372,19 +371,8 @@ fn measure(
             .display()
             .to_string(),
         action_time_s: task.action_time_s,
-        goal: match m.activity {
-            Activity::SitDown => task.sit_height_m,
-            Activity::StandUp => task.stand_height_m,
-            Activity::Hello => gait_tasks::HELLO_STROKES as f64,
-            _ if turn => task.goal_turn_deg,
-            _ => task.goal_distance_m,
-        },
-        goal_unit: match m.activity {
-            Activity::Hello => "strokes",
-            _ if turn => "deg",
-            _ => "m",
-        }
-        .to_owned(),
+        goal: m.activity.goal(&task.goals()),
+        goal_unit: m.activity.measure().unit().to_owned(),
         drift_limit_m: m.activity.in_place().then_some(task.drift_limit_m),
         reached: result.reached,
         poses_used: result.poses_used.clone(),
@@ -408,33 +396,14 @@ impl ActivitySummary {
         let within = self.drift_limit_m.map_or(String::new(), |d| {
             format!(" (the feet within {:.0} cm)", 100.0 * d)
         });
-        match self.activity {
-            Activity::SitDown => {
-                format!("the torso at most {} m above the feet{within}", self.goal)
-            }
-            Activity::StandUp => {
-                format!("the torso at least {} m above the feet{within}", self.goal)
-            }
-            Activity::Hello => format!(
-                "the right hand raised and waved {} strokes (out, in, out){within}",
-                self.goal
-            ),
-            a if a.is_turn() => format!("{:.0}°{within}", self.goal),
-            _ => format!("{} m", self.goal),
-        }
+        self.activity.measure().goal_words(self.goal, &within)
     }
 
     /// How far the kept greedy episode came, in words (`0.17 m`, `84.0°`, `the
     /// torso 3.2 cm its way`), if it was measured.
     pub fn kept_words(&self) -> Option<String> {
         let p = self.kept_progress?;
-        Some(if self.activity.is_posture() {
-            format!("the torso {:.1} cm its way", 100.0 * p)
-        } else if self.activity.is_gesture() {
-            format!("{p:.0} strokes")
-        } else {
-            format!("{p:.2} {}", self.goal_unit)
-        })
+        Some(self.activity.measure().progress_words(p))
     }
 }
 
@@ -614,7 +583,7 @@ pub fn read_activities(dir: &Path) -> Result<Vec<ActivitySummary>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use Activity::*;
+    use gait_tasks::activity::{HELLO, SIT_DOWN, STAND_UP, TURN_LEFT, TURN_RIGHT, WALK_FORWARD};
 
     fn preset(reproduce: &str) -> Preset {
         let tables: String = ["walk_forward", "turn_left", "turn_right", "hello"]
@@ -627,13 +596,20 @@ mod tests {
 
     #[test]
     fn the_task_s_activities_start_first_and_reproduce_first_leads_each_group() {
-        let needs = [WalkForward, TurnLeft];
+        let needs = [WALK_FORWARD, TURN_LEFT];
         // The preset's (alphabetical) order, the task's activities ahead.
         let (mirrors, learning) = learning_order(&preset(""), &needs);
         assert!(mirrors.is_empty());
         assert_eq!(
             learning,
-            [TurnLeft, WalkForward, Hello, SitDown, StandUp, TurnRight]
+            [
+                TURN_LEFT,
+                WALK_FORWARD,
+                HELLO,
+                SIT_DOWN,
+                STAND_UP,
+                TURN_RIGHT
+            ]
         );
         // Listed ones lead their own group, in the list's order; a mirror is not
         // learned.
@@ -641,11 +617,17 @@ mod tests {
             "first = [\"stand_up\", \"walk_forward\", \"sit_down\"]\nmirrored = [\"turn_right\"]",
         );
         let (mirrors, learning) = learning_order(&p, &needs);
-        assert_eq!(mirrors, [TurnRight]);
-        assert_eq!(learning, [WalkForward, TurnLeft, StandUp, SitDown, Hello]);
+        assert_eq!(mirrors, [TURN_RIGHT]);
+        assert_eq!(
+            learning,
+            [WALK_FORWARD, TURN_LEFT, STAND_UP, SIT_DOWN, HELLO]
+        );
         // Without a task, one group.
         let (_, learning) = learning_order(&p, &[]);
-        assert_eq!(learning, [StandUp, WalkForward, SitDown, Hello, TurnLeft]);
+        assert_eq!(
+            learning,
+            [STAND_UP, WALK_FORWARD, SIT_DOWN, HELLO, TURN_LEFT]
+        );
     }
 
     #[test]

@@ -6,6 +6,9 @@
 use gait_robot::RobotModel;
 use gait_sim::SimConfig;
 use gait_tasks::Activity;
+use gait_tasks::activity::{
+    SIDE_LEFT, SIDE_RIGHT, TURN_LEFT, TURN_RIGHT, WALK_BACKWARD, WALK_FORWARD,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::eval::trials::{ActivityGoal, EvalSummary, TrialConfig, TrialResult, evaluate};
@@ -20,12 +23,12 @@ use crate::runner::preset::Preset;
 /// ask for the targets: backward 10 cm/s, sideways 8 cm/s, a 90 degree
 /// turn within 4 s (at 0.5 rad/s: 3.1 s).
 pub const MOVES: [(Activity, [f64; 3], f64); 6] = [
-    (Activity::WalkForward, [0.25, 0.0, 0.0], 30.0),
-    (Activity::WalkBackward, [-0.1, 0.0, 0.0], 30.0),
-    (Activity::SideLeft, [0.0, 0.08, 0.0], 30.0),
-    (Activity::SideRight, [0.0, -0.08, 0.0], 30.0),
-    (Activity::TurnLeft, [0.0, 0.0, 0.5], 15.0),
-    (Activity::TurnRight, [0.0, 0.0, -0.5], 15.0),
+    (WALK_FORWARD, [0.25, 0.0, 0.0], 30.0),
+    (WALK_BACKWARD, [-0.1, 0.0, 0.0], 30.0),
+    (SIDE_LEFT, [0.0, 0.08, 0.0], 30.0),
+    (SIDE_RIGHT, [0.0, -0.08, 0.0], 30.0),
+    (TURN_LEFT, [0.0, 0.0, 0.5], 15.0),
+    (TURN_RIGHT, [0.0, 0.0, -0.5], 15.0),
 ];
 
 /// The command a command walker holds for `activity`, and its trials' seconds;
@@ -294,7 +297,7 @@ pub fn commands_md(report: &CommandsReport) -> String {
         } else {
             format!("{vx:+.3}, {vy:+.3}, {vw:+.2}")
         };
-        let rate = if m.activity.is_turn() {
+        let rate = if m.activity.turns() {
             opt(s.turn_rate_deg_s, " °/s")
         } else {
             opt(s.goal_speed_cm_s, " cm/s")
@@ -349,6 +352,7 @@ pub const TRACKING_TOLERANCE: [f64; 3] = [0.02, 0.02, 0.1];
 #[cfg(test)]
 mod tests {
     use super::*;
+    use gait_tasks::activity::{HELLO, SIT_DOWN};
 
     fn row(command: [f64; 3], mean: [f64; 3]) -> TrackingRow {
         TrackingRow {
@@ -378,17 +382,24 @@ mod tests {
     #[test]
     fn moves_are_the_six_that_walk_or_turn_their_way() {
         for (activity, [vx, vy, wz], _) in MOVES {
-            match (activity.turn_sign(), activity.direction()) {
-                (Some(sign), _) => assert!(vx == 0.0 && vy == 0.0 && sign * wz > 0.0),
-                (None, Some([x, y])) => {
+            // A turn's command turns the way its progress counts.
+            let turned = gait_tasks::activity::Reading {
+                turned_deg: wz.signum(),
+                ..Default::default()
+            };
+            let goals = move_goal(activity).unwrap().goals();
+            let progress = activity.kind().progress(&goals, &turned, 0.0).0;
+            match (activity.turns(), activity.direction()) {
+                (true, _) => assert!(vx == 0.0 && vy == 0.0 && progress > 0.0),
+                (false, Some([x, y])) => {
                     assert!(wz == 0.0 && x * vx + y * vy > 0.0 && x * vy - y * vx == 0.0)
                 }
                 _ => panic!("{activity} neither walks nor turns"),
             }
             assert!(move_goal(activity).is_ok());
         }
-        assert!(move_of(Activity::SitDown).is_none());
-        let err = move_goal(Activity::Hello).unwrap_err().to_string();
+        assert!(move_of(SIT_DOWN).is_none());
+        let err = move_goal(HELLO).unwrap_err().to_string();
         assert!(
             err.contains("--activity") && err.contains("walk_backward"),
             "{err}"

@@ -25,13 +25,12 @@
 
 use std::path::{Path, PathBuf};
 
-use gait_env::{ActionMask, BoxSpace, Discrete, Env, EnvError, EnvId, Reward, Step};
+use gait_env::Env;
 use gait_learn::Policy;
 use gait_learn::dqn::GreedyPolicy;
 use gait_robot::RobotModel;
-use gait_sim::{Odometry, SimConfig, StancePoint, World};
-use gait_tasks::{Activity, FallDetection, wrap_rad};
-use rand::Rng;
+use gait_sim::{SimConfig, World};
+use gait_tasks::{Activity, FallDetection};
 use serde::{Deserialize, Serialize};
 
 use crate::eval::replay::Replay;
@@ -43,666 +42,29 @@ use crate::runner::fall::FallChoice;
 use crate::runner::level::{Check, Keep, Learned, Level, PhysicsSteps, Purpose};
 use crate::runner::preset::{LevelTable, Preset};
 
-/// How often the task reads the sensors for odometry inside an option, seconds: as
-/// an activity's training episode reads them within an action, so that a walker
-/// that observes its drift (`Gait::between_ticks`) reads it here as it learned to.
-const ODOMETRY_EVERY_S: f64 = gait_tasks::CHECK_EVERY_S;
-
-/// Settings of the `goto` task (the preset's `[goto]`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct GotoConfig {
-    /// The activities the task acts with, in action order (each a folder of
-    /// `--activities DIR`). Default the six that move ([`Activity::MOVES`]: the walks and the turns).
-    pub activities: Vec<Activity>,
-    /// How long one action runs its activity, seconds. Default 1.2.
-    pub option_s: f64,
-    /// Before an action whose activity is not the last action's, the robot holds the
-    /// next activity's start posture (StandInit for the walks, turns and side steps)
-    /// this many seconds, so that each activity begins near where it learned to
-    /// begin rather than in the middle of another's stride. The hold counts in the
-    /// action's time. Default 0 (no hold: the next activity takes over at once).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub settle_s: f64,
-    /// Before an action whose activity is the last action's too, and which has run
-    /// this many seconds since it began (at the episode's start or after a hold), the
-    /// robot holds its start posture `settle_s` again: an activity learned to go its
-    /// own course from standing (a side step 0.3 m in some 3 s, a turn 90° in some 3 s)
-    /// and is not run on far past it. Default 0 (never: an activity goes on as long as
-    /// the task chooses it). Needs `settle_s` above 0.
-    #[serde(skip_serializing_if = "is_zero")]
-    pub resettle_after_s: f64,
-    /// The marker's distance from the start, metres, drawn uniformly. Default
-    /// [0.5, 2.0].
-    pub marker_distance_m: [f64; 2],
-    /// The marker's bearing from the start's heading, degrees (left positive), drawn
-    /// uniformly. Default [-180, 180].
-    pub marker_bearing_deg: [f64; 2],
-    /// The heading to face at the marker, degrees from the start's, drawn uniformly.
-    /// Default [-180, 180].
-    pub goal_heading_deg: [f64; 2],
-    /// How near the marker the robot must stop, metres. Default 0.10.
-    pub reach_m: f64,
-    /// How near the heading to face it must be, degrees. Default 15.
-    pub heading_tolerance_deg: f64,
-    /// The robot stops once its estimate is within `reach_m` less this many metres of
-    /// the marker: a margin for its odometry's error, so that it stops inside the
-    /// reach in truth too. Default 0.
-    #[serde(skip_serializing_if = "is_zero")]
-    pub stop_margin_m: f64,
-    /// As `stop_margin_m`, for the heading, degrees. Default 0.
-    #[serde(skip_serializing_if = "is_zero")]
-    pub stop_margin_deg: f64,
-    /// Simulated time before the episode is truncated, seconds. Default 60.
-    pub max_episode_s: f64,
-    /// Reward of reaching the marker (terminal). Default +10.
-    pub reward_goal: f32,
-    /// Reward of a fall (terminal). Default -10.
-    pub reward_fall: f32,
-    /// Reward per second (a cost of time). Default -0.1.
-    pub reward_per_s: f32,
-    /// Weight of the `progress` term per metre the estimated distance to the marker
-    /// shrinks. Default 5.
-    pub progress_per_m: f32,
-    /// Weight of the `progress` term per radian the heading error shrinks. Default 1.
-    pub progress_per_rad: f32,
-    /// Environment steps (actions) of the learning. Default 6000.
-    pub total_steps: u64,
-    /// Steps between greedy checks. Default 500.
-    pub eval_every_steps: u64,
-    /// Markers a greedy check tries; the check keeps the policy that reaches the
-    /// most. Default 8.
-    pub check_markers: usize,
-    /// Each training episode starts from StandInit perturbed by up to this many
-    /// degrees a joint. Default 2.
-    pub train_start_perturbation_deg: f64,
-    /// The point of the stance foot the task's odometry takes to stand still
-    /// ([`StancePoint`]): `"ankle"` (the default, what a run written before the choice
-    /// used) or `"pressure"`, the centre of pressure of the foot's force sensors, about
-    /// which a foot that twists in a turn or rolls onto its edge in a side step turns.
-    #[serde(skip_serializing_if = "StancePoint::is_ankle")]
-    pub odometry: StancePoint,
-}
-
-fn is_zero(v: &f64) -> bool {
-    *v == 0.0
-}
-
-impl Default for GotoConfig {
-    fn default() -> Self {
-        GotoConfig {
-            activities: Activity::MOVES.to_vec(),
-            option_s: 1.2,
-            settle_s: 0.0,
-            resettle_after_s: 0.0,
-            marker_distance_m: [0.5, 2.0],
-            marker_bearing_deg: [-180.0, 180.0],
-            goal_heading_deg: [-180.0, 180.0],
-            reach_m: 0.10,
-            heading_tolerance_deg: 15.0,
-            stop_margin_m: 0.0,
-            stop_margin_deg: 0.0,
-            max_episode_s: 60.0,
-            reward_goal: 10.0,
-            reward_fall: -10.0,
-            reward_per_s: -0.1,
-            progress_per_m: 5.0,
-            progress_per_rad: 1.0,
-            total_steps: 6000,
-            eval_every_steps: 500,
-            check_markers: 8,
-            train_start_perturbation_deg: 2.0,
-            odometry: StancePoint::Ankle,
-        }
-    }
-}
+pub use gait_tasks::goto::{GOTO_OBSERVATION_SIZE, GotoConfig, GotoEnv, GotoInfo, Marker};
 
 impl LevelTable for GotoConfig {
     const NAME: &'static str = "goto";
     const OPTIONAL: bool = false;
     /// Its own fields ([`GotoConfig::validate`]) and its learner with its budget
-    /// ([`GotoConfig::learner`]).
+    /// ([`goto_learner`]).
     fn check(&self, preset: &Preset) -> Result<()> {
-        self.validate()?;
-        self.learner(preset)
+        self.validate().map_err(RunError::from_field)?;
+        goto_learner(self, preset)
             .validate()
             .with_context(|| format!("goto.total_steps = {}", self.total_steps))?;
         Ok(())
     }
 }
 
-impl GotoConfig {
-    /// The task's learner: the preset's `[walk_dqn]` with `goto.total_steps`.
-    pub fn learner(&self, preset: &Preset) -> gait_learn::LearnerConfig {
-        preset.walk_learner().with_total_steps(self.total_steps)
-    }
-
-    /// Checks every setting; the error names the field (`goto.option_s`) and value.
-    pub fn validate(&self) -> Result<()> {
-        let bad = |field: &str, value: String, rule: &str| {
-            Err(RunError::invalid(
-                format!("goto.{field}"),
-                value,
-                rule.to_owned(),
-            ))
-        };
-        if self.activities.is_empty() {
-            return bad("activities", "[]".into(), "must name at least one activity");
-        }
-        if let Some(a) =
-            (1..self.activities.len()).find(|&k| self.activities[..k].contains(&self.activities[k]))
-        {
-            return bad(
-                "activities",
-                self.activities[a].to_string(),
-                "is named twice",
-            );
-        }
-        if !(self.option_s > 0.0 && self.option_s <= 10.0) {
-            return bad(
-                "option_s",
-                self.option_s.to_string(),
-                "must be in (0, 10] s",
-            );
-        }
-        if !(0.0..=5.0).contains(&self.settle_s) {
-            return bad("settle_s", self.settle_s.to_string(), "must be in [0, 5] s");
-        }
-        if !(0.0..=60.0).contains(&self.resettle_after_s) {
-            return bad(
-                "resettle_after_s",
-                self.resettle_after_s.to_string(),
-                "must be in [0, 60] s",
-            );
-        }
-        if self.resettle_after_s > 0.0 && self.settle_s == 0.0 {
-            return bad(
-                "resettle_after_s",
-                self.resettle_after_s.to_string(),
-                "needs a hold to make (goto.settle_s above 0)",
-            );
-        }
-        let [near, far] = self.marker_distance_m;
-        if !(near >= 0.0 && near <= far && far <= 20.0) {
-            return bad(
-                "marker_distance_m",
-                format!("{:?}", self.marker_distance_m),
-                "must be [near, far] with 0 <= near <= far <= 20 m",
-            );
-        }
-        for (field, [a, b]) in [
-            ("marker_bearing_deg", self.marker_bearing_deg),
-            ("goal_heading_deg", self.goal_heading_deg),
-        ] {
-            if !(a >= -180.0 && a <= b && b <= 180.0) {
-                return bad(
-                    field,
-                    format!("{:?}", [a, b]),
-                    "must be [low, high] within [-180, 180] degrees",
-                );
-            }
-        }
-        if !(self.reach_m > 0.0 && self.reach_m <= 1.0) {
-            return bad("reach_m", self.reach_m.to_string(), "must be in (0, 1] m");
-        }
-        if !(self.stop_margin_m >= 0.0 && self.stop_margin_m < self.reach_m) {
-            return bad(
-                "stop_margin_m",
-                self.stop_margin_m.to_string(),
-                "must be in [0, reach_m)",
-            );
-        }
-        if !(self.stop_margin_deg >= 0.0 && self.stop_margin_deg < self.heading_tolerance_deg) {
-            return bad(
-                "stop_margin_deg",
-                self.stop_margin_deg.to_string(),
-                "must be in [0, heading_tolerance_deg)",
-            );
-        }
-        if !(self.heading_tolerance_deg > 0.0 && self.heading_tolerance_deg <= 180.0) {
-            return bad(
-                "heading_tolerance_deg",
-                self.heading_tolerance_deg.to_string(),
-                "must be in (0, 180] degrees",
-            );
-        }
-        if !(self.max_episode_s >= self.option_s && self.max_episode_s <= 600.0) {
-            return bad(
-                "max_episode_s",
-                self.max_episode_s.to_string(),
-                "must be at least one option and at most 600 s",
-            );
-        }
-        for (field, v) in [
-            ("reward_goal", self.reward_goal),
-            ("reward_fall", self.reward_fall),
-            ("reward_per_s", self.reward_per_s),
-            ("progress_per_m", self.progress_per_m),
-            ("progress_per_rad", self.progress_per_rad),
-        ] {
-            if !(v.is_finite() && v.abs() <= 1000.0) {
-                return bad(field, v.to_string(), "must be finite, within ±1000");
-            }
-        }
-        if self.total_steps == 0 || self.eval_every_steps == 0 || self.check_markers == 0 {
-            return bad(
-                "total_steps/eval_every_steps/check_markers",
-                format!(
-                    "{}/{}/{}",
-                    self.total_steps, self.eval_every_steps, self.check_markers
-                ),
-                "must each be at least 1",
-            );
-        }
-        if !(0.0..=20.0).contains(&self.train_start_perturbation_deg) {
-            return bad(
-                "train_start_perturbation_deg",
-                self.train_start_perturbation_deg.to_string(),
-                "must be in [0, 20] degrees",
-            );
-        }
-        Ok(())
-    }
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
-/// What a `goto` step tells beside the observation.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GotoInfo {
-    /// The activity the step ran.
-    pub activity: Activity,
-    /// The marker's distance by the robot's own account, metres.
-    pub distance_m: f64,
-    /// The heading error by the inertial unit, degrees (target less heading).
-    pub heading_error_deg: f64,
-    /// The marker's distance by ground truth (the feet's midpoint), metres.
-    pub truth_distance_m: f64,
-    /// The heading error by ground truth, degrees.
-    pub truth_heading_error_deg: f64,
-    /// Simulated time since the episode began, seconds.
-    pub time_s: f64,
-    /// Whether the robot fell (the fall detection's verdict).
-    pub fell: bool,
-    /// Whether the robot believes it reached the marker.
-    pub reached: bool,
-}
-
-/// A marker and the heading to face there.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Marker {
-    /// Where it is from the start's feet midpoint, along the start's axes, metres.
-    pub xy_m: [f64; 2],
-    /// The heading to face, radians from the start's.
-    pub heading_rad: f64,
-}
-
-impl Marker {
-    /// The marker of an episode seeded `seed`.
-    pub fn draw(config: &GotoConfig, seed: u64) -> Marker {
-        let mut rng = gait_env::derive_rng(seed, "marker");
-        let mut uniform = |[a, b]: [f64; 2]| {
-            if b > a { rng.random_range(a..=b) } else { a }
-        };
-        let d = uniform(config.marker_distance_m);
-        let bearing = uniform(config.marker_bearing_deg).to_radians();
-        let heading = uniform(config.goal_heading_deg).to_radians();
-        Marker {
-            xy_m: [d * bearing.cos(), d * bearing.sin()],
-            heading_rad: heading,
-        }
-    }
-}
-
-/// The level-3 environment: one action per activity, 4 observed values (the marker
-/// ahead and to the left in the robot's frame, metres; the sine and cosine of the
-/// heading error), reward terms `goal`, `fall`, `time`, `progress`.
-///
-/// Version history: v1, the first.
-pub struct GotoEnv {
-    id: EnvId,
-    world: World,
-    config: GotoConfig,
-    walkers: Vec<WalkerGait>,
-    fall: FallDetection,
-    space: BoxSpace,
-    actions: Discrete,
-    start_perturbation_deg: f64,
-    odometry: Odometry,
-    marker: Marker,
-    /// The marker in the world (ground truth), metres.
-    marker_world: [f64; 2],
-    start_yaw_truth: f64,
-    start_time: f64,
-    potential: f64,
-    running: bool,
-    next_seed: u64,
-    /// The action of the episode's last step, if it has stepped.
-    last_action: Option<usize>,
-    /// How long the last action's activity has run since it began, seconds.
-    run_s: f64,
-}
-
-impl GotoEnv {
-    /// The task on `world` with the activities' walkers (in action order).
-    pub fn new(
-        world: World,
-        walkers: Vec<WalkerGait>,
-        config: GotoConfig,
-        fall: FallDetection,
-        start_perturbation_deg: f64,
-    ) -> Result<GotoEnv> {
-        config.validate()?;
-        if walkers.len() != config.activities.len() {
-            return Err(RunError::invalid(
-                "goto.activities",
-                config.activities.len(),
-                format!(
-                    "names as many activities as walkers are given ({})",
-                    walkers.len()
-                ),
-            ));
-        }
-        for w in &walkers {
-            world
-                .config()
-                .steps_per(w.control_dt_s(), "an activity's action time")?;
-        }
-        let far = (config.marker_distance_m[1] + 3.0) as f32;
-        let space = BoxSpace::new(vec![-far, -far, -1.0, -1.0], vec![far, far, 1.0, 1.0]);
-        debug_assert_eq!(space.low.len(), GOTO_OBSERVATION_SIZE);
-        let odometry = Odometry::about(config.odometry);
-        Ok(GotoEnv {
-            id: EnvId::new("NaoGoto", 1),
-            world,
-            config,
-            actions: Discrete::new(walkers.len()),
-            walkers,
-            fall,
-            space,
-            start_perturbation_deg,
-            odometry,
-            marker: Marker {
-                xy_m: [0.0; 2],
-                heading_rad: 0.0,
-            },
-            marker_world: [0.0; 2],
-            start_yaw_truth: 0.0,
-            start_time: 0.0,
-            potential: 0.0,
-            running: false,
-            next_seed: 0,
-            last_action: None,
-            run_s: 0.0,
-        })
-    }
-
-    /// The simulated world.
-    pub fn world(&self) -> &World {
-        &self.world
-    }
-
-    /// This episode's marker.
-    pub fn marker(&self) -> Marker {
-        self.marker
-    }
-
-    /// The marker in the world frame (ground truth), metres, and the heading to face
-    /// there, radians.
-    pub fn marker_world(&self) -> ([f64; 2], f64) {
-        (
-            self.marker_world,
-            self.start_yaw_truth + self.marker.heading_rad,
-        )
-    }
-
-    /// Where the marker is by the robot's estimate, `[ahead, left]` in its frame,
-    /// metres, and the heading error, radians.
-    fn estimate(&self, yaw: f64) -> ([f64; 2], f64) {
-        let p = self.odometry.feet_moved_m();
-        let d = [self.marker.xy_m[0] - p[0], self.marker.xy_m[1] - p[1]];
-        let (s, c) = yaw.sin_cos();
-        (
-            [c * d[0] + s * d[1], -s * d[0] + c * d[1]],
-            wrap_rad(self.marker.heading_rad - yaw),
-        )
-    }
-
-    fn observe(&self, yaw: f64) -> Vec<f32> {
-        let (rel, err) = self.estimate(yaw);
-        let far = self.space.high[0];
-        vec![
-            (rel[0] as f32).clamp(-far, far),
-            (rel[1] as f32).clamp(-far, far),
-            err.sin() as f32,
-            err.cos() as f32,
-        ]
-    }
-
-    fn potential_of(&self, yaw: f64) -> f64 {
-        let (rel, err) = self.estimate(yaw);
-        -(f64::from(self.config.progress_per_m) * rel[0].hypot(rel[1])
-            + f64::from(self.config.progress_per_rad) * err.abs())
-    }
-
-    /// Ground truth: the marker's distance from the feet's midpoint, and the heading
-    /// error, radians.
-    fn truth(&self) -> (f64, f64) {
-        let t = self.world.ground_truth();
-        let mid = t.feet_midpoint();
-        let (goal, heading) = self.marker_world();
-        (
-            (goal[0] - mid[0]).hypot(goal[1] - mid[1]),
-            wrap_rad(heading - t.yaw),
-        )
-    }
-
-    /// Holds the start posture of `action`'s activity for `seconds` (the world's
-    /// odometry read as in an option); whether the robot fell meanwhile.
-    fn settle(
-        &mut self,
-        action: usize,
-        seconds: f64,
-        on_frame: &mut dyn FnMut(&World, f64),
-    ) -> Result<bool> {
-        let posture = self.walkers[action]
-            .start_posture()
-            .unwrap_or(self.world.robot().stand_init);
-        self.world.set_targets_clamped(&posture);
-        let chunk = self.world.config().steps_near(ODOMETRY_EVERY_S);
-        let chunks = (seconds / ODOMETRY_EVERY_S).round().max(1.0) as usize;
-        for _ in 0..chunks {
-            let s = self.world.sense();
-            self.odometry.update(&mut self.world, &s);
-            self.world.step_n(chunk)?;
-            on_frame(&self.world, self.world.time() - self.start_time);
-            let s = self.world.sense();
-            if self.fall.fallen(&s, self.world.ground_truth().fell) {
-                return Ok(true);
-            }
-        }
-        Ok(false)
-    }
-
-    /// [`Env::step`], with `on_frame` seeing the world every physics chunk (a replay
-    /// records it) at its time since the episode began.
-    pub fn step_observed(
-        &mut self,
-        action: usize,
-        on_frame: &mut dyn FnMut(&World, f64),
-    ) -> std::result::Result<Step<GotoInfo>, EnvError> {
-        if !self.running {
-            return Err(EnvError::NeedsReset {
-                id: self.id.clone(),
-            });
-        }
-        if action >= self.walkers.len() {
-            return Err(EnvError::ActionOutOfRange {
-                action,
-                n_actions: self.walkers.len(),
-            });
-        }
-        let backend = |id: &EnvId, e: String| EnvError::Backend {
-            id: id.clone(),
-            message: e,
-        };
-        let switched = self.last_action.is_some_and(|last| last != action);
-        let c = &self.config;
-        let run_long =
-            !switched && c.resettle_after_s > 0.0 && self.run_s >= c.resettle_after_s - 1e-9;
-        self.last_action = Some(action);
-        let settled_s = if (switched || run_long) && c.settle_s > 0.0 {
-            c.settle_s
-        } else {
-            0.0
-        };
-        if switched || settled_s > 0.0 {
-            self.run_s = 0.0;
-        }
-        let mut fell = settled_s > 0.0
-            && self
-                .settle(action, settled_s, on_frame)
-                .map_err(|e| backend(&self.id, e.to_string()))?;
-        let s = self.world.sense();
-        let walker = &mut self.walkers[action];
-        walker.set_heading_offset(s.imu.yaw);
-        walker
-            .start(&mut self.world)
-            .map_err(|e| backend(&self.id, e.to_string()))?;
-        let dt = walker.control_dt_s();
-        let steps = self.world.config().steps_near(dt);
-        let chunk = self.world.config().steps_near(ODOMETRY_EVERY_S).min(steps);
-        let ticks = if fell {
-            0
-        } else {
-            (self.config.option_s / dt).round().max(1.0) as usize
-        };
-        self.run_s += ticks as f64 * dt;
-        'option: for _ in 0..ticks {
-            let s = self.world.sense();
-            self.odometry.update(&mut self.world, &s);
-            walker
-                .tick(&mut self.world, &s)
-                .map_err(|e| backend(&self.id, e.to_string()))?;
-            let mut done = 0;
-            while done < steps {
-                let n = chunk.min(steps - done);
-                self.world
-                    .step_n(n)
-                    .map_err(|e| backend(&self.id, e.to_string()))?;
-                done += n;
-                on_frame(&self.world, self.world.time() - self.start_time);
-                if done < steps {
-                    let s = self.world.sense();
-                    self.odometry.update(&mut self.world, &s);
-                    walker
-                        .between_ticks(&mut self.world, &s)
-                        .map_err(|e| backend(&self.id, e.to_string()))?;
-                }
-            }
-            let s = self.world.sense();
-            if self.fall.fallen(&s, self.world.ground_truth().fell) {
-                fell = true;
-                break 'option;
-            }
-        }
-        let s = self.world.sense();
-        self.odometry.update(&mut self.world, &s);
-        let yaw = s.imu.yaw;
-        let (rel, err) = self.estimate(yaw);
-        let distance = rel[0].hypot(rel[1]);
-        let reached = !fell
-            && distance <= self.config.reach_m - self.config.stop_margin_m
-            && err.abs().to_degrees()
-                <= self.config.heading_tolerance_deg - self.config.stop_margin_deg;
-        let time_s = self.world.time() - self.start_time;
-        let truncated = !fell && !reached && time_s >= self.config.max_episode_s - 1e-9;
-        let potential = self.potential_of(yaw);
-        let c = &self.config;
-        let reward = Reward::new()
-            .with("goal", if reached { c.reward_goal } else { 0.0 })
-            .with("fall", if fell { c.reward_fall } else { 0.0 })
-            .with("time", c.reward_per_s * (c.option_s + settled_s) as f32)
-            .with("progress", (potential - self.potential) as f32);
-        self.potential = potential;
-        let (truth_distance_m, truth_err) = self.truth();
-        let terminated = fell || reached;
-        self.running = !(terminated || truncated);
-        Ok(Step {
-            observation: self.observe(yaw),
-            reward,
-            terminated,
-            truncated,
-            info: GotoInfo {
-                activity: c.activities[action],
-                distance_m: distance,
-                heading_error_deg: err.to_degrees(),
-                truth_distance_m,
-                truth_heading_error_deg: truth_err.to_degrees(),
-                time_s,
-                fell,
-                reached,
-            },
-        })
-    }
-}
-
-impl Env for GotoEnv {
-    type Info = GotoInfo;
-
-    fn id(&self) -> &EnvId {
-        &self.id
-    }
-
-    fn observation_space(&self) -> &BoxSpace {
-        &self.space
-    }
-
-    type Space = Discrete;
-
-    fn action_space(&self) -> &Discrete {
-        &self.actions
-    }
-
-    fn action_mask(&self) -> ActionMask {
-        ActionMask::all(self.walkers.len())
-    }
-
-    fn reset(&mut self, seed: Option<u64>) -> std::result::Result<Vec<f32>, EnvError> {
-        let seed = seed.unwrap_or(self.next_seed);
-        self.next_seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        self.world.reset_with_seed(seed);
-        if self.start_perturbation_deg > 0.0 {
-            let stream = gait_env::derive_seed(seed, "start perturbation");
-            self.world
-                .hold_perturbed_stand(
-                    self.start_perturbation_deg,
-                    stream,
-                    gait_tasks::START_SETTLE_S,
-                )
-                .map_err(|e| EnvError::Backend {
-                    id: self.id.clone(),
-                    message: e.to_string(),
-                })?;
-        }
-        self.marker = Marker::draw(&self.config, seed);
-        let t = self.world.ground_truth();
-        let mid = t.feet_midpoint();
-        let m = self.marker.xy_m;
-        self.marker_world = [mid[0] + m[0], mid[1] + m[1]];
-        self.start_yaw_truth = t.yaw;
-        self.start_time = self.world.time();
-        self.odometry = Odometry::about(self.config.odometry);
-        let s = self.world.sense();
-        self.odometry.update(&mut self.world, &s);
-        self.potential = self.potential_of(s.imu.yaw);
-        self.running = true;
-        self.last_action = None;
-        self.run_s = 0.0;
-        Ok(self.observe(s.imu.yaw))
-    }
-
-    fn step(&mut self, action: usize) -> std::result::Result<Step<GotoInfo>, EnvError> {
-        self.step_observed(action, &mut |_, _| {})
-    }
+/// The task's learner: the preset's `[walk_dqn]` with `goto.total_steps`.
+pub fn goto_learner(config: &GotoConfig, preset: &Preset) -> gait_learn::LearnerConfig {
+    preset.walk_learner().with_total_steps(config.total_steps)
 }
 
 /// The activity folder of `dir` for `activity`: `DIR/NAME`.
@@ -749,9 +111,12 @@ pub fn goto_env(
     fall: FallDetection,
     perturb_deg: f64,
 ) -> Result<GotoEnv> {
-    let walkers = load_walkers(activities, config, robot)?;
+    let walkers = load_walkers(activities, config, robot)?
+        .into_iter()
+        .map(|w| Box::new(w) as Box<dyn gait_tasks::Walker>)
+        .collect();
     let world = World::new(robot, sim.clone())?;
-    GotoEnv::new(world, walkers, config.clone(), fall, perturb_deg)
+    GotoEnv::new(world, walkers, config.clone(), fall, perturb_deg).map_err(RunError::from_field)
 }
 
 /// What a greedy check of the task keeps: markers reached of those tried.
@@ -785,10 +150,6 @@ pub struct TaskFile {
     /// Physics steps of the run.
     pub physics: PhysicsSteps,
 }
-
-/// The size of the goto task's observation: the marker ahead and to the left by the
-/// robot's estimate (metres), and the sine and cosine of the heading error.
-pub const GOTO_OBSERVATION_SIZE: usize = 4;
 
 /// The task file's name in its run directory.
 pub const TASK_FILE: &str = "task_run.json";
@@ -1006,7 +367,7 @@ impl LearnedTask {
         let invalid = |message: String| parse("invalid task file", &file)(message);
         task.config
             .validate()
-            .map_err(|e| invalid(format!("config: {}", e.chain())))?;
+            .map_err(|e| invalid(format!("config: {}", RunError::from_field(e).chain())))?;
         let net_file = dir.join(TASK_DIR).join(TASK_NET);
         let policy = GreedyPolicy::load(&net_file, None)?;
         let net = policy.q_network().config();
@@ -1328,7 +689,7 @@ pub fn run_task(
     }
     .claim_with_fall(job.fall_module.clone(), progress)?;
     let start = std::time::Instant::now();
-    let learner = goto.learner(preset);
+    let learner = goto_learner(&goto, preset);
     progress.stage("goto", learner.total_steps(), "steps");
     let check_every_steps = goto.eval_every_steps;
     let mut level = GotoLevel::new(robot, preset, goto, job.activities, &fall);
@@ -1384,6 +745,7 @@ pub fn run_task(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use gait_tasks::activity::{TURN_LEFT, WALK_FORWARD};
 
     #[test]
     fn the_level_reads_its_table_from_the_preset() {
@@ -1514,9 +876,9 @@ total_steps = 0
             physics: PhysicsSteps::default(),
         };
         let file = task_dir.join(TASK_FILE);
-        crate::runner::rundir::write_json(&file, &task(Activity::MOVES.to_vec())).unwrap();
+        crate::runner::rundir::write_json(&file, &task(Activity::moves())).unwrap();
         assert!(LearnedTask::load(root.path()).is_ok());
-        crate::runner::rundir::write_json(&file, &task(vec![Activity::WalkForward])).unwrap();
+        crate::runner::rundir::write_json(&file, &task(vec![WALK_FORWARD])).unwrap();
         let err = LearnedTask::load(root.path()).err().unwrap().to_string();
         assert!(
             err.contains("invalid task file")
@@ -1532,7 +894,7 @@ total_steps = 0
                     option_s: 1e9,
                     ..GotoConfig::default()
                 },
-                ..task(Activity::MOVES.to_vec())
+                ..task(Activity::moves())
             },
         )
         .unwrap();
@@ -1609,7 +971,7 @@ total_steps = 0
         let err = |c: GotoConfig| c.validate().unwrap_err().to_string();
         assert!(GotoConfig::default().validate().is_ok());
         let e = err(GotoConfig {
-            activities: vec![Activity::TurnLeft, Activity::TurnLeft],
+            activities: vec![TURN_LEFT, TURN_LEFT],
             ..GotoConfig::default()
         });
         assert!(

@@ -322,11 +322,12 @@ impl Level for WalkLevel<'_> {
         Keep::Best
     }
     fn describe(&self) -> String {
-        match self.task.activity {
-            gait_tasks::Activity::WalkForward => {
-                format!("walker, action time {} s,", self.task.action_time_s)
-            }
-            a => format!("{a}, action time {} s,", self.task.action_time_s),
+        // The paper's activity is the walker; any other is named.
+        if self.task.activity == gait_tasks::Activity::default() {
+            format!("walker, action time {} s,", self.task.action_time_s)
+        } else {
+            let a = self.task.activity;
+            format!("{a}, action time {} s,", self.task.action_time_s)
         }
     }
 
@@ -586,7 +587,7 @@ impl Gait for WalkerGait {
         };
         // The hand is read in the torso's own heading frame, as in training, whatever
         // heading the walker was started at.
-        let hand = if self.task.activity.is_gesture() {
+        let hand = if self.task.activity.reads_hand() {
             let hand = gait_tasks::right_hand_up_out_cm(world, sensors);
             self.waves.update(hand);
             hand
@@ -613,7 +614,7 @@ impl Gait for WalkerGait {
             feet_moved_m,
         };
         let obs = observer.observe_task(seen, self.last_action, &state);
-        if self.task.activity.is_posture() || self.task.activity.is_gesture() {
+        if self.task.activity.holds() {
             let weight = world.robot_weight_n();
             let load = sensors.fsr.map(|f| f.total() / weight);
             let height = world.torso_over_feet_m(sensors);
@@ -645,7 +646,7 @@ impl Gait for WalkerGait {
     }
 
     fn activity(&self) -> Option<crate::eval::trials::ActivityGoal> {
-        (self.as_activity || self.task.activity != gait_tasks::Activity::WalkForward)
+        (self.as_activity || self.task.activity != gait_tasks::Activity::default())
             .then(|| crate::eval::trials::ActivityGoal::of(&self.task))
     }
 
@@ -657,6 +658,36 @@ impl Gait for WalkerGait {
         let id = self.task.start_pose?;
         let k = self.library.pose.iter().position(|p| p.id == id)?;
         Some(self.poses[k])
+    }
+}
+
+/// A learned walker is what a level-3 task acts through ([`gait_tasks::GotoEnv`]).
+impl gait_tasks::Walker for WalkerGait {
+    fn control_dt_s(&self) -> f64 {
+        Gait::control_dt_s(self)
+    }
+    fn start_posture(&self) -> Option<Joints<f64>> {
+        Gait::start_posture(self)
+    }
+    fn set_heading_offset(&mut self, yaw_rad: f64) {
+        WalkerGait::set_heading_offset(self, yaw_rad);
+    }
+    fn start(&mut self, world: &mut World) -> std::result::Result<(), gait_tasks::WalkerError> {
+        Ok(Gait::start(self, world)?)
+    }
+    fn tick(
+        &mut self,
+        world: &mut World,
+        sensors: &Sensors,
+    ) -> std::result::Result<(), gait_tasks::WalkerError> {
+        Ok(Gait::tick(self, world, sensors)?)
+    }
+    fn between_ticks(
+        &mut self,
+        world: &mut World,
+        sensors: &Sensors,
+    ) -> std::result::Result<(), gait_tasks::WalkerError> {
+        Ok(Gait::between_ticks(self, world, sensors)?)
     }
 }
 

@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use gait_tasks::DistanceFrom;
+use gait_tasks::activity::Measure;
 
 use crate::eval::baseline::ModeSummary;
 use crate::eval::paper::{self, TABLE_2, TABLE_3_ITERATIONS};
@@ -222,39 +223,36 @@ pub fn activity_table(rows: &[crate::levels::activity::ActivitySummary]) -> Stri
         "| activity | goal | a greedy check reached it | 10 trials from standing: reached, falls, speed, mean | harder trials: reached, falls, speed, mean |\n| --- | --- | --- | --- | --- |\n",
     );
     for s in rows {
-        let turn = s.activity.is_turn();
-        let posture = s.activity.is_posture() || s.activity.is_gesture();
+        let measure = s.activity.measure();
         let cell = |t: &crate::eval::trials::EvalSummary| {
-            let speed = if turn {
-                t.turn_rate_deg_s
-                    .map_or("-".to_owned(), |r| format!("{r:.1}°/s"))
-            } else if posture {
-                t.mean_time_to_goal_s
-                    .map_or("-".to_owned(), |v| format!("held in {v:.2} s"))
-            } else {
-                t.goal_speed_cm_s
-                    .map_or("-".to_owned(), |v| format!("{v:.2} cm/s"))
+            let speed = match measure {
+                Measure::Angle => t
+                    .turn_rate_deg_s
+                    .map_or("-".to_owned(), |r| format!("{r:.1}°/s")),
+                Measure::Height { .. } | Measure::Strokes => t
+                    .mean_time_to_goal_s
+                    .map_or("-".to_owned(), |v| format!("held in {v:.2} s")),
+                Measure::Distance => t
+                    .goal_speed_cm_s
+                    .map_or("-".to_owned(), |v| format!("{v:.2} cm/s")),
             };
-            let mean = if s.activity.is_gesture() {
-                format!(
+            let mean = match measure {
+                Measure::Strokes => format!(
                     "{:.1} strokes, drift ≤ {:.1} cm",
                     t.mean_strokes,
                     100.0 * t.max_drift_m
-                )
-            } else if posture {
-                format!(
+                ),
+                Measure::Height { .. } => format!(
                     "torso {:.1} cm, drift ≤ {:.1} cm",
                     100.0 * t.mean_torso_height_m,
                     100.0 * t.max_drift_m
-                )
-            } else if turn {
-                format!(
+                ),
+                Measure::Angle => format!(
                     "turned {:.1}°, drift ≤ {:.1} cm",
                     t.mean_turned_deg,
                     100.0 * t.max_drift_m
-                )
-            } else {
-                format!(
+                ),
+                Measure::Distance => format!(
                     "{:.1} cm, yaw ≤ {:.1}°{}",
                     100.0 * t.mean_distance_m,
                     t.max_yaw_deg,
@@ -262,7 +260,7 @@ pub fn activity_table(rows: &[crate::levels::activity::ActivitySummary]) -> Stri
                         ", off the line ≤ {:.1} cm",
                         100.0 * o
                     ))
-                )
+                ),
             };
             format!(
                 "{}/{}, {} falls, {speed}, {mean}",

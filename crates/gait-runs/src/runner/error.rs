@@ -291,6 +291,17 @@ pub enum RunError {
 }
 
 impl RunError {
+    /// A task's refusal of a setting as the runs' [`RunError::Invalid`] (a preset
+    /// table's fields read alike whichever crate checks them); any other as it is.
+    pub fn from_field(e: TaskError) -> RunError {
+        match e {
+            TaskError::InvalidField { field, value, rule } => {
+                RunError::Invalid { field, value, rule }
+            }
+            e => RunError::Task(e),
+        }
+    }
+
     /// A [`RunError::Invalid`] setting.
     pub fn invalid(
         field: impl Into<String>,

@@ -86,6 +86,16 @@ pub struct ActivityGoal {
 }
 
 impl ActivityGoal {
+    /// The goals its activity reads.
+    pub fn goals(&self) -> gait_tasks::activity::Goals {
+        gait_tasks::activity::Goals {
+            distance_m: self.goal_distance_m,
+            turn_deg: self.goal_turn_deg,
+            sit_height_m: self.sit_height_m,
+            stand_height_m: self.stand_height_m,
+        }
+    }
+
     /// The goal of a level-2 task.
     pub fn of(task: &gait_tasks::WalkTaskConfig) -> ActivityGoal {
         ActivityGoal {

@@ -1096,6 +1096,7 @@ impl Preset {
 mod tests {
     use super::*;
     use gait_tasks::DistanceFrom;
+    use gait_tasks::activity::{SIDE_LEFT, STAND_UP, TURN_LEFT, TURN_RIGHT, WALK_BACKWARD};
 
     #[test]
     fn shipped_presets_load() {
@@ -1138,13 +1139,13 @@ mod tests {
                 "walk_forward"
             ]
         );
-        let turn = gait.activity_task(Activity::TurnLeft).unwrap();
-        assert_eq!(turn.activity, Activity::TurnLeft);
+        let turn = gait.activity_task(TURN_LEFT).unwrap();
+        assert_eq!(turn.activity, TURN_LEFT);
         assert_eq!((turn.goal_turn_deg, turn.drift_limit_m), (90.0, 0.10));
         assert_eq!(turn.max_episode_s, Some(15.0));
         // What the table does not say is the walk's.
         let walk = WalkTaskConfig {
-            activity: Activity::TurnLeft,
+            activity: TURN_LEFT,
             goal_turn_deg: 90.0,
             drift_limit_m: 0.10,
             progress_per_deg: 1.0,
@@ -1155,7 +1156,7 @@ mod tests {
         };
         assert_eq!(turn, walk);
         assert_eq!(gait.walk.odometry, gait_sim::StancePoint::Ankle);
-        let back = gait.activity_task(Activity::WalkBackward).unwrap();
+        let back = gait.activity_task(WALK_BACKWARD).unwrap();
         assert_eq!(back.goal_distance_m, 1.0);
         assert_eq!(back.distance_from, DistanceFrom::Odometry);
         // A walk keeps to its line: 10° of bearing at its distance.
@@ -1163,10 +1164,7 @@ mod tests {
         assert_eq!(turn.off_course_limit_m, None);
         // A preset without the table says so, and what it has.
         let (_, tuned) = Preset::load("tuned").unwrap();
-        let err = tuned
-            .activity_task(Activity::SideLeft)
-            .unwrap_err()
-            .to_string();
+        let err = tuned.activity_task(SIDE_LEFT).unwrap_err().to_string();
         assert!(
             err.contains("[activity.side_left]") && err.contains("[]"),
             "{err}"
@@ -1179,8 +1177,8 @@ mod tests {
         assert!(activities.reproduce.activities && !gait.reproduce.activities);
         // Standing up starts first of the postures; the right turn is the left one's
         // mirror image.
-        assert_eq!(activities.reproduce.first, [Activity::StandUp]);
-        assert_eq!(activities.reproduce.mirrored, [Activity::TurnRight]);
+        assert_eq!(activities.reproduce.first, [STAND_UP]);
+        assert_eq!(activities.reproduce.mirrored, [TURN_RIGHT]);
         // It has `gait`'s activities and sitting down, standing up and the hello
         // gesture beside them.
         for (name, task) in &gait.activity {
@@ -1356,7 +1354,7 @@ mod tests {
             Preset::parse(&format!("[reproduce]\nmirrored = [{mirrored}]\n{tables}"))
         };
         let p = with("\"turn_right\"").unwrap();
-        assert_eq!(p.reproduce.mirrored, [Activity::TurnRight]);
+        assert_eq!(p.reproduce.mirrored, [TURN_RIGHT]);
         let refused = |mirrored: &str| with(mirrored).unwrap_err().chain().to_string();
         let text = refused("\"walk_backward\"");
         assert!(

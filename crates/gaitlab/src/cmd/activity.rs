@@ -10,7 +10,7 @@ use clap::{Args, Subcommand};
 use gait_runs::activity::{ActivityJob, ActivitySummary, MirrorJob, mirror_activity, run_activity};
 use gait_runs::eval::EvalSummary;
 use gait_runs::fall::given_fall_module;
-use gait_runs::prelude::{Activity, PoseLibrary};
+use gait_runs::prelude::{Activity, Measure, PoseLibrary};
 use gait_runs::walk_run::walk_library;
 
 use crate::progress::Bars;
@@ -171,25 +171,24 @@ fn trials_line(what: &str, s: &EvalSummary, activity: Activity) -> String {
     let mean_time = s
         .mean_time_to_goal_s
         .map_or("-".to_owned(), |t| format!("{t:.2} s"));
-    let turn = activity.is_turn();
     // What the activity measures beside the time: its speed and the angle turned (a
     // walk, a turn), the torso's height (a posture), the strokes (the gesture).
-    let measure = if activity.is_gesture() {
-        format!("{:.1} strokes on average", s.mean_strokes)
-    } else if activity.is_posture() {
-        format!(
+    let measure = match activity.measure() {
+        Measure::Strokes => format!("{:.1} strokes on average", s.mean_strokes),
+        Measure::Height { .. } => format!(
             "the torso {:.1} cm above the feet at the end on average",
             100.0 * s.mean_torso_height_m
-        )
-    } else {
-        let speed = if turn {
-            s.turn_rate_deg_s
-                .map_or("rate -".to_owned(), |r| format!("rate {r:.1} deg/s"))
-        } else {
-            s.goal_speed_cm_s
-                .map_or("speed -".to_owned(), |v| format!("speed {v:.2} cm/s"))
-        };
-        format!("{speed}, turned {:.1}° on average", s.mean_turned_deg)
+        ),
+        Measure::Angle | Measure::Distance => {
+            let speed = if activity.turns() {
+                s.turn_rate_deg_s
+                    .map_or("rate -".to_owned(), |r| format!("rate {r:.1} deg/s"))
+            } else {
+                s.goal_speed_cm_s
+                    .map_or("speed -".to_owned(), |v| format!("speed {v:.2} cm/s"))
+            };
+            format!("{speed}, turned {:.1}° on average", s.mean_turned_deg)
+        }
     };
     format!(
         "  {what}: reached {}/{}, falls {}, mean time {mean_time}, {measure}, drift up to {:.1} cm",
@@ -236,12 +235,8 @@ pub fn print_summary(s: &ActivitySummary, out: &Path) {
             s.kept_words().unwrap_or_else(|| "-".to_owned())
         ),
     }
-    let from = if s.activity == Activity::StandUp {
-        "trials from the crouch"
-    } else {
-        "trials from standing"
-    };
-    outln!("{}", trials_line(from, &s.trials, s.activity));
+    let from = format!("trials from {}", s.activity.kind().starts_from());
+    outln!("{}", trials_line(&from, &s.trials, s.activity));
     outln!("{}", trials_line("harder trials", &s.robust, s.activity));
     outln!(
         "{} {}/summary.json, trials.json, trials_robust.json, replay.html and walker/ (run it with `gaitlab eval activity:{}`)",

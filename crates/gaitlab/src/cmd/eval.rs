@@ -11,8 +11,7 @@ use anyhow::{Context, Result};
 use gait_runs::eval::{EvalReport, Gait, TrialConfig, evaluate};
 use gait_runs::gaits::{GaitOptions, set_up_gait};
 use gait_runs::prelude::{
-    Activity, FallDetection, HELLO_STROKES, JointWalkRandomisation, RobotModel, SensorNoise,
-    SimConfig,
+    Activity, FallDetection, JointWalkRandomisation, Measure, RobotModel, SensorNoise, SimConfig,
 };
 use gait_runs::preset::Preset;
 
@@ -444,28 +443,23 @@ fn print_report(r: &EvalReport) {
             .map_or("-".to_owned(), |c| format!("{c:.3}"))
     );
     let c = &r.config;
-    if c.activity.is_gesture() {
-        outln!(
+    match c.activity.measure() {
+        Measure::Strokes => outln!(
             "  {}: {} strokes of a wave with both feet down within {:.0} cm of drift in {}/{} trials (mean time {}); {:.1} strokes on average, the feet drifted up to {:.1} cm",
             c.activity,
-            HELLO_STROKES,
+            c.activity.goal(&c.goals()),
             100.0 * c.drift_limit_m,
             s.reached_goal,
             s.trials,
             opt(s.mean_time_to_goal_s, "s"),
             s.mean_strokes,
             100.0 * s.max_drift_m
-        );
-    } else if c.activity.is_posture() {
-        let (words, goal) = if c.activity == Activity::SitDown {
-            ("at most", c.sit_height_m)
-        } else {
-            ("at least", c.stand_height_m)
-        };
-        outln!(
-            "  {}: the torso {words} {:.1} cm above the feet, held {} s with both feet down within {:.0} cm of drift, in {}/{} trials (mean time {}); the torso {:.1} cm above the feet at the end on average, the feet drifted up to {:.1} cm",
+        ),
+        Measure::Height { rises } => outln!(
+            "  {}: the torso {} {:.1} cm above the feet, held {} s with both feet down within {:.0} cm of drift, in {}/{} trials (mean time {}); the torso {:.1} cm above the feet at the end on average, the feet drifted up to {:.1} cm",
             c.activity,
-            100.0 * goal,
+            if rises { "at least" } else { "at most" },
+            100.0 * c.activity.goal(&c.goals()),
             c.hold_s,
             100.0 * c.drift_limit_m,
             s.reached_goal,
@@ -473,9 +467,8 @@ fn print_report(r: &EvalReport) {
             opt(s.mean_time_to_goal_s, "s"),
             100.0 * s.mean_torso_height_m,
             100.0 * s.max_drift_m
-        );
-    } else if c.activity.is_turn() {
-        outln!(
+        ),
+        Measure::Angle => outln!(
             "  {}: {:.0}° within {:.0} cm of drift in {}/{} trials at {}; turned {:.1}° on average, the feet drifted up to {:.1} cm",
             c.activity,
             c.goal_turn_deg,
@@ -485,9 +478,8 @@ fn print_report(r: &EvalReport) {
             opt(s.turn_rate_deg_s, "deg/s"),
             s.mean_turned_deg,
             100.0 * s.max_drift_m
-        );
-    } else if c.activity != Activity::WalkForward {
-        outln!(
+        ),
+        Measure::Distance if c.activity != Activity::default() => outln!(
             "  {}: distances are the centre of mass's {}",
             c.activity,
             match c.activity.direction() {
@@ -495,7 +487,8 @@ fn print_report(r: &EvalReport) {
                 Some([_, y]) if y > 0.0 => "to the left",
                 _ => "to the right",
             }
-        );
+        ),
+        Measure::Distance => {}
     }
     if let Some(off) = s.max_off_course_m {
         outln!(
