@@ -366,9 +366,17 @@ fn the_checks_see_an_upward_import_and_a_circle() {
 }
 
 #[test]
-fn the_binary_names_only_the_facade() {
-    let gaitlab = manifest_dir().join("../gaitlab");
-    let manifest = std::fs::read_to_string(gaitlab.join("Cargo.toml")).unwrap();
+fn the_binary_and_the_python_extension_name_only_the_facade() {
+    for front in ["gaitlab", "gaitlab-py"] {
+        names_only_the_facade(front);
+    }
+}
+
+/// Refuses a lower crate in `crates/FRONT`'s manifest or a path into one in its
+/// sources.
+fn names_only_the_facade(front: &str) {
+    let dir = manifest_dir().join("..").join(front);
+    let manifest = std::fs::read_to_string(dir.join("Cargo.toml")).unwrap();
     let manifest: toml::Table = toml::from_str(&manifest).unwrap();
     for table in ["dependencies", "dev-dependencies"] {
         let Some(deps) = manifest.get(table).and_then(|t| t.as_table()) else {
@@ -377,11 +385,15 @@ fn the_binary_names_only_the_facade() {
         for lower in LOWER_CRATES {
             assert!(
                 !deps.contains_key(lower),
-                "crates/gaitlab's [{table}] names {lower}: the binary uses gait-runs only"
+                "crates/{front}'s [{table}] names {lower}: it uses gait-runs only"
             );
         }
     }
-    let mut stack = vec![gaitlab.join("src"), gaitlab.join("tests")];
+    let mut stack: Vec<PathBuf> = ["src", "tests"]
+        .iter()
+        .map(|d| dir.join(d))
+        .filter(|d| d.is_dir())
+        .collect();
     while let Some(dir) = stack.pop() {
         for entry in std::fs::read_dir(&dir).unwrap() {
             let path = entry.unwrap().path();
@@ -393,7 +405,7 @@ fn the_binary_names_only_the_facade() {
                     let name = format!("{}::", lower.replace('-', "_"));
                     assert!(
                         !text.contains(&name),
-                        "{} names {name}: the binary uses gait-runs only",
+                        "{} names {name}: it uses gait-runs only",
                         path.display()
                     );
                 }

@@ -3,16 +3,18 @@
 //! The environment is the one `gaitlab walk continuous` learns: the preset's
 //! `[joint_walk]` settings resolved by `JointWalkSettings::resolved_task` (the
 //! teacher's cycle fitted, the training terrains read, everything checked) and
-//! `gait_tasks::joint_walk_v2` (inside its time limit). Its actions are a box:
+//! `joint_walk_v2` (inside its time limit). Its actions are a box:
 //! one that does not fit it (wrong length, NaN, outside [-1, 1]) is refused with
 //! the Rust environment's own message as a `ValueError`, never clipped.
 
 use std::sync::Mutex;
 
-use gait_env::{BoxSpace, Env, EnvError, Step, TimeLimit, TimeLimitInfo};
+use gait_runs::prelude::{
+    BoxSpace, Env, EnvError, JointWalkEnv, JointWalkInfo, Step, TimeLimit, TimeLimitInfo,
+    joint_walk_v2,
+};
 use gait_runs::preset::Preset;
 use gait_runs::replay::Replay;
-use gait_tasks::{JointWalkEnv, JointWalkInfo, joint_walk_v2};
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;

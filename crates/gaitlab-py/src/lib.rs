@@ -10,16 +10,15 @@
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use gait_env::{BoxSpace, Discrete, Env};
-use gait_learn::nn::{Mlp, Network, Tape, load_mlp};
-use gait_robot::RobotModel;
 use gait_runs::fall::{FallChoice, given_fall_module};
 use gait_runs::goto::{GotoEnv, GotoInfo, goto_env};
+use gait_runs::prelude::{
+    Activity, BoxSpace, Discrete, Env, Mlp, Network, PoseEnv, PoseInfo, PoseLibrary, PoseTarget,
+    RobotModel, Step, Tape, WalkEnv, WalkInfo, World, check_action_time, load_mlp,
+};
 use gait_runs::preset::Preset;
 use gait_runs::replay::Replay;
 use gait_runs::walk_run::walk_library;
-use gait_sim::World;
-use gait_tasks::{PoseEnv, PoseInfo, PoseLibrary, PoseTarget, WalkEnv, WalkInfo};
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -85,7 +84,7 @@ fn stepped<E: Env<Space = Discrete>>(
 
 fn gathered<E: Env<Space = Discrete>>(
     env: &E,
-    step: gait_env::Step<E::Info>,
+    step: Step<E::Info>,
     info: fn(E::Info) -> Info,
 ) -> Stepped {
     Stepped {
@@ -260,17 +259,17 @@ fn walk_task(
     let mut task = match activity {
         None => preset.walk.clone(),
         Some(name) => {
-            let a = gait_tasks::Activity::parse(name).ok_or_else(|| {
+            let a = Activity::parse(name).ok_or_else(|| {
                 bad(format!(
                     "activity {name:?}: unknown; the activities are {}",
-                    gait_tasks::Activity::names()
+                    Activity::names()
                 ))
             })?;
             preset.activity_task(a).map_err(|e| bad(e.chain()))?
         }
     };
     if let Some(t) = action_time {
-        if let Err(rule) = gait_tasks::check_action_time(t) {
+        if let Err(rule) = check_action_time(t) {
             return Err(bad(format!("action_time {t}: {rule}")));
         }
         task.action_time_s = t;
