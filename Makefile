@@ -22,10 +22,12 @@ test: setup
 	bash scripts/web.sh test
 	bash scripts/python.sh test
 
-# The long pins, not part of `make test`: a whole `tuned` reproduction checked against
-# its pinned poses, walkers and trial counts (15-25 minutes on 2 cores).
+# The long checks, not part of `make test`: every test marked `#[ignore]`, in release:
+# a whole `tuned` reproduction checked against its pinned poses, walkers and trial
+# counts (15-25 minutes on 2 cores), PPO's learning checks against CleanRL's scores
+# (Pendulum-v1, continuous CartPole) and the baseline's 30 trials of 1 m and 8 cm.
 test-long: setup
-	$(CARGO) test --release -p gaitlab --test tuned_pinned -- --ignored
+	$(CARGO) test --release --workspace -- --ignored
 
 lint: setup
 	$(CARGO) fmt --check
