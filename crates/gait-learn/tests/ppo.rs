@@ -362,3 +362,76 @@ fn a_warm_start_begins_from_the_source_runs_policy() {
         assert!(e.contains("warm start") && e.contains(says), "{e}");
     }
 }
+
+/// Pendulum-v1 is its own mirror image: the angle and its rate negated, so is the
+/// torque that swings it up. The mirror loss makes the learned policy act as its
+/// own mirror image, where the same run without it need not.
+#[test]
+fn the_mirror_loss_makes_the_policy_its_own_mirror_image() {
+    use gait_learn::ppo::MirrorMaps;
+    let mirror = MirrorMaps {
+        observation: vec![(0, 1.0), (1, -1.0), (2, -1.0)],
+        action: vec![(0, -1.0)],
+    };
+    let asymmetry = |coef: f32| {
+        let config = PpoConfig {
+            total_steps: 30_720,
+            mirror_coef: coef,
+            mirror: Some(mirror.clone()),
+            ..PpoConfig::default()
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let mut ppo = Ppo::new(config.clone(), 5, &pendulum_v1()).unwrap();
+        train(&mut ppo, pendulum_v1, config.total_steps, dir.path());
+        let metrics = std::fs::read_to_string(dir.path().join(PPO_METRICS_FILE)).unwrap();
+        let logged = metrics.lines().all(|l| l.contains("\"mirror_loss\""));
+        assert_eq!(
+            logged,
+            coef > 0.0,
+            "the mirror loss is logged when it is on"
+        );
+        let mut policy = ppo.policy();
+        let mut total = 0.0;
+        for k in 0..200 {
+            let theta = -3.1 + 6.2 * (k as f32 * 0.618_034).fract();
+            let rate = -6.0 + 12.0 * (k as f32 * 0.414_214).fract();
+            let s = [theta.cos(), theta.sin(), rate];
+            let image = [s[0], -s[1], -s[2]];
+            total += (policy.act(&s)[0] + policy.act(&image)[0]).abs();
+        }
+        total / 200.0
+    };
+    let (without, with) = (asymmetry(0.0), asymmetry(1.0));
+    println!("mean |mu(s) + mu(M s)|: {without} without, {with} with the mirror loss");
+    assert!(with < 0.25 * without, "{with} against {without}");
+}
+
+#[test]
+fn a_mirror_loss_without_a_mirror_or_with_a_wrong_one_is_refused() {
+    use gait_learn::ppo::MirrorMaps;
+    let config = PpoConfig {
+        mirror_coef: 1.0,
+        ..tiny()
+    };
+    let err = Ppo::new(config.clone(), 0, &pendulum_v1()).unwrap_err();
+    assert!(err.to_string().contains("mirror_coef"), "{err}");
+    let not_an_involution = MirrorMaps {
+        observation: vec![(1, 1.0), (2, 1.0), (0, 1.0)],
+        action: vec![(0, -1.0)],
+    };
+    let too_short = MirrorMaps {
+        observation: vec![(0, 1.0), (1, -1.0)],
+        action: vec![(0, -1.0)],
+    };
+    for (mirror, says) in [
+        (not_an_involution, "its own inverse"),
+        (too_short, "one per component"),
+    ] {
+        let config = PpoConfig {
+            mirror: Some(mirror),
+            ..config.clone()
+        };
+        let err = Ppo::new(config, 0, &pendulum_v1()).unwrap_err();
+        assert!(err.to_string().contains(says), "{err}");
+    }
+}

@@ -759,3 +759,90 @@ fn a_held_yaw_rate_turns_the_observed_heading_target_and_the_heading_term() {
         .to_string();
     assert!(e.contains("joint_walk.held_command"), "{e}");
 }
+
+/// The observation's mirror image against the physics: a walk stepped by the mirror
+/// image of another walk's actions sees the mirror image of its observations (the
+/// phase clock aside: both clocks run alike, where the image's is half a cycle on),
+/// up to the model's own small asymmetries; unmirrored, the two differ widely.
+#[test]
+fn the_mirror_image_of_an_action_sequence_is_seen_as_the_mirror_image() {
+    use gait_tasks::joint_walk::LegLayout;
+    use gait_tasks::joint_walk::observation::mirror_image;
+    let robot = robot();
+    let commanded = |command| JointWalkConfig {
+        commands: Some(CommandSampling::default()),
+        held_command: Some(command),
+        ..JointWalkConfig::default()
+    };
+    let (left, right) = (
+        Command {
+            vx_m_s: 0.1,
+            vy_m_s: 0.05,
+            yaw_rate_rad_s: 0.4,
+        },
+        Command {
+            vx_m_s: 0.1,
+            vy_m_s: -0.05,
+            yaw_rate_rad_s: -0.4,
+        },
+    );
+    for (config, image_config) in [
+        (JointWalkConfig::default(), JointWalkConfig::default()),
+        (commanded(left), commanded(right)),
+    ] {
+        let legs = LegLayout::new(&robot, &config);
+        let c = config.command_dims();
+        let image = mirror_image(&robot, &legs, c).unwrap().unwrap();
+        let (mut a, mut b) = (env(config), env(image_config));
+        let (mut oa, mut ob) = (a.reset(Some(3)).unwrap(), b.reset(Some(3)).unwrap());
+        let (n, d) = (a.action_space().dim(), oa.len());
+        assert_eq!((image.observation.len(), image.action.len()), (d, n));
+        let mirrored = |map: &[(usize, f32)], x: &[f32]| -> Vec<f32> {
+            map.iter().map(|&(from, sign)| sign * x[from]).collect()
+        };
+        let clock = d - c - 3..d - c - 1;
+        let (mut off_image, mut off_plain) = (0.0f32, 0.0f32);
+        for t in 0..40 {
+            // The command walker's image has the command mirrored as well.
+            if c == 3 {
+                assert_eq!(
+                    mirrored(&image.observation, &oa)[d - 4..d - 1],
+                    ob[d - 4..d - 1]
+                );
+            }
+            let action: Vec<f32> = (0..n)
+                .map(|j| 0.3 * ((0.4 * t as f32) + j as f32).sin())
+                .collect();
+            let image_action = mirrored(&image.action, &action);
+            oa = a.step(action).unwrap().observation;
+            ob = b.step(image_action).unwrap().observation;
+            let expected = mirrored(&image.observation, &oa);
+            for k in (0..d).filter(|k| !clock.contains(k)) {
+                off_image += (ob[k] - expected[k]).powi(2);
+                off_plain += (ob[k] - oa[k]).powi(2);
+            }
+        }
+        // Root mean squares over the steps and components: the model's own
+        // asymmetries (its FSRs' places, its links) leave a few hundredths, the
+        // contacts' timing most of it.
+        let samples = (40 * (d - 2)) as f32;
+        let (off_image, off_plain) = ((off_image / samples).sqrt(), (off_plain / samples).sqrt());
+        println!("commands {c}: off its image {off_image}, off the walk unmirrored {off_plain}");
+        assert!(off_image < 0.01, "off its mirror image by {off_image}");
+        assert!(
+            off_plain > 10.0 * off_image,
+            "{off_plain} against {off_image}"
+        );
+    }
+}
+
+#[test]
+fn a_robot_without_a_mirror_has_no_mirror_image() {
+    use gait_tasks::joint_walk::LegLayout;
+    use gait_tasks::joint_walk::observation::mirror_image;
+    let mut robot = robot();
+    robot.mirror = None;
+    let config = JointWalkConfig::default();
+    let legs = LegLayout::new(&robot, &config);
+    assert_eq!(mirror_image(&robot, &legs, 1), Ok(None));
+}

@@ -296,3 +296,62 @@ fn a_command_walker_is_learned_and_eval_holds_the_command_asked() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a `walk continuous` run"));
 }
+
+/// `mirror_coef` in the preset's `[joint_walk.ppo]`: the run learns with the mirror
+/// loss (logged every iteration) and resumes under it; a negative one is refused
+/// before anything is written.
+#[test]
+fn a_walk_learned_with_the_mirror_loss_logs_it() {
+    let dir = absent_dir("walk-mirror");
+    let preset = dir.with_extension("toml");
+    let text = std::fs::read_to_string(common::tiny_joint_walk_preset()).unwrap();
+    let mirrored = text.replace(
+        "[joint_walk.ppo]\n",
+        "[joint_walk.ppo]\nmirror_coef = 1.0\n",
+    );
+    assert_ne!(
+        mirrored, text,
+        "the tiny preset has a [joint_walk.ppo] table"
+    );
+    std::fs::write(&preset, &mirrored).unwrap();
+    let learn = || {
+        gaitlab()
+            .args(["walk", "continuous", "--preset"])
+            .arg(&preset)
+            .arg("--out")
+            .arg(&*dir)
+            .output()
+            .unwrap()
+    };
+    assert_ran(&learn());
+    let metrics = std::fs::read_to_string(dir.join("walker/ppo_metrics.jsonl")).unwrap();
+    assert!(metrics.lines().count() > 0);
+    for line in metrics.lines() {
+        let m: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert!(
+            m["mirror_loss"].as_f64().is_some_and(f64::is_finite),
+            "{line}"
+        );
+    }
+    assert_ran(&learn());
+    let bad = absent_dir("walk-mirror-bad");
+    std::fs::write(
+        &preset,
+        text.replace(
+            "[joint_walk.ppo]\n",
+            "[joint_walk.ppo]\nmirror_coef = -1.0\n",
+        ),
+    )
+    .unwrap();
+    let out = gaitlab()
+        .args(["walk", "continuous", "--preset"])
+        .arg(&preset)
+        .arg("--out")
+        .arg(&*bad)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("mirror_coef") && err.contains("-1"), "{err}");
+    assert!(!bad.exists(), "nothing written");
+}

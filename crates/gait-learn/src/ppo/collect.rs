@@ -91,6 +91,7 @@ impl Ppo {
         let (mut actor_tape, mut critic_tape) = (Tape::new(), Tape::new());
         for _ in 0..self.config.rollout_steps {
             rollout.observations.extend_from_slice(&self.next_obs);
+            rollout.mirrored.extend_from_slice(&self.next_mirrored);
             let means = self
                 .agent
                 .actor
@@ -160,7 +161,7 @@ impl Ppo {
         if self.config.normalize_observations {
             self.obs_norm.update(&next_raw);
         }
-        self.next_obs = self.normalise(&next_raw);
+        self.set_next_observations(&next_raw);
         let raw: Vec<f32> = outcomes.iter().map(|o| o.reward).collect();
         let dones: Vec<bool> = outcomes
             .iter()

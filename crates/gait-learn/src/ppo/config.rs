@@ -72,6 +72,83 @@ pub struct PpoConfig {
     /// the runner, which knows how the two observations line up.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub warm_start: Option<WarmStart>,
+    /// Weight of the mirror loss `mean_j (μ(s) - M_a μ(M_s s))_j²`, which pays the
+    /// policy for acting as its own mirror image (the symmetry loss of Yu, Turk and
+    /// Liu 2018, "Learning Symmetric and Low-Energy Locomotion", and of Mittal et
+    /// al. 2024): what it does for a walking step to the left it does mirrored for
+    /// one to the right. Default 0: off. Needs `mirror` (refused without one when
+    /// the learner is built).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub mirror_coef: f32,
+    /// The mirror image of an observation and of an action, for the mirror loss;
+    /// default none. Set by the runner, which knows what the components are.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mirror: Option<MirrorMaps>,
+}
+
+fn is_zero(x: &f32) -> bool {
+    *x == 0.0
+}
+
+/// A left-right mirror image of observations and actions, component by component:
+/// the image's component `k` is `sign * x[from]` of the pair `[from, sign]` at `k`
+/// (a joint's angle moved to its twin, a roll or a yaw rate negated, the phase clock
+/// half a cycle on). Applied twice it gives the vector back.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MirrorMaps {
+    /// One `[from, sign]` per observation component.
+    pub observation: Vec<(usize, f32)>,
+    /// One `[from, sign]` per action component.
+    pub action: Vec<(usize, f32)>,
+}
+
+impl MirrorMaps {
+    /// The mirror image of `rows` (each `map.len()` long) by `map`, into `out`.
+    pub fn apply(map: &[(usize, f32)], rows: &[f32], out: &mut Vec<f32>) {
+        out.clear();
+        for row in rows.chunks_exact(map.len()) {
+            out.extend(map.iter().map(|&(from, sign)| sign * row[from]));
+        }
+    }
+
+    /// Refused unless each map has `dims` components, names components in range
+    /// with a sign of ±1, and is its own inverse.
+    pub fn validate(&self, observation_dims: usize, action_dims: usize) -> Result<(), LearnError> {
+        for (field, map, dims) in [
+            ("mirror.observation", &self.observation, observation_dims),
+            ("mirror.action", &self.action, action_dims),
+        ] {
+            let bad = |value: String, expected| LearnError::BadConfig {
+                learner: "ppo",
+                field,
+                value,
+                expected,
+            };
+            if map.len() != dims {
+                return Err(bad(
+                    format!("{} components", map.len()),
+                    "one per component of the space",
+                ));
+            }
+            for (k, &(from, sign)) in map.iter().enumerate() {
+                if from >= dims || sign.abs() != 1.0 {
+                    return Err(bad(
+                        format!("[{from}, {sign}] at {k}"),
+                        "a component of the space and a sign of 1 or -1",
+                    ));
+                }
+                let (back, back_sign) = map[from];
+                if back != k || back_sign != sign {
+                    return Err(bad(
+                        format!("[{from}, {sign}] at {k} and [{back}, {back_sign}] at {from}"),
+                        "a map that is its own inverse",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Where a warm start's networks come from, and how its observation maps onto
@@ -131,6 +208,8 @@ impl Default for PpoConfig {
             target_kl: None,
             episode_sync_iterations: 8,
             warm_start: None,
+            mirror_coef: 0.0,
+            mirror: None,
         }
     }
 }
@@ -217,6 +296,10 @@ impl PpoConfig {
         }
         if self.hidden.contains(&0) {
             return bad("hidden", format!("{:?}", self.hidden), "widths above 0");
+        }
+        if !(self.mirror_coef >= 0.0 && self.mirror_coef.is_finite()) {
+            let value = self.mirror_coef.to_string();
+            return bad("mirror_coef", value, "finite and 0 or more");
         }
         Ok(())
     }

@@ -47,6 +47,10 @@ pub struct IterationMetrics {
     pub learning_rate: f32,
     /// Environment steps per wall-clock second this iteration.
     pub steps_per_s: f64,
+    /// The mirror loss before `mirror_coef`, averaged over the minibatches
+    /// (absent without a mirror loss).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mirror_loss: Option<f64>,
 }
 
 /// Appends `metrics` as one line to the metrics file of `run_dir`.

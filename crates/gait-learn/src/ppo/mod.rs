@@ -50,7 +50,7 @@ use gait_env::{BoxSpace, Env, derive_rng, derive_seed_indexed};
 
 pub use checkpoint::PPO_CHECKPOINT_FILE;
 use collect::StepAll;
-pub use config::{PpoConfig, WarmStart};
+pub use config::{MirrorMaps, PpoConfig, WarmStart};
 pub use metrics::{IterationMetrics, PPO_METRICS_FILE};
 
 use self::agent::Agent;
@@ -77,6 +77,8 @@ pub struct Ppo {
     // Not checkpointed: the next boundary's reset rebuilds them.
     /// The observations the next actions are chosen on, normalised.
     next_obs: Vec<f32>,
+    /// Their mirror images, normalised as they are (with a mirror loss only).
+    next_mirrored: Vec<f32>,
     /// Each environment's running episode return and length.
     episode_return: Vec<(f64, u64)>,
     envs_synced: bool,
@@ -93,6 +95,18 @@ impl Ppo {
         config.validate()?;
         let actions = env.action_space().clone();
         let obs_dim = env.observation_space().dim();
+        match &config.mirror {
+            Some(mirror) => mirror.validate(obs_dim, actions.dim())?,
+            None if config.mirror_coef > 0.0 => {
+                return Err(LearnError::BadConfig {
+                    learner: "ppo",
+                    field: "mirror_coef",
+                    value: config.mirror_coef.to_string(),
+                    expected: "a mirror image of the observations and actions (a robot with a [mirror])",
+                });
+            }
+            None => {}
+        }
         let agent = Agent::new(
             &config,
             obs_dim,
@@ -111,6 +125,7 @@ impl Ppo {
             steps: 0,
             grad_steps: 0,
             next_obs: Vec::new(),
+            next_mirrored: Vec::new(),
             episode_return: vec![(0.0, 0); n],
             envs_synced: false,
             started: Instant::now(),
@@ -235,11 +250,27 @@ impl Ppo {
         if self.config.normalize_observations {
             self.obs_norm.update(&raw);
         }
-        self.next_obs = self.normalise(&raw);
+        self.set_next_observations(&raw);
         self.reward_norm.returns.fill(0.0);
         self.episode_return.fill((0.0, 0));
         self.envs_synced = true;
         Ok(())
+    }
+
+    /// Moves the next observations on to `raw`'s rows, normalised, and their
+    /// mirror images with them when the mirror loss is on.
+    fn set_next_observations(&mut self, raw: &[f32]) {
+        self.next_obs = self.normalise(raw);
+        if let Some(mirror) = self.config.mirror.as_ref().filter(|_| self.mirror_on()) {
+            let mut image = Vec::with_capacity(raw.len());
+            MirrorMaps::apply(&mirror.observation, raw, &mut image);
+            self.next_mirrored = self.normalise(&image);
+        }
+    }
+
+    /// Whether the update adds the mirror loss.
+    fn mirror_on(&self) -> bool {
+        self.config.mirror_coef > 0.0 && self.config.mirror.is_some()
     }
 
     /// Rows of raw observations as the networks see them.
@@ -316,6 +347,7 @@ impl Ppo {
                 / self.agent.log_std.len() as f64,
             learning_rate,
             steps_per_s: rollout.len() as f64 / seconds.max(1e-9),
+            mirror_loss: self.mirror_on().then_some(stats.mirror_loss),
         };
         metrics::append(run_dir, &metrics)?;
         self.iteration += 1;

@@ -14,6 +14,9 @@ pub(super) struct Rollout {
     pub num_envs: usize,
     /// Normalised observations the actions were chosen on (`rows x obs_dim`).
     pub observations: Vec<f32>,
+    /// Their mirror images, normalised by the same statistics (with a mirror
+    /// loss; empty without one).
+    pub mirrored: Vec<f32>,
     /// The Gaussian's draws before clipping into the box (`rows x act_dim`):
     /// the log-probabilities are of these, as CleanRL's.
     pub actions: Vec<f32>,

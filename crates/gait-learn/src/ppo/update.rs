@@ -5,6 +5,10 @@
 //! For the Gaussian `π(a|s) = N(μ(s), σ²)`, `σ = exp(log_std)`:
 //! `∂ log π / ∂μ = (a - μ) / σ²`, `∂ log π / ∂ log_std = (a - μ)² / σ² - 1`,
 //! and the entropy `Σ (½ + ½ ln 2π + log_std)` has gradient 1 per log_std.
+//!
+//! With a mirror loss (`mirror_coef` > 0), `mirror_coef · mean_j (μ(s) - M_a
+//! μ(M_s s))_j²` is added: the actor runs once on the minibatch and its mirror
+//! images together, and the gradient reaches the mean through both.
 
 use rand::Rng;
 use rand::seq::SliceRandom;
@@ -31,12 +35,17 @@ pub(super) struct UpdateStats {
     pub clipfrac: f64,
     /// Gradient steps taken.
     pub grad_steps: u64,
+    /// The mirror loss before its coefficient (0 without one).
+    pub mirror_loss: f64,
 }
 
 /// Scratch buffers of one minibatch, reused across minibatches.
 #[derive(Default)]
 struct Minibatch {
     observations: Vec<f32>,
+    /// The observations and their mirror images, the actor's input under a
+    /// mirror loss.
+    actor_input: Vec<f32>,
     actor_tape: Tape,
     critic_tape: Tape,
     d_mean: Vec<f32>,
@@ -63,6 +72,7 @@ pub(super) fn update(
             total.policy_loss += stats.policy_loss;
             total.value_loss += stats.value_loss;
             total.clipfrac += stats.clipfrac;
+            total.mirror_loss += stats.mirror_loss;
             total.approx_kl = stats.approx_kl;
             total.grad_steps += 1;
             count += 1.0;
@@ -78,6 +88,7 @@ pub(super) fn update(
     total.policy_loss /= count;
     total.value_loss /= count;
     total.clipfrac /= count;
+    total.mirror_loss /= count;
     total.entropy = f64::from(agent.entropy());
     Ok(total)
 }
@@ -103,9 +114,22 @@ fn minibatch_step(
     let std = (adv.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / (m - 1) as f32).sqrt();
     let adv: Vec<f32> = adv.iter().map(|a| (a - mean) / (std + 1e-8)).collect();
 
+    let mirror = config.mirror.as_ref().filter(|_| config.mirror_coef > 0.0);
+    if mirror.is_some() {
+        mb.actor_input.clear();
+        mb.actor_input.extend_from_slice(&mb.observations);
+        for &row in rows {
+            mb.actor_input
+                .extend_from_slice(&rollout.mirrored[row * obs_dim..(row + 1) * obs_dim]);
+        }
+    }
+    let (input, actor_rows) = match mirror {
+        Some(_) => (&mb.actor_input, 2 * m),
+        None => (&mb.observations, m),
+    };
     let means = agent
         .actor
-        .forward(&mb.observations, m, &mut mb.actor_tape)
+        .forward(input, actor_rows, &mut mb.actor_tape)
         .to_vec();
     let inv_var: Vec<f32> = agent.log_std.iter().map(|s| (-2.0 * s).exp()).collect();
     let mut stats = UpdateStats::default();
@@ -139,8 +163,13 @@ fn minibatch_step(
     }
     // The entropy bonus: -ent_coef · H, and ∂H/∂log_std = 1.
     d_log_std.iter_mut().for_each(|g| *g -= config.ent_coef);
+    if let Some(mirror) = mirror {
+        stats.mirror_loss = mirror_loss_and_grad(&mirror.action, config.mirror_coef, &means, m, mb);
+    }
     stats.value_loss = value_loss_and_grad(agent, config, rollout, rows, mb);
-    let loss = stats.policy_loss + f64::from(config.vf_coef) * stats.value_loss;
+    let loss = stats.policy_loss
+        + f64::from(config.vf_coef) * stats.value_loss
+        + f64::from(config.mirror_coef) * stats.mirror_loss;
     if !loss.is_finite() {
         let what = format!(
             "the loss (policy {}, value {})",
@@ -152,8 +181,44 @@ fn minibatch_step(
             what,
         });
     }
-    apply_gradients(agent, config, mb, &d_log_std);
+    apply_gradients(agent, config, mb, &d_log_std, mirror.is_some());
     Ok(stats)
+}
+
+/// `mean_j (μ(s) - M_a μ(M_s s))_j²` over the minibatch's `m` rows, where
+/// `means` holds the actor's means of the rows and then of their mirror images;
+/// `coef ·` its gradient added to `mb.d_mean` (which it extends to the images'
+/// rows).
+fn mirror_loss_and_grad(
+    action_map: &[(usize, f32)],
+    coef: f32,
+    means: &[f32],
+    m: usize,
+    mb: &mut Minibatch,
+) -> f64 {
+    let act_dim = action_map.len();
+    let (own, images) = means.split_at(m * act_dim);
+    mb.d_mean.resize(2 * m * act_dim, 0.0);
+    let (d_own, d_images) = mb.d_mean.split_at_mut(m * act_dim);
+    d_images.fill(0.0);
+    let n = (m * act_dim) as f32;
+    let mut loss = 0.0;
+    for k in 0..m {
+        let (mu, image) = (
+            &own[k * act_dim..(k + 1) * act_dim],
+            &images[k * act_dim..(k + 1) * act_dim],
+        );
+        for (j, &(from, sign)) in action_map.iter().enumerate() {
+            // The image's action, mirrored back: what the policy would do here
+            // by its mirror image.
+            let r = mu[j] - sign * image[from];
+            loss += f64::from(r * r) / f64::from(n);
+            let d = 2.0 * coef * r / n;
+            d_own[k * act_dim + j] += d;
+            d_images[k * act_dim + from] -= d * sign;
+        }
+    }
+    loss
 }
 
 /// `½ mean(max((v - R)², (V_old + clip(v - V_old, ±ε) - R)²))` (or the
@@ -195,19 +260,28 @@ fn value_loss_and_grad(
     loss
 }
 
-/// Backpropagates, clips the joint gradient norm (actor, log-std and critic
+/// Backpropagates (the actor over the minibatch and its mirror images when
+/// `mirrored`), clips the joint gradient norm (actor, log-std and critic
 /// together, as CleanRL clips the agent's parameters), and steps Adam.
-fn apply_gradients(agent: &mut Agent, config: &PpoConfig, mb: &mut Minibatch, d_log_std: &[f32]) {
+fn apply_gradients(
+    agent: &mut Agent,
+    config: &PpoConfig,
+    mb: &mut Minibatch,
+    d_log_std: &[f32],
+    mirrored: bool,
+) {
     let (na, ns) = (agent.actor.params().len(), d_log_std.len());
     mb.grads.resize(na + ns + agent.critic.params().len(), 0.0);
     let (actor_grads, rest) = mb.grads.split_at_mut(na);
     let (log_std_grads, critic_grads) = rest.split_at_mut(ns);
-    agent.actor.backward(
-        &mb.observations,
-        &mut mb.actor_tape,
-        &mb.d_mean,
-        actor_grads,
-    );
+    let input = if mirrored {
+        &mb.actor_input
+    } else {
+        &mb.observations
+    };
+    agent
+        .actor
+        .backward(input, &mut mb.actor_tape, &mb.d_mean, actor_grads);
     log_std_grads.copy_from_slice(d_log_std);
     agent.critic.backward(
         &mb.observations,

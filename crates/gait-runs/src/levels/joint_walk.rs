@@ -121,7 +121,7 @@ impl JointWalkSettings {
     /// Checks the table's own fields (the task's and learners' are checked where
     /// they are built).
     pub fn validate(&self) -> Result<()> {
-        self.learner_config()?;
+        self.learner_config()?.validate()?;
         if !(1..=MAX_TOTAL_STEPS).contains(&self.total_steps) {
             return Err(RunError::invalid(
                 "joint_walk.total_steps",
@@ -234,6 +234,29 @@ pub fn warm_start_from(
             .filter_map(|(to, from)| Some([to, (*from)?]))
             .collect(),
     })
+}
+
+/// The mirror image of `task`'s observations and actions for PPO's mirror loss
+/// (`mirror_coef`), from `robot`'s `[mirror]`; refused, naming the field, for a
+/// robot without one or a walk that is not its own mirror image.
+pub fn mirror_maps(
+    robot: &RobotModel,
+    task: &JointWalkConfig,
+    coef: f32,
+) -> Result<gait_learn::ppo::MirrorMaps> {
+    let legs = gait_tasks::joint_walk::LegLayout::new(robot, task);
+    let refuse = |why: String| RunError::invalid("joint_walk.ppo.mirror_coef", coef, why);
+    match gait_tasks::joint_walk::observation::mirror_image(robot, &legs, task.command_dims()) {
+        Ok(Some(image)) => Ok(gait_learn::ppo::MirrorMaps {
+            observation: image.observation,
+            action: image.action,
+        }),
+        Ok(None) => Err(refuse(format!(
+            "the robot {} has no [mirror] to mirror the walk by",
+            robot.name
+        ))),
+        Err(why) => Err(refuse(why)),
+    }
 }
 
 /// What a greedy check measured of its episode (ground truth).
@@ -490,6 +513,11 @@ pub fn learn_joint_walk(
             }
         }
     }
+    if let LearnerConfig::Ppo(ppo) = &mut learner
+        && ppo.mirror_coef > 0.0
+    {
+        ppo.mirror = Some(mirror_maps(job.robot, &settings.task, ppo.mirror_coef)?);
+    }
     let plan = LevelPlan {
         learner,
         check_every_steps: settings.check_every_steps,
@@ -538,5 +566,20 @@ mod tests {
         let (_, paper) = Preset::load("paper").unwrap();
         assert!(!paper.has_table::<JointWalkSettings>());
         assert_eq!(paper.table_if::<JointWalkSettings>().unwrap(), None);
+    }
+
+    #[test]
+    fn the_mirror_loss_needs_a_robot_with_a_mirror() {
+        let mut robot = crate::load_robot("nao").unwrap();
+        let task = JointWalkConfig::default();
+        let maps = mirror_maps(&robot, &task, 1.0).unwrap();
+        assert_eq!(maps.action.len(), 11);
+        maps.validate(maps.observation.len(), 11).unwrap();
+        robot.mirror = None;
+        let err = mirror_maps(&robot, &task, 1.0).unwrap_err().to_string();
+        assert!(
+            err.contains("joint_walk.ppo.mirror_coef") && err.contains("has no [mirror]"),
+            "{err}"
+        );
     }
 }

@@ -15,7 +15,7 @@
 //! | 1 | the inertial unit's yaw since the episode's first step, less the heading the commands have turned (the command walker) | rad | [-pi, pi] |
 
 use gait_env::BoxSpace;
-use gait_robot::Joints;
+use gait_robot::{Joints, RobotModel};
 use gait_sim::Sensors;
 
 use super::ObservationNoise;
@@ -217,4 +217,117 @@ impl Observer {
         debug_assert_eq!(x.len(), self.space.dim());
         x
     }
+}
+
+/// The left-right mirror image of the walk's observation and action, component by
+/// component: the image's component `k` is `sign * x[from]` of the pair at `k`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MirrorImage {
+    /// One `(from, sign)` per observation component, in the table's order.
+    pub observation: Vec<(usize, f32)>,
+    /// One `(from, sign)` per action component.
+    pub action: Vec<(usize, f32)>,
+}
+
+/// How far apart an FSR and its twin's mirrored place may be, metres: the NAO's rear
+/// sensors are 0.6 mm off each other's mirror image (data sheet 4.1).
+const FSR_TWIN_TOLERANCE_M: f64 = 0.002;
+
+/// The mirror image of the observation of `legs` with `command_dims` components of
+/// command, from `robot`'s `[mirror]`: gravity's lateral part and the gyro's roll
+/// and yaw rates negated; each leg joint's encoder and speed moved to its twin, the
+/// sign [`gait_robot::Mirror::image`] gives; each FSR moved to the one at the
+/// mirrored place under the other foot; the last action as actions are mirrored;
+/// the phase clock half a cycle on (the other foot in swing: cos and sin negated);
+/// the command's sideways speed and yaw rate negated, and the heading. An action's
+/// image moves each motorised joint's value to its twin's (a twin that follows
+/// another's motor, as the NAO's RHipYawPitch, stands for its leader).
+///
+/// None when the robot has no `[mirror]`; an error, saying why, when the walk is not
+/// its own mirror image: a default posture that is not, or an FSR with no twin.
+pub fn mirror_image(
+    robot: &RobotModel,
+    legs: &LegLayout,
+    command_dims: usize,
+) -> Result<Option<MirrorImage>, String> {
+    let Some(mirror) = robot.mirror.as_ref() else {
+        return Ok(None);
+    };
+    let default = legs.default_posture();
+    let image = mirror.apply(default);
+    if let Some((j, _)) = default.iter().find(|&(j, v)| (image[j] - v).abs() > 1e-9) {
+        return Err(format!(
+            "the default posture is not its own mirror image at {} ({} rad, its image {} rad)",
+            robot.joints.name(j),
+            default[j],
+            image[j]
+        ));
+    }
+    let position = |list: &[gait_robot::JointId], j| list.iter().position(|&x| x == j);
+    let twin_in = |list: &[gait_robot::JointId], j| -> Result<(usize, f32), String> {
+        let (twin, sign) = mirror.image(j);
+        let twin = if position(list, twin).is_some() {
+            twin
+        } else {
+            robot.joints.follows(twin).unwrap_or(twin)
+        };
+        position(list, twin)
+            .map(|k| (k, sign as f32))
+            .ok_or_else(|| {
+                format!(
+                    "{}'s twin {} is not a leg joint",
+                    robot.joints.name(j),
+                    robot.joints.name(twin)
+                )
+            })
+    };
+    let (sensed, actuated) = (legs.sensed(), legs.actuated());
+    let mut fsr = Vec::with_capacity(8);
+    for (side, layout) in robot.fsr.iter().enumerate() {
+        let other = &robot.fsr[1 - side].positions;
+        for p in &layout.positions {
+            let (k, d) = (0..4)
+                .map(|k| (k, (other[k][0] - p[0]).hypot(other[k][1] + p[1])))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .expect("four FSRs a foot");
+            if d > FSR_TWIN_TOLERANCE_M {
+                return Err(format!(
+                    "FSR {} of foot {side} has no twin under the other foot ({d:.4} m from the nearest mirrored place)",
+                    fsr.len() % 4 + 1
+                ));
+            }
+            fsr.push(4 * (1 - side) + k);
+        }
+    }
+    let mut observation = Vec::new();
+    let block = |observation: &mut Vec<(usize, f32)>, map: Vec<(usize, f32)>| {
+        let start = observation.len();
+        observation.extend(map.into_iter().map(|(from, sign)| (start + from, sign)));
+    };
+    block(&mut observation, vec![(0, 1.0), (1, -1.0), (2, 1.0)]);
+    block(&mut observation, vec![(0, -1.0), (1, 1.0), (2, -1.0)]);
+    let joints: Vec<(usize, f32)> = (sensed.iter())
+        .map(|&j| twin_in(sensed, j))
+        .collect::<Result<_, _>>()?;
+    block(&mut observation, joints.clone());
+    block(&mut observation, joints);
+    block(
+        &mut observation,
+        fsr.into_iter().map(|k| (k, 1.0)).collect(),
+    );
+    let action: Vec<(usize, f32)> = (actuated.iter())
+        .map(|&j| twin_in(actuated, j))
+        .collect::<Result<_, _>>()?;
+    block(&mut observation, action.clone());
+    block(&mut observation, vec![(0, -1.0), (1, -1.0)]);
+    let command = match command_dims {
+        1 => vec![(0, 1.0)],
+        _ => vec![(0, 1.0), (1, -1.0), (2, -1.0)],
+    };
+    block(&mut observation, command);
+    block(&mut observation, vec![(0, -1.0)]);
+    Ok(Some(MirrorImage {
+        observation,
+        action,
+    }))
 }
