@@ -22,6 +22,7 @@ use crate::preview::{AxisController, PreviewGains};
 use crate::settings::WalkSettings;
 use crate::stabilizer::{Correction, Measured, correction};
 use crate::swing::blend;
+use crate::touchdown::{StepTimer, Timing, TouchdownCounts, sole_height_above_other};
 
 /// Where the walk is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -107,6 +108,10 @@ pub struct WalkEngine {
     gyro: [f64; 3],
     /// The last tick's joint targets before the servo lead (for its extrapolation).
     last_joints: Option<Joints<f64>>,
+    /// The FSR timing of the steps and the ground under the feet.
+    timer: StepTimer,
+    /// How far the torso rides above its walking height for the ground, metres.
+    lift_m: f64,
 }
 
 impl WalkEngine {
@@ -175,6 +180,8 @@ impl WalkEngine {
             next_steer: 0,
             gyro: [0.0; 3],
             last_joints: None,
+            timer: StepTimer::default(),
+            lift_m: 0.0,
         })
     }
 
@@ -201,6 +208,24 @@ impl WalkEngine {
     /// The current (or last) plan.
     pub fn plan(&self) -> Option<&FootstepPlan> {
         self.plan.as_ref()
+    }
+
+    /// How the steps have landed so far, by the FSR timing (all 0 when it is off).
+    pub fn touchdowns(&self) -> TouchdownCounts {
+        self.timer.counts
+    }
+
+    /// The ground height under the left and right foot the FSR timing has measured,
+    /// metres (0 without `touchdown.ground_from_legs`).
+    pub fn ground_m(&self) -> [f64; 2] {
+        self.timer.ground_m
+    }
+
+    /// Plan time of this tick, seconds: ticks since the plan began, moved by the
+    /// steps the FSRs ended early or held (negative in the transition).
+    fn plan_time(&self) -> f64 {
+        (self.tick as f64 - self.plan_start as f64 + self.timer.shift_ticks as f64)
+            * self.settings.dt_s
     }
 
     /// Steady walking speed of the settings, m/s.
@@ -263,6 +288,7 @@ impl WalkEngine {
     fn begin(&mut self, plan: FootstepPlan) -> &FootstepPlan {
         let s = &self.settings;
         self.next_steer = 0;
+        self.timer.restart();
         if self.phase == Phase::Standing {
             self.phase = Phase::Transition;
             self.transition_start = self.tick;
@@ -284,7 +310,7 @@ impl WalkEngine {
         if self.phase != Phase::Walking {
             return false;
         }
-        let t = (self.tick as f64 - self.plan_start as f64) * self.settings.dt_s;
+        let t = self.plan_time();
         self.plan.as_mut().is_some_and(|p| p.stop(t))
     }
 
@@ -300,7 +326,7 @@ impl WalkEngine {
         if f.heading_gain == 0.0 || !matches!(self.phase, Phase::Walking) {
             return;
         }
-        let t = (self.tick as f64 - self.plan_start as f64) * self.settings.dt_s;
+        let t = self.plan_time();
         let (gain, max) = (f.heading_gain, f.max_heading_step_rad);
         let Some(plan) = self.plan.as_mut() else {
             return;
@@ -325,6 +351,10 @@ impl WalkEngine {
             self.phase = Phase::Walking;
         }
         self.feed_back(measured);
+        let hold = self.time_steps(measured);
+        if self.settings.touchdown.enabled {
+            self.measure_ground(measured);
+        }
         let phase = self.phase;
         // The preview controller runs through the transition too: the first weight
         // shift needs the CoM to start swinging a few pendulum time constants
@@ -341,6 +371,11 @@ impl WalkEngine {
                 (com, com, com, feet)
             }
             Phase::Transition | Phase::Walking | Phase::Stopped => self.advance_plan(),
+        };
+        let feet = if self.settings.touchdown.enabled {
+            self.on_ground(feet)
+        } else {
+            feet
         };
         let yaw = 0.5 * (feet[0].place.yaw + feet[1].place.yaw);
         let off = mat_vec(
@@ -378,6 +413,11 @@ impl WalkEngine {
             }
             self.last_joints = Some(now);
         }
+        if hold {
+            // The plan's clock stands still for the late foot: the next tick reads
+            // the plan where this one did.
+            self.timer.shift_ticks -= 1;
+        }
         self.tick += 1;
         WalkTick {
             time_s,
@@ -396,11 +436,12 @@ impl WalkEngine {
     /// Torso origin (world): StandInit, the blend to the walking posture, or the CoM
     /// minus its offset at the walking height.
     fn torso_position(&self, phase: Phase, com: [f64; 2], off: [f64; 3]) -> [f64; 3] {
-        let walk = [
-            com[0] - off[0],
-            com[1] - off[1],
-            self.settings.torso_height_m,
-        ];
+        let height = if self.settings.touchdown.enabled {
+            self.settings.walk_height() + self.lift_m
+        } else {
+            self.settings.walk_height()
+        };
+        let walk = [com[0] - off[0], com[1] - off[1], height];
         match phase {
             Phase::Standing => self.stand_torso,
             Phase::Transition => {
@@ -458,7 +499,7 @@ impl WalkEngine {
         let plan = self.plan.as_ref().expect("walking without a plan");
         let dt = self.settings.dt_s;
         // Negative in the transition, where the plan still holds its start.
-        let t = (self.tick as f64 - self.plan_start as f64) * dt;
+        let t = self.plan_time();
         let now = plan.zmp_ref(t);
         let future: Vec<[f64; 2]> = (1..=self.gains.g_p.len())
             .map(|j| plan.zmp_ref(t + j as f64 * dt))
@@ -475,6 +516,78 @@ impl WalkEngine {
             self.feet = plan.feet_after();
         }
         (com, now, zmp_model, feet)
+    }
+
+    /// The FSR timing of this tick ([`crate::touchdown`]): a touch-down moves the
+    /// plan on to the swing's end now (and measures the ground under the foot); a
+    /// late foot holds the plan, which the returned `true` asks of the tick's end.
+    fn time_steps(&mut self, measured: Option<&Measured>) -> bool {
+        let d = &self.settings.touchdown;
+        let (Some(m), Some(plan)) = (measured, self.plan.as_ref()) else {
+            return false;
+        };
+        if !d.enabled || self.phase != Phase::Walking {
+            return false;
+        }
+        let swing = plan.swing_at(self.plan_time());
+        match self.timer.time(d, swing, m, self.settings.dt_s) {
+            Timing::OnTime => false,
+            Timing::Hold => true,
+            Timing::Landed(rest) => {
+                self.timer.shift_ticks += rest;
+                if let (true, Some(sw)) = (d.ground_from_legs, swing) {
+                    self.timer.pending = Some(sw.foot);
+                }
+                false
+            }
+        }
+    }
+
+    /// The ground under the foot that landed last, measured halfway through the
+    /// double support after its touch-down: then both soles are flat and loaded
+    /// (at the touch-down itself the landing sole is not yet flat, and on a flat
+    /// floor its height read 3.7 mm high a step, which adds up step by step).
+    fn measure_ground(&mut self, measured: Option<&Measured>) {
+        let d = &self.settings.touchdown;
+        let (Some(foot), Some(m), Some(plan)) = (self.timer.pending, measured, self.plan.as_ref())
+        else {
+            return;
+        };
+        let Some(joints) = m.joints else { return };
+        if plan
+            .double_support_share(self.plan_time())
+            .is_some_and(|s| s >= 0.5)
+        {
+            let h = sole_height_above_other(&self.geom, &self.legs, &joints, m, foot);
+            self.timer.set_ground(d, foot, h);
+            self.timer.pending = None;
+        }
+    }
+
+    /// The feet on the measured ground: a resting foot at its ground, a swinging
+    /// one from its ground to the support foot's (the best guess of the ground
+    /// ahead), sunk while the plan holds for it; the torso's lift follows the mean
+    /// ground (a first-order lag of 0.1 s, so that a landing does not jolt it).
+    fn on_ground(&mut self, mut feet: [FootState; 2]) -> [FootState; 2] {
+        let d = &self.settings.touchdown;
+        let dt = self.settings.dt_s;
+        let ground = self.timer.ground_m;
+        let swing = self
+            .plan
+            .as_ref()
+            .and_then(|p| p.swing_at(self.plan_time()));
+        for (k, foot) in feet.iter_mut().enumerate() {
+            foot.height_m += match swing {
+                Some(sw) if sw.foot.index() == k => {
+                    let to = ground[1 - k];
+                    ground[k] + blend(sw.share) * (to - ground[k]) - self.timer.sink_m(d, dt)
+                }
+                _ => ground[k],
+            };
+        }
+        let target = 0.5 * (ground[0] + ground[1]);
+        self.lift_m += (target - self.lift_m) * (dt / 0.1).min(1.0);
+        feet
     }
 
     /// Leg inverse kinematics for a torso and two sole poses (world).

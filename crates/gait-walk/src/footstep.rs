@@ -368,6 +368,29 @@ impl FootstepPlan {
         [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
     }
 
+    /// The swing under way at plan time `t`, if a foot is in the air by the plan:
+    /// its step, foot and share done ([`crate::touchdown`] times it).
+    pub fn swing_at(&self, t: f64) -> Option<crate::touchdown::Swing> {
+        let i = self.step_at(t)?;
+        let st = &self.steps[i];
+        let duration_s = self.period - self.double_support;
+        let share = (t - st.start_s - self.double_support) / duration_s;
+        (share > 0.0 && share < 1.0).then_some(crate::touchdown::Swing {
+            step: i,
+            foot: st.foot,
+            share,
+            duration_s,
+        })
+    }
+
+    /// Share of the double support done at plan time `t` (0 at the step's start,
+    /// 1 at lift-off), if a step's double support is under way.
+    pub fn double_support_share(&self, t: f64) -> Option<f64> {
+        let i = self.step_at(t)?;
+        let share = (t - self.steps[i].start_s) / self.double_support;
+        (share < 1.0).then_some(share)
+    }
+
     /// Index of the step running at `t`, if any.
     fn step_at(&self, t: f64) -> Option<usize> {
         if t < self.start_ds || t >= self.steps_end() {

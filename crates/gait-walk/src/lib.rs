@@ -69,8 +69,10 @@
 //!   found. The stabiliser is untuned and off by default.
 //! - Open loop by default. A walk by velocity can steer its path by the inertial
 //!   unit's heading and balance on the gyro ([`FeedbackSettings`]) and be stopped at
-//!   its next step; steps are not timed by the FSRs and the swing foot does not know
-//!   the ground's height.
+//!   its next step. With [`TouchdownSettings`] its steps are timed by the FSRs and
+//!   the feet stand on the ground the legs measure ([`touchdown`]); no shipped mode
+//!   turns that on (docs/baseline.md says why). Nothing re-plans the feet from where
+//!   they actually landed: with the servos' lag they land short of the plan.
 
 #![deny(unsafe_code)]
 
@@ -85,11 +87,12 @@ pub mod preview;
 pub mod settings;
 pub mod stabilizer;
 pub mod swing;
+pub mod touchdown;
 
 pub use engine::{Phase, WalkCommand, WalkEngine, WalkTick};
 pub use error::{SettingsError, WalkError};
 pub use footstep::FootstepPlan;
 pub use path::Velocity;
-pub use settings::{FeedbackSettings, StabilizerSettings, WalkSettings};
+pub use settings::{FeedbackSettings, StabilizerSettings, TouchdownSettings, WalkSettings};
 pub use stabilizer::{FootPressure, Measured};
 pub use swing::SwingProfile;

@@ -92,6 +92,60 @@ pub struct WalkSettings {
     /// the servos' lag (about 0.08 s to 63 % of a step in our simulator, the paper's
     /// motor response). Default 0 (none).
     pub servo_lead_s: f64,
+    /// Largest share of a walk by velocity's path one step may take forward or
+    /// sideways, metres (its velocity is refused beyond `max_step_m /
+    /// step_period_s`). Default 0.08: NAOqi's largest `MaxStepX` (data sheet §7.1).
+    /// At most 0.12; whether the legs reach is reported each tick (`reachable`).
+    pub max_step_m: f64,
+    /// How far below `torso_height_m` (the robot's walking height, from its file)
+    /// this walk carries its torso, metres. Default 0. A mode's posture on any
+    /// robot's body: `side` crouches 1.5 cm (docs/baseline.md).
+    pub crouch_m: f64,
+    /// Steps timed by the FSRs, and the ground's height from the legs (off by
+    /// default; see [`TouchdownSettings`]).
+    pub touchdown: TouchdownSettings,
+}
+
+/// Steps timed by the foot sensors ([`crate::touchdown`]; off by default).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TouchdownSettings {
+    /// Whether the swing foot's FSRs end (or hold) its step. Default false.
+    pub enabled: bool,
+    /// Share of the swing before which a load on the swing foot is not a touch-down
+    /// (no unit, 0 to 1). Default 0.5: B-Human's and rUNSWift's half step.
+    pub earliest_share: f64,
+    /// Share of both feet's load on the swing foot that counts as its touch-down (no
+    /// unit). Default 0.15: our choice, about 8 N of the NAO's 53 N, well above the
+    /// FSRs' 1 N contact threshold and their noise.
+    pub load_share: f64,
+    /// Longest the plan holds for a late foot, seconds. Default 0.1: our choice,
+    /// about the servos' lag (0.08 s to 63 %).
+    pub max_wait_s: f64,
+    /// How fast a late foot's target sinks below its ground while the plan holds,
+    /// m/s. Default 0.05: our choice (5 mm in 0.1 s).
+    pub sink_m_s: f64,
+    /// Whether a touch-down measures the ground's height under the landed foot from
+    /// the encoders' leg kinematics (the feet then stand and aim at it). Default
+    /// false.
+    pub ground_from_legs: bool,
+    /// Largest height of one foot's ground above or below the other's, metres.
+    /// Default 0.03.
+    pub max_ground_m: f64,
+}
+
+impl Default for TouchdownSettings {
+    fn default() -> Self {
+        TouchdownSettings {
+            enabled: false,
+            earliest_share: 0.5,
+            load_share: 0.15,
+            max_wait_s: 0.1,
+            sink_m_s: 0.05,
+            ground_from_legs: false,
+            max_ground_m: 0.03,
+        }
+    }
 }
 
 /// Closed-loop feedback of a walk by velocity (all gains 0 by default: open loop).
@@ -215,6 +269,9 @@ impl WalkSettings {
             feedback: FeedbackSettings::default(),
             velocity: None,
             servo_lead_s: 0.0,
+            max_step_m: 0.08,
+            crouch_m: 0.0,
+            touchdown: TouchdownSettings::default(),
         }
     }
 
@@ -251,14 +308,15 @@ impl WalkSettings {
     }
 
     /// The preset of that name: `normal`, `fast` (NAOqi's two walks, open loop,
-    /// Table 4) and the closed-loop walks by velocity `steady`, `quick`, `side` and
-    /// `turn`.
+    /// Table 4) and the closed-loop walks by velocity `steady`, `quick`, `brisk`,
+    /// `side` and `turn`.
     pub fn preset(name: &str) -> Option<WalkSettings> {
         match name {
             "normal" => Some(WalkSettings::normal()),
             "fast" => Some(WalkSettings::fast()),
             "steady" => Some(WalkSettings::steady()),
             "quick" => Some(WalkSettings::quick()),
+            "brisk" => Some(WalkSettings::brisk()),
             "side" => Some(WalkSettings::side()),
             "turn" => Some(WalkSettings::turn()),
             _ => None,
@@ -306,12 +364,39 @@ impl WalkSettings {
         }
     }
 
-    /// Sideways to the left at 0.12 m/s planned (0.4 s steps), closed loop.
-    pub fn side() -> WalkSettings {
+    /// The walk at 20 cm/s, found by a sweep (docs/baseline.md, "Faster than
+    /// `quick`"): 0.24 m/s planned, 0.096 m steps of 0.4 s (`max_step_m` 0.10, past
+    /// NAOqi's 0.08), the torso 2 cm lower than `normal`'s so that the legs reach the
+    /// longer step, a double support of 0.15 of the step and the
+    /// [`SwingProfile::Cubic`] swing, closed loop.
+    pub fn brisk() -> WalkSettings {
         WalkSettings {
+            crouch_m: 0.02,
+            max_step_m: 0.10,
+            double_support_ratio: 0.15,
+            swing_profile: SwingProfile::Cubic,
             feedback: WalkSettings::closed_loop(),
             velocity: Some(Velocity {
-                left_m_s: 0.12,
+                forward_m_s: 0.24,
+                ..Velocity::default()
+            }),
+            ..WalkSettings::normal()
+        }
+    }
+
+    /// Sideways to the left at 0.20 m/s planned (0.08 m a step of 0.4 s), closed
+    /// loop, found by a sweep (docs/baseline.md, "Sideways"): the torso 1.5 cm lower
+    /// than `normal`'s (the leg that steps out keeps its reach), a double support of a
+    /// quarter of the step and the [`SwingProfile::Cubic`] swing. It covers about
+    /// half of what it plans, 10.7 cm/s.
+    pub fn side() -> WalkSettings {
+        WalkSettings {
+            crouch_m: 0.015,
+            double_support_ratio: 0.25,
+            swing_profile: SwingProfile::Cubic,
+            feedback: WalkSettings::closed_loop(),
+            velocity: Some(Velocity {
+                left_m_s: 0.20,
                 ..Velocity::default()
             }),
             ..WalkSettings::normal()
@@ -332,7 +417,7 @@ impl WalkSettings {
 
     /// Whether the engine needs measured values each tick (stabiliser or feedback).
     pub fn needs_measured(&self) -> bool {
-        self.stabilizer.enabled || self.feedback.enabled()
+        self.stabilizer.enabled || self.feedback.enabled() || self.touchdown.enabled
     }
 
     /// Steady walking speed of the plan, m/s: one step length per step period, or
@@ -350,9 +435,15 @@ impl WalkSettings {
         }
     }
 
-    /// CoM height of the pendulum, metres: torso height plus the CoM offset.
+    /// Height of the torso origin while walking, metres: `torso_height_m` less
+    /// `crouch_m`.
+    pub fn walk_height(&self) -> f64 {
+        self.torso_height_m - self.crouch_m
+    }
+
+    /// CoM height of the pendulum, metres: the walking height plus the CoM offset.
     pub fn com_height(&self) -> f64 {
-        self.torso_height_m + self.com_offset_z_m
+        self.walk_height() + self.com_offset_z_m
     }
 
     /// Preview length in control ticks.
@@ -441,23 +532,38 @@ impl WalkSettings {
             ("feedback.gyro_hip_pitch", f.gyro_hip_pitch, -0.5, 0.5),
             ("feedback.gyro_ankle_roll", f.gyro_ankle_roll, -0.5, 0.5),
             ("feedback.gyro_hip_roll", f.gyro_hip_roll, -0.5, 0.5),
-            // A step's share of the path: as far as `step_length_m` allows forward
-            // and sideways, and a turn of at most 0.5 rad (HULKs' largest, SPEC.md).
+            // A step's share of the path: at most `max_step_m` forward and
+            // sideways, and a turn of at most 0.5 rad (HULKs' largest, SPEC.md).
             (
                 "velocity.forward_m_s",
                 v.forward_m_s,
-                -0.08 / t - 1e-9,
-                0.08 / t + 1e-9,
+                -self.max_step_m / t - 1e-9,
+                self.max_step_m / t + 1e-9,
             ),
             (
                 "velocity.left_m_s",
                 v.left_m_s,
-                -0.08 / t - 1e-9,
-                0.08 / t + 1e-9,
+                -self.max_step_m / t - 1e-9,
+                self.max_step_m / t + 1e-9,
             ),
             ("velocity.turn_rad_s", v.turn_rad_s, -0.5 / t, 0.5 / t),
         ];
-        for (field, value, min, max) in checks.into_iter().chain(more).chain(feedback) {
+        let d = &self.touchdown;
+        let touchdown: [(&'static str, f64, f64, f64); 7] = [
+            ("max_step_m", self.max_step_m, 0.01, 0.12),
+            ("crouch_m", self.crouch_m, 0.0, 0.1),
+            ("touchdown.earliest_share", d.earliest_share, 0.0, 1.0),
+            ("touchdown.load_share", d.load_share, 0.01, 1.0),
+            ("touchdown.max_wait_s", d.max_wait_s, 0.0, 1.0),
+            ("touchdown.sink_m_s", d.sink_m_s, 0.0, 0.5),
+            ("touchdown.max_ground_m", d.max_ground_m, 0.0, 0.1),
+        ];
+        let all = checks
+            .into_iter()
+            .chain(more)
+            .chain(feedback)
+            .chain(touchdown);
+        for (field, value, min, max) in all {
             // `!(..)` so that NaN fails too.
             if !(value >= min && value <= max) {
                 return Err(SettingsError::OutOfRange {

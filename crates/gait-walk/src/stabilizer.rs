@@ -46,6 +46,9 @@ pub struct Measured {
     /// Angular velocity of the torso in its own frame from the gyro, rad/s (x: rolling
     /// to the right positive, y: pitching forward positive). Read by the gyro balance.
     pub gyro: [f64; 3],
+    /// The joint encoders, radians, when given: the FSR timing's ground height
+    /// ([`crate::touchdown`]) reads the legs from them.
+    pub joints: Option<gait_robot::Joints<f64>>,
 }
 
 /// What the stabiliser changes this tick.

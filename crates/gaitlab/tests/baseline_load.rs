@@ -46,7 +46,7 @@ fn eval_names_every_baseline_mode() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success());
     assert!(
-        err.contains("normal, fast, steady, quick, side, turn"),
+        err.contains("normal, fast, steady, quick, brisk, side, turn"),
         "{err}"
     );
 }

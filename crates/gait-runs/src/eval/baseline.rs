@@ -26,7 +26,7 @@ pub const MODES: [&str; 2] = ["normal", "fast"];
 
 /// Every walking mode: Table 4's, then the closed-loop walks by velocity
 /// ([`WalkSettings::preset`] documents each).
-pub const ALL_MODES: [&str; 6] = ["normal", "fast", "steady", "quick", "side", "turn"];
+pub const ALL_MODES: [&str; 7] = ["normal", "fast", "steady", "quick", "brisk", "side", "turn"];
 
 /// The modes that walk a forward course, which a reproduction's robustness table
 /// runs: Table 4's and the closed-loop `steady` and `quick`.
@@ -178,6 +178,7 @@ pub fn measured_from(sensors: &Sensors, robot: &RobotModel) -> Measured {
         feet,
         yaw: sensors.imu.yaw,
         gyro: sensors.imu.gyro,
+        joints: Some(sensors.joints),
     }
 }
 

@@ -20,7 +20,7 @@ pub struct BaselineArgs {
     mode: Option<String>,
     /// Instead of Table 4: what the walk asks of each leg motor over steady steps
     /// (commanded and measured speed, servo torque, against the ratings); a mode
-    /// (normal, fast, steady, quick, side, turn) or a FILE.toml of walk settings,
+    /// (normal, fast, steady, quick, brisk, side, turn) or a FILE.toml of walk settings,
     /// given once or more.
     #[arg(long, value_name = "MODE|FILE.toml")]
     joint_load: Vec<String>,
