@@ -764,6 +764,30 @@ fn a_goto_task_acts_with_the_activities_and_its_trials_place_markers() {
         before = s.info.time_s;
     }
 
+    // The task records its activities by content: read back as it is, refused once
+    // an activity it acts with has changed, naming them.
+    let again = || {
+        gaitlab()
+            .args(["task", "learn", "goto", "--trials", "2", "--activities"])
+            .arg(&activities)
+            .arg("--preset")
+            .arg(&task_preset)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    assert_ran(&again());
+    let run_file = activities.join("walk_backward/walker/walker_run.json");
+    let text = std::fs::read_to_string(&run_file).unwrap();
+    std::fs::write(&run_file, format!("{text}\n")).unwrap();
+    let changed = again();
+    std::fs::write(&run_file, &text).unwrap();
+    assert_eq!(changed.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&changed.stderr);
+    assert!(err.contains("activities differs"), "{err}");
+    assert_ran(&again());
+
     // A missing activity is named before anything is written.
     let refused = gaitlab()
         .args(["task", "learn", "goto", "--activities"])

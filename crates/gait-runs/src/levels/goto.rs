@@ -100,6 +100,35 @@ pub fn load_walkers(
         .collect()
 }
 
+/// The SHA-256 of what a task of `config` acts with, from the activities in `dir`:
+/// for each activity in action order, its name and the SHA-256 of each file its
+/// walker is loaded from (the walker's run file and network, the run's poses), so
+/// that a task resumed over an activity relearned or edited is refused by content.
+pub fn activities_sha256(dir: &Path, config: &GotoConfig) -> Result<String> {
+    use crate::levels::walk::{WALKER_FILE, WALKER_NET};
+    use crate::runner::prologue::RUN_POSES_FILE;
+    use crate::runner::rundir::sha256_hex;
+    let mut listing = String::new();
+    for &a in &config.activities {
+        let folder = activity_dir(dir, a);
+        let walker = folder.join(WALKER_DIR);
+        for file in [
+            walker.join(WALKER_FILE),
+            walker.join(WALKER_NET),
+            folder.join(RUN_POSES_FILE),
+        ] {
+            let hash = match std::fs::read(&file) {
+                Ok(bytes) => sha256_hex(&bytes),
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => "-".to_owned(),
+                Err(e) => return Err(io("reading", &file)(e)),
+            };
+            let name = file.file_name().map(|n| n.to_string_lossy().into_owned());
+            listing.push_str(&format!("{a} {} {hash}\n", name.unwrap_or_default()));
+        }
+    }
+    Ok(sha256_hex(listing.as_bytes()))
+}
+
 /// The task of `config` on a new world of `robot` and `sim`, acting with the
 /// activities learned in `activities`, its episodes' starts perturbed by up to
 /// `perturb_deg` a joint.
@@ -683,6 +712,12 @@ pub fn run_task(
         extra: &[
             "learns = \"goto\"".to_owned(),
             format!("activities = {:?}", job.activities.display().to_string()),
+            // By content: `activities` is then where they were read from, not
+            // compared (`rundir::RunInput`'s two lines).
+            format!(
+                "activities_sha256 = {:?}",
+                activities_sha256(job.activities, &goto)?
+            ),
         ],
         tables: TASK_TABLES,
         poses: None,
