@@ -233,6 +233,12 @@ impl PpoConfig {
             .max(1)
     }
 
+    /// The mirror image the update's mirror loss uses: `mirror` when
+    /// `mirror_coef` is above 0, none otherwise.
+    pub fn active_mirror(&self) -> Option<&MirrorMaps> {
+        self.mirror.as_ref().filter(|_| self.mirror_coef > 0.0)
+    }
+
     /// Checks every field's range, naming the first out of it.
     pub fn validate(&self) -> Result<(), LearnError> {
         let bad = |field, value: String, expected| {

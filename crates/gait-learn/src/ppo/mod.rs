@@ -261,16 +261,11 @@ impl Ppo {
     /// mirror images with them when the mirror loss is on.
     fn set_next_observations(&mut self, raw: &[f32]) {
         self.next_obs = self.normalise(raw);
-        if let Some(mirror) = self.config.mirror.as_ref().filter(|_| self.mirror_on()) {
+        if let Some(mirror) = self.config.active_mirror() {
             let mut image = Vec::with_capacity(raw.len());
             MirrorMaps::apply(&mirror.observation, raw, &mut image);
             self.next_mirrored = self.normalise(&image);
         }
-    }
-
-    /// Whether the update adds the mirror loss.
-    fn mirror_on(&self) -> bool {
-        self.config.mirror_coef > 0.0 && self.config.mirror.is_some()
     }
 
     /// Rows of raw observations as the networks see them.
@@ -347,7 +342,7 @@ impl Ppo {
                 / self.agent.log_std.len() as f64,
             learning_rate,
             steps_per_s: rollout.len() as f64 / seconds.max(1e-9),
-            mirror_loss: self.mirror_on().then_some(stats.mirror_loss),
+            mirror_loss: self.config.active_mirror().map(|_| stats.mirror_loss),
         };
         metrics::append(run_dir, &metrics)?;
         self.iteration += 1;

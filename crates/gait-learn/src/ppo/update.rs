@@ -114,7 +114,7 @@ fn minibatch_step(
     let std = (adv.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / (m - 1) as f32).sqrt();
     let adv: Vec<f32> = adv.iter().map(|a| (a - mean) / (std + 1e-8)).collect();
 
-    let mirror = config.mirror.as_ref().filter(|_| config.mirror_coef > 0.0);
+    let mirror = config.active_mirror();
     if mirror.is_some() {
         mb.actor_input.clear();
         mb.actor_input.extend_from_slice(&mb.observations);
