@@ -266,7 +266,7 @@ pub fn mirror_image(
     let position = |list: &[gait_robot::JointId], j| list.iter().position(|&x| x == j);
     let twin_in = |list: &[gait_robot::JointId], j| -> Result<(usize, f32), String> {
         let (twin, sign) = mirror.image(j);
-        let twin = if position(list, twin).is_some() {
+        let twin = if list.contains(&twin) {
             twin
         } else {
             robot.joints.follows(twin).unwrap_or(twin)
