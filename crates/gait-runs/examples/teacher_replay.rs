@@ -20,6 +20,7 @@ fn main() {
         step_length_m: args.get(1).map(|s| s.parse().unwrap()),
         step_period_s: args.get(2).map(|s| s.parse().unwrap()),
         step_height_m: None,
+        command_grid: None,
     };
     let mut task = JointWalkConfig {
         action_scale_rad: args.get(3).map_or(0.4, |s| s.parse().unwrap()),

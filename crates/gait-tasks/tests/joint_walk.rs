@@ -846,3 +846,82 @@ fn a_robot_without_a_mirror_has_no_mirror_image() {
     let legs = LegLayout::new(&robot, &config);
     assert_eq!(mirror_image(&robot, &legs, 1), Ok(None));
 }
+
+/// The command walker's teacher is read at the command in force: a grid whose
+/// cycle at 0.2 m/s bends the knees 0.3 rad more than its cycle at rest pays a
+/// walker holding the default posture less the faster it is told to walk, and
+/// most under a still command (the posture of the cycle at rest); the grid is
+/// refused without commands.
+#[test]
+fn the_command_grid_teaches_the_cycle_of_the_command_in_force() {
+    use gait_tasks::joint_walk::{LegLayout, ReferenceCycle, ReferenceGrid};
+    let robot = robot();
+    let legs = LegLayout::new(&robot, &JointWalkConfig::default());
+    let joints: Vec<_> = legs.actuated().to_vec();
+    let names: Vec<String> = (joints.iter())
+        .map(|&j| robot.joint_name(j).to_owned())
+        .collect();
+    let cycle = |knee_rad: f64| {
+        let frame: Vec<f64> = (joints.iter().zip(&names))
+            .map(|(&j, n)| {
+                legs.default_posture()[j] + if n.contains("Knee") { knee_rad } else { 0.0 }
+            })
+            .collect();
+        ReferenceCycle {
+            source: format!("knees {knee_rad}"),
+            period_s: 0.8,
+            joints: names.clone(),
+            frames: vec![frame.clone(), frame],
+        }
+    };
+    let grid = ReferenceGrid {
+        forward_m_s: vec![0.0, 0.2],
+        left_m_s: vec![0.0],
+        turn_rad_s: vec![0.0],
+        cycles: vec![cycle(0.0), cycle(0.3)],
+    };
+    let imitation = |vx_m_s: f64| {
+        let mut walk = env(JointWalkConfig {
+            commands: Some(CommandSampling::default()),
+            held_command: Some(Command {
+                vx_m_s,
+                vy_m_s: 0.0,
+                yaw_rate_rad_s: 0.0,
+            }),
+            command_reference: Some(grid.clone()),
+            ..JointWalkConfig::default()
+        });
+        walk.reset(Some(0)).unwrap();
+        let n = walk.action_space().dim();
+        let mut last = 0.0;
+        for _ in 0..10 {
+            last = walk
+                .step(vec![0.0; n])
+                .unwrap()
+                .reward
+                .term("imitation")
+                .unwrap();
+        }
+        last
+    };
+    let (still, slow, fast) = (imitation(0.0), imitation(0.05), imitation(0.2));
+    assert!(
+        still > 0.9 && still > slow && slow > fast,
+        "{still} {slow} {fast}"
+    );
+    // At 0.2 m/s the knees are 0.3 rad from the reference, sigma 0.15: exp(-4/3)
+    // over the knees' share of the joints.
+    assert!(fast < 0.8, "{fast}");
+    let e = JointWalkEnv::new(
+        &robot,
+        SimConfig::default(),
+        JointWalkConfig {
+            command_reference: Some(grid),
+            ..JointWalkConfig::default()
+        },
+    )
+    .err()
+    .expect("a command grid without commands")
+    .to_string();
+    assert!(e.contains("joint_walk.command_reference"), "{e}");
+}

@@ -158,6 +158,8 @@ impl JointWalkSettings {
             let cycle = crate::levels::teacher::teacher_cycle(robot, teacher, task.control_dt_s)?;
             crate::levels::teacher::fit_posture(&mut task, &cycle, robot)?;
             task.reference = Some(cycle);
+            task.command_reference =
+                crate::levels::teacher::teacher_grid(robot, teacher, task.control_dt_s)?;
         }
         task.randomise.terrains.extend(self.terrains()?);
         task.validate(sim)?;

@@ -5,7 +5,8 @@
 //! (no physics): the cycle is what it commands, not what a robot did.
 
 use gait_robot::RobotModel;
-use gait_tasks::joint_walk::ReferenceCycle;
+use gait_tasks::joint_walk::{ReferenceCycle, ReferenceGrid};
+use gait_walk::path::Velocity;
 use gait_walk::{Phase, WalkCommand, WalkEngine, WalkSettings};
 use serde::{Deserialize, Serialize};
 
@@ -27,16 +28,91 @@ pub struct TeacherSettings {
     /// Its swing foot's height instead of the mode's, metres.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub step_height_m: Option<f64>,
+    /// The command walker's teacher: the engine walks by velocity at each point
+    /// of this grid and each cycle teaches the commands around it
+    /// ([`ReferenceGrid`]). Default none: one cycle straight ahead.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub command_grid: Option<CommandGrid>,
+}
+
+/// The `[joint_walk.teacher.command_grid]` table: the commands the engine walks
+/// for the command walker's teacher, each axis ascending.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CommandGrid {
+    /// Forward speeds, m/s.
+    pub forward_m_s: Vec<f64>,
+    /// Leftward speeds, m/s.
+    pub left_m_s: Vec<f64>,
+    /// Yaw rates (left +), rad/s.
+    pub turn_rad_s: Vec<f64>,
 }
 
 /// Steps the engine walks before the cycle is taken (the start-up is not steady).
 const SETTLE_STEPS: f64 = 4.0;
 
-/// One steady cycle of the teacher's leg targets at `control_dt_s`.
+/// One steady cycle of the teacher's leg targets at `control_dt_s`, walking
+/// straight ahead.
 pub fn teacher_cycle(
     robot: &RobotModel,
     teacher: &TeacherSettings,
     control_dt_s: f64,
+) -> Result<ReferenceCycle> {
+    walk_cycle(robot, teacher, control_dt_s, None)
+}
+
+/// The command walker's teacher: one steady cycle at each point of the
+/// teacher's `command_grid`, the engine walking by velocity.
+pub fn teacher_grid(
+    robot: &RobotModel,
+    teacher: &TeacherSettings,
+    control_dt_s: f64,
+) -> Result<Option<ReferenceGrid>> {
+    let Some(grid) = &teacher.command_grid else {
+        return Ok(None);
+    };
+    for (name, axis) in [
+        ("forward_m_s", &grid.forward_m_s),
+        ("left_m_s", &grid.left_m_s),
+        ("turn_rad_s", &grid.turn_rad_s),
+    ] {
+        let ascending = axis.windows(2).all(|w| w[0] < w[1]);
+        if axis.is_empty() || axis.len() > 9 || !ascending || axis.iter().any(|v| !v.is_finite()) {
+            return Err(RunError::invalid(
+                format!("joint_walk.teacher.command_grid.{name}"),
+                format!("{axis:?}"),
+                "must be 1-9 finite values in ascending order".to_owned(),
+            ));
+        }
+    }
+    let mut cycles = Vec::new();
+    for &forward_m_s in &grid.forward_m_s {
+        for &left_m_s in &grid.left_m_s {
+            for &turn_rad_s in &grid.turn_rad_s {
+                let v = Velocity {
+                    forward_m_s,
+                    left_m_s,
+                    turn_rad_s,
+                };
+                cycles.push(walk_cycle(robot, teacher, control_dt_s, Some(v))?);
+            }
+        }
+    }
+    Ok(Some(ReferenceGrid {
+        forward_m_s: grid.forward_m_s.clone(),
+        left_m_s: grid.left_m_s.clone(),
+        turn_rad_s: grid.turn_rad_s.clone(),
+        cycles,
+    }))
+}
+
+/// One steady cycle of the teacher's leg targets at `control_dt_s`, straight
+/// ahead or (with `velocity`) walking by velocity.
+fn walk_cycle(
+    robot: &RobotModel,
+    teacher: &TeacherSettings,
+    control_dt_s: f64,
+    velocity: Option<Velocity>,
 ) -> Result<ReferenceCycle> {
     let bad = |field: &str, value: String, rule: &str| {
         RunError::invalid(
@@ -70,8 +146,12 @@ pub fn teacher_cycle(
     }
     let mut engine = WalkEngine::new(settings.clone(), robot)
         .map_err(|e| RunError::invalid("joint_walk.teacher", &teacher.mode, e.to_string()))?;
+    let command = match velocity {
+        Some(v) => WalkCommand::Velocity(v, 60.0),
+        None => WalkCommand::Duration(60.0),
+    };
     engine
-        .command(WalkCommand::Duration(60.0))
+        .command(command)
         .map_err(|e| RunError::invalid("joint_walk.teacher", &teacher.mode, e.to_string()))?;
     // Walk on past the start-up, then to the left foot's next lift-off.
     let settle_ticks = (SETTLE_STEPS * settings.step_period_s / settings.dt_s) as usize;
@@ -110,10 +190,21 @@ pub fn teacher_cycle(
             tick = engine.tick(None);
         }
     }
-    let source = format!(
-        "baseline:{} (step {} m every {} s, lift {} m)",
-        teacher.mode, settings.step_length_m, settings.step_period_s, settings.step_height_m
-    );
+    let source = match velocity {
+        Some(v) => format!(
+            "baseline:{} by velocity ({} m/s forward, {} m/s left, {} rad/s; every {} s, lift {} m)",
+            teacher.mode,
+            v.forward_m_s,
+            v.left_m_s,
+            v.turn_rad_s,
+            settings.step_period_s,
+            settings.step_height_m
+        ),
+        None => format!(
+            "baseline:{} (step {} m every {} s, lift {} m)",
+            teacher.mode, settings.step_length_m, settings.step_period_s, settings.step_height_m
+        ),
+    };
     Ok(ReferenceCycle {
         source,
         period_s,
@@ -198,6 +289,7 @@ mod tests {
             step_length_m: None,
             step_period_s: None,
             step_height_m: None,
+            command_grid: None,
         };
         let cycle = teacher_cycle(&robot, &teacher, 0.02).unwrap();
         assert_eq!(
@@ -243,5 +335,63 @@ mod tests {
         };
         let err = teacher_cycle(&robot, &bad, 0.02).unwrap_err();
         assert!(err.to_string().contains("joint_walk.teacher.mode"), "{err}");
+    }
+
+    /// The command walker's teacher: a cycle per command of the grid, each
+    /// walking as commanded (the leg that leads a side step abducts, a turn yaws
+    /// the hips, a walk back swings the hips the other way), and a grid of
+    /// the wrong shape refused naming the field.
+    #[test]
+    fn the_command_grid_has_a_cycle_per_command_that_walks_it() {
+        let robot = nao();
+        let teacher = TeacherSettings {
+            mode: "fast".into(),
+            step_length_m: None,
+            step_period_s: None,
+            step_height_m: None,
+            command_grid: Some(CommandGrid {
+                forward_m_s: vec![-0.1, 0.0, 0.15],
+                left_m_s: vec![-0.08, 0.0, 0.08],
+                turn_rad_s: vec![-0.8, 0.0, 0.8],
+            }),
+        };
+        let grid = teacher_grid(&robot, &teacher, 0.02).unwrap().unwrap();
+        assert_eq!(grid.cycles.len(), 27);
+        grid.resolve(&robot).unwrap();
+        let joint = |name: &str| {
+            grid.cycles[0]
+                .joints
+                .iter()
+                .position(|n| n == name)
+                .unwrap()
+        };
+        // Mid-way through the left foot's swing.
+        let mid = |c: [f64; 3], name: &str| grid.at(c, 0.25)[joint(name)];
+        let lead = |c: [f64; 3]| mid(c, "LHipPitch") - mid(c, "RHipPitch");
+        // Measured: the lead of the left hip over the right -0.057 rad in place,
+        // -0.351 forward, 0.185 back; the left hip's roll 0.125 in place, 0.381
+        // stepping left; the hips' yaw 0 in place, -0.191 turning left, 0.194 right.
+        let still = [0.0; 3];
+        assert!(lead([0.15, 0.0, 0.0]) < lead(still) - 0.2);
+        assert!(lead([-0.1, 0.0, 0.0]) > lead(still) + 0.1);
+        let halfway = lead([0.075, 0.0, 0.0]);
+        assert!((halfway - 0.5 * (lead(still) + lead([0.15, 0.0, 0.0]))).abs() < 1e-9);
+        assert!(mid([0.0, 0.08, 0.0], "LHipRoll") > mid(still, "LHipRoll") + 0.2);
+        assert_eq!(mid(still, "LHipYawPitch"), 0.0);
+        assert!(mid([0.0, 0.0, 0.8], "LHipYawPitch") < -0.15);
+        assert!(mid([0.0, 0.0, -0.8], "LHipYawPitch") > 0.15);
+        let bad = TeacherSettings {
+            command_grid: Some(CommandGrid {
+                forward_m_s: vec![0.1, 0.0],
+                left_m_s: vec![0.0],
+                turn_rad_s: vec![0.0],
+            }),
+            ..teacher
+        };
+        let err = teacher_grid(&robot, &bad, 0.02).unwrap_err();
+        assert!(
+            err.to_string().contains("command_grid.forward_m_s"),
+            "{err}"
+        );
     }
 }

@@ -68,6 +68,12 @@ pub struct JointWalkConfig {
     /// place of `gait_frequency_hz`. Default none (no teacher).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<super::ReferenceCycle>,
+    /// The command walker's teacher: a cycle per point of a grid of commands,
+    /// which the `imitation` term reads in place of `reference` at the command in
+    /// force (the posture it walks about, under a still command); its period sets
+    /// the phase clock. Needs `commands`. Default none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub command_reference: Option<super::ReferenceGrid>,
     /// Velocity commands drawn per episode and within it: the environment becomes
     /// the command walker (`NaoCommandWalk-v1`), observing the command's three parts
     /// and paid for following it in the robot's frame (`target_speed_m_s` unused).
@@ -313,6 +319,7 @@ impl Default for JointWalkConfig {
             randomise: JointWalkRandomisation::default(),
             observation_noise: ObservationNoise::default(),
             reference: None,
+            command_reference: None,
             commands: None,
             held_command: None,
         }
@@ -438,6 +445,25 @@ impl JointWalkConfig {
         if let Some(c) = &self.commands {
             c.validate()?;
         }
+        if let Some(grid) = &self.command_reference {
+            if self.commands.is_none() {
+                return Err(invalid(
+                    "joint_walk.command_reference",
+                    format!("{} cycles", grid.cycles.len()),
+                    "teaches the command walker: set [joint_walk.task.commands] too",
+                ));
+            }
+            let first = grid.cycles.first().map(|c| c.period_s);
+            if let (Some(r), Some(period_s)) = (&self.reference, first)
+                && (period_s - r.period_s).abs() > 1e-9
+            {
+                return Err(invalid(
+                    "joint_walk.command_reference.cycles[0].period_s",
+                    period_s,
+                    format!("must be the reference's period, {} s", r.period_s),
+                ));
+            }
+        }
         if let Some(c) = self.held_command {
             if self.commands.is_none() {
                 return Err(invalid(
@@ -474,11 +500,10 @@ impl JointWalkConfig {
     }
 
     /// The phase clock's frequency, hertz: the reference's cycle when there is
-    /// one, else `gait_frequency_hz`.
+    /// one (the command grid's, else the single cycle's), else `gait_frequency_hz`.
     pub fn clock_hz(&self) -> f64 {
-        self.reference
-            .as_ref()
-            .map_or(self.gait_frequency_hz, |r| 1.0 / r.period_s)
+        let grid = (self.command_reference.as_ref()).and_then(|g| g.cycles.first());
+        (grid.or(self.reference.as_ref())).map_or(self.gait_frequency_hz, |r| 1.0 / r.period_s)
     }
 
     /// Components of command in the observation: 3 for the command walker (forward

@@ -104,9 +104,10 @@ impl JointWalkEnv {
             ..sim
         };
         config.validate(&sim)?;
-        let reference_joints = match &config.reference {
-            Some(r) => r.resolve(robot)?,
-            None => Vec::new(),
+        let reference_joints = match (&config.command_reference, &config.reference) {
+            (Some(g), _) => g.resolve(robot)?,
+            (None, Some(r)) => r.resolve(robot)?,
+            (None, None) => Vec::new(),
         };
         let legs = LegLayout::new(robot, &config);
         let physics = EpisodeWorld::new(robot, sim, &legs, &config)?;
@@ -237,10 +238,14 @@ impl JointWalkEnv {
 
     /// What the step from `self.last` to `truth` did.
     /// The mean squared difference of `joints` (encoders) from the reference at
-    /// `phase`, rad^2; None without a reference.
+    /// `phase`, rad^2; None without a reference. The command grid's reference is
+    /// read at the command in force, and under a still command is its posture.
     fn imitation_error(&self, joints: &Joints<f64>, phase: f64) -> Option<f64> {
-        let reference = self.config.reference.as_ref()?;
-        let targets = reference.at(phase);
+        let targets = match (&self.config.command_reference, &self.commands) {
+            (Some(grid), Some(clock)) if clock.now.is_still() => grid.posture(clock.now.parts()),
+            (Some(grid), Some(clock)) => grid.at(clock.now.parts(), phase),
+            _ => self.config.reference.as_ref()?.at(phase),
+        };
         let sum: f64 = (self.reference_joints.iter().zip(&targets))
             .map(|(&j, r)| (joints[j] - r).powi(2))
             .sum();
