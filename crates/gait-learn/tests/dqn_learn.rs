@@ -2,7 +2,7 @@
 //! return rises, bootstrapping follows `terminated` and not `truncated`, and
 //! masks hold.
 
-mod common;
+use crate::common;
 
 use gait_env::classic::cartpole_v1;
 use gait_env::{Env, check_env};

@@ -1,7 +1,7 @@
 //! PPO on the classic box tasks: a smoke run that must learn something, the
 //! bit-exact resume, refused configurations and checkpoints; the learning
 //! checks against CleanRL's published scores are `#[ignore]`d (run them with
-//! `cargo test --release -p gait-learn --test ppo -- --ignored --nocapture`).
+//! `cargo test --release -p gait-learn --test learn ppo:: -- --ignored --nocapture`).
 
 use std::path::Path;
 use std::sync::atomic::AtomicBool;

@@ -4,7 +4,7 @@
 //! default, refuses an impossible value by name, and lets the robot stand at the
 //! ends of the ranges the continuous walk draws from.
 
-mod common;
+use crate::common;
 
 use gait_sim::{FrictionCone, SimConfig, SimError, World};
 

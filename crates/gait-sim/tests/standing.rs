@@ -1,6 +1,6 @@
 //! The robot standing: stability, weight on the FSRs, symmetry and ZMP signs.
 
-mod common;
+use crate::common;
 
 use common::{joint, ramp_to, stand_with, world};
 use gait_robot::zmp_from_fsr;

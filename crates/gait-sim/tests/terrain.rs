@@ -2,7 +2,7 @@
 //! ground is where the description says, the fall rule measures from the ground, and
 //! a push delivers its impulse.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -1,6 +1,6 @@
 //! Sonars, falls, determinism, snapshots, servo response and bad settings.
 
-mod common;
+use crate::common;
 
 use common::{joint, nao, ramp_to, stand_with, world};
 use gait_sim::{SensorNoise, SimConfig, SimError, World};

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use gait_runs::prelude::PoseLibrary;
 
-mod common;
+use crate::common;
 use common::{absent_dir, assert_ran, empty_dir, gaitlab, joint, nao, stand_pose};
 
 /// A preset over the gait smoke preset with a short turn and walk backward.

@@ -8,7 +8,7 @@ use gait_runs::prelude::WalkSettings;
 use gait_runs::prelude::{LibraryPose, PoseLibrary, PoseRegion, Side};
 use gait_runs::prelude::{Sensors, SimConfig, World};
 
-mod common;
+use crate::common;
 use common::{assert_ran, empty_dir, gaitlab, nao};
 
 /// Holds StandInit; optionally pushes the torso forward with a constant force.

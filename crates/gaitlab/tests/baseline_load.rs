@@ -1,6 +1,6 @@
 //! `gaitlab baseline --joint-load` end to end, and the closed-loop modes by name.
 
-mod common;
+use crate::common;
 use common::{assert_ran, gaitlab};
 
 #[test]

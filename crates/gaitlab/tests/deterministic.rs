@@ -1,7 +1,7 @@
 //! `--deterministic`: the same run gives the same bits whatever vector units
 //! the CPU offers, here imitated by hiding them from glibc.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

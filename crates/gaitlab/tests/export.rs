@@ -2,7 +2,7 @@
 //! ONNX with its spec (the ONNX exports are checked against onnxruntime in
 //! python/tests/test_export.py and test_onnx_box.py).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -2,7 +2,7 @@
 //! program runs from any directory, with its robots, presets and MuJoCo
 //! taken from the prefix, not from the source tree.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use gait_runs::prelude::PoseLibrary;
 
-mod common;
+use crate::common;
 use common::{
     absent_dir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, learn_pose_1, nao, replay_of,
     smoke_preset, stand_pose,

@@ -2,7 +2,7 @@
 //! The read-only mount is a bind mount in a user and mount namespace of the
 //! test's own (`unshare -rm`), which needs no privileges.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -6,7 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
+use crate::common;
 use common::{assert_ran, empty_dir, gaitlab, smoke_preset};
 
 fn biped12() -> PathBuf {

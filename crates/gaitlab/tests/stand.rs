@@ -1,6 +1,6 @@
 //! `gaitlab stand` end to end: its JSON, and its errors on bad input.
 
-mod common;
+use crate::common;
 use common::{assert_ran, gaitlab};
 
 #[test]

@@ -6,7 +6,7 @@ use gait_runs::baseline::BaselineGait;
 use gait_runs::eval::{TrialConfig, evaluate};
 use gait_runs::prelude::SimConfig;
 
-mod common;
+use crate::common;
 use common::{assert_ran, empty_dir, gaitlab, nao};
 
 fn terrain(name: &str) -> gait_runs::prelude::Terrain {

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Value, json};
 
-mod common;
+use crate::common;
 use common::{absent_dir, assert_ran, gaitlab};
 
 /// The `tuned` reproduction's pose library and fall module (seed 0), and its pins.
@@ -101,7 +101,7 @@ fn the_tuned_walker_at_0_15_s_converges_at_step_700_as_documented() {
 
 /// The whole `tuned` reproduction (seed 0): the 12 poses, the four walkers and the
 /// ablation row, as docs/reproduce.md prints them. About 15-25 minutes on 2 cores:
-/// `cargo test --release -p gaitlab --test tuned_pinned -- --ignored` (`make
+/// `cargo test --release -p gaitlab --test cli tuned_pinned:: -- --ignored` (`make
 /// test-long`). `GAITLAB_PINNED_RUN=DIR` checks a reproduction already in DIR instead.
 #[test]
 #[ignore = "a full tuned reproduction, 15-25 minutes: make test-long"]

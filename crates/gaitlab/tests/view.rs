@@ -1,6 +1,6 @@
 //! `gaitlab view`: the 3D replay page of a trial.
 
-mod common;
+use crate::common;
 use common::{assert_ran, empty_dir, gaitlab, replay_of};
 
 #[test]

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use gait_runs::prelude::{LibraryPose, PoseLibrary, PoseRegion, Side};
 
-mod common;
+use crate::common;
 use common::{TestDir, assert_ran, edited_smoke_preset, empty_dir, gaitlab, joint, nao};
 
 /// A library of three StandInit variants; `found[i]` marks pose `i + 1` as found.

@@ -2,7 +2,7 @@
 //! through the level runner, read back when finished, and its bad input refused
 //! before anything is written.
 
-mod common;
+use crate::common;
 use common::{absent_dir, assert_ran, gaitlab};
 
 #[test]
