@@ -1,8 +1,8 @@
 //! The integration tests of `gait-learn`, one test binary (`cargo test -p gait-learn --test learn`):
 //! each file beside this one is a module of it, so that the tests link once.
 
-mod common;
 mod box_onnx;
+mod common;
 mod dqn_config;
 mod dqn_learn;
 mod dqn_resume;

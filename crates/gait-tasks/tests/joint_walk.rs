@@ -880,8 +880,9 @@ fn the_command_grid_teaches_the_cycle_of_the_command_in_force() {
         turn_rad_s: vec![0.0],
         cycles: vec![cycle(0.0), cycle(0.3)],
     };
-    let imitation = |vx_m_s: f64| {
+    let imitation = |vx_m_s: f64, feedforward: bool| {
         let mut walk = env(JointWalkConfig {
+            feedforward,
             commands: Some(CommandSampling::default()),
             held_command: Some(Command {
                 vx_m_s,
@@ -904,7 +905,11 @@ fn the_command_grid_teaches_the_cycle_of_the_command_in_force() {
         }
         last
     };
-    let (still, slow, fast) = (imitation(0.0), imitation(0.05), imitation(0.2));
+    let (still, slow, fast) = (
+        imitation(0.0, false),
+        imitation(0.05, false),
+        imitation(0.2, false),
+    );
     assert!(
         still > 0.9 && still > slow && slow > fast,
         "{still} {slow} {fast}"
@@ -912,6 +917,10 @@ fn the_command_grid_teaches_the_cycle_of_the_command_in_force() {
     // At 0.2 m/s the knees are 0.3 rad from the reference, sigma 0.15: exp(-4/3)
     // over the knees' share of the joints.
     assert!(fast < 0.8, "{fast}");
+    // With the feed-forward the zero action walks the teacher's targets: the knees
+    // bend as the cycle of the command does, and imitation pays nearly all of it.
+    let (fed_slow, fed_fast) = (imitation(0.05, true), imitation(0.2, true));
+    assert!(fed_slow > 0.9 && fed_fast > 0.9, "{fed_slow} {fed_fast}");
     let e = JointWalkEnv::new(
         &robot,
         SimConfig::default(),
@@ -924,4 +933,16 @@ fn the_command_grid_teaches_the_cycle_of_the_command_in_force() {
     .expect("a command grid without commands")
     .to_string();
     assert!(e.contains("joint_walk.command_reference"), "{e}");
+    let e = JointWalkEnv::new(
+        &robot,
+        SimConfig::default(),
+        JointWalkConfig {
+            feedforward: true,
+            ..JointWalkConfig::default()
+        },
+    )
+    .err()
+    .expect("a feed-forward without a teacher")
+    .to_string();
+    assert!(e.contains("joint_walk.task.feedforward"), "{e}");
 }

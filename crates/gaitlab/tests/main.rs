@@ -1,10 +1,10 @@
 //! The integration tests of `gaitlab`, one test binary (`cargo test -p gaitlab --test cli`):
 //! each file beside this one is a module of it, so that the tests link once.
 
-mod common;
 mod activity;
 mod baseline;
 mod baseline_load;
+mod common;
 mod deterministic;
 mod export;
 mod install;

@@ -143,6 +143,13 @@ impl JointWalkSettings {
                 "a distance above 0 m",
             ));
         }
+        if self.task.feedforward && self.teacher.is_none() {
+            return Err(RunError::invalid(
+                "joint_walk.task.feedforward",
+                true,
+                "adds the actions to a teacher's targets: give a [joint_walk.teacher]",
+            ));
+        }
         self.terrains().map(|_| ())
     }
 
@@ -583,5 +590,30 @@ mod tests {
             err.contains("joint_walk.ppo.mirror_coef") && err.contains("has no [mirror]"),
             "{err}"
         );
+    }
+
+    /// The feed-forward adds the actions to a teacher's targets: without a teacher
+    /// the table is refused before anything runs; with the `joint_walk` preset's
+    /// teacher and a command grid, the resolved task holds the grid it reads.
+    #[test]
+    fn the_feedforward_needs_a_teacher() {
+        let (_, preset) = Preset::load("command_walk").unwrap();
+        let mut settings: JointWalkSettings = preset.table_if().unwrap().unwrap();
+        settings.task.feedforward = true;
+        settings.validate().unwrap();
+        let robot = crate::load_robot("nao").unwrap();
+        settings.teacher.as_mut().unwrap().command_grid =
+            Some(crate::levels::teacher::CommandGrid {
+                forward_m_s: vec![0.0, 0.15],
+                left_m_s: vec![0.0],
+                turn_rad_s: vec![0.0],
+            });
+        let task = settings
+            .resolved_task(&robot, &SimConfig::default())
+            .unwrap();
+        assert_eq!(task.command_reference.map(|g| g.cycles.len()), Some(2));
+        settings.teacher = None;
+        let err = settings.validate().unwrap_err().to_string();
+        assert!(err.contains("joint_walk.task.feedforward"), "{err}");
     }
 }

@@ -107,6 +107,8 @@ pub struct JointWalkerGait {
     turned_rad: f64,
     /// The activity its trials measure, if one.
     activity: Option<ActivityGoal>,
+    /// The teacher's targets its actions are added to, with `feedforward`.
+    feedforward: Option<gait_tasks::joint_walk::Feedforward>,
 }
 
 impl JointWalkerGait {
@@ -132,7 +134,9 @@ impl JointWalkerGait {
             robot.fsr_max_n,
             config.command_dims(),
         );
+        let feedforward = gait_tasks::joint_walk::Feedforward::new(robot, &config)?;
         Ok(JointWalkerGait {
+            feedforward,
             name: format!("walker:{}", dir.display()),
             last_action: vec![0.0; legs.actuated().len()],
             config,
@@ -285,9 +289,22 @@ impl Gait for JointWalkerGait {
             self.turned_rad += yaw_rate * self.config.control_dt_s;
         }
         let action = self.policy.act(&observation);
-        let targets = self
-            .legs
-            .targets(&self.robot, &action, self.config.action_scale_rad);
+        let scale = self.config.action_scale_rad;
+        let targets = match &self.feedforward {
+            Some(f) => {
+                let held = self.held();
+                let end =
+                    f64::from(self.steps + 1) * self.config.control_dt_s * self.config.clock_hz();
+                let base = f.base(
+                    &self.config,
+                    self.legs.default_posture(),
+                    held.as_ref(),
+                    end.fract(),
+                );
+                (self.legs).targets_about(&self.robot, &base, &action, scale)
+            }
+            None => self.legs.targets(&self.robot, &action, scale),
+        };
         world.set_targets_clamped(&targets);
         self.last_action = action;
         self.before = Some(now);

@@ -350,6 +350,14 @@ pub fn export_joint_walker(robot: &RobotModel, dir: &Path, out: &Path) -> Result
         mut policy,
         legs,
     } = load_joint_walker(dir, robot)?;
+    if config.feedforward {
+        return Err(RunError::argument(
+            "walker",
+            dir.display(),
+            "its actions are added to its teacher's targets (`feedforward`), which the ONNX \
+             graph does not hold: such a walker is not exported yet",
+        ));
+    }
     let robot = robot.clone();
     let (inputs, outputs) = (
         policy.obs_normalizer().0.len(),

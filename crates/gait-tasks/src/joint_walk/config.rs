@@ -74,6 +74,11 @@ pub struct JointWalkConfig {
     /// the phase clock. Needs `commands`. Default none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub command_reference: Option<super::ReferenceGrid>,
+    /// The actions are added to the teacher's targets at the phase and command in
+    /// force instead of to the default posture ([`super::Feedforward`]): the policy
+    /// learns a residual on the teacher's walk. Needs a reference. Default false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub feedforward: bool,
     /// Velocity commands drawn per episode and within it: the environment becomes
     /// the command walker (`NaoCommandWalk-v1`), observing the command's three parts
     /// and paid for following it in the robot's frame (`target_speed_m_s` unused).
@@ -320,6 +325,7 @@ impl Default for JointWalkConfig {
             observation_noise: ObservationNoise::default(),
             reference: None,
             command_reference: None,
+            feedforward: false,
             commands: None,
             held_command: None,
         }

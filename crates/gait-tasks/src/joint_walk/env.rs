@@ -89,6 +89,8 @@ pub struct JointWalkEnv {
     start_foot_z: [f64; 2],
     // The reference's joints, in its frames' order (empty without one).
     reference_joints: Vec<gait_robot::JointId>,
+    // The teacher's targets the actions are added to, with `feedforward`.
+    feedforward: Option<super::Feedforward>,
 }
 
 impl JointWalkEnv {
@@ -109,6 +111,7 @@ impl JointWalkEnv {
             (None, Some(r)) => r.resolve(robot)?,
             (None, None) => Vec::new(),
         };
+        let feedforward = super::Feedforward::new(robot, &config)?;
         let legs = LegLayout::new(robot, &config);
         let physics = EpisodeWorld::new(robot, sim, &legs, &config)?;
         let weight = physics.world().robot_weight_n();
@@ -153,6 +156,7 @@ impl JointWalkEnv {
             start_height_m: 0.0,
             start_foot_z: [0.0; 2],
             reference_joints,
+            feedforward,
         })
     }
 
@@ -367,9 +371,20 @@ impl Env for JointWalkEnv {
         // Refused before anything changes.
         self.actions.check_action(&action)?;
         let robot = self.world().robot();
-        let targets = self
-            .legs
-            .targets(robot, &action, self.config.action_scale_rad);
+        let targets = match &self.feedforward {
+            Some(f) => {
+                // The teacher where the step ends, as `imitation` reads it.
+                let command = self.commands.as_ref().map(|c| &c.now);
+                let base = f.base(
+                    &self.config,
+                    self.legs.default_posture(),
+                    command,
+                    self.phase(self.steps + 1),
+                );
+                (self.legs).targets_about(robot, &base, &action, self.config.action_scale_rad)
+            }
+            None => (self.legs).targets(robot, &action, self.config.action_scale_rad),
+        };
         // Latency: a target waits `latency_steps` control steps in the queue.
         self.pending.push_back(targets);
         let sent = self.pending.pop_front().expect("the target just queued");

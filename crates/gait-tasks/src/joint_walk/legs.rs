@@ -65,12 +65,24 @@ impl LegLayout {
     /// Panics if `action` does not have one value per actuated joint (the
     /// environment checks actions against its space first).
     pub fn targets(&self, robot: &RobotModel, action: &[f32], scale_rad: f64) -> Joints<f64> {
+        self.targets_about(robot, &self.default_posture, action, scale_rad)
+    }
+
+    /// As [`targets`](Self::targets), about `base` in place of the default posture
+    /// (a teacher's targets: [`super::Feedforward`]).
+    pub fn targets_about(
+        &self,
+        robot: &RobotModel,
+        base: &Joints<f64>,
+        action: &[f32],
+        scale_rad: f64,
+    ) -> Joints<f64> {
         assert_eq!(
             action.len(),
             self.actuated.len(),
             "one action per actuated joint"
         );
-        let mut targets = self.default_posture;
+        let mut targets = *base;
         for (&j, &a) in self.actuated.iter().zip(action) {
             targets[j] += scale_rad * f64::from(a);
         }

@@ -49,7 +49,7 @@ pub use config::{
 pub use env::{JOINT_WALK_NAME, JOINT_WALK_VERSION, JointWalkEnv, JointWalkInfo};
 pub use episode::EpisodeDraws;
 pub use legs::LegLayout;
-pub use reference::{ReferenceCycle, ReferenceGrid};
+pub use reference::{Feedforward, ReferenceCycle, ReferenceGrid};
 
 use gait_env::TimeLimit;
 use gait_robot::RobotModel;

@@ -4,7 +4,7 @@
 //! `gait-walk`), so that this crate needs no walking engine; the policy never
 //! sees it (it is no input of the network), so the learned walker runs alone.
 
-use gait_robot::{JointId, RobotModel};
+use gait_robot::{JointId, Joints, RobotModel};
 use serde::{Deserialize, Serialize};
 
 use crate::TaskError;
@@ -213,6 +213,62 @@ impl ReferenceGrid {
             }
         }
         out
+    }
+}
+
+/// The teacher as a feed-forward (`JointWalkConfig::feedforward`): the targets the
+/// policy's actions are added to are the teacher's at the phase and command in force
+/// (the command grid's, else the single cycle's; under a still command the grid's
+/// posture) in place of the default posture, so that the policy learns a residual on
+/// the engine's walk. Built once per walk from its config, read by the environment and
+/// by the walker run as a gait alike.
+#[derive(Debug, Clone)]
+pub struct Feedforward {
+    joints: Vec<JointId>,
+}
+
+impl Feedforward {
+    /// The feed-forward of `config` on `robot`; none when `feedforward` is off.
+    pub fn new(
+        robot: &RobotModel,
+        config: &super::JointWalkConfig,
+    ) -> Result<Option<Feedforward>, TaskError> {
+        if !config.feedforward {
+            return Ok(None);
+        }
+        let joints = match (&config.command_reference, &config.reference) {
+            (Some(g), _) => g.resolve(robot)?,
+            (None, Some(r)) => r.resolve(robot)?,
+            (None, None) => {
+                return Err(invalid(
+                    "joint_walk.task.feedforward",
+                    true,
+                    "adds the actions to a teacher's targets: give a [joint_walk.teacher]",
+                ));
+            }
+        };
+        Ok(Some(Feedforward { joints }))
+    }
+
+    /// The posture the actions are added to at `phase` under `command` (none: the
+    /// walk straight on): `default` with the teacher's joints set to its targets.
+    pub fn base(
+        &self,
+        config: &super::JointWalkConfig,
+        default: &Joints<f64>,
+        command: Option<&super::Command>,
+        phase: f64,
+    ) -> Joints<f64> {
+        let targets = match (&config.command_reference, command) {
+            (Some(grid), Some(c)) if c.is_still() => grid.posture(c.parts()),
+            (Some(grid), Some(c)) => grid.at(c.parts(), phase),
+            _ => (config.reference.as_ref()).map_or_else(Vec::new, |r| r.at(phase)),
+        };
+        let mut base = *default;
+        for (&j, t) in self.joints.iter().zip(targets) {
+            base[j] = t;
+        }
+        base
     }
 }
 
