@@ -355,3 +355,62 @@ fn a_walk_learned_with_the_mirror_loss_logs_it() {
     assert!(err.contains("mirror_coef") && err.contains("-1"), "{err}");
     assert!(!bad.exists(), "nothing written");
 }
+
+/// A command walker with the teacher as its feed-forward: the run keeps the grid
+/// and the switch with the walker, `eval` adds the actions to the teacher's targets
+/// of the command held (a barely learned policy walks as the engine does: ahead
+/// under a forward command, nowhere under a still one), and the ONNX export refuses
+/// a walker whose graph would lack them.
+#[test]
+fn a_feedforward_command_walker_walks_its_teachers_gait_under_eval() {
+    let dir = absent_dir("feedforward-walker");
+    let preset = dir.with_extension("toml");
+    let text = std::fs::read_to_string(common::tiny_joint_walk_preset())
+        .unwrap()
+        .replace("episode_s = 2.0\n", "episode_s = 2.0\nfeedforward = true\n")
+        + "\n[joint_walk.task.commands]\nhold_s = [0.5, 1.0]\n\
+           \n[joint_walk.teacher]\nmode = \"fast\"\n\
+           \n[joint_walk.teacher.command_grid]\nforward_m_s = [0.0, 0.15]\nleft_m_s = [0.0]\nturn_rad_s = [0.0]\n";
+    std::fs::write(&preset, text).unwrap();
+    let learn = gaitlab()
+        .args(["walk", "continuous", "--preset"])
+        .arg(&preset)
+        .arg("--out")
+        .arg(&*dir)
+        .output()
+        .unwrap();
+    assert_ran(&learn);
+    let saved: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("walker/joint_walker.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(saved["feedforward"], true);
+    assert_eq!(
+        saved["command_reference"]["cycles"]
+            .as_array()
+            .unwrap()
+            .len(),
+        2
+    );
+    let walker = format!("walker:{}", dir.display());
+    let forward = |command: &str| {
+        let out = gaitlab()
+            .args(["eval", &walker, "--trials", "1", "--seconds", "4", "--json"])
+            .arg(format!("--command={command}"))
+            .output()
+            .unwrap();
+        assert_ran(&out);
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        report["rows"][0]["velocity"]["vx_m_s"].as_f64().unwrap()
+    };
+    let (ahead, still) = (forward("0.15,0,0"), forward("0,0,0"));
+    assert!(ahead > 0.03 && still.abs() < 0.01, "{ahead} {still}");
+    let out = gaitlab()
+        .args(["export", &walker, "--out"])
+        .arg(dir.join("w.onnx"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("feedforward"));
+    assert!(!dir.join("w.onnx").exists());
+}

@@ -219,7 +219,8 @@ fn walk_cycle(
 /// Sets `task`'s default posture to the cycle's mean hip, knee and ankle pitch
 /// (both legs alike, as offsets from StandInit), so that the actions swing about
 /// the posture the teacher walks in; refused when the cycle swings further from
-/// it than the actions reach (`action_scale_rad`).
+/// it than the actions reach (`action_scale_rad`), unless the actions are added to
+/// the cycle (`feedforward`).
 pub fn fit_posture(
     task: &mut gait_tasks::JointWalkConfig,
     cycle: &ReferenceCycle,
@@ -256,7 +257,9 @@ pub fn fit_posture(
             )
         })
         .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-    if swing > task.action_scale_rad + 1e-9 {
+    // With the feed-forward the actions are a residual on the cycle, which need
+    // not reach it.
+    if !task.feedforward && swing > task.action_scale_rad + 1e-9 {
         return Err(RunError::invalid(
             "joint_walk.task.action_scale_rad",
             task.action_scale_rad,
