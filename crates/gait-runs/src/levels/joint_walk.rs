@@ -571,7 +571,9 @@ mod tests {
         let (_, command) = Preset::load("command_walk").unwrap();
         let settings: JointWalkSettings = command.table_if().unwrap().unwrap();
         assert!(settings.task.commands.is_some());
-        assert_eq!(settings.task.rewards.imitation, 0.0);
+        assert!(settings.task.feedforward);
+        let grid = settings.teacher.as_ref().unwrap().command_grid.as_ref();
+        assert_eq!(grid.map(|g| g.turn_rad_s.len()), Some(3));
         let (_, paper) = Preset::load("paper").unwrap();
         assert!(!paper.has_table::<JointWalkSettings>());
         assert_eq!(paper.table_if::<JointWalkSettings>().unwrap(), None);

@@ -184,11 +184,30 @@ fn walk_cycle(
         })
         .collect();
     let mut cycle = Vec::with_capacity(frames);
+    let mut out_of_reach = false;
     for _ in 0..frames {
         cycle.push(ids.iter().map(|&j| tick.joints[j]).collect());
         for _ in 0..ticks_per_control as usize {
+            out_of_reach |= !tick.reachable;
             tick = engine.tick(None);
         }
+    }
+    if out_of_reach {
+        let (field, value) = match velocity {
+            Some(v) => (
+                "command_grid",
+                format!(
+                    "{} m/s, {} m/s, {} rad/s",
+                    v.forward_m_s, v.left_m_s, v.turn_rad_s
+                ),
+            ),
+            None => ("mode", teacher.mode.clone()),
+        };
+        return Err(bad(
+            field,
+            value,
+            "asks the engine for a step its legs do not reach: give a smaller command",
+        ));
     }
     let source = match velocity {
         Some(v) => format!(
