@@ -192,23 +192,6 @@ fn walk_cycle(
             tick = engine.tick(None);
         }
     }
-    if out_of_reach {
-        let (field, value) = match velocity {
-            Some(v) => (
-                "command_grid",
-                format!(
-                    "{} m/s, {} m/s, {} rad/s",
-                    v.forward_m_s, v.left_m_s, v.turn_rad_s
-                ),
-            ),
-            None => ("mode", teacher.mode.clone()),
-        };
-        return Err(bad(
-            field,
-            value,
-            "asks the engine for a step its legs do not reach: give a smaller command",
-        ));
-    }
     let source = match velocity {
         Some(v) => format!(
             "baseline:{} by velocity ({} m/s forward, {} m/s left, {} rad/s; every {} s, lift {} m)",
@@ -223,6 +206,13 @@ fn walk_cycle(
             "baseline:{} (step {} m every {} s, lift {} m)",
             teacher.mode, settings.step_length_m, settings.step_period_s, settings.step_height_m
         ),
+    };
+    // A command whose steps the legs do not reach (a grid's corner that combines
+    // the largest speeds and turn) still teaches: its targets clamped, and said.
+    let source = if out_of_reach {
+        format!("{source}, out of the legs' reach: clamped")
+    } else {
+        source
     };
     Ok(ReferenceCycle {
         source,
