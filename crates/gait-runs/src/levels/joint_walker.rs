@@ -233,8 +233,7 @@ impl JointWalkerGait {
     /// The phase clock after `steps` control steps, in [0, 1) (as the
     /// environment's).
     fn phase(&self) -> f64 {
-        let cycles = f64::from(self.steps) * self.config.control_dt_s * self.config.clock_hz();
-        cycles.fract()
+        self.config.phase_after(self.steps)
     }
 }
 
@@ -292,14 +291,14 @@ impl Gait for JointWalkerGait {
         let scale = self.config.action_scale_rad;
         let targets = match &self.feedforward {
             Some(f) => {
+                // The teacher where the step ends, as the environment reads it.
                 let held = self.held();
-                let end =
-                    f64::from(self.steps + 1) * self.config.control_dt_s * self.config.clock_hz();
+                let end = self.config.phase_after(self.steps + 1);
                 let base = f.base(
                     &self.config,
                     self.legs.default_posture(),
                     held.as_ref(),
-                    end.fract(),
+                    end,
                 );
                 (self.legs).targets_about(&self.robot, &base, &action, scale)
             }

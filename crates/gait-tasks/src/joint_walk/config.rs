@@ -512,6 +512,11 @@ impl JointWalkConfig {
         (grid.or(self.reference.as_ref())).map_or(self.gait_frequency_hz, |r| 1.0 / r.period_s)
     }
 
+    /// The phase clock after `steps` control steps, in [0, 1).
+    pub fn phase_after(&self, steps: u32) -> f64 {
+        (f64::from(steps) * self.control_dt_s * self.clock_hz()).fract()
+    }
+
     /// Components of command in the observation: 3 for the command walker (forward
     /// and sideways speeds, yaw rate), else 1 (the forward speed).
     pub fn command_dims(&self) -> usize {

@@ -195,8 +195,7 @@ impl JointWalkEnv {
 
     /// The phase clock after `steps` control steps, in [0, 1).
     fn phase(&self, steps: u32) -> f64 {
-        let cycles = f64::from(steps) * self.config.control_dt_s * self.config.clock_hz();
-        cycles.fract()
+        self.config.phase_after(steps)
     }
 
     fn mark(&self, truth: &GroundTruth) -> Mark {
