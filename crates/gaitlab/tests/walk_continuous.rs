@@ -295,6 +295,64 @@ fn a_command_walker_is_learned_and_eval_holds_the_command_asked() {
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a `walk continuous` run"));
+    // The learned task over it: its actions the moves' commands, one policy
+    // walking them all; evaluated as any task; a posture it cannot do refused.
+    let task_preset = dir.with_extension("goto.toml");
+    std::fs::write(
+        &task_preset,
+        "[goto]\nactivities = [\"walk_forward\", \"turn_left\", \"turn_right\"]\n\
+         total_steps = 12\neval_every_steps = 6\ncheck_markers = 2\nmax_episode_s = 3.0\n",
+    )
+    .unwrap();
+    let task = dir.with_extension("task");
+    let learn = gaitlab()
+        .args([
+            "task",
+            "learn",
+            "goto",
+            "--trials",
+            "2",
+            "--json",
+            "--activities",
+        ])
+        .arg(&*dir)
+        .arg("--preset")
+        .arg(&task_preset)
+        .arg("--out")
+        .arg(&task)
+        .output()
+        .unwrap();
+    assert_ran(&learn);
+    let eval = gaitlab()
+        .arg("eval")
+        .arg(format!("task:{}", task.display()))
+        .args(["--trials", "2", "--json"])
+        .output()
+        .unwrap();
+    assert_ran(&eval);
+    let report: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
+    assert_eq!(report["rows"].as_array().unwrap().len(), 2);
+    std::fs::write(
+        &task_preset,
+        "[goto]\nactivities = [\"walk_forward\", \"sit_down\"]\ntotal_steps = 12\n",
+    )
+    .unwrap();
+    let refused = gaitlab()
+        .args(["task", "learn", "goto", "--activities"])
+        .arg(&*dir)
+        .arg("--preset")
+        .arg(&task_preset)
+        .arg("--out")
+        .arg(dir.with_extension("refused"))
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("sit_down") && err.contains("walks and turns only"),
+        "{err}"
+    );
+    assert!(!dir.with_extension("refused").exists());
 }
 
 /// `mirror_coef` in the preset's `[joint_walk.ppo]`: the run learns with the mirror

@@ -36,7 +36,6 @@ use serde::{Deserialize, Serialize};
 use crate::eval::replay::Replay;
 use crate::eval::trials::Gait;
 use crate::levels::activity::{WALKER_DIR, load_activity};
-use crate::levels::walk::WalkerGait;
 use crate::runner::error::{Result, ResultExt, RunError, io, parse};
 use crate::runner::fall::FallChoice;
 use crate::runner::level::{Check, Keep, Learned, Level, PhysicsSteps, Purpose};
@@ -73,12 +72,21 @@ pub fn activity_dir(dir: &Path, activity: Activity) -> PathBuf {
 }
 
 /// Loads the walkers of `config`'s activities from the folders of `dir`; a missing
-/// one is named.
+/// one is named. A `dir` that is a command walker's run gives its moves instead
+/// ([`crate::levels::command_moves`]): one policy, each action holding a command.
 pub fn load_walkers(
     dir: &Path,
     config: &GotoConfig,
     robot: &RobotModel,
-) -> Result<Vec<WalkerGait>> {
+) -> Result<Vec<Box<dyn gait_tasks::Walker>>> {
+    use crate::levels::command_moves::{command_moves, is_command_walker};
+    if is_command_walker(dir) {
+        let moves = command_moves(dir, &config.activities, robot)?;
+        return Ok(moves
+            .into_iter()
+            .map(|m| Box::new(m) as Box<dyn gait_tasks::Walker>)
+            .collect());
+    }
     config
         .activities
         .iter()
@@ -95,7 +103,8 @@ pub fn load_walkers(
                     ),
                 ));
             }
-            load_activity(&folder, robot).with_context(|| format!("activity {a}"))
+            let walker = load_activity(&folder, robot).with_context(|| format!("activity {a}"))?;
+            Ok(Box::new(walker) as Box<dyn gait_tasks::Walker>)
         })
         .collect()
 }
@@ -109,6 +118,17 @@ pub fn activities_sha256(dir: &Path, config: &GotoConfig) -> Result<String> {
     use crate::runner::prologue::RUN_POSES_FILE;
     use crate::runner::rundir::sha256_hex;
     let mut listing = String::new();
+    if let Some(walker) = crate::levels::joint_walker::joint_walker_dir(dir) {
+        // A command walker's moves: its settings and its policy.
+        use crate::levels::joint_walk::JOINT_WALKER_FILE;
+        use crate::levels::joint_walker::JOINT_WALKER_CONFIG;
+        for name in [JOINT_WALKER_CONFIG, JOINT_WALKER_FILE] {
+            let file = walker.join(name);
+            let bytes = std::fs::read(&file).map_err(io("reading", &file))?;
+            listing.push_str(&format!("command walker {name} {}\n", sha256_hex(&bytes)));
+        }
+        return Ok(sha256_hex(listing.as_bytes()));
+    }
     for &a in &config.activities {
         let folder = activity_dir(dir, a);
         let walker = folder.join(WALKER_DIR);
@@ -140,10 +160,7 @@ pub fn goto_env(
     fall: FallDetection,
     perturb_deg: f64,
 ) -> Result<GotoEnv> {
-    let walkers = load_walkers(activities, config, robot)?
-        .into_iter()
-        .map(|w| Box::new(w) as Box<dyn gait_tasks::Walker>)
-        .collect();
+    let walkers = load_walkers(activities, config, robot)?;
     let world = World::new(robot, sim.clone())?;
     GotoEnv::new(world, walkers, config.clone(), fall, perturb_deg).map_err(RunError::from_field)
 }
