@@ -77,6 +77,25 @@ fn a_tiny_continuous_walk_is_learned_checked_and_read_back() {
         assert!(err.contains("follows no command"), "{args:?}: {err}");
         assert!(!dir.join("commands.json").exists(), "nothing written");
     }
+    // Its settings are read back as a preset is: a hand-edited bound is refused,
+    // naming the file and the field.
+    let file = dir.join("walker/joint_walker.json");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut edited: serde_json::Value = serde_json::from_str(&text).unwrap();
+    edited["action_scale_rad"] = serde_json::json!(5.0);
+    std::fs::write(&file, edited.to_string()).unwrap();
+    let out = gaitlab()
+        .args(["eval", &format!("walker:{}", dir.display())])
+        .args(["--trials", "1", "--seconds", "1"])
+        .output()
+        .unwrap();
+    std::fs::write(&file, &text).unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("joint_walker.json") && err.contains("action_scale_rad"),
+        "{err}"
+    );
 }
 
 #[test]

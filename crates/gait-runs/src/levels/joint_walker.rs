@@ -66,6 +66,20 @@ pub fn load_joint_walker(walker: &Path, robot: &RobotModel) -> Result<SavedJoint
     let file = walker.join(JOINT_WALKER_CONFIG);
     let text = std::fs::read_to_string(&file).map_err(io("reading", &file))?;
     let config: JointWalkConfig = serde_json::from_str(&text).map_err(parse("reading", &file))?;
+    // Read back as a preset is read: every bound, the teacher's cycles against the
+    // robot (a hand-edited or foreign file is refused naming its field).
+    let refuse = |e: gait_tasks::TaskError| {
+        RunError::argument("walker", file.display(), format!("holds {e}"))
+    };
+    config
+        .validate(&gait_sim::SimConfig::default())
+        .map_err(refuse)?;
+    if let Some(r) = &config.reference {
+        r.resolve(robot).map_err(refuse)?;
+    }
+    if let Some(g) = &config.command_reference {
+        g.resolve(robot).map_err(refuse)?;
+    }
     let policy = BoxPolicy::load(&walker.join(JOINT_WALKER_FILE))?;
     let legs = LegLayout::new(robot, &config);
     let observes = observation_dim(robot, &config);
