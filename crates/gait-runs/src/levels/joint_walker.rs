@@ -308,13 +308,9 @@ impl Gait for JointWalkerGait {
                 // The teacher where the step ends, as the environment reads it.
                 let held = self.held();
                 let end = self.config.phase_after(self.steps + 1);
-                let base = f.base(
-                    &self.config,
-                    self.legs.default_posture(),
-                    held.as_ref(),
-                    end,
-                );
-                (self.legs).targets_about(&self.robot, &base, &action, scale)
+                let teacher = self.config.teacher_targets(held.as_ref(), end);
+                let teacher = teacher.expect("a feed-forward has a teacher");
+                f.targets(&self.legs, &self.robot, &teacher, &action, scale)
             }
             None => self.legs.targets(&self.robot, &action, scale),
         };

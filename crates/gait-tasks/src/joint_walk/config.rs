@@ -512,6 +512,36 @@ impl JointWalkConfig {
         (grid.or(self.reference.as_ref())).map_or(self.gait_frequency_hz, |r| 1.0 / r.period_s)
     }
 
+    /// The teacher's joints on `robot`, in its frames' order: the command grid's
+    /// when there is one, else the single cycle's; none without a teacher.
+    pub fn teacher_joints(
+        &self,
+        robot: &gait_robot::RobotModel,
+    ) -> Result<Option<Vec<gait_robot::JointId>>, TaskError> {
+        match (&self.command_reference, &self.reference) {
+            (Some(g), _) => g.resolve(robot).map(Some),
+            (None, Some(r)) => r.resolve(robot).map(Some),
+            (None, None) => Ok(None),
+        }
+    }
+
+    /// The teacher's targets at `phase` under `command` (none: the walk straight
+    /// on), in [`teacher_joints`](Self::teacher_joints)' order: the command grid's
+    /// cycle of the command, its posture under a still command, else the single
+    /// cycle's; none without a teacher. What `imitation` pays and `feedforward`
+    /// adds the actions to.
+    pub fn teacher_targets(
+        &self,
+        command: Option<&super::Command>,
+        phase: f64,
+    ) -> Option<Vec<f64>> {
+        match (&self.command_reference, command) {
+            (Some(grid), Some(c)) if c.is_still() => Some(grid.posture(c.parts())),
+            (Some(grid), Some(c)) => Some(grid.at(c.parts(), phase)),
+            _ => self.reference.as_ref().map(|r| r.at(phase)),
+        }
+    }
+
     /// The phase clock after `steps` control steps, in [0, 1).
     pub fn phase_after(&self, steps: u32) -> f64 {
         (f64::from(steps) * self.control_dt_s * self.clock_hz()).fract()

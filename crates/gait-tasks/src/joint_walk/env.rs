@@ -106,11 +106,7 @@ impl JointWalkEnv {
             ..sim
         };
         config.validate(&sim)?;
-        let reference_joints = match (&config.command_reference, &config.reference) {
-            (Some(g), _) => g.resolve(robot)?,
-            (None, Some(r)) => r.resolve(robot)?,
-            (None, None) => Vec::new(),
-        };
+        let reference_joints = config.teacher_joints(robot)?.unwrap_or_default();
         let feedforward = super::Feedforward::new(robot, &config)?;
         let legs = LegLayout::new(robot, &config);
         let physics = EpisodeWorld::new(robot, sim, &legs, &config)?;
@@ -240,16 +236,11 @@ impl JointWalkEnv {
     }
 
     /// What the step from `self.last` to `truth` did.
-    /// The mean squared difference of `joints` (encoders) from the reference at
-    /// `phase`, rad^2; None without a reference. The command grid's reference is
-    /// read at the command in force, and under a still command is its posture.
-    fn imitation_error(&self, joints: &Joints<f64>, phase: f64) -> Option<f64> {
-        let targets = match (&self.config.command_reference, &self.commands) {
-            (Some(grid), Some(clock)) if clock.now.is_still() => grid.posture(clock.now.parts()),
-            (Some(grid), Some(clock)) => grid.at(clock.now.parts(), phase),
-            _ => self.config.reference.as_ref()?.at(phase),
-        };
-        let sum: f64 = (self.reference_joints.iter().zip(&targets))
+    /// The mean squared difference of `joints` (encoders) from the teacher's
+    /// `targets` of the step, rad^2; None without a teacher.
+    fn imitation_error(&self, joints: &Joints<f64>, targets: Option<&[f64]>) -> Option<f64> {
+        let targets = targets?;
+        let sum: f64 = (self.reference_joints.iter().zip(targets))
             .map(|(&j, r)| (joints[j] - r).powi(2))
             .sum();
         Some(sum / targets.len().max(1) as f64)
@@ -261,7 +252,7 @@ impl JointWalkEnv {
         load: [f64; 2],
         action: &[f32],
         joints: &Joints<f64>,
-        phase: f64,
+        teacher: Option<&[f64]>,
     ) -> Motion {
         let dt = self.config.control_dt_s;
         let (dx, dy) = (
@@ -291,7 +282,7 @@ impl JointWalkEnv {
             work_j: self.world().positive_work_j() - self.last.work_j,
             action_change_sq: change.sum(),
             fell: self.fell(truth),
-            imitation_error_rad2: self.imitation_error(joints, phase),
+            imitation_error_rad2: self.imitation_error(joints, teacher),
             heading_error_rad: wrap_rad(truth.yaw - target_heading),
         }
     }
@@ -370,19 +361,16 @@ impl Env for JointWalkEnv {
         // Refused before anything changes.
         self.actions.check_action(&action)?;
         let robot = self.world().robot();
-        let targets = match &self.feedforward {
-            Some(f) => {
-                // The teacher where the step ends, as `imitation` reads it.
-                let command = self.commands.as_ref().map(|c| &c.now);
-                let base = f.base(
-                    &self.config,
-                    self.legs.default_posture(),
-                    command,
-                    self.phase(self.steps + 1),
-                );
-                (self.legs).targets_about(robot, &base, &action, self.config.action_scale_rad)
-            }
-            None => (self.legs).targets(robot, &action, self.config.action_scale_rad),
+        // The teacher where the step ends under the command in force: what the
+        // feed-forward adds the actions to and `imitation` pays after the step.
+        let command = self.commands.as_ref().map(|c| &c.now);
+        let teacher = self
+            .config
+            .teacher_targets(command, self.phase(self.steps + 1));
+        let scale = self.config.action_scale_rad;
+        let targets = match (&self.feedforward, &teacher) {
+            (Some(f), Some(t)) => f.targets(&self.legs, robot, t, &action, scale),
+            _ => (self.legs).targets(robot, &action, scale),
         };
         // Latency: a target waits `latency_steps` control steps in the queue.
         self.pending.push_back(targets);
@@ -407,7 +395,7 @@ impl Env for JointWalkEnv {
         if let Some(c) = &mut self.commands {
             c.turn(self.config.control_dt_s);
         }
-        let motion = self.motion(&truth, load, &action, &s.joints, phase);
+        let motion = self.motion(&truth, load, &action, &s.joints, teacher.as_deref());
         let w = &self.config.rewards;
         let reward = match &command {
             Some(c) => command_reward(w, c, phase, &motion),

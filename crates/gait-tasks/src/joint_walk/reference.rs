@@ -236,39 +236,32 @@ impl Feedforward {
         if !config.feedforward {
             return Ok(None);
         }
-        let joints = match (&config.command_reference, &config.reference) {
-            (Some(g), _) => g.resolve(robot)?,
-            (None, Some(r)) => r.resolve(robot)?,
-            (None, None) => {
-                return Err(invalid(
-                    "joint_walk.task.feedforward",
-                    true,
-                    "adds the actions to a teacher's targets: give a [joint_walk.teacher]",
-                ));
-            }
-        };
+        let joints = config.teacher_joints(robot)?.ok_or_else(|| {
+            invalid(
+                "joint_walk.task.feedforward",
+                true,
+                "adds the actions to a teacher's targets: give a [joint_walk.teacher]",
+            )
+        })?;
         Ok(Some(Feedforward { joints }))
     }
 
-    /// The posture the actions are added to at `phase` under `command` (none: the
-    /// walk straight on): `default` with the teacher's joints set to its targets.
-    pub fn base(
+    /// The servo targets of `action` about the teacher's `teacher` targets
+    /// ([`super::JointWalkConfig::teacher_targets`]) in place of the default
+    /// posture on its joints, as [`super::LegLayout::targets`] reads them.
+    pub fn targets(
         &self,
-        config: &super::JointWalkConfig,
-        default: &Joints<f64>,
-        command: Option<&super::Command>,
-        phase: f64,
+        legs: &super::LegLayout,
+        robot: &RobotModel,
+        teacher: &[f64],
+        action: &[f32],
+        scale_rad: f64,
     ) -> Joints<f64> {
-        let targets = match (&config.command_reference, command) {
-            (Some(grid), Some(c)) if c.is_still() => grid.posture(c.parts()),
-            (Some(grid), Some(c)) => grid.at(c.parts(), phase),
-            _ => (config.reference.as_ref()).map_or_else(Vec::new, |r| r.at(phase)),
-        };
-        let mut base = *default;
-        for (&j, t) in self.joints.iter().zip(targets) {
+        let mut base = *legs.default_posture();
+        for (&j, &t) in self.joints.iter().zip(teacher) {
             base[j] = t;
         }
-        base
+        legs.targets_about(robot, &base, action, scale_rad)
     }
 }
 
